@@ -1,0 +1,26 @@
+# drape_pipeline: scene files, OBJ caches and manifests, the stage jobs; and the drape
+# executable. Depends on drape_sim and drape_render.
+find_package(tomlplusplus REQUIRED)
+find_package(tinyobjloader CONFIG REQUIRED)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(CLI11 2.1 REQUIRED)
+
+add_library(drape_pipeline
+  cache/manifest.cpp
+  cache/obj_cache.cpp
+  io/atomic_file.cpp
+  jobs/progress.cpp
+  jobs/simulate.cpp
+  scene/build_simulation.cpp
+  scene/scene.cpp
+)
+target_include_directories(drape_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drape_pipeline
+  PUBLIC drape_sim drape_render nlohmann_json::nlohmann_json
+  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double)
+
+add_executable(drape main.cpp)
+target_compile_definitions(drape PRIVATE DRAPE_VERSION="${PROJECT_VERSION}")
+target_link_libraries(drape PRIVATE drape_pipeline CLI11::CLI11)
+# the executable sits at the top of the build tree: build/drape
+set_target_properties(drape PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

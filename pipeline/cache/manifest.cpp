@@ -1,0 +1,74 @@
+#include "pipeline/cache/manifest.h"
+
+#include <fstream>
+
+#include "pipeline/io/atomic_file.h"
+
+namespace drape {
+
+Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
+  const ClothModel& m = sim.model();
+  j_["format"] = "drape-cache-1";
+  j_["scene"] = {{"path", scene.path}, {"name", scene.name}, {"hash", scene.hash}};
+  j_["integrator"] = sim.integrator().name();
+  j_["step_s"] = sim.step_s();
+  j_["requested_step_s"] = scene.step_s;
+  j_["stable_step_bound_s"] = sim.stable_step_s();
+  j_["steps_per_frame"] = scene.steps_per_frame();
+  j_["frame_rate_hz"] = scene.frame_rate_hz;
+  j_["duration_s"] = scene.duration_s;
+  j_["frame_count"] = scene.frame_count();
+  j_["particles"] = m.num_particles;
+  j_["triangles"] = m.triangles.cols();
+  // the components that exist in this run, and nothing else
+  nlohmann::json links = nlohmann::json::object();
+  for (const LinkSet& s : m.links) links[s.family] = s.size();
+  nlohmann::json colliders = nlohmann::json::array();
+  for (const auto& c : sim.colliders()) colliders.push_back(c->name());
+  Index pins = 0;
+  for (std::uint8_t p : m.pinned) pins += p;
+  j_["components"] = {{"forces", sim.forces().names()},
+                      {"links", links},
+                      {"colliders", colliders},
+                      {"pinned_particles", pins}};
+  j_["status"] = "running";
+  j_["frames"] = nlohmann::json::array();
+}
+
+void Manifest::add_frame(std::int64_t index, const std::string& file, const FrameMetrics& m) {
+  j_["frames"].push_back({{"index", index},
+                          {"file", file},
+                          {"t_s", m.t_s},
+                          {"max_stretch_pct", m.stretch.max_pct},
+                          {"mean_stretch_pct", m.stretch.mean_pct},
+                          {"max_weft_stretch_pct", m.stretch.max_weft_pct},
+                          {"max_warp_stretch_pct", m.stretch.max_warp_pct},
+                          {"max_speed_m_s", m.max_speed_m_s},
+                          {"kinetic_energy_J", m.kinetic_J},
+                          {"potential_energy_J", m.potential_J},
+                          {"contacts", m.contacts}});
+}
+
+void Manifest::set_status(const std::string& status, const std::string& error) {
+  j_["status"] = status;
+  if (error.empty())
+    j_.erase("error");
+  else
+    j_["error"] = error;
+}
+
+void Manifest::write(const std::filesystem::path& path) const {
+  write_file_atomic(path, j_.dump(1) + "\n");
+}
+
+nlohmann::json read_manifest(const std::filesystem::path& path) {
+  std::ifstream in(path);
+  if (!in) throw std::runtime_error(path.string() + ": cannot open manifest");
+  try {
+    return nlohmann::json::parse(in);
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(path.string() + ": not a valid manifest: " + e.what());
+  }
+}
+
+}  // namespace drape

@@ -1,0 +1,155 @@
+#include "pipeline/cache/obj_cache.h"
+
+#include <charconv>
+#include <stdexcept>
+
+#include <Eigen/Geometry>
+#include <tiny_obj_loader.h>
+
+#include "pipeline/io/atomic_file.h"
+
+namespace drape {
+
+Matrix3X vertex_normals(const Matrix3X& x, const Eigen::Matrix<Index, 3, Eigen::Dynamic>& tri) {
+  Matrix3X n = Matrix3X::Zero(3, x.cols());
+  // the cross product of two edges is twice the area times the face normal
+  for (Index t = 0; t < tri.cols(); ++t) {
+    const Index a = tri(0, t), b = tri(1, t), c = tri(2, t);
+    const Vec3 area_n = (x.col(b) - x.col(a)).cross(x.col(c) - x.col(a));
+    n.col(a) += area_n;
+    n.col(b) += area_n;
+    n.col(c) += area_n;
+  }
+  for (Index p = 0; p < n.cols(); ++p) {
+    const Real len = n.col(p).norm();
+    if (len > 0) n.col(p) /= len;
+  }
+  return n;
+}
+
+namespace {
+
+// appends numbers with a fixed count of significant digits, locale-free
+class Appender {
+ public:
+  explicit Appender(std::string& out) : out_(out) {}
+  void text(const char* s) { out_ += s; }
+  void number(Real x, int digits) {
+    char buf[40];
+    const auto r = std::to_chars(buf, buf + sizeof buf, x, std::chars_format::general, digits);
+    out_.append(buf, r.ptr);
+  }
+  void integer(long long x) {
+    char buf[24];
+    const auto r = std::to_chars(buf, buf + sizeof buf, x);
+    out_.append(buf, r.ptr);
+  }
+
+ private:
+  std::string& out_;
+};
+
+}  // namespace
+
+std::string format_obj(const MeshFrame& f, const std::string& comment) {
+  std::string out;
+  out.reserve(static_cast<size_t>(f.positions_m.cols()) * 110 +
+              static_cast<size_t>(f.triangles.cols()) * 40 + 128);
+  Appender a(out);
+  a.text("# ");
+  a.text(comment.c_str());
+  a.text("\n");
+  const Index n = static_cast<Index>(f.positions_m.cols());
+  for (Index p = 0; p < n; ++p) {
+    a.text("v ");
+    for (int c = 0; c < 3; ++c) {
+      a.number(f.positions_m(c, p), 9);
+      a.text(c < 2 ? " " : "\n");
+    }
+  }
+  const bool has_n = f.normals.cols() == n, has_uv = f.uv_m.cols() == n;
+  for (Index p = 0; has_n && p < n; ++p) {
+    a.text("vn ");
+    for (int c = 0; c < 3; ++c) {
+      a.number(f.normals(c, p), 6);
+      a.text(c < 2 ? " " : "\n");
+    }
+  }
+  for (Index p = 0; has_uv && p < n; ++p) {
+    a.text("vt ");
+    a.number(f.uv_m(0, p), 9);
+    a.text(" ");
+    a.number(f.uv_m(1, p), 9);
+    a.text("\n");
+  }
+  for (Index t = 0; t < f.triangles.cols(); ++t) {
+    a.text("f");
+    for (int c = 0; c < 3; ++c) {
+      const long long k = f.triangles(c, t) + 1;
+      a.text(" ");
+      a.integer(k);
+      if (has_uv || has_n) {
+        a.text("/");
+        if (has_uv) a.integer(k);
+        if (has_n) {
+          a.text("/");
+          a.integer(k);
+        }
+      }
+    }
+    a.text("\n");
+  }
+  return out;
+}
+
+void write_obj_frame(const std::filesystem::path& path, const MeshFrame& frame,
+                     const std::string& comment) {
+  write_file_atomic(path, format_obj(frame, comment));
+}
+
+MeshFrame read_obj_frame(const std::filesystem::path& path) {
+  tinyobj::ObjReaderConfig config;
+  config.triangulate = false;
+  config.vertex_color = false;
+  tinyobj::ObjReader reader;
+  if (!reader.ParseFromFile(path.string(), config))
+    throw std::runtime_error(path.string() + ": cannot read OBJ: " + reader.Error());
+  const tinyobj::attrib_t& at = reader.GetAttrib();
+  const Index n = static_cast<Index>(at.vertices.size() / 3);
+  MeshFrame f;
+  f.positions_m.resize(3, n);
+  for (Index p = 0; p < n; ++p)
+    for (int c = 0; c < 3; ++c) f.positions_m(c, p) = at.vertices[static_cast<size_t>(3 * p + c)];
+  const bool has_n = at.normals.size() == static_cast<size_t>(3 * n) && n > 0;
+  const bool has_uv = at.texcoords.size() == static_cast<size_t>(2 * n) && n > 0;
+  f.normals.resize(3, has_n ? n : 0);
+  for (Index p = 0; has_n && p < n; ++p)
+    for (int c = 0; c < 3; ++c) f.normals(c, p) = at.normals[static_cast<size_t>(3 * p + c)];
+  f.uv_m.resize(2, has_uv ? n : 0);
+  for (Index p = 0; has_uv && p < n; ++p)
+    for (int c = 0; c < 2; ++c) f.uv_m(c, p) = at.texcoords[static_cast<size_t>(2 * p + c)];
+  // faces: triangles only, with one index per vertex for v, vt and vn
+  size_t tri_count = 0;
+  for (const tinyobj::shape_t& s : reader.GetShapes()) tri_count += s.mesh.num_face_vertices.size();
+  f.triangles.resize(3, static_cast<Index>(tri_count));
+  Index t = 0;
+  for (const tinyobj::shape_t& s : reader.GetShapes()) {
+    for (size_t face = 0; face < s.mesh.num_face_vertices.size(); ++face, ++t) {
+      if (s.mesh.num_face_vertices[face] != 3)
+        throw std::runtime_error(path.string() + ": face " + std::to_string(t + 1) +
+                                 " is not a triangle");
+      for (int c = 0; c < 3; ++c) {
+        const tinyobj::index_t& idx = s.mesh.indices[3 * face + static_cast<size_t>(c)];
+        if ((has_uv && idx.texcoord_index != idx.vertex_index) ||
+            (has_n && idx.normal_index != idx.vertex_index) || idx.vertex_index < 0 ||
+            idx.vertex_index >= n)
+          throw std::runtime_error(path.string() + ": face " + std::to_string(t + 1) +
+                                   " does not use one index for position, texture and normal");
+        f.triangles(c, t) = idx.vertex_index;
+      }
+    }
+  }
+  return f;
+}
+
+}  // namespace drape

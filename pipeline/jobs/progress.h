@@ -1,0 +1,30 @@
+// Progress lines on stderr for long stages: frames, simulated time, rate, ETA.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace drape {
+
+/// Prints at most one line every `interval_s` (rewritten in place on a terminal),
+/// nothing when quiet.
+class Progress {
+ public:
+  Progress(std::string stage, std::int64_t total_frames, bool quiet, double interval_s = 1.0);
+  /// Reports frame `done` of the total at simulated time t_s after `steps` steps.
+  void update(std::int64_t done, double t_s, std::int64_t steps);
+  /// Ends the line and prints the stage's one-line summary.
+  void finish(std::int64_t done, double t_s, std::int64_t steps);
+  double elapsed_s() const;
+
+ private:
+  std::string stage_;
+  std::int64_t total_;
+  bool quiet_, tty_;
+  double interval_s_;
+  std::chrono::steady_clock::time_point start_, last_;
+  bool printed_ = false;
+};
+
+}  // namespace drape

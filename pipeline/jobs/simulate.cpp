@@ -1,0 +1,85 @@
+#include "pipeline/jobs/simulate.h"
+
+#include <cstdio>
+#include <filesystem>
+
+#include "pipeline/cache/manifest.h"
+#include "pipeline/cache/obj_cache.h"
+#include "pipeline/io/atomic_file.h"
+#include "pipeline/jobs/progress.h"
+#include "pipeline/scene/build_simulation.h"
+
+namespace drape {
+
+namespace fs = std::filesystem;
+
+std::string output_dir_for(const SceneDesc& scene, const SimulateOptions& options) {
+  return options.output_dir.empty() ? scene.output_dir : options.output_dir;
+}
+
+namespace {
+
+std::string frame_file_name(std::int64_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "frame_%04lld.obj", static_cast<long long>(k));
+  return buf;
+}
+
+// empties the cache folder of an earlier run's frames, manifest and temporaries
+void clear_cache(const fs::path& cache) {
+  fs::create_directories(cache);
+  for (const auto& e : fs::directory_iterator(cache)) {
+    const std::string n = e.path().filename().string();
+    const bool frame = n.rfind("frame_", 0) == 0 && e.path().extension() == ".obj";
+    if (frame || n == "manifest.json") fs::remove(e.path());
+  }
+  remove_stale_temporaries(cache);
+}
+
+}  // namespace
+
+int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
+  std::unique_ptr<Simulator> sim = build_simulation(scene);
+  const fs::path cache = fs::path(output_dir_for(scene, options)) / "cache";
+  clear_cache(cache);
+  if (!options.quiet && sim->step_s() > sim->stable_step_s())
+    std::fprintf(stderr,
+                 "warning: step %.3g s exceeds the stable step bound %.3g s of these links; "
+                 "the run may diverge\n",
+                 sim->step_s(), sim->stable_step_s());
+
+  Manifest manifest(scene, *sim);
+  MeshFrame mesh;
+  mesh.uv_m = sim->model().rest_uv_m;
+  mesh.triangles = sim->model().triangles;
+  const std::int64_t frames = scene.frame_count(), steps = scene.steps_per_frame();
+  Progress progress("simulate " + scene.name, frames, options.quiet);
+  std::int64_t k = 0;
+  try {
+    for (k = 1; k <= frames; ++k) {
+      // step to the frame's time, check it, write it, record it
+      sim->advance(steps);
+      const FrameMetrics m = sim->measure_and_check();
+      mesh.positions_m = sim->state().x_m;
+      mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);
+      const std::string file = frame_file_name(k);
+      write_obj_frame(cache / file, mesh,
+                      "drape cache " + scene.name + " frame " + std::to_string(k));
+      manifest.add_frame(k, file, m);
+      manifest.write(cache / "manifest.json");
+      progress.update(k, sim->state().t_s, sim->step_count());
+    }
+  } catch (const DivergenceError& e) {
+    manifest.set_status("diverged", e.what());
+    manifest.write(cache / "manifest.json");
+    std::fprintf(stderr, "%s: %s\n%lld frames written so far are kept in %s\n",
+                 scene.path.c_str(), e.what(), static_cast<long long>(k - 1), cache.c_str());
+    return kExitDiverged;
+  }
+  manifest.set_status("complete");
+  manifest.write(cache / "manifest.json");
+  progress.finish(frames, sim->state().t_s, sim->step_count());
+  return kExitOk;
+}
+
+}  // namespace drape

@@ -1,0 +1,61 @@
+#include "pipeline/scene/build_simulation.h"
+
+#include <Eigen/Geometry>
+
+#include "sim/forces/air_drag.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+
+namespace drape {
+
+namespace {
+
+// the energy a healthy run can never gain: every particle falling across the scene's box
+Real energy_budget_J(const SceneDesc& scene, const ClothModel& model) {
+  Eigen::AlignedBox<Real, 3> box;
+  for (Index p = 0; p < model.num_particles; ++p) box.extend(model.rest_position_m.col(p));
+  for (const ColliderDesc& c : scene.colliders) {
+    if (c.type == "sphere") {
+      box.extend(c.center_m + Vec3::Constant(c.radius_m));
+      box.extend(c.center_m - Vec3::Constant(c.radius_m));
+    } else {
+      box.extend(c.point_m);
+    }
+  }
+  const Real g = scene.gravity_m_s2 ? scene.gravity_m_s2->norm() : 0;
+  return model.mass_kg.sum() * g * box.diagonal().norm() + 1.0;
+}
+
+}  // namespace
+
+std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
+  ClothBuilder builder;
+  builder.add_sheet(scene.sheet);
+  ClothModel model = builder.finalize();
+
+  // forces: one spring force per link family present, then the external fields
+  ForceSet forces;
+  for (size_t k = 0; k < model.links.size(); ++k)
+    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), model.links[k].family));
+  if (scene.gravity_m_s2) forces.add(std::make_unique<GravityForce>(*scene.gravity_m_s2));
+  if (scene.air_drag_N_s_per_m3)
+    forces.add(std::make_unique<AirDragForce>(*scene.air_drag_N_s_per_m3));
+
+  // colliders, in the order the scene lists them
+  std::vector<std::unique_ptr<Collider>> colliders;
+  for (const ColliderDesc& c : scene.colliders) {
+    if (c.type == "sphere")
+      colliders.push_back(std::make_unique<SphereCollider>(c.center_m, c.radius_m, c.offset_m, c.friction));
+    else
+      colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
+  }
+
+  DivergenceLimits limits;
+  limits.max_strain = scene.max_strain;
+  limits.max_energy_growth_J = energy_budget_J(scene, model);
+  return std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
+                                     make_integrator(scene.integrator), scene.effective_step_s(),
+                                     limits);
+}
+
+}  // namespace drape

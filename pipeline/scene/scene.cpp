@@ -1,0 +1,415 @@
+#include "pipeline/scene/scene.h"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <toml++/toml.h>
+
+#include "sim/integrators/integrator.h"
+
+namespace drape {
+
+SceneError::SceneError(std::string file_, int line_, std::string key_, std::string message_)
+    : std::runtime_error(file_ + (line_ > 0 ? ":" + std::to_string(line_) : std::string()) +
+                         ": " + (key_.empty() ? std::string() : key_ + ": ") + message_),
+      file(std::move(file_)),
+      line(line_),
+      key(std::move(key_)),
+      message(std::move(message_)) {}
+
+namespace {
+
+enum class Range { any, positive, non_negative };
+
+std::string type_name(const toml::node& n) {
+  switch (n.type()) {
+    case toml::node_type::table: return "a table";
+    case toml::node_type::array: return "an array";
+    case toml::node_type::string: return "a string";
+    case toml::node_type::integer: return "an integer";
+    case toml::node_type::floating_point: return "a floating-point number";
+    case toml::node_type::boolean: return "a boolean";
+    default: return "a date or time";
+  }
+}
+
+std::string join(const std::vector<std::string>& items) {
+  std::string out;
+  for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
+  return out;
+}
+
+std::string fmt(Real x) {
+  std::ostringstream s;
+  s << x;
+  return s.str();
+}
+
+// Reads the keys of one table; every key asked for becomes known, and finish() rejects
+// the rest, listing the known ones.
+class TableReader {
+ public:
+  TableReader(const toml::table& table, std::string prefix, const std::string& file)
+      : table_(table), prefix_(std::move(prefix)), file_(file) {}
+
+  std::string key_name(const std::string& key) const {
+    return prefix_.empty() ? key : prefix_ + "." + key;
+  }
+
+  [[noreturn]] void fail(const std::string& key, const toml::node* at,
+                         const std::string& message) const {
+    const int line = at ? static_cast<int>(at->source().begin.line)
+                        : static_cast<int>(table_.source().begin.line);
+    throw SceneError(file_, line, key_name(key), message);
+  }
+
+  const toml::node* find(const std::string& key) {
+    known_.push_back(key);
+    return table_.get(key);
+  }
+
+  Real number(const std::string& key, std::optional<Real> fallback, Range range,
+              const char* unit) {
+    const toml::node* n = find(key);
+    const std::string what = expected(range, unit);
+    if (n == nullptr) {
+      if (fallback) return *fallback;
+      fail(key, nullptr, "missing required key; expected " + what);
+    }
+    if (!n->is_number()) fail(key, n, "expected " + what + ", got " + type_name(*n));
+    const Real x = n->is_integer() ? Real(*n->value<std::int64_t>()) : *n->value<double>();
+    check_range(key, n, x, range, what);
+    return x;
+  }
+
+  std::int64_t integer(const std::string& key, std::optional<std::int64_t> fallback,
+                       std::int64_t min_value, std::int64_t max_value) {
+    const toml::node* n = find(key);
+    const std::string what =
+        "an integer from " + std::to_string(min_value) + " to " + std::to_string(max_value);
+    if (n == nullptr) {
+      if (fallback) return *fallback;
+      fail(key, nullptr, "missing required key; expected " + what);
+    }
+    if (!n->is_integer()) fail(key, n, "expected " + what + ", got " + type_name(*n));
+    const std::int64_t x = *n->value<std::int64_t>();
+    if (x < min_value || x > max_value) fail(key, n, "expected " + what + ", got " + std::to_string(x));
+    return x;
+  }
+
+  std::optional<Vec3> vec3(const std::string& key, const char* unit) {
+    const toml::node* n = find(key);
+    if (n == nullptr) return std::nullopt;
+    const std::string what = std::string("an array of 3 numbers (") + unit + ")";
+    const toml::array* a = n->as_array();
+    if (a == nullptr || a->size() != 3)
+      fail(key, n, "expected " + what + ", got " +
+                       (a ? "an array of " + std::to_string(a->size()) : type_name(*n)));
+    Vec3 out;
+    for (size_t c = 0; c < 3; ++c) {
+      const toml::node& e = (*a)[c];
+      if (!e.is_number()) fail(key, &e, "expected " + what + ", got " + type_name(e) + " inside");
+      out[static_cast<Index>(c)] = e.is_integer() ? Real(*e.value<std::int64_t>()) : *e.value<double>();
+      if (!std::isfinite(out[static_cast<Index>(c)])) fail(key, &e, "expected finite numbers");
+    }
+    return out;
+  }
+
+  std::optional<std::string> string(const std::string& key) {
+    const toml::node* n = find(key);
+    if (n == nullptr) return std::nullopt;
+    if (!n->is_string()) fail(key, n, "expected a string, got " + type_name(*n));
+    return *n->value<std::string>();
+  }
+
+  // each element of a string array, checked against the allowed values
+  std::vector<std::string> choices(const std::string& key, const std::vector<std::string>& allowed) {
+    std::vector<std::string> out;
+    const toml::node* n = find(key);
+    if (n == nullptr) return out;
+    const std::string what = "an array of strings from: " + join(allowed);
+    const toml::array* a = n->as_array();
+    if (a == nullptr) fail(key, n, "expected " + what + ", got " + type_name(*n));
+    for (const toml::node& e : *a) {
+      const std::optional<std::string> s = e.value<std::string>();
+      if (!e.is_string()) fail(key, &e, "expected " + what + ", got " + type_name(e) + " inside");
+      if (std::find(allowed.begin(), allowed.end(), *s) == allowed.end())
+        fail(key, &e, "expected " + what + ", got '" + *s + "'");
+      out.push_back(*s);
+    }
+    return out;
+  }
+
+  const toml::table* table(const std::string& key, bool required) {
+    const toml::node* n = find(key);
+    if (n == nullptr) {
+      if (required) fail(key, nullptr, "missing required table [" + key_name(key) + "]");
+      return nullptr;
+    }
+    if (!n->is_table()) fail(key, n, "expected a table, got " + type_name(*n));
+    return n->as_table();
+  }
+
+  // rejects every key that no getter asked for
+  void finish() const {
+    for (auto&& [k, node] : table_) {
+      const std::string key(k.str());
+      if (std::find(known_.begin(), known_.end(), key) == known_.end())
+        fail(key, &node, "unknown key; known keys here: " + join(known_));
+    }
+  }
+
+  const std::string& file() const { return file_; }
+
+ private:
+  static std::string expected(Range range, const char* unit) {
+    const std::string u = std::string(" (") + unit + ")";
+    switch (range) {
+      case Range::positive: return "a positive number" + u;
+      case Range::non_negative: return "a non-negative number" + u;
+      default: return "a number" + u;
+    }
+  }
+
+  void check_range(const std::string& key, const toml::node* n, Real x, Range range,
+                   const std::string& what) const {
+    const bool ok = std::isfinite(x) && (range == Range::any ||
+                                         (range == Range::positive && x > 0) ||
+                                         (range == Range::non_negative && x >= 0));
+    if (!ok) fail(key, n, "expected " + what + ", got " + fmt(x));
+  }
+
+  const toml::table& table_;
+  std::string prefix_;
+  const std::string& file_;
+  std::vector<std::string> known_;
+};
+
+// [cloth]: a rectangular sheet, its size, resolution and placement
+void read_cloth(TableReader& r, SceneDesc& s) {
+  SheetSpec& sh = s.sheet;
+  sh.name = r.string("name").value_or("sheet");
+  sh.width_m = r.number("width_m", std::nullopt, Range::positive, "m");
+  sh.height_m = r.number("height_m", std::nullopt, Range::positive, "m");
+  sh.count_u = static_cast<Index>(r.integer("particles_weft", std::nullopt, 2, 4096));
+  sh.count_v = static_cast<Index>(r.integer("particles_warp", std::nullopt, 2, 4096));
+  sh.center_m = r.vec3("center_m", "m").value_or(Vec3::Zero());
+  s.rotation_deg = r.vec3("rotation_deg", "degrees about x, y, z").value_or(Vec3::Zero());
+  sh.rotation = rotation_from_degrees(s.rotation_deg);
+  r.finish();
+}
+
+// [fabric]: density and the spring constants of the three link families
+void read_fabric(TableReader& r, Fabric& f) {
+  f.density_kg_m2 = r.number("density_kg_m2", std::nullopt, Range::positive, "kg/m^2");
+  f.stretch_N_per_m = r.number("stretch_N_per_m", std::nullopt, Range::positive, "N/m");
+  f.shear_N_per_m = r.number("shear_N_per_m", std::nullopt, Range::non_negative, "N/m");
+  f.bend_N_per_m = r.number("bend_N_per_m", std::nullopt, Range::non_negative, "N/m");
+  f.damping_N_s_per_m = r.number("damping_N_s_per_m", 0.0, Range::non_negative, "N.s/m");
+  r.finish();
+}
+
+// [pins]: corners, whole edges, grid nodes and flat particle indices
+void read_pins(TableReader& r, SheetSpec& sh) {
+  const Index nu = sh.count_u, nv = sh.count_v;
+  for (const std::string& c : r.choices("corners", {"bottom_left", "bottom_right", "top_left", "top_right"})) {
+    const Index u = (c == "bottom_right" || c == "top_right") ? nu - 1 : 0;
+    const Index v = (c == "top_left" || c == "top_right") ? nv - 1 : 0;
+    sh.pins.push_back({u, v});
+  }
+  for (const std::string& e : r.choices("edges", {"bottom", "top", "left", "right"})) {
+    if (e == "bottom" || e == "top")
+      for (Index u = 0; u < nu; ++u) sh.pins.push_back({u, e == "top" ? nv - 1 : 0});
+    else
+      for (Index v = 0; v < nv; ++v) sh.pins.push_back({e == "right" ? nu - 1 : 0, v});
+  }
+  if (const toml::node* n = r.find("nodes")) {
+    const std::string what = "an array of [column, row] pairs with column < " +
+                             std::to_string(nu) + " and row < " + std::to_string(nv);
+    const toml::array* a = n->as_array();
+    if (a == nullptr) r.fail("nodes", n, "expected " + what + ", got " + type_name(*n));
+    for (const toml::node& e : *a) {
+      const toml::array* pair = e.as_array();
+      if (pair == nullptr || pair->size() != 2 || !(*pair)[0].is_integer() || !(*pair)[1].is_integer())
+        r.fail("nodes", &e, "expected " + what);
+      const std::int64_t u = *(*pair)[0].value<std::int64_t>(), v = *(*pair)[1].value<std::int64_t>();
+      if (u < 0 || u >= nu || v < 0 || v >= nv)
+        r.fail("nodes", &e, "expected " + what + ", got [" + std::to_string(u) + ", " + std::to_string(v) + "]");
+      sh.pins.push_back({static_cast<Index>(u), static_cast<Index>(v)});
+    }
+  }
+  if (const toml::node* n = r.find("indices")) {
+    const std::string what = "an array of particle indices from 0 to " + std::to_string(nu * nv - 1);
+    const toml::array* a = n->as_array();
+    if (a == nullptr) r.fail("indices", n, "expected " + what + ", got " + type_name(*n));
+    for (const toml::node& e : *a) {
+      if (!e.is_integer()) r.fail("indices", &e, "expected " + what + ", got " + type_name(e) + " inside");
+      const std::int64_t p = *e.value<std::int64_t>();
+      if (p < 0 || p >= std::int64_t(nu) * nv)
+        r.fail("indices", &e, "expected " + what + ", got " + std::to_string(p));
+      sh.pins.push_back({static_cast<Index>(p % nu), static_cast<Index>(p / nu)});
+    }
+  }
+  r.finish();
+}
+
+// [forces]: which external forces exist
+void read_forces(TableReader& r, SceneDesc& s) {
+  s.gravity_m_s2 = r.vec3("gravity_m_s2", "m/s^2");
+  if (r.find("air_drag_N_s_per_m3") != nullptr)
+    s.air_drag_N_s_per_m3 = r.number("air_drag_N_s_per_m3", std::nullopt, Range::non_negative, "N.s/m^3");
+  r.finish();
+}
+
+// one [[colliders]] entry; its type decides which keys it takes
+ColliderDesc read_collider(TableReader& r) {
+  ColliderDesc c;
+  const std::optional<std::string> type = r.string("type");
+  if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\" or \"plane\"");
+  c.type = *type;
+  if (c.type == "sphere") {
+    const std::optional<Vec3> center = r.vec3("center_m", "m");
+    if (!center) r.fail("center_m", nullptr, "missing required key; expected an array of 3 numbers (m)");
+    c.center_m = *center;
+    c.radius_m = r.number("radius_m", std::nullopt, Range::positive, "m");
+  } else if (c.type == "plane") {
+    c.point_m = r.vec3("point_m", "m").value_or(Vec3::Zero());
+    c.normal = r.vec3("normal", "direction, any length").value_or(Vec3::UnitY());
+    if (c.normal.norm() == 0) r.fail("normal", r.find("normal"), "expected a non-zero vector");
+  } else {
+    r.fail("type", r.find("type"), "expected \"sphere\" or \"plane\", got \"" + c.type + "\"");
+  }
+  c.friction = r.number("friction", 0.0, Range::non_negative, "Coulomb coefficient, dimensionless");
+  c.offset_m = r.number("offset_m", 0.002, Range::non_negative, "m");
+  r.finish();
+  return c;
+}
+
+// [simulation]: integrator, step, duration, frame rate, divergence limit
+void read_simulation(TableReader& r, SceneDesc& s) {
+  s.integrator = r.string("integrator").value_or("leapfrog");
+  const std::vector<std::string> names = integrator_names();
+  if (std::find(names.begin(), names.end(), s.integrator) == names.end())
+    r.fail("integrator", r.find("integrator"),
+           "expected one of: " + join(names) + ", got \"" + s.integrator + "\"");
+  s.step_s = r.number("step_s", std::nullopt, Range::positive, "s");
+  s.duration_s = r.number("duration_s", std::nullopt, Range::positive, "s");
+  s.frame_rate_hz = r.number("frame_rate_hz", 24.0, Range::positive, "frames per second");
+  s.max_strain = r.number("max_strain", 1.0, Range::positive, "strain, 1 = 100 %");
+  const Real frames = s.duration_s * s.frame_rate_hz;
+  if (frames < 0.5 || std::abs(frames - std::round(frames)) > 1e-6 * std::max(Real(1), frames))
+    r.fail("duration_s", r.find("duration_s"),
+           "expected a whole number (>= 1) of frames at " + fmt(s.frame_rate_hz) +
+               " frames per second, got " + fmt(frames) + " frames");
+  if (s.step_s > 1 / s.frame_rate_hz)
+    r.fail("step_s", r.find("step_s"),
+           "expected a step no longer than one frame (" + fmt(1 / s.frame_rate_hz) + " s)");
+  r.finish();
+}
+
+std::string scene_name(const std::string& path) {
+  namespace fs = std::filesystem;
+  fs::path dir = fs::path(path).parent_path();
+  if (dir.empty() || dir.filename().empty() || dir.filename() == "." || dir.filename() == "..")
+    dir = fs::weakly_canonical(fs::absolute(fs::path(path))).parent_path();
+  return dir.filename().string();
+}
+
+}  // namespace
+
+std::string fnv1a64_hex(const std::string& bytes) {
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  for (unsigned char c : bytes) {
+    h ^= c;
+    h *= 0x100000001b3ull;
+  }
+  char buf[17];
+  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
+  return buf;
+}
+
+SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
+  toml::table root;
+  try {
+    root = toml::parse(text, path);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(path, static_cast<int>(e.source().begin.line), "",
+                     "TOML syntax error: " + std::string(e.description()));
+  }
+  SceneDesc s;
+  s.path = path;
+  s.name = scene_name(path);
+  s.hash = "fnv1a64:" + fnv1a64_hex(text);
+  TableReader top(root, "", path);
+  // the cloth first: pins need its resolution
+  {
+    TableReader r(*top.table("cloth", true), "cloth", path);
+    read_cloth(r, s);
+  }
+  {
+    TableReader r(*top.table("fabric", true), "fabric", path);
+    read_fabric(r, s.sheet.fabric);
+  }
+  if (const toml::table* t = top.table("pins", false)) {
+    TableReader r(*t, "pins", path);
+    read_pins(r, s.sheet);
+  }
+  if (const toml::table* t = top.table("forces", false)) {
+    TableReader r(*t, "forces", path);
+    read_forces(r, s);
+  }
+  if (const toml::node* n = top.find("colliders")) {
+    const toml::array* a = n->as_array();
+    if (a == nullptr || !a->is_array_of_tables())
+      top.fail("colliders", n, "expected an array of tables ([[colliders]]), got " + type_name(*n));
+    for (size_t k = 0; k < a->size(); ++k) {
+      TableReader r(*(*a)[k].as_table(), "colliders[" + std::to_string(k) + "]", path);
+      s.colliders.push_back(read_collider(r));
+    }
+  }
+  {
+    TableReader r(*top.table("simulation", true), "simulation", path);
+    read_simulation(r, s);
+  }
+  s.output_dir = "output/" + s.name;
+  if (const toml::table* t = top.table("output", false)) {
+    TableReader r(*t, "output", path);
+    if (std::optional<std::string> folder = r.string("folder")) {
+      if (folder->empty()) r.fail("folder", r.find("folder"), "expected a non-empty path");
+      s.output_dir = *folder;
+    }
+    r.finish();
+  }
+  top.finish();
+  return s;
+}
+
+SceneDesc parse_scene_file(const std::string& path) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (!fs::is_regular_file(path, ec))
+    throw SceneError(path, 0, "", fs::exists(path, ec) ? "not a regular file" : "file not found");
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw SceneError(path, 0, "", "cannot be opened for reading");
+  std::ostringstream text;
+  text << in.rdbuf();
+  return parse_scene_text(text.str(), path);
+}
+
+std::int64_t SceneDesc::frame_count() const {
+  return static_cast<std::int64_t>(std::llround(duration_s * frame_rate_hz));
+}
+
+std::int64_t SceneDesc::steps_per_frame() const {
+  const Real frame_s = 1 / frame_rate_hz;
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(frame_s / step_s - 1e-9)));
+}
+
+Real SceneDesc::effective_step_s() const {
+  return 1 / (frame_rate_hz * Real(steps_per_frame()));
+}
+
+}  // namespace drape

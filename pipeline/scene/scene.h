@@ -1,0 +1,62 @@
+// SceneDesc: everything a scene file says, validated; parse_scene_file() reads one.
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "pipeline/scene/scene_error.h"
+#include "sim/build/cloth_builder.h"
+
+namespace drape {
+
+/// A collider as the scene describes it. type "sphere" uses center_m and radius_m;
+/// type "plane" uses point_m and normal.
+struct ColliderDesc {
+  std::string type;
+  Vec3 center_m = Vec3::Zero();
+  Real radius_m = 0;
+  Vec3 point_m = Vec3::Zero();
+  Vec3 normal = Vec3::UnitY();
+  Real friction = 0;          ///< Coulomb friction coefficient, dimensionless
+  Real offset_m = 0;          ///< distance kept between the surface and the particles, m
+};
+
+/// A parsed and validated scene. Keys, units and defaults: scenes/README.md.
+struct SceneDesc {
+  std::string path;           ///< the scene file as given
+  std::string name;           ///< the scene's folder name
+  std::string hash;           ///< "fnv1a64:<16 hex digits>" of the file's bytes
+  SheetSpec sheet;            ///< the cloth, its fabric and its pins
+  Vec3 rotation_deg = Vec3::Zero();
+  std::optional<Vec3> gravity_m_s2;          ///< absent: no gravity
+  std::optional<Real> air_drag_N_s_per_m3;   ///< absent: no air drag
+  std::vector<ColliderDesc> colliders;
+  std::string integrator = "leapfrog";
+  Real step_s = 1e-4;
+  Real duration_s = 4;
+  Real frame_rate_hz = 24;
+  Real max_strain = 1.0;      ///< divergence limit on stretch-link strain (1 = 100 %)
+  std::string output_dir;     ///< where results go: output/<name> unless the scene says
+
+  /// Number of frames written: round(duration_s * frame_rate_hz).
+  std::int64_t frame_count() const;
+  /// Steps per frame: the smallest count whose step does not exceed step_s.
+  std::int64_t steps_per_frame() const;
+  /// The step actually taken, 1 / (frame_rate_hz * steps_per_frame()), s.
+  Real effective_step_s() const;
+};
+
+/// Reads and validates a scene file. Throws SceneError naming the file, the line (when
+/// known), the key and what was expected, for a missing file, TOML syntax errors,
+/// unknown keys, wrong types and out-of-range values. Writes nothing.
+SceneDesc parse_scene_file(const std::string& path);
+
+/// Same, from text already read; `path` is used for messages, the name and the hash.
+SceneDesc parse_scene_text(const std::string& text, const std::string& path);
+
+/// 64-bit FNV-1a hash of bytes, as 16 lowercase hex digits.
+std::string fnv1a64_hex(const std::string& bytes);
+
+}  // namespace drape

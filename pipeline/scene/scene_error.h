@@ -1,0 +1,19 @@
+// SceneError: an input error that names the file, the line and the key.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+namespace drape {
+
+/// Printed as `file:line: key: message` (without `line:` when it is unknown, 0).
+class SceneError : public std::runtime_error {
+ public:
+  SceneError(std::string file, int line, std::string key, std::string message);
+  const std::string file;
+  const int line;
+  const std::string key;
+  const std::string message;
+};
+
+}  // namespace drape

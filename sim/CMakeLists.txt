@@ -1,0 +1,15 @@
+# drape_sim: the particle cloth model; depends on Eigen only (no GL, no file formats).
+add_library(drape_sim
+  build/cloth_builder.cpp
+  collision/analytic_colliders.cpp
+  core/diagnostics.cpp
+  forces/air_drag.cpp
+  forces/gravity.cpp
+  forces/spring_force.cpp
+  integrators/leapfrog.cpp
+  integrators/registry.cpp
+  mesh/grid.cpp
+  simulator.cpp
+)
+target_include_directories(drape_sim PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drape_sim PUBLIC Eigen3::Eigen)

@@ -1,0 +1,38 @@
+#include "sim/collision/collider.h"
+
+namespace drape {
+
+Index SphereCollider::resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+                              std::vector<std::uint8_t>& in_contact) const {
+  const Real shell = r_ + offset_;
+  Index count = 0;
+  for (Index p = 0; p < model.num_particles; ++p) {
+    if (model.pinned[static_cast<size_t>(p)]) continue;
+    const Vec3 d = x.col(p) - c_;
+    const Real dist2 = d.squaredNorm();
+    if (dist2 >= shell * shell) continue;
+    // outward normal; a particle exactly at the centre leaves upwards (+y)
+    const Real dist = std::sqrt(dist2);
+    const Vec3 n = dist > 0 ? Vec3(d / dist) : Vec3::UnitY();
+    respond_to_contact(n, shell - dist, mu_, x.col(p), v.col(p));
+    in_contact[static_cast<size_t>(p)] = 1;
+    ++count;
+  }
+  return count;
+}
+
+Index PlaneCollider::resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+                             std::vector<std::uint8_t>& in_contact) const {
+  Index count = 0;
+  for (Index p = 0; p < model.num_particles; ++p) {
+    if (model.pinned[static_cast<size_t>(p)]) continue;
+    const Real s = (x.col(p) - p_).dot(n_);
+    if (s >= offset_) continue;
+    respond_to_contact(n_, offset_ - s, mu_, x.col(p), v.col(p));
+    in_contact[static_cast<size_t>(p)] = 1;
+    ++count;
+  }
+  return count;
+}
+
+}  // namespace drape

@@ -1,0 +1,67 @@
+// Collider interface and the shared contact response.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/core/cloth_model.h"
+
+namespace drape {
+
+/// Contact response at one particle (SEED_NOTES section 4, "response"): move it by
+/// `push_m` along the unit outward normal n, remove the inward normal velocity, and
+/// apply Coulomb friction: the tangential speed drops by mu times the removed normal
+/// speed, never below zero (static friction when it would). x in m, v in m/s.
+inline void respond_to_contact(const Vec3& n, Real push_m, Real mu, Eigen::Ref<Vec3> x,
+                               Eigen::Ref<Vec3> v) {
+  x += push_m * n;
+  const Real vn = v.dot(n);
+  if (vn >= 0) return;
+  const Vec3 vt = v - vn * n;
+  const Real speed_t = vt.norm();
+  const Real drop = -mu * vn;
+  v = (speed_t > drop) ? Vec3(vt * (1 - drop / speed_t)) : Vec3::Zero();
+}
+
+/// Contract: resolve() finds the free particles closer to the surface than the
+/// collider's offset (or inside it), moves each to the offset along the surface normal
+/// with respond_to_contact(), sets in_contact[p] = 1 for each, and returns how many
+/// it touched. Pinned particles are left alone.
+class Collider {
+ public:
+  virtual ~Collider() = default;
+  virtual std::string name() const = 0;
+  virtual Index resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+                        std::vector<std::uint8_t>& in_contact) const = 0;
+};
+
+/// A rigid sphere: centre (m), radius (m), contact offset (m), friction coefficient.
+class SphereCollider final : public Collider {
+ public:
+  SphereCollider(const Vec3& center_m, Real radius_m, Real offset_m, Real friction)
+      : c_(center_m), r_(radius_m), offset_(offset_m), mu_(friction) {}
+  std::string name() const override { return "sphere"; }
+  Index resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+                std::vector<std::uint8_t>& in_contact) const override;
+
+ private:
+  Vec3 c_;
+  Real r_, offset_, mu_;
+};
+
+/// A rigid half-space {y : (y - point) . normal <= 0} bounded by an infinite plane.
+class PlaneCollider final : public Collider {
+ public:
+  /// normal need not be unit length; it points out of the solid side.
+  PlaneCollider(const Vec3& point_m, const Vec3& normal, Real offset_m, Real friction)
+      : p_(point_m), n_(normal.normalized()), offset_(offset_m), mu_(friction) {}
+  std::string name() const override { return "plane"; }
+  Index resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+                std::vector<std::uint8_t>& in_contact) const override;
+
+ private:
+  Vec3 p_, n_;
+  Real offset_, mu_;
+};
+
+}  // namespace drape

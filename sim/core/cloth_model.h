@@ -1,0 +1,58 @@
+// ClothModel: the read-only description of a cloth, fixed after ClothBuilder::finalize().
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/core/types.h"
+
+namespace drape {
+
+/// One family of two-particle links (stretch, shear or bend), as structure of arrays.
+/// Link k joins particles i[k] and j[k].
+struct LinkSet {
+  std::string family;                    ///< "stretch", "shear" or "bend"
+  std::vector<Index> i;                  ///< first particle of each link
+  std::vector<Index> j;                  ///< second particle of each link
+  std::vector<Real> rest_length_m;       ///< rest length of each link, m
+  std::vector<Real> stiffness_N_per_m;   ///< spring constant of each link, N/m
+  std::vector<Real> damping_N_s_per_m;   ///< dashpot coefficient along each link, N.s/m
+  /// Direction of each link in the rest layout: 0 = along weft (u), 1 = along warp (v),
+  /// 2 = oblique. Used by the stretch metrics.
+  std::vector<std::uint8_t> axis;
+
+  Index size() const { return static_cast<Index>(i.size()); }
+};
+
+/// A rectangular panel of particles on a grid of count_u x count_v nodes.
+/// Particle (a, b) has index first + a + count_u * b.
+struct PanelRange {
+  std::string name;
+  Index first = 0;    ///< index of particle (0, 0)
+  Index count_u = 0;  ///< nodes along the weft (columns)
+  Index count_v = 0;  ///< nodes along the warp (rows)
+};
+
+/// The model: masses, pins, links, rest layout and render topology of all particles.
+struct ClothModel {
+  Index num_particles = 0;
+  VectorX mass_kg;              ///< #N particle masses, kg
+  VectorX inv_mass_per_kg;      ///< #N inverse masses, 0 for pinned particles
+  VectorX area_m2;              ///< #N area each particle represents, m^2
+  std::vector<std::uint8_t> pinned;  ///< #N 1 where the particle is held fixed
+  Matrix3X rest_position_m;     ///< 3 x N positions at the start
+  Eigen::Matrix<Real, 2, Eigen::Dynamic> rest_uv_m;  ///< 2 x N rest-layout coordinates, m
+  std::vector<LinkSet> links;   ///< one entry per link family that exists
+  std::vector<PanelRange> panels;
+  /// Triangles for output, 3 x T particle indices, counter-clockwise seen from +normal.
+  Eigen::Matrix<Index, 3, Eigen::Dynamic> triangles;
+
+  /// The link family with this name, or nullptr.
+  const LinkSet* find_links(const std::string& family) const {
+    for (const LinkSet& s : links)
+      if (s.family == family) return &s;
+    return nullptr;
+  }
+};
+
+}  // namespace drape

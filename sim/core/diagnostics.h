@@ -1,0 +1,49 @@
+// Diagnostics: per-frame metrics, the stable step bound and divergence errors.
+#pragma once
+
+#include <stdexcept>
+#include <string>
+
+#include "sim/core/cloth_model.h"
+#include "sim/core/cloth_state.h"
+
+namespace drape {
+
+/// Stretch of the stretch links (SEED_NOTES section 6: growth of particle distances over
+/// the rest state), in percent. Compressed links count as 0 stretch.
+struct StretchMetrics {
+  Real max_pct = 0;       ///< largest strain of any stretch link, %
+  Real mean_pct = 0;      ///< mean of max(strain, 0) over stretch links, %
+  Real max_weft_pct = 0;  ///< largest strain of links along the weft (horizontal), %
+  Real max_warp_pct = 0;  ///< largest strain of links along the warp (vertical), %
+};
+
+/// Stretch metrics of state x (3 x N, m). All zero if the model has no stretch links.
+StretchMetrics measure_stretch(const ClothModel& model, const Matrix3X& x);
+
+/// Largest particle speed, m/s.
+Real max_speed(const Matrix3X& v);
+
+/// Kinetic energy sum m |v|^2 / 2 of the free particles, J.
+Real kinetic_energy(const ClothModel& model, const Matrix3X& v);
+
+/// True if every position and velocity is finite.
+bool all_finite(const ClothState& s);
+
+/// Upper bound on the highest angular frequency of the linearised link network
+/// (Gershgorin, PHYSICS_NOTES "Integrators"): omega_max^2 <= max_i (2/m_i) sum_j k_ij,
+/// with the dashpots' rate gamma_max = max_i (2/m_i) sum_j c_ij. The returned step,
+/// 2 / (omega_max + gamma_max) in s, keeps leapfrog (stable for omega h < 2) stable.
+/// Infinite when no free particle has links.
+Real stable_step_bound(const ClothModel& model);
+
+/// Thrown when a run diverges: carries the step, the time and a step that would be stable.
+class DivergenceError : public std::runtime_error {
+ public:
+  DivergenceError(const std::string& what, std::int64_t step, Real t_s, Real h_s,
+                  Real h_stable_s);
+  std::int64_t step;
+  Real t_s, h_s, h_stable_s;
+};
+
+}  // namespace drape

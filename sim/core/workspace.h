@@ -1,0 +1,29 @@
+// Workspace: every buffer a step needs, sized once from the model.
+#pragma once
+
+#include <vector>
+
+#include "sim/core/cloth_model.h"
+
+namespace drape {
+
+/// Scratch for one simulation. resize() allocates; the step loop only reuses.
+struct Workspace {
+  Matrix3X force_N;        ///< 3 x N force accumulator
+  Matrix3X accel_m_s2;     ///< 3 x N accelerations
+  Matrix3X accel_prev_m_s2;  ///< 3 x N accelerations of the previous step (leapfrog predictor)
+  Matrix3X v_pred_m_s;     ///< 3 x N predicted velocities for velocity-dependent forces
+  std::vector<std::uint8_t> in_contact;  ///< #N 1 where a particle touched a collider this step
+  bool accel_prev_valid = false;
+
+  void resize(Index n) {
+    force_N.setZero(3, n);
+    accel_m_s2.setZero(3, n);
+    accel_prev_m_s2.setZero(3, n);
+    v_pred_m_s.setZero(3, n);
+    in_contact.assign(static_cast<size_t>(n), 0);
+    accel_prev_valid = false;
+  }
+};
+
+}  // namespace drape

@@ -1,0 +1,57 @@
+// Force interface and ForceSet: the sum of every force a scene asks for.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/core/cloth_model.h"
+
+namespace drape {
+
+/// Contract: add_force() adds this force (N) at positions x (m) and velocities v (m/s)
+/// into f (3 x N), never overwriting it; potential_energy() returns the energy (J) whose
+/// negative gradient is the conservative part of the force (0 for purely dissipative
+/// forces). Implicit integrators will add a Jacobian call beside these two.
+class Force {
+ public:
+  virtual ~Force() = default;
+  virtual std::string name() const = 0;
+  virtual void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+                         Matrix3X& f) const = 0;
+  virtual Real potential_energy(const ClothModel& model, const Matrix3X& x) const = 0;
+};
+
+/// The forces of one simulation, summed in the order they were added (which fixes
+/// the floating-point result, so reruns are bit-identical).
+class ForceSet {
+ public:
+  void add(std::unique_ptr<Force> force) { forces_.push_back(std::move(force)); }
+
+  /// f = sum of all forces at (x, v); f must already be 3 x N.
+  void compute(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+               Matrix3X& f) const {
+    f.setZero();
+    for (const auto& force : forces_) force->add_force(model, x, v, f);
+  }
+
+  /// Sum of the potential energies, J.
+  Real potential_energy(const ClothModel& model, const Matrix3X& x) const {
+    Real e = 0;
+    for (const auto& force : forces_) e += force->potential_energy(model, x);
+    return e;
+  }
+
+  std::vector<std::string> names() const {
+    std::vector<std::string> out;
+    for (const auto& force : forces_) out.push_back(force->name());
+    return out;
+  }
+
+  bool empty() const { return forces_.empty(); }
+
+ private:
+  std::vector<std::unique_ptr<Force>> forces_;
+};
+
+}  // namespace drape

@@ -1,0 +1,21 @@
+// Gravity: a uniform acceleration field acting on every particle's mass.
+#pragma once
+
+#include "sim/forces/force.h"
+
+namespace drape {
+
+/// f_i += m_i g; potential energy -sum_i m_i g . x_i (J).
+class GravityForce final : public Force {
+ public:
+  explicit GravityForce(const Vec3& g_m_s2) : g_(g_m_s2) {}
+  std::string name() const override { return "gravity"; }
+  void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+                 Matrix3X& f) const override;
+  Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+
+ private:
+  Vec3 g_;
+};
+
+}  // namespace drape

@@ -1,0 +1,24 @@
+// SpringForce: the links of one family (stretch, shear or bend) as springs with dashpots.
+#pragma once
+
+#include "sim/forces/force.h"
+
+namespace drape {
+
+/// Applies spring_force_on_i() to every link of model.links[link_set_index].
+class SpringForce final : public Force {
+ public:
+  /// link_set_index: which model.links entry; family: its name, for reports.
+  SpringForce(Index link_set_index, std::string family)
+      : set_(link_set_index), family_(std::move(family)) {}
+  std::string name() const override;
+  void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+                 Matrix3X& f) const override;
+  Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+
+ private:
+  Index set_;
+  std::string family_;
+};
+
+}  // namespace drape

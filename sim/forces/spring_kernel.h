@@ -1,0 +1,31 @@
+// Pure kernels of a linear spring with a dashpot along its axis.
+#pragma once
+
+#include <cmath>
+
+#include "sim/core/types.h"
+
+namespace drape {
+
+/// Force on particle i of a Hooke spring with a dashpot between particles i and j.
+/// With d = xj - xi, l = |d|, n = d / l (Provot 1995, eq. 2, with damping along n):
+///   f_i = [k (l - L) + c (vj - vi) . n] n,   f_j = -f_i.
+/// xi, xj in m; vi, vj in m/s; L in m; k in N/m; c in N.s/m. Returns N; zero if l = 0.
+inline Vec3 spring_force_on_i(const Vec3& xi, const Vec3& xj, const Vec3& vi,
+                              const Vec3& vj, Real rest_m, Real k_N_per_m,
+                              Real c_N_s_per_m) {
+  const Vec3 d = xj - xi;
+  const Real l = d.norm();
+  if (l <= Real(0)) return Vec3::Zero();
+  const Vec3 n = d / l;
+  const Real tension = k_N_per_m * (l - rest_m) + c_N_s_per_m * n.dot(vj - vi);
+  return tension * n;
+}
+
+/// Elastic energy k (l - L)^2 / 2 of the same spring, J.
+inline Real spring_energy(const Vec3& xi, const Vec3& xj, Real rest_m, Real k_N_per_m) {
+  const Real stretch = (xj - xi).norm() - rest_m;
+  return Real(0.5) * k_N_per_m * stretch * stretch;
+}
+
+}  // namespace drape

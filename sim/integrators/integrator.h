@@ -1,0 +1,48 @@
+// Integrator interface: advances a ClothState by one step of the equations of motion
+// M x'' = F(x, x', t) (SEED_NOTES section 3).
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "sim/core/cloth_state.h"
+#include "sim/core/workspace.h"
+#include "sim/forces/force.h"
+
+namespace drape {
+
+/// Outcome of one step: fixed-step methods always accept and keep h; adaptive methods
+/// may reject a step (state unchanged) and propose the next step size.
+struct StepResult {
+  bool accepted = true;
+  Real h_next_s = 0;          ///< step size to use next, s
+  Real error_estimate = 0;    ///< method's local error estimate (0 if it has none)
+};
+
+/// Contract: step() advances `state` by h seconds under `forces`, using only buffers in
+/// `ws` (sized by Workspace::resize), so it never allocates. Pinned particles
+/// (inv_mass 0) do not move. A method may carry values from one step to the next in
+/// `ws` (leapfrog's previous acceleration); clear ws.accel_prev_valid when the state is
+/// replaced by one that does not follow from the previous step.
+class Integrator {
+ public:
+  virtual ~Integrator() = default;
+  virtual std::string name() const = 0;
+  /// Order of accuracy of the method on smooth problems.
+  virtual int order() const = 0;
+  virtual StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
+                          Real h_s, Workspace& ws) const = 0;
+};
+
+/// Computes accelerations a = M^-1 F(x, v) into ws.accel_m_s2 (0 for pinned particles).
+void compute_accelerations(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
+                           const Matrix3X& v, Workspace& ws);
+
+/// Makes an integrator by name; throws std::invalid_argument listing the known names.
+std::unique_ptr<Integrator> make_integrator(const std::string& name);
+
+/// Names make_integrator() accepts, for tests, benchmarks and error messages.
+std::vector<std::string> integrator_names();
+
+}  // namespace drape

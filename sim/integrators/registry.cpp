@@ -1,0 +1,24 @@
+// The one place that maps integrator names to implementations.
+#include <stdexcept>
+
+#include "sim/integrators/integrator.h"
+#include "sim/integrators/leapfrog.h"
+
+namespace drape {
+
+void compute_accelerations(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
+                           const Matrix3X& v, Workspace& ws) {
+  forces.compute(model, x, v, ws.force_N);
+  ws.accel_m_s2.noalias() = ws.force_N * model.inv_mass_per_kg.asDiagonal();
+}
+
+std::vector<std::string> integrator_names() { return {"leapfrog"}; }
+
+std::unique_ptr<Integrator> make_integrator(const std::string& name) {
+  if (name == "leapfrog") return std::make_unique<Leapfrog>();
+  std::string known;
+  for (const std::string& n : integrator_names()) known += (known.empty() ? "" : ", ") + n;
+  throw std::invalid_argument("unknown integrator '" + name + "' (known: " + known + ")");
+}
+
+}  // namespace drape

@@ -1,0 +1,34 @@
+// Rectangular particle grids: the 12-neighbour links and the render triangles.
+#pragma once
+
+#include <vector>
+
+#include "sim/core/types.h"
+
+namespace drape {
+
+/// One link of a grid: particles a and b, and its axis (0 weft/u, 1 warp/v, 2 oblique).
+struct GridLink {
+  Index a, b;
+  std::uint8_t axis;
+};
+
+/// The links of a count_u x count_v grid whose particle (u, v) has index
+/// first + u + count_u * v. Each undirected link appears once, so an interior particle
+/// has 4 stretch (u +-1, v +-1), 4 shear (diagonals) and 4 bend (u +-2, v +-2) partners
+/// (Provot 1995; SEED_NOTES section 1); edge particles have fewer.
+struct GridLinks {
+  std::vector<GridLink> stretch;
+  std::vector<GridLink> shear;
+  std::vector<GridLink> bend;
+};
+
+/// Builds the three link families of the grid. count_u, count_v >= 2.
+GridLinks grid_links(Index first, Index count_u, Index count_v);
+
+/// Two triangles per grid cell, counter-clockwise seen from the side the rest layout's
+/// +u x +v points to. Returns 3 x (2 (count_u-1) (count_v-1)) particle indices.
+Eigen::Matrix<Index, 3, Eigen::Dynamic> grid_triangles(Index first, Index count_u,
+                                                       Index count_v);
+
+}  // namespace drape

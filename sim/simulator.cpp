@@ -1,0 +1,71 @@
+#include "sim/simulator.h"
+
+#include <algorithm>
+#include <cstdio>
+
+#include "sim/core/check.h"
+
+namespace drape {
+
+Simulator::Simulator(ClothModel model, ForceSet forces,
+                     std::vector<std::unique_ptr<Collider>> colliders,
+                     std::unique_ptr<Integrator> integrator, Real step_s,
+                     DivergenceLimits limits)
+    : model_(std::move(model)),
+      forces_(std::move(forces)),
+      colliders_(std::move(colliders)),
+      integrator_(std::move(integrator)),
+      h_(step_s),
+      limits_(limits) {
+  DRAPE_CHECK(integrator_ != nullptr && h_ > 0);
+  h_stable_ = stable_step_bound(model_);
+  state_.t_s = 0;
+  state_.x_m = model_.rest_position_m;
+  state_.v_m_per_s.setZero(3, model_.num_particles);
+  ws_.resize(model_.num_particles);
+  energy0_J_ = kinetic_energy(model_, state_.v_m_per_s) +
+               forces_.potential_energy(model_, state_.x_m);
+}
+
+Index Simulator::resolve_contacts() {
+  std::fill(ws_.in_contact.begin(), ws_.in_contact.end(), std::uint8_t(0));
+  for (const auto& c : colliders_) c->resolve(model_, state_.x_m, state_.v_m_per_s, ws_.in_contact);
+  return static_cast<Index>(std::count(ws_.in_contact.begin(), ws_.in_contact.end(), 1));
+}
+
+void Simulator::advance(std::int64_t steps) {
+  for (std::int64_t s = 0; s < steps; ++s) {
+    // integrate, then resolve contact (only when the scene has colliders)
+    integrator_->step(model_, forces_, state_, h_, ws_);
+    ++steps_;
+    if (!colliders_.empty()) contacts_ = resolve_contacts();
+    if (!all_finite(state_))
+      throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
+                            h_stable_);
+  }
+}
+
+FrameMetrics Simulator::measure_and_check() const {
+  FrameMetrics m;
+  m.t_s = state_.t_s;
+  m.stretch = measure_stretch(model_, state_.x_m);
+  m.max_speed_m_s = max_speed(state_.v_m_per_s);
+  m.kinetic_J = kinetic_energy(model_, state_.v_m_per_s);
+  m.potential_J = forces_.potential_energy(model_, state_.x_m);
+  m.contacts = contacts_;
+  char what[256];
+  if (m.stretch.max_pct > 100 * limits_.max_strain) {
+    std::snprintf(what, sizeof what, "a stretch link is strained %.3g %% (limit %.3g %%)",
+                  m.stretch.max_pct, 100 * limits_.max_strain);
+    throw DivergenceError(what, steps_, state_.t_s, h_, h_stable_);
+  }
+  const Real growth = m.kinetic_J + m.potential_J - energy0_J_;
+  if (growth > limits_.max_energy_growth_J) {
+    std::snprintf(what, sizeof what, "total energy grew by %.3g J (limit %.3g J)", growth,
+                  limits_.max_energy_growth_J);
+    throw DivergenceError(what, steps_, state_.t_s, h_, h_stable_);
+  }
+  return m;
+}
+
+}  // namespace drape

@@ -1,0 +1,77 @@
+// Simulator: one cloth model, its forces, colliders and integrator, stepped in time.
+#pragma once
+
+#include <cstdint>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "sim/collision/collider.h"
+#include "sim/core/diagnostics.h"
+#include "sim/core/workspace.h"
+#include "sim/integrators/integrator.h"
+
+namespace drape {
+
+/// When a run counts as diverged (besides any NaN or Inf, which always does).
+struct DivergenceLimits {
+  /// Stretch-link strain beyond any fabric (1 = 100 %).
+  Real max_strain = 1.0;
+  /// Growth of total energy (kinetic + potential) over its start value, J. With fixed
+  /// pins and static colliders nothing feeds energy in, so growth means instability.
+  Real max_energy_growth_J = std::numeric_limits<Real>::infinity();
+};
+
+/// What a frame reports: its time, stretch, speed, energies and contacts.
+struct FrameMetrics {
+  Real t_s = 0;
+  StretchMetrics stretch;
+  Real max_speed_m_s = 0;
+  Real kinetic_J = 0;
+  Real potential_J = 0;
+  Index contacts = 0;  ///< particles touching a collider in the last step
+};
+
+class Simulator {
+ public:
+  /// Takes ownership of everything; the state starts at rest at the model's rest layout.
+  Simulator(ClothModel model, ForceSet forces, std::vector<std::unique_ptr<Collider>> colliders,
+            std::unique_ptr<Integrator> integrator, Real step_s, DivergenceLimits limits);
+
+  /// Advances `steps` steps of step_s(). Throws DivergenceError as soon as a state is
+  /// not finite. Allocates nothing.
+  void advance(std::int64_t steps);
+
+  /// Measures the current state and throws DivergenceError if it breaks the limits.
+  FrameMetrics measure_and_check() const;
+
+  const ClothModel& model() const { return model_; }
+  const ClothState& state() const { return state_; }
+  /// The state, for tests and scenes that set initial velocities before the first step.
+  ClothState& mutable_state() { return state_; }
+  const ForceSet& forces() const { return forces_; }
+  const Integrator& integrator() const { return *integrator_; }
+  const std::vector<std::unique_ptr<Collider>>& colliders() const { return colliders_; }
+  Real step_s() const { return h_; }
+  Real stable_step_s() const { return h_stable_; }
+  std::int64_t step_count() const { return steps_; }
+  Index contacts_last_step() const { return contacts_; }
+
+ private:
+  Index resolve_contacts();
+
+  ClothModel model_;
+  ForceSet forces_;
+  std::vector<std::unique_ptr<Collider>> colliders_;
+  std::unique_ptr<Integrator> integrator_;
+  Real h_;
+  Real h_stable_;
+  DivergenceLimits limits_;
+  ClothState state_;
+  Workspace ws_;
+  Real energy0_J_ = 0;
+  std::int64_t steps_ = 0;
+  Index contacts_ = 0;
+};
+
+}  // namespace drape
