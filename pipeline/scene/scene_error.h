@@ -10,10 +10,10 @@ namespace drape {
 class SceneError : public std::runtime_error {
  public:
   SceneError(std::string file, int line, std::string key, std::string message);
-  const std::string file;
-  const int line;
-  const std::string key;
-  const std::string message;
+  std::string file;
+  int line;
+  std::string key;
+  std::string message;
 };
 
 }  // namespace drape

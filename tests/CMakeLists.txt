@@ -1,0 +1,38 @@
+# Tests (GoogleTest through CTest) and, with DRAPE_BUILD_BENCHMARKS, the benchmarks.
+if(DRAPE_BUILD_TESTS)
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+
+  add_library(drape_test_support STATIC support/test_support.cpp)
+  target_include_directories(drape_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+  target_link_libraries(drape_test_support PUBLIC drape_pipeline GTest::gtest)
+  target_compile_definitions(drape_test_support PUBLIC
+    DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    DRAPE_EXE="$<TARGET_FILE:drape>")
+
+  # one executable per area; each test case is its own CTest test
+  function(drape_test name)
+    add_executable(${name} ${ARGN})
+    target_link_libraries(${name} PRIVATE drape_test_support GTest::gtest_main)
+    add_dependencies(${name} drape)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 300)
+  endfunction()
+
+  drape_test(sim_tests
+    sim/test_cloth_builder.cpp
+    sim/test_contact.cpp
+    sim/test_diagnostics.cpp
+    sim/test_forces.cpp
+    sim/test_leapfrog.cpp)
+  # counts heap allocations with a replaced operator new, so it gets its own program
+  drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
+  drape_test(pipeline_tests
+    pipeline/test_obj_cache.cpp
+    pipeline/test_scene_errors.cpp
+    pipeline/test_simulate.cpp)
+  drape_test(scene_tests scenes/test_bundled_scenes.cpp)
+endif()
+
+if(DRAPE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()

@@ -1,0 +1,178 @@
+// Bad scene files: each kind of error names the file, the line, the key and what was expected.
+#include <gtest/gtest.h>
+
+#include "pipeline/scene/scene.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+using test::replace_once;
+using test::small_scene_text;
+
+const char* kPath = "scenes/bad/scene.toml";
+
+// the line of the first occurrence of `needle` in text, 1-based
+int line_of(const std::string& text, const std::string& needle) {
+  const size_t at = text.find(needle);
+  return 1 + static_cast<int>(std::count(text.begin(), text.begin() + static_cast<long>(at), '\n'));
+}
+
+SceneError parse_error(const std::string& text) {
+  try {
+    parse_scene_text(text, kPath);
+  } catch (const SceneError& e) {
+    return e;
+  }
+  ADD_FAILURE() << "the scene was accepted";
+  return SceneError("", 0, "", "");
+}
+
+void expect_mentions(const SceneError& e, const std::vector<std::string>& parts) {
+  const std::string msg = e.what();
+  EXPECT_EQ(msg.rfind(kPath, 0), 0u) << msg;
+  for (const std::string& p : parts) EXPECT_NE(msg.find(p), std::string::npos) << "'" << p << "' not in: " << msg;
+}
+
+TEST(SceneErrors, TheSmallSceneIsValid) {
+  const SceneDesc s = parse_scene_text(small_scene_text(), kPath);
+  EXPECT_EQ(s.name, "bad");
+  EXPECT_EQ(s.frame_count(), 6);
+  EXPECT_EQ(s.sheet.pins.size(), 2u);
+  EXPECT_TRUE(s.gravity_m_s2.has_value());
+  EXPECT_FALSE(s.air_drag_N_s_per_m3.has_value());
+  EXPECT_EQ(s.output_dir, "output/bad");
+}
+
+TEST(SceneErrors, UnknownKeyIsNamedWithItsLineAndTheKnownKeys) {
+  const std::string text = replace_once(small_scene_text(), "height_m = 0.4", "height_m = 0.4\nhieght_m = 0.4");
+  const SceneError e = parse_error(text);
+  EXPECT_EQ(e.key, "cloth.hieght_m");
+  EXPECT_EQ(e.line, line_of(text, "hieght_m"));
+  expect_mentions(e, {":" + std::to_string(e.line) + ": cloth.hieght_m: unknown key", "width_m", "particles_warp"});
+}
+
+TEST(SceneErrors, UnknownTableIsNamed) {
+  const SceneError e = parse_error(small_scene_text() + "\n[wind]\nspeed_m_s = 3.0\n");
+  EXPECT_EQ(e.key, "wind");
+  expect_mentions(e, {"unknown key", "simulation"});
+}
+
+TEST(SceneErrors, WrongTypeNamesTheKeyAndTheTypes) {
+  const std::string text = replace_once(small_scene_text(), "width_m = 0.5", "width_m = \"half a metre\"");
+  const SceneError e = parse_error(text);
+  EXPECT_EQ(e.key, "cloth.width_m");
+  EXPECT_EQ(e.line, line_of(text, "width_m"));
+  expect_mentions(e, {"expected a positive number (m)", "got a string"});
+}
+
+TEST(SceneErrors, WrongTypeInsideAnArray) {
+  const SceneError e = parse_error(replace_once(small_scene_text(), "[0.0, 1.0, 0.0]", "[0.0, \"up\", 0.0]"));
+  EXPECT_EQ(e.key, "cloth.center_m");
+  expect_mentions(e, {"array of 3 numbers", "string"});
+}
+
+TEST(SceneErrors, NegativeMassIsRejected) {
+  const std::string text = replace_once(small_scene_text(), "density_kg_m2 = 0.15", "density_kg_m2 = -0.2");
+  const SceneError e = parse_error(text);
+  EXPECT_EQ(e.key, "fabric.density_kg_m2");
+  EXPECT_EQ(e.line, line_of(text, "density_kg_m2"));
+  expect_mentions(e, {"fabric.density_kg_m2: expected a positive number (kg/m^2), got -0.2"});
+}
+
+TEST(SceneErrors, ZeroSizeIsRejected) {
+  const SceneError e = parse_error(replace_once(small_scene_text(), "height_m = 0.4", "height_m = 0"));
+  EXPECT_EQ(e.key, "cloth.height_m");
+  expect_mentions(e, {"expected a positive number (m), got 0"});
+}
+
+TEST(SceneErrors, TooFewParticlesIsRejected) {
+  const SceneError e = parse_error(replace_once(small_scene_text(), "particles_weft = 6", "particles_weft = 1"));
+  EXPECT_EQ(e.key, "cloth.particles_weft");
+  expect_mentions(e, {"an integer from 2", "got 1"});
+}
+
+TEST(SceneErrors, MissingRequiredKeyAndTable) {
+  SceneError e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4\n", ""));
+  EXPECT_EQ(e.key, "simulation.step_s");
+  expect_mentions(e, {"missing required key", "positive number (s)"});
+  e = parse_error(replace_once(small_scene_text(), "[fabric]", "[fabric_typo]"));
+  EXPECT_TRUE(e.key == "fabric" || e.key == "fabric_typo") << e.what();
+}
+
+TEST(SceneErrors, MissingFileIsNamed) {
+  try {
+    parse_scene_file("scenes/does_not_exist/scene.toml");
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_EQ(std::string(e.what()), "scenes/does_not_exist/scene.toml: file not found");
+  }
+}
+
+TEST(SceneErrors, SyntaxErrorNamesTheLine) {
+  const std::string text = replace_once(small_scene_text(), "bend_N_per_m = 10.0", "bend_N_per_m = = 10.0");
+  const SceneError e = parse_error(text);
+  EXPECT_EQ(e.line, line_of(text, "bend_N_per_m"));
+  expect_mentions(e, {"TOML syntax error"});
+}
+
+TEST(SceneErrors, PinsOutsideTheSheetAndUnknownCorners) {
+  SceneError e = parse_error(replace_once(small_scene_text(), "[pins]", "[pins]\nnodes = [[6, 0]]"));
+  EXPECT_EQ(e.key, "pins.nodes");
+  expect_mentions(e, {"column < 6", "got [6, 0]"});
+  e = parse_error(replace_once(small_scene_text(), "[pins]", "[pins]\nindices = [30]"));
+  EXPECT_EQ(e.key, "pins.indices");
+  expect_mentions(e, {"from 0 to 29", "got 30"});
+  e = parse_error(replace_once(small_scene_text(), "\"top_right\"", "\"top_middle\""));
+  EXPECT_EQ(e.key, "pins.corners");
+  expect_mentions(e, {"top_left", "got 'top_middle'"});
+}
+
+TEST(SceneErrors, ColliderErrors) {
+  const std::string base = small_scene_text() + "\n[[colliders]]\n";
+  SceneError e = parse_error(base + "type = \"cube\"\n");
+  EXPECT_EQ(e.key, "colliders[0].type");
+  expect_mentions(e, {"\"sphere\" or \"plane\"", "cube"});
+  e = parse_error(base + "type = \"sphere\"\ncenter_m = [0, 0, 0]\nradius_m = -1.0\n");
+  EXPECT_EQ(e.key, "colliders[0].radius_m");
+  e = parse_error(base + "type = \"plane\"\nnormal = [0, 0, 0]\n");
+  EXPECT_EQ(e.key, "colliders[0].normal");
+  e = parse_error(base + "type = \"plane\"\nradius_m = 1.0\n");
+  EXPECT_EQ(e.key, "colliders[0].radius_m");
+  expect_mentions(e, {"unknown key", "point_m", "normal"});
+  e = parse_error(base + "type = \"plane\"\nfriction = -0.1\n");
+  EXPECT_EQ(e.key, "colliders[0].friction");
+}
+
+TEST(SceneErrors, SimulationErrors) {
+  SceneError e = parse_error(replace_once(small_scene_text(), "\"leapfrog\"", "\"verlet\""));
+  EXPECT_EQ(e.key, "simulation.integrator");
+  expect_mentions(e, {"expected one of: leapfrog", "verlet"});
+  e = parse_error(replace_once(small_scene_text(), "duration_s = 0.25", "duration_s = 0.26"));
+  EXPECT_EQ(e.key, "simulation.duration_s");
+  expect_mentions(e, {"whole number"});
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 0.1"));
+  EXPECT_EQ(e.key, "simulation.step_s");
+  e = parse_error(replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]", "gravity_m_s2 = [0.0, -9.81]"));
+  EXPECT_EQ(e.key, "forces.gravity_m_s2");
+  expect_mentions(e, {"array of 3 numbers (m/s^2)", "got an array of 2"});
+}
+
+// the command: a bad scene exits 2 with the message and writes nothing
+TEST(SceneErrors, CommandExitsTwoAndWritesNothing) {
+  test::TempDir dir;
+  const auto scene = test::write_scene(dir.path(), "broken",
+                                       replace_once(small_scene_text(), "density_kg_m2 = 0.15", "density_kg_m2 = -0.2"));
+  const test::CommandResult r = test::run_drape("simulate broken/scene.toml", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("broken/scene.toml:"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("fabric.density_kg_m2"), std::string::npos) << r.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "output")) << "something was written";
+  const test::CommandResult missing = test::run_drape("simulate nowhere/scene.toml", dir.path());
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.output.find("nowhere/scene.toml: file not found"), std::string::npos) << missing.output;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "output"));
+}
+
+}  // namespace
+}  // namespace drape

@@ -1,0 +1,141 @@
+// The simulate stage end to end: frames, manifest, determinism, divergence.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pipeline/cache/manifest.h"
+#include "pipeline/cache/obj_cache.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+namespace fs = std::filesystem;
+using test::replace_once;
+using test::small_scene_text;
+
+TEST(Simulate, WritesOneFrameEveryFrameIntervalAndAManifest) {
+  test::TempDir dir;
+  test::write_scene(dir.path(), "small", small_scene_text());
+  const test::CommandResult r = test::run_drape("simulate small/scene.toml --quiet", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_EQ(r.output, "") << "--quiet printed something";
+  const fs::path cache = dir.path() / "output" / "small" / "cache";
+  const nlohmann::json m = read_manifest(cache / "manifest.json");
+  EXPECT_EQ(m["status"], "complete");
+  EXPECT_EQ(m["scene"]["name"], "small");
+  EXPECT_EQ(m["scene"]["hash"].get<std::string>().rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(m["integrator"], "leapfrog");
+  ASSERT_EQ(m["frames"].size(), 6u);
+  for (int k = 1; k <= 6; ++k) {
+    const nlohmann::json& f = m["frames"][static_cast<size_t>(k - 1)];
+    char name[32];
+    std::snprintf(name, sizeof name, "frame_%04d.obj", k);
+    EXPECT_EQ(f["file"], name);
+    EXPECT_NEAR(f["t_s"].get<double>(), k / 24.0, 1e-12);
+    const MeshFrame frame = read_obj_frame(cache / name);
+    EXPECT_EQ(frame.positions_m.cols(), 30);
+    EXPECT_EQ(frame.normals.cols(), 30);
+    EXPECT_EQ(frame.triangles.cols(), 2 * 5 * 4);
+    // texture coordinates are the rest layout in metres
+    EXPECT_NEAR(frame.uv_m(0, 29), 0.5, 1e-12);
+    EXPECT_NEAR(frame.uv_m(1, 29), 0.4, 1e-12);
+  }
+  EXPECT_FALSE(fs::exists(cache / "frame_0007.obj"));
+  EXPECT_FALSE(fs::exists(cache / "frame_0000.obj"));
+}
+
+TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
+  test::TempDir dir;
+  test::write_scene(dir.path(), "bare", small_scene_text());
+  std::string with = replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]",
+                                  "gravity_m_s2 = [0.0, -9.81, 0.0]\nair_drag_N_s_per_m3 = 0.2");
+  with += "\n[[colliders]]\ntype = \"plane\"\npoint_m = [0.0, 0.82, 0.0]\n";
+  test::write_scene(dir.path(), "full", with);
+  ASSERT_EQ(test::run_drape("simulate bare/scene.toml -q", dir.path()).exit_code, 0);
+  ASSERT_EQ(test::run_drape("simulate full/scene.toml -q", dir.path()).exit_code, 0);
+  const nlohmann::json bare = read_manifest(dir.path() / "output/bare/cache/manifest.json");
+  const nlohmann::json full = read_manifest(dir.path() / "output/full/cache/manifest.json");
+  EXPECT_EQ(bare["components"]["forces"],
+            nlohmann::json({"stretch_springs", "shear_springs", "bend_springs", "gravity"}));
+  EXPECT_EQ(bare["components"]["colliders"], nlohmann::json::array());
+  EXPECT_EQ(bare["components"]["pinned_particles"], 2);
+  EXPECT_EQ(full["components"]["forces"].back(), "air_drag");
+  EXPECT_EQ(full["components"]["colliders"], nlohmann::json({"plane"}));
+  for (const auto& f : bare["frames"]) EXPECT_EQ(f["contacts"], 0);
+  // the sheet's bottom row starts at 0.8 m, under the plane at 0.82 m: it is held on it
+  EXPECT_GE(full["frames"].back()["contacts"].get<int>(), 6);
+}
+
+TEST(Simulate, SameSceneTwiceGivesByteIdenticalCaches) {
+  test::TempDir dir;
+  std::string text = replace_once(small_scene_text(), "duration_s = 0.25", "duration_s = 0.5");
+  text += "\n[[colliders]]\ntype = \"sphere\"\ncenter_m = [0.0, 0.7, 0.1]\nradius_m = 0.15\nfriction = 0.3\n";
+  test::write_scene(dir.path(), "twice", text);
+  ASSERT_EQ(test::run_drape("simulate twice/scene.toml -q -o run_a", dir.path()).exit_code, 0);
+  ASSERT_EQ(test::run_drape("simulate twice/scene.toml -q -o run_b", dir.path()).exit_code, 0);
+  int files = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "run_a" / "cache")) {
+    const fs::path other = dir.path() / "run_b" / "cache" / e.path().filename();
+    ASSERT_TRUE(fs::exists(other)) << other;
+    EXPECT_EQ(test::read_text(e.path()), test::read_text(other)) << e.path().filename();
+    ++files;
+  }
+  EXPECT_EQ(files, 13);  // 12 frames and the manifest
+}
+
+TEST(Simulate, DivergenceStopsWithStepTimeAndStableStepAndKeepsFrames) {
+  // stiff links, a step past the stability limit: a NaN or a huge strain soon after frame 1
+  test::TempDir dir;
+  std::string text = replace_once(small_scene_text(), "stretch_N_per_m = 1000.0", "stretch_N_per_m = 200000.0");
+  text = replace_once(text, "duration_s = 0.25", "duration_s = 2.0");
+  text = replace_once(text, "step_s = 2.0e-4", "step_s = 1.0e-4");
+  test::write_scene(dir.path(), "unstable", text);
+  const test::CommandResult r = test::run_drape("simulate unstable/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("diverged at step"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("would be stable"), std::string::npos) << r.output;
+  const fs::path cache = dir.path() / "output/unstable/cache";
+  const nlohmann::json m = read_manifest(cache / "manifest.json");
+  EXPECT_EQ(m["status"], "diverged");
+  EXPECT_NE(m["error"].get<std::string>().find("diverged at step"), std::string::npos);
+  // every frame listed is on disk and complete; nothing else is
+  int on_disk = 0;
+  for (const auto& e : fs::directory_iterator(cache)) on_disk += e.path().extension() == ".obj";
+  EXPECT_EQ(on_disk, static_cast<int>(m["frames"].size()));
+  EXPECT_LT(m["frames"].size(), 48u);
+  for (const auto& f : m["frames"]) EXPECT_EQ(read_obj_frame(cache / f["file"].get<std::string>()).positions_m.cols(), 30);
+}
+
+TEST(Simulate, RerunReplacesTheOldCache) {
+  test::TempDir dir;
+  const fs::path scene = test::write_scene(dir.path(), "shrink",
+                                           replace_once(small_scene_text(), "duration_s = 0.25", "duration_s = 0.5"));
+  ASSERT_EQ(test::run_drape("simulate shrink/scene.toml -q", dir.path()).exit_code, 0);
+  std::ofstream(dir.path() / "output/shrink/cache/frame_0003.obj.123.tmp") << "half a fr";
+  test::write_scene(dir.path(), "shrink", small_scene_text());
+  ASSERT_EQ(test::run_drape("simulate shrink/scene.toml -q", dir.path()).exit_code, 0);
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir.path() / "output/shrink/cache")) {
+    (void)e;
+    ++entries;
+  }
+  EXPECT_EQ(entries, 7);  // 6 frames and the manifest: no stale frame 7..12, no .tmp
+}
+
+TEST(Command, HelpDescribesEverySubcommandAndOption) {
+  test::TempDir dir;
+  const test::CommandResult top = test::run_drape("--help", dir.path());
+  EXPECT_EQ(top.exit_code, 0);
+  for (const char* s : {"simulate", "run", "check", "--version"})
+    EXPECT_NE(top.output.find(s), std::string::npos) << s;
+  const test::CommandResult sim = test::run_drape("simulate --help", dir.path());
+  EXPECT_EQ(sim.exit_code, 0);
+  for (const char* s : {"scene", "--output", "--quiet"}) EXPECT_NE(sim.output.find(s), std::string::npos) << s;
+  EXPECT_EQ(test::run_drape("--version", dir.path()).output.rfind("drape ", 0), 0u);
+  EXPECT_EQ(test::run_drape("simulate", dir.path()).exit_code, 2);  // the scene is required
+  EXPECT_EQ(test::run_drape("frobnicate x", dir.path()).exit_code, 2);
+}
+
+}  // namespace
+}  // namespace drape

@@ -1,0 +1,117 @@
+// Contact with the analytic sphere and plane: no penetration, Coulomb friction.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "sim/build/cloth_builder.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+#include "sim/simulator.h"
+
+namespace drape {
+namespace {
+
+const Vec3 kG(0, -9.81, 0);
+
+// a flat 0.6 m square sheet of 16 x 16 particles centred at `center`
+std::unique_ptr<Simulator> flat_sheet(const Vec3& center,
+                                      std::vector<std::unique_ptr<Collider>> colliders) {
+  SheetSpec s;
+  s.width_m = 0.6;
+  s.height_m = 0.6;
+  s.count_u = 16;
+  s.count_v = 16;
+  s.center_m = center;
+  s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+  s.fabric = Fabric{0.15, 800, 80, 8, 0.005};
+  ClothBuilder b;
+  b.add_sheet(s);
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  for (size_t k = 0; k < m.links.size(); ++k)
+    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), m.links[k].family));
+  forces.add(std::make_unique<GravityForce>(kG));
+  return std::make_unique<Simulator>(std::move(m), std::move(forces), std::move(colliders),
+                                     make_integrator("leapfrog"), 1e-4, DivergenceLimits{});
+}
+
+TEST(Contact, SheetOnPlaneNeverGoesBelowIt) {
+  const Real offset = 0.002;
+  std::vector<std::unique_ptr<Collider>> c;
+  c.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3(0, 2, 0), offset, 0.5));
+  auto sim = flat_sheet(Vec3(0, 0.05, 0), std::move(c));
+  Real lowest = 1;
+  // 1 s: falls 5 cm (0.1 s), lands, settles; check after every step
+  for (int n = 0; n < 10000; ++n) {
+    sim->advance(1);
+    lowest = std::min(lowest, sim->state().x_m.row(1).minCoeff());
+  }
+  EXPECT_GE(lowest, offset - 1e-12);
+  // it rests on the plane: every particle at the offset, nearly still, all in contact
+  EXPECT_NEAR(sim->state().x_m.row(1).maxCoeff(), offset, 1e-4);
+  EXPECT_EQ(sim->contacts_last_step(), sim->model().num_particles);
+  EXPECT_LT(max_speed(sim->state().v_m_per_s), 1e-2);
+}
+
+TEST(Contact, SheetDroppedOnSphereEndsOutsideIt) {
+  const Vec3 center(0, 0.5, 0);
+  const Real r = 0.2, offset = 0.003;
+  std::vector<std::unique_ptr<Collider>> c;
+  c.push_back(std::make_unique<SphereCollider>(center, r, offset, 0.4));
+  auto sim = flat_sheet(center + Vec3(0, r + 0.03, 0), std::move(c));
+  Real closest = 1;
+  for (int n = 0; n < 15000; ++n) {
+    sim->advance(1);
+    if (n % 100 == 0)
+      closest = std::min(closest, (sim->state().x_m.colwise() - center).colwise().norm().minCoeff());
+  }
+  const Matrix3X& x = sim->state().x_m;
+  const Real end_closest = (x.colwise() - center).colwise().norm().minCoeff();
+  EXPECT_GE(end_closest, r);
+  EXPECT_GE(closest, r);
+  // the sheet lies on the sphere: particles rest on the shell at the offset, on its top
+  EXPECT_GT(sim->contacts_last_step(), 10);
+  EXPECT_NEAR(end_closest, r + offset, 1e-4);
+  EXPECT_GT(x.row(1).maxCoeff(), center.y() + r);
+  // and hangs over it: the corners have dropped below the sphere's top
+  EXPECT_LT(x.row(1).minCoeff(), center.y() + r - 0.1);
+}
+
+TEST(Contact, CoulombFrictionStopsASlidingParticleAtTheAnalyticDistance) {
+  // a particle sliding at v0 on a plane decelerates at mu g: it stops after v0^2 / (2 mu g)
+  ClothModel m;
+  m.num_particles = 1;
+  m.mass_kg = VectorX::Constant(1, 0.001);
+  m.inv_mass_per_kg = VectorX::Constant(1, 1000);
+  m.area_m2 = VectorX::Constant(1, 0.01);
+  m.pinned = {0};
+  m.rest_position_m = Matrix3X::Zero(3, 1);
+  ForceSet forces;
+  forces.add(std::make_unique<GravityForce>(kG));
+  const Real mu = 0.5, v0 = 1.0, h = 1e-4;
+  std::vector<std::unique_ptr<Collider>> c;
+  c.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.0, mu));
+  Simulator sim(std::move(m), std::move(forces), std::move(c), make_integrator("leapfrog"), h,
+                DivergenceLimits{});
+  sim.mutable_state().v_m_per_s.col(0) = Vec3(v0, 0, 0);
+  sim.advance(4000);  // 0.4 s; it stops after v0 / (mu g) = 0.204 s
+  const Real expected = v0 * v0 / (2 * mu * 9.81);
+  EXPECT_NEAR(sim.state().x_m(0, 0), expected, 2 * v0 * h + 1e-3 * expected);
+  EXPECT_EQ(sim.state().v_m_per_s(0, 0), 0.0);
+  EXPECT_NEAR(sim.state().x_m(1, 0), 0.0, 1e-12);
+}
+
+TEST(Contact, RespondRemovesOnlyInwardNormalVelocity) {
+  // leaving the surface is untouched; arriving loses its normal part and mu |vn| of slip
+  Vec3 x(0, -0.01, 0), v(0.3, 0.2, 0);
+  respond_to_contact(Vec3::UnitY(), 0.01, 0.5, x, v);
+  EXPECT_NEAR(x.y(), 0, 1e-15);
+  EXPECT_EQ(v, Vec3(0.3, 0.2, 0));
+  v = Vec3(0.3, -0.2, 0);
+  respond_to_contact(Vec3::UnitY(), 0, 0.5, x, v);
+  EXPECT_NEAR(v.x(), 0.2, 1e-15);
+  EXPECT_EQ(v.y(), 0);
+}
+
+}  // namespace
+}  // namespace drape

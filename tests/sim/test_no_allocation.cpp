@@ -1,0 +1,57 @@
+// The step loop never allocates: operator new is counted around Simulator::advance().
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "sim/build/cloth_builder.h"
+#include "sim/forces/air_drag.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+#include "sim/simulator.h"
+
+namespace {
+std::atomic<long> g_allocations{0};
+}
+
+void* operator new(std::size_t n) {
+  ++g_allocations;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace drape {
+namespace {
+
+TEST(StepLoop, AdvanceDoesNotAllocate) {
+  SheetSpec s;
+  s.count_u = 12;
+  s.count_v = 10;
+  s.center_m = Vec3(0, 0.6, 0);
+  s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+  s.pins = {{0, 9}};
+  ClothBuilder b;
+  b.add_sheet(s);
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  for (size_t k = 0; k < m.links.size(); ++k)
+    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), m.links[k].family));
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  forces.add(std::make_unique<AirDragForce>(0.3));
+  std::vector<std::unique_ptr<Collider>> colliders;
+  colliders.push_back(std::make_unique<SphereCollider>(Vec3(0, 0.3, 0), 0.25, 0.002, 0.3));
+  colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
+  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"),
+                1e-4, DivergenceLimits{});
+  sim.advance(10);  // warm-up
+  const long before = g_allocations.load();
+  sim.advance(3000);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(sim.contacts_last_step(), 0);  // contact code ran inside the counted steps
+}
+
+}  // namespace
+}  // namespace drape
