@@ -1,0 +1,6 @@
+# Google Benchmark programs (cmake -DDRAPE_BUILD_BENCHMARKS=ON). None asserts a time.
+find_package(benchmark REQUIRED)
+add_executable(bench_step bench_step.cpp)
+target_include_directories(bench_step PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_step PRIVATE drape_pipeline benchmark::benchmark)
+target_compile_definitions(bench_step PRIVATE DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
