@@ -35,8 +35,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
 
   // forces: one spring force per link family present, then the external fields
   ForceSet forces;
-  for (size_t k = 0; k < model.links.size(); ++k)
-    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), model.links[k].family));
+  add_spring_forces(model, forces);
   if (scene.gravity_m_s2) forces.add(std::make_unique<GravityForce>(*scene.gravity_m_s2));
   if (scene.air_drag_N_s_per_m3)
     forces.add(std::make_unique<AirDragForce>(*scene.air_drag_N_s_per_m3));

@@ -30,4 +30,9 @@ Real SpringForce::potential_energy(const ClothModel& model, const Matrix3X& x) c
   return e;
 }
 
+void add_spring_forces(const ClothModel& model, ForceSet& forces) {
+  for (size_t k = 0; k < model.links.size(); ++k)
+    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), model.links[k].family));
+}
+
 }  // namespace drape

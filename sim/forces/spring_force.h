@@ -21,4 +21,7 @@ class SpringForce final : public Force {
   std::string family_;
 };
 
+/// Adds one SpringForce for every link family the model has, in the model's order.
+void add_spring_forces(const ClothModel& model, ForceSet& forces);
+
 }  // namespace drape

@@ -28,8 +28,7 @@ std::unique_ptr<Simulator> flat_sheet(const Vec3& center,
   b.add_sheet(s);
   ClothModel m = b.finalize();
   ForceSet forces;
-  for (size_t k = 0; k < m.links.size(); ++k)
-    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), m.links[k].family));
+  add_spring_forces(m, forces);
   forces.add(std::make_unique<GravityForce>(kG));
   return std::make_unique<Simulator>(std::move(m), std::move(forces), std::move(colliders),
                                      make_integrator("leapfrog"), 1e-4, DivergenceLimits{});

@@ -37,8 +37,7 @@ TEST(StepLoop, AdvanceDoesNotAllocate) {
   b.add_sheet(s);
   ClothModel m = b.finalize();
   ForceSet forces;
-  for (size_t k = 0; k < m.links.size(); ++k)
-    forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), m.links[k].family));
+  add_spring_forces(m, forces);
   forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
   forces.add(std::make_unique<AirDragForce>(0.3));
   std::vector<std::unique_ptr<Collider>> colliders;
