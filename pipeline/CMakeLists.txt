@@ -7,6 +7,9 @@ find_package(CLI11 2.1 REQUIRED)
 
 add_library(drape_pipeline
   cache/manifest.cpp
+  draw/draw_scene.cpp
+  jobs/render.cpp
+  jobs/run.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
   jobs/progress.cpp

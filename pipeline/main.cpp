@@ -1,14 +1,14 @@
-// The drape command: one subcommand per pipeline stage.
+// The drape command: one subcommand per pipeline stage, and `run` for all of them.
 #include <cstdio>
 #include <exception>
 #include <string>
 
 #include <CLI/CLI.hpp>
 
+#include "pipeline/jobs/run.h"
 #include "pipeline/jobs/simulate.h"
-#include "pipeline/scene/scene.h"
-#include "sim/simulator.h"
 #include "pipeline/scene/build_simulation.h"
+#include "pipeline/scene/scene.h"
 
 namespace {
 
@@ -29,40 +29,70 @@ int check_scene(const drape::SceneDesc& scene) {
               sim->integrator().name().c_str(), sim->step_s(), sim->stable_step_s(),
               static_cast<long long>(scene.steps_per_frame()),
               static_cast<long long>(scene.frame_count()));
+  std::printf("  render %dx%d, %dx MSAA, camera %s\n", scene.render.width_px, scene.render.height_px,
+              scene.render.msaa, scene.render.camera_position_m ? "explicit" : scene.render.camera.c_str());
   std::printf("  output %s\n", scene.output_dir.c_str());
   return drape::kExitOk;
+}
+
+// "1920x1080" -> width, height; false when malformed
+bool parse_size(const std::string& text, int& w, int& h) {
+  char x = 0, extra = 0;
+  return std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X');
 }
 
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"drape: sews, drapes and renders garments from their cutting patterns.\n"
-               "Exit status: 0 success, 1 I/O or internal failure, 2 bad input, 3 the "
+               "Exit status: 0 success, 1 I/O, render or internal failure, 2 bad input, 3 the "
                "simulation diverged (frames written so far are kept)."};
   app.set_version_flag("--version", std::string("drape ") + DRAPE_VERSION);
   app.require_subcommand(1);
 
-  std::string scene_path, output_dir;
-  bool quiet = false;
-  auto add_common = [&](CLI::App* sub, bool writes) {
-    sub->add_option("scene", scene_path, "Scene file, e.g. scenes/drape_sphere/scene.toml")
-        ->required();
-    if (writes) {
-      sub->add_option("-o,--output", output_dir,
-                      "Results folder (default: the scene's [output] folder, "
-                      "output/<scene folder name>)");
-      sub->add_flag("-q,--quiet", quiet, "No progress lines on stderr");
-    }
+  std::string scene_path, output_dir, camera, size, still_out;
+  bool quiet = false, force = false;
+  int jobs = 0;
+  long long frame = 0;
+  auto add_scene = [&](CLI::App* sub) {
+    sub->add_option("scene", scene_path, "Scene file, e.g. scenes/drape_sphere/scene.toml")->required();
+  };
+  auto add_output = [&](CLI::App* sub) {
+    sub->add_option("-o,--output", output_dir,
+                    "Results folder (default: the scene's [output] folder, output/<scene folder name>)");
+    sub->add_flag("-q,--quiet", quiet, "No progress lines on stderr");
+  };
+  auto add_jobs = [&](CLI::App* sub) {
+    sub->add_option("-j,--jobs", jobs, "Render processes (default: one per core)")->check(CLI::Range(0, 256));
   };
   CLI::App* simulate = app.add_subcommand(
-      "simulate", "Simulate a scene; write <output>/cache/frame_NNNN.obj and manifest.json");
-  add_common(simulate, true);
+      "simulate", "Simulate a scene: <output>/cache/frame_NNNN.obj and manifest.json");
+  add_scene(simulate);
+  add_output(simulate);
+  CLI::App* render = app.add_subcommand(
+      "render", "Render the cache to <output>/frames/NNNN.png at the scene's [render] size");
+  add_scene(render);
+  add_output(render);
+  add_jobs(render);
+  CLI::App* encode = app.add_subcommand(
+      "encode", "Encode <output>/frames/*.png into <output>/<scene>.mp4 (H.264, yuv420p, BT.709)");
+  add_scene(encode);
+  add_output(encode);
   CLI::App* run = app.add_subcommand(
-      "run", "Run every pipeline stage for a scene (today: simulate; render and encode follow)");
-  add_common(run, true);
-  CLI::App* check = app.add_subcommand(
-      "check", "Validate a scene file and print what it would build; writes nothing");
-  add_common(check, false);
+      "run", "Simulate, render and encode; a stage whose outputs are current is skipped");
+  add_scene(run);
+  add_output(run);
+  add_jobs(run);
+  run->add_flag("-f,--force", force, "Redo every stage even when its outputs are current");
+  CLI::App* still = app.add_subcommand("still", "Render one cached frame to a PNG (catalogue stills)");
+  add_scene(still);
+  still->add_option("--frame", frame, "Cache frame, 1-based (default: the last)")->check(CLI::Range(1LL, 1LL << 40));
+  still->add_option("--camera", camera, "Camera preset: front, back, left, right, three_quarter (default: the scene's camera)");
+  still->add_option("--size", size, "Image size WxH, each side 1..4096 (default: the scene's size)");
+  still->add_option("-o,--out", still_out, "PNG file to write")->required();
+  still->add_option("--output", output_dir, "Results folder holding the cache (default: the scene's)");
+  CLI::App* check = app.add_subcommand("check", "Validate a scene file and print what it would build; writes nothing");
+  add_scene(check);
 
   try {
     app.parse(argc, argv);
@@ -72,12 +102,28 @@ int main(int argc, char** argv) {
 
   try {
     const drape::SceneDesc scene = drape::parse_scene_file(scene_path);
+    const drape::StageOptions stage{quiet, output_dir, jobs};
     if (check->parsed()) return check_scene(scene);
-    drape::SimulateOptions options;
-    options.quiet = quiet;
-    options.output_dir = output_dir;
-    return drape::run_simulate(scene, options);
+    if (simulate->parsed()) return drape::run_simulate(scene, {quiet, output_dir});
+    if (render->parsed()) return drape::run_render(scene, stage);
+    if (encode->parsed()) return drape::run_encode(scene, stage);
+    if (still->parsed()) {
+      drape::StillOptions o;
+      o.frame = frame;
+      o.camera = camera;
+      o.out_path = still_out;
+      o.output_dir = output_dir;
+      if (!size.empty() && !parse_size(size, o.width, o.height)) {
+        std::fprintf(stderr, "error: --size: expected WxH such as 1920x1080, got '%s'\n", size.c_str());
+        return drape::kExitInput;
+      }
+      return drape::run_still(scene, o);
+    }
+    return drape::run_all(scene, stage, force);
   } catch (const drape::SceneError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return drape::kExitInput;
+  } catch (const std::invalid_argument& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return drape::kExitInput;
   } catch (const std::exception& e) {

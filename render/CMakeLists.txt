@@ -1,3 +1,19 @@
-# drape_render: turns OBJ caches into images (OSMesa, PNG, MP4). It knows nothing of
-# sim/. The render stage is the next piece of work, so the library has no sources yet.
-add_library(drape_render INTERFACE)
+# drape_render: draw lists -> sRGB images (OSMesa), PNG (libpng), MP4 (libav). It knows
+# nothing of sim/. Never link libGL next to OSMesa (glvnd's libGL takes the gl* symbols
+# and rendering silently produces nothing): OSMesa exports the GL entry points itself.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
+pkg_check_modules(LIBAV REQUIRED IMPORTED_TARGET libavcodec libavformat libswscale libavutil)
+find_package(PNG REQUIRED)
+
+add_library(drape_render
+  gl/osmesa_context.cpp
+  gl/renderer.cpp
+  image/png.cpp
+  scene/draw_list.cpp
+  video/mp4_writer.cpp
+)
+target_include_directories(drape_render PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(drape_render
+  PUBLIC Eigen3::Eigen
+  PRIVATE PkgConfig::OSMESA PkgConfig::LIBAV PNG::PNG)

@@ -35,7 +35,9 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   j_["frames"] = nlohmann::json::array();
 }
 
-void Manifest::add_frame(std::int64_t index, const std::string& file, const FrameMetrics& m) {
+void Manifest::add_frame(std::int64_t index, const std::string& file, const FrameMetrics& m,
+                         const Matrix3X& x) {
+  const Vec3 lo = x.rowwise().minCoeff(), hi = x.rowwise().maxCoeff();
   j_["frames"].push_back({{"index", index},
                           {"file", file},
                           {"t_s", m.t_s},
@@ -46,7 +48,8 @@ void Manifest::add_frame(std::int64_t index, const std::string& file, const Fram
                           {"max_speed_m_s", m.max_speed_m_s},
                           {"kinetic_energy_J", m.kinetic_J},
                           {"potential_energy_J", m.potential_J},
-                          {"contacts", m.contacts}});
+                          {"contacts", m.contacts},
+                          {"bounds_m", {{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}}}});
 }
 
 void Manifest::set_status(const std::string& status, const std::string& error) {

@@ -17,8 +17,10 @@ class Manifest {
  public:
   /// Records the scene, the integrator, the step and the components that exist.
   Manifest(const SceneDesc& scene, const Simulator& sim);
-  /// Appends one frame: its file name, time and metrics.
-  void add_frame(std::int64_t index, const std::string& file, const FrameMetrics& m);
+  /// Appends one frame: its file name, time, metrics and the bounding box of the
+  /// positions x (3 x N, m) as "bounds_m": [[min x, y, z], [max x, y, z]].
+  void add_frame(std::int64_t index, const std::string& file, const FrameMetrics& m,
+                 const Matrix3X& x);
   /// Sets "status" ("running", "complete" or "diverged") and, if not empty, "error".
   void set_status(const std::string& status, const std::string& error = "");
   /// Writes the manifest atomically.

@@ -6,11 +6,13 @@
 
 namespace drape {
 
-Progress::Progress(std::string stage, std::int64_t total_frames, bool quiet, double interval_s)
+Progress::Progress(std::string stage, std::int64_t total_frames, bool quiet, double interval_s,
+                   bool simulated)
     : stage_(std::move(stage)),
       total_(total_frames),
       quiet_(quiet),
       tty_(::isatty(STDERR_FILENO) != 0),
+      simulated_(simulated),
       interval_s_(interval_s),
       start_(std::chrono::steady_clock::now()),
       last_(start_) {}
@@ -26,18 +28,28 @@ void Progress::update(std::int64_t done, double t_s, std::int64_t steps) {
   last_ = now;
   const double el = elapsed_s();
   const double eta = done > 0 ? el * double(total_ - done) / double(done) : 0.0;
-  std::fprintf(stderr, "%s%s: frame %lld/%lld  t = %.3f s  %.0f steps/s  ETA %.1f s%s",
-               tty_ ? "\r" : "", stage_.c_str(), static_cast<long long>(done),
-               static_cast<long long>(total_), t_s, el > 0 ? double(steps) / el : 0.0, eta,
-               tty_ ? "   " : "\n");
+  if (simulated_)
+    std::fprintf(stderr, "%s%s: frame %lld/%lld  t = %.3f s  %.0f steps/s  ETA %.1f s%s",
+                 tty_ ? "\r" : "", stage_.c_str(), static_cast<long long>(done),
+                 static_cast<long long>(total_), t_s, el > 0 ? double(steps) / el : 0.0, eta,
+                 tty_ ? "   " : "\n");
+  else
+    std::fprintf(stderr, "%s%s: frame %lld/%lld  %.1f frames/s  ETA %.1f s%s", tty_ ? "\r" : "",
+                 stage_.c_str(), static_cast<long long>(done), static_cast<long long>(total_),
+                 el > 0 ? double(done) / el : 0.0, eta, tty_ ? "   " : "\n");
   std::fflush(stderr);
   printed_ = true;
+}
+
+void Progress::end_line() {
+  if (printed_ && tty_ && !quiet_) std::fputc('\n', stderr);
+  printed_ = false;
 }
 
 void Progress::finish(std::int64_t done, double t_s, std::int64_t steps) {
   if (quiet_) return;
   const double el = elapsed_s();
-  if (printed_ && tty_) std::fputc('\n', stderr);
+  end_line();
   std::fprintf(stderr, "%s: %lld frames, %.3f s simulated, %lld steps in %.2f s (%.1f frames/s, %.0f steps/s)\n",
                stage_.c_str(), static_cast<long long>(done), t_s, static_cast<long long>(steps), el,
                el > 0 ? double(done) / el : 0.0, el > 0 ? double(steps) / el : 0.0);

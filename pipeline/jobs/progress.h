@@ -11,17 +11,22 @@ namespace drape {
 /// nothing when quiet.
 class Progress {
  public:
-  Progress(std::string stage, std::int64_t total_frames, bool quiet, double interval_s = 1.0);
+  /// simulated: report simulated time and steps per second (the simulate stage); else
+  /// frames per second.
+  Progress(std::string stage, std::int64_t total_frames, bool quiet, double interval_s = 1.0,
+           bool simulated = true);
   /// Reports frame `done` of the total at simulated time t_s after `steps` steps.
   void update(std::int64_t done, double t_s, std::int64_t steps);
   /// Ends the line and prints the stage's one-line summary.
   void finish(std::int64_t done, double t_s, std::int64_t steps);
   double elapsed_s() const;
+  /// Ends a progress line rewritten in place, before another line is printed.
+  void end_line();
 
  private:
   std::string stage_;
   std::int64_t total_;
-  bool quiet_, tty_;
+  bool quiet_, tty_, simulated_;
   double interval_s_;
   std::chrono::steady_clock::time_point start_, last_;
   bool printed_ = false;

@@ -65,7 +65,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
       const std::string file = frame_file_name(k);
       write_obj_frame(cache / file, mesh,
                       "drape cache " + scene.name + " frame " + std::to_string(k));
-      manifest.add_frame(k, file, m);
+      manifest.add_frame(k, file, m, mesh.positions_m);
       manifest.write(cache / "manifest.json");
       progress.update(k, sim->state().t_s, sim->step_count());
     }

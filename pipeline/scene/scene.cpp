@@ -8,6 +8,7 @@
 
 #include <toml++/toml.h>
 
+#include "render/scene/draw_list.h"
 #include "sim/integrators/integrator.h"
 
 namespace drape {
@@ -116,6 +117,22 @@ class TableReader {
       if (!std::isfinite(out[static_cast<Index>(c)])) fail(key, &e, "expected finite numbers");
     }
     return out;
+  }
+
+  bool boolean(const std::string& key, bool fallback) {
+    const toml::node* n = find(key);
+    if (n == nullptr) return fallback;
+    if (!n->is_boolean()) fail(key, n, "expected true or false, got " + type_name(*n));
+    return *n->value<bool>();
+  }
+
+  // an sRGB colour: three numbers in [0, 1]
+  Vec3 color(const std::string& key, const Vec3& fallback) {
+    const std::optional<Vec3> c = vec3(key, "sRGB red, green, blue in [0, 1]");
+    if (!c) return fallback;
+    if ((c->array() < 0).any() || (c->array() > 1).any())
+      fail(key, find(key), "expected sRGB red, green, blue in [0, 1]");
+    return *c;
   }
 
   std::optional<std::string> string(const std::string& key) {
@@ -310,6 +327,46 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   r.finish();
 }
 
+// [render]: picture size, quality, camera and colours
+void read_render(TableReader& r, RenderDesc& d) {
+  d.width_px = static_cast<int>(r.integer("width_px", 1280, 2, 8192));
+  d.height_px = static_cast<int>(r.integer("height_px", 720, 2, 8192));
+  if (d.width_px % 2) r.fail("width_px", r.find("width_px"), "expected an even width (H.264 yuv420p), got " + std::to_string(d.width_px));
+  if (d.height_px % 2) r.fail("height_px", r.find("height_px"), "expected an even height (H.264 yuv420p), got " + std::to_string(d.height_px));
+  d.msaa = static_cast<int>(r.integer("msaa", 4, 1, 4));
+  if (d.msaa == 3) r.fail("msaa", r.find("msaa"), "expected 1, 2 or 4 samples per pixel, got 3");
+  d.shadows = r.boolean("shadows", true);
+  d.ground = r.boolean("ground", true);
+  const std::vector<std::string> presets = render::camera_preset_names();
+  d.camera = r.string("camera").value_or("three_quarter");
+  if (std::find(presets.begin(), presets.end(), d.camera) == presets.end())
+    r.fail("camera", r.find("camera"), "expected one of: " + join(presets) + ", got \"" + d.camera + "\"");
+  d.camera_position_m = r.vec3("camera_position_m", "m");
+  const std::optional<Vec3> target = r.vec3("camera_target_m", "m");
+  const std::optional<Vec3> up = r.vec3("camera_up", "direction");
+  if (!d.camera_position_m && (target || up))
+    r.fail(target ? "camera_target_m" : "camera_up", r.find(target ? "camera_target_m" : "camera_up"),
+           "needs camera_position_m (an explicit camera)");
+  if (d.camera_position_m) {
+    if (!target) r.fail("camera_target_m", nullptr, "missing: an explicit camera needs camera_target_m (m)");
+    d.camera_target_m = *target;
+    d.camera_up = up.value_or(Vec3::UnitY());
+    if ((d.camera_target_m - *d.camera_position_m).norm() == 0)
+      r.fail("camera_target_m", r.find("camera_target_m"), "expected a point other than camera_position_m");
+    if (d.camera_up.norm() == 0 || d.camera_up.cross(d.camera_target_m - *d.camera_position_m).norm() == 0)
+      r.fail("camera_up", r.find("camera_up"), "expected a direction not parallel to the view direction");
+  }
+  d.fov_deg = r.number("fov_deg", 35.0, Range::positive, "degrees");
+  if (d.fov_deg >= 170) r.fail("fov_deg", r.find("fov_deg"), "expected a field of view under 170 degrees");
+  d.cloth_front_srgb = r.color("cloth_front_srgb", d.cloth_front_srgb);
+  d.cloth_back_srgb = r.color("cloth_back_srgb", d.cloth_back_srgb);
+  d.collider_srgb = r.color("collider_srgb", d.collider_srgb);
+  d.ground_srgb = r.color("ground_srgb", d.ground_srgb);
+  d.background_srgb = r.color("background_srgb", d.background_srgb);
+  d.video_crf = static_cast<int>(r.integer("video_crf", 18, 0, 51));
+  r.finish();
+}
+
 std::string scene_name(const std::string& path) {
   namespace fs = std::filesystem;
   fs::path dir = fs::path(path).parent_path();
@@ -373,6 +430,10 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   {
     TableReader r(*top.table("simulation", true), "simulation", path);
     read_simulation(r, s);
+  }
+  if (const toml::table* t = top.table("render", false)) {
+    TableReader r(*t, "render", path);
+    read_render(r, s.render);
   }
   s.output_dir = "output/" + s.name;
   if (const toml::table* t = top.table("output", false)) {

@@ -23,6 +23,26 @@ struct ColliderDesc {
   Real offset_m = 0;          ///< distance kept between the surface and the particles, m
 };
 
+/// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].
+struct RenderDesc {
+  int width_px = 1280;             ///< frame width, even (H.264 yuv420p)
+  int height_px = 720;             ///< frame height, even
+  int msaa = 4;                    ///< samples per pixel: 1, 2 or 4
+  bool shadows = true;
+  bool ground = true;              ///< draw a floor (at a plane collider, or under the scene)
+  std::string camera = "three_quarter";   ///< preset, unless camera_position_m is given
+  std::optional<Vec3> camera_position_m;  ///< explicit camera: position ...
+  Vec3 camera_target_m = Vec3::Zero();    ///< ... the point it looks at ...
+  Vec3 camera_up = Vec3::UnitY();         ///< ... and its up direction
+  Real fov_deg = 35;               ///< vertical field of view, degrees
+  Vec3 cloth_front_srgb = Vec3(0.72, 0.25, 0.22);
+  Vec3 cloth_back_srgb = Vec3(0.85, 0.78, 0.70);
+  Vec3 collider_srgb = Vec3(0.62, 0.64, 0.68);
+  Vec3 ground_srgb = Vec3(0.55, 0.55, 0.53);
+  Vec3 background_srgb = Vec3(0.42, 0.45, 0.50);
+  int video_crf = 18;              ///< x264 constant rate factor, 0-51 (lower is better)
+};
+
 /// A parsed and validated scene. Keys, units and defaults: scenes/README.md.
 struct SceneDesc {
   std::string path;           ///< the scene file as given
@@ -39,6 +59,7 @@ struct SceneDesc {
   Real frame_rate_hz = 24;
   Real max_strain = 1.0;      ///< divergence limit on stretch-link strain (1 = 100 %)
   std::string output_dir;     ///< where results go: output/<name> unless the scene says
+  RenderDesc render;
 
   /// Number of frames written: round(duration_s * frame_rate_hz).
   std::int64_t frame_count() const;

@@ -4,3 +4,7 @@ add_executable(bench_step bench_step.cpp)
 target_include_directories(bench_step PRIVATE ${PROJECT_SOURCE_DIR})
 target_link_libraries(bench_step PRIVATE drape_pipeline benchmark::benchmark)
 target_compile_definitions(bench_step PRIVATE DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+add_executable(bench_render bench_render.cpp)
+target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(bench_render PRIVATE drape_render benchmark::benchmark)

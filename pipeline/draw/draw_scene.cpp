@@ -1,0 +1,144 @@
+#include "pipeline/draw/draw_scene.h"
+
+#include <cmath>
+
+namespace drape {
+
+using render::Vec3f;
+
+float srgb_to_linear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+namespace {
+
+Vec3f linear(const Vec3& srgb) {
+  return Vec3f(srgb_to_linear(float(srgb.x())), srgb_to_linear(float(srgb.y())), srgb_to_linear(float(srgb.z())));
+}
+
+// a UV sphere, 64 segments around and 32 from pole to pole, outward normals
+render::Mesh sphere_mesh(const Vec3& c, Real r, int material) {
+  const int nu = 64, nv = 32;
+  render::Mesh m;
+  m.material = material;
+  for (int j = 0; j <= nv; ++j) {
+    const double theta = M_PI * j / nv;
+    for (int i = 0; i <= nu; ++i) {
+      const double phi = 2 * M_PI * i / nu;
+      const Vec3 n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+      const Vec3 p = c + r * n;
+      for (int k = 0; k < 3; ++k) {
+        m.positions.push_back(float(p[k]));
+        m.normals.push_back(float(n[k]));
+      }
+    }
+  }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const std::uint32_t a = std::uint32_t(j * (nu + 1) + i), b = a + 1, d = a + std::uint32_t(nu + 1), e = d + 1;
+      m.indices.insert(m.indices.end(), {a, d, b, b, d, e});
+    }
+  return m;
+}
+
+// a square of half-size `half` in the plane through p with normal n, facing n
+render::Mesh plane_mesh(const Vec3& p, const Vec3& normal, Real half, int material) {
+  const Vec3 n = normal.normalized();
+  const Vec3 t = (std::abs(n.y()) < 0.9 ? Vec3::UnitY() : Vec3::UnitX()).cross(n).normalized();
+  const Vec3 b = n.cross(t);
+  render::Mesh m;
+  m.material = material;
+  m.casts_shadow = false;
+  for (const auto& [su, sv] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const Vec3 q = p + half * (su * t + sv * b);
+    for (int k = 0; k < 3; ++k) {
+      m.positions.push_back(float(q[k]));
+      m.normals.push_back(float(n[k]));
+    }
+  }
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+}  // namespace
+
+SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bounds,
+                          const std::string& camera, float aspect) {
+  const RenderDesc& rd = scene.render;
+  SceneLook look;
+  render::DrawList& d = look.base;
+  render::Material cloth, collider, ground;
+  cloth.front_linear = linear(rd.cloth_front_srgb);
+  cloth.back_linear = linear(rd.cloth_back_srgb);
+  cloth.specular = 0.03f;
+  cloth.shininess = 12.0f;
+  collider.front_linear = collider.back_linear = linear(rd.collider_srgb);
+  collider.specular = 0.25f;
+  collider.shininess = 40.0f;
+  ground.front_linear = ground.back_linear = linear(rd.ground_srgb);
+  ground.specular = 0.0f;
+  d.materials = {cloth, collider, ground};
+  look.cloth_material = 0;
+  d.background_linear = linear(rd.background_srgb);
+  d.lights = render::studio_lights();
+  if (!rd.shadows)
+    for (render::Light& l : d.lights) l.casts_shadow = false;
+
+  // the framed box: the cloth over all frames and every sphere
+  render::Box framed = cloth_bounds;
+  for (const ColliderDesc& c : scene.colliders)
+    if (c.type == "sphere") {
+      framed.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
+      framed.extend((c.center_m + Vec3::Constant(c.radius_m)).cast<float>());
+    }
+  const float size = framed.empty() ? 1.0f : (framed.max - framed.min).norm();
+  // colliders; a plane is drawn as a large square, the floor when it faces up
+  bool has_plane = false;
+  for (const ColliderDesc& c : scene.colliders) {
+    if (c.type == "sphere") d.meshes.push_back(sphere_mesh(c.center_m, c.radius_m, 1));
+    if (c.type == "plane") {
+      d.meshes.push_back(plane_mesh(c.point_m, c.normal, 100 * size, 2));
+      has_plane = true;
+    }
+  }
+  if (rd.ground && !has_plane && !framed.empty()) {
+    const float floor_y = std::min(0.0f, framed.min.y());
+    d.meshes.push_back(plane_mesh(Vec3(framed.min.x() * 0.5 + framed.max.x() * 0.5, floor_y,
+                                       framed.min.z() * 0.5 + framed.max.z() * 0.5),
+                                  Vec3::UnitY(), 100 * size, 2));
+    framed.extend(Vec3f(framed.min.x(), floor_y, framed.min.z()));
+  }
+  // the camera: explicit, or a preset framing the cloth, the spheres and the floor line
+  if (rd.camera_position_m) {
+    d.camera.position = rd.camera_position_m->cast<float>();
+    d.camera.target = rd.camera_target_m.cast<float>();
+    d.camera.up = rd.camera_up.cast<float>();
+    d.camera.fov_y_deg = float(rd.fov_deg);
+  } else {
+    d.camera = render::camera_preset(camera.empty() ? rd.camera : camera, framed, aspect, float(rd.fov_deg));
+  }
+  return look;
+}
+
+render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame) {
+  render::DrawList d = look.base;
+  render::Mesh cloth;
+  cloth.material = look.cloth_material;
+  cloth.two_sided = true;
+  const Index n = static_cast<Index>(frame.positions_m.cols());
+  cloth.positions.resize(static_cast<size_t>(3 * n));
+  for (Index p = 0; p < n; ++p)
+    for (int k = 0; k < 3; ++k) cloth.positions[static_cast<size_t>(3 * p + k)] = float(frame.positions_m(k, p));
+  if (frame.normals.cols() == n) {
+    cloth.normals.resize(static_cast<size_t>(3 * n));
+    for (Index p = 0; p < n; ++p)
+      for (int k = 0; k < 3; ++k) cloth.normals[static_cast<size_t>(3 * p + k)] = float(frame.normals(k, p));
+  }
+  cloth.indices.resize(static_cast<size_t>(3 * frame.triangles.cols()));
+  for (Index t = 0; t < frame.triangles.cols(); ++t)
+    for (int k = 0; k < 3; ++k) cloth.indices[static_cast<size_t>(3 * t + k)] = std::uint32_t(frame.triangles(k, t));
+  d.meshes.insert(d.meshes.begin(), std::move(cloth));
+  return d;
+}
+
+}  // namespace drape

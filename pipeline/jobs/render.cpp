@@ -1,0 +1,247 @@
+#include "pipeline/jobs/render.h"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+
+#include "pipeline/cache/manifest.h"
+#include "pipeline/draw/draw_scene.h"
+#include "pipeline/io/atomic_file.h"
+#include "pipeline/jobs/progress.h"
+#include "pipeline/jobs/simulate.h"
+#include "render/gl/renderer.h"
+#include "render/video/mp4_writer.h"
+
+namespace drape {
+
+namespace fs = std::filesystem;
+
+std::string png_name(std::int64_t k) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%04lld.png", static_cast<long long>(k));
+  return buf;
+}
+
+CacheInfo load_cache(const fs::path& cache_dir) {
+  const fs::path mpath = cache_dir / "manifest.json";
+  if (!fs::exists(mpath))
+    throw std::runtime_error(mpath.string() + ": no cache here (run `drape simulate` first)");
+  const nlohmann::json m = read_manifest(mpath);
+  CacheInfo c;
+  c.dir = cache_dir;
+  try {
+    c.scene_hash = m.at("scene").at("hash").get<std::string>();
+    c.status = m.at("status").get<std::string>();
+    c.particles = m.at("particles").get<Index>();
+    c.triangles = m.at("triangles").get<Index>();
+    for (const auto& f : m.at("frames")) {
+      c.files.push_back(f.at("file").get<std::string>());
+      const auto& b = f.at("bounds_m");
+      c.bounds.extend(render::Vec3f(b[0][0].get<float>(), b[0][1].get<float>(), b[0][2].get<float>()));
+      c.bounds.extend(render::Vec3f(b[1][0].get<float>(), b[1][1].get<float>(), b[1][2].get<float>()));
+    }
+  } catch (const nlohmann::json::exception& e) {
+    throw std::runtime_error(mpath.string() + ": not a drape cache manifest: " + e.what());
+  }
+  if (c.files.empty()) throw std::runtime_error(mpath.string() + ": the cache has no frames");
+  return c;
+}
+
+MeshFrame load_frame_checked(const CacheInfo& cache, std::int64_t k) {
+  if (k < 1 || k > static_cast<std::int64_t>(cache.files.size()))
+    throw std::invalid_argument("frame " + std::to_string(k) + " is not in the cache (frames 1.." +
+                                std::to_string(cache.files.size()) + ")");
+  const fs::path path = cache.dir / cache.files[static_cast<size_t>(k - 1)];
+  if (!fs::exists(path)) throw std::runtime_error(path.string() + ": cache frame is missing");
+  MeshFrame f = read_obj_frame(path);
+  if (f.positions_m.cols() != cache.particles || f.triangles.cols() != cache.triangles)
+    throw std::runtime_error(path.string() + ": truncated or damaged cache frame: " +
+                             std::to_string(f.positions_m.cols()) + " vertices and " +
+                             std::to_string(f.triangles.cols()) + " triangles, the manifest says " +
+                             std::to_string(cache.particles) + " and " + std::to_string(cache.triangles));
+  if (!f.positions_m.allFinite())
+    throw std::runtime_error(path.string() + ": cache frame has NaN or infinite coordinates");
+  return f;
+}
+
+namespace {
+
+render::RenderSettings settings_of(const SceneDesc& scene) {
+  render::RenderSettings s;
+  s.width = scene.render.width_px;
+  s.height = scene.render.height_px;
+  s.msaa = scene.render.msaa;
+  s.shadows = scene.render.shadows;
+  return s;
+}
+
+// removes the PNGs and the stamp of an earlier render
+void clear_frames(const fs::path& dir) {
+  fs::create_directories(dir);
+  for (const auto& e : fs::directory_iterator(dir))
+    if (e.path().extension() == ".png" || e.path().filename() == "render.json") fs::remove(e.path());
+  remove_stale_temporaries(dir);
+}
+
+// a render process: frames worker+1, worker+1+jobs, ...; one byte down `report` per
+// frame; the first error goes to stderr and ends the process with status 1
+[[noreturn]] void render_worker(const SceneDesc& scene, const CacheInfo& cache, const fs::path& frames,
+                                int worker, int jobs, int report) {
+  int status = 0;
+  try {
+    render::Renderer renderer(settings_of(scene));
+    const SceneLook look = make_scene_look(scene, cache.bounds, "",
+                                           float(scene.render.width_px) / float(scene.render.height_px));
+    for (std::int64_t k = worker + 1; k <= static_cast<std::int64_t>(cache.files.size()); k += jobs) {
+      const render::Image img = renderer.render(make_draw_list(look, load_frame_checked(cache, k)));
+      const std::vector<std::uint8_t> png = render::encode_png(img);
+      write_file_atomic(frames / png_name(k), std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+      const char one = 1;
+      if (::write(report, &one, 1) != 1) break;
+    }
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    status = 1;
+  }
+  std::fflush(stderr);
+  ::_exit(status);
+}
+
+}  // namespace
+
+int run_render(const SceneDesc& scene, const StageOptions& options) {
+  const fs::path out = output_dir_for(scene, {options.quiet, options.output_dir});
+  const CacheInfo cache = load_cache(out / "cache");
+  if (cache.scene_hash != scene.hash)
+    throw std::runtime_error((out / "cache").string() + ": the cache was simulated from another version of " +
+                             scene.path + " (run `drape simulate` again)");
+  const fs::path frames = out / "frames";
+  clear_frames(frames);
+  const auto total = static_cast<std::int64_t>(cache.files.size());
+  int jobs = options.jobs > 0 ? options.jobs : static_cast<int>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
+  jobs = static_cast<int>(std::min<std::int64_t>(jobs, total));
+
+  // fork the workers before this process touches GL; they report frames down a pipe
+  int pipe_fd[2];
+  if (::pipe(pipe_fd) != 0) throw std::runtime_error("cannot create a pipe");
+  std::fflush(stdout);
+  std::fflush(stderr);
+  std::vector<pid_t> children;
+  for (int w = 0; w < jobs; ++w) {
+    const pid_t pid = ::fork();
+    if (pid < 0) throw std::runtime_error("cannot start a render process");
+    if (pid == 0) {
+      ::close(pipe_fd[0]);
+      // one raster thread per process when the processes already fill the cores
+      // (output is bit-identical for any thread count)
+      if (jobs > 1) ::setenv("LP_NUM_THREADS", "1", 0);
+      render_worker(scene, cache, frames, w, jobs, pipe_fd[1]);
+    }
+    children.push_back(pid);
+  }
+  ::close(pipe_fd[1]);
+  Progress progress("render " + scene.name, total, options.quiet, 1.0, false);
+  std::int64_t done = 0;
+  char buf[64];
+  ssize_t n;
+  while ((n = ::read(pipe_fd[0], buf, sizeof buf)) > 0) {
+    done += n;
+    progress.update(done, 0, done);
+  }
+  ::close(pipe_fd[0]);
+  bool failed = false;
+  for (pid_t pid : children) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    failed |= !WIFEXITED(status) || WEXITSTATUS(status) != 0;
+  }
+  if (failed || done != total)
+    throw std::runtime_error("render failed after " + std::to_string(done) + " of " + std::to_string(total) +
+                             " frames; the PNGs written are whole, the stage is not complete");
+  // the stamp that says these frames belong to this scene and size
+  nlohmann::json stamp = {{"scene_hash", scene.hash}, {"frames", total},
+                          {"width_px", scene.render.width_px}, {"height_px", scene.render.height_px}};
+  write_file_atomic(frames / "render.json", stamp.dump(1) + "\n");
+  progress.end_line();
+  if (!options.quiet) {
+    const double s = progress.elapsed_s();
+    std::fprintf(stderr, "render %s: %lld frames at %dx%d in %.2f s (%.1f frames/s, %d processes)\n",
+                 scene.name.c_str(), static_cast<long long>(total), scene.render.width_px,
+                 scene.render.height_px, s, s > 0 ? double(total) / s : 0.0, jobs);
+  }
+  return kExitOk;
+}
+
+int run_still(const SceneDesc& scene, const StillOptions& o) {
+  const int w = o.width > 0 ? o.width : scene.render.width_px;
+  const int h = o.height > 0 ? o.height : scene.render.height_px;
+  if (w < 1 || h < 1 || w > 4096 || h > 4096)
+    throw std::invalid_argument("--size: expected WxH with each side 1..4096, got " + std::to_string(w) + "x" + std::to_string(h));
+  if (o.out_path.empty()) throw std::invalid_argument("-o: expected the PNG file to write");
+  if (!o.camera.empty()) {
+    const auto names = render::camera_preset_names();
+    if (std::find(names.begin(), names.end(), o.camera) == names.end())
+      throw std::invalid_argument("--camera: unknown preset '" + o.camera + "'");
+  }
+  const fs::path out = output_dir_for(scene, {true, o.output_dir});
+  const CacheInfo cache = load_cache(out / "cache");
+  const std::int64_t k = o.frame > 0 ? o.frame : static_cast<std::int64_t>(cache.files.size());
+  const MeshFrame frame = load_frame_checked(cache, k);
+  render::RenderSettings s = settings_of(scene);
+  s.width = w;
+  s.height = h;
+  render::Renderer renderer(s);
+  SceneDesc view = scene;
+  if (!o.camera.empty()) view.render.camera_position_m.reset();
+  const SceneLook look = make_scene_look(view, cache.bounds, o.camera, float(w) / float(h));
+  const std::vector<std::uint8_t> png = render::encode_png(renderer.render(make_draw_list(look, frame)));
+  write_file_atomic(o.out_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  return kExitOk;
+}
+
+int run_encode(const SceneDesc& scene, const StageOptions& options) {
+  const fs::path out = output_dir_for(scene, {options.quiet, options.output_dir});
+  const fs::path frames = out / "frames";
+  const fs::path stamp_path = frames / "render.json";
+  if (!fs::exists(stamp_path))
+    throw std::runtime_error(stamp_path.string() + ": no complete render here (run `drape render` first)");
+  const nlohmann::json stamp = read_manifest(stamp_path);
+  const std::int64_t total = stamp.at("frames").get<std::int64_t>();
+  const fs::path mp4 = out / (scene.name + ".mp4");
+  const fs::path tmp = mp4.string() + "." + std::to_string(::getpid()) + ".tmp";
+  Progress progress("encode " + scene.name, total, options.quiet, 1.0, false);
+  try {
+    std::unique_ptr<render::Mp4Writer> writer;
+    for (std::int64_t k = 1; k <= total; ++k) {
+      const fs::path png = frames / png_name(k);
+      std::ifstream in(png, std::ios::binary);
+      if (!in) throw std::runtime_error(png.string() + ": frame is missing");
+      const std::vector<std::uint8_t> bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      const render::Image img = render::decode_png(bytes, png.string());
+      if (!writer) writer = std::make_unique<render::Mp4Writer>(tmp.string(), img.width, img.height,
+                                                                 scene.frame_rate_hz, scene.render.video_crf);
+      writer->write(img);
+      progress.update(k, 0, k);
+    }
+    writer->finish();
+    writer.reset();
+    fs::rename(tmp, mp4);
+  } catch (...) {
+    std::error_code ec;
+    fs::remove(tmp, ec);
+    throw;
+  }
+  progress.end_line();
+  if (!options.quiet) {
+    const double s = progress.elapsed_s();
+    std::fprintf(stderr, "encode %s: %lld frames in %.2f s (%.1f frames/s) -> %s\n", scene.name.c_str(),
+                 static_cast<long long>(total), s, s > 0 ? double(total) / s : 0.0, mp4.c_str());
+  }
+  return kExitOk;
+}
+
+}  // namespace drape

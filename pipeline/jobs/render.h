@@ -1,0 +1,65 @@
+// The render stage (cache -> PNG frames), the encode stage (PNG frames -> MP4) and stills.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "pipeline/cache/obj_cache.h"
+#include "pipeline/scene/scene.h"
+#include "render/scene/draw_list.h"
+
+namespace drape {
+
+struct StageOptions {
+  bool quiet = false;        ///< no progress lines
+  std::string output_dir;    ///< overrides the scene's output folder when not empty
+  int jobs = 0;              ///< render processes; 0 = one per core
+};
+
+/// What a cache folder holds, from its manifest.
+struct CacheInfo {
+  std::filesystem::path dir;
+  std::string scene_hash;
+  std::string status;
+  Index particles = 0;
+  Index triangles = 0;
+  std::vector<std::string> files;  ///< frame files in order (frame k is files[k-1])
+  render::Box bounds;              ///< the cloth's box over every frame, m
+};
+
+/// Reads `<output>/cache/manifest.json`. Throws std::runtime_error naming the file when
+/// it is missing or malformed, or lists no frames.
+CacheInfo load_cache(const std::filesystem::path& cache_dir);
+
+/// Reads frame k (1-based) and checks it is whole: the manifest's vertex and triangle
+/// counts, finite coordinates. Throws std::runtime_error naming the file otherwise.
+MeshFrame load_frame_checked(const CacheInfo& cache, std::int64_t k);
+
+/// Renders every cached frame to `<output>/frames/NNNN.png` (frame k -> k) at the
+/// scene's [render] size, in `jobs` processes, each with its own OSMesa context; each PNG
+/// written atomically, then `frames/render.json` (scene hash, frame count, size). Old
+/// PNGs are removed first. Returns kExitOk; throws std::runtime_error on failure.
+int run_render(const SceneDesc& scene, const StageOptions& options);
+
+/// Encodes `<output>/frames/*.png` into `<output>/<scene name>.mp4` (H.264 yuv420p,
+/// BT.709, +faststart, the scene's frame rate, one video frame per PNG), through a
+/// temporary file renamed at the end. Throws std::runtime_error on failure.
+int run_encode(const SceneDesc& scene, const StageOptions& options);
+
+struct StillOptions {
+  std::int64_t frame = 0;    ///< cache frame, 1-based; 0 = the last one
+  std::string camera;        ///< preset name; empty = the scene's camera
+  int width = 0, height = 0; ///< pixels, 1..4096; 0 = the scene's size
+  std::string out_path;      ///< the PNG to write
+  std::string output_dir;    ///< overrides the scene's output folder when not empty
+};
+
+/// Renders one cached frame to one PNG (written atomically). Throws std::runtime_error
+/// (std::invalid_argument for bad options) on failure.
+int run_still(const SceneDesc& scene, const StillOptions& options);
+
+/// File name of frame k's PNG: "NNNN.png".
+std::string png_name(std::int64_t k);
+
+}  // namespace drape

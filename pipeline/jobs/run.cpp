@@ -1,0 +1,79 @@
+#include "pipeline/jobs/run.h"
+
+#include <cstdio>
+
+#include "pipeline/cache/manifest.h"
+#include "pipeline/jobs/simulate.h"
+
+namespace drape {
+
+namespace fs = std::filesystem;
+
+bool cache_is_current(const SceneDesc& scene, const std::string& output_dir) {
+  try {
+    const CacheInfo c = load_cache(fs::path(output_dir) / "cache");
+    if (c.scene_hash != scene.hash || c.status != "complete") return false;
+    if (static_cast<std::int64_t>(c.files.size()) != scene.frame_count()) return false;
+    for (const std::string& f : c.files)
+      if (!fs::exists(c.dir / f)) return false;
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool frames_are_current(const SceneDesc& scene, const std::string& output_dir) {
+  const fs::path frames = fs::path(output_dir) / "frames", manifest = fs::path(output_dir) / "cache/manifest.json";
+  try {
+    if (!fs::exists(frames / "render.json") || !fs::exists(manifest)) return false;
+    const nlohmann::json stamp = read_manifest(frames / "render.json");
+    if (stamp.at("scene_hash") != scene.hash || stamp.at("width_px") != scene.render.width_px ||
+        stamp.at("height_px") != scene.render.height_px || stamp.at("frames") != scene.frame_count())
+      return false;
+    const auto cache_time = fs::last_write_time(manifest);
+    for (std::int64_t k = 1; k <= scene.frame_count(); ++k) {
+      const fs::path png = frames / png_name(k);
+      if (!fs::exists(png) || fs::last_write_time(png) < cache_time) return false;
+    }
+    return true;
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+bool video_is_current(const SceneDesc& scene, const std::string& output_dir) {
+  const fs::path mp4 = fs::path(output_dir) / (scene.name + ".mp4");
+  const fs::path stamp = fs::path(output_dir) / "frames/render.json";
+  std::error_code ec;
+  return fs::exists(mp4, ec) && fs::exists(stamp, ec) && fs::last_write_time(mp4) >= fs::last_write_time(stamp);
+}
+
+int run_all(const SceneDesc& scene, const StageOptions& o, bool force) {
+  const std::string out = output_dir_for(scene, {o.quiet, o.output_dir});
+  auto skip = [&](const char* stage) {
+    if (!o.quiet) std::fprintf(stderr, "%s %s: up to date, skipped (--force redoes it)\n", stage, scene.name.c_str());
+  };
+  // each stage redoes everything after it
+  bool redo = force;
+  if (!redo && cache_is_current(scene, out)) {
+    skip("simulate");
+  } else {
+    redo = true;
+    const int status = run_simulate(scene, {o.quiet, o.output_dir});
+    if (status != kExitOk) return status;
+  }
+  if (!redo && frames_are_current(scene, out)) {
+    skip("render");
+  } else {
+    redo = true;
+    run_render(scene, o);
+  }
+  if (!redo && video_is_current(scene, out)) {
+    skip("encode");
+  } else {
+    run_encode(scene, o);
+  }
+  return kExitOk;
+}
+
+}  // namespace drape

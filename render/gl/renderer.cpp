@@ -1,0 +1,356 @@
+#define GL_GLEXT_PROTOTYPES 1
+#include "render/gl/renderer.h"
+
+#include <GL/gl.h>
+#include <GL/glext.h>
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+#include "render/gl/shaders.h"
+
+namespace drape::render {
+
+namespace {
+
+using Mat4 = Eigen::Matrix4f;
+
+Mat4 look_at(const Vec3f& eye, const Vec3f& target, const Vec3f& up_hint) {
+  const Vec3f f = (target - eye).normalized();
+  Vec3f s = f.cross(up_hint);
+  if (s.norm() < 1e-6f) s = f.cross(std::abs(f.y()) < 0.9f ? Vec3f::UnitY() : Vec3f::UnitX());
+  s.normalize();
+  const Vec3f u = s.cross(f);
+  Mat4 m = Mat4::Identity();
+  m.block<1, 3>(0, 0) = s.transpose();
+  m.block<1, 3>(1, 0) = u.transpose();
+  m.block<1, 3>(2, 0) = -f.transpose();
+  m(0, 3) = -s.dot(eye);
+  m(1, 3) = -u.dot(eye);
+  m(2, 3) = f.dot(eye);
+  return m;
+}
+
+Mat4 perspective(float fov_y_deg, float aspect, float n, float f) {
+  const float t = 1.0f / std::tan(0.5f * fov_y_deg * float(M_PI) / 180.0f);
+  Mat4 m = Mat4::Zero();
+  m(0, 0) = t / aspect;
+  m(1, 1) = t;
+  m(2, 2) = (f + n) / (n - f);
+  m(2, 3) = 2 * f * n / (n - f);
+  m(3, 2) = -1;
+  return m;
+}
+
+Mat4 ortho(float half_w, float half_h, float n, float f) {
+  Mat4 m = Mat4::Identity();
+  m(0, 0) = 1 / half_w;
+  m(1, 1) = 1 / half_h;
+  m(2, 2) = -2 / (f - n);
+  m(2, 3) = -(f + n) / (f - n);
+  return m;
+}
+
+GLuint compile(GLenum type, const char* source, const char* name) {
+  const GLuint s = glCreateShader(type);
+  glShaderSource(s, 1, &source, nullptr);
+  glCompileShader(s);
+  GLint ok = 0;
+  glGetShaderiv(s, GL_COMPILE_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetShaderInfoLog(s, sizeof log, nullptr, log);
+    throw RenderError(std::string("shader ") + name + " does not compile: " + log);
+  }
+  return s;
+}
+
+GLuint program(const char* vs, const char* fs, const char* name) {
+  const GLuint p = glCreateProgram();
+  const GLuint v = compile(GL_VERTEX_SHADER, vs, name), f = compile(GL_FRAGMENT_SHADER, fs, name);
+  glAttachShader(p, v);
+  glAttachShader(p, f);
+  glLinkProgram(p);
+  glDeleteShader(v);
+  glDeleteShader(f);
+  GLint ok = 0;
+  glGetProgramiv(p, GL_LINK_STATUS, &ok);
+  if (!ok) {
+    char log[2048];
+    glGetProgramInfoLog(p, sizeof log, nullptr, log);
+    throw RenderError(std::string("program ") + name + " does not link: " + log);
+  }
+  return p;
+}
+
+void check_framebuffer(const char* name) {
+  const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
+  if (status != GL_FRAMEBUFFER_COMPLETE)
+    throw RenderError(std::string("framebuffer ") + name + " is incomplete (status 0x" +
+                      [&] { char b[16]; std::snprintf(b, sizeof b, "%x", status); return std::string(b); }() + ")");
+}
+
+void check_gl(const char* where) {
+  const GLenum e = glGetError();
+  if (e != GL_NO_ERROR) {
+    char b[64];
+    std::snprintf(b, sizeof b, "OpenGL error 0x%x in ", e);
+    throw RenderError(b + std::string(where));
+  }
+}
+
+// one mesh's buffers for one picture
+struct GpuMesh {
+  GLuint vao = 0, vbo[2] = {0, 0}, ebo = 0;
+  GLsizei count = 0;
+  ~GpuMesh() {
+    glDeleteBuffers(2, vbo);
+    glDeleteBuffers(1, &ebo);
+    glDeleteVertexArrays(1, &vao);
+  }
+};
+
+}  // namespace
+
+struct Renderer::Gl {
+  GLuint shadow_prog = 0, lit_prog = 0, encode_prog = 0, empty_vao = 0;
+  GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
+  GLuint resolve_fbo = 0, resolve_tex = 0;
+  GLuint out_fbo = 0, out_color = 0;
+  GLuint shadow_fbo = 0, shadow_tex = 0;
+};
+
+Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique<Gl>()) {
+  if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
+    throw std::invalid_argument("render size must be 1..16384 pixels a side, got " +
+                                std::to_string(s.width) + "x" + std::to_string(s.height));
+  if (s.msaa != 1 && s.msaa != 2 && s.msaa != 4)
+    throw std::invalid_argument("msaa must be 1, 2 or 4, got " + std::to_string(s.msaa));
+  context_ = create_osmesa_context();
+  Gl& g = *gl_;
+  g.shadow_prog = program(shaders::kShadowVertex, shaders::kShadowFragment, "shadow");
+  g.lit_prog = program(shaders::kLitVertex, shaders::kLitFragment, "lit");
+  g.encode_prog = program(shaders::kEncodeVertex, shaders::kEncodeFragment, "encode");
+  glGenVertexArrays(1, &g.empty_vao);
+  // multisampled linear target
+  glGenFramebuffers(1, &g.msaa_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
+  glGenRenderbuffers(1, &g.msaa_color);
+  glBindRenderbuffer(GL_RENDERBUFFER, g.msaa_color);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, s.msaa > 1 ? s.msaa : 0, GL_RGBA16F, s.width, s.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.msaa_color);
+  glGenRenderbuffers(1, &g.msaa_depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, g.msaa_depth);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, s.msaa > 1 ? s.msaa : 0, GL_DEPTH_COMPONENT24, s.width, s.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.msaa_depth);
+  check_framebuffer("multisampled colour");
+  // resolved linear texture
+  glGenFramebuffers(1, &g.resolve_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
+  glGenTextures(1, &g.resolve_tex);
+  glBindTexture(GL_TEXTURE_2D, g.resolve_tex);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, s.width, s.height, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, g.resolve_tex, 0);
+  check_framebuffer("resolve");
+  // 8-bit sRGB output
+  glGenFramebuffers(1, &g.out_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
+  glGenRenderbuffers(1, &g.out_color);
+  glBindRenderbuffer(GL_RENDERBUFFER, g.out_color);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, s.width, s.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.out_color);
+  check_framebuffer("output");
+  // shadow map with hardware depth comparison
+  glGenFramebuffers(1, &g.shadow_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.shadow_fbo);
+  glGenTextures(1, &g.shadow_tex);
+  glBindTexture(GL_TEXTURE_2D, g.shadow_tex);
+  glTexImage2D(GL_TEXTURE_2D, 0, GL_DEPTH_COMPONENT24, s.shadow_map_px, s.shadow_map_px, 0,
+               GL_DEPTH_COMPONENT, GL_FLOAT, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_MODE, GL_COMPARE_REF_TO_TEXTURE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_COMPARE_FUNC, GL_LEQUAL);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_TEXTURE_2D, g.shadow_tex, 0);
+  glDrawBuffer(GL_NONE);
+  glReadBuffer(GL_NONE);
+  check_framebuffer("shadow map");
+  check_gl("renderer set-up");
+}
+
+Renderer::~Renderer() {
+  Gl& g = *gl_;
+  glDeleteProgram(g.shadow_prog);
+  glDeleteProgram(g.lit_prog);
+  glDeleteProgram(g.encode_prog);
+  glDeleteVertexArrays(1, &g.empty_vao);
+  GLuint fbos[] = {g.msaa_fbo, g.resolve_fbo, g.out_fbo, g.shadow_fbo};
+  glDeleteFramebuffers(4, fbos);
+  GLuint rbs[] = {g.msaa_color, g.msaa_depth, g.out_color};
+  glDeleteRenderbuffers(3, rbs);
+  GLuint tex[] = {g.resolve_tex, g.shadow_tex};
+  glDeleteTextures(2, tex);
+}
+
+namespace {
+
+void upload(const Mesh& m, GpuMesh& gm) {
+  const size_t n = m.positions.size() / 3;
+  if (m.positions.size() % 3 != 0 || m.indices.size() % 3 != 0)
+    throw std::invalid_argument("mesh arrays are not multiples of 3");
+  for (std::uint32_t i : m.indices)
+    if (i >= n) throw std::invalid_argument("mesh index out of range");
+  const std::vector<float> computed = m.normals.size() == m.positions.size() ? std::vector<float>() : smooth_normals(m);
+  const std::vector<float>& normals = computed.empty() ? m.normals : computed;
+  glGenVertexArrays(1, &gm.vao);
+  glBindVertexArray(gm.vao);
+  glGenBuffers(2, gm.vbo);
+  glBindBuffer(GL_ARRAY_BUFFER, gm.vbo[0]);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.positions.size() * sizeof(float)), m.positions.data(), GL_STREAM_DRAW);
+  glVertexAttribPointer(0, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(0);
+  glBindBuffer(GL_ARRAY_BUFFER, gm.vbo[1]);
+  glBufferData(GL_ARRAY_BUFFER, static_cast<GLsizeiptr>(normals.size() * sizeof(float)), normals.data(), GL_STREAM_DRAW);
+  glVertexAttribPointer(1, 3, GL_FLOAT, GL_FALSE, 0, nullptr);
+  glEnableVertexAttribArray(1);
+  glGenBuffers(1, &gm.ebo);
+  glBindBuffer(GL_ELEMENT_ARRAY_BUFFER, gm.ebo);
+  glBufferData(GL_ELEMENT_ARRAY_BUFFER, static_cast<GLsizeiptr>(m.indices.size() * sizeof(std::uint32_t)), m.indices.data(), GL_STREAM_DRAW);
+  gm.count = static_cast<GLsizei>(m.indices.size());
+}
+
+// the light's view-projection: an orthographic box around the shadow casters, deep
+// enough behind them to reach the receivers below
+Mat4 light_view_proj(const Light& light, const Box& casters) {
+  const Vec3f c = 0.5f * (casters.min + casters.max);
+  const float r = std::max(0.05f, 0.5f * (casters.max - casters.min).norm());
+  const Vec3f d = light.direction.normalized();
+  return ortho(r, r, 0.0f, 6 * r) * look_at(c - 2 * r * d, c, Vec3f::UnitY());
+}
+
+void set_vec3(GLuint prog, const char* name, const Vec3f& v) {
+  glUniform3f(glGetUniformLocation(prog, name), v.x(), v.y(), v.z());
+}
+
+}  // namespace
+
+Image Renderer::render(const DrawList& list) {
+  const RenderSettings& s = settings_;
+  Gl& g = *gl_;
+  for (const Mesh& m : list.meshes)
+    if (m.material < 0 || m.material >= static_cast<int>(list.materials.size()))
+      throw std::invalid_argument("mesh material index out of range");
+  if (list.lights.size() > 4) throw std::invalid_argument("at most 4 lights");
+  std::vector<GpuMesh> gpu(list.meshes.size());
+  for (size_t i = 0; i < list.meshes.size(); ++i) upload(list.meshes[i], gpu[i]);
+
+  // the camera, with clip planes fitted to the scene's bounding sphere
+  const Camera& cam = list.camera;
+  const float aspect = float(s.width) / float(s.height);
+  const Box all = bounds(list);
+  const Vec3f center = all.empty() ? cam.target : Vec3f(0.5f * (all.min + all.max));
+  const float radius = all.empty() ? 1.0f : std::max(0.01f, 0.5f * (all.max - all.min).norm());
+  const float dist = (center - cam.position).norm();
+  const float far_m = cam.far_m > 0 ? cam.far_m : dist + radius * 1.01f + 0.01f;
+  const float near_m = cam.near_m > 0 ? cam.near_m : std::max(far_m * 1e-4f, dist - radius * 1.01f);
+  const Mat4 proj = cam.orthographic
+                        ? ortho(cam.ortho_half_height_m * aspect, cam.ortho_half_height_m, near_m, far_m)
+                        : perspective(cam.fov_y_deg, aspect, near_m, far_m);
+  const Mat4 view_proj = proj * look_at(cam.position, cam.target, cam.up);
+
+  // shadow pass from the one shadow-casting light
+  int shadow_light = -1;
+  Mat4 light_vp = Mat4::Identity();
+  const Box casters = bounds(list, true);
+  for (size_t i = 0; i < list.lights.size(); ++i)
+    if (list.lights[i].casts_shadow && s.shadows && !casters.empty() && shadow_light < 0) shadow_light = int(i);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  if (shadow_light >= 0) {
+    light_vp = light_view_proj(list.lights[static_cast<size_t>(shadow_light)], casters);
+    glBindFramebuffer(GL_FRAMEBUFFER, g.shadow_fbo);
+    glViewport(0, 0, s.shadow_map_px, s.shadow_map_px);
+    glClear(GL_DEPTH_BUFFER_BIT);
+    glEnable(GL_POLYGON_OFFSET_FILL);
+    glPolygonOffset(1.5f, 2.0f);
+    glUseProgram(g.shadow_prog);
+    glUniformMatrix4fv(glGetUniformLocation(g.shadow_prog, "u_light_vp"), 1, GL_FALSE, light_vp.data());
+    for (size_t i = 0; i < gpu.size(); ++i) {
+      if (!list.meshes[i].casts_shadow) continue;
+      glBindVertexArray(gpu[i].vao);
+      glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
+    }
+    glDisable(GL_POLYGON_OFFSET_FILL);
+  }
+
+  // lit pass into the multisampled linear target
+  glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
+  glViewport(0, 0, s.width, s.height);
+  glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  const GLuint p = g.lit_prog;
+  glUseProgram(p);
+  glUniformMatrix4fv(glGetUniformLocation(p, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  glUniformMatrix4fv(glGetUniformLocation(p, "u_light_vp"), 1, GL_FALSE, light_vp.data());
+  set_vec3(p, "u_cam_pos", cam.position);
+  set_vec3(p, "u_ambient", list.ambient_linear);
+  glUniform1i(glGetUniformLocation(p, "u_num_lights"), static_cast<GLint>(list.lights.size()));
+  for (size_t i = 0; i < list.lights.size(); ++i) {
+    const std::string k = "[" + std::to_string(i) + "]";
+    set_vec3(p, ("u_light_dir" + k).c_str(), list.lights[i].direction.normalized());
+    set_vec3(p, ("u_light_color" + k).c_str(), list.lights[i].color_linear);
+  }
+  glUniform1i(glGetUniformLocation(p, "u_shadow_light"), shadow_light);
+  glUniform1f(glGetUniformLocation(p, "u_shadow_texel"), 1.0f / float(s.shadow_map_px));
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, g.shadow_tex);
+  glUniform1i(glGetUniformLocation(p, "u_shadow_map"), 0);
+  for (size_t i = 0; i < gpu.size(); ++i) {
+    const Mesh& m = list.meshes[i];
+    const Material& mat = list.materials[static_cast<size_t>(m.material)];
+    set_vec3(p, "u_front", mat.front_linear);
+    set_vec3(p, "u_back", mat.back_linear);
+    glUniform1f(glGetUniformLocation(p, "u_specular"), mat.specular);
+    glUniform1f(glGetUniformLocation(p, "u_shininess"), mat.shininess);
+    glUniform1i(glGetUniformLocation(p, "u_unlit"), mat.unlit ? 1 : 0);
+    glUniform1i(glGetUniformLocation(p, "u_two_sided"), m.two_sided ? 1 : 0);
+    glBindVertexArray(gpu[i].vao);
+    glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
+  }
+
+  // resolve the samples, then encode to sRGB into the 8-bit target
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.resolve_fbo);
+  glBlitFramebuffer(0, 0, s.width, s.height, 0, 0, s.width, s.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
+  glDisable(GL_DEPTH_TEST);
+  glUseProgram(g.encode_prog);
+  glBindTexture(GL_TEXTURE_2D, g.resolve_tex);
+  glUniform1i(glGetUniformLocation(g.encode_prog, "u_linear"), 0);
+  glBindVertexArray(g.empty_vao);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+
+  // read back, bottom row first in GL: flip to top row first
+  Image img;
+  img.width = s.width;
+  img.height = s.height;
+  img.rgba.resize(static_cast<size_t>(s.width) * static_cast<size_t>(s.height) * 4);
+  std::vector<std::uint8_t> gl_rows(img.rgba.size());
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, s.width, s.height, GL_RGBA, GL_UNSIGNED_BYTE, gl_rows.data());
+  const size_t stride = static_cast<size_t>(s.width) * 4;
+  for (int y = 0; y < s.height; ++y)
+    std::memcpy(&img.rgba[static_cast<size_t>(y) * stride], &gl_rows[static_cast<size_t>(s.height - 1 - y) * stride], stride);
+  glBindVertexArray(0);
+  check_gl("render");
+  return img;
+}
+
+}  // namespace drape::render

@@ -1,0 +1,109 @@
+// GLSL 3.30 sources of the renderer's three programs.
+#pragma once
+
+namespace drape::render::shaders {
+
+// depth from the shadow-casting light
+inline const char* kShadowVertex = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+uniform mat4 u_light_vp;
+void main() { gl_Position = u_light_vp * vec4(a_pos, 1.0); }
+)";
+inline const char* kShadowFragment = R"(#version 330 core
+void main() {}
+)";
+
+// lit pass: Blinn-Phong per pixel, two-sided cloth, percentage-closer shadow lookups
+inline const char* kLitVertex = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_view_proj;
+uniform mat4 u_light_vp;
+out vec3 v_world;
+out vec3 v_normal;
+out vec4 v_light;
+void main() {
+  v_world = a_pos;
+  v_normal = a_normal;
+  v_light = u_light_vp * vec4(a_pos, 1.0);
+  gl_Position = u_view_proj * vec4(a_pos, 1.0);
+}
+)";
+inline const char* kLitFragment = R"(#version 330 core
+in vec3 v_world;
+in vec3 v_normal;
+in vec4 v_light;
+uniform vec3 u_front;
+uniform vec3 u_back;
+uniform float u_specular;
+uniform float u_shininess;
+uniform int u_unlit;
+uniform int u_two_sided;
+uniform vec3 u_cam_pos;
+uniform vec3 u_ambient;
+uniform int u_num_lights;
+uniform vec3 u_light_dir[4];
+uniform vec3 u_light_color[4];
+uniform int u_shadow_light;
+uniform sampler2DShadow u_shadow_map;
+uniform float u_shadow_texel;
+out vec4 o_color;
+
+float visibility(float ndl) {
+  vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
+  if (p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0 || p.z > 1.0) return 1.0;
+  float bias = u_shadow_texel * (1.0 + 2.0 * sqrt(max(0.0, 1.0 - ndl * ndl)) / max(ndl, 0.2));
+  // four bilinear comparisons half a texel apart: a smooth 3 x 3 texel footprint
+  float lit = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    vec2 o = vec2((k & 1) == 0 ? -0.5 : 0.5, k < 2 ? -0.5 : 0.5) * u_shadow_texel;
+    lit += texture(u_shadow_map, vec3(p.xy + o, p.z - bias));
+  }
+  return 0.25 * lit;
+}
+
+void main() {
+  if (u_unlit == 1) {
+    o_color = vec4(u_front, 1.0);
+    return;
+  }
+  vec3 n = normalize(v_normal);
+  vec3 albedo = u_front;
+  if (!gl_FrontFacing && u_two_sided == 1) {
+    n = -n;
+    albedo = u_back;
+  }
+  vec3 v = normalize(u_cam_pos - v_world);
+  vec3 color = u_ambient * albedo;
+  for (int i = 0; i < 4; ++i) {
+    if (i >= u_num_lights) break;
+    vec3 l = -u_light_dir[i];
+    float ndl = dot(n, l);
+    if (ndl <= 0.0) continue;
+    float vis = (i == u_shadow_light) ? visibility(ndl) : 1.0;
+    float spec = 0.0;
+    if (u_specular > 0.0) spec = u_specular * pow(max(dot(n, normalize(l + v)), 0.0), u_shininess);
+    color += u_light_color[i] * (albedo * ndl + vec3(spec)) * vis;
+  }
+  o_color = vec4(color, 1.0);
+}
+)";
+
+// encode: linear RGBA16F -> sRGB (IEC 61966-2-1) 8-bit, one fragment per pixel
+inline const char* kEncodeVertex = R"(#version 330 core
+void main() {
+  vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+inline const char* kEncodeFragment = R"(#version 330 core
+uniform sampler2D u_linear;
+out vec4 o_color;
+void main() {
+  vec3 c = clamp(texelFetch(u_linear, ivec2(gl_FragCoord.xy), 0).rgb, 0.0, 1.0);
+  vec3 s = mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
+  o_color = vec4(s, 1.0);
+}
+)";
+
+}  // namespace drape::render::shaders

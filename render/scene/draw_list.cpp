@@ -1,0 +1,89 @@
+#include "render/scene/draw_list.h"
+
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+namespace drape::render {
+
+Box bounds(const DrawList& list, bool only_shadow_casters) {
+  Box b;
+  for (const Mesh& m : list.meshes) {
+    if (only_shadow_casters && !m.casts_shadow) continue;
+    for (size_t i = 0; i + 2 < m.positions.size(); i += 3)
+      b.extend(Vec3f(m.positions[i], m.positions[i + 1], m.positions[i + 2]));
+  }
+  return b;
+}
+
+std::vector<float> smooth_normals(const Mesh& mesh) {
+  std::vector<float> n(mesh.positions.size(), 0.0f);
+  auto p = [&](std::uint32_t i) {
+    return Vec3f(mesh.positions[3 * i], mesh.positions[3 * i + 1], mesh.positions[3 * i + 2]);
+  };
+  // the cross product of two edges is the face normal times twice the area
+  for (size_t t = 0; t + 2 < mesh.indices.size(); t += 3) {
+    const std::uint32_t a = mesh.indices[t], b = mesh.indices[t + 1], c = mesh.indices[t + 2];
+    const Vec3f fn = (p(b) - p(a)).cross(p(c) - p(a));
+    for (std::uint32_t v : {a, b, c})
+      for (int k = 0; k < 3; ++k) n[3 * v + static_cast<std::uint32_t>(k)] += fn[k];
+  }
+  for (size_t i = 0; i + 2 < n.size(); i += 3) {
+    const float len = std::sqrt(n[i] * n[i] + n[i + 1] * n[i + 1] + n[i + 2] * n[i + 2]);
+    if (len > 0)
+      for (int k = 0; k < 3; ++k) n[i + static_cast<size_t>(k)] /= len;
+  }
+  return n;
+}
+
+std::vector<std::string> camera_preset_names() {
+  return {"front", "back", "left", "right", "three_quarter"};
+}
+
+Camera camera_preset(const std::string& name, const Box& box, float aspect, float fov_y_deg) {
+  // view directions (from the target towards the camera), y up, the scene facing +z
+  Vec3f dir;
+  if (name == "front") dir = Vec3f(0, 0.25f, 1);
+  else if (name == "back") dir = Vec3f(0, 0.25f, -1);
+  else if (name == "left") dir = Vec3f(-1, 0.25f, 0);
+  else if (name == "right") dir = Vec3f(1, 0.25f, 0);
+  else if (name == "three_quarter") dir = Vec3f(0.7f, 0.45f, 1);
+  else throw std::invalid_argument("unknown camera preset '" + name + "'");
+  dir.normalize();
+  Camera c;
+  c.fov_y_deg = fov_y_deg;
+  const Vec3f center = box.empty() ? Vec3f::Zero() : Vec3f(0.5f * (box.min + box.max));
+  const Box b = box.empty() ? Box{Vec3f::Constant(-1), Vec3f::Constant(1)} : box;
+  // camera basis; a corner at (x, y) across and z towards the camera needs a distance of
+  // z + |x| / tan(half_h) and z + |y| / tan(half_v)
+  const Vec3f right = Vec3f::UnitY().cross(dir).normalized(), up = dir.cross(right);
+  const float tv = std::tan(0.5f * fov_y_deg * float(M_PI) / 180.0f), th = tv * aspect;
+  float distance = 0.1f;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3f corner((k & 1) ? b.max.x() : b.min.x(), (k & 2) ? b.max.y() : b.min.y(),
+                       (k & 4) ? b.max.z() : b.min.z());
+    const Vec3f d = corner - center;
+    distance = std::max({distance, d.dot(dir) + std::abs(d.dot(right)) / th,
+                         d.dot(dir) + std::abs(d.dot(up)) / tv});
+  }
+  distance *= 1.08f;  // a margin around the framed box
+  c.target = center;
+  c.position = center + distance * dir;
+  c.up = Vec3f(0, 1, 0);
+  return c;
+}
+
+std::vector<Light> studio_lights() {
+  Light key, fill, rim;
+  key.direction = Vec3f(0.45f, -0.8f, -0.55f).normalized();
+  key.color_linear = Vec3f(2.6f, 2.5f, 2.35f);
+  key.casts_shadow = true;
+  fill.direction = Vec3f(-0.8f, -0.35f, -0.45f).normalized();
+  fill.color_linear = Vec3f(0.45f, 0.5f, 0.6f);
+  rim.direction = Vec3f(-0.2f, -0.45f, 0.9f).normalized();
+  rim.color_linear = Vec3f(0.9f, 0.9f, 1.0f);
+  return {key, fill, rim};
+}
+
+}  // namespace drape::render
