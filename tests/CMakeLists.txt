@@ -28,9 +28,14 @@ if(DRAPE_BUILD_TESTS)
   drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
   drape_test(pipeline_tests
     pipeline/test_obj_cache.cpp
+    pipeline/test_render_stage.cpp
     pipeline/test_scene_errors.cpp
     pipeline/test_simulate.cpp)
   drape_test(scene_tests scenes/test_bundled_scenes.cpp)
+  drape_test(render_tests render/test_renderer.cpp render/test_mp4.cpp)
+  find_package(PkgConfig REQUIRED)
+  pkg_check_modules(LIBAV_TEST REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
+  target_link_libraries(render_tests PRIVATE PkgConfig::LIBAV_TEST)
 endif()
 
 if(DRAPE_BUILD_BENCHMARKS)

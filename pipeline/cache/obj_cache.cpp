@@ -1,6 +1,8 @@
 #include "pipeline/cache/obj_cache.h"
 
 #include <charconv>
+#include <fstream>
+#include <sstream>
 #include <stdexcept>
 
 #include <Eigen/Geometry>
@@ -107,12 +109,44 @@ void write_obj_frame(const std::filesystem::path& path, const MeshFrame& frame,
   write_file_atomic(path, format_obj(frame, comment));
 }
 
+namespace {
+
+// tinyobjloader reads "nan" and "inf" as 0: reject vertex lines with anything but numbers
+void check_vertex_lines(const std::string& text, const std::filesystem::path& path) {
+  size_t line_start = 0;
+  for (int line = 1; line_start < text.size(); ++line) {
+    size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    if (text[line_start] == 'v') {
+      size_t i = line_start + 1;
+      while (i < end && text[i] != ' ') ++i;  // past "v", "vn" or "vt"
+      for (; i < end; ++i) {
+        const char c = text[i];
+        const bool numeric = (c >= '0' && c <= '9') || c == '.' || c == '-' || c == '+' ||
+                             c == 'e' || c == 'E' || c == ' ' || c == '\t' || c == '\r';
+        if (!numeric)
+          throw std::runtime_error(path.string() + ":" + std::to_string(line) +
+                                   ": cache frame has NaN, infinite or non-numeric coordinates");
+      }
+    }
+    line_start = end + 1;
+  }
+}
+
+}  // namespace
+
 MeshFrame read_obj_frame(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw std::runtime_error(path.string() + ": cannot read OBJ: cannot open the file");
+  std::ostringstream buf;
+  buf << in.rdbuf();
+  const std::string text = buf.str();
+  check_vertex_lines(text, path);
   tinyobj::ObjReaderConfig config;
   config.triangulate = false;
   config.vertex_color = false;
   tinyobj::ObjReader reader;
-  if (!reader.ParseFromFile(path.string(), config))
+  if (!reader.ParseFromString(text, "", config))
     throw std::runtime_error(path.string() + ": cannot read OBJ: " + reader.Error());
   const tinyobj::attrib_t& at = reader.GetAttrib();
   const Index n = static_cast<Index>(at.vertices.size() / 3);

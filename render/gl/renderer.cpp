@@ -115,9 +115,8 @@ struct GpuMesh {
 }  // namespace
 
 struct Renderer::Gl {
-  GLuint shadow_prog = 0, lit_prog = 0, encode_prog = 0, empty_vao = 0;
+  GLuint shadow_prog = 0, lit_prog = 0;
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
-  GLuint resolve_fbo = 0, resolve_tex = 0;
   GLuint out_fbo = 0, out_color = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
 };
@@ -132,36 +131,24 @@ Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique
   Gl& g = *gl_;
   g.shadow_prog = program(shaders::kShadowVertex, shaders::kShadowFragment, "shadow");
   g.lit_prog = program(shaders::kLitVertex, shaders::kLitFragment, "lit");
-  g.encode_prog = program(shaders::kEncodeVertex, shaders::kEncodeFragment, "encode");
-  glGenVertexArrays(1, &g.empty_vao);
-  // multisampled linear target
+  // multisampled sRGB target: the shaders write linear colour, GL encodes it
   glGenFramebuffers(1, &g.msaa_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
   glGenRenderbuffers(1, &g.msaa_color);
   glBindRenderbuffer(GL_RENDERBUFFER, g.msaa_color);
-  glRenderbufferStorageMultisample(GL_RENDERBUFFER, s.msaa > 1 ? s.msaa : 0, GL_RGBA16F, s.width, s.height);
+  glRenderbufferStorageMultisample(GL_RENDERBUFFER, s.msaa > 1 ? s.msaa : 0, GL_SRGB8_ALPHA8, s.width, s.height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.msaa_color);
   glGenRenderbuffers(1, &g.msaa_depth);
   glBindRenderbuffer(GL_RENDERBUFFER, g.msaa_depth);
   glRenderbufferStorageMultisample(GL_RENDERBUFFER, s.msaa > 1 ? s.msaa : 0, GL_DEPTH_COMPONENT24, s.width, s.height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.msaa_depth);
   check_framebuffer("multisampled colour");
-  // resolved linear texture
-  glGenFramebuffers(1, &g.resolve_fbo);
-  glBindFramebuffer(GL_FRAMEBUFFER, g.resolve_fbo);
-  glGenTextures(1, &g.resolve_tex);
-  glBindTexture(GL_TEXTURE_2D, g.resolve_tex);
-  glTexImage2D(GL_TEXTURE_2D, 0, GL_RGBA16F, s.width, s.height, 0, GL_RGBA, GL_FLOAT, nullptr);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
-  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
-  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, g.resolve_tex, 0);
-  check_framebuffer("resolve");
-  // 8-bit sRGB output
+  // the single-sample sRGB target the samples resolve into and the pixels are read from
   glGenFramebuffers(1, &g.out_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
   glGenRenderbuffers(1, &g.out_color);
   glBindRenderbuffer(GL_RENDERBUFFER, g.out_color);
-  glRenderbufferStorage(GL_RENDERBUFFER, GL_RGBA8, s.width, s.height);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_SRGB8_ALPHA8, s.width, s.height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.out_color);
   check_framebuffer("output");
   // shadow map with hardware depth comparison
@@ -188,14 +175,11 @@ Renderer::~Renderer() {
   Gl& g = *gl_;
   glDeleteProgram(g.shadow_prog);
   glDeleteProgram(g.lit_prog);
-  glDeleteProgram(g.encode_prog);
-  glDeleteVertexArrays(1, &g.empty_vao);
-  GLuint fbos[] = {g.msaa_fbo, g.resolve_fbo, g.out_fbo, g.shadow_fbo};
-  glDeleteFramebuffers(4, fbos);
+  GLuint fbos[] = {g.msaa_fbo, g.out_fbo, g.shadow_fbo};
+  glDeleteFramebuffers(3, fbos);
   GLuint rbs[] = {g.msaa_color, g.msaa_depth, g.out_color};
   glDeleteRenderbuffers(3, rbs);
-  GLuint tex[] = {g.resolve_tex, g.shadow_tex};
-  glDeleteTextures(2, tex);
+  glDeleteTextures(1, &g.shadow_tex);
 }
 
 namespace {
@@ -225,13 +209,22 @@ void upload(const Mesh& m, GpuMesh& gm) {
   gm.count = static_cast<GLsizei>(m.indices.size());
 }
 
-// the light's view-projection: an orthographic box around the shadow casters, deep
-// enough behind them to reach the receivers below
-Mat4 light_view_proj(const Light& light, const Box& casters) {
+// the light's view-projection: an orthographic box whose cross-section covers the
+// shadow casters and whose depth spans everything drawn, so receivers far below the
+// casters (a floor) still read the map
+Mat4 light_view_proj(const Light& light, const Box& casters, const Box& all) {
   const Vec3f c = 0.5f * (casters.min + casters.max);
   const float r = std::max(0.05f, 0.5f * (casters.max - casters.min).norm());
   const Vec3f d = light.direction.normalized();
-  return ortho(r, r, 0.0f, 6 * r) * look_at(c - 2 * r * d, c, Vec3f::UnitY());
+  float lo = -r, hi = r;
+  for (int k = 0; k < 8; ++k) {
+    const Vec3f corner((k & 1) ? all.max.x() : all.min.x(), (k & 2) ? all.max.y() : all.min.y(),
+                       (k & 4) ? all.max.z() : all.min.z());
+    lo = std::min(lo, (corner - c).dot(d));
+    hi = std::max(hi, (corner - c).dot(d));
+  }
+  const float back = -lo + 0.01f;
+  return ortho(r, r, 0.0f, back + hi + 0.01f) * look_at(c - back * d, c, Vec3f::UnitY());
 }
 
 void set_vec3(GLuint prog, const char* name, const Vec3f& v) {
@@ -274,7 +267,7 @@ Image Renderer::render(const DrawList& list) {
   glDepthFunc(GL_LESS);
   glDisable(GL_CULL_FACE);
   if (shadow_light >= 0) {
-    light_vp = light_view_proj(list.lights[static_cast<size_t>(shadow_light)], casters);
+    light_vp = light_view_proj(list.lights[static_cast<size_t>(shadow_light)], casters, all);
     glBindFramebuffer(GL_FRAMEBUFFER, g.shadow_fbo);
     glViewport(0, 0, s.shadow_map_px, s.shadow_map_px);
     glClear(GL_DEPTH_BUFFER_BIT);
@@ -290,8 +283,9 @@ Image Renderer::render(const DrawList& list) {
     glDisable(GL_POLYGON_OFFSET_FILL);
   }
 
-  // lit pass into the multisampled linear target
+  // lit pass into the multisampled sRGB target (linear in the shader, encoded on write)
   glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
+  glEnable(GL_FRAMEBUFFER_SRGB);
   glViewport(0, 0, s.width, s.height);
   glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
@@ -325,17 +319,12 @@ Image Renderer::render(const DrawList& list) {
     glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
   }
 
-  // resolve the samples, then encode to sRGB into the 8-bit target
+  // resolve the samples (averaged in linear light) into the single-sample target
   glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.resolve_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.out_fbo);
   glBlitFramebuffer(0, 0, s.width, s.height, 0, 0, s.width, s.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
   glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
-  glDisable(GL_DEPTH_TEST);
-  glUseProgram(g.encode_prog);
-  glBindTexture(GL_TEXTURE_2D, g.resolve_tex);
-  glUniform1i(glGetUniformLocation(g.encode_prog, "u_linear"), 0);
-  glBindVertexArray(g.empty_vao);
-  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glDisable(GL_FRAMEBUFFER_SRGB);
 
   // read back, bottom row first in GL: flip to top row first
   Image img;

@@ -17,8 +17,9 @@ struct RenderSettings {
 };
 
 /// Owns a context, its shaders and framebuffers. Per picture: a depth pass from the
-/// shadow-casting light, a lit pass into a multisampled linear RGBA16F target, a resolve,
-/// and an encode pass to 8-bit sRGB, read back top row first.
+/// shadow-casting light, a lit pass whose linear colour GL encodes into a multisampled
+/// 8-bit sRGB target (GL_FRAMEBUFFER_SRGB), a resolve that averages the samples in
+/// linear light, and a read-back, top row first.
 class Renderer {
  public:
   /// Creates the context (OSMesa) and the GL objects. Throws RenderError.

@@ -1,4 +1,4 @@
-// GLSL 3.30 sources of the renderer's three programs.
+// GLSL 3.30 sources of the renderer's two programs.
 #pragma once
 
 namespace drape::render::shaders {
@@ -86,23 +86,6 @@ void main() {
     color += u_light_color[i] * (albedo * ndl + vec3(spec)) * vis;
   }
   o_color = vec4(color, 1.0);
-}
-)";
-
-// encode: linear RGBA16F -> sRGB (IEC 61966-2-1) 8-bit, one fragment per pixel
-inline const char* kEncodeVertex = R"(#version 330 core
-void main() {
-  vec2 p = vec2(gl_VertexID == 1 ? 3.0 : -1.0, gl_VertexID == 2 ? 3.0 : -1.0);
-  gl_Position = vec4(p, 0.0, 1.0);
-}
-)";
-inline const char* kEncodeFragment = R"(#version 330 core
-uniform sampler2D u_linear;
-out vec4 o_color;
-void main() {
-  vec3 c = clamp(texelFetch(u_linear, ivec2(gl_FragCoord.xy), 0).rgb, 0.0, 1.0);
-  vec3 s = mix(12.92 * c, 1.055 * pow(c, vec3(1.0 / 2.4)) - 0.055, step(vec3(0.0031308), c));
-  o_color = vec4(s, 1.0);
 }
 )";
 

@@ -102,6 +102,15 @@ TEST(ObjCache, ReaderNamesTheFileOnBadInput) {
   const fs::path mixed = dir.path() / "mixed.obj";
   write_file_atomic(mixed, "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/2 2/3 3/1\n");
   EXPECT_THROW(read_obj_frame(mixed), std::runtime_error);
+  // tinyobjloader alone would read "nan" as 0
+  const fs::path nan = dir.path() / "nan.obj";
+  write_file_atomic(nan, "# banana\nv 0 0 0\nv 1 nan 0\nv 1 1 0\nf 1 2 3\n");
+  try {
+    read_obj_frame(nan);
+    FAIL();
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("nan.obj:3: cache frame has NaN"), std::string::npos) << e.what();
+  }
 }
 
 TEST(AtomicFile, FailedWriteLeavesNothing) {

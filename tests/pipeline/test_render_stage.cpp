@@ -1,0 +1,173 @@
+// The render, encode, still and run stages through the drape command.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pipeline/cache/manifest.h"
+#include "render/image/image.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+namespace fs = std::filesystem;
+using test::replace_once;
+using test::run_drape;
+
+// the small scene, rendered small, with a sphere below it
+std::string scene_text() {
+  return test::small_scene_text() +
+         "\n[[colliders]]\ntype = \"sphere\"\ncenter_m = [0.0, 0.55, 0.0]\nradius_m = 0.15\n"
+         "\n[render]\nwidth_px = 160\nheight_px = 90\n";
+}
+
+std::vector<std::uint8_t> bytes(const fs::path& p) {
+  std::ifstream in(p, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>()};
+}
+
+class RenderStage : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    test::write_scene(dir.path(), "look", scene_text());
+    const test::CommandResult r = run_drape("simulate look/scene.toml -q", dir.path());
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+  }
+  fs::path out() const { return dir.path() / "output/look"; }
+  test::TempDir dir;
+};
+
+TEST_F(RenderStage, WritesOnePngPerCacheFrameAtTheSceneSize) {
+  const test::CommandResult r = run_drape("render look/scene.toml -q", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  for (int k = 1; k <= 6; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%04d.png", k);
+    const render::Image img = render::decode_png(bytes(out() / "frames" / name), name);
+    EXPECT_EQ(img.width, 160);
+    EXPECT_EQ(img.height, 90);
+  }
+  EXPECT_FALSE(fs::exists(out() / "frames/0007.png"));
+  const nlohmann::json stamp = read_manifest(out() / "frames/render.json");
+  EXPECT_EQ(stamp["frames"], 6);
+}
+
+TEST_F(RenderStage, SameCacheGivesByteIdenticalPngsAcrossProcessesAndThreadCounts) {
+  // one process with two raster threads, two processes with one each, one process with one
+  ::setenv("LP_NUM_THREADS", "2", 1);
+  ASSERT_EQ(run_drape("render look/scene.toml -q -j 1", dir.path()).exit_code, 0);
+  ::unsetenv("LP_NUM_THREADS");
+  fs::copy(out() / "frames", dir.path() / "first");
+  ASSERT_EQ(run_drape("render look/scene.toml -q -j 2", dir.path()).exit_code, 0);
+  fs::copy(out() / "frames", dir.path() / "second");
+  ::setenv("LP_NUM_THREADS", "1", 1);
+  ASSERT_EQ(run_drape("render look/scene.toml -q -j 1", dir.path()).exit_code, 0);
+  ::unsetenv("LP_NUM_THREADS");
+  for (int k = 1; k <= 6; ++k) {
+    char name[16];
+    std::snprintf(name, sizeof name, "%04d.png", k);
+    const auto a = bytes(dir.path() / "first" / name);
+    EXPECT_FALSE(a.empty());
+    EXPECT_EQ(a, bytes(dir.path() / "second" / name)) << name;
+    EXPECT_EQ(a, bytes(out() / "frames" / name)) << name;
+  }
+}
+
+TEST_F(RenderStage, EncodeWritesOneVideoFramePerPng) {
+  ASSERT_EQ(run_drape("render look/scene.toml -q", dir.path()).exit_code, 0);
+  const test::CommandResult r = run_drape("encode look/scene.toml -q", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const fs::path mp4 = out() / "look.mp4";
+  ASSERT_TRUE(fs::exists(mp4));
+  EXPECT_GT(fs::file_size(mp4), 1000u);
+  for (const auto& e : fs::directory_iterator(out())) EXPECT_NE(e.path().extension(), ".tmp") << e.path();
+  // ffprobe-free check of the count: the test of Mp4Writer reads the streams; here the
+  // stage must have fed it exactly the six frames
+  const test::CommandResult again = run_drape("encode look/scene.toml", dir.path());
+  EXPECT_NE(again.output.find("6 frames"), std::string::npos) << again.output;
+}
+
+TEST_F(RenderStage, MissingTruncatedOrNanFramesAreNamedAndLeaveNoPartialPng) {
+  const fs::path cache = out() / "cache";
+  const std::string good = test::read_text(cache / "frame_0003.obj");
+  // truncated: cut in the middle of the vertex list
+  std::ofstream(cache / "frame_0003.obj") << good.substr(0, good.size() / 3);
+  test::CommandResult r = run_drape("render look/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("frame_0003.obj: truncated or damaged"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out() / "frames/render.json"));
+  EXPECT_FALSE(fs::exists(out() / "frames/0003.png"));
+  for (const auto& e : fs::directory_iterator(out() / "frames"))
+    EXPECT_NO_THROW(render::decode_png(bytes(e.path()), e.path().string())) << e.path();
+  // NaN coordinates
+  std::string nan = good;
+  nan.replace(nan.find("\nv ") + 3, 1, "nan ");
+  std::ofstream(cache / "frame_0003.obj") << nan;
+  r = run_drape("render look/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("frame_0003.obj:2: cache frame has NaN"), std::string::npos) << r.output;
+  // missing
+  fs::remove(cache / "frame_0003.obj");
+  r = run_drape("render look/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("frame_0003.obj: cache frame is missing"), std::string::npos) << r.output;
+  // and encode refuses an incomplete render
+  r = run_drape("encode look/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("no complete render"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(out() / "look.mp4"));
+}
+
+TEST_F(RenderStage, UnwritableFramesFolderIsAnError) {
+  std::ofstream(out() / "frames") << "a file where the folder should be";
+  const test::CommandResult r = run_drape("render look/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1);
+  EXPECT_NE(r.output.find("frames"), std::string::npos) << r.output;
+}
+
+TEST_F(RenderStage, OddOrZeroVideoSizeIsASceneError) {
+  for (const char* bad : {"width_px = 161", "width_px = 0", "height_px = 91"}) {
+    const std::string key = std::string(bad).substr(0, std::string(bad).find(' '));
+    std::string text = replace_once(scene_text(), key + " = " + (key == "width_px" ? "160" : "90"), bad);
+    test::write_scene(dir.path(), "odd", text);
+    const test::CommandResult r = run_drape("render odd/scene.toml -q", dir.path());
+    EXPECT_EQ(r.exit_code, 2) << bad;
+    EXPECT_NE(r.output.find("render." + key), std::string::npos) << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "output/odd"));
+}
+
+TEST_F(RenderStage, StillRendersAnyFrameAtAnySizeAndCamera) {
+  const test::CommandResult r =
+      run_drape("still look/scene.toml --frame 2 --camera front --size 333x177 -o still.png", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const render::Image img = render::decode_png(bytes(dir.path() / "still.png"), "still.png");
+  EXPECT_EQ(img.width, 333);
+  EXPECT_EQ(img.height, 177);
+  EXPECT_EQ(run_drape("still look/scene.toml --size 5000x10 -o big.png", dir.path()).exit_code, 2);
+  EXPECT_EQ(run_drape("still look/scene.toml --size huge -o big.png", dir.path()).exit_code, 2);
+  EXPECT_EQ(run_drape("still look/scene.toml --camera top -o top.png", dir.path()).exit_code, 2);
+  EXPECT_EQ(run_drape("still look/scene.toml --frame 7 -o late.png", dir.path()).exit_code, 2);
+  EXPECT_FALSE(fs::exists(dir.path() / "big.png"));
+  EXPECT_FALSE(fs::exists(dir.path() / "late.png"));
+}
+
+TEST_F(RenderStage, RunSkipsCurrentStagesAndRedoesChangedOnes) {
+  test::CommandResult r = run_drape("run look/scene.toml", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("simulate look: up to date"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("render look: up to date"), std::string::npos) << r.output;
+  r = run_drape("run look/scene.toml", dir.path());
+  for (const char* stage : {"simulate", "render", "encode"})
+    EXPECT_NE(r.output.find(std::string(stage) + " look: up to date"), std::string::npos) << r.output;
+  // a changed scene file (another hash) redoes everything
+  test::write_scene(dir.path(), "look", scene_text() + "# a comment changes the hash\n");
+  r = run_drape("run look/scene.toml", dir.path());
+  EXPECT_EQ(r.output.find("up to date"), std::string::npos) << r.output;
+  r = run_drape("run look/scene.toml --force", dir.path());
+  EXPECT_EQ(r.output.find("up to date"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(out() / "look.mp4"));
+}
+
+}  // namespace
+}  // namespace drape

@@ -1,0 +1,239 @@
+// The renderer against analytic answers: colours, pixel positions, clipping, shadows.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "render/gl/renderer.h"
+
+namespace drape::render {
+namespace {
+
+// IEC 61966-2-1 encoding, as an 8-bit value
+int srgb8(float linear) {
+  const float c = std::clamp(linear, 0.0f, 1.0f);
+  const float s = c <= 0.0031308f ? 12.92f * c : 1.055f * std::pow(c, 1.0f / 2.4f) - 0.055f;
+  return int(std::lround(255.0f * s));
+}
+
+// a square of side `size` centred at c, in the plane with normal n, facing n
+Mesh square(const Vec3f& c, const Vec3f& n, float size, int material) {
+  const Vec3f t = (std::abs(n.y()) < 0.9f ? Vec3f::UnitY() : Vec3f::UnitX()).cross(n).normalized();
+  const Vec3f b = n.cross(t);
+  Mesh m;
+  m.material = material;
+  for (const auto& [u, v] : {std::pair{-1, -1}, {1, -1}, {1, 1}, {-1, 1}}) {
+    const Vec3f p = c + 0.5f * size * (float(u) * t + float(v) * b);
+    m.positions.insert(m.positions.end(), {p.x(), p.y(), p.z()});
+    m.normals.insert(m.normals.end(), {n.x(), n.y(), n.z()});
+  }
+  m.indices = {0, 1, 2, 0, 2, 3};
+  return m;
+}
+
+Camera ortho_front(float half_height) {
+  Camera c;
+  c.orthographic = true;
+  c.ortho_half_height_m = half_height;
+  c.position = Vec3f(0, 0, 5);
+  c.target = Vec3f(0, 0, 0);
+  c.near_m = 0.1f;
+  c.far_m = 20;
+  return c;
+}
+
+RenderSettings small(int w, int h) {
+  RenderSettings s;
+  s.width = w;
+  s.height = h;
+  return s;
+}
+
+TEST(Renderer, FlatUnlitQuadGivesItsColourWithinOneLsb) {
+  Renderer r(small(160, 120));
+  DrawList d;
+  Material m;
+  m.unlit = true;
+  m.front_linear = Vec3f(0.2f, 0.5f, 0.8f);
+  d.materials = {m};
+  d.meshes = {square(Vec3f::Zero(), Vec3f::UnitZ(), 1.0f, 0)};
+  d.camera = ortho_front(1.0f);
+  d.background_linear = Vec3f(0.05f, 0.1f, 0.0f);
+  const Image img = r.render(d);
+  // the square spans the middle 60 x 60 pixels; test well inside and well outside
+  int checked = 0;
+  for (int y = 0; y < 120; ++y)
+    for (int x = 0; x < 160; ++x) {
+      const bool inside = std::abs(x + 0.5f - 80) < 28 && std::abs(y + 0.5f - 60) < 28;
+      const bool outside = std::abs(x + 0.5f - 80) > 32 || std::abs(y + 0.5f - 60) > 32;
+      const Vec3f want = inside ? m.front_linear : d.background_linear;
+      if (!inside && !outside) continue;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(img.pixel(x, y)[c], srgb8(want[c]), 1) << x << "," << y;
+      EXPECT_EQ(img.pixel(x, y)[3], 255);
+      ++checked;
+    }
+  EXPECT_GT(checked, 15000);
+}
+
+TEST(Renderer, OrthographicVertexLandsOnTheComputedPixel) {
+  // 200 x 100 pixels over 4 m x 2 m: 50 px per metre; a point at (x, y) m lands on
+  // pixel (100 + 50 x, 50 - 50 y) measured from the top-left corner
+  Renderer r(small(200, 100));
+  DrawList d;
+  Material m;
+  m.unlit = true;
+  m.front_linear = Vec3f(1, 1, 1);
+  d.materials = {m};
+  d.background_linear = Vec3f::Zero();
+  d.camera = ortho_front(1.0f);
+  for (const Vec3f& p : {Vec3f(0.5f, 0.25f, 0), Vec3f(-1.3f, -0.62f, 0), Vec3f(1.71f, 0.83f, 0)}) {
+    d.meshes = {square(p, Vec3f::UnitZ(), 0.1f, 0)};  // 5 x 5 pixels around the point
+    const Image img = r.render(d);
+    double sx = 0, sy = 0, sw = 0;
+    for (int y = 0; y < 100; ++y)
+      for (int x = 0; x < 200; ++x) {
+        const double w = img.pixel(x, y)[0] / 255.0;
+        sx += w * (x + 0.5);
+        sy += w * (y + 0.5);
+        sw += w;
+      }
+    ASSERT_GT(sw, 10);
+    EXPECT_NEAR(sx / sw, 100 + 50 * p.x(), 0.1) << p.transpose();
+    EXPECT_NEAR(sy / sw, 50 - 50 * p.y(), 0.1) << p.transpose();
+  }
+}
+
+TEST(Renderer, QuadBehindTheCameraDrawsNothing) {
+  Renderer r(small(64, 48));
+  DrawList d;
+  Material m;
+  m.unlit = true;
+  m.front_linear = Vec3f(1, 0, 0);
+  d.materials = {m};
+  d.background_linear = Vec3f(0, 0, 1);
+  d.camera.position = Vec3f(0, 0, 3);
+  d.camera.target = Vec3f(0, 0, 0);
+  d.camera.near_m = 0.1f;
+  d.camera.far_m = 10;
+  // a big quad 2 m behind the camera, facing it
+  d.meshes = {square(Vec3f(0, 0, 5), -Vec3f::UnitZ(), 4.0f, 0)};
+  const Image img = r.render(d);
+  for (int y = 0; y < 48; ++y)
+    for (int x = 0; x < 64; ++x) {
+      EXPECT_EQ(img.pixel(x, y)[0], 0);
+      EXPECT_EQ(img.pixel(x, y)[2], 255);
+    }
+}
+
+TEST(Renderer, ShadowOfASquareOnTheGroundHasTheProjectedArea) {
+  // a 0.2 m square 1 m above the ground, a light at 45 degrees: its shadow is the same
+  // square moved 1 m along x, 0.04 m^2; seen from above at 400 px per metre, 6400 pixels
+  RenderSettings s = small(400, 400);
+  Renderer r(s);
+  DrawList d;
+  Material ground;
+  ground.front_linear = Vec3f(1, 1, 1);
+  ground.specular = 0;
+  Material blocker = ground;
+  d.materials = {ground, blocker};
+  Mesh floor = square(Vec3f(1, 0, 0), Vec3f::UnitY(), 6.0f, 0);
+  floor.casts_shadow = false;
+  d.meshes = {floor, square(Vec3f(0, 1, 0), Vec3f::UnitY(), 0.2f, 1)};
+  Light key;
+  key.direction = Vec3f(1, -1, 0).normalized();
+  key.color_linear = Vec3f(1, 1, 1);
+  key.casts_shadow = true;
+  d.lights = {key};
+  d.ambient_linear = Vec3f::Zero();
+  d.camera.orthographic = true;
+  d.camera.ortho_half_height_m = 0.5f;  // 1 m across: x from 0.5 to 1.5 m
+  d.camera.position = Vec3f(1, 5, 0);
+  d.camera.target = Vec3f(1, 0, 0);
+  d.camera.up = Vec3f(0, 0, -1);
+  const Image img = r.render(d);
+  // the lit ground is cos 45 = 0.707 in linear light; count pixels darker than half of it
+  const int lit = srgb8(0.7071f), threshold = srgb8(0.5f * 0.7071f);
+  int dark = 0, bright = 0;
+  for (int y = 0; y < 400; ++y)
+    for (int x = 0; x < 400; ++x) {
+      const int v = img.pixel(x, y)[1];
+      dark += v < threshold;
+      bright += std::abs(v - lit) <= 1;
+    }
+  EXPECT_NEAR(dark, 6400, 0.03 * 6400);
+  EXPECT_GT(bright, 400 * 400 - 6400 - 2000);  // the rest is fully lit ground
+}
+
+TEST(Renderer, TwoSidedMeshShowsItsBackColourFromBehind) {
+  Renderer r(small(32, 32));
+  DrawList d;
+  Material m;
+  m.front_linear = Vec3f(1, 0, 0);
+  m.back_linear = Vec3f(0, 1, 0);
+  m.specular = 0;
+  d.materials = {m};
+  d.ambient_linear = Vec3f(1, 1, 1);  // ambient only: colour = albedo of the visible side
+  d.camera = ortho_front(1.0f);
+  Mesh facing_away = square(Vec3f::Zero(), -Vec3f::UnitZ(), 3.0f, 0);
+  facing_away.two_sided = true;
+  d.meshes = {facing_away};
+  const Image img = r.render(d);
+  EXPECT_EQ(img.pixel(16, 16)[0], 0);
+  EXPECT_EQ(img.pixel(16, 16)[1], 255);
+  // the same mesh facing the camera shows the front
+  d.meshes[0] = square(Vec3f::Zero(), Vec3f::UnitZ(), 3.0f, 0);
+  d.meshes[0].two_sided = true;
+  const Image front = r.render(d);
+  EXPECT_EQ(front.pixel(16, 16)[0], 255);
+  EXPECT_EQ(front.pixel(16, 16)[1], 0);
+}
+
+TEST(Renderer, MissingNormalsAreRecomputedSmoothly) {
+  Renderer r(small(96, 64));
+  DrawList d;
+  d.materials = {Material{}};
+  d.lights = studio_lights();
+  d.camera = ortho_front(1.0f);
+  Mesh with = square(Vec3f::Zero(), Vec3f(0.3f, 0.2f, 1).normalized(), 1.5f, 0);
+  Mesh without = with;
+  without.normals.clear();
+  d.meshes = {with};
+  const Image a = r.render(d);
+  d.meshes = {without};
+  const Image b = r.render(d);
+  int differing = 0;
+  for (size_t i = 0; i < a.rgba.size(); ++i) differing += std::abs(int(a.rgba[i]) - int(b.rgba[i])) > 1;
+  EXPECT_EQ(differing, 0);
+}
+
+TEST(Renderer, BadSettingsAndListsAreRejected) {
+  EXPECT_THROW(Renderer(small(0, 10)), std::invalid_argument);
+  RenderSettings s = small(8, 8);
+  s.msaa = 3;
+  EXPECT_THROW(Renderer{s}, std::invalid_argument);
+  Renderer r(small(8, 8));
+  DrawList d;
+  d.materials = {Material{}};
+  d.meshes = {square(Vec3f::Zero(), Vec3f::UnitZ(), 1, 1)};  // no material 1
+  EXPECT_THROW(r.render(d), std::invalid_argument);
+  d.meshes[0].material = 0;
+  d.meshes[0].indices.push_back(7);  // index past the vertices
+  EXPECT_THROW(r.render(d), std::invalid_argument);
+}
+
+TEST(CameraPreset, FramesTheBoxFromEachSide) {
+  Box b;
+  b.extend(Vec3f(-0.5f, 0, -0.5f));
+  b.extend(Vec3f(0.5f, 1, 0.5f));
+  for (const std::string& name : camera_preset_names()) {
+    const Camera c = camera_preset(name, b, 16.0f / 9.0f, 35);
+    EXPECT_NEAR((c.target - Vec3f(0, 0.5f, 0)).norm(), 0, 1e-6) << name;
+    EXPECT_GT((c.position - c.target).norm(), 1.0f) << name;
+  }
+  EXPECT_GT(camera_preset("front", b, 1, 35).position.z(), 1.0f);
+  EXPECT_LT(camera_preset("back", b, 1, 35).position.z(), -1.0f);
+  EXPECT_LT(camera_preset("left", b, 1, 35).position.x(), -1.0f);
+  EXPECT_THROW(camera_preset("top", b, 1, 35), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace drape::render
