@@ -106,9 +106,8 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
     d.meshes.push_back(plane_mesh(Vec3(framed.min.x() * 0.5 + framed.max.x() * 0.5, floor_y,
                                        framed.min.z() * 0.5 + framed.max.z() * 0.5),
                                   Vec3::UnitY(), 100 * size, 2));
-    framed.extend(Vec3f(framed.min.x(), floor_y, framed.min.z()));
   }
-  // the camera: explicit, or a preset framing the cloth, the spheres and the floor line
+  // the camera: explicit, or a preset framing the cloth and the spheres
   if (rd.camera_position_m) {
     d.camera.position = rd.camera_position_m->cast<float>();
     d.camera.target = rd.camera_target_m.cast<float>();

@@ -2,6 +2,9 @@
 // encoding. One process, one context (llvmpipe's raster threads: all cores).
 #include <benchmark/benchmark.h>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
 
 #include "render/gl/renderer.h"
@@ -39,6 +42,32 @@ DrawList wavy_sheet(int n) {
   d.camera = camera_preset("three_quarter", b, 16.0f / 9.0f, 35);
   return d;
 }
+
+// Registered first: it forks, and a process must fork before it creates any GL context
+// (Mesa's threads do not survive a fork).
+// `inflight` processes, each with its own context, rendering 8 frames of a 10k-triangle
+// sheet at once; time per frame of the whole batch (context creation included, about
+// 40 ms a process, so slightly pessimistic)
+void BM_RenderInFlight(benchmark::State& state) {
+  const int inflight = int(state.range(0)), frames = 8;
+  const DrawList d = wavy_sheet(72);
+  for (auto _ : state) {
+    std::vector<pid_t> pids;
+    for (int p = 0; p < inflight; ++p) {
+      const pid_t pid = ::fork();
+      if (pid == 0) {
+        if (inflight > 1) ::setenv("LP_NUM_THREADS", "1", 1);
+        Renderer r(RenderSettings{});
+        for (int k = 0; k < frames; ++k) benchmark::DoNotOptimize(r.render(d));
+        ::_exit(0);
+      }
+      pids.push_back(pid);
+    }
+    for (pid_t pid : pids) ::waitpid(pid, nullptr, 0);
+  }
+  state.SetItemsProcessed(state.iterations() * inflight * frames);
+}
+BENCHMARK(BM_RenderInFlight)->ArgName("in_flight")->Arg(1)->Arg(2)->Unit(benchmark::kMillisecond)->UseRealTime();
 
 void BM_RenderFrame(benchmark::State& state) {
   const int triangles = int(state.range(0));
