@@ -20,6 +20,7 @@ int check_scene(const drape::SceneDesc& scene) {
   std::printf("  particles %d, triangles %lld, total mass %.4g kg\n", m.num_particles,
               static_cast<long long>(m.triangles.cols()), m.mass_kg.sum());
   for (const drape::LinkSet& s : m.links) std::printf("  %s links %d\n", s.family.c_str(), s.size());
+  std::printf("  bend hinges %d\n", m.hinges.size());
   std::printf("  forces:");
   for (const std::string& f : sim->forces().names()) std::printf(" %s", f.c_str());
   std::printf("\n  colliders:");

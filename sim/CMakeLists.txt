@@ -2,6 +2,9 @@
 add_library(drape_sim
   build/cloth_builder.cpp
   collision/analytic_colliders.cpp
+  constraints/strain_limit.cpp
+  fabric/fabric.cpp
+  forces/bend_force.cpp
   core/diagnostics.cpp
   forces/air_drag.cpp
   forces/gravity.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 
+#include "sim/constraints/strain_limit.h"
 #include "sim/core/check.h"
 
 namespace drape {
@@ -38,6 +39,9 @@ void Simulator::advance(std::int64_t steps) {
     // integrate, then resolve contact (only when the scene has colliders)
     integrator_->step(model_, forces_, state_, h_, ws_);
     ++steps_;
+    if (strain_limit_ > 0)
+      strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
+                                          state_.v_m_per_s);
     if (!colliders_.empty()) contacts_ = resolve_contacts();
     if (!all_finite(state_))
       throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
@@ -45,7 +49,13 @@ void Simulator::advance(std::int64_t steps) {
   }
 }
 
-FrameMetrics Simulator::measure_and_check() const {
+void Simulator::set_strain_limit(Real max_strain, int iterations) {
+  DRAPE_CHECK(max_strain > 0 && iterations > 0);
+  strain_limit_ = max_strain;
+  strain_iterations_ = iterations;
+}
+
+FrameMetrics Simulator::measure_and_check() {
   FrameMetrics m;
   m.t_s = state_.t_s;
   m.stretch = measure_stretch(model_, state_.x_m);
@@ -53,6 +63,11 @@ FrameMetrics Simulator::measure_and_check() const {
   m.kinetic_J = kinetic_energy(model_, state_.v_m_per_s);
   m.potential_J = forces_.potential_energy(model_, state_.x_m);
   m.contacts = contacts_;
+  m.max_shear_deg = max_shear_angle_deg(model_, state_.x_m);
+  for (const auto& f : forces_.forces())
+    if (f->name() == "bending") m.bending_energy_J = f->potential_energy(model_, state_.x_m);
+  m.strain_corrections = strain_corrections_;
+  strain_corrections_ = 0;
   char what[256];
   if (m.stretch.max_pct > 100 * limits_.max_strain) {
     std::snprintf(what, sizeof what, "a stretch link is strained %.3g %% (limit %.3g %%)",

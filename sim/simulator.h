@@ -30,6 +30,9 @@ struct FrameMetrics {
   Real kinetic_J = 0;
   Real potential_J = 0;
   Index contacts = 0;  ///< particles touching a collider in the last step
+  Real max_shear_deg = 0;       ///< largest change of the angle between weft and warp, degrees
+  Real bending_energy_J = 0;    ///< energy stored in the hinges
+  std::int64_t strain_corrections = 0;  ///< strain-limit corrections since the last measurement
 };
 
 class Simulator {
@@ -43,7 +46,12 @@ class Simulator {
   void advance(std::int64_t steps);
 
   /// Measures the current state and throws DivergenceError if it breaks the limits.
-  FrameMetrics measure_and_check() const;
+  /// Resets the strain-correction count it reports.
+  FrameMetrics measure_and_check();
+
+  /// Turns on strain limiting (limit_strain) after every step: stretch links are kept
+  /// within max_strain (e.g. 0.05 for 5 %), with `iterations` sweeps.
+  void set_strain_limit(Real max_strain, int iterations);
 
   const ClothModel& model() const { return model_; }
   const ClothState& state() const { return state_; }
@@ -72,6 +80,9 @@ class Simulator {
   Real energy0_J_ = 0;
   std::int64_t steps_ = 0;
   Index contacts_ = 0;
+  Real strain_limit_ = 0;
+  int strain_iterations_ = 0;
+  std::int64_t strain_corrections_ = 0;
 };
 
 }  // namespace drape

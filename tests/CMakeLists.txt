@@ -22,6 +22,7 @@ if(DRAPE_BUILD_TESTS)
     sim/test_cloth_builder.cpp
     sim/test_contact.cpp
     sim/test_diagnostics.cpp
+    sim/test_fabric.cpp
     sim/test_forces.cpp
     sim/test_leapfrog.cpp)
   # counts heap allocations with a replaced operator new, so it gets its own program

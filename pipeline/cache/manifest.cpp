@@ -23,6 +23,7 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   // the components that exist in this run, and nothing else
   nlohmann::json links = nlohmann::json::object();
   for (const LinkSet& s : m.links) links[s.family] = s.size();
+  if (m.hinges.size() > 0) links["bend_hinges"] = m.hinges.size();
   nlohmann::json colliders = nlohmann::json::array();
   for (const auto& c : sim.colliders()) colliders.push_back(c->name());
   Index pins = 0;
@@ -30,7 +31,8 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   j_["components"] = {{"forces", sim.forces().names()},
                       {"links", links},
                       {"colliders", colliders},
-                      {"pinned_particles", pins}};
+                      {"pinned_particles", pins},
+                      {"strain_limit", scene.strain_limit > 0 ? nlohmann::json(scene.strain_limit) : nlohmann::json()}};
   j_["status"] = "running";
   j_["frames"] = nlohmann::json::array();
 }
@@ -45,6 +47,11 @@ void Manifest::add_frame(std::int64_t index, const std::string& file, const Fram
                           {"mean_stretch_pct", m.stretch.mean_pct},
                           {"max_weft_stretch_pct", m.stretch.max_weft_pct},
                           {"max_warp_stretch_pct", m.stretch.max_warp_pct},
+                          {"mean_weft_stretch_pct", m.stretch.mean_weft_pct},
+                          {"mean_warp_stretch_pct", m.stretch.mean_warp_pct},
+                          {"max_shear_deg", m.max_shear_deg},
+                          {"bending_energy_J", m.bending_energy_J},
+                          {"strain_limit_corrections", m.strain_corrections},
                           {"max_speed_m_s", m.max_speed_m_s},
                           {"kinetic_energy_J", m.kinetic_J},
                           {"potential_energy_J", m.potential_J},

@@ -23,6 +23,8 @@ SceneError::SceneError(std::string file_, int line_, std::string key_, std::stri
 
 namespace {
 
+namespace units = drape::units;
+
 enum class Range { any, positive, non_negative };
 
 std::string type_name(const toml::node& n) {
@@ -219,13 +221,79 @@ void read_cloth(TableReader& r, SceneDesc& s) {
   r.finish();
 }
 
-// [fabric]: density and the spring constants of the three link families
-void read_fabric(TableReader& r, Fabric& f) {
-  f.density_kg_m2 = r.number("density_kg_m2", std::nullopt, Range::positive, "kg/m^2");
-  f.stretch_N_per_m = r.number("stretch_N_per_m", std::nullopt, Range::positive, "N/m");
-  f.shear_N_per_m = r.number("shear_N_per_m", std::nullopt, Range::non_negative, "N/m");
-  f.bend_N_per_m = r.number("bend_N_per_m", std::nullopt, Range::non_negative, "N/m");
+// one measured quantity that may be given in any of several units
+struct Alternative {
+  const char* key;
+  const char* unit;
+  Real (*to_si)(Real);
+};
+
+Real identity(Real x) { return x; }
+
+// exactly one of the alternatives (or none, when a fallback exists), converted to SI
+Real one_of(TableReader& r, const std::vector<Alternative>& alts, std::optional<Real> fallback,
+            Range range) {
+  std::vector<std::string> names;
+  const Alternative* given = nullptr;
+  for (const Alternative& a : alts) {
+    names.push_back(a.key);
+    if (r.find(a.key) == nullptr) continue;
+    if (given != nullptr)
+      r.fail(a.key, r.find(a.key), std::string("give only one of: ") + join(names) + " (" + given->key + " is given too)");
+    given = &a;
+  }
+  if (given == nullptr) {
+    if (fallback) return *fallback;
+    std::string all;
+    for (const Alternative& a : alts) all += (all.empty() ? "" : ", ") + std::string(a.key) + " (" + a.unit + ")";
+    r.fail(alts.front().key, nullptr, "missing; expected one of: " + all);
+  }
+  return given->to_si(r.number(given->key, std::nullopt, range, given->unit));
+}
+
+// [fabric]: measured properties (sim/fabric/README.md), each in one of its units
+void read_fabric(TableReader& r, Fabric& f, SceneDesc& s) {
+  f.density_kg_m2 = one_of(r, {{"density_kg_m2", "kg/m^2", identity},
+                               {"density_g_m2", "g/m^2", units::density_from_g_m2}},
+                           std::nullopt, Range::positive);
+  // tensile: per direction, or one value for a balanced fabric
+  const std::optional<Real> both = r.find("tensile_N_per_m")
+      ? std::optional<Real>(r.number("tensile_N_per_m", std::nullopt, Range::positive, "N/m"))
+      : std::nullopt;
+  f.tensile_weft_N_per_m = one_of(r, {{"tensile_weft_N_per_m", "N/m", identity},
+                                      {"kes_emt_weft_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
+                                  both, Range::positive);
+  f.tensile_warp_N_per_m = one_of(r, {{"tensile_warp_N_per_m", "N/m", identity},
+                                      {"kes_emt_warp_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
+                                  both, Range::positive);
+  f.shear_N_per_m = one_of(r, {{"shear_N_per_m", "N/m per radian", identity},
+                               {"kes_shear_gf_cm_deg", "gf/(cm.deg)", units::shear_from_kes_g}},
+                           std::nullopt, Range::non_negative);
+  const Real density = f.density_kg_m2;
+  auto bending = [&](const char* si, const char* kes, const char* length, std::optional<Real> fallback) {
+    const bool by_length = r.find(length) != nullptr;
+    const Real value = one_of(r, {{si, "N.m", identity},
+                                  {kes, "gf.cm^2/cm", units::bending_from_kes_b},
+                                  {length, "cm, cantilever bending length", identity}},
+                              fallback, Range::non_negative);
+    return by_length ? units::bending_from_bending_length(value, density) : value;
+  };
+  const std::optional<Real> bend_both = r.find("bending_N_m")
+      ? std::optional<Real>(r.number("bending_N_m", std::nullopt, Range::non_negative, "N.m"))
+      : std::nullopt;
+  f.bending_weft_N_m = bending("bending_weft_N_m", "kes_bending_weft_gf_cm2_cm", "bending_length_weft_cm", bend_both);
+  f.bending_warp_N_m = bending("bending_warp_N_m", "kes_bending_warp_gf_cm2_cm", "bending_length_warp_cm", bend_both);
   f.damping_N_s_per_m = r.number("damping_N_s_per_m", 0.0, Range::non_negative, "N.s/m");
+  if (r.find("strain_limit") != nullptr) {
+    s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
+    s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
+  }
+  // the grid must be able to represent it (shear far stiffer than tension cannot be)
+  try {
+    map_to_grid(f, 1, 1);
+  } catch (const std::invalid_argument& e) {
+    r.fail("shear_N_per_m", r.find("shear_N_per_m"), e.what());
+  }
   r.finish();
 }
 
@@ -408,7 +476,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   }
   {
     TableReader r(*top.table("fabric", true), "fabric", path);
-    read_fabric(r, s.sheet.fabric);
+    read_fabric(r, s.sheet.fabric, s);
   }
   if (const toml::table* t = top.table("pins", false)) {
     TableReader r(*t, "pins", path);

@@ -18,16 +18,31 @@ void ClothBuilder::add_sheet(const SheetSpec& sheet) {
 
 namespace {
 
-// appends one grid family of a sheet to a link set with the fabric's constants
-void append_links(const std::vector<GridLink>& links, const Matrix3X& x, Real k, Real c,
-                  LinkSet& out) {
+// appends one grid family of a sheet to a link set; k_axis[axis] is the interior
+// constant, scaled by the link's weight (its share of a full strip)
+void append_links(const std::vector<GridLink>& links, const Matrix3X& x, const Real k_axis[3],
+                  Real c, LinkSet& out) {
   for (const GridLink& l : links) {
     out.i.push_back(l.a);
     out.j.push_back(l.b);
     out.rest_length_m.push_back((x.col(l.b) - x.col(l.a)).norm());
-    out.stiffness_N_per_m.push_back(k);
-    out.damping_N_s_per_m.push_back(c);
+    out.stiffness_N_per_m.push_back(l.weight * k_axis[l.axis]);
+    out.damping_N_s_per_m.push_back(l.weight * c);
     out.axis.push_back(l.axis);
+  }
+}
+
+void append_hinges(const std::vector<GridHinge>& hinges, const Matrix3X& x, Real k_u, Real k_v,
+                   HingeSet& out) {
+  for (const GridHinge& h : hinges) {
+    const Real k = h.weight * (h.axis == 0 ? k_u : k_v);
+    if (k <= 0) continue;
+    out.a.push_back(h.a);
+    out.m.push_back(h.m);
+    out.b.push_back(h.b);
+    out.stiffness_N_m.push_back(k);
+    out.rest_length_m.push_back((x.col(h.m) - x.col(h.a)).norm() + (x.col(h.b) - x.col(h.m)).norm());
+    out.axis.push_back(h.axis);
   }
 }
 
@@ -44,8 +59,7 @@ ClothModel ClothBuilder::finalize() const {
   m.rest_position_m.setZero(3, n);
   m.rest_uv_m.setZero(2, n);
   m.links = {LinkSet{"stretch", {}, {}, {}, {}, {}, {}},
-             LinkSet{"shear", {}, {}, {}, {}, {}, {}},
-             LinkSet{"bend", {}, {}, {}, {}, {}, {}}};
+             LinkSet{"shear", {}, {}, {}, {}, {}, {}}};
   std::vector<Eigen::Matrix<Index, 3, Eigen::Dynamic>> tris;
   Index first = 0, num_tris = 0;
   for (const SheetSpec& s : sheets_) {
@@ -65,12 +79,15 @@ ClothModel ClothBuilder::finalize() const {
         m.mass_kg[p] = s.fabric.density_kg_m2 * m.area_m2[p];
       }
     }
-    // the 12-neighbour links
+    // the 12-neighbour links and hinges, with constants from the fabric and the spacing
     const GridLinks g = grid_links(first, s.count_u, s.count_v);
-    const Fabric& f = s.fabric;
-    append_links(g.stretch, m.rest_position_m, f.stretch_N_per_m, f.damping_N_s_per_m, m.links[0]);
-    append_links(g.shear, m.rest_position_m, f.shear_N_per_m, f.damping_N_s_per_m, m.links[1]);
-    append_links(g.bend, m.rest_position_m, f.bend_N_per_m, f.damping_N_s_per_m, m.links[2]);
+    const GridConstants k = map_to_grid(s.fabric, du, dv);
+    const Real k_stretch[3] = {k.stretch_u_N_per_m, k.stretch_v_N_per_m, 0};
+    const Real k_shear[3] = {0, 0, k.shear_N_per_m};
+    append_links(g.stretch, m.rest_position_m, k_stretch, s.fabric.damping_N_s_per_m, m.links[0]);
+    if (k.shear_N_per_m > 0)
+      append_links(g.shear, m.rest_position_m, k_shear, s.fabric.damping_N_s_per_m, m.links[1]);
+    append_hinges(g.bend, m.rest_position_m, k.bend_u_N_m, k.bend_v_N_m, m.hinges);
     // pins
     for (const auto& [u, v] : s.pins) {
       DRAPE_CHECK(u >= 0 && u < s.count_u && v >= 0 && v < s.count_v);
@@ -81,7 +98,7 @@ ClothModel ClothBuilder::finalize() const {
     m.panels.push_back({s.name, first, s.count_u, s.count_v});
     first += s.count_u * s.count_v;
   }
-  // drop empty families (a 2 x 2 sheet has no bend links), join the triangles
+  // drop empty families (a fabric without shear rigidity), join the triangles
   std::vector<LinkSet> kept;
   for (LinkSet& s : m.links)
     if (s.size() > 0) kept.push_back(std::move(s));
@@ -91,6 +108,14 @@ ClothModel ClothBuilder::finalize() const {
   for (const auto& block : tris) {
     m.triangles.middleCols(t, block.cols()) = block;
     t += static_cast<Index>(block.cols());
+  }
+  // a hinge whose middle and one end are pinned is the root of a clamped thread: the
+  // clamp holds the slope on one side only, so the central difference of the slopes
+  // sees half the root curvature; the ghost-point (mirrored) clamp doubles its stiffness
+  for (Index k = 0; k < m.hinges.size(); ++k) {
+    const bool pa = m.pinned[size_t(m.hinges.a[k])], pm = m.pinned[size_t(m.hinges.m[k])],
+               pb = m.pinned[size_t(m.hinges.b[k])];
+    if (pm && pa != pb) m.hinges.stiffness_N_m[k] *= 2;
   }
   m.inv_mass_per_kg.setZero(n);
   for (Index p = 0; p < n; ++p)

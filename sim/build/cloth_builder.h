@@ -31,7 +31,9 @@ class ClothBuilder {
   /// Adds a sheet; its particles follow those of the sheets added before it.
   void add_sheet(const SheetSpec& sheet);
   /// Builds the model. Particle mass = density x the area the particle represents
-  /// (a full du x dv cell inside, half on an edge, a quarter at a corner).
+  /// (a full du x dv cell inside, half on an edge, a quarter at a corner); link and
+  /// hinge constants from map_to_grid() for the sheet's spacing, halved along edges.
+  /// Throws std::invalid_argument when a fabric cannot be mapped.
   ClothModel finalize() const;
 
  private:

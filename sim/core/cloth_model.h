@@ -11,7 +11,7 @@ namespace drape {
 /// One family of two-particle links (stretch, shear or bend), as structure of arrays.
 /// Link k joins particles i[k] and j[k].
 struct LinkSet {
-  std::string family;                    ///< "stretch", "shear" or "bend"
+  std::string family;                    ///< "stretch" or "shear"
   std::vector<Index> i;                  ///< first particle of each link
   std::vector<Index> j;                  ///< second particle of each link
   std::vector<Real> rest_length_m;       ///< rest length of each link, m
@@ -22,6 +22,17 @@ struct LinkSet {
   std::vector<std::uint8_t> axis;
 
   Index size() const { return static_cast<Index>(i.size()); }
+};
+
+/// Bending hinges: the thread through particles a[k] -> m[k] -> b[k] resists turning at
+/// m[k] with energy stiffness_N_m[k] theta^2 / 2 (sim/fabric/README.md). One hinge per
+/// bend neighbour pair (a, b) of the 12-neighbour layout.
+struct HingeSet {
+  std::vector<Index> a, m, b;
+  std::vector<Real> stiffness_N_m;   ///< angle stiffness of each hinge, N.m per rad^2
+  std::vector<Real> rest_length_m;   ///< |xa - xm| + |xm - xb| at rest, m
+  std::vector<std::uint8_t> axis;    ///< 0 along weft (u), 1 along warp (v)
+  Index size() const { return static_cast<Index>(m.size()); }
 };
 
 /// A rectangular panel of particles on a grid of count_u x count_v nodes.
@@ -42,7 +53,8 @@ struct ClothModel {
   std::vector<std::uint8_t> pinned;  ///< #N 1 where the particle is held fixed
   Matrix3X rest_position_m;     ///< 3 x N positions at the start
   Eigen::Matrix<Real, 2, Eigen::Dynamic> rest_uv_m;  ///< 2 x N rest-layout coordinates, m
-  std::vector<LinkSet> links;   ///< one entry per link family that exists
+  std::vector<LinkSet> links;   ///< "stretch" and "shear", when they exist
+  HingeSet hinges;              ///< bending (empty when the fabric has no bending rigidity)
   std::vector<PanelRange> panels;
   /// Triangles for output, 3 x T particle indices, counter-clockwise seen from +normal.
   Eigen::Matrix<Index, 3, Eigen::Dynamic> triangles;

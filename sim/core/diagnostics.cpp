@@ -11,20 +11,44 @@ StretchMetrics measure_stretch(const ClothModel& model, const Matrix3X& x) {
   StretchMetrics out;
   const LinkSet* s = model.find_links("stretch");
   if (s == nullptr || s->size() == 0) return out;
-  Real sum = 0, max_all = 0, max_u = 0, max_v = 0;
+  Real sum = 0, max_all = 0, max_u = 0, max_v = 0, sum_u = 0, sum_v = 0;
+  Index n_u = 0, n_v = 0;
   for (Index k = 0; k < s->size(); ++k) {
     const Real rest = s->rest_length_m[k];
     const Real e = std::max(Real(0), ((x.col(s->j[k]) - x.col(s->i[k])).norm() - rest) / rest);
     sum += e;
     max_all = std::max(max_all, e);
-    if (s->axis[k] == 0) max_u = std::max(max_u, e);
-    if (s->axis[k] == 1) max_v = std::max(max_v, e);
+    if (s->axis[k] == 0) {
+      max_u = std::max(max_u, e);
+      sum_u += e;
+      ++n_u;
+    } else {
+      max_v = std::max(max_v, e);
+      sum_v += e;
+      ++n_v;
+    }
   }
   out.max_pct = 100 * max_all;
   out.mean_pct = 100 * sum / Real(s->size());
   out.max_weft_pct = 100 * max_u;
   out.max_warp_pct = 100 * max_v;
+  out.mean_weft_pct = n_u ? 100 * sum_u / Real(n_u) : 0;
+  out.mean_warp_pct = n_v ? 100 * sum_v / Real(n_v) : 0;
   return out;
+}
+
+Real max_shear_angle_deg(const ClothModel& model, const Matrix3X& x) {
+  Real worst = 0;
+  for (const PanelRange& p : model.panels) {
+    for (Index v = 0; v + 1 < p.count_v; ++v)
+      for (Index u = 0; u + 1 < p.count_u; ++u) {
+        const Index i = p.first + u + p.count_u * v;
+        const Vec3 eu = x.col(i + 1) - x.col(i), ev = x.col(i + p.count_u) - x.col(i);
+        const Real angle = std::atan2(eu.cross(ev).norm(), eu.dot(ev));
+        worst = std::max(worst, std::abs(M_PI / 2 - angle));
+      }
+  }
+  return worst * 180 / M_PI;
 }
 
 Real max_speed(const Matrix3X& v) {
@@ -53,6 +77,16 @@ Real stable_step_bound(const ClothModel& model) {
       c_sum[s.i[e]] += s.damping_N_s_per_m[e];
       c_sum[s.j[e]] += s.damping_N_s_per_m[e];
     }
+  }
+  // hinges: theta ~ (ya - 2 ym + yb) / h, so the rows of k/h^2 (1, -2, 1) x (1, -2, 1)
+  // sum to 4 k/h^2 at the ends and 8 k/h^2 at the middle (h = half the rest length)
+  const HingeSet& hs = model.hinges;
+  for (Index e = 0; e < hs.size(); ++e) {
+    const Real h = 0.5 * hs.rest_length_m[e];
+    const Real kk = hs.stiffness_N_m[e] / (h * h);
+    k_sum[hs.a[e]] += 2 * kk;
+    k_sum[hs.b[e]] += 2 * kk;
+    k_sum[hs.m[e]] += 4 * kk;
   }
   Real omega2 = 0, gamma = 0;
   for (Index p = 0; p < model.num_particles; ++p) {

@@ -16,7 +16,13 @@ struct StretchMetrics {
   Real mean_pct = 0;      ///< mean of max(strain, 0) over stretch links, %
   Real max_weft_pct = 0;  ///< largest strain of links along the weft (horizontal), %
   Real max_warp_pct = 0;  ///< largest strain of links along the warp (vertical), %
+  Real mean_weft_pct = 0; ///< mean of max(strain, 0) over links along the weft, %
+  Real mean_warp_pct = 0; ///< mean of max(strain, 0) over links along the warp, %
 };
+
+/// Largest |90 degrees - angle between the weft and warp edges| at any grid node of any
+/// panel, in degrees (the shear angle of the picture-frame test).
+Real max_shear_angle_deg(const ClothModel& model, const Matrix3X& x);
 
 /// Stretch metrics of state x (3 x N, m). All zero if the model has no stretch links.
 StretchMetrics measure_stretch(const ClothModel& model, const Matrix3X& x);

@@ -1,19 +1,60 @@
-// Fabric: the material of a panel in SI units, as the link springs use it.
+// Fabric: a woven material described by what a textile lab measures, in SI units, and
+// its mapping to the constants of the 12-neighbour particle grid (sim/fabric/README.md).
 #pragma once
+
+#include <string>
 
 #include "sim/core/types.h"
 
 namespace drape {
 
-/// Material constants of a panel. For now each family's value is the spring constant
-/// of every link of that family; the calibration from measured fabric properties
-/// (tensile, shear and bending rigidity) to these constants is sim/fabric's next step.
+/// Measured properties of a fabric. The weft runs along a sheet's local x (grid u), the
+/// warp along its local y (grid v).
 struct Fabric {
   Real density_kg_m2 = 0.15;        ///< areal density, kg/m^2
-  Real stretch_N_per_m = 1000;      ///< spring constant of the 4 stretch links, N/m
-  Real shear_N_per_m = 100;         ///< spring constant of the 4 shear (diagonal) links, N/m
-  Real bend_N_per_m = 10;           ///< spring constant of the 4 bend (second) links, N/m
-  Real damping_N_s_per_m = 0.01;    ///< dashpot along every link, N.s/m
+  Real tensile_weft_N_per_m = 5000; ///< uniaxial tensile stiffness pulling along the weft, N/m
+  Real tensile_warp_N_per_m = 5000; ///< ... along the warp, N/m
+  Real shear_N_per_m = 50;          ///< in-plane shear rigidity, N/m per radian of shear angle
+  Real bending_weft_N_m = 1e-5;     ///< bending rigidity of the weft threads (curvature along x), N.m
+  Real bending_warp_N_m = 1e-5;     ///< ... of the warp threads (curvature along y), N.m
+  Real damping_N_s_per_m = 0;       ///< dashpot along each stretch and shear link, N.s/m
 };
+
+/// Spring constants of the grid for one cell of du x dv (m). Interior values: links and
+/// hinges on a sheet's edge represent half as much cloth and get half of them.
+struct GridConstants {
+  Real stretch_u_N_per_m = 0;  ///< each link along u (weft)
+  Real stretch_v_N_per_m = 0;  ///< each link along v (warp)
+  Real shear_N_per_m = 0;      ///< each diagonal link
+  Real bend_u_N_m = 0;         ///< each hinge of three particles along u (angle stiffness)
+  Real bend_v_N_m = 0;         ///< each hinge along v
+};
+
+/// Maps a fabric to grid constants so that the grid's membrane stiffness in uniaxial
+/// tension (free contraction) along u and v, its shear stiffness and its bending
+/// rigidity along u and v equal the fabric's, for any spacing (derivation:
+/// sim/fabric/README.md). Throws std::invalid_argument when the fabric cannot be
+/// represented (shear so stiff that an axial spring would need a negative constant).
+GridConstants map_to_grid(const Fabric& fabric, Real du_m, Real dv_m);
+
+/// Tensile stiffness (N/m) of the mapped grid pulled uniaxially at angle_rad to the
+/// weft with free contraction: 1 / (n S n), S the grid's compliance. Equals the fabric's
+/// tensile values at 0 and pi/2; at pi/4 it is the bias stiffness the model predicts.
+Real grid_tensile_at(const Fabric& fabric, Real angle_rad);
+
+/// Unit conversions from textile measurements (sim/fabric/README.md has the formulas).
+namespace units {
+/// g/m^2 -> kg/m^2.
+Real density_from_g_m2(Real g_per_m2);
+/// KES-F EMT (% extension at 500 gf/cm) -> secant tensile stiffness 490.3 N/m / (EMT/100).
+Real tensile_from_kes_emt(Real emt_percent);
+/// KES-F shear stiffness G in gf/(cm.deg) -> N/m per radian (x 56.19).
+Real shear_from_kes_g(Real g_gf_per_cm_deg);
+/// KES-F bending rigidity B in gf.cm^2/cm -> N.m (x 9.80665e-5).
+Real bending_from_kes_b(Real b_gf_cm2_per_cm);
+/// Cantilever bending length c (cm, ASTM D1388) and areal density (kg/m^2) -> flexural
+/// rigidity w g c^3 in N.m.
+Real bending_from_bending_length(Real c_cm, Real density_kg_m2);
+}  // namespace units
 
 }  // namespace drape

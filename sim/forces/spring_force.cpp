@@ -1,5 +1,6 @@
 #include "sim/forces/spring_force.h"
 
+#include "sim/forces/bend_force.h"
 #include "sim/forces/spring_kernel.h"
 
 namespace drape {
@@ -33,6 +34,7 @@ Real SpringForce::potential_energy(const ClothModel& model, const Matrix3X& x) c
 void add_spring_forces(const ClothModel& model, ForceSet& forces) {
   for (size_t k = 0; k < model.links.size(); ++k)
     forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), model.links[k].family));
+  if (model.hinges.size() > 0) forces.add(std::make_unique<BendForce>());
 }
 
 }  // namespace drape

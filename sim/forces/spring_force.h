@@ -21,7 +21,8 @@ class SpringForce final : public Force {
   std::string family_;
 };
 
-/// Adds one SpringForce for every link family the model has, in the model's order.
+/// Adds the internal forces of the cloth: one SpringForce for every link family the
+/// model has, in the model's order, then a BendForce when it has hinges.
 void add_spring_forces(const ClothModel& model, ForceSet& forces);
 
 }  // namespace drape

@@ -110,9 +110,9 @@ TEST(SceneErrors, MissingFileIsNamed) {
 }
 
 TEST(SceneErrors, SyntaxErrorNamesTheLine) {
-  const std::string text = replace_once(small_scene_text(), "bend_N_per_m = 10.0", "bend_N_per_m = = 10.0");
+  const std::string text = replace_once(small_scene_text(), "bending_N_m = 1.0e-5", "bending_N_m = = 1.0e-5");
   const SceneError e = parse_error(text);
-  EXPECT_EQ(e.line, line_of(text, "bend_N_per_m"));
+  EXPECT_EQ(e.line, line_of(text, "bending_N_m"));
   expect_mentions(e, {"TOML syntax error"});
 }
 

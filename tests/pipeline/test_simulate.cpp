@@ -57,7 +57,7 @@ TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
   const nlohmann::json bare = read_manifest(dir.path() / "output/bare/cache/manifest.json");
   const nlohmann::json full = read_manifest(dir.path() / "output/full/cache/manifest.json");
   EXPECT_EQ(bare["components"]["forces"],
-            nlohmann::json({"stretch_springs", "shear_springs", "bend_springs", "gravity"}));
+            nlohmann::json({"stretch_springs", "shear_springs", "bending", "gravity"}));
   EXPECT_EQ(bare["components"]["colliders"], nlohmann::json::array());
   EXPECT_EQ(bare["components"]["pinned_particles"], 2);
   EXPECT_EQ(full["components"]["forces"].back(), "air_drag");
@@ -87,7 +87,7 @@ TEST(Simulate, SameSceneTwiceGivesByteIdenticalCaches) {
 TEST(Simulate, DivergenceStopsWithStepTimeAndStableStepAndKeepsFrames) {
   // stiff links, a step past the stability limit: a NaN or a huge strain soon after frame 1
   test::TempDir dir;
-  std::string text = replace_once(small_scene_text(), "stretch_N_per_m = 1000.0", "stretch_N_per_m = 200000.0");
+  std::string text = replace_once(small_scene_text(), "tensile_weft_N_per_m = 1000.0", "tensile_weft_N_per_m = 200000.0");
   text = replace_once(text, "duration_s = 0.25", "duration_s = 2.0");
   text = replace_once(text, "step_s = 2.0e-4", "step_s = 1.0e-4");
   test::write_scene(dir.path(), "unstable", text);

@@ -73,29 +73,41 @@ Matrix3X run_at(const std::string& name, Index n, Real seconds,
   return sim->state().x_m;
 }
 
-// The hanging sheet's cloth hung straight down in its own plane, at 17 x 17 and 33 x 33
-// particles (spacings h and h/2): the stretch and shear constants are membrane
-// stiffnesses (N/m), independent of the spacing, and the masses follow the represented
-// area, so the in-plane hang agrees. Out of plane (the bundled scene's swing, the drape
-// over the sphere) the two spacings do not agree yet: linear bend springs cannot be
-// calibrated to a bending rigidity, which the fabric issue replaces.
-TEST(Resolution, HangingSheetAgreesAtTwoSpacings) {
-  const Index nc = 17, nf = 33;
-  const auto in_plane = [](SceneDesc& s) {
+// The hanging sheet's cloth hung from its whole top edge, at 11 x 11, 21 x 21 and 41 x 41
+// particles (spacings h, h/2, h/4): with the fabric mapped to the grid at each spacing,
+// the largest warp stretch (at the top, about w g H / Y = 0.027 %) and the drop of the bottom
+// edge agree within 5 %. (Pinned at two corners only, the stretch at the pins grows
+// under refinement, as it must at a point load on a continuum.)
+TEST(Resolution, SheetHungFromItsTopEdgeAgreesAtThreeSpacings) {
+  std::vector<Real> stretch, drop, spacing;
+  for (Index n : {11, 21, 41}) {
+    spacing.push_back(1.0 / Real(n - 1));
+    SceneDesc s = parse_scene_file(scene_path("hanging_sheet"));
     s.sheet.rotation.setIdentity();
     s.sheet.center_m = Vec3(0, 1.5, 0);
-  };
-  const Matrix3X xc = run_at("hanging_sheet", nc, 2.0, in_plane);
-  const Matrix3X xf = run_at("hanging_sheet", nf, 2.0, in_plane);
-  Real max_d = 0;
-  for (Index v = 0; v < nc; ++v)
-    for (Index u = 0; u < nc; ++u)
-      max_d = std::max(max_d, (xc.col(u + nc * v) - xf.col(2 * u + nf * 2 * v)).norm());
-  EXPECT_LT(max_d, 1e-3);
-  // the bottom edge has dropped 2.2 mm under the weight; both spacings agree within 10 %
-  const Real drop_c = 1.0 - xc.row(1).minCoeff(), drop_f = 1.0 - xf.row(1).minCoeff();
-  EXPECT_GT(drop_c, 1e-3);
-  EXPECT_NEAR(drop_f / drop_c, 1.0, 0.1);
+    s.sheet.count_u = s.sheet.count_v = n;
+    s.sheet.pins.clear();
+    for (Index u = 0; u < n; ++u) s.sheet.pins.push_back({u, n - 1});
+    s.step_s = 8e-5 * 39.0 / Real(n - 1);
+    s.duration_s = 1.0;
+    s.air_drag_N_s_per_m3 = 30.0;  // settle the vertical bounce within the second
+    auto sim = build_simulation(s);
+    sim->advance(24 * s.steps_per_frame());
+    const FrameMetrics m = sim->measure_and_check();
+    stretch.push_back(m.stretch.max_warp_pct);
+    drop.push_back(1.0 - sim->state().x_m.row(1).minCoeff());
+    std::printf("[ resolution ] %d x %d: max warp stretch %.5f %%, bottom drop %.4f mm\n", int(n), int(n),
+                stretch.back(), 1e3 * drop.back());
+  }
+  // known answers: the top links (midpoints h/2 down) carry w g (H - h/2); the bottom
+  // edge drops by the integral of the strain, w g H^2 / (2 Y)
+  const Real wg = 0.15 * 9.81, Y = 5500, H = 1.0;
+  for (size_t k = 0; k < stretch.size(); ++k) {
+    EXPECT_NEAR(stretch[k] / stretch.back(), 1.0, 0.05) << k;
+    EXPECT_NEAR(drop[k] / drop.back(), 1.0, 0.05) << k;
+    EXPECT_NEAR(stretch[k] / (100 * wg * (H - spacing[k] / 2) / Y), 1.0, 0.02) << k;
+    EXPECT_NEAR(drop[k] / (wg * H * H / (2 * Y)), 1.0, 0.02) << k;
+  }
 }
 
 }  // namespace

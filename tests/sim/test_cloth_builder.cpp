@@ -28,16 +28,23 @@ int degree(const LinkSet& s, Index p) {
   return d;
 }
 
+// second neighbours of p through a bending hinge
+int bend_degree(const HingeSet& h, Index p) {
+  int d = 0;
+  for (Index k = 0; k < h.size(); ++k) d += (h.a[k] == p) + (h.b[k] == p);
+  return d;
+}
+
 TEST(ClothBuilder, InteriorParticleHasTwelveNeighbours) {
   const ClothModel m = sheet(7, 6, 0.6, 0.5, 0.1);
   const Index interior = 3 + 7 * 3;  // (3, 3): at least 2 nodes from every edge
   EXPECT_EQ(degree(*m.find_links("stretch"), interior), 4);
   EXPECT_EQ(degree(*m.find_links("shear"), interior), 4);
-  EXPECT_EQ(degree(*m.find_links("bend"), interior), 4);
+  EXPECT_EQ(bend_degree(m.hinges, interior), 4);
   // a corner: 2 stretch, 1 shear, 2 bend
   EXPECT_EQ(degree(*m.find_links("stretch"), 0), 2);
   EXPECT_EQ(degree(*m.find_links("shear"), 0), 1);
-  EXPECT_EQ(degree(*m.find_links("bend"), 0), 2);
+  EXPECT_EQ(bend_degree(m.hinges, 0), 2);
 }
 
 TEST(ClothBuilder, LinkCountsAndRestLengths) {
@@ -46,7 +53,7 @@ TEST(ClothBuilder, LinkCountsAndRestLengths) {
   const ClothModel m = sheet(nu, nv, w, h, 0.1);
   const LinkSet& st = *m.find_links("stretch");
   const LinkSet& sh = *m.find_links("shear");
-  const LinkSet& be = *m.find_links("bend");
+  const HingeSet& be = m.hinges;
   EXPECT_EQ(st.size(), (nu - 1) * nv + nu * (nv - 1));
   EXPECT_EQ(sh.size(), 2 * (nu - 1) * (nv - 1));
   EXPECT_EQ(be.size(), (nu - 2) * nv + nu * (nv - 2));
@@ -54,8 +61,18 @@ TEST(ClothBuilder, LinkCountsAndRestLengths) {
   for (Index k = 0; k < st.size(); ++k)
     EXPECT_NEAR(st.rest_length_m[k], st.axis[k] == 0 ? du : dv, 1e-15);
   for (Index k = 0; k < sh.size(); ++k) EXPECT_NEAR(sh.rest_length_m[k], std::hypot(du, dv), 1e-15);
-  for (Index k = 0; k < be.size(); ++k)
+  for (Index k = 0; k < be.size(); ++k) {
     EXPECT_NEAR(be.rest_length_m[k], be.axis[k] == 0 ? 2 * du : 2 * dv, 1e-15);
+    EXPECT_EQ(be.m[k] - be.a[k], be.b[k] - be.m[k]);  // the middle particle is between
+  }
+  // links and hinges along an edge carry half a strip: half the interior constant
+  for (Index k = 0; k < st.size(); ++k) {
+    const Index row = st.i[k] / nu, col = st.i[k] % nu;
+    const bool edge = st.axis[k] == 0 ? (row == 0 || row == nv - 1) : (col == 0 || col == nu - 1);
+    const Real interior = st.axis[k] == 0 ? map_to_grid(Fabric{}, du, dv).stretch_u_N_per_m
+                                          : map_to_grid(Fabric{}, du, dv).stretch_v_N_per_m;
+    EXPECT_NEAR(st.stiffness_N_per_m[k], edge ? interior / 2 : interior, 1e-9 * interior);
+  }
 }
 
 TEST(ClothBuilder, MassIsDensityTimesRepresentedArea) {

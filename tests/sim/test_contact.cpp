@@ -23,7 +23,7 @@ std::unique_ptr<Simulator> flat_sheet(const Vec3& center,
   s.count_v = 16;
   s.center_m = center;
   s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
-  s.fabric = Fabric{0.15, 800, 80, 8, 0.005};
+  s.fabric = Fabric{0.15, 800, 800, 80, 1e-5, 1e-5, 0.005};
   ClothBuilder b;
   b.add_sheet(s);
   ClothModel m = b.finalize();

@@ -32,7 +32,6 @@ TEST(StepLoop, AdvanceDoesNotAllocate) {
   s.count_v = 10;
   s.center_m = Vec3(0, 0.6, 0);
   s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
-  s.pins = {{0, 9}};
   ClothBuilder b;
   b.add_sheet(s);
   ClothModel m = b.finalize();
@@ -47,7 +46,7 @@ TEST(StepLoop, AdvanceDoesNotAllocate) {
                 1e-4, DivergenceLimits{});
   sim.advance(10);  // warm-up
   const long before = g_allocations.load();
-  sim.advance(3000);
+  sim.advance(1500);  // to 0.15 s: the sheet lies on the sphere
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(sim.contacts_last_step(), 0);  // contact code ran inside the counted steps
 }

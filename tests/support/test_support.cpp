@@ -64,9 +64,10 @@ center_m = [0.0, 1.0, 0.0]
 
 [fabric]
 density_kg_m2 = 0.15
-stretch_N_per_m = 1000.0
+tensile_weft_N_per_m = 1000.0
+tensile_warp_N_per_m = 1200.0
 shear_N_per_m = 100.0
-bend_N_per_m = 10.0
+bending_N_m = 1.0e-5
 damping_N_s_per_m = 0.01
 
 [pins]

@@ -1,0 +1,17 @@
+// BendForce: the model's hinges (angle bending of the threads).
+#pragma once
+
+#include "sim/forces/force.h"
+
+namespace drape {
+
+/// Applies hinge_forces() to every hinge of model.hinges.
+class BendForce final : public Force {
+ public:
+  std::string name() const override { return "bending"; }
+  void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+                 Matrix3X& f) const override;
+  Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+};
+
+}  // namespace drape

@@ -1,0 +1,45 @@
+// Pure kernels of the hinge bending model: the turning angle of a thread at a particle.
+#pragma once
+
+#include <cmath>
+
+#include "sim/core/types.h"
+
+namespace drape {
+
+/// Turning angle (rad, 0 when straight) of the polyline xa -> xm -> xb at xm.
+inline Real hinge_angle(const Vec3& xa, const Vec3& xm, const Vec3& xb) {
+  const Vec3 a = xm - xa, b = xb - xm;
+  return std::atan2(a.cross(b).norm(), a.dot(b));
+}
+
+/// Energy k theta^2 / 2 of a hinge (k in N.m, J).
+inline Real hinge_energy(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_N_m) {
+  const Real t = hinge_angle(xa, xm, xb);
+  return 0.5 * k_N_m * t * t;
+}
+
+/// Forces -k theta dtheta/dx on the three particles of a hinge. With a = xm - xa,
+/// b = xb - xm, c = cos theta, s = sin theta, u_a = b^ - c a^, u_b = a^ - c b^:
+///   dtheta/dxa = u_a / (s |a|),  dtheta/dxb = -u_b / (s |b|),  f_m = -(f_a + f_b),
+/// with theta / s -> 1 as the thread straightens (no singularity). A fully folded hinge
+/// (theta = pi, no defined plane) gets no force.
+inline void hinge_forces(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_N_m, Vec3& fa,
+                         Vec3& fm, Vec3& fb) {
+  const Vec3 a = xm - xa, b = xb - xm;
+  const Real la = a.norm(), lb = b.norm();
+  fa.setZero();
+  fb.setZero();
+  fm.setZero();
+  if (la <= 0 || lb <= 0) return;
+  const Vec3 ah = a / la, bh = b / lb;
+  const Real c = ah.dot(bh), s = ah.cross(bh).norm();
+  const Real theta = std::atan2(s, c);
+  if (s < 1e-12 && c < 0) return;
+  const Real ratio = s > 1e-12 ? theta / s : 1.0;
+  fa = -k_N_m * ratio * (bh - c * ah) / la;
+  fb = k_N_m * ratio * (ah - c * bh) / lb;
+  fm = -(fa + fb);
+}
+
+}  // namespace drape

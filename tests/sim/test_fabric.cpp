@@ -1,0 +1,311 @@
+// Fabric physics against textile tests: unit conversions, the grid mapping, uniaxial
+// tension, picture-frame shear, hinge forces, cantilever bending against the elastica,
+// and the strain of a sheet hanging from its top edge.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "sim/build/cloth_builder.h"
+#include "sim/fabric/fabric.h"
+#include "sim/forces/air_drag.h"
+#include "sim/forces/bend_force.h"
+#include "sim/forces/bend_kernel.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+#include "sim/simulator.h"
+
+namespace drape {
+namespace {
+
+const Real kG = 9.81;
+
+TEST(FabricUnits, KesAndCantileverConversions) {
+  // 500 gf/cm = 490.33 N/m; EMT 5 % -> 9806.65 N/m (PHYSICS_NOTES: 9.8 kN/m)
+  EXPECT_NEAR(units::tensile_from_kes_emt(5.0), 9806.65, 1e-6);
+  // 1 gf/(cm.deg) = 0.980665 N/m per degree = 56.19 N/m per radian
+  EXPECT_NEAR(units::shear_from_kes_g(1.0), 0.980665 * 180 / M_PI, 1e-9);
+  EXPECT_NEAR(units::shear_from_kes_g(1.0), 56.19, 0.005);
+  // 1 gf.cm^2/cm = 9.80665e-5 N.m
+  EXPECT_NEAR(units::bending_from_kes_b(1.0), 9.80665e-5, 1e-15);
+  // bending length 2 cm at 0.2 kg/m^2: w g c^3 = 0.2 * 9.80665 * 8e-6
+  EXPECT_NEAR(units::bending_from_bending_length(2.0, 0.2), 1.569064e-5, 1e-11);
+  EXPECT_NEAR(units::density_from_g_m2(150), 0.15, 1e-15);
+}
+
+TEST(FabricMapping, SquareGridConstantsAndSpacingIndependence) {
+  Fabric f;
+  f.tensile_weft_N_per_m = 5000;
+  f.tensile_warp_N_per_m = 3000;
+  f.shear_N_per_m = 80;
+  f.bending_weft_N_m = 2e-5;
+  f.bending_warp_N_m = 3e-5;
+  for (Real h : {0.04, 0.01, 0.0025}) {
+    const GridConstants k = map_to_grid(f, h, h);
+    // PHYSICS_NOTES: k_shear = G, k_axial = Y - k_shear (plus G^2 / Y_other, about 2 N/m
+    // here, from calibrating to free contraction), k_hinge = B; none depends on h
+    EXPECT_NEAR(k.shear_N_per_m, 80, 1e-9);
+    EXPECT_NEAR(k.stretch_u_N_per_m, 5000 - 80 + 80.0 * 80 / 3000, 0.05);
+    EXPECT_NEAR(k.stretch_v_N_per_m, 3000 - 80 + 80.0 * 80 / 5000, 0.05);
+    EXPECT_NEAR(k.bend_u_N_m, 2e-5, 1e-18);
+    EXPECT_NEAR(k.bend_v_N_m, 3e-5, 1e-18);
+  }
+  // the grid's uniaxial stiffness along the axes is the fabric's, exactly
+  EXPECT_NEAR(grid_tensile_at(f, 0), 5000, 1e-9);
+  EXPECT_NEAR(grid_tensile_at(f, M_PI / 2), 3000, 1e-9);
+  // a very unbalanced fabric with a stiff shear cannot be represented
+  f.tensile_weft_N_per_m = 100;
+  f.tensile_warp_N_per_m = 10000;
+  f.shear_N_per_m = 1000;
+  EXPECT_THROW(map_to_grid(f, 0.01, 0.01), std::invalid_argument);
+}
+
+// a sheet of nu x nv particles spaced h, flat in the x-y plane, lower-left corner at 0
+ClothModel flat_sheet(const Fabric& f, Index nu, Index nv, Real du, Real dv,
+                      std::vector<std::pair<Index, Index>> pins) {
+  SheetSpec s;
+  s.count_u = nu;
+  s.count_v = nv;
+  s.width_m = du * (nu - 1);
+  s.height_m = dv * (nv - 1);
+  s.center_m = Vec3(s.width_m / 2, s.height_m / 2, 0);
+  s.fabric = f;
+  s.pins = std::move(pins);
+  ClothBuilder b;
+  b.add_sheet(s);
+  return b.finalize();
+}
+
+// runs until every particle is nearly still (or max_steps), returns the simulator
+void relax(Simulator& sim, std::int64_t max_steps, Real still_m_s) {
+  // at least 1000 steps, so that a still start does not count as rest
+  for (std::int64_t n = 0; n < max_steps; n += 200) {
+    sim.advance(200);
+    if (n >= 1000 && max_speed(sim.state().v_m_per_s) < still_m_s) {
+      std::printf("[ relaxed ] %lld steps, %.4g s\n", static_cast<long long>(n + 200), sim.state().t_s);
+      return;
+    }
+  }
+  ADD_FAILURE() << "did not come to rest in " << max_steps << " steps";
+}
+
+// strip clamped at both ends, the right end pulled to `strain`; returns force per width
+Real uniaxial_force_per_width(const Fabric& f, bool along_weft, Real strain) {
+  // 0.16 m long, 0.04 m wide, 1 cm spacing; the pulled direction is u or v
+  const Index nl = 17, nw = 5;
+  const Index nu = along_weft ? nl : nw, nv = along_weft ? nw : nl;
+  std::vector<std::pair<Index, Index>> pins;
+  for (Index k = 0; k < nw; ++k) {
+    pins.push_back(along_weft ? std::pair{Index(0), k} : std::pair{k, Index(0)});
+    pins.push_back(along_weft ? std::pair{nl - 1, k} : std::pair{k, nl - 1});
+  }
+  ClothModel m = flat_sheet(f, nu, nv, 0.01, 0.01, pins);
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<AirDragForce>(400.0));  // to settle quickly; no force at rest
+  const int axis = along_weft ? 0 : 1;
+  const Real length = 0.01 * (nl - 1);
+  Simulator sim(std::move(m), std::move(forces), {}, make_integrator("leapfrog"), 2e-5, DivergenceLimits{});
+  // move the far clamp
+  const ClothModel& model = sim.model();
+  for (Index p = 0; p < model.num_particles; ++p)
+    if (model.pinned[size_t(p)] && model.rest_position_m(axis, p) > length / 2)
+      sim.mutable_state().x_m(axis, p) += strain * length;
+  relax(sim, 400000, 1e-6);
+  // the pull on the far clamp: minus the cloth's force on its particles
+  ForceSet springs;
+  add_spring_forces(model, springs);
+  Matrix3X fint = Matrix3X::Zero(3, model.num_particles);
+  springs.compute(model, sim.state().x_m, Matrix3X::Zero(3, model.num_particles), fint);
+  Real pull = 0;
+  for (Index p = 0; p < model.num_particles; ++p)
+    if (model.pinned[size_t(p)] && model.rest_position_m(axis, p) > length / 2) pull -= fint(axis, p);
+  return pull / (0.01 * (nw - 1));
+}
+
+TEST(FabricTests, UniaxialTensionCarriesTheTensileStiffnessAlongWeftAndWarp) {
+  Fabric f;
+  f.density_kg_m2 = 0.2;
+  f.tensile_weft_N_per_m = 2000;
+  f.tensile_warp_N_per_m = 1200;
+  f.shear_N_per_m = 60;
+  f.bending_weft_N_m = f.bending_warp_N_m = 0;
+  for (Real strain : {0.01, 0.02, 0.05}) {
+    EXPECT_NEAR(uniaxial_force_per_width(f, true, strain) / (2000 * strain), 1.0, 0.02) << strain;
+    EXPECT_NEAR(uniaxial_force_per_width(f, false, strain) / (1200 * strain), 1.0, 0.02) << strain;
+  }
+}
+
+TEST(FabricTests, PictureFrameShearForceMatchesTheShearRigidity) {
+  // trellis shear of a square sheet: the threads rotate without stretching, the angle
+  // between them changes by gamma; the force conjugate to gamma per frame side is
+  // dE/dgamma / side = G gamma side (energy G gamma^2 / 2 over the area)
+  Fabric f;
+  f.tensile_weft_N_per_m = f.tensile_warp_N_per_m = 3000;
+  f.shear_N_per_m = 85;
+  f.bending_weft_N_m = f.bending_warp_N_m = 0;
+  const Index n = 21;
+  const Real h = 0.01, side = h * (n - 1);
+  const ClothModel m = flat_sheet(f, n, n, h, h, {});
+  ForceSet springs;
+  add_spring_forces(m, springs);
+  auto energy = [&](Real gamma) {
+    Matrix3X x = m.rest_position_m;
+    for (Index p = 0; p < m.num_particles; ++p) {
+      const Real X = m.rest_position_m(0, p), Y = m.rest_position_m(1, p);
+      x(0, p) = X + Y * std::sin(gamma);
+      x(1, p) = Y * std::cos(gamma);
+    }
+    return springs.potential_energy(m, x);
+  };
+  for (Real deg : {0.5, 1.0, 2.0, 4.0}) {
+    const Real gamma = deg * M_PI / 180, d = 1e-5;
+    const Real force = (energy(gamma + d) - energy(gamma - d)) / (2 * d) / side;
+    EXPECT_NEAR(force / (85 * gamma * side), 1.0, 0.05) << deg << " degrees";
+  }
+}
+
+TEST(BendKernel, HingeForcesAreMinusTheGradientOfTheEnergy) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  for (int trial = 0; trial < 200; ++trial) {
+    // from nearly straight to sharply bent
+    const Vec3 xa(0, 0, 0), xm(0.01, 0, 0);
+    const Real bend = (trial % 4 == 0) ? 1e-4 : 1.2;
+    const Vec3 xb = xm + 0.01 * Vec3(1, bend * u(rng), bend * u(rng)).normalized();
+    const Real k = 3e-5;
+    Vec3 fa, fm, fb;
+    hinge_forces(xa, xm, xb, k, fa, fm, fb);
+    const Vec3* pts[3] = {&xa, &xm, &xb};
+    const Vec3 f[3] = {fa, fm, fb};
+    for (int which = 0; which < 3; ++which)
+      for (int c = 0; c < 3; ++c) {
+        Vec3 p[3] = {xa, xm, xb}, q[3] = {xa, xm, xb};
+        const Real eps = 1e-8;
+        p[which][c] += eps;
+        q[which][c] -= eps;
+        const Real fd = -(hinge_energy(p[0], p[1], p[2], k) - hinge_energy(q[0], q[1], q[2], k)) / (2 * eps);
+        EXPECT_NEAR(f[which][c], fd, 1e-6 * (1e-3 + std::abs(fd))) << trial << " " << which << " " << c;
+      }
+    (void)pts;
+    EXPECT_LT((fa + fm + fb).norm(), 1e-15);  // no net force
+  }
+  // straight: no force; the angle of a right-angle hinge
+  Vec3 fa, fm, fb;
+  hinge_forces(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(2, 0, 0), 1.0, fa, fm, fb);
+  EXPECT_EQ(fa.norm() + fm.norm() + fb.norm(), 0.0);
+  EXPECT_NEAR(hinge_angle(Vec3(0, 0, 0), Vec3(1, 0, 0), Vec3(1, 1, 0)), M_PI / 2, 1e-15);
+}
+
+// the exact elastica of a cantilever under its own weight (per unit width: rigidity B,
+// weight w g per area), s from the clamp: B theta'' = -w g (l - s) cos theta,
+// theta(0) = 0, theta'(l) = 0; shooting on theta'(0), RK4 in s. Returns the tip's
+// (horizontal reach, drop).
+std::pair<Real, Real> elastica_tip(Real B, Real wg, Real l) {
+  auto shoot = [&](Real k0, Real& reach, Real& drop) {
+    const int n = 4000;
+    const Real ds = l / n;
+    Real th = 0, k = k0, x = 0, y = 0;
+    auto rhs = [&](Real s, Real t) { return -wg * (l - s) * std::cos(t) / B; };
+    for (int i = 0; i < n; ++i) {
+      const Real s = i * ds;
+      // theta' = k, k' = rhs; x' = cos theta, y' = sin theta
+      const Real t1 = k, k1 = rhs(s, th);
+      const Real t2 = k + 0.5 * ds * k1, k2 = rhs(s + 0.5 * ds, th + 0.5 * ds * t1);
+      const Real t3 = k + 0.5 * ds * k2, k3 = rhs(s + 0.5 * ds, th + 0.5 * ds * t2);
+      const Real t4 = k + ds * k3, k4 = rhs(s + ds, th + ds * t3);
+      const Real th_mid = th + 0.5 * ds * t1;
+      x += ds * (std::cos(th) + 4 * std::cos(th_mid) + std::cos(th + ds * t1)) / 6;
+      y += ds * (std::sin(th) + 4 * std::sin(th_mid) + std::sin(th + ds * t1)) / 6;
+      th += ds * (t1 + 2 * t2 + 2 * t3 + t4) / 6;
+      k += ds * (k1 + 2 * k2 + 2 * k3 + k4) / 6;
+    }
+    reach = x;
+    drop = y;
+    return k;  // theta'(l), must vanish
+  };
+  Real lo = 0, hi = 10 * wg * l * l / B, reach = 0, drop = 0;
+  for (int it = 0; it < 200; ++it) {
+    const Real mid = 0.5 * (lo + hi);
+    (shoot(mid, reach, drop) > 0 ? hi : lo) = mid;
+  }
+  shoot(0.5 * (lo + hi), reach, drop);
+  return {reach, drop};
+}
+
+// the strip clamped at columns 0 and 1 (zero slope at column 1), overhang l, relaxed
+// under gravity; returns the tip's (reach, drop) from the clamp, m
+std::pair<Real, Real> simulated_tip(const Fabric& f, Real l, Index segments) {
+  const Real h = l / Real(segments);
+  const Index nu = segments + 2, nv = 3;
+  std::vector<std::pair<Index, Index>> pins;
+  for (Index v = 0; v < nv; ++v) pins.insert(pins.end(), {{0, v}, {1, v}});
+  ClothModel m = flat_sheet(f, nu, nv, h, h, pins);
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, 0, -kG)));  // the strip lies in x-y
+  forces.add(std::make_unique<AirDragForce>(3.0));
+  const Real step = 0.5 * stable_step_bound(m);
+  Simulator sim(std::move(m), std::move(forces), {}, make_integrator("leapfrog"), step, DivergenceLimits{});
+  relax(sim, static_cast<std::int64_t>(6.0 / step), 2e-5);
+  // the middle row's tip, from the clamp at column 1
+  const Index tip = (nu - 1) + nu * 1, root = 1 + nu * 1;
+  const Vec3 d = sim.state().x_m.col(tip) - sim.state().x_m.col(root);
+  return {d.x(), -d.z()};
+}
+
+TEST(FabricTests, CantileverMatchesTheElasticaAtThreeSpacings) {
+  // a cotton-like strip (B = 1e-5 N.m, 0.15 kg/m^2) overhanging 4 cm: w g l^3 / B = 9.4,
+  // a large deflection where Peirce's formula is off; compare with the exact elastica
+  Fabric f;
+  f.density_kg_m2 = 0.15;
+  f.tensile_weft_N_per_m = f.tensile_warp_N_per_m = 400;  // inextensible next to the weight
+  f.shear_N_per_m = 10;
+  f.bending_weft_N_m = f.bending_warp_N_m = 1e-5;
+  f.damping_N_s_per_m = 0;
+  const Real l = 0.04;
+  const auto [reach, drop] = elastica_tip(1e-5, 0.15 * kG, l);
+  ASSERT_GT(drop, 0.3 * l);  // a large deflection
+  for (Index segments : {8, 16, 32}) {
+    const auto [sim_reach, sim_drop] = simulated_tip(f, l, segments);
+    std::printf("[ elastica ] %d segments: drop %.3f mm (exact %.3f), reach %.3f mm (exact %.3f)\n",
+                int(segments), 1e3 * sim_drop, 1e3 * drop, 1e3 * sim_reach, 1e3 * reach);
+    EXPECT_NEAR(sim_drop / drop, 1.0, 0.05) << segments << " segments: drop " << sim_drop << " vs " << drop;
+    EXPECT_NEAR(sim_reach / reach, 1.0, 0.05) << segments << " segments";
+  }
+}
+
+TEST(FabricTests, SheetHangingFromItsTopEdgeStrainsLinearlyWithDepth) {
+  // tension at depth s below the pinned top edge carries the cloth below: w g (H - s);
+  // the warp strain is w g (H - s) / Y (Poisson effects are G / Y, under 1 %)
+  Fabric f;
+  f.density_kg_m2 = 0.2;
+  f.tensile_weft_N_per_m = 100;
+  f.tensile_warp_N_per_m = 40;  // a soft knit: 5 % strain at the top
+  f.shear_N_per_m = 0.4;
+  f.bending_weft_N_m = f.bending_warp_N_m = 0;
+  const Index nu = 9, nv = 21;
+  const Real h = 0.05, H = h * (nv - 1);
+  std::vector<std::pair<Index, Index>> pins;
+  for (Index u = 0; u < nu; ++u) pins.push_back({u, nv - 1});
+  ClothModel m = flat_sheet(f, nu, nv, h, h, pins);
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -kG, 0)));
+  forces.add(std::make_unique<AirDragForce>(2.0));
+  const Real step = 0.5 * stable_step_bound(m);
+  Simulator sim(std::move(m), std::move(forces), {}, make_integrator("leapfrog"), step, DivergenceLimits{});
+  relax(sim, static_cast<std::int64_t>(30.0 / step), 1e-5);
+  // strain of the middle column's warp links, against the depth of their midpoints
+  const Matrix3X& x = sim.state().x_m;
+  const Index col = nu / 2;
+  for (Index v = 0; v + 1 < nv; ++v) {
+    const Real depth = H - (v + 0.5) * h;  // of the link's midpoint, at rest
+    const Real strain = (x.col(col + nu * (v + 1)) - x.col(col + nu * v)).norm() / h - 1;
+    const Real expected = 0.2 * kG * (H - depth) / 40;
+    EXPECT_NEAR(strain, expected, 0.03 * 0.2 * kG * H / 40 + 0.02 * expected) << "row " << v;
+  }
+}
+
+}  // namespace
+}  // namespace drape
