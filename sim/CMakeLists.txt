@@ -5,6 +5,7 @@ add_library(drape_sim
   constraints/strain_limit.cpp
   fabric/fabric.cpp
   forces/bend_force.cpp
+  forces/repulsion.cpp
   core/diagnostics.cpp
   forces/air_drag.cpp
   forces/gravity.cpp

@@ -24,7 +24,8 @@ if(DRAPE_BUILD_TESTS)
     sim/test_diagnostics.cpp
     sim/test_fabric.cpp
     sim/test_forces.cpp
-    sim/test_leapfrog.cpp)
+    sim/test_leapfrog.cpp
+    sim/test_repulsion.cpp)
   # counts heap allocations with a replaced operator new, so it gets its own program
   drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
   drape_test(pipeline_tests

@@ -4,6 +4,7 @@
 
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
+#include "sim/forces/repulsion.h"
 #include "sim/forces/spring_force.h"
 
 namespace drape {
@@ -37,6 +38,8 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   ForceSet forces;
   add_spring_forces(model, forces);
   if (scene.gravity_m_s2) forces.add(std::make_unique<GravityForce>(*scene.gravity_m_s2));
+  if (scene.repulsion)
+    forces.add(std::make_unique<RepulsionForce>(model, scene.repulsion->first, scene.repulsion->second));
   if (scene.air_drag_N_s_per_m3)
     forces.add(std::make_unique<AirDragForce>(*scene.air_drag_N_s_per_m3));
 

@@ -486,6 +486,13 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     TableReader r(*t, "forces", path);
     read_forces(r, s);
   }
+  if (const toml::table* t = top.table("repulsion", false)) {
+    TableReader r(*t, "repulsion", path);
+    const Real d = r.number("distance_m", std::nullopt, Range::positive, "m");
+    const Real k = r.number("stiffness_N_per_m", std::nullopt, Range::positive, "N/m");
+    s.repulsion = std::pair{d, k};
+    r.finish();
+  }
   if (const toml::node* n = top.find("colliders")) {
     const toml::array* a = n->as_array();
     if (a == nullptr || !a->is_array_of_tables())

@@ -53,6 +53,7 @@ struct SceneDesc {
   std::optional<Vec3> gravity_m_s2;          ///< absent: no gravity
   std::optional<Real> air_drag_N_s_per_m3;   ///< absent: no air drag
   std::vector<ColliderDesc> colliders;
+  std::optional<std::pair<Real, Real>> repulsion;  ///< (distance_m, stiffness_N_per_m); absent: none
   std::string integrator = "leapfrog";
   Real step_s = 1e-4;
   Real duration_s = 4;

@@ -34,9 +34,16 @@ inline void hinge_forces(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_
   if (la <= 0 || lb <= 0) return;
   const Vec3 ah = a / la, bh = b / lb;
   const Real c = ah.dot(bh), s = ah.cross(bh).norm();
-  const Real theta = std::atan2(s, c);
   if (s < 1e-12 && c < 0) return;
-  const Real ratio = s > 1e-12 ? theta / s : 1.0;
+  // theta / s: for the gentle bends that dominate, the series of asin(s) / s (relative
+  // error under 3e-8 for s < 0.25) spares an atan2
+  Real ratio;
+  if (c > 0 && s < 0.25) {
+    const Real s2 = s * s;
+    ratio = 1 + s2 * (1.0 / 6 + s2 * (3.0 / 40 + s2 * (5.0 / 112 + s2 * (35.0 / 1152))));
+  } else {
+    ratio = std::atan2(s, c) / s;
+  }
   fa = -k_N_m * ratio * (bh - c * ah) / la;
   fb = k_N_m * ratio * (ah - c * bh) / lb;
   fm = -(fa + fb);

@@ -144,6 +144,25 @@ TEST(SceneErrors, ColliderErrors) {
   EXPECT_EQ(e.key, "colliders[0].friction");
 }
 
+TEST(SceneErrors, FabricAlternativesAndRepulsion) {
+  // two units for one quantity
+  SceneError e = parse_error(replace_once(small_scene_text(), "density_kg_m2 = 0.15", "density_kg_m2 = 0.15\ndensity_g_m2 = 150.0"));
+  EXPECT_EQ(e.key, "fabric.density_g_m2");
+  expect_mentions(e, {"give only one of: density_kg_m2, density_g_m2"});
+  // none of the units
+  e = parse_error(replace_once(small_scene_text(), "shear_N_per_m = 100.0\n", ""));
+  EXPECT_EQ(e.key, "fabric.shear_N_per_m");
+  expect_mentions(e, {"kes_shear_gf_cm_deg (gf/(cm.deg))"});
+  // KES units convert: EMT 5 % is 9806.65 N/m
+  const SceneDesc kes = parse_scene_text(replace_once(small_scene_text(), "tensile_weft_N_per_m = 1000.0", "kes_emt_weft_pct = 5.0"), kPath);
+  EXPECT_NEAR(kes.sheet.fabric.tensile_weft_N_per_m, 9806.65, 1e-6);
+  e = parse_error(small_scene_text() + "\n[repulsion]\ndistance_m = 0.004\n");
+  EXPECT_EQ(e.key, "repulsion.stiffness_N_per_m");
+  const SceneDesc rep = parse_scene_text(small_scene_text() + "\n[repulsion]\ndistance_m = 0.004\nstiffness_N_per_m = 50.0\n", kPath);
+  ASSERT_TRUE(rep.repulsion.has_value());
+  EXPECT_EQ(rep.repulsion->first, 0.004);
+}
+
 TEST(SceneErrors, SimulationErrors) {
   SceneError e = parse_error(replace_once(small_scene_text(), "\"leapfrog\"", "\"verlet\""));
   EXPECT_EQ(e.key, "simulation.integrator");

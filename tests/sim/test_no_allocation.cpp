@@ -8,6 +8,7 @@
 #include "sim/build/cloth_builder.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
+#include "sim/forces/repulsion.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"
 
@@ -39,6 +40,7 @@ TEST(StepLoop, AdvanceDoesNotAllocate) {
   add_spring_forces(m, forces);
   forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
   forces.add(std::make_unique<AirDragForce>(0.3));
+  forces.add(std::make_unique<RepulsionForce>(m, 0.01, 20.0));
   std::vector<std::unique_ptr<Collider>> colliders;
   colliders.push_back(std::make_unique<SphereCollider>(Vec3(0, 0.3, 0), 0.25, 0.002, 0.3));
   colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));

@@ -1,0 +1,84 @@
+#include "sim/forces/repulsion.h"
+
+#include <cmath>
+#include <cstdlib>
+
+#include "sim/core/check.h"
+
+namespace drape {
+
+RepulsionForce::RepulsionForce(const ClothModel& model, Real distance_m, Real stiffness_N_per_m)
+    : d_(distance_m), k_(stiffness_N_per_m) {
+  DRAPE_CHECK(d_ > 0 && k_ >= 0);
+  const auto n = static_cast<std::size_t>(model.num_particles);
+  panel_of_.assign(n, -1);
+  u_of_.assign(n, 0);
+  v_of_.assign(n, 0);
+  for (Index p = 0; p < static_cast<Index>(model.panels.size()); ++p) {
+    const PanelRange& r = model.panels[static_cast<std::size_t>(p)];
+    for (Index k = 0; k < r.count_u * r.count_v; ++k) {
+      const auto i = static_cast<std::size_t>(r.first + k);
+      panel_of_[i] = p;
+      u_of_[i] = k % r.count_u;
+      v_of_[i] = k / r.count_u;
+    }
+  }
+  // a power-of-two table at least twice the particle count
+  std::size_t cells = 16;
+  while (cells < 2 * n) cells *= 2;
+  mask_ = cells - 1;
+  cell_of_.assign(n, 0);
+  sorted_.assign(n, 0);
+  start_.assign(cells + 1, 0);
+}
+
+bool RepulsionForce::excluded(Index i, Index j) const {
+  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
+  return panel_of_[a] == panel_of_[b] && panel_of_[a] >= 0 && std::abs(u_of_[a] - u_of_[b]) <= 2 &&
+         std::abs(v_of_[a] - v_of_[b]) <= 2;
+}
+
+std::size_t RepulsionForce::cell_hash(long cx, long cy, long cz) const {
+  // Teschner et al. 2003's large primes
+  const auto h = static_cast<std::size_t>(cx * 73856093L) ^ static_cast<std::size_t>(cy * 19349663L) ^
+                 static_cast<std::size_t>(cz * 83492791L);
+  return h & mask_;
+}
+
+void RepulsionForce::build_cells(const Matrix3X& x) const {
+  // counting sort of the particles by hash cell
+  const Real inv = 1 / d_;
+  const std::size_t n = cell_of_.size();
+  std::fill(start_.begin(), start_.end(), 0);
+  for (std::size_t i = 0; i < n; ++i) {
+    const auto col = static_cast<Index>(i);
+    cell_of_[i] = cell_hash(static_cast<long>(std::floor(x(0, col) * inv)),
+                            static_cast<long>(std::floor(x(1, col) * inv)),
+                            static_cast<long>(std::floor(x(2, col) * inv)));
+    ++start_[cell_of_[i] + 1];
+  }
+  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
+  // place each particle at the next free slot of its cell, then restore the offsets
+  for (std::size_t i = 0; i < n; ++i) sorted_[static_cast<std::size_t>(start_[cell_of_[i]]++)] = static_cast<Index>(i);
+  for (std::size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
+  start_[0] = 0;
+}
+
+void RepulsionForce::add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X&,
+                               Matrix3X& f) const {
+  for_each_pair(model, x, [&](Index i, Index j, Real dist) {
+    if (dist <= 0) return;
+    const Vec3 n = (x.col(j) - x.col(i)) / dist;
+    const Vec3 push = k_ * (d_ - dist) * n;
+    f.col(i) -= push;
+    f.col(j) += push;
+  });
+}
+
+Real RepulsionForce::potential_energy(const ClothModel& model, const Matrix3X& x) const {
+  Real e = 0;
+  for_each_pair(model, x, [&](Index, Index, Real dist) { e += 0.5 * k_ * (d_ - dist) * (d_ - dist); });
+  return e;
+}
+
+}  // namespace drape
