@@ -10,6 +10,7 @@ add_library(drape_pipeline
   draw/draw_scene.cpp
   jobs/render.cpp
   jobs/run.cpp
+  jobs/stretch_study.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
   jobs/progress.cpp

@@ -7,6 +7,7 @@
 
 #include "pipeline/jobs/run.h"
 #include "pipeline/jobs/simulate.h"
+#include "pipeline/jobs/stretch_study.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
 
@@ -92,6 +93,16 @@ int main(int argc, char** argv) {
   still->add_option("--size", size, "Image size WxH, each side 1..4096 (default: the scene's size)");
   still->add_option("-o,--out", still_out, "PNG file to write")->required();
   still->add_option("--output", output_dir, "Results folder holding the cache (default: the scene's)");
+  std::vector<double> tensile{350, 450, 550, 650, 750, 1150, 1550};
+  CLI::App* study = app.add_subcommand(
+      "stretch-study", "The seed's Table 1: stretch of the scene's sheet against its tensile stiffness "
+                       "(<output>/stretch_study/table.md, table.csv, stretch.png)");
+  add_scene(study);
+  add_output(study);
+  study->add_option("--tensile-N-per-m", tensile,
+                    "Tensile stiffnesses to run, N/m, comma-separated (default: the seed's coefficients "
+                    "3.5 ... 15.5 times 100 N/m: 350,450,550,650,750,1150,1550)")
+      ->delimiter(',');
   CLI::App* check = app.add_subcommand("check", "Validate a scene file and print what it would build; writes nothing");
   add_scene(check);
 
@@ -108,6 +119,14 @@ int main(int argc, char** argv) {
     if (simulate->parsed()) return drape::run_simulate(scene, {quiet, output_dir});
     if (render->parsed()) return drape::run_render(scene, stage);
     if (encode->parsed()) return drape::run_encode(scene, stage);
+    if (study->parsed()) {
+      drape::StretchStudyOptions o;
+      o.tensile_N_per_m = tensile;
+      o.quiet = quiet;
+      o.output_dir = output_dir;
+      drape::run_stretch_study(scene, o);
+      return drape::kExitOk;
+    }
     if (still->parsed()) {
       drape::StillOptions o;
       o.frame = frame;
@@ -121,6 +140,9 @@ int main(int argc, char** argv) {
       return drape::run_still(scene, o);
     }
     return drape::run_all(scene, stage, force);
+  } catch (const drape::DivergenceError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return drape::kExitDiverged;
   } catch (const drape::SceneError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return drape::kExitInput;

@@ -32,9 +32,10 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_obj_cache.cpp
     pipeline/test_render_stage.cpp
     pipeline/test_scene_errors.cpp
-    pipeline/test_simulate.cpp)
+    pipeline/test_simulate.cpp
+    pipeline/test_stretch_study.cpp)
   drape_test(scene_tests scenes/test_bundled_scenes.cpp)
-  drape_test(render_tests render/test_renderer.cpp render/test_mp4.cpp)
+  drape_test(render_tests render/test_renderer.cpp render/test_mp4.cpp render/test_plot.cpp)
   find_package(PkgConfig REQUIRED)
   pkg_check_modules(LIBAV_TEST REQUIRED IMPORTED_TARGET libavformat libavcodec libavutil)
   target_link_libraries(render_tests PRIVATE PkgConfig::LIBAV_TEST)

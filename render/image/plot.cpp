@@ -1,0 +1,208 @@
+#include "render/image/plot.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <stdexcept>
+
+namespace drape::render {
+
+namespace {
+
+// 5 x 7 glyphs, one string of 7 rows per character, '#' set
+struct Glyph {
+  char c;
+  const char* rows[7];
+};
+
+const Glyph kFont[] = {
+    {'0', {" ### ", "#   #", "#  ##", "# # #", "##  #", "#   #", " ### "}},
+    {'1', {"  #  ", " ##  ", "  #  ", "  #  ", "  #  ", "  #  ", " ### "}},
+    {'2', {" ### ", "#   #", "    #", "   # ", "  #  ", " #   ", "#####"}},
+    {'3', {"#####", "   # ", "  #  ", "   # ", "    #", "#   #", " ### "}},
+    {'4', {"   # ", "  ## ", " # # ", "#  # ", "#####", "   # ", "   # "}},
+    {'5', {"#####", "#    ", "#### ", "    #", "    #", "#   #", " ### "}},
+    {'6', {"  ## ", " #   ", "#    ", "#### ", "#   #", "#   #", " ### "}},
+    {'7', {"#####", "    #", "   # ", "  #  ", " #   ", " #   ", " #   "}},
+    {'8', {" ### ", "#   #", "#   #", " ### ", "#   #", "#   #", " ### "}},
+    {'9', {" ### ", "#   #", "#   #", " ####", "    #", "   # ", " ##  "}},
+    {'.', {"     ", "     ", "     ", "     ", "     ", " ##  ", " ##  "}},
+    {',', {"     ", "     ", "     ", "     ", " ##  ", "  #  ", " #   "}},
+    {'-', {"     ", "     ", "     ", "#####", "     ", "     ", "     "}},
+    {'+', {"     ", "  #  ", "  #  ", "#####", "  #  ", "  #  ", "     "}},
+    {'%', {"##   ", "##  #", "   # ", "  #  ", " #   ", "#  ##", "   ##"}},
+    {'(', {"   # ", "  #  ", " #   ", " #   ", " #   ", "  #  ", "   # "}},
+    {')', {" #   ", "  #  ", "   # ", "   # ", "   # ", "  #  ", " #   "}},
+    {'/', {"     ", "    #", "   # ", "  #  ", " #   ", "#    ", "     "}},
+    {':', {"     ", " ##  ", " ##  ", "     ", " ##  ", " ##  ", "     "}},
+    {'=', {"     ", "     ", "#####", "     ", "#####", "     ", "     "}},
+    {'^', {"  #  ", " # # ", "#   #", "     ", "     ", "     ", "     "}},
+    {'A', {" ### ", "#   #", "#   #", "#####", "#   #", "#   #", "#   #"}},
+    {'B', {"#### ", "#   #", "#   #", "#### ", "#   #", "#   #", "#### "}},
+    {'C', {" ### ", "#   #", "#    ", "#    ", "#    ", "#   #", " ### "}},
+    {'D', {"#### ", "#   #", "#   #", "#   #", "#   #", "#   #", "#### "}},
+    {'E', {"#####", "#    ", "#    ", "#### ", "#    ", "#    ", "#####"}},
+    {'F', {"#####", "#    ", "#    ", "#### ", "#    ", "#    ", "#    "}},
+    {'G', {" ### ", "#   #", "#    ", "# ###", "#   #", "#   #", " ####"}},
+    {'H', {"#   #", "#   #", "#   #", "#####", "#   #", "#   #", "#   #"}},
+    {'I', {" ### ", "  #  ", "  #  ", "  #  ", "  #  ", "  #  ", " ### "}},
+    {'J', {"  ###", "   # ", "   # ", "   # ", "   # ", "#  # ", " ##  "}},
+    {'K', {"#   #", "#  # ", "# #  ", "##   ", "# #  ", "#  # ", "#   #"}},
+    {'L', {"#    ", "#    ", "#    ", "#    ", "#    ", "#    ", "#####"}},
+    {'M', {"#   #", "## ##", "# # #", "# # #", "#   #", "#   #", "#   #"}},
+    {'N', {"#   #", "#   #", "##  #", "# # #", "#  ##", "#   #", "#   #"}},
+    {'O', {" ### ", "#   #", "#   #", "#   #", "#   #", "#   #", " ### "}},
+    {'P', {"#### ", "#   #", "#   #", "#### ", "#    ", "#    ", "#    "}},
+    {'Q', {" ### ", "#   #", "#   #", "#   #", "# # #", "#  # ", " ## #"}},
+    {'R', {"#### ", "#   #", "#   #", "#### ", "# #  ", "#  # ", "#   #"}},
+    {'S', {" ####", "#    ", "#    ", " ### ", "    #", "    #", "#### "}},
+    {'T', {"#####", "  #  ", "  #  ", "  #  ", "  #  ", "  #  ", "  #  "}},
+    {'U', {"#   #", "#   #", "#   #", "#   #", "#   #", "#   #", " ### "}},
+    {'V', {"#   #", "#   #", "#   #", "#   #", "#   #", " # # ", "  #  "}},
+    {'W', {"#   #", "#   #", "#   #", "# # #", "# # #", "# # #", " # # "}},
+    {'X', {"#   #", "#   #", " # # ", "  #  ", " # # ", "#   #", "#   #"}},
+    {'Y', {"#   #", "#   #", " # # ", "  #  ", "  #  ", "  #  ", "  #  "}},
+    {'Z', {"#####", "    #", "   # ", "  #  ", " #   ", "#    ", "#####"}},
+};
+
+const Glyph* glyph(char c) {
+  if (c >= 'a' && c <= 'z') c = static_cast<char>(c - 'a' + 'A');
+  for (const Glyph& g : kFont)
+    if (g.c == c) return &g;
+  return nullptr;  // space and anything unknown: blank
+}
+
+void put(Image& img, int x, int y, std::array<std::uint8_t, 3> rgb) {
+  if (x < 0 || y < 0 || x >= img.width || y >= img.height) return;
+  std::uint8_t* p = &img.rgba[(size_t(y) * size_t(img.width) + size_t(x)) * 4];
+  p[0] = rgb[0];
+  p[1] = rgb[1];
+  p[2] = rgb[2];
+  p[3] = 255;
+}
+
+// a line two pixels wide (Bresenham, thickened)
+void line(Image& img, int x0, int y0, int x1, int y1, std::array<std::uint8_t, 3> rgb, int thick) {
+  const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0), sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
+  int err = dx + dy;
+  for (;;) {
+    for (int a = 0; a < thick; ++a)
+      for (int b = 0; b < thick; ++b) put(img, x0 + a, y0 + b, rgb);
+    if (x0 == x1 && y0 == y1) break;
+    const int e2 = 2 * err;
+    if (e2 >= dy) {
+      err += dy;
+      x0 += sx;
+    }
+    if (e2 <= dx) {
+      err += dx;
+      y0 += sy;
+    }
+  }
+}
+
+std::string tick_label(double v) {
+  char buf[32];
+  if (v != 0 && (std::abs(v) >= 1e4 || std::abs(v) < 1e-2))
+    std::snprintf(buf, sizeof buf, "%.0e", v);
+  else
+    std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+// "nice" tick values covering [lo, hi]
+std::vector<double> ticks(double lo, double hi, bool log) {
+  std::vector<double> out;
+  if (log) {
+    for (double p = std::floor(std::log10(lo)); p <= std::ceil(std::log10(hi)); ++p) out.push_back(std::pow(10.0, p));
+    return out;
+  }
+  const double span = hi - lo, raw = span / 5, mag = std::pow(10.0, std::floor(std::log10(raw)));
+  const double step = raw / mag < 1.5 ? mag : raw / mag < 3.5 ? 2 * mag : raw / mag < 7.5 ? 5 * mag : 10 * mag;
+  for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * span; t += step) out.push_back(std::abs(t) < 1e-12 * span ? 0 : t);
+  return out;
+}
+
+}  // namespace
+
+int text_width(const std::string& text, int scale) { return int(text.size()) * 6 * scale; }
+
+void draw_text(Image& img, int x, int y, const std::string& text, int scale, std::array<std::uint8_t, 3> rgb) {
+  for (size_t i = 0; i < text.size(); ++i) {
+    const Glyph* g = glyph(text[i]);
+    if (g == nullptr) continue;
+    for (int r = 0; r < 7; ++r)
+      for (int c = 0; c < 5; ++c)
+        if (g->rows[r][c] == '#')
+          for (int a = 0; a < scale; ++a)
+            for (int b = 0; b < scale; ++b) put(img, x + (int(i) * 6 + c) * scale + a, y + r * scale + b, rgb);
+  }
+}
+
+Image draw_chart(const Chart& ch) {
+  double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+  for (const Series& s : ch.series)
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) {
+      if ((ch.log_x && s.x[i] <= 0) || (ch.log_y && s.y[i] <= 0))
+        throw std::invalid_argument("draw_chart: a log axis needs positive values");
+      x0 = std::min(x0, s.x[i]);
+      x1 = std::max(x1, s.x[i]);
+      y0 = std::min(y0, s.y[i]);
+      y1 = std::max(y1, s.y[i]);
+    }
+  if (x0 > x1) throw std::invalid_argument("draw_chart: no points");
+  if (!ch.log_y && y0 > 0) y0 = 0;  // linear value axes start at zero
+  if (x1 == x0) x1 = x0 + 1;
+  if (y1 == y0) y1 = y0 + 1;
+  if (!ch.log_y) y1 += 0.05 * (y1 - y0);
+  Image img;
+  img.width = ch.width;
+  img.height = ch.height;
+  img.rgba.assign(size_t(ch.width) * size_t(ch.height) * 4, 255);
+  // plot area
+  const int left = 90, right = ch.width - 240, top = 60, bottom = ch.height - 70;
+  auto fx = [&](double v) {
+    const double t = ch.log_x ? (std::log10(v) - std::log10(x0)) / (std::log10(x1) - std::log10(x0)) : (v - x0) / (x1 - x0);
+    return left + int(std::lround(t * (right - left)));
+  };
+  auto fy = [&](double v) {
+    const double t = ch.log_y ? (std::log10(v) - std::log10(y0)) / (std::log10(y1) - std::log10(y0)) : (v - y0) / (y1 - y0);
+    return bottom - int(std::lround(t * (bottom - top)));
+  };
+  const std::array<std::uint8_t, 3> ink{20, 20, 20}, grid{220, 220, 220};
+  // grid, ticks and labels
+  for (double t : ticks(x0, x1, ch.log_x)) {
+    if (t < x0 * (1 - 1e-9) || t > x1 * (1 + 1e-9)) continue;
+    const int px = fx(t);
+    line(img, px, top, px, bottom, grid, 1);
+    const std::string s = tick_label(t);
+    draw_text(img, px - text_width(s, 2) / 2, bottom + 8, s, 2, ink);
+  }
+  for (double t : ticks(y0, y1, ch.log_y)) {
+    if (t < y0 - 1e-9 * std::abs(y1 - y0) || t > y1 + 1e-9 * std::abs(y1 - y0)) continue;
+    const int py = fy(t);
+    line(img, left, py, right, py, grid, 1);
+    const std::string s = tick_label(t);
+    draw_text(img, left - 8 - text_width(s, 2), py - 7, s, 2, ink);
+  }
+  line(img, left, bottom, right, bottom, ink, 2);
+  line(img, left, top, left, bottom, ink, 2);
+  draw_text(img, 8, 8, ch.title, 2, ink);
+  draw_text(img, (left + right) / 2 - text_width(ch.x_label, 2) / 2, ch.height - 30, ch.x_label, 2, ink);
+  draw_text(img, 8, top - 24, ch.y_label, 2, ink);
+  // the series and the legend
+  int legend_y = top;
+  for (const Series& s : ch.series) {
+    for (size_t i = 0; i + 1 < s.x.size() && i + 1 < s.y.size(); ++i)
+      line(img, fx(s.x[i]), fy(s.y[i]), fx(s.x[i + 1]), fy(s.y[i + 1]), s.rgb, 2);
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
+      for (int a = -3; a <= 3; ++a)
+        for (int b = -3; b <= 3; ++b) put(img, fx(s.x[i]) + a, fy(s.y[i]) + b, s.rgb);
+    line(img, right + 15, legend_y + 7, right + 40, legend_y + 7, s.rgb, 3);
+    draw_text(img, right + 48, legend_y, s.label, 2, ink);
+    legend_y += 24;
+  }
+  return img;
+}
+
+}  // namespace drape::render

@@ -1,0 +1,41 @@
+// A small line chart rasterised in software (no GL): axes, ticks with labels, one
+// polyline with markers per series, a legend. For study results written next to the
+// numbers as PNG.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+#include "render/image/image.h"
+
+namespace drape::render {
+
+struct Series {
+  std::string label;
+  std::vector<double> x, y;
+  std::array<std::uint8_t, 3> rgb{30, 90, 200};
+};
+
+struct Chart {
+  std::string title, x_label, y_label;
+  std::vector<Series> series;
+  bool log_x = false, log_y = false;
+  int width = 800, height = 500;
+};
+
+/// Draws the chart: plot area from x = 90 to width - 240 and y = 60 to height - 70
+/// pixels, axis ranges covering every point (a linear y axis starts at 0 and gets 5 %
+/// headroom; log axes need positive values).
+/// Throws std::invalid_argument on an empty chart or non-positive values on a log axis.
+Image draw_chart(const Chart& chart);
+
+/// Draws `text` (ASCII; lowercase drawn as capitals) with a 5 x 7 pixel font scaled by
+/// `scale`, top-left corner at (x, y).
+void draw_text(Image& img, int x, int y, const std::string& text, int scale,
+               std::array<std::uint8_t, 3> rgb);
+
+/// Width in pixels of draw_text's output.
+int text_width(const std::string& text, int scale);
+
+}  // namespace drape::render

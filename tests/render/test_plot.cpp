@@ -1,0 +1,56 @@
+// The software line chart: points land on their computed pixels; text and bad input.
+#include <gtest/gtest.h>
+
+#include "render/image/plot.h"
+
+#include <cmath>
+
+namespace drape::render {
+namespace {
+
+bool is(const Image& img, int x, int y, std::array<std::uint8_t, 3> rgb) {
+  const std::uint8_t* p = img.pixel(x, y);
+  return p[0] == rgb[0] && p[1] == rgb[1] && p[2] == rgb[2];
+}
+
+TEST(Plot, PointsLandOnTheirComputedPixels) {
+  Chart c;
+  c.width = 640;
+  c.height = 400;
+  const std::array<std::uint8_t, 3> red{220, 10, 10};
+  c.series = {Series{"s", {1, 2, 3}, {0, 5, 10}, red}};
+  const Image img = draw_chart(c);
+  // x spans 1..3 over pixels 90..400; y spans 0..10.5 (5 % headroom) over 330..60
+  for (const auto& [x, y] : {std::pair{1.0, 0.0}, {2.0, 5.0}, {3.0, 10.0}}) {
+    const int px = 90 + int(std::lround((x - 1) / 2 * 310));
+    const int py = 330 - int(std::lround(y / 10.5 * 270));
+    EXPECT_TRUE(is(img, px, py, red)) << x << "," << y;
+  }
+  EXPECT_TRUE(is(img, 20, 380, {255, 255, 255}));  // margin stays white
+}
+
+TEST(Plot, LogAxesAndErrors) {
+  Chart c;
+  c.log_x = c.log_y = true;
+  c.series = {Series{"s", {1, 10, 100}, {1, 100, 10000}, {0, 0, 255}}};
+  EXPECT_NO_THROW(draw_chart(c));
+  c.series[0].y[0] = 0;
+  EXPECT_THROW(draw_chart(c), std::invalid_argument);
+  EXPECT_THROW(draw_chart(Chart{}), std::invalid_argument);
+}
+
+TEST(Plot, TextUsesTheFont) {
+  Image img;
+  img.width = 60;
+  img.height = 20;
+  img.rgba.assign(60 * 20 * 4, 255);
+  draw_text(img, 0, 0, "1", 1, {0, 0, 0});
+  // the glyph "1": its stem is column 2, rows 0..6, and its base row 6 spans columns 1..3
+  for (int r = 0; r < 7; ++r) EXPECT_TRUE(is(img, 2, r, {0, 0, 0})) << r;
+  EXPECT_TRUE(is(img, 1, 6, {0, 0, 0}));
+  EXPECT_TRUE(is(img, 4, 3, {255, 255, 255}));
+  EXPECT_EQ(text_width("abc", 2), 36);
+}
+
+}  // namespace
+}  // namespace drape::render
