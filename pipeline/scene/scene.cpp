@@ -251,24 +251,26 @@ Real one_of(TableReader& r, const std::vector<Alternative>& alts, std::optional<
   return given->to_si(r.number(given->key, std::nullopt, range, given->unit));
 }
 
-// [fabric]: measured properties (sim/fabric/README.md), each in one of its units
-void read_fabric(TableReader& r, Fabric& f, SceneDesc& s) {
+// [fabric]: measured properties (sim/fabric/README.md), each in one of its units; with a
+// base (a preset), every quantity is optional and falls back to the base's
+void read_fabric(TableReader& r, Fabric& f, SceneDesc& s, const Fabric* base) {
+  auto from = [&](Real Fabric::*field) { return base ? std::optional<Real>(base->*field) : std::nullopt; };
   f.density_kg_m2 = one_of(r, {{"density_kg_m2", "kg/m^2", identity},
                                {"density_g_m2", "g/m^2", units::density_from_g_m2}},
-                           std::nullopt, Range::positive);
+                           from(&Fabric::density_kg_m2), Range::positive);
   // tensile: per direction, or one value for a balanced fabric
   const std::optional<Real> both = r.find("tensile_N_per_m")
       ? std::optional<Real>(r.number("tensile_N_per_m", std::nullopt, Range::positive, "N/m"))
       : std::nullopt;
   f.tensile_weft_N_per_m = one_of(r, {{"tensile_weft_N_per_m", "N/m", identity},
                                       {"kes_emt_weft_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
-                                  both, Range::positive);
+                                  both ? both : from(&Fabric::tensile_weft_N_per_m), Range::positive);
   f.tensile_warp_N_per_m = one_of(r, {{"tensile_warp_N_per_m", "N/m", identity},
                                       {"kes_emt_warp_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
-                                  both, Range::positive);
+                                  both ? both : from(&Fabric::tensile_warp_N_per_m), Range::positive);
   f.shear_N_per_m = one_of(r, {{"shear_N_per_m", "N/m per radian", identity},
                                {"kes_shear_gf_cm_deg", "gf/(cm.deg)", units::shear_from_kes_g}},
-                           std::nullopt, Range::non_negative);
+                           from(&Fabric::shear_N_per_m), Range::non_negative);
   const Real density = f.density_kg_m2;
   auto bending = [&](const char* si, const char* kes, const char* length, std::optional<Real> fallback) {
     const bool by_length = r.find(length) != nullptr;
@@ -281,9 +283,11 @@ void read_fabric(TableReader& r, Fabric& f, SceneDesc& s) {
   const std::optional<Real> bend_both = r.find("bending_N_m")
       ? std::optional<Real>(r.number("bending_N_m", std::nullopt, Range::non_negative, "N.m"))
       : std::nullopt;
-  f.bending_weft_N_m = bending("bending_weft_N_m", "kes_bending_weft_gf_cm2_cm", "bending_length_weft_cm", bend_both);
-  f.bending_warp_N_m = bending("bending_warp_N_m", "kes_bending_warp_gf_cm2_cm", "bending_length_warp_cm", bend_both);
-  f.damping_N_s_per_m = r.number("damping_N_s_per_m", 0.0, Range::non_negative, "N.s/m");
+  f.bending_weft_N_m = bending("bending_weft_N_m", "kes_bending_weft_gf_cm2_cm", "bending_length_weft_cm",
+                               bend_both ? bend_both : from(&Fabric::bending_weft_N_m));
+  f.bending_warp_N_m = bending("bending_warp_N_m", "kes_bending_warp_gf_cm2_cm", "bending_length_warp_cm",
+                               bend_both ? bend_both : from(&Fabric::bending_warp_N_m));
+  f.damping_N_s_per_m = r.number("damping_N_s_per_m", base ? base->damping_N_s_per_m : 0.0, Range::non_negative, "N.s/m");
   if (r.find("strain_limit") != nullptr) {
     s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
     s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
@@ -435,6 +439,32 @@ void read_render(TableReader& r, RenderDesc& d) {
   r.finish();
 }
 
+// scenes/fabrics/<name>.toml beside the scene's folder, read as a [fabric] table
+Fabric load_preset(TableReader& scene_reader, const std::string& name, const std::string& scene_path) {
+  namespace fs = std::filesystem;
+  const fs::path file = fs::path(scene_path).parent_path() / ".." / "fabrics" / (name + ".toml");
+  const std::string shown = file.lexically_normal().string();
+  if (name.empty() || name.find('/') != std::string::npos || !fs::is_regular_file(file))
+    scene_reader.fail("preset", scene_reader.find("preset"),
+                      "no fabric preset '" + name + "' (looked for " + shown + ")");
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  toml::table root;
+  try {
+    root = toml::parse(text.str(), shown);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(shown, static_cast<int>(e.source().begin.line), "", "TOML syntax error: " + std::string(e.description()));
+  }
+  TableReader top(root, "", shown);
+  TableReader r(*top.table("fabric", true), "fabric", shown);
+  Fabric f;
+  SceneDesc ignored;
+  read_fabric(r, f, ignored, nullptr);
+  top.finish();
+  return f;
+}
+
 std::string scene_name(const std::string& path) {
   namespace fs = std::filesystem;
   fs::path dir = fs::path(path).parent_path();
@@ -476,7 +506,9 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   }
   {
     TableReader r(*top.table("fabric", true), "fabric", path);
-    read_fabric(r, s.sheet.fabric, s);
+    std::optional<Fabric> preset;
+    if (const std::optional<std::string> name = r.string("preset")) preset = load_preset(r, *name, path);
+    read_fabric(r, s.sheet.fabric, s, preset ? &*preset : nullptr);
   }
   if (const toml::table* t = top.table("pins", false)) {
     TableReader r(*t, "pins", path);

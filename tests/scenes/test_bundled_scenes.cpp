@@ -29,6 +29,47 @@ TEST(BundledScenes, HangingSheetMatchesTheIssue) {
   EXPECT_LE(sim->step_s(), sim->stable_step_s());
 }
 
+TEST(FabricPresets, EveryPresetLoadsWithItsSourcedValuesInSi) {
+  // a scene in scenes/ that names each preset, the density overridden by the scene
+  test::TempDir dir;
+  std::filesystem::create_directories(dir.path() / "scenes");
+  std::filesystem::copy(std::string(DRAPE_SOURCE_DIR) + "/scenes/fabrics", dir.path() / "scenes/fabrics");
+  struct Expect { const char* name; Real density, tensile, shear, bending; };
+  const Real kGcmDeg = 0.980665 * 180 / M_PI;  // 1 gf/(cm.deg) in N/m per radian
+  // denim: EMT 5.2 % -> 490.33 / 0.052 N/m; G 2.45 -> x 56.19; B 0.186 -> x 9.80665e-5
+  for (const Expect& e : {Expect{"denim", 0.324, 490.3325 / 0.052, 2.45 * kGcmDeg, 0.186 * 9.80665e-5},
+                          Expect{"cotton_shirting", 0.125, 5500, 2.0 * kGcmDeg, 0.10 * 9.80665e-5},
+                          Expect{"wool_suiting", 0.215, 2000, 0.75 * kGcmDeg, 0.115 * 9.80665e-5},
+                          Expect{"silk", 0.06, 500, 0.4 * kGcmDeg, 0.025 * 9.80665e-5}}) {
+    std::string text = test::small_scene_text();
+    const size_t a = text.find("[fabric]"), b = text.find("[pins]");
+    text = text.substr(0, a) + "[fabric]\npreset = \"" + e.name + "\"\n\n" + text.substr(b);
+    const auto file = test::write_scene(dir.path() / "scenes", "p", text);
+    const SceneDesc s = parse_scene_file(file.string());
+    const Fabric& f = s.sheet.fabric;
+    EXPECT_NEAR(f.density_kg_m2, e.density, 1e-12) << e.name;
+    EXPECT_NEAR(f.tensile_weft_N_per_m / e.tensile, 1, 1e-6) << e.name;
+    EXPECT_NEAR(f.tensile_warp_N_per_m / e.tensile, 1, 1e-6) << e.name;
+    EXPECT_NEAR(f.shear_N_per_m / e.shear, 1, 1e-5) << e.name;
+    EXPECT_NEAR(f.bending_weft_N_m / e.bending, 1, 1e-9) << e.name;
+  }
+  // the scene's own keys replace the preset's; an unknown preset names the file it wanted
+  std::string text = test::small_scene_text();
+  const size_t a = text.find("[fabric]"), b = text.find("[pins]");
+  const auto file = test::write_scene(dir.path() / "scenes", "p",
+                                      text.substr(0, a) + "[fabric]\npreset = \"silk\"\ndensity_g_m2 = 45.0\n\n" + text.substr(b));
+  EXPECT_NEAR(parse_scene_file(file.string()).sheet.fabric.density_kg_m2, 0.045, 1e-12);
+  const auto bad = test::write_scene(dir.path() / "scenes", "q",
+                                     text.substr(0, a) + "[fabric]\npreset = \"chiffon\"\n\n" + text.substr(b));
+  try {
+    parse_scene_file(bad.string());
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key, "fabric.preset");
+    EXPECT_NE(std::string(e.what()).find("fabrics/chiffon.toml"), std::string::npos) << e.what();
+  }
+}
+
 TEST(BundledScenes, DropOnSphereEndsRestingOnItWithNothingInside) {
   SceneDesc s = parse_scene_file(scene_path("drape_sphere"));
   EXPECT_EQ(s.frame_count(), 96);
