@@ -288,6 +288,8 @@ void read_fabric(TableReader& r, Fabric& f, SceneDesc& s, const Fabric* base) {
   f.bending_warp_N_m = bending("bending_warp_N_m", "kes_bending_warp_gf_cm2_cm", "bending_length_warp_cm",
                                bend_both ? bend_both : from(&Fabric::bending_warp_N_m));
   f.damping_N_s_per_m = r.number("damping_N_s_per_m", base ? base->damping_N_s_per_m : 0.0, Range::non_negative, "N.s/m");
+  f.friction = r.number("friction", base ? base->friction : 0.0, Range::non_negative, "Coulomb coefficient, dimensionless");
+  f.thickness_m = r.number("thickness_m", base ? base->thickness_m : 0.0, Range::non_negative, "m");
   if (r.find("strain_limit") != nullptr) {
     s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
     s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
@@ -354,7 +356,7 @@ void read_forces(TableReader& r, SceneDesc& s) {
 }
 
 // one [[colliders]] entry; its type decides which keys it takes
-ColliderDesc read_collider(TableReader& r) {
+ColliderDesc read_collider(TableReader& r, const Fabric& fabric) {
   ColliderDesc c;
   const std::optional<std::string> type = r.string("type");
   if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\" or \"plane\"");
@@ -371,8 +373,8 @@ ColliderDesc read_collider(TableReader& r) {
   } else {
     r.fail("type", r.find("type"), "expected \"sphere\" or \"plane\", got \"" + c.type + "\"");
   }
-  c.friction = r.number("friction", 0.0, Range::non_negative, "Coulomb coefficient, dimensionless");
-  c.offset_m = r.number("offset_m", 0.002, Range::non_negative, "m");
+  c.friction = r.number("friction", fabric.friction, Range::non_negative, "Coulomb coefficient, dimensionless");
+  c.offset_m = r.number("offset_m", fabric.thickness_m > 0 ? fabric.thickness_m : 0.002, Range::non_negative, "m");
   r.finish();
   return c;
 }
@@ -520,7 +522,8 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   }
   if (const toml::table* t = top.table("repulsion", false)) {
     TableReader r(*t, "repulsion", path);
-    const Real d = r.number("distance_m", std::nullopt, Range::positive, "m");
+    const Real thick = s.sheet.fabric.thickness_m;
+    const Real d = r.number("distance_m", thick > 0 ? std::optional<Real>(thick) : std::nullopt, Range::positive, "m");
     const Real k = r.number("stiffness_N_per_m", std::nullopt, Range::positive, "N/m");
     s.repulsion = std::pair{d, k};
     r.finish();
@@ -531,7 +534,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
       top.fail("colliders", n, "expected an array of tables ([[colliders]]), got " + type_name(*n));
     for (size_t k = 0; k < a->size(); ++k) {
       TableReader r(*(*a)[k].as_table(), "colliders[" + std::to_string(k) + "]", path);
-      s.colliders.push_back(read_collider(r));
+      s.colliders.push_back(read_collider(r, s.sheet.fabric));
     }
   }
   {

@@ -18,6 +18,8 @@ struct Fabric {
   Real bending_weft_N_m = 1e-5;     ///< bending rigidity of the weft threads (curvature along x), N.m
   Real bending_warp_N_m = 1e-5;     ///< ... of the warp threads (curvature along y), N.m
   Real damping_N_s_per_m = 0;       ///< dashpot along each stretch and shear link, N.s/m
+  Real friction = 0;                ///< Coulomb coefficient against colliders that give none
+  Real thickness_m = 0;             ///< default contact offset and repulsion distance (0: none)
 };
 
 /// Spring constants of the grid for one cell of du x dv (m). Interior values: links and
