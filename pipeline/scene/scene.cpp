@@ -217,6 +217,9 @@ void read_cloth(TableReader& r, SceneDesc& s) {
   sh.count_v = static_cast<Index>(r.integer("particles_warp", std::nullopt, 2, 4096));
   sh.center_m = r.vec3("center_m", "m").value_or(Vec3::Zero());
   s.rotation_deg = r.vec3("rotation_deg", "degrees about x, y, z").value_or(Vec3::Zero());
+  sh.grain_angle_deg = r.number("grain_angle_deg", 0.0, Range::any, "degrees");
+  if (std::abs(sh.grain_angle_deg) > 90)
+    r.fail("grain_angle_deg", r.find("grain_angle_deg"), "expected an angle from -90 to 90 degrees");
   sh.rotation = rotation_from_degrees(s.rotation_deg);
   r.finish();
 }
@@ -268,9 +271,22 @@ void read_fabric(TableReader& r, Fabric& f, SceneDesc& s, const Fabric* base) {
   f.tensile_warp_N_per_m = one_of(r, {{"tensile_warp_N_per_m", "N/m", identity},
                                       {"kes_emt_warp_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
                                   both ? both : from(&Fabric::tensile_warp_N_per_m), Range::positive);
+  // shear: measured directly, or from the tensile stiffness on the 45-degree bias
+  std::optional<Real> shear_fallback = from(&Fabric::shear_N_per_m);
+  if (r.find("tensile_bias_N_per_m") != nullptr) {
+    if (r.find("shear_N_per_m") || r.find("kes_shear_gf_cm_deg"))
+      r.fail("tensile_bias_N_per_m", r.find("tensile_bias_N_per_m"),
+             "give only one of: shear_N_per_m, kes_shear_gf_cm_deg, tensile_bias_N_per_m");
+    const Real bias = r.number("tensile_bias_N_per_m", std::nullopt, Range::positive, "N/m");
+    try {
+      shear_fallback = shear_from_bias(f.tensile_weft_N_per_m, f.tensile_warp_N_per_m, bias);
+    } catch (const std::invalid_argument& e) {
+      r.fail("tensile_bias_N_per_m", r.find("tensile_bias_N_per_m"), e.what());
+    }
+  }
   f.shear_N_per_m = one_of(r, {{"shear_N_per_m", "N/m per radian", identity},
                                {"kes_shear_gf_cm_deg", "gf/(cm.deg)", units::shear_from_kes_g}},
-                           from(&Fabric::shear_N_per_m), Range::non_negative);
+                           shear_fallback, Range::non_negative);
   const Real density = f.density_kg_m2;
   auto bending = [&](const char* si, const char* kes, const char* length, std::optional<Real> fallback) {
     const bool by_length = r.find(length) != nullptr;

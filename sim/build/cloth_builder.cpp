@@ -20,7 +20,7 @@ namespace {
 
 // appends one grid family of a sheet to a link set; k_axis[axis] is the interior
 // constant, scaled by the link's weight (its share of a full strip)
-void append_links(const std::vector<GridLink>& links, const Matrix3X& x, const Real k_axis[3],
+void append_links(const std::vector<GridLink>& links, const Matrix3X& x, const Real k_axis[4],
                   Real c, LinkSet& out) {
   for (const GridLink& l : links) {
     out.i.push_back(l.a);
@@ -81,11 +81,11 @@ ClothModel ClothBuilder::finalize() const {
     }
     // the 12-neighbour links and hinges, with constants from the fabric and the spacing
     const GridLinks g = grid_links(first, s.count_u, s.count_v);
-    const GridConstants k = map_to_grid(s.fabric, du, dv);
-    const Real k_stretch[3] = {k.stretch_u_N_per_m, k.stretch_v_N_per_m, 0};
-    const Real k_shear[3] = {0, 0, k.shear_N_per_m};
+    const GridConstants k = map_to_grid(s.fabric, du, dv, s.grain_angle_deg * M_PI / 180);
+    const Real k_stretch[4] = {k.stretch_u_N_per_m, k.stretch_v_N_per_m, 0, 0};
+    const Real k_shear[4] = {0, 0, k.shear_N_per_m, k.shear_minus_N_per_m};
     append_links(g.stretch, m.rest_position_m, k_stretch, s.fabric.damping_N_s_per_m, m.links[0]);
-    if (k.shear_N_per_m > 0)
+    if (k.shear_N_per_m > 0 || k.shear_minus_N_per_m > 0)
       append_links(g.shear, m.rest_position_m, k_shear, s.fabric.damping_N_s_per_m, m.links[1]);
     append_hinges(g.bend, m.rest_position_m, k.bend_u_N_m, k.bend_v_N_m, m.hinges);
     // pins

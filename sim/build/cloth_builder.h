@@ -21,6 +21,9 @@ struct SheetSpec {
   Vec3 center_m = Vec3::Zero();
   Eigen::Matrix<Real, 3, 3> rotation = Eigen::Matrix<Real, 3, 3>::Identity();
   Fabric fabric;
+  /// Angle of the weft to the sheet's width (local x), degrees: 0 cuts on the grain, 45
+  /// on the bias. The grid stays on the sheet's outline and takes the rotated stiffness.
+  Real grain_angle_deg = 0;
   /// Pinned nodes as (u, v) grid coordinates; duplicates are allowed.
   std::vector<std::pair<Index, Index>> pins;
 };

@@ -17,8 +17,8 @@ struct LinkSet {
   std::vector<Real> rest_length_m;       ///< rest length of each link, m
   std::vector<Real> stiffness_N_per_m;   ///< spring constant of each link, N/m
   std::vector<Real> damping_N_s_per_m;   ///< dashpot coefficient along each link, N.s/m
-  /// Direction of each link in the rest layout: 0 = along weft (u), 1 = along warp (v),
-  /// 2 = oblique. Used by the stretch metrics.
+  /// Direction of each link in the grid: 0 along u, 1 along v, 2 the diagonal (+u, +v),
+  /// 3 the diagonal (-u, +v). Used by the stretch metrics.
   std::vector<std::uint8_t> axis;
 
   Index size() const { return static_cast<Index>(i.size()); }

@@ -1,5 +1,7 @@
 #include "sim/fabric/fabric.h"
 
+#include <Eigen/Dense>
+#include <array>
 #include <cmath>
 #include <stdexcept>
 
@@ -33,7 +35,105 @@ GridConstants map_to_grid(const Fabric& f, Real du, Real dv) {
   // hinges: energy B kappa^2 / 2 over du x dv with kappa = theta / du gives k = B dv / du
   g.bend_u_N_m = f.bending_weft_N_m * dv / du;
   g.bend_v_N_m = f.bending_warp_N_m * du / dv;
+  g.shear_minus_N_per_m = g.shear_N_per_m;
   return g;
+}
+
+namespace {
+
+// Voigt [C11, C22, C12, C66, C16, C26] of a 2D stiffness rotated by angle a (the tensor
+// C_ijkl transformed with the rotation), from the grain-aligned [C11, C22, C12, C66]
+std::array<Real, 6> rotate_stiffness(Real c11, Real c22, Real c12, Real c66, Real a) {
+  // build the full tensor, rotate it, read it back
+  Real C[2][2][2][2] = {};
+  auto set = [&](int i, int j, int k, int l, Real v) {
+    C[i][j][k][l] = C[j][i][k][l] = C[i][j][l][k] = C[j][i][l][k] = v;
+    C[k][l][i][j] = C[l][k][i][j] = C[k][l][j][i] = C[l][k][j][i] = v;
+  };
+  set(0, 0, 0, 0, c11);
+  set(1, 1, 1, 1, c22);
+  set(0, 0, 1, 1, c12);
+  set(0, 1, 0, 1, c66);
+  const Real R[2][2] = {{std::cos(a), -std::sin(a)}, {std::sin(a), std::cos(a)}};
+  Real D[2][2][2][2] = {};
+  for (int i = 0; i < 2; ++i) for (int j = 0; j < 2; ++j) for (int k = 0; k < 2; ++k) for (int l = 0; l < 2; ++l)
+    for (int p = 0; p < 2; ++p) for (int q = 0; q < 2; ++q) for (int r = 0; r < 2; ++r) for (int s = 0; s < 2; ++s)
+      D[i][j][k][l] += R[i][p] * R[j][q] * R[k][r] * R[l][s] * C[p][q][r][s];
+  return {D[0][0][0][0], D[1][1][1][1], D[0][0][1][1], D[0][1][0][1], D[0][0][0][1], D[1][1][0][1]};
+}
+
+}  // namespace
+
+GridConstants map_to_grid(const Fabric& f, Real du, Real dv, Real angle) {
+  GridConstants g = map_to_grid(f, du, dv);
+  if (angle == 0) return g;
+  // the grain-aligned stiffness the mapping reproduces, rotated so the weft is at `angle`
+  // to u (the material rotates by +angle relative to the grid)
+  const Real gs = f.shear_N_per_m, yu = f.tensile_weft_N_per_m, yv = f.tensile_warp_N_per_m;
+  const Real root = std::sqrt(1 + 4 * gs * gs / (yu * yv));
+  const std::array<Real, 6> target = rotate_stiffness(0.5 * yu * (1 + root), 0.5 * yv * (1 + root), gs, gs, angle);
+  // what each unit link constant adds: u-link, v-link, diagonal (+u,+v), diagonal (-u,+v)
+  const Real l2 = du * du + dv * dv, c = 1 / (l2 * du * dv);
+  Eigen::Matrix<Real, 6, 4> M = Eigen::Matrix<Real, 6, 4>::Zero();
+  M(0, 0) = du / dv;
+  M(1, 1) = dv / du;
+  for (int d = 0; d < 2; ++d) {
+    const Real A = du * du, B = dv * dv, D = (d == 0 ? 1 : -1) * du * dv;
+    const int col = 2 + d;
+    M(0, col) = c * A * A;
+    M(1, col) = c * B * B;
+    M(2, col) = c * A * B;
+    M(3, col) = c * D * D;
+    M(4, col) = c * A * D;
+    M(5, col) = c * B * D;
+  }
+  const Eigen::Matrix<Real, 6, 1> t = Eigen::Map<const Eigen::Matrix<Real, 6, 1>>(target.data());
+  // non-negative least squares by elimination: solve, drop a negative constant, repeat
+  std::array<bool, 4> active{true, true, true, true};
+  Eigen::Matrix<Real, 4, 1> k = Eigen::Matrix<Real, 4, 1>::Zero();
+  for (int round = 0; round < 4; ++round) {
+    Eigen::Matrix<Real, 6, 4> Ma = M;
+    for (int j = 0; j < 4; ++j)
+      if (!active[size_t(j)]) Ma.col(j).setZero();
+    k = Ma.completeOrthogonalDecomposition().solve(t);
+    int worst = -1;
+    for (int j = 0; j < 4; ++j)
+      if (active[size_t(j)] && k[j] < 0 && (worst < 0 || k[j] < k[worst])) worst = j;
+    if (worst < 0) break;
+    active[size_t(worst)] = false;
+  }
+  for (int j = 0; j < 4; ++j)
+    if (!active[size_t(j)]) k[j] = 0;
+  if (k[0] <= 0 || k[1] <= 0)
+    throw std::invalid_argument("this fabric cannot be represented by a grid cut at this angle to the grain");
+  g.stretch_u_N_per_m = k[0];
+  g.stretch_v_N_per_m = k[1];
+  g.shear_N_per_m = k[2];
+  g.shear_minus_N_per_m = k[3];
+  // hinges: the threads' rigidity projected on each grid direction
+  const Real cs = std::cos(angle), sn = std::sin(angle);
+  g.bend_u_N_m = (f.bending_weft_N_m * cs * cs + f.bending_warp_N_m * sn * sn) * dv / du;
+  g.bend_v_N_m = (f.bending_weft_N_m * sn * sn + f.bending_warp_N_m * cs * cs) * du / dv;
+  return g;
+}
+
+Real shear_from_bias(Real yu, Real yv, Real bias) {
+  Fabric f;
+  f.tensile_weft_N_per_m = yu;
+  f.tensile_warp_N_per_m = yv;
+  // the bias stiffness grows with the shear rigidity: bisect on a log scale
+  Real lo = 1e-9 * std::min(yu, yv), hi = 10 * std::max(yu, yv);
+  auto at = [&](Real g) {
+    f.shear_N_per_m = g;
+    return grid_tensile_at(f, M_PI / 4);
+  };
+  if (!(bias > at(lo) && bias < at(hi)))
+    throw std::invalid_argument("no shear rigidity gives this bias stiffness with these tensile stiffnesses");
+  for (int it = 0; it < 200; ++it) {
+    const Real mid = std::sqrt(lo * hi);
+    (at(mid) < bias ? lo : hi) = mid;
+  }
+  return std::sqrt(lo * hi);
 }
 
 Real grid_tensile_at(const Fabric& f, Real angle) {

@@ -27,7 +27,8 @@ struct Fabric {
 struct GridConstants {
   Real stretch_u_N_per_m = 0;  ///< each link along u (weft)
   Real stretch_v_N_per_m = 0;  ///< each link along v (warp)
-  Real shear_N_per_m = 0;      ///< each diagonal link
+  Real shear_N_per_m = 0;      ///< each diagonal link along (+u, +v) (both when on the grain)
+  Real shear_minus_N_per_m = 0;  ///< each diagonal link along (-u, +v)
   Real bend_u_N_m = 0;         ///< each hinge of three particles along u (angle stiffness)
   Real bend_v_N_m = 0;         ///< each hinge along v
 };
@@ -38,6 +39,20 @@ struct GridConstants {
 /// sim/fabric/README.md). Throws std::invalid_argument when the fabric cannot be
 /// represented (shear so stiff that an axial spring would need a negative constant).
 GridConstants map_to_grid(const Fabric& fabric, Real du_m, Real dv_m);
+
+/// The same for a grid cut at grain_angle_rad (the weft's angle to u). The fabric's
+/// membrane stiffness, rotated into the grid's axes, has six components and the grid's
+/// four kinds of link give five (C12 = C66 always): the link constants are the
+/// non-negative least-squares fit, exact on the grain, at 45 degrees for a balanced
+/// fabric, and whenever the rotated stiffness keeps C16 = C26. Hinges take the bending
+/// rigidity projected on their direction, B_weft cos^2 + B_warp sin^2 (an
+/// approximation). Throws like map_to_grid.
+GridConstants map_to_grid(const Fabric& fabric, Real du_m, Real dv_m, Real grain_angle_rad);
+
+/// The shear rigidity (N/m per radian) at which the grid's 45-degree tensile stiffness
+/// (grid_tensile_at) equals a measured bias stiffness, by bisection. Throws
+/// std::invalid_argument when no shear rigidity gives it.
+Real shear_from_bias(Real tensile_weft_N_per_m, Real tensile_warp_N_per_m, Real bias_N_per_m);
 
 /// Tensile stiffness (N/m) of the mapped grid pulled uniaxially at angle_rad to the
 /// weft with free contraction: 1 / (n S n), S the grid's compliance. Equals the fabric's

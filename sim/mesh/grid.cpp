@@ -20,7 +20,7 @@ GridLinks grid_links(Index first, Index count_u, Index count_v) {
       // shear: both diagonals of the cell above and to the right
       if (u + 1 < count_u && v + 1 < count_v) {
         out.shear.push_back({id(u, v), id(u + 1, v + 1), 2, 1.0});
-        out.shear.push_back({id(u + 1, v), id(u, v + 1), 2, 1.0});
+        out.shear.push_back({id(u + 1, v), id(u, v + 1), 3, 1.0});
       }
       // bend: second neighbours along weft and warp, hinged at the particle between
       if (u + 2 < count_u) out.bend.push_back({id(u, v), id(u + 1, v), id(u + 2, v), 0, wu});

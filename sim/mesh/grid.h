@@ -7,7 +7,8 @@
 
 namespace drape {
 
-/// One link of a grid: particles a and b, its axis (0 weft/u, 1 warp/v, 2 oblique) and
+/// One link of a grid: particles a and b, its axis (0 along u, 1 along v, 2 the diagonal
+/// (+u, +v), 3 the diagonal (-u, +v)) and
 /// the share of a full strip of cloth it stands for (1/2 along a sheet's edge, else 1).
 struct GridLink {
   Index a, b;

@@ -156,6 +156,11 @@ TEST(SceneErrors, FabricAlternativesAndRepulsion) {
   // KES units convert: EMT 5 % is 9806.65 N/m
   const SceneDesc kes = parse_scene_text(replace_once(small_scene_text(), "tensile_weft_N_per_m = 1000.0", "kes_emt_weft_pct = 5.0"), kPath);
   EXPECT_NEAR(kes.sheet.fabric.tensile_weft_N_per_m, 9806.65, 1e-6);
+  // the bias stiffness stands in for the shear rigidity; a grain angle past 90 degrees is refused
+  const SceneDesc bias = parse_scene_text(replace_once(small_scene_text(), "shear_N_per_m = 100.0", "tensile_bias_N_per_m = 300.0"), kPath);
+  EXPECT_GT(bias.sheet.fabric.shear_N_per_m, 0);
+  e = parse_error(replace_once(small_scene_text(), "particles_weft = 6", "particles_weft = 6\ngrain_angle_deg = 120.0"));
+  EXPECT_EQ(e.key, "cloth.grain_angle_deg");
   e = parse_error(small_scene_text() + "\n[repulsion]\ndistance_m = 0.004\n");
   EXPECT_EQ(e.key, "repulsion.stiffness_N_per_m");
   const SceneDesc rep = parse_scene_text(small_scene_text() + "\n[repulsion]\ndistance_m = 0.004\nstiffness_N_per_m = 50.0\n", kPath);

@@ -62,8 +62,9 @@ TEST(FabricMapping, SquareGridConstantsAndSpacingIndependence) {
 
 // a sheet of nu x nv particles spaced h, flat in the x-y plane, lower-left corner at 0
 ClothModel flat_sheet(const Fabric& f, Index nu, Index nv, Real du, Real dv,
-                      std::vector<std::pair<Index, Index>> pins) {
+                      std::vector<std::pair<Index, Index>> pins, Real grain_deg = 0) {
   SheetSpec s;
+  s.grain_angle_deg = grain_deg;
   s.count_u = nu;
   s.count_v = nv;
   s.width_m = du * (nu - 1);
@@ -89,17 +90,22 @@ void relax(Simulator& sim, std::int64_t max_steps, Real still_m_s) {
   ADD_FAILURE() << "did not come to rest in " << max_steps << " steps";
 }
 
-// strip clamped at both ends, the right end pulled to `strain`; returns force per width
-Real uniaxial_force_per_width(const Fabric& f, bool along_weft, Real strain) {
-  // 0.16 m long, 0.04 m wide, 1 cm spacing; the pulled direction is u or v
-  const Index nl = 17, nw = 5;
+// strip clamped at both ends, the far end pulled to `strain`; returns the pull per
+// width and the strain an extensometer reads over the middle half of the strip (away
+// from the clamps, which stop the strip contracting sideways)
+struct Pull {
+  Real force_per_width, mid_strain;
+};
+Pull uniaxial_pull(const Fabric& f, bool along_weft, Real strain, Real grain_deg = 0, Index nl = 17) {
+  // nl - 1 cm long (16 cm by default), 4 cm wide, 1 cm spacing; pulled along u or v
+  const Index nw = 5;
   const Index nu = along_weft ? nl : nw, nv = along_weft ? nw : nl;
   std::vector<std::pair<Index, Index>> pins;
   for (Index k = 0; k < nw; ++k) {
     pins.push_back(along_weft ? std::pair{Index(0), k} : std::pair{k, Index(0)});
     pins.push_back(along_weft ? std::pair{nl - 1, k} : std::pair{k, nl - 1});
   }
-  ClothModel m = flat_sheet(f, nu, nv, 0.01, 0.01, pins);
+  ClothModel m = flat_sheet(f, nu, nv, 0.01, 0.01, pins, grain_deg);
   ForceSet forces;
   add_spring_forces(m, forces);
   forces.add(std::make_unique<AirDragForce>(400.0));  // to settle quickly; no force at rest
@@ -111,7 +117,7 @@ Real uniaxial_force_per_width(const Fabric& f, bool along_weft, Real strain) {
   for (Index p = 0; p < model.num_particles; ++p)
     if (model.pinned[size_t(p)] && model.rest_position_m(axis, p) > length / 2)
       sim.mutable_state().x_m(axis, p) += strain * length;
-  relax(sim, 400000, 1e-6);
+  relax(sim, 2000000, 1e-7);
   // the pull on the far clamp: minus the cloth's force on its particles
   ForceSet springs;
   add_spring_forces(model, springs);
@@ -120,7 +126,16 @@ Real uniaxial_force_per_width(const Fabric& f, bool along_weft, Real strain) {
   Real pull = 0;
   for (Index p = 0; p < model.num_particles; ++p)
     if (model.pinned[size_t(p)] && model.rest_position_m(axis, p) > length / 2) pull -= fint(axis, p);
-  return pull / (0.01 * (nw - 1));
+  // the middle line's nodes at a quarter and three quarters of the length
+  auto node = [&](Index along) { return along_weft ? along + nu * (nw / 2) : (nw / 2) + nu * along; };
+  const Index q1 = (nl - 1) / 4, q3 = 3 * (nl - 1) / 4;
+  const Real gauge = 0.01 * (q3 - q1);
+  const Real mid = (sim.state().x_m(axis, node(q3)) - sim.state().x_m(axis, node(q1))) / gauge - 1;
+  return {pull / (0.01 * (nw - 1)), mid};
+}
+
+Real uniaxial_force_per_width(const Fabric& f, bool along_weft, Real strain) {
+  return uniaxial_pull(f, along_weft, strain).force_per_width;
 }
 
 TEST(FabricTests, UniaxialTensionCarriesTheTensileStiffnessAlongWeftAndWarp) {
@@ -134,6 +149,32 @@ TEST(FabricTests, UniaxialTensionCarriesTheTensileStiffnessAlongWeftAndWarp) {
     EXPECT_NEAR(uniaxial_force_per_width(f, true, strain) / (2000 * strain), 1.0, 0.02) << strain;
     EXPECT_NEAR(uniaxial_force_per_width(f, false, strain) / (1200 * strain), 1.0, 0.02) << strain;
   }
+}
+
+TEST(FabricTests, UniaxialTensionOnTheBiasCarriesThePredictedBiasStiffness) {
+  // a strip cut at 45 degrees to the grain of a balanced fabric: its stiffness is the
+  // fabric's at 45 degrees, 1 / (S11 c^4 + S22 s^4 + (2 S12 + 1/G) c^2 s^2), far below
+  // the tensile stiffness on the grain (cloth stretches on the bias)
+  Fabric f;
+  f.density_kg_m2 = 0.2;
+  f.tensile_weft_N_per_m = f.tensile_warp_N_per_m = 2000;
+  f.shear_N_per_m = 60;
+  f.bending_weft_N_m = f.bending_warp_N_m = 0;
+  const Real bias = grid_tensile_at(f, M_PI / 4);
+  EXPECT_NEAR(bias, 1 / ((1 / 2000.0 - 0.5 * 60 / (2000.0 * 2000)) * 0.5 + 0.25 / 60), 20.0);  // about 4 G
+  // a 40 cm strip, the strain read by an extensometer over its middle half: within 2 %
+  // at small strain (the linear prediction's range); at larger strains the threads turn
+  // towards the pull and the strip stiffens (+2.5 % at 2 %, +6 % at 5 % strain), a
+  // geometric nonlinearity the small-strain prediction does not include
+  for (Real strain : {0.005, 0.01, 0.02, 0.05}) {
+    const Pull p = uniaxial_pull(f, true, strain, 45, 41);
+    const Real ratio = p.force_per_width / (bias * p.mid_strain);
+    std::printf("[ bias ] strain %.3f: force / (bias stiffness x strain) = %.4f\n", strain, ratio);
+    EXPECT_NEAR(ratio, 1.0, strain <= 0.01 ? 0.02 : 0.08) << strain;
+    EXPECT_GE(ratio, 1.0) << "the bias stiffens, never softens, with strain";
+  }
+  // the measured bias stiffness can stand in for the shear rigidity
+  EXPECT_NEAR(shear_from_bias(2000, 2000, bias), 60, 1e-6);
 }
 
 TEST(FabricTests, PictureFrameShearForceMatchesTheShearRigidity) {
