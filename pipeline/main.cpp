@@ -31,6 +31,15 @@ int check_scene(const drape::SceneDesc& scene) {
               sim->integrator().name().c_str(), sim->step_s(), sim->stable_step_s(),
               static_cast<long long>(scene.steps_per_frame()),
               static_cast<long long>(scene.frame_count()));
+  // each method's largest stable step on these links, next to the chosen step
+  const drape::Real rate = drape::stiffness_rate_bound(m);
+  std::printf("  largest stable steps (Gershgorin bound):");
+  for (const std::string& name : drape::integrator_names()) {
+    const drape::Real limit = drape::make_integrator(name)->stability_limit();
+    if (limit > 0 && rate > 0) std::printf(" %s %.3g s;", name.c_str(), limit / rate);
+    else std::printf(" %s none;", name.c_str());
+  }
+  std::printf(" chosen %.3g s\n", sim->step_s());
   std::printf("  render %dx%d, %dx MSAA, camera %s\n", scene.render.width_px, scene.render.height_px,
               scene.render.msaa, scene.render.camera_position_m ? "explicit" : scene.render.camera.c_str());
   std::printf("  output %s\n", scene.output_dir.c_str());

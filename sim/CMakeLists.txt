@@ -10,7 +10,9 @@ add_library(drape_sim
   forces/air_drag.cpp
   forces/gravity.cpp
   forces/spring_force.cpp
+  integrators/euler.cpp
   integrators/leapfrog.cpp
+  integrators/rk4.cpp
   integrators/registry.cpp
   mesh/grid.cpp
   simulator.cpp

@@ -5,6 +5,7 @@
 
 #include "sim/constraints/strain_limit.h"
 #include "sim/core/check.h"
+#include "sim/forces/bend_force.h"
 
 namespace drape {
 
@@ -19,7 +20,9 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
       h_(step_s),
       limits_(limits) {
   DRAPE_CHECK(integrator_ != nullptr && h_ > 0);
-  h_stable_ = stable_step_bound(model_);
+  // the method's stability interval over the links' highest rate
+  const Real rate = stiffness_rate_bound(model_);
+  h_stable_ = rate > 0 ? integrator_->stability_limit() / rate : std::numeric_limits<Real>::infinity();
   state_.t_s = 0;
   state_.x_m = model_.rest_position_m;
   state_.v_m_per_s.setZero(3, model_.num_particles);
@@ -64,8 +67,7 @@ FrameMetrics Simulator::measure_and_check() {
   m.potential_J = forces_.potential_energy(model_, state_.x_m);
   m.contacts = contacts_;
   m.max_shear_deg = max_shear_angle_deg(model_, state_.x_m);
-  for (const auto& f : forces_.forces())
-    if (f->name() == "bending") m.bending_energy_J = f->potential_energy(model_, state_.x_m);
+  m.bending_energy_J = bending_energy(model_, state_.x_m);
   m.strain_corrections = strain_corrections_;
   strain_corrections_ = 0;
   char what[256];

@@ -61,6 +61,8 @@ class Simulator {
   const Integrator& integrator() const { return *integrator_; }
   const std::vector<std::unique_ptr<Collider>>& colliders() const { return colliders_; }
   Real step_s() const { return h_; }
+  /// The largest stable step of this integrator on these links (Gershgorin bound), s;
+  /// 0 when none is (explicit Euler).
   Real stable_step_s() const { return h_stable_; }
   std::int64_t step_count() const { return steps_; }
   Index contacts_last_step() const { return contacts_; }

@@ -44,9 +44,12 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   clear_cache(cache);
   if (!options.quiet && sim->step_s() > sim->stable_step_s())
     std::fprintf(stderr,
-                 "warning: step %.3g s exceeds the stable step bound %.3g s of these links; "
-                 "the run may diverge\n",
-                 sim->step_s(), sim->stable_step_s());
+                 sim->stable_step_s() > 0
+                     ? "warning: step %.3g s exceeds the stable step bound %.3g s of these links for %s; "
+                       "the run may diverge\n"
+                     : "warning: step %.3g s: no step is stable (bound %.3g s) for %s on undamped links; "
+                       "the run may diverge\n",
+                 sim->step_s(), sim->stable_step_s(), sim->integrator().name().c_str());
 
   Manifest manifest(scene, *sim);
   MeshFrame mesh;

@@ -68,6 +68,11 @@ bool all_finite(const ClothState& s) {
 }
 
 Real stable_step_bound(const ClothModel& model) {
+  const Real rate = stiffness_rate_bound(model);
+  return rate > 0 ? 2 / rate : std::numeric_limits<Real>::infinity();
+}
+
+Real stiffness_rate_bound(const ClothModel& model) {
   VectorX k_sum = VectorX::Zero(model.num_particles);
   VectorX c_sum = VectorX::Zero(model.num_particles);
   for (const LinkSet& s : model.links) {
@@ -94,18 +99,23 @@ Real stable_step_bound(const ClothModel& model) {
     omega2 = std::max(omega2, 2 * k_sum[p] / model.mass_kg[p]);
     gamma = std::max(gamma, 2 * c_sum[p] / model.mass_kg[p]);
   }
-  const Real rate = std::sqrt(omega2) + gamma;
-  return rate > 0 ? 2 / rate : std::numeric_limits<Real>::infinity();
+  return std::sqrt(omega2) + gamma;
 }
 
 namespace {
 std::string divergence_message(const std::string& what, std::int64_t step, Real t, Real h,
                                Real h_stable) {
   char buf[512];
-  std::snprintf(buf, sizeof buf,
-                "simulation diverged at step %lld (t = %.6g s, step %.3g s): %s; a step of "
-                "at most %.3g s would be stable for these links",
-                static_cast<long long>(step), t, h, what.c_str(), h_stable);
+  if (h_stable > 0)
+    std::snprintf(buf, sizeof buf,
+                  "simulation diverged at step %lld (t = %.6g s, step %.3g s): %s; a step of "
+                  "at most %.3g s would be stable for these links",
+                  static_cast<long long>(step), t, h, what.c_str(), h_stable);
+  else
+    std::snprintf(buf, sizeof buf,
+                  "simulation diverged at step %lld (t = %.6g s, step %.3g s): %s; this method is "
+                  "unstable at any step on undamped links (use leapfrog or rk4)",
+                  static_cast<long long>(step), t, h, what.c_str());
   return buf;
 }
 }  // namespace

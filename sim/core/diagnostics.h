@@ -36,6 +36,10 @@ Real kinetic_energy(const ClothModel& model, const Matrix3X& v);
 /// True if every position and velocity is finite.
 bool all_finite(const ClothState& s);
 
+/// omega_max + gamma_max of stable_step_bound(), 1/s: a method stable for omega h < c
+/// is stable for h < c / rate. 0 when no free particle has links.
+Real stiffness_rate_bound(const ClothModel& model);
+
 /// Upper bound on the highest angular frequency of the linearised link network
 /// (Gershgorin, PHYSICS_NOTES "Integrators"): omega_max^2 <= max_i (2/m_i) sum_j k_ij,
 /// with the dashpots' rate gamma_max = max_i (2/m_i) sum_j c_ij. The returned step,

@@ -13,6 +13,10 @@ struct Workspace {
   Matrix3X accel_m_s2;     ///< 3 x N accelerations
   Matrix3X accel_prev_m_s2;  ///< 3 x N accelerations of the previous step (leapfrog predictor)
   Matrix3X v_pred_m_s;     ///< 3 x N predicted velocities for velocity-dependent forces
+  Matrix3X x_stage_m;      ///< 3 x N positions of a Runge-Kutta stage
+  Matrix3X v_stage_m_s;    ///< 3 x N velocities of a Runge-Kutta stage
+  Matrix3X sum_dx_m;       ///< 3 x N weighted sum of the stages' position slopes
+  Matrix3X sum_dv_m_s;     ///< 3 x N weighted sum of the stages' velocity slopes
   std::vector<std::uint8_t> in_contact;  ///< #N 1 where a particle touched a collider this step
   bool accel_prev_valid = false;
 
@@ -21,6 +25,10 @@ struct Workspace {
     accel_m_s2.setZero(3, n);
     accel_prev_m_s2.setZero(3, n);
     v_pred_m_s.setZero(3, n);
+    x_stage_m.setZero(3, n);
+    v_stage_m_s.setZero(3, n);
+    sum_dx_m.setZero(3, n);
+    sum_dv_m_s.setZero(3, n);
     in_contact.assign(static_cast<size_t>(n), 0);
     accel_prev_valid = false;
   }

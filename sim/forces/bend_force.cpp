@@ -17,6 +17,10 @@ void BendForce::add_force(const ClothModel& model, const Matrix3X& x, const Matr
 }
 
 Real BendForce::potential_energy(const ClothModel& model, const Matrix3X& x) const {
+  return bending_energy(model, x);
+}
+
+Real bending_energy(const ClothModel& model, const Matrix3X& x) {
   const HingeSet& h = model.hinges;
   Real e = 0;
   for (Index k = 0; k < h.size(); ++k)

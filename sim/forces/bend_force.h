@@ -14,4 +14,7 @@ class BendForce final : public Force {
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
 };
 
+/// Energy stored in the model's hinges at positions x, J.
+Real bending_energy(const ClothModel& model, const Matrix3X& x);
+
 }  // namespace drape

@@ -49,7 +49,6 @@ class ForceSet {
   }
 
   bool empty() const { return forces_.empty(); }
-  const std::vector<std::unique_ptr<Force>>& forces() const { return forces_; }
 
  private:
   std::vector<std::unique_ptr<Force>> forces_;

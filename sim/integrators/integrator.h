@@ -31,6 +31,9 @@ class Integrator {
   virtual std::string name() const = 0;
   /// Order of accuracy of the method on smooth problems.
   virtual int order() const = 0;
+  /// Largest omega h for which the method is stable on the undamped oscillator
+  /// x'' = -omega^2 x (0 when no step is: explicit Euler).
+  virtual Real stability_limit() const = 0;
   virtual StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                           Real h_s, Workspace& ws) const = 0;
 };

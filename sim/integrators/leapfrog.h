@@ -18,6 +18,7 @@ class Leapfrog final : public Integrator {
  public:
   std::string name() const override { return "leapfrog"; }
   int order() const override { return 2; }
+  Real stability_limit() const override { return 2; }
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                   Real h_s, Workspace& ws) const override;
 };

@@ -2,7 +2,9 @@
 #include <stdexcept>
 
 #include "sim/integrators/integrator.h"
+#include "sim/integrators/euler.h"
 #include "sim/integrators/leapfrog.h"
+#include "sim/integrators/rk4.h"
 
 namespace drape {
 
@@ -12,10 +14,15 @@ void compute_accelerations(const ClothModel& model, const ForceSet& forces, cons
   ws.accel_m_s2.noalias() = ws.force_N * model.inv_mass_per_kg.asDiagonal();
 }
 
-std::vector<std::string> integrator_names() { return {"leapfrog"}; }
+std::vector<std::string> integrator_names() {
+  return {"leapfrog", "explicit_euler", "symplectic_euler", "rk4"};
+}
 
 std::unique_ptr<Integrator> make_integrator(const std::string& name) {
   if (name == "leapfrog") return std::make_unique<Leapfrog>();
+  if (name == "explicit_euler") return std::make_unique<ExplicitEuler>();
+  if (name == "symplectic_euler") return std::make_unique<SymplecticEuler>();
+  if (name == "rk4") return std::make_unique<Rk4>();
   std::string known;
   for (const std::string& n : integrator_names()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown integrator '" + name + "' (known: " + known + ")");

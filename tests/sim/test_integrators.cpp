@@ -1,0 +1,143 @@
+// The integrator matrix: every method against free fall, its convergence order on the
+// damped oscillator, and its energy behaviour on the undamped one.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <map>
+
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+#include "sim/integrators/integrator.h"
+
+namespace drape {
+namespace {
+
+// which method must pass what: order, exact free fall, energy behaviour
+struct Expectation {
+  int order;
+  bool exact_free_fall;
+  enum { grows, bounded, decays } energy;
+};
+const std::map<std::string, Expectation> kTable = {
+    {"explicit_euler", {1, false, Expectation::grows}},
+    {"symplectic_euler", {1, false, Expectation::bounded}},
+    {"leapfrog", {2, true, Expectation::bounded}},
+    {"rk4", {4, true, Expectation::decays}},
+};
+
+ClothModel oscillator(Real m, Real k, Real c) {
+  ClothModel model;
+  model.num_particles = 2;
+  model.mass_kg = VectorX::Constant(2, m);
+  model.inv_mass_per_kg = VectorX::Constant(2, 1 / m);
+  model.inv_mass_per_kg[0] = 0;
+  model.area_m2 = VectorX::Constant(2, 1);
+  model.pinned = {1, 0};
+  model.rest_position_m = Matrix3X::Zero(3, 2);
+  model.links.push_back(LinkSet{"stretch", {0}, {1}, {0.1}, {k}, {c}, {0}});
+  return model;
+}
+
+// x of the free particle after t_end, started 2 cm past rest at rest
+Real run(const Integrator& integ, const ClothModel& model, Real h, Real t_end, Real* energy = nullptr) {
+  ForceSet forces;
+  add_spring_forces(model, forces);
+  Workspace ws;
+  ws.resize(2);
+  ClothState s;
+  s.x_m = Matrix3X::Zero(3, 2);
+  s.x_m(0, 1) = 0.12;
+  s.v_m_per_s = Matrix3X::Zero(3, 2);
+  const auto steps = std::llround(t_end / h);
+  for (long long n = 0; n < steps; ++n) integ.step(model, forces, s, h, ws);
+  EXPECT_EQ(s.x_m.col(0), Vec3::Zero()) << integ.name() << ": the pinned particle moved";
+  if (energy) {
+    const Real stretch = s.x_m(0, 1) - 0.1, k = model.links[0].stiffness_N_per_m[0];
+    *energy = 0.5 * model.mass_kg[1] * s.v_m_per_s.col(1).squaredNorm() + 0.5 * k * stretch * stretch;
+  }
+  return s.x_m(0, 1);
+}
+
+TEST(IntegratorMatrix, TheTableCoversEveryRegisteredMethod) {
+  for (const std::string& name : integrator_names()) EXPECT_EQ(kTable.count(name), 1u) << name;
+  EXPECT_EQ(kTable.size(), integrator_names().size());
+}
+
+TEST(IntegratorMatrix, FreeFall) {
+  for (const std::string& name : integrator_names()) {
+    const auto integ = make_integrator(name);
+    ClothModel m = oscillator(0.01, 0, 0);
+    m.links.clear();
+    m.pinned = {0, 0};
+    m.inv_mass_per_kg = VectorX::Constant(2, 100);
+    ForceSet forces;
+    forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+    Workspace ws;
+    ws.resize(2);
+    ClothState s;
+    s.x_m = Matrix3X::Zero(3, 2);
+    s.v_m_per_s = Matrix3X::Zero(3, 2);
+    s.v_m_per_s(0, 1) = 1.5;
+    for (int n = 0; n < 1000; ++n) integ->step(m, forces, s, 1e-3, ws);
+    const Real t = 1.0, y_exact = -0.5 * 9.81 * t * t;
+    const Real err = std::abs(s.x_m(1, 1) - y_exact);
+    if (kTable.at(name).exact_free_fall)
+      EXPECT_LT(err, 1e-10) << name;
+    else
+      EXPECT_NEAR(err, 0.5 * 9.81 * 1e-3 * t, 1e-6) << name;  // first order: g h t / 2
+    EXPECT_NEAR(s.x_m(0, 1), 1.5 * t, 1e-10) << name;
+  }
+}
+
+TEST(IntegratorMatrix, ConvergenceOrderOnTheDampedOscillator) {
+  // m x'' = -k (x - L) - c x', zeta = 0.1; exact solution at t = 1 s
+  const Real m = 0.01, k = 4, omega = std::sqrt(k / m), c = 0.2 * std::sqrt(k * m);
+  const Real zeta = c / (2 * std::sqrt(k * m)), wd = omega * std::sqrt(1 - zeta * zeta);
+  const Real exact = 0.1 + 0.02 * std::exp(-zeta * omega) * (std::cos(wd) + zeta * omega / wd * std::sin(wd));
+  const ClothModel model = oscillator(m, k, c);
+  for (const std::string& name : integrator_names()) {
+    const auto integ = make_integrator(name);
+    const int order = kTable.at(name).order;
+    // steps small enough for the asymptotic regime, large enough to stay above round-off
+    const Real h0 = order >= 4 ? 1e-2 : 2e-3;
+    Real err[3];
+    for (int r = 0; r < 3; ++r) err[r] = std::abs(run(*integ, model, h0 / std::pow(2.0, r), 1.0) - exact);
+    EXPECT_NEAR(std::log2(err[1] / err[2]), order, 0.2) << name << ": errors " << err[0] << " " << err[1] << " " << err[2];
+  }
+}
+
+TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
+  const Real m = 0.01, k = 4, e0 = 0.5 * k * 0.02 * 0.02;
+  const ClothModel model = oscillator(m, k, 0);
+  for (const std::string& name : integrator_names()) {
+    const auto integ = make_integrator(name);
+    Real e = 0;
+    run(*integ, model, 5e-3, 100.0, &e);  // ~320 periods at omega h = 0.1
+    switch (kTable.at(name).energy) {
+      case Expectation::grows: EXPECT_GT(e, 2 * e0) << name; break;
+      // a symplectic method's energy error oscillates without drift, with an amplitude
+      // of order (omega h)^order: 0.1 for symplectic Euler, 0.01 for leapfrog
+      case Expectation::bounded: EXPECT_NEAR(e / e0, 1.0, std::pow(0.1, kTable.at(name).order)) << name; break;
+      case Expectation::decays: EXPECT_LT(e, e0) << name; EXPECT_GT(e, 0.99 * e0) << name; break;
+    }
+  }
+}
+
+TEST(IntegratorMatrix, StabilityLimitsAtTheEdge) {
+  // omega = 20 rad/s: stable at 0.5x the method's limit, caught (growing) at 2x
+  const Real m = 0.01, k = 4, omega = 20;
+  const ClothModel model = oscillator(m, k, 0);
+  for (const std::string& name : integrator_names()) {
+    const auto integ = make_integrator(name);
+    const Real limit = integ->stability_limit();
+    if (limit <= 0) continue;
+    Real e_ok = 0, e_bad = 0;
+    run(*integ, model, 0.5 * limit / omega, 20.0, &e_ok);
+    run(*integ, model, 2.0 * limit / omega, 20.0, &e_bad);
+    EXPECT_LT(e_ok, 2 * 0.5 * k * 0.02 * 0.02) << name;
+    EXPECT_TRUE(!std::isfinite(e_bad) || e_bad > 1e6) << name << ": " << e_bad;
+  }
+}
+
+}  // namespace
+}  // namespace drape
