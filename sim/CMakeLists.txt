@@ -12,6 +12,7 @@ add_library(drape_sim
   forces/spring_force.cpp
   integrators/euler.cpp
   integrators/leapfrog.cpp
+  integrators/merson.cpp
   integrators/rk4.cpp
   integrators/registry.cpp
   mesh/grid.cpp

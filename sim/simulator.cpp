@@ -37,19 +37,51 @@ Index Simulator::resolve_contacts() {
   return static_cast<Index>(std::count(ws_.in_contact.begin(), ws_.in_contact.end(), 1));
 }
 
+// what follows every accepted step: strain limit, contact (only when the scene has
+// colliders), the NaN check
+void Simulator::after_step() {
+  ++steps_;
+  if (strain_limit_ > 0)
+    strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
+                                        state_.v_m_per_s);
+  if (!colliders_.empty()) contacts_ = resolve_contacts();
+  if (!all_finite(state_))
+    throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
+                          h_stable_);
+}
+
 void Simulator::advance(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
-    // integrate, then resolve contact (only when the scene has colliders)
     integrator_->step(model_, forces_, state_, h_, ws_);
-    ++steps_;
-    if (strain_limit_ > 0)
-      strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
-                                          state_.v_m_per_s);
-    if (!colliders_.empty()) contacts_ = resolve_contacts();
-    if (!all_finite(state_))
-      throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
-                            h_stable_);
+    after_step();
   }
+}
+
+void Simulator::advance_to(Real t_end) {
+  if (!integrator_->adaptive()) {
+    advance(std::llround((t_end - state_.t_s) / h_));
+    return;
+  }
+  if (h_next_ <= 0) h_next_ = h_;
+  const Real eps = 1e-12 * std::max(Real(1), std::abs(t_end));
+  while (state_.t_s < t_end - eps) {
+    const Real h = std::min(h_next_, t_end - state_.t_s);
+    const StepResult r = integrator_->step(model_, forces_, state_, h, ws_);
+    if (!r.accepted) {
+      ++rejected_;
+      h_next_ = r.h_next_s;
+      if (!(h_next_ > 1e-14))
+        throw DivergenceError("the adaptive step shrank below 1e-14 s", steps_, state_.t_s, h, h_stable_);
+      continue;
+    }
+    // a step shortened to land on the frame does not set the next one
+    if (h == h_next_) h_next_ = r.h_next_s;
+    const Real keep = h_;
+    h_ = h;
+    after_step();
+    h_ = keep;
+  }
+  state_.t_s = t_end;  // land exactly on the frame time
 }
 
 void Simulator::set_strain_limit(Real max_strain, int iterations) {
@@ -69,6 +101,8 @@ FrameMetrics Simulator::measure_and_check() {
   m.max_shear_deg = max_shear_angle_deg(model_, state_.x_m);
   m.bending_energy_J = bending_energy(model_, state_.x_m);
   m.strain_corrections = strain_corrections_;
+  m.steps = steps_;
+  m.rejected_steps = rejected_;
   strain_corrections_ = 0;
   char what[256];
   if (m.stretch.max_pct > 100 * limits_.max_strain) {

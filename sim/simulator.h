@@ -33,6 +33,8 @@ struct FrameMetrics {
   Real max_shear_deg = 0;       ///< largest change of the angle between weft and warp, degrees
   Real bending_energy_J = 0;    ///< energy stored in the hinges
   std::int64_t strain_corrections = 0;  ///< strain-limit corrections since the last measurement
+  std::int64_t steps = 0;               ///< accepted steps since the start
+  std::int64_t rejected_steps = 0;      ///< rejected (and retried) steps since the start
 };
 
 class Simulator {
@@ -44,6 +46,11 @@ class Simulator {
   /// Advances `steps` steps of step_s(). Throws DivergenceError as soon as a state is
   /// not finite. Allocates nothing.
   void advance(std::int64_t steps);
+
+  /// Advances to time t_end_s: a whole number of fixed steps (rounded), or, for an
+  /// adaptive integrator, its own steps, the last one shortened to land on t_end_s, a
+  /// rejected step retried at the step it proposes. Throws DivergenceError as advance().
+  void advance_to(Real t_end_s);
 
   /// Measures the current state and throws DivergenceError if it breaks the limits.
   /// Resets the strain-correction count it reports.
@@ -65,10 +72,13 @@ class Simulator {
   /// 0 when none is (explicit Euler).
   Real stable_step_s() const { return h_stable_; }
   std::int64_t step_count() const { return steps_; }
+  /// Steps an adaptive integrator rejected (and retried), in all.
+  std::int64_t rejected_steps() const { return rejected_; }
   Index contacts_last_step() const { return contacts_; }
 
  private:
   Index resolve_contacts();
+  void after_step();
 
   ClothModel model_;
   ForceSet forces_;
@@ -81,6 +91,8 @@ class Simulator {
   Workspace ws_;
   Real energy0_J_ = 0;
   std::int64_t steps_ = 0;
+  std::int64_t rejected_ = 0;
+  Real h_next_ = 0;
   Index contacts_ = 0;
   Real strain_limit_ = 0;
   int strain_iterations_ = 0;

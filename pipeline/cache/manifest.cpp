@@ -52,6 +52,8 @@ void Manifest::add_frame(std::int64_t index, const std::string& file, const Fram
                           {"max_shear_deg", m.max_shear_deg},
                           {"bending_energy_J", m.bending_energy_J},
                           {"strain_limit_corrections", m.strain_corrections},
+                          {"steps", m.steps},
+                          {"rejected_steps", m.rejected_steps},
                           {"max_speed_m_s", m.max_speed_m_s},
                           {"kinetic_energy_J", m.kinetic_J},
                           {"potential_energy_J", m.potential_J},

@@ -55,13 +55,13 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   MeshFrame mesh;
   mesh.uv_m = sim->model().rest_uv_m;
   mesh.triangles = sim->model().triangles;
-  const std::int64_t frames = scene.frame_count(), steps = scene.steps_per_frame();
+  const std::int64_t frames = scene.frame_count();
   Progress progress("simulate " + scene.name, frames, options.quiet);
   std::int64_t k = 0;
   try {
     for (k = 1; k <= frames; ++k) {
       // step to the frame's time, check it, write it, record it
-      sim->advance(steps);
+      sim->advance_to(Real(k) / scene.frame_rate_hz);
       const FrameMetrics m = sim->measure_and_check();
       mesh.positions_m = sim->state().x_m;
       mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);

@@ -77,7 +77,7 @@ std::vector<StretchRow> run_stretch_study(const SceneDesc& scene, const StretchS
     SceneDesc s = scene;
     s.sheet.fabric.tensile_weft_N_per_m = s.sheet.fabric.tensile_warp_N_per_m = y;
     auto sim = build_simulation(s);
-    for (std::int64_t k = 0; k < s.frame_count(); ++k) sim->advance(s.steps_per_frame());
+    sim->advance_to(s.duration_s);
     const FrameMetrics m = sim->measure_and_check();
     rows.push_back({y, m.stretch.max_pct, m.stretch.mean_pct, m.stretch.max_warp_pct, m.stretch.max_weft_pct});
     progress.update(static_cast<std::int64_t>(rows.size()), 0, 0);

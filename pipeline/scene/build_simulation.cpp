@@ -56,7 +56,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   limits.max_strain = scene.max_strain;
   limits.max_energy_growth_J = energy_budget_J(scene, model);
   auto sim = std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
-                                         make_integrator(scene.integrator), scene.effective_step_s(),
+                                         make_integrator(scene.integrator, {scene.tolerance_m}), scene.effective_step_s(),
                                          limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   return sim;

@@ -406,6 +406,7 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.duration_s = r.number("duration_s", std::nullopt, Range::positive, "s");
   s.frame_rate_hz = r.number("frame_rate_hz", 24.0, Range::positive, "frames per second");
   s.max_strain = r.number("max_strain", 1.0, Range::positive, "strain, 1 = 100 %");
+  s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
   const Real frames = s.duration_s * s.frame_rate_hz;
   if (frames < 0.5 || std::abs(frames - std::round(frames)) > 1e-6 * std::max(Real(1), frames))
     r.fail("duration_s", r.find("duration_s"),

@@ -59,6 +59,7 @@ struct SceneDesc {
   Real duration_s = 4;
   Real frame_rate_hz = 24;
   Real max_strain = 1.0;      ///< divergence limit on stretch-link strain (1 = 100 %)
+  Real tolerance_m = 1e-6;    ///< adaptive integrators: local position error per step, m
   Real strain_limit = 0;      ///< Provot strain limit on stretch links (0 = off)
   int strain_limit_iterations = 4;
   std::string output_dir;     ///< where results go: output/<name> unless the scene says

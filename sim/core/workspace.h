@@ -1,6 +1,7 @@
 // Workspace: every buffer a step needs, sized once from the model.
 #pragma once
 
+#include <array>
 #include <vector>
 
 #include "sim/core/cloth_model.h"
@@ -17,6 +18,7 @@ struct Workspace {
   Matrix3X v_stage_m_s;    ///< 3 x N velocities of a Runge-Kutta stage
   Matrix3X sum_dx_m;       ///< 3 x N weighted sum of the stages' position slopes
   Matrix3X sum_dv_m_s;     ///< 3 x N weighted sum of the stages' velocity slopes
+  std::array<Matrix3X, 8> rk;  ///< 3 x N stage slopes of embedded Runge-Kutta methods
   std::vector<std::uint8_t> in_contact;  ///< #N 1 where a particle touched a collider this step
   bool accel_prev_valid = false;
 
@@ -29,6 +31,7 @@ struct Workspace {
     v_stage_m_s.setZero(3, n);
     sum_dx_m.setZero(3, n);
     sum_dv_m_s.setZero(3, n);
+    for (Matrix3X& k : rk) k.setZero(3, n);
     in_contact.assign(static_cast<size_t>(n), 0);
     accel_prev_valid = false;
   }

@@ -34,6 +34,8 @@ class Integrator {
   /// Largest omega h for which the method is stable on the undamped oscillator
   /// x'' = -omega^2 x (0 when no step is: explicit Euler).
   virtual Real stability_limit() const = 0;
+  /// True when the method chooses its own steps (StepResult::h_next, rejections).
+  virtual bool adaptive() const { return false; }
   virtual StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                           Real h_s, Workspace& ws) const = 0;
 };
@@ -42,8 +44,14 @@ class Integrator {
 void compute_accelerations(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
                            const Matrix3X& v, Workspace& ws);
 
+/// Settings some methods take.
+struct IntegratorOptions {
+  Real tolerance_m = 1e-6;  ///< adaptive methods: largest local position error per step, m
+};
+
 /// Makes an integrator by name; throws std::invalid_argument listing the known names.
-std::unique_ptr<Integrator> make_integrator(const std::string& name);
+std::unique_ptr<Integrator> make_integrator(const std::string& name,
+                                            const IntegratorOptions& options = {});
 
 /// Names make_integrator() accepts, for tests, benchmarks and error messages.
 std::vector<std::string> integrator_names();

@@ -4,6 +4,7 @@
 #include "sim/integrators/integrator.h"
 #include "sim/integrators/euler.h"
 #include "sim/integrators/leapfrog.h"
+#include "sim/integrators/merson.h"
 #include "sim/integrators/rk4.h"
 
 namespace drape {
@@ -15,14 +16,15 @@ void compute_accelerations(const ClothModel& model, const ForceSet& forces, cons
 }
 
 std::vector<std::string> integrator_names() {
-  return {"leapfrog", "explicit_euler", "symplectic_euler", "rk4"};
+  return {"leapfrog", "explicit_euler", "symplectic_euler", "rk4", "merson"};
 }
 
-std::unique_ptr<Integrator> make_integrator(const std::string& name) {
+std::unique_ptr<Integrator> make_integrator(const std::string& name, const IntegratorOptions& options) {
   if (name == "leapfrog") return std::make_unique<Leapfrog>();
   if (name == "explicit_euler") return std::make_unique<ExplicitEuler>();
   if (name == "symplectic_euler") return std::make_unique<SymplecticEuler>();
   if (name == "rk4") return std::make_unique<Rk4>();
+  if (name == "merson") return std::make_unique<Merson>(options.tolerance_m);
   std::string known;
   for (const std::string& n : integrator_names()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown integrator '" + name + "' (known: " + known + ")");

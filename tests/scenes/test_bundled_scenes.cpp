@@ -97,23 +97,6 @@ TEST(BundledScenes, DropOnSphereEndsRestingOnItWithNothingInside) {
 namespace drape {
 namespace {
 
-// the scene at (n - 1) = 2^k intervals, simulated for `seconds`; returns final positions
-Matrix3X run_at(const std::string& name, Index n, Real seconds,
-                const std::function<void(SceneDesc&)>& edit) {
-  SceneDesc s = parse_scene_file(scene_path(name));
-  edit(s);
-  const Index n0 = s.sheet.count_u;
-  std::vector<std::pair<Index, Index>> pins;
-  for (const auto& [u, v] : s.sheet.pins) pins.push_back({u == 0 ? 0 : n - 1, v == 0 ? 0 : n - 1});
-  s.sheet.pins = pins;
-  s.step_s *= Real(n0 - 1) / Real(n - 1);
-  s.sheet.count_u = s.sheet.count_v = n;
-  s.duration_s = seconds;
-  auto sim = build_simulation(s);
-  sim->advance(static_cast<std::int64_t>(std::llround(seconds * s.frame_rate_hz)) * s.steps_per_frame());
-  return sim->state().x_m;
-}
-
 // The hanging sheet's cloth hung from its whole top edge, at 11 x 11, 21 x 21 and 41 x 41
 // particles (spacings h, h/2, h/4): with the fabric mapped to the grid at each spacing,
 // the largest warp stretch (at the top, about w g H / Y = 0.027 %) and the drop of the bottom

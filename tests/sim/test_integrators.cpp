@@ -3,11 +3,13 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <map>
 
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"
 #include "sim/integrators/integrator.h"
+#include "sim/simulator.h"
 
 namespace drape {
 namespace {
@@ -23,6 +25,9 @@ const std::map<std::string, Expectation> kTable = {
     {"symplectic_euler", {1, false, Expectation::bounded}},
     {"leapfrog", {2, true, Expectation::bounded}},
     {"rk4", {4, true, Expectation::decays}},
+    // run here with an infinite tolerance (every step accepted) so that its formula is
+    // what is measured
+    {"merson", {4, true, Expectation::decays}},
 };
 
 ClothModel oscillator(Real m, Real k, Real c) {
@@ -65,7 +70,7 @@ TEST(IntegratorMatrix, TheTableCoversEveryRegisteredMethod) {
 
 TEST(IntegratorMatrix, FreeFall) {
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name);
+    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
     ClothModel m = oscillator(0.01, 0, 0);
     m.links.clear();
     m.pinned = {0, 0};
@@ -96,7 +101,7 @@ TEST(IntegratorMatrix, ConvergenceOrderOnTheDampedOscillator) {
   const Real exact = 0.1 + 0.02 * std::exp(-zeta * omega) * (std::cos(wd) + zeta * omega / wd * std::sin(wd));
   const ClothModel model = oscillator(m, k, c);
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name);
+    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
     const int order = kTable.at(name).order;
     // steps small enough for the asymptotic regime, large enough to stay above round-off
     const Real h0 = order >= 4 ? 1e-2 : 2e-3;
@@ -110,7 +115,7 @@ TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
   const Real m = 0.01, k = 4, e0 = 0.5 * k * 0.02 * 0.02;
   const ClothModel model = oscillator(m, k, 0);
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name);
+    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
     Real e = 0;
     run(*integ, model, 5e-3, 100.0, &e);  // ~320 periods at omega h = 0.1
     switch (kTable.at(name).energy) {
@@ -123,12 +128,54 @@ TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
   }
 }
 
+TEST(Merson, StepControlKeepsTheErrorUnderToleranceAndAdaptsTheStep) {
+  // the oscillator whose stiffness rises 100-fold halfway: the step must shrink
+  const Real m = 0.01, tol = 1e-7;
+  ClothModel model = oscillator(m, 4, 0);
+  ForceSet forces;
+  add_spring_forces(model, forces);
+  Simulator soft(ClothModel(model), std::move(forces), {}, make_integrator("merson", {tol}), 1e-3,
+                 DivergenceLimits{});
+  soft.mutable_state().x_m(0, 1) = 0.12;
+  soft.advance_to(1.0);
+  const std::int64_t soft_steps = soft.step_count();
+  model.links[0].stiffness_N_per_m[0] = 400;
+  ForceSet stiff_forces;
+  add_spring_forces(model, stiff_forces);
+  Simulator stiff(std::move(model), std::move(stiff_forces), {}, make_integrator("merson", {tol}), 1e-3,
+                  DivergenceLimits{});
+  stiff.mutable_state().x_m(0, 1) = 0.12;
+  stiff.advance_to(1.0);
+  // omega is 10x larger: with a fourth-order error the step shrinks by about 10^(5/4)...
+  EXPECT_GT(stiff.step_count(), 4 * soft_steps);
+  EXPECT_NEAR(stiff.state().t_s, 1.0, 1e-12);
+  // ...and the result stays accurate: after 1 s the error against the exact cosine is at
+  // most the sum of the accepted steps' local errors (the oscillator does not amplify them)
+  const Real exact = 0.1 + 0.02 * std::cos(std::sqrt(400 / m) * 1.0);
+  EXPECT_NEAR(stiff.state().x_m(0, 1), exact, Real(stiff.step_count()) * tol);
+  // each accepted step's estimate is under the tolerance: a direct step check
+  Workspace ws;
+  ws.resize(2);
+  ClothState s = stiff.state();
+  ForceSet f2;
+  add_spring_forces(stiff.model(), f2);
+  const auto merson = make_integrator("merson", {tol});
+  const StepResult big = merson->step(stiff.model(), f2, s, 1e-2, ws);
+  EXPECT_FALSE(big.accepted);
+  EXPECT_EQ(s.x_m, stiff.state().x_m) << "a rejected step changed the state";
+  EXPECT_NEAR(big.h_next_s, 5e-3, 1e-15);
+  const StepResult tiny = merson->step(stiff.model(), f2, s, 1e-5, ws);
+  EXPECT_TRUE(tiny.accepted);
+  EXPECT_LT(tiny.error_estimate, tol / 64);
+  EXPECT_NEAR(tiny.h_next_s, 2e-5, 1e-18);
+}
+
 TEST(IntegratorMatrix, StabilityLimitsAtTheEdge) {
   // omega = 20 rad/s: stable at 0.5x the method's limit, caught (growing) at 2x
   const Real m = 0.01, k = 4, omega = 20;
   const ClothModel model = oscillator(m, k, 0);
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name);
+    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
     const Real limit = integ->stability_limit();
     if (limit <= 0) continue;
     Real e_ok = 0, e_bad = 0;
