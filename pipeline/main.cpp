@@ -1,5 +1,7 @@
 // The drape command: one subcommand per pipeline stage, and `run` for all of them.
 #include <cstdio>
+#include <cmath>
+#include <cstdlib>
 #include <exception>
 #include <string>
 
@@ -29,7 +31,7 @@ int check_scene(const drape::SceneDesc& scene) {
   std::printf("%s\n", sim->colliders().empty() ? " none" : "");
   std::printf("  integrator %s, step %.4g s (stable bound %.4g s), %lld steps per frame, %lld frames\n",
               sim->integrator().name().c_str(), sim->step_s(), sim->stable_step_s(),
-              static_cast<long long>(scene.steps_per_frame()),
+              std::llround(1 / (scene.frame_rate_hz * sim->step_s())),
               static_cast<long long>(scene.frame_count()));
   // each method's largest stable step on these links, next to the chosen step
   const drape::Real rate = drape::stiffness_rate_bound(m);
@@ -61,7 +63,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("drape ") + DRAPE_VERSION);
   app.require_subcommand(1);
 
-  std::string scene_path, output_dir, camera, size, still_out;
+  std::string scene_path, output_dir, camera, size, still_out, dt;
   bool quiet = false, force = false;
   int jobs = 0;
   long long frame = 0;
@@ -80,6 +82,11 @@ int main(int argc, char** argv) {
       "simulate", "Simulate a scene: <output>/cache/frame_NNNN.obj and manifest.json");
   add_scene(simulate);
   add_output(simulate);
+  auto add_dt = [&](CLI::App* sub) {
+    sub->add_option("--dt", dt, "Step size in s, or 'auto' (0.9 x the integrator's stable step bound); "
+                                "overrides the scene's simulation.step_s");
+  };
+  add_dt(simulate);
   CLI::App* render = app.add_subcommand(
       "render", "Render the cache to <output>/frames/NNNN.png at the scene's [render] size");
   add_scene(render);
@@ -94,6 +101,7 @@ int main(int argc, char** argv) {
   add_scene(run);
   add_output(run);
   add_jobs(run);
+  add_dt(run);
   run->add_flag("-f,--force", force, "Redo every stage even when its outputs are current");
   CLI::App* still = app.add_subcommand("still", "Render one cached frame to a PNG (catalogue stills)");
   add_scene(still);
@@ -122,7 +130,22 @@ int main(int argc, char** argv) {
   }
 
   try {
-    const drape::SceneDesc scene = drape::parse_scene_file(scene_path);
+    drape::SceneDesc scene = drape::parse_scene_file(scene_path);
+    if (!dt.empty()) {
+      char* end = nullptr;
+      const double h = std::strtod(dt.c_str(), &end);
+      if (dt == "auto") {
+        scene.step_auto = true;
+        scene.step_s = 1 / scene.frame_rate_hz;
+      } else if (end != dt.c_str() && *end == 0 && h > 0 && h <= 1 / scene.frame_rate_hz) {
+        scene.step_auto = false;
+        scene.step_s = h;
+      } else {
+        std::fprintf(stderr, "error: --dt: expected 'auto' or a step in s up to one frame (%g s), got '%s'\n",
+                     1 / scene.frame_rate_hz, dt.c_str());
+        return drape::kExitInput;
+      }
+    }
     const drape::StageOptions stage{quiet, output_dir, jobs};
     if (check->parsed()) return check_scene(scene);
     if (simulate->parsed()) return drape::run_simulate(scene, {quiet, output_dir});

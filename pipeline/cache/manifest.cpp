@@ -1,5 +1,6 @@
 #include "pipeline/cache/manifest.h"
 
+#include <cmath>
 #include <fstream>
 
 #include "pipeline/io/atomic_file.h"
@@ -12,9 +13,9 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   j_["scene"] = {{"path", scene.path}, {"name", scene.name}, {"hash", scene.hash}};
   j_["integrator"] = sim.integrator().name();
   j_["step_s"] = sim.step_s();
-  j_["requested_step_s"] = scene.step_s;
+  j_["requested_step_s"] = scene.step_auto ? nlohmann::json("auto") : nlohmann::json(scene.step_s);
   j_["stable_step_bound_s"] = sim.stable_step_s();
-  j_["steps_per_frame"] = scene.steps_per_frame();
+  j_["steps_per_frame"] = std::llround(1 / (scene.frame_rate_hz * sim.step_s()));
   j_["frame_rate_hz"] = scene.frame_rate_hz;
   j_["duration_s"] = scene.duration_s;
   j_["frame_count"] = scene.frame_count();

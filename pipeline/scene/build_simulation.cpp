@@ -1,6 +1,7 @@
 #include "pipeline/scene/build_simulation.h"
 
 #include <Eigen/Geometry>
+#include <stdexcept>
 
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
@@ -52,11 +53,21 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
       colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
   }
 
+  // step_s = "auto": 0.9 of the integrator's stable step on these links, at most a frame
+  SceneDesc timing = scene;
+  if (scene.step_auto) {
+    const Real rate = stiffness_rate_bound(model);
+    const Real limit = make_integrator(scene.integrator)->stability_limit();
+    if (rate > 0 && limit <= 0)
+      throw std::invalid_argument(scene.path + ": simulation.step_s: \"auto\" needs a stable step, and " +
+                                  scene.integrator + " has none on undamped links (use leapfrog or rk4)");
+    if (rate > 0) timing.step_s = std::min(timing.step_s, 0.9 * limit / rate);
+  }
   DivergenceLimits limits;
   limits.max_strain = scene.max_strain;
   limits.max_energy_growth_J = energy_budget_J(scene, model);
   auto sim = std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
-                                         make_integrator(scene.integrator, {scene.tolerance_m}), scene.effective_step_s(),
+                                         make_integrator(scene.integrator, {scene.tolerance_m}), timing.effective_step_s(),
                                          limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   return sim;

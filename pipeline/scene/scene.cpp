@@ -402,9 +402,16 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   if (std::find(names.begin(), names.end(), s.integrator) == names.end())
     r.fail("integrator", r.find("integrator"),
            "expected one of: " + join(names) + ", got \"" + s.integrator + "\"");
-  s.step_s = r.number("step_s", std::nullopt, Range::positive, "s");
+  if (const toml::node* n = r.find("step_s"); n != nullptr && n->is_string()) {
+    if (*n->value<std::string>() != "auto")
+      r.fail("step_s", n, "expected a positive number (s) or \"auto\", got \"" + *n->value<std::string>() + "\"");
+    s.step_auto = true;
+  } else {
+    s.step_s = r.number("step_s", std::nullopt, Range::positive, "s, or \"auto\"");
+  }
   s.duration_s = r.number("duration_s", std::nullopt, Range::positive, "s");
   s.frame_rate_hz = r.number("frame_rate_hz", 24.0, Range::positive, "frames per second");
+  if (s.step_auto) s.step_s = 1 / s.frame_rate_hz;  // an upper bound until the model is built
   s.max_strain = r.number("max_strain", 1.0, Range::positive, "strain, 1 = 100 %");
   s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
   const Real frames = s.duration_s * s.frame_rate_hz;

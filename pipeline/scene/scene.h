@@ -55,7 +55,8 @@ struct SceneDesc {
   std::vector<ColliderDesc> colliders;
   std::optional<std::pair<Real, Real>> repulsion;  ///< (distance_m, stiffness_N_per_m); absent: none
   std::string integrator = "leapfrog";
-  Real step_s = 1e-4;
+  Real step_s = 1e-4;         ///< largest step, s (ignored when step_auto)
+  bool step_auto = false;     ///< step_s = "auto": 0.9 x the integrator's stable step bound
   Real duration_s = 4;
   Real frame_rate_hz = 24;
   Real max_strain = 1.0;      ///< divergence limit on stretch-link strain (1 = 100 %)

@@ -107,6 +107,25 @@ TEST(Simulate, DivergenceStopsWithStepTimeAndStableStepAndKeepsFrames) {
   for (const auto& f : m["frames"]) EXPECT_EQ(read_obj_frame(cache / f["file"].get<std::string>()).positions_m.cols(), 30);
 }
 
+TEST(Simulate, AutomaticStepIsNineTenthsOfTheStableBound) {
+  test::TempDir dir;
+  test::write_scene(dir.path(), "auto", replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = \"auto\""));
+  ASSERT_EQ(test::run_drape("simulate auto/scene.toml -q", dir.path()).exit_code, 0);
+  const nlohmann::json m = read_manifest(dir.path() / "output/auto/cache/manifest.json");
+  const double h = m["step_s"], bound = m["stable_step_bound_s"];
+  EXPECT_EQ(m["requested_step_s"], "auto");
+  EXPECT_LE(h, 0.9 * bound * (1 + 1e-12));
+  EXPECT_GT(h, 0.8 * bound);  // the largest whole number of steps per frame under it
+  EXPECT_NEAR(h * m["steps_per_frame"].get<double>() * 24.0, 1.0, 1e-12);
+  // a method with no stable step cannot choose one
+  test::write_scene(dir.path(), "euler", replace_once(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = \"auto\""),
+                                                     "\"leapfrog\"", "\"explicit_euler\""));
+  const test::CommandResult r = test::run_drape("simulate euler/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("simulation.step_s"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "output/euler"));
+}
+
 TEST(Simulate, RerunReplacesTheOldCache) {
   test::TempDir dir;
   const fs::path scene = test::write_scene(dir.path(), "shrink",
