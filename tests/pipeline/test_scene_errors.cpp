@@ -95,7 +95,10 @@ TEST(SceneErrors, TooFewParticlesIsRejected) {
 TEST(SceneErrors, MissingRequiredKeyAndTable) {
   SceneError e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4\n", ""));
   EXPECT_EQ(e.key, "simulation.step_s");
-  expect_mentions(e, {"missing required key", "positive number (s)"});
+  expect_mentions(e, {"missing required key", "positive number (s, or \"auto\")"});
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = \"fast\""));
+  EXPECT_EQ(e.key, "simulation.step_s");
+  expect_mentions(e, {"or \"auto\", got \"fast\""});
   e = parse_error(replace_once(small_scene_text(), "[fabric]", "[fabric_typo]"));
   EXPECT_TRUE(e.key == "fabric" || e.key == "fabric_typo") << e.what();
 }
