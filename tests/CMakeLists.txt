@@ -3,7 +3,7 @@ if(DRAPE_BUILD_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
 
-  add_library(drape_test_support STATIC support/test_support.cpp)
+  add_library(drape_test_support STATIC support/test_support.cpp support/sim_models.cpp)
   target_include_directories(drape_test_support PUBLIC ${PROJECT_SOURCE_DIR})
   target_link_libraries(drape_test_support PUBLIC drape_pipeline GTest::gtest)
   target_compile_definitions(drape_test_support PUBLIC

@@ -6,24 +6,13 @@
 #include "sim/build/cloth_builder.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"
+#include "tests/support/sim_models.h"
 
 namespace drape {
 namespace {
 
 // particle 0 pinned, particle 1 on a spring of stiffness k along x
-ClothModel pair(Real m, Real k) {
-  ClothModel model;
-  model.num_particles = 2;
-  model.mass_kg = VectorX::Constant(2, m);
-  model.inv_mass_per_kg = VectorX::Constant(2, 1 / m);
-  model.inv_mass_per_kg[0] = 0;
-  model.area_m2 = VectorX::Constant(2, 1);
-  model.pinned = {1, 0};
-  model.rest_position_m = Matrix3X::Zero(3, 2);
-  model.rest_position_m(0, 1) = 0.1;
-  model.links.push_back(LinkSet{"stretch", {0}, {1}, {0.1}, {k}, {0}, {0}});
-  return model;
-}
+ClothModel pair(Real m, Real k) { return test::spring_pair(m, k, 0, 0.1); }
 
 TEST(Diagnostics, StretchMetricsOfAUniformlyStretchedSheet) {
   SheetSpec s;

@@ -10,6 +10,7 @@
 #include "sim/forces/spring_force.h"
 #include "sim/integrators/integrator.h"
 #include "sim/simulator.h"
+#include "tests/support/sim_models.h"
 
 namespace drape {
 namespace {
@@ -30,18 +31,7 @@ const std::map<std::string, Expectation> kTable = {
     {"merson", {4, true, Expectation::decays}},
 };
 
-ClothModel oscillator(Real m, Real k, Real c) {
-  ClothModel model;
-  model.num_particles = 2;
-  model.mass_kg = VectorX::Constant(2, m);
-  model.inv_mass_per_kg = VectorX::Constant(2, 1 / m);
-  model.inv_mass_per_kg[0] = 0;
-  model.area_m2 = VectorX::Constant(2, 1);
-  model.pinned = {1, 0};
-  model.rest_position_m = Matrix3X::Zero(3, 2);
-  model.links.push_back(LinkSet{"stretch", {0}, {1}, {0.1}, {k}, {c}, {0}});
-  return model;
-}
+ClothModel oscillator(Real m, Real k, Real c) { return test::spring_pair(m, k, c, 0.1); }
 
 // x of the free particle after t_end, started 2 cm past rest at rest
 Real run(const Integrator& integ, const ClothModel& model, Real h, Real t_end, Real* energy = nullptr) {

@@ -7,30 +7,13 @@
 #include "sim/forces/spring_force.h"
 #include "sim/integrators/integrator.h"
 #include "sim/integrators/leapfrog.h"
+#include "tests/support/sim_models.h"
 
 namespace drape {
 namespace {
 
-// n free particles of mass m at the origin, no links
-ClothModel particles(Index n, Real m) {
-  ClothModel model;
-  model.num_particles = n;
-  model.mass_kg = VectorX::Constant(n, m);
-  model.inv_mass_per_kg = VectorX::Constant(n, 1 / m);
-  model.area_m2 = VectorX::Constant(n, 1);
-  model.pinned.assign(static_cast<size_t>(n), 0);
-  model.rest_position_m = Matrix3X::Zero(3, n);
-  return model;
-}
-
-// particle 0 pinned at the origin, particle 1 on a spring of rest length L along x
-ClothModel oscillator(Real m, Real k, Real c, Real rest) {
-  ClothModel model = particles(2, m);
-  model.pinned[0] = 1;
-  model.inv_mass_per_kg[0] = 0;
-  model.links.push_back(LinkSet{"stretch", {0}, {1}, {rest}, {k}, {c}, {0}});
-  return model;
-}
+ClothModel particles(Index n, Real m) { return test::free_particles(n, m); }
+ClothModel oscillator(Real m, Real k, Real c, Real rest) { return test::spring_pair(m, k, c, rest); }
 
 Real run_oscillator(const ClothModel& model, Real x0, Real h, Real t_end) {
   ForceSet forces;
