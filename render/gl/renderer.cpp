@@ -87,9 +87,10 @@ GLuint program(const char* vs, const char* fs, const char* name) {
 
 void check_framebuffer(const char* name) {
   const GLenum status = glCheckFramebufferStatus(GL_FRAMEBUFFER);
-  if (status != GL_FRAMEBUFFER_COMPLETE)
-    throw RenderError(std::string("framebuffer ") + name + " is incomplete (status 0x" +
-                      [&] { char b[16]; std::snprintf(b, sizeof b, "%x", status); return std::string(b); }() + ")");
+  if (status == GL_FRAMEBUFFER_COMPLETE) return;
+  char b[96];
+  std::snprintf(b, sizeof b, " is incomplete (status 0x%x)", status);
+  throw RenderError(std::string("framebuffer ") + name + b);
 }
 
 void check_gl(const char* where) {

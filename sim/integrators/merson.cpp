@@ -1,5 +1,6 @@
 #include "sim/integrators/merson.h"
 
+#include <algorithm>
 #include <cmath>
 
 namespace drape {
@@ -32,7 +33,8 @@ StepResult Merson::step(const ClothModel& model, const ForceSet& forces, ClothSt
   slope(px, pv, kx, kv);  // k5
   // the embedded estimate, position part, largest over the particles
   ws.sum_dx_m = (2 * k1x - 9 * k3x + 8 * k4x - kx) / 30;
-  const Real err = ws.sum_dx_m.cols() ? ws.sum_dx_m.colwise().norm().maxCoeff() : 0;
+  Real err = 0;
+  for (Index p = 0; p < ws.sum_dx_m.cols(); ++p) err = std::max(err, ws.sum_dx_m.col(p).norm());
   if (std::isfinite(tol_) && err > tol_) return {false, h / 2, err};
   state.x_m.noalias() += k1x / 6 + 2 * k4x / 3 + kx / 6;
   state.v_m_per_s.noalias() += k1v / 6 + 2 * k4v / 3 + kv / 6;

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <iterator>
 
 #include "pipeline/cache/manifest.h"
 #include "pipeline/cache/obj_cache.h"
@@ -134,11 +135,8 @@ TEST(Simulate, RerunReplacesTheOldCache) {
   std::ofstream(dir.path() / "output/shrink/cache/frame_0003.obj.123.tmp") << "half a fr";
   test::write_scene(dir.path(), "shrink", small_scene_text());
   ASSERT_EQ(test::run_drape("simulate shrink/scene.toml -q", dir.path()).exit_code, 0);
-  int entries = 0;
-  for (const auto& e : fs::directory_iterator(dir.path() / "output/shrink/cache")) {
-    (void)e;
-    ++entries;
-  }
+  const auto entries = std::distance(fs::directory_iterator(dir.path() / "output/shrink/cache"),
+                                     fs::directory_iterator());
   EXPECT_EQ(entries, 7);  // 6 frames and the manifest: no stale frame 7..12, no .tmp
 }
 

@@ -217,7 +217,6 @@ TEST(BendKernel, HingeForcesAreMinusTheGradientOfTheEnergy) {
     const Real k = 3e-5;
     Vec3 fa, fm, fb;
     hinge_forces(xa, xm, xb, k, fa, fm, fb);
-    const Vec3* pts[3] = {&xa, &xm, &xb};
     const Vec3 f[3] = {fa, fm, fb};
     for (int which = 0; which < 3; ++which)
       for (int c = 0; c < 3; ++c) {
@@ -228,7 +227,6 @@ TEST(BendKernel, HingeForcesAreMinusTheGradientOfTheEnergy) {
         const Real fd = -(hinge_energy(p[0], p[1], p[2], k) - hinge_energy(q[0], q[1], q[2], k)) / (2 * eps);
         EXPECT_NEAR(f[which][c], fd, 1e-6 * (1e-3 + std::abs(fd))) << trial << " " << which << " " << c;
       }
-    (void)pts;
     EXPECT_LT((fa + fm + fb).norm(), 1e-15);  // no net force
   }
   // straight: no force; the angle of a right-angle hinge

@@ -27,7 +27,8 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace drape {
 namespace {
 
-TEST(StepLoop, AdvanceDoesNotAllocate) {
+// the sheet over a sphere and a floor with every force and strain limiting
+Simulator dropped_sheet(const std::string& integrator) {
   SheetSpec s;
   s.count_u = 12;
   s.count_v = 10;
@@ -44,13 +45,29 @@ TEST(StepLoop, AdvanceDoesNotAllocate) {
   std::vector<std::unique_ptr<Collider>> colliders;
   colliders.push_back(std::make_unique<SphereCollider>(Vec3(0, 0.3, 0), 0.25, 0.002, 0.3));
   colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
-  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"),
+  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator(integrator),
                 1e-4, DivergenceLimits{});
+  sim.set_strain_limit(0.05, 4);
+  return sim;
+}
+
+TEST(StepLoop, AdvanceDoesNotAllocate) {
+  Simulator sim = dropped_sheet("leapfrog");
   sim.advance(10);  // warm-up
   const long before = g_allocations.load();
   sim.advance(1500);  // to 0.15 s: the sheet lies on the sphere
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(sim.contacts_last_step(), 0);  // contact code ran inside the counted steps
+}
+
+TEST(StepLoop, EveryIntegratorStepsWithoutAllocating) {
+  for (const std::string& name : integrator_names()) {
+    Simulator sim = dropped_sheet(name);
+    sim.advance_to(0.001);  // warm-up
+    const long before = g_allocations.load();
+    sim.advance_to(0.02);  // adaptive methods included: their own steps to the frame time
+    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+  }
 }
 
 }  // namespace
