@@ -38,7 +38,8 @@ int check_scene(const drape::SceneDesc& scene) {
   std::printf("  largest stable steps (Gershgorin bound):");
   for (const std::string& name : drape::integrator_names()) {
     const drape::Real limit = drape::make_integrator(name)->stability_limit();
-    if (limit > 0 && rate > 0) std::printf(" %s %.3g s;", name.c_str(), limit / rate);
+    if (!std::isfinite(limit)) std::printf(" %s any;", name.c_str());
+    else if (limit > 0 && rate > 0) std::printf(" %s %.3g s;", name.c_str(), limit / rate);
     else std::printf(" %s none;", name.c_str());
   }
   std::printf(" chosen %.3g s\n", sim->step_s());

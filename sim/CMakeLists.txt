@@ -11,10 +11,14 @@ add_library(drape_sim
   forces/gravity.cpp
   forces/spring_force.cpp
   integrators/euler.cpp
+  integrators/implicit.cpp
   integrators/leapfrog.cpp
   integrators/merson.cpp
   integrators/rk4.cpp
   integrators/registry.cpp
+  linalg/block_csr.cpp
+  linalg/pcg.cpp
+  linalg/system_matrix.cpp
   mesh/grid.cpp
   simulator.cpp
 )

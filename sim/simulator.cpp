@@ -27,6 +27,7 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
   state_.x_m = model_.rest_position_m;
   state_.v_m_per_s.setZero(3, model_.num_particles);
   ws_.resize(model_.num_particles);
+  integrator_->prepare(model_);
   energy0_J_ = kinetic_energy(model_, state_.v_m_per_s) +
                forces_.potential_energy(model_, state_.x_m);
 }
@@ -39,8 +40,12 @@ Index Simulator::resolve_contacts() {
 
 // what follows every accepted step: strain limit, contact (only when the scene has
 // colliders), the NaN check
-void Simulator::after_step() {
+void Simulator::after_step(const StepResult& r) {
   ++steps_;
+  solver_iterations_ += r.solver_iterations;
+  solver_iterations_total_ += r.solver_iterations;
+  solver_iterations_max_ = std::max(solver_iterations_max_, r.solver_iterations);
+  solver_unconverged_ += r.solver_converged ? 0 : 1;
   if (strain_limit_ > 0)
     strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
                                         state_.v_m_per_s);
@@ -52,8 +57,7 @@ void Simulator::after_step() {
 
 void Simulator::advance(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
-    integrator_->step(model_, forces_, state_, h_, ws_);
-    after_step();
+    after_step(integrator_->step(model_, forces_, state_, h_, ws_));
   }
 }
 
@@ -78,7 +82,7 @@ void Simulator::advance_to(Real t_end) {
     if (h == h_next_) h_next_ = r.h_next_s;
     const Real keep = h_;
     h_ = h;
-    after_step();
+    after_step(r);
     h_ = keep;
   }
   state_.t_s = t_end;  // land exactly on the frame time
@@ -103,7 +107,14 @@ FrameMetrics Simulator::measure_and_check() {
   m.strain_corrections = strain_corrections_;
   m.steps = steps_;
   m.rejected_steps = rejected_;
+  m.solver_iterations = solver_iterations_;
+  m.solver_iterations_max = solver_iterations_max_;
+  m.solver_unconverged = solver_unconverged_;
+  m.steps_since_last = steps_ - steps_at_last_measure_;
   strain_corrections_ = 0;
+  solver_iterations_ = solver_unconverged_ = 0;
+  solver_iterations_max_ = 0;
+  steps_at_last_measure_ = steps_;
   char what[256];
   if (m.stretch.max_pct > 100 * limits_.max_strain) {
     std::snprintf(what, sizeof what, "a stretch link is strained %.3g %% (limit %.3g %%)",

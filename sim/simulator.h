@@ -35,6 +35,12 @@ struct FrameMetrics {
   std::int64_t strain_corrections = 0;  ///< strain-limit corrections since the last measurement
   std::int64_t steps = 0;               ///< accepted steps since the start
   std::int64_t rejected_steps = 0;      ///< rejected (and retried) steps since the start
+  /// implicit methods, over the steps since the last measurement: conjugate-gradient
+  /// iterations in all, the most in one step, and solves that hit the iteration cap
+  std::int64_t solver_iterations = 0;
+  int solver_iterations_max = 0;
+  std::int64_t solver_unconverged = 0;
+  std::int64_t steps_since_last = 0;  ///< accepted steps since the last measurement
 };
 
 class Simulator {
@@ -75,10 +81,12 @@ class Simulator {
   /// Steps an adaptive integrator rejected (and retried), in all.
   std::int64_t rejected_steps() const { return rejected_; }
   Index contacts_last_step() const { return contacts_; }
+  /// Conjugate-gradient iterations of an implicit method, in all since the start.
+  std::int64_t solver_iterations() const { return solver_iterations_total_; }
 
  private:
   Index resolve_contacts();
-  void after_step();
+  void after_step(const StepResult& r);
 
   ClothModel model_;
   ForceSet forces_;
@@ -97,6 +105,10 @@ class Simulator {
   Real strain_limit_ = 0;
   int strain_iterations_ = 0;
   std::int64_t strain_corrections_ = 0;
+  // solver counts since the last measurement, and in all
+  std::int64_t solver_iterations_ = 0, solver_iterations_total_ = 0, solver_unconverged_ = 0;
+  int solver_iterations_max_ = 0;
+  std::int64_t steps_at_last_measure_ = 0;
 };
 
 }  // namespace drape

@@ -25,6 +25,7 @@ if(DRAPE_BUILD_TESTS)
     sim/test_fabric.cpp
     sim/test_forces.cpp
     sim/test_integrators.cpp
+    sim/test_linalg.cpp
     sim/test_leapfrog.cpp
     sim/test_repulsion.cpp)
   # counts heap allocations with a replaced operator new, so it gets its own program

@@ -1,6 +1,7 @@
 #include "pipeline/scene/build_simulation.h"
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <stdexcept>
 
 #include "sim/forces/air_drag.h"
@@ -29,6 +30,15 @@ Real energy_budget_J(const SceneDesc& scene, const ClothModel& model) {
 }
 
 }  // namespace
+
+IntegratorOptions integrator_options(const SceneDesc& scene) {
+  IntegratorOptions o;
+  o.tolerance_m = scene.tolerance_m;
+  o.cg_tolerance = scene.cg_tolerance;
+  o.cg_max_iterations = scene.cg_max_iterations;
+  o.cg_ssor = scene.cg_ssor;
+  return o;
+}
 
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   ClothBuilder builder;
@@ -61,13 +71,16 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
     if (rate > 0 && limit <= 0)
       throw std::invalid_argument(scene.path + ": simulation.step_s: \"auto\" needs a stable step, and " +
                                   scene.integrator + " has none on undamped links (use leapfrog or rk4)");
+    if (!std::isfinite(limit))
+      throw std::invalid_argument(scene.path + ": simulation.step_s: \"auto\" picks the largest stable step, and " +
+                                  scene.integrator + " is stable at any step: give a number (s), chosen for accuracy");
     if (rate > 0) timing.step_s = std::min(timing.step_s, 0.9 * limit / rate);
   }
   DivergenceLimits limits;
   limits.max_strain = scene.max_strain;
   limits.max_energy_growth_J = energy_budget_J(scene, model);
   auto sim = std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
-                                         make_integrator(scene.integrator, {scene.tolerance_m}), timing.effective_step_s(),
+                                         make_integrator(scene.integrator, integrator_options(scene)), timing.effective_step_s(),
                                          limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   return sim;

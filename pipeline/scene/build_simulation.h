@@ -16,4 +16,7 @@ namespace drape {
 /// box holding the cloth and colliders, plus 1 J.
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene);
 
+/// The integrator settings a scene gives (Merson's tolerance, the CG stop).
+IntegratorOptions integrator_options(const SceneDesc& scene);
+
 }  // namespace drape

@@ -414,6 +414,12 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   if (s.step_auto) s.step_s = 1 / s.frame_rate_hz;  // an upper bound until the model is built
   s.max_strain = r.number("max_strain", 1.0, Range::positive, "strain, 1 = 100 %");
   s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
+  s.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
+  s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
+  const std::string pre = r.string("cg_preconditioner").value_or("ssor");
+  if (pre != "ssor" && pre != "block_jacobi")
+    r.fail("cg_preconditioner", r.find("cg_preconditioner"), "expected \"ssor\" or \"block_jacobi\", got \"" + pre + "\"");
+  s.cg_ssor = pre == "ssor";
   const Real frames = s.duration_s * s.frame_rate_hz;
   if (frames < 0.5 || std::abs(frames - std::round(frames)) > 1e-6 * std::max(Real(1), frames))
     r.fail("duration_s", r.find("duration_s"),

@@ -61,6 +61,9 @@ struct SceneDesc {
   Real frame_rate_hz = 24;
   Real max_strain = 1.0;      ///< divergence limit on stretch-link strain (1 = 100 %)
   Real tolerance_m = 1e-6;    ///< adaptive integrators: local position error per step, m
+  Real cg_tolerance = 1e-3;   ///< implicit integrators: CG relative residual (dimensionless)
+  int cg_max_iterations = 200;  ///< implicit integrators: CG iteration cap
+  bool cg_ssor = true;        ///< implicit integrators: "ssor" (true) or "block_jacobi"
   Real strain_limit = 0;      ///< Provot strain limit on stretch links (0 = off)
   int strain_limit_iterations = 4;
   std::string output_dir;     ///< where results go: output/<name> unless the scene says

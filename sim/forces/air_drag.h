@@ -15,6 +15,9 @@ class AirDragForce final : public Force {
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel&, const Matrix3X&) const override { return 0; }
+  /// df_i/dv_i = -c A_i I; no position dependence.
+  void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
+                    Real beta, SystemMatrix& a) const override;
 
  private:
   Real c_;

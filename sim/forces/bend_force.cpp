@@ -20,6 +20,18 @@ Real BendForce::potential_energy(const ClothModel& model, const Matrix3X& x) con
   return bending_energy(model, x);
 }
 
+void BendForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X&,
+                             Real alpha, Real, SystemMatrix& a) const {
+  const HingeSet& h = model.hinges;
+  Mat3 blocks[3][3];
+  for (Index k = 0; k < h.size(); ++k) {
+    hinge_stiffness(x.col(h.a[k]), x.col(h.m[k]), x.col(h.b[k]), h.stiffness_N_m[k], blocks);
+    const Index* slots = a.hinge_slots.data() + 9 * k;
+    for (int p = 0; p < 3; ++p)
+      for (int q = 0; q < 3; ++q) a.a.block(slots[3 * p + q]) += alpha * blocks[p][q];
+  }
+}
+
 Real bending_energy(const ClothModel& model, const Matrix3X& x) {
   const HingeSet& h = model.hinges;
   Real e = 0;

@@ -12,6 +12,9 @@ class BendForce final : public Force {
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+  /// hinge_stiffness() of every hinge (no velocity dependence).
+  void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
+                    Real beta, SystemMatrix& a) const override;
 };
 
 /// Energy stored in the model's hinges at positions x, J.

@@ -49,4 +49,31 @@ inline void hinge_forces(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_
   fm = -(fa + fb);
 }
 
+/// Positive semidefinite approximation of the hinge's stiffness d^2 E / dx^2 (E the
+/// energy k theta^2 / 2), as a 3 x 3 grid of 3 x 3 blocks over (xa, xm, xb). With
+/// w = b^ - a^ (the change of the unit tangent), theta^2 = |w|^2 + O(|w|^4), so
+/// E ~ k |w|^2 / 2, whose Gauss-Newton Hessian k J^T J is
+///   J = [P_a, -(P_a + P_b), P_b],  P_a = (I - a^ a^T) / |a|,  P_b = (I - b^ b^T) / |b|.
+/// Exact for a straight thread (where theta is not differentiable but E is), and off by
+/// O(theta) relative for a bent one; never indefinite. Zero blocks for a degenerate hinge.
+inline void hinge_stiffness(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_N_m,
+                            Mat3 (&blocks)[3][3]) {
+  const Vec3 a = xm - xa, b = xb - xm;
+  const Real la = a.norm(), lb = b.norm();
+  if (la <= 0 || lb <= 0) {
+    for (auto& row : blocks)
+      for (Mat3& m : row) m.setZero();
+    return;
+  }
+  const Vec3 ah = a / la, bh = b / lb;
+  const Mat3 pa = (Mat3::Identity() - ah * ah.transpose()) / la;
+  const Mat3 pb = (Mat3::Identity() - bh * bh.transpose()) / lb;
+  const Mat3 j[3] = {pa, -(pa + pb), pb};
+  for (int p = 0; p < 3; ++p)
+    for (int q = p; q < 3; ++q) {
+      blocks[p][q] = k_N_m * j[p] * j[q];
+      blocks[q][p] = blocks[p][q].transpose();
+    }
+}
+
 }  // namespace drape

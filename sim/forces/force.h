@@ -6,13 +6,17 @@
 #include <vector>
 
 #include "sim/core/cloth_model.h"
+#include "sim/linalg/system_matrix.h"
 
 namespace drape {
 
 /// Contract: add_force() adds this force (N) at positions x (m) and velocities v (m/s)
 /// into f (3 x N), never overwriting it; potential_energy() returns the energy (J) whose
 /// negative gradient is the conservative part of the force (0 for purely dissipative
-/// forces). Implicit integrators will add a Jacobian call beside these two.
+/// forces); add_jacobian() adds -(alpha df/dx + beta df/dv) at (x, v) into the implicit
+/// methods' matrix, made positive semidefinite where the exact Jacobian is not (each
+/// force says how). Forces must be affine in v (all of drape's are): the implicit
+/// methods rely on f(x, v) = f(x, 0) + (df/dv) v.
 class Force {
  public:
   virtual ~Force() = default;
@@ -20,6 +24,8 @@ class Force {
   virtual void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                          Matrix3X& f) const = 0;
   virtual Real potential_energy(const ClothModel& model, const Matrix3X& x) const = 0;
+  virtual void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+                            Real alpha, Real beta, SystemMatrix& a) const = 0;
 };
 
 /// The forces of one simulation, summed in the order they were added (which fixes
@@ -33,6 +39,12 @@ class ForceSet {
                Matrix3X& f) const {
     f.setZero();
     for (const auto& force : forces_) force->add_force(model, x, v, f);
+  }
+
+  /// Adds every force's -(alpha df/dx + beta df/dv) into a.
+  void add_jacobians(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
+                     Real beta, SystemMatrix& a) const {
+    for (const auto& force : forces_) force->add_jacobian(model, x, v, alpha, beta, a);
   }
 
   /// Sum of the potential energies, J.

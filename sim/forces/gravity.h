@@ -13,6 +13,9 @@ class GravityForce final : public Force {
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+  /// Constant force: zero Jacobians.
+  void add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&, Real, Real,
+                    SystemMatrix&) const override {}
 
  private:
   Vec3 g_;

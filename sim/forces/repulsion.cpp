@@ -75,6 +75,17 @@ void RepulsionForce::add_force(const ClothModel& model, const Matrix3X& x, const
   });
 }
 
+void RepulsionForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X&,
+                                  Real alpha, Real, SystemMatrix& a) const {
+  for_each_pair(model, x, [&](Index i, Index j, Real dist) {
+    if (dist <= 0) return;
+    const Vec3 n = (x.col(j) - x.col(i)) / dist;
+    const Mat3 b = (alpha * k_) * n * n.transpose();
+    a.a.block(a.a.diag(i)) += b;
+    a.a.block(a.a.diag(j)) += b;
+  });
+}
+
 Real RepulsionForce::potential_energy(const ClothModel& model, const Matrix3X& x) const {
   Real e = 0;
   for_each_pair(model, x, [&](Index, Index, Real dist) { e += 0.5 * k_ * (d_ - dist) * (d_ - dist); });

@@ -20,6 +20,13 @@ class RepulsionForce final : public Force {
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+  /// A repelling pair is a compressed spring: its stiffness k n n^T (the transverse part
+  /// clamped at 0, as for springs). Pairs come and go while the matrix pattern is fixed,
+  /// so only the diagonal blocks (i, i) and (j, j) get it; the (i, j) coupling is left
+  /// out. Still positive semidefinite; the implicit step sees the pair as two particles
+  /// each tied to a fixed point.
+  void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
+                    Real beta, SystemMatrix& a) const override;
 
   /// Calls visit(i, j, |xij|) once for every repelling pair (i < j). For tests.
   template <typename Visit>

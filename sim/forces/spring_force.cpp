@@ -31,6 +31,18 @@ Real SpringForce::potential_energy(const ClothModel& model, const Matrix3X& x) c
   return e;
 }
 
+void SpringForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X&,
+                               Real alpha, Real beta, SystemMatrix& a) const {
+  const LinkSet& s = model.links[static_cast<size_t>(set_)];
+  const Index* slots = a.link_slots[static_cast<size_t>(set_)].data();
+  Mat3 kb, cb;
+  for (Index k = 0; k < s.size(); ++k) {
+    spring_jacobian(x.col(s.i[k]), x.col(s.j[k]), s.rest_length_m[k], s.stiffness_N_per_m[k],
+                    s.damping_N_s_per_m[k], kb, cb);
+    a.add_pair(slots + 4 * k, alpha * kb + beta * cb);
+  }
+}
+
 void add_spring_forces(const ClothModel& model, ForceSet& forces) {
   for (size_t k = 0; k < model.links.size(); ++k)
     forces.add(std::make_unique<SpringForce>(static_cast<Index>(k), model.links[k].family));

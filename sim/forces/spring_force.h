@@ -15,6 +15,9 @@ class SpringForce final : public Force {
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+  /// spring_jacobian() of every link.
+  void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
+                    Real beta, SystemMatrix& a) const override;
 
  private:
   Index set_;

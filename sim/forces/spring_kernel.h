@@ -1,6 +1,7 @@
 // Pure kernels of a linear spring with a dashpot along its axis.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 
 #include "sim/core/types.h"
@@ -20,6 +21,28 @@ inline Vec3 spring_force_on_i(const Vec3& xi, const Vec3& xj, const Vec3& vi,
   const Vec3 n = d / l;
   const Real tension = k_N_per_m * (l - rest_m) + c_N_s_per_m * n.dot(vj - vi);
   return tension * n;
+}
+
+/// Jacobian blocks of the same spring: k_block = df_i/dx_j and c_block = df_i/dv_j (then
+/// df_i/dx_i = -k_block, df_i/dv_i = -c_block):
+///   k_block = k [n n^T + max(0, 1 - L/l) (I - n n^T)],   c_block = c n n^T.
+/// The exact transverse term k (1 - L/l) is negative for a compressed spring, which makes
+/// the system indefinite; it is clamped at 0 (Choi & Ko 2002). The dependence of the
+/// dashpot's direction on x is left out (Baraff & Witkin 1998). Zero if l = 0.
+inline void spring_jacobian(const Vec3& xi, const Vec3& xj, Real rest_m, Real k_N_per_m,
+                            Real c_N_s_per_m, Mat3& k_block, Mat3& c_block) {
+  const Vec3 d = xj - xi;
+  const Real l = d.norm();
+  if (l <= Real(0)) {
+    k_block.setZero();
+    c_block.setZero();
+    return;
+  }
+  const Vec3 n = d / l;
+  const Mat3 nn = n * n.transpose();
+  const Real transverse = std::max(Real(0), 1 - rest_m / l);
+  k_block = k_N_per_m * (nn + transverse * (Mat3::Identity() - nn));
+  c_block = c_N_s_per_m * nn;
 }
 
 /// Elastic energy k (l - L)^2 / 2 of the same spring, J.

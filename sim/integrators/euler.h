@@ -13,7 +13,7 @@ class ExplicitEuler final : public Integrator {
   int order() const override { return 1; }
   Real stability_limit() const override { return 0; }
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
-                  Workspace& ws) const override;
+                  Workspace& ws) override;
 };
 
 /// v_{n+1} = v_n + h a(x_n, v_n),  x_{n+1} = x_n + h v_{n+1}. First order, symplectic
@@ -24,7 +24,7 @@ class SymplecticEuler final : public Integrator {
   int order() const override { return 1; }
   Real stability_limit() const override { return 2; }
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
-                  Workspace& ws) const override;
+                  Workspace& ws) override;
 };
 
 }  // namespace drape

@@ -18,9 +18,13 @@ struct StepResult {
   bool accepted = true;
   Real h_next_s = 0;          ///< step size to use next, s
   Real error_estimate = 0;    ///< method's local error estimate (0 if it has none)
+  int solver_iterations = 0;  ///< implicit methods: conjugate-gradient iterations taken
+  bool solver_converged = true;  ///< implicit methods: the solve met its tolerance
 };
 
-/// Contract: step() advances `state` by h seconds under `forces`, using only buffers in
+/// Contract: prepare() sizes what a method keeps for a model (the implicit methods'
+/// matrix and solver; allocates; step() calls it itself if it was not called for this
+/// model). step() advances `state` by h seconds under `forces`, using only buffers in
 /// `ws` (sized by Workspace::resize), so it never allocates. Pinned particles
 /// (inv_mass 0) do not move. A method may carry values from one step to the next in
 /// `ws` (leapfrog's previous acceleration); clear ws.accel_prev_valid when the state is
@@ -36,8 +40,9 @@ class Integrator {
   virtual Real stability_limit() const = 0;
   /// True when the method chooses its own steps (StepResult::h_next, rejections).
   virtual bool adaptive() const { return false; }
+  virtual void prepare(const ClothModel&) {}
   virtual StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
-                          Real h_s, Workspace& ws) const = 0;
+                          Real h_s, Workspace& ws) = 0;
 };
 
 /// Computes accelerations a = M^-1 F(x, v) into ws.accel_m_s2 (0 for pinned particles).
@@ -47,6 +52,11 @@ void compute_accelerations(const ClothModel& model, const ForceSet& forces, cons
 /// Settings some methods take.
 struct IntegratorOptions {
   Real tolerance_m = 1e-6;  ///< adaptive methods: largest local position error per step, m
+  /// implicit methods: conjugate gradients stop at |r| <= cg_tolerance |b| (dimensionless)
+  Real cg_tolerance = 1e-3;
+  int cg_max_iterations = 200;  ///< implicit methods: conjugate-gradient iteration cap
+  bool cg_ssor = true;          ///< implicit methods: SSOR preconditioner (else block Jacobi)
+  Real cg_ssor_omega = 1.6;     ///< SSOR relaxation factor, 0 < omega < 2
 };
 
 /// Makes an integrator by name; throws std::invalid_argument listing the known names.

@@ -3,7 +3,7 @@
 namespace drape {
 
 StepResult Leapfrog::step(const ClothModel& model, const ForceSet& forces, ClothState& state,
-                          Real h, Workspace& ws) const {
+                          Real h, Workspace& ws) {
   Matrix3X& x = state.x_m;
   Matrix3X& v = state.v_m_per_s;
   // the predictor needs an acceleration: take it at the current state on the first step

@@ -20,7 +20,7 @@ class Leapfrog final : public Integrator {
   int order() const override { return 2; }
   Real stability_limit() const override { return 2; }
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
-                  Real h_s, Workspace& ws) const override;
+                  Real h_s, Workspace& ws) override;
 };
 
 }  // namespace drape

@@ -6,7 +6,7 @@
 namespace drape {
 
 StepResult Merson::step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h,
-                        Workspace& ws) const {
+                        Workspace& ws) {
   const Matrix3X& x = state.x_m;
   const Matrix3X& v = state.v_m_per_s;
   Matrix3X &k1x = ws.rk[0], &k1v = ws.rk[1], &k3x = ws.rk[2], &k3v = ws.rk[3], &k4x = ws.rk[4],

@@ -25,7 +25,7 @@ class Merson final : public Integrator {
   Real stability_limit() const override { return 3.46; }
   bool adaptive() const override { return true; }
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
-                  Workspace& ws) const override;
+                  Workspace& ws) override;
 
  private:
   Real tol_;

@@ -3,6 +3,7 @@
 
 #include "sim/integrators/integrator.h"
 #include "sim/integrators/euler.h"
+#include "sim/integrators/implicit.h"
 #include "sim/integrators/leapfrog.h"
 #include "sim/integrators/merson.h"
 #include "sim/integrators/rk4.h"
@@ -16,7 +17,8 @@ void compute_accelerations(const ClothModel& model, const ForceSet& forces, cons
 }
 
 std::vector<std::string> integrator_names() {
-  return {"leapfrog", "explicit_euler", "symplectic_euler", "rk4", "merson"};
+  return {"leapfrog", "explicit_euler", "symplectic_euler", "rk4", "merson", "implicit_euler",
+          "implicit_midpoint"};
 }
 
 std::unique_ptr<Integrator> make_integrator(const std::string& name, const IntegratorOptions& options) {
@@ -25,6 +27,8 @@ std::unique_ptr<Integrator> make_integrator(const std::string& name, const Integ
   if (name == "symplectic_euler") return std::make_unique<SymplecticEuler>();
   if (name == "rk4") return std::make_unique<Rk4>();
   if (name == "merson") return std::make_unique<Merson>(options.tolerance_m);
+  if (name == "implicit_euler") return std::make_unique<ImplicitEuler>(options);
+  if (name == "implicit_midpoint") return std::make_unique<ImplicitMidpoint>(options);
   std::string known;
   for (const std::string& n : integrator_names()) known += (known.empty() ? "" : ", ") + n;
   throw std::invalid_argument("unknown integrator '" + name + "' (known: " + known + ")");

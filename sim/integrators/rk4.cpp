@@ -3,7 +3,7 @@
 namespace drape {
 
 StepResult Rk4::step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h,
-                     Workspace& ws) const {
+                     Workspace& ws) {
   const Matrix3X& x = state.x_m;
   const Matrix3X& v = state.v_m_per_s;
   // stage 1 at (x, v): slopes (v, a1)

@@ -13,7 +13,7 @@ class Rk4 final : public Integrator {
   int order() const override { return 4; }
   Real stability_limit() const override { return 2.8284271247461903; }
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
-                  Workspace& ws) const override;
+                  Workspace& ws) override;
 };
 
 }  // namespace drape

@@ -19,7 +19,9 @@ namespace {
 struct Expectation {
   int order;
   bool exact_free_fall;
-  enum { grows, bounded, decays } energy;
+  // grows: unstable; bounded: oscillates without drift; decays: slowly, under 1 %;
+  // damped: by implicit Euler's factor 1 / (1 + (omega h)^2) per step; conserved: exactly
+  enum { grows, bounded, decays, damped, conserved } energy;
 };
 const std::map<std::string, Expectation> kTable = {
     {"explicit_euler", {1, false, Expectation::grows}},
@@ -29,14 +31,26 @@ const std::map<std::string, Expectation> kTable = {
     // run here with an infinite tolerance (every step accepted) so that its formula is
     // what is measured
     {"merson", {4, true, Expectation::decays}},
+    {"implicit_euler", {1, false, Expectation::damped}},
+    {"implicit_midpoint", {2, true, Expectation::conserved}},
 };
+
+// every step accepted (Merson), every linear solve to round-off (implicit methods), so
+// that the formula is what is measured
+IntegratorOptions exact_options() {
+  IntegratorOptions o;
+  o.tolerance_m = std::numeric_limits<Real>::infinity();
+  o.cg_tolerance = 1e-13;
+  return o;
+}
 
 ClothModel oscillator(Real m, Real k, Real c) { return test::spring_pair(m, k, c, 0.1); }
 
 // x of the free particle after t_end, started 2 cm past rest at rest
-Real run(const Integrator& integ, const ClothModel& model, Real h, Real t_end, Real* energy = nullptr) {
+Real run(Integrator& integ, const ClothModel& model, Real h, Real t_end, Real* energy = nullptr) {
   ForceSet forces;
   add_spring_forces(model, forces);
+  integ.prepare(model);
   Workspace ws;
   ws.resize(2);
   ClothState s;
@@ -60,7 +74,7 @@ TEST(IntegratorMatrix, TheTableCoversEveryRegisteredMethod) {
 
 TEST(IntegratorMatrix, FreeFall) {
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
+    const auto integ = make_integrator(name, exact_options());
     ClothModel m = oscillator(0.01, 0, 0);
     m.links.clear();
     m.pinned = {0, 0};
@@ -73,6 +87,7 @@ TEST(IntegratorMatrix, FreeFall) {
     s.x_m = Matrix3X::Zero(3, 2);
     s.v_m_per_s = Matrix3X::Zero(3, 2);
     s.v_m_per_s(0, 1) = 1.5;
+    integ->prepare(m);
     for (int n = 0; n < 1000; ++n) integ->step(m, forces, s, 1e-3, ws);
     const Real t = 1.0, y_exact = -0.5 * 9.81 * t * t;
     const Real err = std::abs(s.x_m(1, 1) - y_exact);
@@ -91,7 +106,7 @@ TEST(IntegratorMatrix, ConvergenceOrderOnTheDampedOscillator) {
   const Real exact = 0.1 + 0.02 * std::exp(-zeta * omega) * (std::cos(wd) + zeta * omega / wd * std::sin(wd));
   const ClothModel model = oscillator(m, k, c);
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
+    const auto integ = make_integrator(name, exact_options());
     const int order = kTable.at(name).order;
     // steps small enough for the asymptotic regime, large enough to stay above round-off
     const Real h0 = order >= 4 ? 1e-2 : 2e-3;
@@ -105,7 +120,7 @@ TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
   const Real m = 0.01, k = 4, e0 = 0.5 * k * 0.02 * 0.02;
   const ClothModel model = oscillator(m, k, 0);
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
+    const auto integ = make_integrator(name, exact_options());
     Real e = 0;
     run(*integ, model, 5e-3, 100.0, &e);  // ~320 periods at omega h = 0.1
     switch (kTable.at(name).energy) {
@@ -114,6 +129,15 @@ TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
       // of order (omega h)^order: 0.1 for symplectic Euler, 0.01 for leapfrog
       case Expectation::bounded: EXPECT_NEAR(e / e0, 1.0, std::pow(0.1, kTable.at(name).order)) << name; break;
       case Expectation::decays: EXPECT_LT(e, e0) << name; EXPECT_GT(e, 0.99 * e0) << name; break;
+      case Expectation::damped: {
+        // after 20,000 steps nothing is left to measure; after 1,000 steps at
+        // omega h = 0.1 the energy has fallen by a factor 1.01^1000
+        run(*integ, model, 5e-3, 5.0, &e);
+        const Real expected_log = -1000 * std::log1p(0.01);
+        EXPECT_NEAR(std::log(e / e0), expected_log, 1e-6 * std::abs(expected_log)) << name;
+        break;
+      }
+      case Expectation::conserved: EXPECT_NEAR(e / e0, 1.0, 1e-9) << name; break;
     }
   }
 }
@@ -165,9 +189,17 @@ TEST(IntegratorMatrix, StabilityLimitsAtTheEdge) {
   const Real m = 0.01, k = 4, omega = 20;
   const ClothModel model = oscillator(m, k, 0);
   for (const std::string& name : integrator_names()) {
-    const auto integ = make_integrator(name, {std::numeric_limits<Real>::infinity()});
+    const auto integ = make_integrator(name, exact_options());
     const Real limit = integ->stability_limit();
     if (limit <= 0) continue;
+    if (!std::isfinite(limit)) {
+      // stable at any step: at omega h = 10 (five times past any explicit method's
+      // limit) the energy never grows
+      Real e = 0;
+      run(*integ, model, 10.0 / omega, 20.0, &e);
+      EXPECT_LE(e, (1 + 1e-9) * 0.5 * k * 0.02 * 0.02) << name;
+      continue;
+    }
     Real e_ok = 0, e_bad = 0;
     run(*integ, model, 0.5 * limit / omega, 20.0, &e_ok);
     run(*integ, model, 2.0 * limit / omega, 20.0, &e_bad);

@@ -24,7 +24,7 @@ Real run_oscillator(const ClothModel& model, Real x0, Real h, Real t_end) {
   s.x_m = Matrix3X::Zero(3, 2);
   s.x_m(0, 1) = x0;
   s.v_m_per_s = Matrix3X::Zero(3, 2);
-  const Leapfrog lf;
+  Leapfrog lf;
   const auto steps = static_cast<std::int64_t>(std::llround(t_end / h));
   for (std::int64_t n = 0; n < steps; ++n) lf.step(model, forces, s, h, ws);
   EXPECT_EQ(s.x_m.col(0), Vec3::Zero()) << "the pinned particle moved";
@@ -45,7 +45,7 @@ TEST(Leapfrog, FreeFallIsExact) {
   const Matrix3X x0 = s.x_m, v0 = s.v_m_per_s;
   Workspace ws;
   ws.resize(3);
-  const Leapfrog lf;
+  Leapfrog lf;
   const Real h = 1e-3;
   for (int n = 0; n < 1500; ++n) lf.step(model, forces, s, h, ws);
   const Real t = s.t_s;

@@ -1,0 +1,99 @@
+#include "sim/integrators/implicit.h"
+
+namespace drape {
+
+void LinearlyImplicit::prepare(const ClothModel& model) {
+  const Index n = model.num_particles;
+  system_ = SystemMatrix::for_model(model);
+  cg_.resize(n);
+  cg_.set_preconditioner(options_.cg_ssor ? Preconditioner::ssor : Preconditioner::block_jacobi,
+                         options_.cg_ssor_omega);
+  rhs_.setZero(3, n);
+  unknown_.setZero(3, n);
+  zero_v_.setZero(3, n);
+  // the blocks that couple a pinned particle to another
+  pinned_blocks_.clear();
+  const BlockCsr& a = system_.a;
+  for (Index i = 0; i < n; ++i)
+    for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s)
+      if (a.col(s) != i && (model.pinned[static_cast<std::size_t>(i)] || model.pinned[static_cast<std::size_t>(a.col(s))]))
+        pinned_blocks_.push_back(s);
+  prepared_model_ = &model;
+  prepared_particles_ = n;
+  prepared_blocks_ = a.nonzero_blocks();
+}
+
+bool LinearlyImplicit::prepared_for(const ClothModel& model) const {
+  Index links = 0;
+  for (const LinkSet& s : model.links) links += s.size();
+  return prepared_model_ == &model && prepared_particles_ == model.num_particles &&
+         system_.hinge_slots.size() == 9 * static_cast<std::size_t>(model.hinges.size()) &&
+         system_.link_slots.size() == model.links.size() && [&] {
+           Index have = 0;
+           for (const auto& s : system_.link_slots) have += static_cast<Index>(s.size() / 4);
+           return have == links;
+         }();
+}
+
+void LinearlyImplicit::assemble(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
+                                const Matrix3X& v, Real alpha, Real beta) {
+  BlockCsr& a = system_.a;
+  a.set_zero();
+  for (Index p = 0; p < model.num_particles; ++p) a.block(a.diag(p)).diagonal().setConstant(model.mass_kg[p]);
+  forces.add_jacobians(model, x, v, alpha, beta, system_);
+  // a pinned particle's unknown equals its right-hand side
+  for (Index s : pinned_blocks_) a.block(s).setZero();
+  for (Index p = 0; p < model.num_particles; ++p)
+    if (model.pinned[static_cast<std::size_t>(p)]) a.block(a.diag(p)).setIdentity();
+}
+
+void LinearlyImplicit::solve(StepResult& result) {
+  const CgResult r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, options_.cg_max_iterations);
+  result.solver_iterations = r.iterations;
+  result.solver_converged = r.converged;
+}
+
+StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, ClothState& state,
+                               Real h, Workspace& ws) {
+  if (!prepared_for(model)) prepare(model);
+  Matrix3X& x = state.x_m;
+  Matrix3X& v = state.v_m_per_s;
+  // f(x0, 0): the force without its velocity-proportional part
+  forces.compute(model, x, zero_v_, ws.force_N);
+  assemble(model, forces, x, v, h * h, h);
+  // right-hand side M v0 + h f(x0, 0); a pinned particle keeps its velocity
+  for (Index p = 0; p < model.num_particles; ++p)
+    rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)] ? Vec3(v.col(p))
+                                                            : Vec3(model.mass_kg[p] * v.col(p) + h * ws.force_N.col(p));
+  unknown_ = v;
+  StepResult result{true, h, 0};
+  solve(result);
+  v = unknown_;
+  x.noalias() += h * v;
+  state.t_s += h;
+  return result;
+}
+
+StepResult ImplicitMidpoint::step(const ClothModel& model, const ForceSet& forces, ClothState& state,
+                                  Real h, Workspace& ws) {
+  if (!prepared_for(model)) prepare(model);
+  Matrix3X& x = state.x_m;
+  Matrix3X& v = state.v_m_per_s;
+  // A at the start of the step, f(x0, 0), and (M - A) v0 = (h/2) D v0 + (h^2/4) K v0
+  forces.compute(model, x, zero_v_, ws.force_N);
+  assemble(model, forces, x, v, h * h / 4, h / 2);
+  system_.a.multiply(v, ws.v_pred_m_s);
+  for (Index p = 0; p < model.num_particles; ++p)
+    rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)]
+                      ? Vec3::Zero()
+                      : Vec3(h * ws.force_N.col(p) + 2 * (model.mass_kg[p] * v.col(p) - ws.v_pred_m_s.col(p)));
+  // warm start: the previous step's dv, kept in unknown_
+  StepResult result{true, h, 0};
+  solve(result);
+  x.noalias() += h * v + (h / 2) * unknown_;
+  v.noalias() += unknown_;
+  state.t_s += h;
+  return result;
+}
+
+}  // namespace drape

@@ -1,0 +1,82 @@
+// Linearly implicit methods: implicit Euler in Baraff & Witkin's form and the linearly
+// implicit midpoint rule, each one sparse solve per step (SEED_NOTES section 3;
+// PHYSICS_NOTES "Integrators").
+#pragma once
+
+#include <limits>
+
+#include "sim/integrators/integrator.h"
+#include "sim/linalg/pcg.h"
+#include "sim/linalg/system_matrix.h"
+
+namespace drape {
+
+/// What both methods share: the matrix A = M - alpha df/dx - beta df/dv assembled into
+/// the model's SystemMatrix (pattern built once by prepare(), values refilled each
+/// step), pinned particles' rows and columns replaced by the identity, and block-Jacobi
+/// conjugate gradients. The force Jacobians are each force's positive semidefinite
+/// form (Force::add_jacobian), so A is positive definite and CG converges.
+class LinearlyImplicit : public Integrator {
+ public:
+  explicit LinearlyImplicit(const IntegratorOptions& options) : options_(options) {}
+  Real stability_limit() const override { return std::numeric_limits<Real>::infinity(); }
+  void prepare(const ClothModel& model) override;
+
+ protected:
+  /// Fills A at (x, v); pinned rows and columns become the identity.
+  void assemble(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
+                const Matrix3X& v, Real alpha, Real beta);
+  /// Solves A unknown_ = rhs_ from the unknown_ it holds; fills the result's solver fields.
+  void solve(StepResult& result);
+
+  IntegratorOptions options_;
+  // the model prepare() saw (address and sizes): step() prepares again for another one
+  bool prepared_for(const ClothModel& model) const;
+  const ClothModel* prepared_model_ = nullptr;
+  Index prepared_particles_ = -1, prepared_blocks_ = -1;
+  SystemMatrix system_;
+  PcgSolver cg_;
+  Matrix3X rhs_, unknown_, zero_v_;   // 3 x N
+  std::vector<Index> pinned_blocks_;  // off-diagonal slots in a pinned row or column
+};
+
+/// Implicit Euler, linearised once per step at the start of the step (Baraff & Witkin
+/// 1998). With f affine in v, f(x + h v1, v1) ~ f(x, 0) + (df/dv) v1 + h (df/dx) v1, so
+/// the new velocity solves
+///   (M - h df/dv - h^2 df/dx) v1 = M v0 + h f(x0, 0),   x1 = x0 + h v1
+/// (the seed's dv form rearranged: the same equations, one force evaluation, warm start
+/// v0). First order; stable at any step on the linear oscillator, with amplitude
+/// shrinking by 1/sqrt(1 + (omega h)^2) per step: the numerical damping the seed found
+/// unacceptable.
+class ImplicitEuler final : public LinearlyImplicit {
+ public:
+  using LinearlyImplicit::LinearlyImplicit;
+  std::string name() const override { return "implicit_euler"; }
+  int order() const override { return 1; }
+  StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
+                  Workspace& ws) override;
+};
+
+/// The implicit midpoint rule, linearised once per step at the start of the step like
+/// implicit Euler. With dv = v1 - v0 the midpoint is (x0 + h v0 / 2 + h dv / 4,
+/// v0 + dv / 2); with K = df/dx and D = df/dv at x0 and f affine in v,
+///   (M - (h/2) D - (h^2/4) K) dv = h f(x0, v0) + (h^2/2) K v0 = h f(x0, 0) + 2 (M - A) v0,
+///   v1 = v0 + dv,  x1 = x0 + h (v0 + v1) / 2,
+/// where A is the matrix on the left (so K v0 comes from one product with A, not a second
+/// matrix). On linear forces it is the trapezoidal rule exactly: second order, stable at
+/// any step, and without numerical damping (|amplification| = 1 on the undamped
+/// oscillator), which is what implicit Euler lacks. The same matrix and one solve per
+/// step, as cheap as implicit Euler. Its weakness: stiff modes it cannot resolve keep
+/// ringing instead of dying out, so the fabric's own damping must take them (README,
+/// "Integrators"). (Linearising at the predicted midpoint x0 + h v0 / 2 instead fails at
+/// large steps: the prediction can cross a pinned neighbour and flip a spring.)
+class ImplicitMidpoint final : public LinearlyImplicit {
+ public:
+  using LinearlyImplicit::LinearlyImplicit;
+  std::string name() const override { return "implicit_midpoint"; }
+  int order() const override { return 2; }
+  StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
+                  Workspace& ws) override;
+};
+
+}  // namespace drape

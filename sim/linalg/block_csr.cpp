@@ -1,0 +1,64 @@
+#include "sim/linalg/block_csr.h"
+
+#include <algorithm>
+
+#include "sim/core/check.h"
+
+namespace drape {
+
+BlockCsr::BlockCsr(Index n, const std::vector<std::pair<Index, Index>>& pairs) : n_(n) {
+  // count each row's entries (diagonal plus both directions of every pair), then sort
+  // and merge the repeats row by row
+  std::vector<Index> count(static_cast<std::size_t>(n) + 1, 1);
+  for (const auto& [i, j] : pairs) {
+    DRAPE_CHECK(i >= 0 && i < n && j >= 0 && j < n);
+    ++count[static_cast<std::size_t>(i)];
+    ++count[static_cast<std::size_t>(j)];
+  }
+  std::vector<Index> start(static_cast<std::size_t>(n) + 1, 0);
+  for (Index i = 0; i < n; ++i) start[i + 1] = start[i] + count[i];
+  std::vector<Index> cols(static_cast<std::size_t>(start[n]));
+  std::vector<Index> fill(start.begin(), start.end() - 1);
+  for (Index i = 0; i < n; ++i) cols[fill[i]++] = i;
+  for (const auto& [i, j] : pairs) {
+    cols[fill[i]++] = j;
+    cols[fill[j]++] = i;
+  }
+  row_start_.assign(1, 0);
+  for (Index i = 0; i < n; ++i) {
+    auto first = cols.begin() + start[i], last = cols.begin() + start[i + 1];
+    std::sort(first, last);
+    last = std::unique(first, last);
+    for (auto it = first; it != last; ++it) {
+      if (*it == i) diag_.push_back(static_cast<Index>(col_.size()));
+      col_.push_back(*it);
+    }
+    row_start_.push_back(static_cast<Index>(col_.size()));
+  }
+  val_.assign(9 * col_.size(), 0);
+}
+
+Index BlockCsr::find(Index i, Index j) const {
+  const auto first = col_.begin() + row_start_[i], last = col_.begin() + row_start_[i + 1];
+  const auto it = std::lower_bound(first, last, j);
+  return (it != last && *it == j) ? static_cast<Index>(it - col_.begin()) : -1;
+}
+
+void BlockCsr::set_zero() { std::fill(val_.begin(), val_.end(), Real(0)); }
+
+void BlockCsr::multiply(const Matrix3X& x, Matrix3X& y) const {
+  for (Index i = 0; i < n_; ++i) {
+    Vec3 sum = Vec3::Zero();
+    for (Index s = row_start_[i]; s < row_start_[i + 1]; ++s) sum.noalias() += block(s) * x.col(col_[s]);
+    y.col(i) = sum;
+  }
+}
+
+Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> BlockCsr::to_dense() const {
+  Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> d = Eigen::MatrixXd::Zero(3 * n_, 3 * n_);
+  for (Index i = 0; i < n_; ++i)
+    for (Index s = row_start_[i]; s < row_start_[i + 1]; ++s) d.block<3, 3>(3 * i, 3 * col_[s]) = block(s);
+  return d;
+}
+
+}  // namespace drape

@@ -1,0 +1,51 @@
+// BlockCsr: a sparse matrix of 3 x 3 blocks in compressed sparse row form, with its
+// pattern fixed once and its values refilled without allocation (the matrix of the
+// implicit integrators, SEED_NOTES section 3).
+#pragma once
+
+#include <utility>
+#include <vector>
+
+#include "sim/core/types.h"
+
+namespace drape {
+
+/// An n x n matrix of 3 x 3 blocks. Block row i holds blocks row_start[i] ..
+/// row_start[i+1]-1 with block columns col[...] in increasing order; block s's values
+/// are val[9s .. 9s+8], column-major. Every diagonal block exists (diag[i] is its slot).
+class BlockCsr {
+ public:
+  /// Builds the pattern of an n x n block matrix with the diagonal and both (i, j) and
+  /// (j, i) for every pair; repeats are merged. Values start at zero.
+  BlockCsr(Index n, const std::vector<std::pair<Index, Index>>& pairs);
+  BlockCsr() = default;
+
+  Index rows() const { return n_; }
+  Index nonzero_blocks() const { return static_cast<Index>(col_.size()); }
+  /// Slot of block (i, j), or -1 when the pattern lacks it (binary search in row i).
+  Index find(Index i, Index j) const;
+  Index diag(Index i) const { return diag_[static_cast<std::size_t>(i)]; }
+  Index row_start(Index i) const { return row_start_[static_cast<std::size_t>(i)]; }
+  Index col(Index slot) const { return col_[static_cast<std::size_t>(slot)]; }
+
+  Eigen::Map<Mat3> block(Index slot) { return Eigen::Map<Mat3>(val_.data() + 9 * slot); }
+  Eigen::Map<const Mat3> block(Index slot) const {
+    return Eigen::Map<const Mat3>(val_.data() + 9 * slot);
+  }
+  void set_zero();
+
+  /// y = A x; x and y are 3 x n and must not alias.
+  void multiply(const Matrix3X& x, Matrix3X& y) const;
+
+  /// The same matrix as a dense 3n x 3n one, for tests.
+  Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> to_dense() const;
+
+ private:
+  Index n_ = 0;
+  std::vector<Index> row_start_;  // #n+1
+  std::vector<Index> col_;        // #blocks
+  std::vector<Index> diag_;       // #n
+  std::vector<Real> val_;         // #9 blocks
+};
+
+}  // namespace drape

@@ -1,0 +1,35 @@
+#include "sim/linalg/system_matrix.h"
+
+namespace drape {
+
+SystemMatrix SystemMatrix::for_model(const ClothModel& model) {
+  std::vector<std::pair<Index, Index>> pairs;
+  for (const LinkSet& s : model.links)
+    for (Index k = 0; k < s.size(); ++k) pairs.emplace_back(s.i[k], s.j[k]);
+  const HingeSet& h = model.hinges;
+  for (Index k = 0; k < h.size(); ++k) {
+    pairs.emplace_back(h.a[k], h.m[k]);
+    pairs.emplace_back(h.m[k], h.b[k]);
+    pairs.emplace_back(h.a[k], h.b[k]);
+  }
+  SystemMatrix out;
+  out.a = BlockCsr(model.num_particles, pairs);
+  for (const LinkSet& s : model.links) {
+    std::vector<Index> slots;
+    slots.reserve(4 * static_cast<std::size_t>(s.size()));
+    for (Index k = 0; k < s.size(); ++k) {
+      const Index i = s.i[k], j = s.j[k];
+      slots.insert(slots.end(), {out.a.find(i, i), out.a.find(i, j), out.a.find(j, i), out.a.find(j, j)});
+    }
+    out.link_slots.push_back(std::move(slots));
+  }
+  out.hinge_slots.reserve(9 * static_cast<std::size_t>(h.size()));
+  for (Index k = 0; k < h.size(); ++k) {
+    const Index p[3] = {h.a[k], h.m[k], h.b[k]};
+    for (Index r = 0; r < 3; ++r)
+      for (Index c = 0; c < 3; ++c) out.hinge_slots.push_back(out.a.find(p[r], p[c]));
+  }
+  return out;
+}
+
+}  // namespace drape

@@ -1,0 +1,33 @@
+// SystemMatrix: the block matrix of an implicit step, laid out once for a model, with
+// the slots each link and hinge writes precomputed so a refill needs no search.
+#pragma once
+
+#include <vector>
+
+#include "sim/core/cloth_model.h"
+#include "sim/linalg/block_csr.h"
+
+namespace drape {
+
+/// The pattern holds the diagonal, every link (i, j) and every hinge's three pairs
+/// (a, m), (m, b), (a, b).
+struct SystemMatrix {
+  BlockCsr a;
+  /// Per model.links entry, 4 slots per link k: (i,i), (i,j), (j,i), (j,j).
+  std::vector<std::vector<Index>> link_slots;
+  /// 9 slots per hinge: block (p, q) for p, q in (a, m, b), at 9k + 3p + q.
+  std::vector<Index> hinge_slots;
+
+  static SystemMatrix for_model(const ClothModel& model);
+
+  /// Adds the block pattern of a two-particle interaction: +b at (i,i) and (j,j), -b at
+  /// (i,j) and (j,i), with slots as in link_slots.
+  void add_pair(const Index* slots, const Mat3& b) {
+    a.block(slots[0]) += b;
+    a.block(slots[1]) -= b;
+    a.block(slots[2]) -= b;
+    a.block(slots[3]) += b;
+  }
+};
+
+}  // namespace drape

@@ -1,0 +1,266 @@
+// The implicit methods' linear algebra: the block CSR matrix, conjugate gradients, and
+// every force's Jacobian against finite differences of its force.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <random>
+
+#include "sim/build/cloth_builder.h"
+#include "sim/forces/air_drag.h"
+#include "sim/forces/bend_force.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/repulsion.h"
+#include "sim/forces/spring_force.h"
+#include "sim/linalg/pcg.h"
+#include "sim/linalg/system_matrix.h"
+#include "sim/simulator.h"
+
+namespace drape {
+namespace {
+
+using Dense = Eigen::MatrixXd;
+
+ClothModel sheet(Index nu, Index nv, Real size_m = 0.5, Real damping_N_s_per_m = 0) {
+  SheetSpec s;
+  s.fabric.damping_N_s_per_m = damping_N_s_per_m;
+  s.count_u = nu;
+  s.count_v = nv;
+  s.width_m = s.height_m = size_m;
+  ClothBuilder b;
+  b.add_sheet(s);
+  return b.finalize();
+}
+
+// -df/dx (or -df/dv) of `forces` at (x, v) by central differences, 3N x 3N
+Dense fd_jacobian(const ClothModel& m, const ForceSet& forces, const Matrix3X& x, const Matrix3X& v,
+                  bool wrt_v, Real eps) {
+  const Index n = m.num_particles;
+  Dense out(3 * n, 3 * n);
+  Matrix3X f_plus(3, n), f_minus(3, n);
+  for (Index c = 0; c < 3 * n; ++c) {
+    Matrix3X xp = x, xm = x, vp = v, vm = v;
+    (wrt_v ? vp : xp)(c % 3, c / 3) += eps;
+    (wrt_v ? vm : xm)(c % 3, c / 3) -= eps;
+    forces.compute(m, xp, vp, f_plus);
+    forces.compute(m, xm, vm, f_minus);
+    f_plus -= f_minus;
+    out.col(c) = -Eigen::Map<const VectorX>(f_plus.data(), 3 * n) / (2 * eps);
+  }
+  return out;
+}
+
+Dense assembled(const ClothModel& m, const ForceSet& forces, const Matrix3X& x, const Matrix3X& v,
+                Real alpha, Real beta) {
+  SystemMatrix sys = SystemMatrix::for_model(m);
+  forces.add_jacobians(m, x, v, alpha, beta, sys);
+  return sys.a.to_dense();
+}
+
+Real min_eigenvalue(const Dense& a) {
+  return Eigen::SelfAdjointEigenSolver<Dense>(0.5 * (a + a.transpose())).eigenvalues().minCoeff();
+}
+
+TEST(BlockCsr, PatternOfThe12NeighbourSheetAndProductAgainstDense) {
+  const ClothModel m = sheet(5, 5);
+  const SystemMatrix sys = SystemMatrix::for_model(m);
+  // the middle particle (2, 2) meets its 8 ring neighbours, 4 bend neighbours and itself
+  EXPECT_EQ(sys.a.row_start(13) - sys.a.row_start(12), 13);
+  // the corner (0, 0): itself, 3 ring neighbours, 2 bend neighbours
+  EXPECT_EQ(sys.a.row_start(1) - sys.a.row_start(0), 6);
+  EXPECT_EQ(sys.a.find(0, 2), sys.a.row_start(0) + 2);  // columns 0, 1, 2, 5, 6, 10
+  EXPECT_EQ(sys.a.find(0, 3), -1);
+  BlockCsr a = sys.a;
+  std::mt19937 rng(7);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  for (Index s = 0; s < a.nonzero_blocks(); ++s)
+    for (int e = 0; e < 9; ++e) a.block(s).data()[e] = u(rng);
+  Matrix3X x(3, m.num_particles), y(3, m.num_particles);
+  for (Index c = 0; c < x.size(); ++c) x.data()[c] = u(rng);
+  a.multiply(x, y);
+  const VectorX expect = a.to_dense() * Eigen::Map<const VectorX>(x.data(), x.size());
+  EXPECT_LT((Eigen::Map<const VectorX>(y.data(), y.size()) - expect).norm(), 1e-12 * expect.norm());
+}
+
+TEST(BlockCsr, RejectsOutOfRangePairsByAbort) {
+  EXPECT_DEATH(BlockCsr(3, {{0, 3}}), "DRAPE_CHECK");
+}
+
+TEST(Jacobians, SpringsAndHingesOfAStretchedFlatSheetMatchFiniteDifferences) {
+  // stretched 1 % in its plane and turned: the springs' transverse terms are positive
+  // (exact), the threads straight (the hinge form is exact there)
+  const ClothModel m = sheet(5, 4, 0.5, 0.02);
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  const Eigen::Matrix3d r = rotation_from_degrees(Vec3(20, -35, 10));
+  const Matrix3X x = r * (1.01 * m.rest_position_m);
+  const Matrix3X v = Matrix3X::Zero(3, m.num_particles);
+  const Dense exact = assembled(m, forces, x, v, 1, 0);
+  const Dense fd = fd_jacobian(m, forces, x, v, false, 1e-7);
+  EXPECT_LT((exact - fd).norm(), 1e-6 * fd.norm());
+  // the dashpots: df/dv
+  const Dense exact_v = assembled(m, forces, x, v, 0, 1);
+  const Dense fd_v = fd_jacobian(m, forces, x, v, true, 1e-6);
+  EXPECT_LT((exact_v - fd_v).norm(), 1e-6 * fd_v.norm());
+  EXPECT_GT(fd_v.norm(), 0);
+}
+
+TEST(Jacobians, ABentHingeIsApproximatedToOrderThetaAndNeverIndefinite) {
+  ClothModel m = sheet(3, 2, 0.1);
+  m.links.clear();  // hinges only: the thread along the weft of each row
+  ForceSet forces;
+  forces.add(std::make_unique<BendForce>());
+  ASSERT_GT(m.hinges.size(), 0);
+  Real previous_error = 1;
+  for (Real theta_deg : {20.0, 10.0, 5.0}) {
+    // fold the sheet about the middle column by theta
+    Matrix3X x = m.rest_position_m;
+    const Real t = theta_deg * M_PI / 180;
+    for (Index p = 0; p < m.num_particles; ++p)
+      if (x(0, p) > 1e-9) x.col(p) = Vec3(x(0, p) * std::cos(t), x(1, p), x(0, p) * std::sin(t));
+    const Matrix3X v = Matrix3X::Zero(3, m.num_particles);
+    const Dense approx = assembled(m, forces, x, v, 1, 0);
+    const Dense fd = fd_jacobian(m, forces, x, v, false, 1e-7);
+    const Real error = (approx - fd).norm() / fd.norm();
+    EXPECT_LT(error, 1.5 * t) << theta_deg << " degrees";
+    EXPECT_LT(error, previous_error);
+    previous_error = error;
+    EXPECT_GT(min_eigenvalue(approx), -1e-9 * approx.norm());
+    EXPECT_LT(min_eigenvalue(fd), -1e-6 * fd.norm()) << "the exact Hessian is indefinite here";
+  }
+}
+
+TEST(Jacobians, CompressedSpringsAreClampedToPositiveSemidefinite) {
+  const ClothModel m = sheet(4, 4);
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  const Matrix3X x = 0.9 * m.rest_position_m;  // every link 10 % short
+  const Matrix3X v = Matrix3X::Zero(3, m.num_particles);
+  const Dense fd = fd_jacobian(m, forces, x, v, false, 1e-7);
+  const Dense clamped = assembled(m, forces, x, v, 1, 0);
+  EXPECT_LT(min_eigenvalue(fd), -1e-3 * fd.norm()) << "compression makes the exact Jacobian indefinite";
+  EXPECT_GT(min_eigenvalue(clamped), -1e-9 * clamped.norm());
+  // along the links the clamped form keeps the axial stiffness: an in-plane uniform
+  // scaling (every link's own direction) sees the same force change
+  const VectorX dir = Eigen::Map<const VectorX>(m.rest_position_m.data(), 3 * m.num_particles);
+  EXPECT_LT((clamped * dir - fd * dir).norm(), 1e-6 * (fd * dir).norm());
+}
+
+TEST(Jacobians, AirDragRepulsionAndGravity) {
+  ClothModel m = sheet(4, 4, 0.03);  // 1 cm spacing
+  const Matrix3X v = Matrix3X::Random(3, m.num_particles);
+  {
+    ForceSet forces;
+    forces.add(std::make_unique<AirDragForce>(0.7));
+    forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+    const Dense exact = assembled(m, forces, m.rest_position_m, v, 0, 1);
+    EXPECT_LT((exact - fd_jacobian(m, forces, m.rest_position_m, v, true, 1e-6)).norm(), 1e-9);
+    EXPECT_EQ(assembled(m, forces, m.rest_position_m, v, 1, 0).norm(), 0);  // no df/dx
+  }
+  // repulsion: particles (0,0) and (3,3) brought within 5 mm; their diagonal blocks get
+  // k n n^T, the (i, j) coupling is left out of the pattern
+  Matrix3X x = m.rest_position_m;
+  x.col(15) = x.col(0) + Vec3(0.003, 0.004, 0);
+  ForceSet forces;
+  forces.add(std::make_unique<RepulsionForce>(m, 0.006, 50.0));
+  const Dense j = assembled(m, forces, x, v, 1, 0);
+  const Vec3 n(0.6, 0.8, 0);
+  EXPECT_LT((j.block<3, 3>(0, 0) - 50.0 * n * n.transpose()).norm(), 1e-12);
+  EXPECT_LT((j.block<3, 3>(45, 45) - 50.0 * n * n.transpose()).norm(), 1e-12);
+  EXPECT_NEAR(j.norm(), std::sqrt(2.0) * 50.0, 1e-9);  // nothing else: |n n^T| = 1
+}
+
+// the implicit-Euler matrix of a sheet in a random bent state, h = 1/240 s
+SystemMatrix implicit_matrix(const ClothModel& m, Real h, unsigned seed) {
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<AirDragForce>(0.3));
+  std::mt19937 rng(seed);
+  std::normal_distribution<Real> noise(0, 0.002);
+  Matrix3X x = m.rest_position_m;
+  for (Index c = 0; c < x.size(); ++c) x.data()[c] += noise(rng);
+  SystemMatrix sys = SystemMatrix::for_model(m);
+  for (Index p = 0; p < m.num_particles; ++p) sys.a.block(sys.a.diag(p)).diagonal().setConstant(m.mass_kg[p]);
+  forces.add_jacobians(m, x, Matrix3X::Zero(3, m.num_particles), h * h, h, sys);
+  return sys;
+}
+
+TEST(Pcg, AgreesWithADenseSolveOnSmallSystems) {
+  for (unsigned seed : {1u, 2u, 3u, 4u}) {
+    const ClothModel m = sheet(6, 5);
+    const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, seed);
+    const Dense a = sys.a.to_dense();
+    const Matrix3X b = Matrix3X::Random(3, m.num_particles);
+    const VectorX expect = a.llt().solve(Eigen::Map<const VectorX>(b.data(), b.size()));
+    PcgSolver cg;
+    cg.resize(m.num_particles);
+    // block Jacobi, SSOR as Gauss-Seidel and over-relaxed
+    const Real omega[] = {1.0, 1.0, 1.6, 1.9};
+    cg.set_preconditioner(seed == 1 ? Preconditioner::block_jacobi : Preconditioner::ssor, omega[seed - 1]);
+    Matrix3X x = Matrix3X::Zero(3, m.num_particles);
+    const CgResult r = cg.solve(sys.a, b, x, 1e-12, 1000);
+    EXPECT_TRUE(r.converged);
+    EXPECT_LE(r.iterations, 3 * m.num_particles);  // CG's exact-arithmetic bound
+    EXPECT_LT((Eigen::Map<const VectorX>(x.data(), x.size()) - expect).norm(), 1e-9 * expect.norm());
+  }
+}
+
+TEST(Pcg, ReportsTheTrueResidualOnARandomRightHandSide) {
+  const ClothModel m = sheet(30, 30, 0.3);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 11);
+  PcgSolver cg;
+  cg.resize(m.num_particles);
+  const Matrix3X b = Matrix3X::Random(3, m.num_particles);
+  Matrix3X x = Matrix3X::Zero(3, m.num_particles);
+  const CgResult r = cg.solve(sys.a, b, x, 1e-6, 3000);
+  EXPECT_TRUE(r.converged) << r.iterations << " iterations, residual " << r.relative_residual;
+  Matrix3X ax(3, m.num_particles);
+  sys.a.multiply(x, ax);
+  EXPECT_NEAR((b - ax).norm() / b.norm(), r.relative_residual, 1e-9);
+  EXPECT_LE(r.relative_residual, 1e-6);
+}
+
+TEST(Pcg, ConvergesOnA100By100ClothWithinTheCap) {
+  // implicit Euler at 1/240 s on a 100 x 100 sheet (1 cm spacing) hanging from two
+  // corners, the first 0.1 s of its fall (the hardest solves: a wave crosses the sheet):
+  // every step's solve meets the default tolerance within the default cap
+  SheetSpec s;
+  s.count_u = s.count_v = 100;
+  s.width_m = s.height_m = 0.99;
+  s.fabric.damping_N_s_per_m = 0.01;
+  s.pins = {{0, 99}, {99, 99}};
+  ClothBuilder b;
+  b.add_sheet(s);
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  const IntegratorOptions o;  // the defaults: SSOR, 1e-3, at most 200 iterations
+  Simulator sim(std::move(m), std::move(forces), {}, make_integrator("implicit_euler", o), 1.0 / 240,
+                DivergenceLimits{});
+  sim.advance(24);
+  const FrameMetrics f = sim.measure_and_check();
+  EXPECT_EQ(f.solver_unconverged, 0);
+  EXPECT_LE(f.solver_iterations_max, o.cg_max_iterations);
+  EXPECT_GT(f.solver_iterations, 0);
+  std::printf("100 x 100 sheet, h = 1/240 s: %.1f CG iterations per step (most %d)\n",
+              double(f.solver_iterations) / 24, f.solver_iterations_max);
+}
+
+TEST(Pcg, ZeroRightHandSideAndTheIterationCap) {
+  const ClothModel m = sheet(10, 10);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 24, 5);
+  PcgSolver cg;
+  cg.resize(m.num_particles);
+  Matrix3X x = Matrix3X::Ones(3, m.num_particles);
+  CgResult r = cg.solve(sys.a, Matrix3X::Zero(3, m.num_particles), x, 1e-8, 100);
+  EXPECT_TRUE(r.converged);
+  EXPECT_EQ(x.norm(), 0);
+  x.setZero();
+  r = cg.solve(sys.a, Matrix3X::Ones(3, m.num_particles), x, 1e-14, 2);
+  EXPECT_FALSE(r.converged);
+  EXPECT_EQ(r.iterations, 2);
+  EXPECT_GT(r.relative_residual, 1e-14);
+}
+
+}  // namespace
+}  // namespace drape
