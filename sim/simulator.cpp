@@ -1,6 +1,7 @@
 #include "sim/simulator.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cstdio>
 
 #include "sim/constraints/strain_limit.h"
@@ -23,6 +24,9 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
   // the method's stability interval over the links' highest rate
   const Real rate = stiffness_rate_bound(model_);
   h_stable_ = rate > 0 ? integrator_->stability_limit() / rate : std::numeric_limits<Real>::infinity();
+  // what a divergence message offers: this method's bound, or for a method stable at any
+  // step on linear links (whose once-linearised step a nonlinearity broke) leapfrog's
+  h_safe_ = std::isfinite(h_stable_) ? h_stable_ : (rate > 0 ? 2 / rate : h_stable_);
   state_.t_s = 0;
   state_.x_m = model_.rest_position_m;
   state_.v_m_per_s.setZero(3, model_.num_particles);
@@ -52,7 +56,7 @@ void Simulator::after_step(const StepResult& r) {
   if (!colliders_.empty()) contacts_ = resolve_contacts();
   if (!all_finite(state_))
     throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
-                          h_stable_);
+                          h_safe_);
 }
 
 void Simulator::advance(std::int64_t steps) {
@@ -75,7 +79,7 @@ void Simulator::advance_to(Real t_end) {
       ++rejected_;
       h_next_ = r.h_next_s;
       if (!(h_next_ > 1e-14))
-        throw DivergenceError("the adaptive step shrank below 1e-14 s", steps_, state_.t_s, h, h_stable_);
+        throw DivergenceError("the adaptive step shrank below 1e-14 s", steps_, state_.t_s, h, h_safe_);
       continue;
     }
     // a step shortened to land on the frame does not set the next one
@@ -119,13 +123,13 @@ FrameMetrics Simulator::measure_and_check() {
   if (m.stretch.max_pct > 100 * limits_.max_strain) {
     std::snprintf(what, sizeof what, "a stretch link is strained %.3g %% (limit %.3g %%)",
                   m.stretch.max_pct, 100 * limits_.max_strain);
-    throw DivergenceError(what, steps_, state_.t_s, h_, h_stable_);
+    throw DivergenceError(what, steps_, state_.t_s, h_, h_safe_);
   }
   const Real growth = m.kinetic_J + m.potential_J - energy0_J_;
   if (growth > limits_.max_energy_growth_J) {
     std::snprintf(what, sizeof what, "total energy grew by %.3g J (limit %.3g J)", growth,
                   limits_.max_energy_growth_J);
-    throw DivergenceError(what, steps_, state_.t_s, h_, h_stable_);
+    throw DivergenceError(what, steps_, state_.t_s, h_, h_safe_);
   }
   return m;
 }

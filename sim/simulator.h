@@ -94,6 +94,7 @@ class Simulator {
   std::unique_ptr<Integrator> integrator_;
   Real h_;
   Real h_stable_;
+  Real h_safe_;  // the stable step a divergence message names
   DivergenceLimits limits_;
   ClothState state_;
   Workspace ws_;

@@ -96,4 +96,45 @@ StepResult ImplicitMidpoint::step(const ClothModel& model, const ForceSet& force
   return result;
 }
 
+void Bdf2::prepare(const ClothModel& model) {
+  LinearlyImplicit::prepare(model);
+  x_prev_.setZero(3, model.num_particles);
+  v_prev_.setZero(3, model.num_particles);
+  h_prev_ = 0;
+}
+
+StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h,
+                      Workspace& ws) {
+  if (!prepared_for(model)) prepare(model);
+  Matrix3X& x = state.x_m;
+  Matrix3X& v = state.v_m_per_s;
+  // x^, v^ and b: BDF2 with a history at this step, else implicit Euler
+  const bool history = ws.accel_prev_valid && h_prev_ == h;
+  const Real b = history ? 2 * h / 3 : h;
+  if (history) {
+    ws.x_stage_m = (4 * x - x_prev_) / 3;
+    ws.v_stage_m_s = (4 * v - v_prev_) / 3;
+  } else {
+    ws.x_stage_m = x;
+    ws.v_stage_m_s = v;
+  }
+  x_prev_ = x;
+  v_prev_ = v;
+  h_prev_ = h;
+  ws.accel_prev_valid = true;
+  forces.compute(model, ws.x_stage_m, zero_v_, ws.force_N);
+  assemble(model, forces, ws.x_stage_m, v, b * b, b);
+  for (Index p = 0; p < model.num_particles; ++p)
+    rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)]
+                      ? Vec3(v.col(p))
+                      : Vec3(model.mass_kg[p] * ws.v_stage_m_s.col(p) + b * ws.force_N.col(p));
+  unknown_ = v;
+  StepResult result{true, h, 0};
+  solve(result);
+  v = unknown_;
+  x = ws.x_stage_m + b * v;
+  state.t_s += h;
+  return result;
+}
+
 }  // namespace drape

@@ -79,4 +79,29 @@ class ImplicitMidpoint final : public LinearlyImplicit {
                   Workspace& ws) override;
 };
 
+/// The second-order backward differentiation formula (BDF2), linearised once per step at
+/// the extrapolated state x^ = (4 x_n - x_{n-1}) / 3, v^ = (4 v_n - v_{n-1}) / 3:
+///   x_{n+1} = x^ + b v_{n+1},  M v_{n+1} = M v^ + b f(x_{n+1}, v_{n+1}),  b = 2h/3,
+///   (M - b df/dv - b^2 df/dx) v_{n+1} = M v^ + b f(x^, 0)
+/// (the implicit-Euler system with b for h). The first step, a step after a change of h,
+/// and a step after the state was replaced (ws.accel_prev_valid cleared) are implicit
+/// Euler. Second order, stable at any step on the linear oscillator, and L-stable: modes
+/// far beyond the step's resolution are damped as by implicit Euler, while resolved
+/// motion loses only O((omega h)^4) of its amplitude per step instead of implicit Euler's
+/// O((omega h)^2) (Choi & Ko 2002 used it for that reason). The same matrix and one
+/// solve per step; two more 3 x N arrays of history.
+class Bdf2 final : public LinearlyImplicit {
+ public:
+  using LinearlyImplicit::LinearlyImplicit;
+  std::string name() const override { return "bdf2"; }
+  int order() const override { return 2; }
+  void prepare(const ClothModel& model) override;
+  StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
+                  Workspace& ws) override;
+
+ private:
+  Matrix3X x_prev_, v_prev_;  // 3 x N, the state one step back
+  Real h_prev_ = 0;           // the step that led from it (0: no history)
+};
+
 }  // namespace drape

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <complex>
 #include <limits>
 #include <map>
 
@@ -18,21 +19,25 @@ namespace {
 // which method must pass what: order, exact free fall, energy behaviour
 struct Expectation {
   int order;
-  bool exact_free_fall;
+  // exact: to round-off; first_order: off by g h t / 2; bdf2: its implicit-Euler first
+  // step's error g h^2 / 2, grown to 3 g h^2 / 4 by the recurrence and then kept
+  enum { exact, first_order, bdf2_start } free_fall;
   // grows: unstable; bounded: oscillates without drift; decays: slowly, under 1 %;
-  // damped: by implicit Euler's factor 1 / (1 + (omega h)^2) per step; conserved: exactly
-  enum { grows, bounded, decays, damped, conserved } energy;
+  // damped: by implicit Euler's factor 1 / (1 + (omega h)^2) per step; conserved: exactly;
+  // bdf2_root: by |zeta|^2 per step, zeta BDF2's principal root
+  enum { grows, bounded, decays, damped, conserved, bdf2_root } energy;
 };
 const std::map<std::string, Expectation> kTable = {
-    {"explicit_euler", {1, false, Expectation::grows}},
-    {"symplectic_euler", {1, false, Expectation::bounded}},
-    {"leapfrog", {2, true, Expectation::bounded}},
-    {"rk4", {4, true, Expectation::decays}},
+    {"explicit_euler", {1, Expectation::first_order, Expectation::grows}},
+    {"symplectic_euler", {1, Expectation::first_order, Expectation::bounded}},
+    {"leapfrog", {2, Expectation::exact, Expectation::bounded}},
+    {"rk4", {4, Expectation::exact, Expectation::decays}},
     // run here with an infinite tolerance (every step accepted) so that its formula is
     // what is measured
-    {"merson", {4, true, Expectation::decays}},
-    {"implicit_euler", {1, false, Expectation::damped}},
-    {"implicit_midpoint", {2, true, Expectation::conserved}},
+    {"merson", {4, Expectation::exact, Expectation::decays}},
+    {"implicit_euler", {1, Expectation::first_order, Expectation::damped}},
+    {"implicit_midpoint", {2, Expectation::exact, Expectation::conserved}},
+    {"bdf2", {2, Expectation::bdf2_start, Expectation::bdf2_root}},
 };
 
 // every step accepted (Merson), every linear solve to round-off (implicit methods), so
@@ -91,10 +96,11 @@ TEST(IntegratorMatrix, FreeFall) {
     for (int n = 0; n < 1000; ++n) integ->step(m, forces, s, 1e-3, ws);
     const Real t = 1.0, y_exact = -0.5 * 9.81 * t * t;
     const Real err = std::abs(s.x_m(1, 1) - y_exact);
-    if (kTable.at(name).exact_free_fall)
-      EXPECT_LT(err, 1e-10) << name;
-    else
-      EXPECT_NEAR(err, 0.5 * 9.81 * 1e-3 * t, 1e-6) << name;  // first order: g h t / 2
+    switch (kTable.at(name).free_fall) {
+      case Expectation::exact: EXPECT_LT(err, 1e-10) << name; break;
+      case Expectation::first_order: EXPECT_NEAR(err, 0.5 * 9.81 * 1e-3 * t, 1e-6) << name; break;
+      case Expectation::bdf2_start: EXPECT_NEAR(err, 0.75 * 9.81 * 1e-6, 1e-10) << name; break;
+    }
     EXPECT_NEAR(s.x_m(0, 1), 1.5 * t, 1e-10) << name;
   }
 }
@@ -138,6 +144,18 @@ TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
         break;
       }
       case Expectation::conserved: EXPECT_NEAR(e / e0, 1.0, 1e-9) << name; break;
+      case Expectation::bdf2_root: {
+        // on x' = i omega x: (3/2 - z) zeta^2 - 2 zeta + 1/2 = 0, z = i omega h; the
+        // principal root zeta = (2 + sqrt(1 + 2z)) / (3 - 2z)
+        const std::complex<Real> z(0, 0.1);
+        const Real zeta = std::abs((2.0 + std::sqrt(1.0 + 2.0 * z)) / (3.0 - 2.0 * z));
+        const Real expected_log = 2 * 20000 * std::log(zeta);
+        EXPECT_NEAR(std::log(e / e0), expected_log, 0.05 * std::abs(expected_log)) << name;
+        // 320 periods at 63 steps each: BDF2 keeps 37 % of the energy, implicit Euler
+        // exp(-199) of it
+        EXPECT_GT(e, 0.3 * e0) << name;
+        break;
+      }
     }
   }
 }
