@@ -18,7 +18,7 @@ struct Workspace {
   Matrix3X v_stage_m_s;    ///< 3 x N velocities of a Runge-Kutta stage
   Matrix3X sum_dx_m;       ///< 3 x N weighted sum of the stages' position slopes
   Matrix3X sum_dv_m_s;     ///< 3 x N weighted sum of the stages' velocity slopes
-  std::array<Matrix3X, 8> rk;  ///< 3 x N stage slopes of embedded Runge-Kutta methods
+  std::array<Matrix3X, 10> rk;  ///< 3 x N stage slopes of embedded Runge-Kutta methods
   std::vector<std::uint8_t> in_contact;  ///< #N 1 where a particle touched a collider this step
   bool accel_prev_valid = false;
 

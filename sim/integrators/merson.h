@@ -31,4 +31,56 @@ class Merson final : public Integrator {
   Real tol_;
 };
 
+/// Fills ws.rk[0..9] with Merson's stages k1..k5 (position part, velocity part) at
+/// `state` for step h. Five force evaluations.
+void merson_stages(const ClothModel& model, const ForceSet& forces, const ClothState& state, Real h,
+                   Workspace& ws);
+
+/// Merson's method with stability control (E. A. Novikov's approach, PHYSICS_NOTES
+/// "Integrators"). Each step also estimates v = h rho(J), the step times the largest
+/// rate of the problem, from the stages it has anyway: k3 - k2 ~ (hJ)^2 k1 / 18, so
+/// v = sqrt(18 |k3 - k2| / |k1|) (no extra force evaluation). The next step is Merson's
+/// accuracy choice, capped so that v stays under 0.9 x 3.46 (Merson's stability
+/// interval). When that cap, not accuracy, has set the step three times in a row, it
+/// switches to a first-order formula y + sum c_i k_i from the same five stages whose
+/// stability polynomial is the damped Chebyshev polynomial T5(w0 + w1 z) / T5(w0)
+/// (real stability interval about 48 instead of 3.5), kept while its own error estimate
+/// (1/2 - a2) h^2 y'' ~ 3 (1/2 - a2) (k2 - k1) is under the tolerance, with steps capped at
+/// 0.9 x 48 / rho. It
+/// widens the stable interval on the negative real axis only: stiff modes that are
+/// damped gain, undamped stiff springs (eigenvalues near the imaginary axis) do not,
+/// and there the first-order formula's error check sends it back to Merson.
+class MersonStiff final : public Integrator {
+ public:
+  /// damping: the Chebyshev polynomial's damping parameter (w0 = 1 + damping / 25).
+  explicit MersonStiff(Real tolerance_m, Real damping = 0.05);
+  std::string name() const override { return "merson_stiff"; }
+  int order() const override { return 4; }
+  Real stability_limit() const override { return 3.46; }
+  bool adaptive() const override { return true; }
+  StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
+                  Workspace& ws) override;
+
+  /// The real stability interval of the first-order formula (|R(-x)| <= 1 for x below).
+  Real chebyshev_interval() const { return cheb_interval_; }
+  /// The coefficients c_1..c_5 of the first-order formula.
+  const Eigen::Matrix<Real, 5, 1>& chebyshev_weights() const { return cheb_; }
+  /// v = h rho(J) estimated in the last step.
+  Real last_stiffness_estimate() const { return last_stiffness_; }
+  std::int64_t merson_steps() const { return merson_steps_; }
+  std::int64_t chebyshev_steps() const { return cheb_steps_; }
+
+ private:
+  static constexpr Real kSafety = 0.9;
+  static constexpr int kSwitchAfter = 3;
+  Real tol_;
+  Eigen::Matrix<Real, 5, 1> cheb_;
+  Real cheb_interval_ = 0;
+  Real cheb_a2_ = 0;  // the z^2 coefficient of its stability polynomial
+  bool chebyshev_ = false;
+  int stability_bound_steps_ = 0;
+  Real last_stiffness_ = 0;
+  std::int64_t merson_steps_ = 0, cheb_steps_ = 0;
+};
+
 }  // namespace drape

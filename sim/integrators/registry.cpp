@@ -18,7 +18,7 @@ void compute_accelerations(const ClothModel& model, const ForceSet& forces, cons
 
 std::vector<std::string> integrator_names() {
   return {"leapfrog", "explicit_euler", "symplectic_euler", "rk4", "merson", "implicit_euler",
-          "implicit_midpoint", "bdf2"};
+          "implicit_midpoint", "bdf2", "merson_stiff"};
 }
 
 std::unique_ptr<Integrator> make_integrator(const std::string& name, const IntegratorOptions& options) {
@@ -29,6 +29,7 @@ std::unique_ptr<Integrator> make_integrator(const std::string& name, const Integ
   if (name == "merson") return std::make_unique<Merson>(options.tolerance_m);
   if (name == "implicit_euler") return std::make_unique<ImplicitEuler>(options);
   if (name == "implicit_midpoint") return std::make_unique<ImplicitMidpoint>(options);
+  if (name == "merson_stiff") return std::make_unique<MersonStiff>(options.tolerance_m);
   if (name == "bdf2") return std::make_unique<Bdf2>(options);
   std::string known;
   for (const std::string& n : integrator_names()) known += (known.empty() ? "" : ", ") + n;

@@ -10,6 +10,7 @@
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"
 #include "sim/integrators/integrator.h"
+#include "sim/integrators/merson.h"
 #include "sim/simulator.h"
 #include "tests/support/sim_models.h"
 
@@ -38,6 +39,8 @@ const std::map<std::string, Expectation> kTable = {
     {"implicit_euler", {1, Expectation::first_order, Expectation::damped}},
     {"implicit_midpoint", {2, Expectation::exact, Expectation::conserved}},
     {"bdf2", {2, Expectation::bdf2_start, Expectation::bdf2_root}},
+    // with every step accepted it never leaves Merson's formula
+    {"merson_stiff", {4, Expectation::exact, Expectation::decays}},
 };
 
 // every step accepted (Merson), every linear solve to round-off (implicit methods), so
@@ -224,6 +227,69 @@ TEST(IntegratorMatrix, StabilityLimitsAtTheEdge) {
     EXPECT_LT(e_ok, 2 * 0.5 * k * 0.02 * 0.02) << name;
     EXPECT_TRUE(!std::isfinite(e_bad) || e_bad > 1e6) << name << ": " << e_bad;
   }
+}
+
+}  // namespace
+}  // namespace drape
+
+namespace drape {
+namespace {
+
+TEST(MersonStiff, FirstOrderChebyshevFormulaFromMersonsStages) {
+  const MersonStiff m(1e-6);
+  EXPECT_NEAR(m.chebyshev_weights().sum(), 1.0, 1e-12);  // first order: sum c_i = 1
+  // undamped T5 reaches 2 s^2 = 50; the damping 0.05 costs a few percent
+  EXPECT_GT(m.chebyshev_interval(), 45);
+  EXPECT_LT(m.chebyshev_interval(), 50);
+  EXPECT_NEAR(MersonStiff(1e-6, 0).chebyshev_interval(), 50, 0.02);
+}
+
+TEST(MersonStiff, EstimatesOmegaHFromTheStages) {
+  // undamped oscillator, omega = 20 rad/s: v = omega h at any phase
+  const ClothModel model = test::spring_pair(0.01, 4, 0, 0.1);
+  ForceSet forces;
+  add_spring_forces(model, forces);
+  Workspace ws;
+  ws.resize(2);
+  MersonStiff m(std::numeric_limits<Real>::infinity());
+  ClothState s;
+  s.x_m = Matrix3X::Zero(3, 2);
+  s.x_m(0, 1) = 0.12;
+  s.v_m_per_s = Matrix3X::Zero(3, 2);
+  for (int n = 0; n < 40; ++n) {
+    m.step(model, forces, s, 0.01, ws);
+    EXPECT_NEAR(m.last_stiffness_estimate(), 0.2, 0.01) << "step " << n;
+  }
+}
+
+// overdamped particle on a stiff spring: rates 100 /s and 99,900 /s, exact solution
+// x - L = A e^(l1 t) + B e^(l2 t)
+TEST(MersonStiff, TakesFarFewerStepsOnADampedStiffProblemAtTheSameAccuracy) {
+  const Real m = 0.01, k = 1e5, c = 1000, tol = 1e-5;
+  const Real disc = std::sqrt(c * c - 4 * m * k);
+  const Real l1 = (-c + disc) / (2 * m), l2 = (-c - disc) / (2 * m);
+  const Real x0 = 0.02;  // displaced, at rest
+  const Real a = x0 * l2 / (l2 - l1), b = -x0 * l1 / (l2 - l1);
+  const Real t_end = 0.05;
+  const Real exact = 0.1 + a * std::exp(l1 * t_end) + b * std::exp(l2 * t_end);
+  std::int64_t evaluations[2];
+  int run = 0;
+  for (const char* name : {"merson", "merson_stiff"}) {
+    ForceSet forces;
+    const ClothModel model = test::spring_pair(m, k, c, 0.1);
+    add_spring_forces(model, forces);
+    Simulator sim(ClothModel(model), std::move(forces), {}, make_integrator(name, {tol}), 1e-4, DivergenceLimits{});
+    sim.mutable_state().x_m(0, 1) = 0.1 + x0;
+    sim.advance_to(t_end);
+    EXPECT_NEAR(sim.state().x_m(0, 1), exact, 10 * tol) << name;
+    evaluations[run++] = 5 * (sim.step_count() + sim.rejected_steps());
+    if (auto* s = dynamic_cast<const MersonStiff*>(&sim.integrator())) {
+      EXPECT_GT(s->chebyshev_steps(), 0);
+    }
+  }
+  EXPECT_LT(3 * evaluations[1], evaluations[0]) << evaluations[0] << " vs " << evaluations[1];
+  std::printf("force evaluations: merson %lld, merson_stiff %lld\n", static_cast<long long>(evaluations[0]),
+              static_cast<long long>(evaluations[1]));
 }
 
 }  // namespace
