@@ -21,6 +21,7 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
       h_(step_s),
       limits_(limits) {
   DRAPE_CHECK(integrator_ != nullptr && h_ > 0);
+  validate_model(model_);
   // the method's stability interval over the links' highest rate
   const Real rate = stiffness_rate_bound(model_);
   h_stable_ = rate > 0 ? integrator_->stability_limit() / rate : std::numeric_limits<Real>::infinity();

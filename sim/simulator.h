@@ -46,6 +46,7 @@ struct FrameMetrics {
 class Simulator {
  public:
   /// Takes ownership of everything; the state starts at rest at the model's rest layout.
+  /// Throws std::invalid_argument for a model validate_model() rejects.
   Simulator(ClothModel model, ForceSet forces, std::vector<std::unique_ptr<Collider>> colliders,
             std::unique_ptr<Integrator> integrator, Real step_s, DivergenceLimits limits);
 

@@ -27,7 +27,8 @@ if(DRAPE_BUILD_TESTS)
     sim/test_integrators.cpp
     sim/test_linalg.cpp
     sim/test_leapfrog.cpp
-    sim/test_repulsion.cpp)
+    sim/test_repulsion.cpp
+    sim/test_stability_edges.cpp)
   # counts heap allocations with a replaced operator new, so it gets its own program
   drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
   drape_test(pipeline_tests

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <limits>
+#include <string>
 
 namespace drape {
 
@@ -65,6 +66,37 @@ Real kinetic_energy(const ClothModel& model, const Matrix3X& v) {
 bool all_finite(const ClothState& s) {
   // a NaN or Inf anywhere makes the sum non-finite
   return std::isfinite(s.x_m.sum()) && std::isfinite(s.v_m_per_s.sum());
+}
+
+void validate_model(const ClothModel& model) {
+  const Index n = model.num_particles;
+  auto fail = [](const std::string& what) { throw std::invalid_argument("cloth model: " + what); };
+  auto in_range = [n](Index p) { return p >= 0 && p < n; };
+  for (Index p = 0; p < n; ++p)
+    if (!model.pinned[static_cast<std::size_t>(p)] && !(model.mass_kg[p] > 0 && std::isfinite(model.mass_kg[p])))
+      fail("particle " + std::to_string(p) + " is free but has mass " + std::to_string(model.mass_kg[p]) +
+           " kg (expected a positive mass)");
+  for (const LinkSet& s : model.links)
+    for (Index k = 0; k < s.size(); ++k) {
+      const std::string name = s.family + " link " + std::to_string(k) + " (particles " +
+                               std::to_string(s.i[k]) + ", " + std::to_string(s.j[k]) + ")";
+      if (!in_range(s.i[k]) || !in_range(s.j[k]) || s.i[k] == s.j[k]) fail(name + " does not join two particles");
+      if (!(s.rest_length_m[k] > 1e-12))
+        fail(name + " has rest length " + std::to_string(s.rest_length_m[k]) +
+             " m: the particles coincide in the rest layout (expected a positive length)");
+      if (!(s.stiffness_N_per_m[k] >= 0 && std::isfinite(s.stiffness_N_per_m[k])) ||
+          !(s.damping_N_s_per_m[k] >= 0 && std::isfinite(s.damping_N_s_per_m[k])))
+        fail(name + " has a negative or non-finite stiffness or damping");
+    }
+  const HingeSet& h = model.hinges;
+  for (Index k = 0; k < h.size(); ++k) {
+    const std::string name = "bend hinge " + std::to_string(k);
+    if (!in_range(h.a[k]) || !in_range(h.m[k]) || !in_range(h.b[k])) fail(name + " names a particle out of range");
+    if (!(h.rest_length_m[k] > 1e-12) || (model.rest_position_m.col(h.a[k]) - model.rest_position_m.col(h.m[k])).norm() <= 1e-12 ||
+        (model.rest_position_m.col(h.b[k]) - model.rest_position_m.col(h.m[k])).norm() <= 1e-12)
+      fail(name + " has a zero-length arm: its particles coincide in the rest layout");
+    if (!(h.stiffness_N_m[k] >= 0 && std::isfinite(h.stiffness_N_m[k]))) fail(name + " has a negative or non-finite stiffness");
+  }
 }
 
 Real stable_step_bound(const ClothModel& model) {

@@ -47,6 +47,12 @@ Real stiffness_rate_bound(const ClothModel& model);
 /// Infinite when no free particle has links.
 Real stable_step_bound(const ClothModel& model);
 
+/// Throws std::invalid_argument naming the first defect that makes a model unusable:
+/// a link or hinge whose rest length is not positive (coincident particles in the rest
+/// layout), a negative or non-finite stiffness, damping or mass, a free particle without
+/// mass, or an index out of range.
+void validate_model(const ClothModel& model);
+
 /// Thrown when a run diverges: carries the step, the time and a step that would be stable.
 class DivergenceError : public std::runtime_error {
  public:
