@@ -11,6 +11,7 @@ add_library(drape_pipeline
   jobs/render.cpp
   jobs/run.cpp
   jobs/stretch_study.cpp
+  jobs/study.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
   jobs/progress.cpp

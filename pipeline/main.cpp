@@ -10,6 +10,7 @@
 #include "pipeline/jobs/run.h"
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/jobs/stretch_study.h"
+#include "pipeline/jobs/study.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
 
@@ -121,6 +122,23 @@ int main(int argc, char** argv) {
                     "Tensile stiffnesses to run, N/m, comma-separated (default: the seed's coefficients "
                     "3.5 ... 15.5 times 100 N/m: 350,450,550,650,750,1150,1550)")
       ->delimiter(',');
+  std::vector<std::string> study_methods;
+  std::vector<int> study_resolutions;
+  double study_duration = 0;
+  int study_levels = 3;
+  CLI::App* istudy = app.add_subcommand(
+      "study", "Every integrator's speed against its accuracy on the scene: a step sweep per method and a "
+               "resolution sweep (<output>/study/study.md, study.csv, error_vs_time.png, stable_step.png, "
+               "resolution_error.png)");
+  add_scene(istudy);
+  add_output(istudy);
+  istudy->add_option("--methods", study_methods, "Integrators, comma-separated (default: all)")->delimiter(',');
+  istudy->add_option("--duration-s", study_duration, "Simulated time per run, s (default: the scene's, at most 1 s)");
+  istudy->add_option("--levels", study_levels, "Step sizes per method, each half the last (default 3)");
+  istudy->add_option("--resolutions", study_resolutions,
+                     "Particles along the weft for the resolution sweep, comma-separated (default: half, once "
+                     "and twice the scene's)")
+      ->delimiter(',');
   CLI::App* check = app.add_subcommand("check", "Validate a scene file and print what it would build; writes nothing");
   add_scene(check);
 
@@ -158,6 +176,17 @@ int main(int argc, char** argv) {
       o.quiet = quiet;
       o.output_dir = output_dir;
       drape::run_stretch_study(scene, o);
+      return drape::kExitOk;
+    }
+    if (istudy->parsed()) {
+      drape::StudyOptions o;
+      o.methods = study_methods;
+      o.duration_s = study_duration;
+      o.levels = study_levels;
+      for (int r : study_resolutions) o.resolutions.push_back(r);
+      o.quiet = quiet;
+      o.output_dir = output_dir;
+      drape::run_study(scene, o);
       return drape::kExitOk;
     }
     if (still->parsed()) {

@@ -36,7 +36,8 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_render_stage.cpp
     pipeline/test_scene_errors.cpp
     pipeline/test_simulate.cpp
-    pipeline/test_stretch_study.cpp)
+    pipeline/test_stretch_study.cpp
+    pipeline/test_study.cpp)
   drape_test(scene_tests scenes/test_bundled_scenes.cpp)
   drape_test(render_tests render/test_renderer.cpp render/test_mp4.cpp render/test_plot.cpp)
   find_package(PkgConfig REQUIRED)
