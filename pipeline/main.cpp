@@ -133,7 +133,7 @@ int main(int argc, char** argv) {
   add_scene(istudy);
   add_output(istudy);
   istudy->add_option("--methods", study_methods, "Integrators, comma-separated (default: all)")->delimiter(',');
-  istudy->add_option("--duration-s", study_duration, "Simulated time per run, s (default: the scene's, at most 1 s)");
+  istudy->add_option("--duration-s", study_duration, "Simulated time per run, s (default: the scene's, at most 0.25 s)");
   istudy->add_option("--levels", study_levels, "Step sizes per method, each half the last (default 3)");
   istudy->add_option("--resolutions", study_resolutions,
                      "Particles along the weft for the resolution sweep, comma-separated (default: half, once "

@@ -196,7 +196,7 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
       throw std::invalid_argument("--methods: unknown integrator '" + m + "'");
   if (opt.levels < 1 || opt.levels > 8) throw std::invalid_argument("--levels: expected 1 to 8 step sizes per method");
   if (opt.duration_s < 0) throw std::invalid_argument("--duration-s: expected a positive time (s)");
-  const Real t_end = opt.duration_s > 0 ? opt.duration_s : std::min<Real>(scene.duration_s, 1.0);
+  const Real t_end = opt.duration_s > 0 ? opt.duration_s : std::min<Real>(scene.duration_s, 0.25);
   std::vector<Index> res = opt.resolutions;
   const Index n = scene.sheet.count_u;
   if (res.empty()) res = {std::max<Index>(3, (n - 1) / 2 + 1), n, 2 * (n - 1) + 1};

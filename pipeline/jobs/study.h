@@ -11,7 +11,9 @@ namespace drape {
 
 struct StudyOptions {
   std::vector<std::string> methods;  ///< integrators to run (empty: every registered one)
-  Real duration_s = 0;               ///< simulated time of each run, s (0: the scene's, at most 1 s)
+  /// simulated time of each run, s (0: the scene's, at most 0.25 s: later, the sheets'
+  /// wrinkling makes any two runs drift apart by millimetres whatever the method)
+  Real duration_s = 0;
   int levels = 3;                    ///< step sizes per method, each half the last
   std::vector<Index> resolutions;    ///< particles along the weft for the resolution sweep
                                      ///< (empty: half, once and twice the scene's)

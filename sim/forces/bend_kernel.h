@@ -27,25 +27,35 @@ inline Real hinge_energy(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_
 inline void hinge_forces(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_N_m, Vec3& fa,
                          Vec3& fm, Vec3& fb) {
   const Vec3 a = xm - xa, b = xb - xm;
-  const Real la = a.norm(), lb = b.norm();
-  fa.setZero();
-  fb.setZero();
-  fm.setZero();
-  if (la <= 0 || lb <= 0) return;
-  const Vec3 ah = a / la, bh = b / lb;
-  const Real c = ah.dot(bh), s = ah.cross(bh).norm();
-  if (s < 1e-12 && c < 0) return;
-  // theta / s: for the gentle bends that dominate, the series of asin(s) / s (relative
-  // error under 3e-8 for s < 0.25) spares an atan2
-  Real ratio;
-  if (c > 0 && s < 0.25) {
-    const Real s2 = s * s;
-    ratio = 1 + s2 * (1.0 / 6 + s2 * (3.0 / 40 + s2 * (5.0 / 112 + s2 * (35.0 / 1152))));
-  } else {
-    ratio = std::atan2(s, c) / s;
+  const Real la2 = a.squaredNorm(), lb2 = b.squaredNorm();
+  if (!(la2 > 0 && lb2 > 0)) {
+    fa.setZero();
+    fb.setZero();
+    fm.setZero();
+    return;
   }
-  fa = -k_N_m * ratio * (bh - c * ah) / la;
-  fb = k_N_m * ratio * (ah - c * bh) / lb;
+  const Real inv_la = 1 / std::sqrt(la2), inv_lb = 1 / std::sqrt(lb2);
+  const Vec3 ah = a * inv_la, bh = b * inv_lb;
+  const Real c = ah.dot(bh), s2 = ah.cross(bh).squaredNorm();
+  // theta / s: for the gentle bends that dominate, the series of asin(s) / s,
+  // 1 + s^2/6 + 3 s^4/40 (relative error under 5e-8 for s < 0.1), spares a square root
+  // and an atan2
+  Real ratio;
+  if (c > 0 && s2 < 0.01) {
+    ratio = 1 + s2 * (1.0 / 6 + s2 * (3.0 / 40));
+  } else {
+    const Real sn = std::sqrt(s2);
+    if (sn < 1e-12) {  // folded flat back on itself: no defined plane, no force
+      fa.setZero();
+      fb.setZero();
+      fm.setZero();
+      return;
+    }
+    ratio = std::atan2(sn, c) / sn;
+  }
+  const Real kr = k_N_m * ratio;
+  fa = (-kr * inv_la) * (bh - c * ah);
+  fb = (kr * inv_lb) * (ah - c * bh);
   fm = -(fa + fb);
 }
 

@@ -2,6 +2,10 @@
 // write. Warm-up first, then batches of steps (no timing is asserted anywhere).
 #include <benchmark/benchmark.h>
 
+#include <unistd.h>
+
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 
 #include "pipeline/cache/obj_cache.h"
@@ -37,6 +41,65 @@ void BM_StepDrapeSphere(benchmark::State& state) { step_scene(state, "drape_sphe
 BENCHMARK(BM_StepHangingSheet)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_StepDrapeSphere)->Arg(20)->Arg(40)->Arg(80)->Unit(benchmark::kMillisecond);
 
+// resident set size of this process, bytes
+double rss_bytes() {
+  std::FILE* f = std::fopen("/proc/self/statm", "r");
+  long pages = 0, resident = 0;
+  if (f) {
+    if (std::fscanf(f, "%ld %ld", &pages, &resident) != 2) resident = 0;
+    std::fclose(f);
+  }
+  return double(resident) * double(sysconf(_SC_PAGESIZE));
+}
+
+// one method on the hanging sheet at n x n: explicit methods at 0.9 x their stable step,
+// methods stable at any step at 1/240 s, adaptive ones from 0.9 x their stable step at
+// the scene's tolerance. Counters: the step, CG iterations per step, the time per
+// simulated second and the memory the simulation added (RSS), per particle.
+void step_method(benchmark::State& state, const std::string& method) {
+  const Index n = static_cast<Index>(state.range(0));
+  SceneDesc s = bundled("hanging_sheet", n);
+  s.integrator = method;
+  Real bound = 0;
+  {
+    const auto probe = build_simulation(s);
+    bound = probe->integrator().stability_limit() / stiffness_rate_bound(probe->model());
+  }
+  s.step_s = std::isfinite(bound) ? 0.9 * bound : 1.0 / 240;
+  const double rss0 = rss_bytes();
+  auto sim = build_simulation(s);
+  sim->advance(std::isfinite(bound) ? 50 : 3);  // warm-up
+  const double rss1 = rss_bytes();
+  const std::int64_t steps0 = sim->step_count(), cg0 = sim->solver_iterations();
+  const Real t0 = sim->state().t_s;
+  for (auto _ : state) {
+    if (sim->integrator().adaptive())
+      sim->advance_to(sim->state().t_s + 10 * s.step_s);
+    else
+      sim->advance(std::isfinite(bound) ? 10 : 1);
+  }
+  const double steps = double(sim->step_count() - steps0), sim_time = sim->state().t_s - t0;
+  state.counters["steps"] = benchmark::Counter(steps, benchmark::Counter::kAvgIterations);
+  state.counters["h_s"] = s.step_s;
+  state.counters["cg_per_step"] = steps > 0 ? double(sim->solver_iterations() - cg0) / steps : 0;
+  // wall seconds per simulated second, from the benchmark's own timing
+  state.counters["sim_s"] = benchmark::Counter(sim_time, benchmark::Counter::kAvgIterations);
+  state.counters["particles"] = double(n) * n;
+  state.counters["rss_MB"] = (rss1 - rss0) / 1e6;
+  state.counters["bytes_per_particle"] = (rss1 - rss0) / (double(n) * n);
+}
+
+void register_method_benchmarks() {
+  for (const std::string& m : integrator_names()) {
+    if (m == "explicit_euler") continue;  // unstable at any step on these links
+    benchmark::RegisterBenchmark(("BM_Method/" + m).c_str(), [m](benchmark::State& st) { step_method(st, m); })
+        ->Arg(40)
+        ->Arg(100)
+        ->Arg(200)
+        ->Unit(benchmark::kMillisecond);
+  }
+}
+
 // formatting and atomically writing one 40 x 40 frame with normals
 void BM_WriteFrame(benchmark::State& state) {
   auto sim = build_simulation(bundled("hanging_sheet", 40));
@@ -54,6 +117,16 @@ void BM_WriteFrame(benchmark::State& state) {
 BENCHMARK(BM_WriteFrame)->Unit(benchmark::kMillisecond);
 
 }  // namespace
+
+void register_methods() { register_method_benchmarks(); }
+
 }  // namespace drape
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  drape::register_methods();
+  benchmark::Initialize(&argc, argv);
+  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}
