@@ -37,12 +37,11 @@ inline void hinge_forces(const Vec3& xa, const Vec3& xm, const Vec3& xb, Real k_
   const Real inv_la = 1 / std::sqrt(la2), inv_lb = 1 / std::sqrt(lb2);
   const Vec3 ah = a * inv_la, bh = b * inv_lb;
   const Real c = ah.dot(bh), s2 = ah.cross(bh).squaredNorm();
-  // theta / s: for the gentle bends that dominate, the series of asin(s) / s,
-  // 1 + s^2/6 + 3 s^4/40 (relative error under 5e-8 for s < 0.1), spares a square root
-  // and an atan2
+  // theta / s: for the gentle bends that dominate, the series of asin(s) / s (relative
+  // error under 3e-8 for s < 0.25) spares a square root and an atan2
   Real ratio;
-  if (c > 0 && s2 < 0.01) {
-    ratio = 1 + s2 * (1.0 / 6 + s2 * (3.0 / 40));
+  if (c > 0 && s2 < 0.0625) {
+    ratio = 1 + s2 * (1.0 / 6 + s2 * (3.0 / 40 + s2 * (5.0 / 112 + s2 * (35.0 / 1152))));
   } else {
     const Real sn = std::sqrt(s2);
     if (sn < 1e-12) {  // folded flat back on itself: no defined plane, no force
