@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <Eigen/Sparse>
+
 #include "pipeline/cache/obj_cache.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
@@ -99,6 +101,50 @@ void register_method_benchmarks() {
         ->Unit(benchmark::kMillisecond);
   }
 }
+
+// the implicit-Euler matrix of the 100 x 100 hanging sheet at 1/240 s, as the
+// project's 3x3-block CSR and as Eigen's scalar CSR: one product with each
+struct SpmvFixture {
+  SystemMatrix sys;
+  Eigen::SparseMatrix<Real, Eigen::RowMajor> eigen;
+  Matrix3X x, y;
+  SpmvFixture() {
+    auto sim = build_simulation(bundled("hanging_sheet", 100));
+    const ClothModel& m = sim->model();
+    sys = SystemMatrix::for_model(m);
+    const Real h = 1.0 / 240;
+    for (Index p = 0; p < m.num_particles; ++p) sys.a.block(sys.a.diag(p)).diagonal().setConstant(m.mass_kg[p]);
+    sim->forces().add_jacobians(m, m.rest_position_m, Matrix3X::Zero(3, m.num_particles), h * h, h, sys);
+    std::vector<Eigen::Triplet<Real>> t;
+    for (Index i = 0; i < sys.a.rows(); ++i)
+      for (Index k = sys.a.row_start(i); k < sys.a.row_start(i + 1); ++k)
+        for (int r = 0; r < 3; ++r)
+          for (int c = 0; c < 3; ++c) t.emplace_back(3 * i + r, 3 * sys.a.col(k) + c, sys.a.block(k)(r, c));
+    eigen.resize(3 * m.num_particles, 3 * m.num_particles);
+    eigen.setFromTriplets(t.begin(), t.end());
+    x = Matrix3X::Random(3, m.num_particles);
+    y = Matrix3X::Zero(3, m.num_particles);
+  }
+};
+
+void BM_SpmvBlockCsr(benchmark::State& state) {
+  SpmvFixture f;
+  for (auto _ : state) {
+    f.sys.a.multiply(f.x, f.y);
+    benchmark::DoNotOptimize(f.y.data());
+  }
+}
+void BM_SpmvEigenSparse(benchmark::State& state) {
+  SpmvFixture f;
+  Eigen::Map<const VectorX> xv(f.x.data(), f.x.size());
+  Eigen::Map<VectorX> yv(f.y.data(), f.y.size());
+  for (auto _ : state) {
+    yv.noalias() = f.eigen * xv;
+    benchmark::DoNotOptimize(f.y.data());
+  }
+}
+BENCHMARK(BM_SpmvBlockCsr)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_SpmvEigenSparse)->Unit(benchmark::kMicrosecond);
 
 // formatting and atomically writing one 40 x 40 frame with normals
 void BM_WriteFrame(benchmark::State& state) {
