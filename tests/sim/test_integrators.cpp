@@ -164,7 +164,7 @@ TEST(IntegratorMatrix, EnergyOnTheUndampedOscillator) {
 }
 
 TEST(Merson, StepControlKeepsTheErrorUnderToleranceAndAdaptsTheStep) {
-  // the oscillator whose stiffness rises 100-fold halfway: the step must shrink
+  // the same oscillator with 100x the stiffness: the step must shrink (within one run: below)
   const Real m = 0.01, tol = 1e-7;
   ClothModel model = oscillator(m, 4, 0);
   ForceSet forces;
@@ -290,6 +290,63 @@ TEST(MersonStiff, TakesFarFewerStepsOnADampedStiffProblemAtTheSameAccuracy) {
   EXPECT_LT(3 * evaluations[1], evaluations[0]) << evaluations[0] << " vs " << evaluations[1];
   std::printf("force evaluations: merson %lld, merson_stiff %lld\n", static_cast<long long>(evaluations[0]),
               static_cast<long long>(evaluations[1]));
+}
+
+}  // namespace
+}  // namespace drape
+
+namespace drape {
+namespace {
+
+// a particle on a soft spring (k) that meets a stiff wall spring (100 k) for x < 0: the
+// stiffness changes twice per period, so the step must shrink and grow again
+class SoftAndStiff final : public Force {
+ public:
+  std::string name() const override { return "soft_and_stiff"; }
+  void add_force(const ClothModel&, const Matrix3X& x, const Matrix3X&, Matrix3X& f) const override {
+    const Real y = x(0, 0);
+    f(0, 0) += -4 * (y - 0.01) - (y < 0 ? 400 * y : 0);
+  }
+  Real potential_energy(const ClothModel&, const Matrix3X& x) const override {
+    const Real y = x(0, 0);
+    return 2 * (y - 0.01) * (y - 0.01) + (y < 0 ? 200 * y * y : 0);
+  }
+  void add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&, Real, Real, SystemMatrix&) const override {}
+};
+
+TEST(Merson, AdaptsTheStepUpAndDownAsTheStiffnessChangesWithinOneRun) {
+  for (const std::string name : {"merson", "merson_stiff"}) {
+    const ClothModel model = test::free_particles(1, 0.01);
+    ForceSet forces;
+    forces.add(std::make_unique<SoftAndStiff>());
+    const Real tol = 1e-8;
+    const auto integ = make_integrator(name, {tol});
+    Workspace ws;
+    ws.resize(1);
+    ClothState s;
+    s.x_m = Matrix3X::Zero(3, 1);
+    s.x_m(0, 0) = 0.03;  // 2 cm past the soft rest point: swings 1 cm into the wall
+    s.v_m_per_s = Matrix3X::Zero(3, 1);
+    Real h = 1e-3, h_in_wall = 1, h_outside = 0;
+    int rejected = 0;
+    while (s.t_s < 1.0) {
+      const bool in_wall = s.x_m(0, 0) < 0;
+      const StepResult r = integ->step(model, forces, s, h, ws);
+      if (!r.accepted) {
+        ++rejected;
+      } else {
+        EXPECT_LE(r.error_estimate, tol) << name;
+        (in_wall ? h_in_wall : h_outside) = in_wall ? std::min(h_in_wall, h) : std::max(h_outside, h);
+      }
+      h = r.h_next_s;
+    }
+    // omega is 10x higher in the wall: the steps there are several times shorter
+    EXPECT_GT(h_outside, 3 * h_in_wall) << name << ": " << h_outside << " vs " << h_in_wall;
+    EXPECT_GT(rejected, 0) << name;
+    // energy is conserved by the exact motion: the accepted local errors keep it close
+    const Real e = 0.5 * 0.01 * s.v_m_per_s(0, 0) * s.v_m_per_s(0, 0) + forces.potential_energy(model, s.x_m);
+    EXPECT_NEAR(e, 2 * 0.02 * 0.02, 0.02 * 2 * 0.02 * 0.02) << name;
+  }
 }
 
 }  // namespace
