@@ -11,6 +11,7 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   rhs_.setZero(3, n);
   unknown_.setZero(3, n);
   zero_v_.setZero(3, n);
+  v_last_.setZero(3, n);
   // the blocks that couple a pinned particle to another
   pinned_blocks_.clear();
   const BlockCsr& a = system_.a;
@@ -65,7 +66,11 @@ StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, 
   for (Index p = 0; p < model.num_particles; ++p)
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)] ? Vec3(v.col(p))
                                                             : Vec3(model.mass_kg[p] * v.col(p) + h * ws.force_N.col(p));
-  unknown_ = v;
+  // warm start: v0 extrapolated by the last step's change
+  if (ws.accel_prev_valid) unknown_ = 2 * v - v_last_;
+  else unknown_ = v;
+  v_last_ = v;
+  ws.accel_prev_valid = true;
   StepResult result{true, h, 0};
   solve(result);
   v = unknown_;
@@ -111,12 +116,15 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
   // x^, v^ and b: BDF2 with a history at this step, else implicit Euler
   const bool history = ws.accel_prev_valid && h_prev_ == h;
   const Real b = history ? 2 * h / 3 : h;
+  // warm start for v_{n+1}: v_n extrapolated by the last step's change
   if (history) {
     ws.x_stage_m = (4 * x - x_prev_) / 3;
     ws.v_stage_m_s = (4 * v - v_prev_) / 3;
+    unknown_ = 2 * v - v_prev_;
   } else {
     ws.x_stage_m = x;
     ws.v_stage_m_s = v;
+    unknown_ = v;
   }
   x_prev_ = x;
   v_prev_ = v;
@@ -128,7 +136,6 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)]
                       ? Vec3(v.col(p))
                       : Vec3(model.mass_kg[p] * ws.v_stage_m_s.col(p) + b * ws.force_N.col(p));
-  unknown_ = v;
   StepResult result{true, h, 0};
   solve(result);
   v = unknown_;

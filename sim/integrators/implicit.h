@@ -36,7 +36,7 @@ class LinearlyImplicit : public Integrator {
   Index prepared_particles_ = -1, prepared_blocks_ = -1;
   SystemMatrix system_;
   PcgSolver cg_;
-  Matrix3X rhs_, unknown_, zero_v_;   // 3 x N
+  Matrix3X rhs_, unknown_, zero_v_, v_last_;   // 3 x N
   std::vector<Index> pinned_blocks_;  // off-diagonal slots in a pinned row or column
 };
 
@@ -44,8 +44,8 @@ class LinearlyImplicit : public Integrator {
 /// 1998). With f affine in v, f(x + h v1, v1) ~ f(x, 0) + (df/dv) v1 + h (df/dx) v1, so
 /// the new velocity solves
 ///   (M - h df/dv - h^2 df/dx) v1 = M v0 + h f(x0, 0),   x1 = x0 + h v1
-/// (the seed's dv form rearranged: the same equations, one force evaluation, warm start
-/// v0). First order; stable at any step on the linear oscillator, with amplitude
+/// (the seed's dv form rearranged: the same equations, one force evaluation; CG starts
+/// from v0 extrapolated by the last step's change, 2 v0 - v_-1). First order; stable at any step on the linear oscillator, with amplitude
 /// shrinking by 1/sqrt(1 + (omega h)^2) per step: the numerical damping the seed found
 /// unacceptable.
 class ImplicitEuler final : public LinearlyImplicit {
