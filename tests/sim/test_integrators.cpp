@@ -351,3 +351,110 @@ TEST(Merson, AdaptsTheStepUpAndDownAsTheStiffnessChangesWithinOneRun) {
 
 }  // namespace
 }  // namespace drape
+
+namespace drape {
+namespace {
+
+// N free particles in a line between two pinned ones, joined by undamped springs along
+// x: mode j moves particle i by A sin(i j pi / (N + 1)) cos(omega_j t), with
+// omega_j = 2 sqrt(k / m) sin(j pi / (2 (N + 1))), as long as no link inverts
+struct Chain {
+  static constexpr int n = 8;
+  static constexpr Real m = 0.01, k = 4, rest = 0.1, amplitude = 0.003;
+  static constexpr int mode = 3;
+  ClothModel model;
+  Chain() {
+    model = test::free_particles(n + 2, m);
+    for (int i : {0, n + 1}) {
+      model.pinned[i] = 1;
+      model.inv_mass_per_kg[i] = 0;
+    }
+    LinkSet s{"stretch", {}, {}, {}, {}, {}, {}};
+    for (int i = 0; i <= n; ++i) {
+      model.rest_position_m(0, i + 1) = rest * (i + 1);
+      s.i.push_back(i);
+      s.j.push_back(i + 1);
+      s.rest_length_m.push_back(rest);
+      s.stiffness_N_per_m.push_back(k);
+      s.damping_N_s_per_m.push_back(0);
+      s.axis.push_back(0);
+    }
+    model.links.push_back(s);
+  }
+  Real omega() const { return 2 * std::sqrt(k / m) * std::sin(mode * M_PI / (2 * (n + 1))); }
+  Real shape(int i) const { return amplitude * std::sin(i * mode * M_PI / (n + 1)); }
+  ClothState start() const {
+    ClothState s;
+    s.x_m = model.rest_position_m;
+    for (int i = 1; i <= n; ++i) s.x_m(0, i) += shape(i);
+    s.v_m_per_s = Matrix3X::Zero(3, n + 2);
+    return s;
+  }
+  Real energy(const ClothState& s) const {
+    Real e = 0;
+    for (int i = 0; i < n + 2; ++i) e += 0.5 * m * s.v_m_per_s.col(i).squaredNorm();
+    for (int i = 0; i <= n; ++i) {
+      const Real d = s.x_m(0, i + 1) - s.x_m(0, i) - rest;
+      e += 0.5 * k * d * d;
+    }
+    return e;
+  }
+};
+
+// largest deviation from the analytic mode after t_end
+Real chain_error(Integrator& integ, const Chain& c, Real h, Real t_end) {
+  ForceSet forces;
+  add_spring_forces(c.model, forces);
+  integ.prepare(c.model);
+  Workspace ws;
+  ws.resize(c.n + 2);
+  ClothState s = c.start();
+  const auto steps = std::llround(t_end / h);
+  for (long long q = 0; q < steps; ++q) integ.step(c.model, forces, s, h, ws);
+  Real err = 0;
+  for (int i = 1; i <= c.n; ++i) {
+    const Real exact = c.model.rest_position_m(0, i) + c.shape(i) * std::cos(c.omega() * Real(steps) * h);
+    err = std::max(err, std::abs(s.x_m(0, i) - exact));
+  }
+  return err;
+}
+
+TEST(IntegratorMatrix, UndampedSpringChainAgainstItsNormalMode) {
+  const Chain c;
+  for (const std::string& name : integrator_names()) {
+    if (name == "explicit_euler") continue;  // grows without bound: see the energy test
+    const auto integ = make_integrator(name, exact_options());
+    const int order = kTable.at(name).order;
+    // omega_3 = 26 rad/s, the highest mode 39 rad/s: steps from omega_max h = 0.08 down
+    const Real h0 = order >= 4 ? 8e-3 : 2e-3;
+    Real err[2];
+    for (int r = 0; r < 2; ++r) err[r] = chain_error(*integ, c, h0 / std::pow(2.0, r), 1.0);
+    EXPECT_NEAR(std::log2(err[0] / err[1]), order, 0.25) << name << ": " << err[0] << " " << err[1];
+    EXPECT_LT(err[1], (order == 1 ? 0.1 : 0.01) * c.amplitude) << name;
+  }
+}
+
+TEST(IntegratorMatrix, LeapfrogEnergyOnTheChainStaysBoundedOver1e5Steps) {
+  const Chain c;
+  ForceSet forces;
+  add_spring_forces(c.model, forces);
+  Workspace ws;
+  ws.resize(c.n + 2);
+  const Real e0 = c.energy(c.start());
+  for (const std::string name : {"leapfrog", "explicit_euler"}) {
+    const auto integ = make_integrator(name);
+    ClothState s = c.start();
+    Real worst = 0;
+    for (int q = 0; q < 100000; ++q) {
+      integ->step(c.model, forces, s, 2e-3, ws);  // omega_max h = 0.08
+      if (q % 100 == 0) worst = std::max(worst, std::abs(c.energy(s) / e0 - 1));
+    }
+    if (name == std::string("leapfrog"))
+      EXPECT_LT(worst, 0.01) << "drift over 1e5 steps";  // (omega h)^2 / 4 order, no growth
+    else
+      EXPECT_GT(c.energy(s), 10 * e0) << name;
+  }
+}
+
+}  // namespace
+}  // namespace drape
