@@ -2,6 +2,9 @@
 add_library(drape_sim
   build/cloth_builder.cpp
   collision/analytic_colliders.cpp
+  collision/mesh_collider.cpp
+  collision/mesh_grid.cpp
+  collision/triangle_mesh.cpp
   constraints/strain_limit.cpp
   fabric/fabric.cpp
   forces/bend_force.cpp

@@ -39,7 +39,7 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
 
 Index Simulator::resolve_contacts() {
   std::fill(ws_.in_contact.begin(), ws_.in_contact.end(), std::uint8_t(0));
-  for (const auto& c : colliders_) c->resolve(model_, state_.x_m, state_.v_m_per_s, ws_.in_contact);
+  for (const auto& c : colliders_) c->resolve(model_, ws_.x_prev_m, state_.x_m, state_.v_m_per_s, ws_.in_contact);
   return static_cast<Index>(std::count(ws_.in_contact.begin(), ws_.in_contact.end(), 1));
 }
 
@@ -62,6 +62,7 @@ void Simulator::after_step(const StepResult& r) {
 
 void Simulator::advance(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
+    if (!colliders_.empty()) ws_.x_prev_m = state_.x_m;
     after_step(integrator_->step(model_, forces_, state_, h_, ws_));
   }
 }
@@ -75,6 +76,7 @@ void Simulator::advance_to(Real t_end) {
   const Real eps = 1e-12 * std::max(Real(1), std::abs(t_end));
   while (state_.t_s < t_end - eps) {
     const Real h = std::min(h_next_, t_end - state_.t_s);
+    if (!colliders_.empty()) ws_.x_prev_m = state_.x_m;
     const StepResult r = integrator_->step(model_, forces_, state_, h, ws_);
     if (!r.accepted) {
       ++rejected_;

@@ -2,7 +2,7 @@
 
 namespace drape {
 
-Index SphereCollider::resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+Index SphereCollider::resolve(const ClothModel& model, const Matrix3X&, Matrix3X& x, Matrix3X& v,
                               std::vector<std::uint8_t>& in_contact) const {
   const Real shell = r_ + offset_;
   Index count = 0;
@@ -21,7 +21,7 @@ Index SphereCollider::resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
   return count;
 }
 
-Index PlaneCollider::resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+Index PlaneCollider::resolve(const ClothModel& model, const Matrix3X&, Matrix3X& x, Matrix3X& v,
                              std::vector<std::uint8_t>& in_contact) const {
   Index count = 0;
   for (Index p = 0; p < model.num_particles; ++p) {

@@ -24,14 +24,15 @@ inline void respond_to_contact(const Vec3& n, Real push_m, Real mu, Eigen::Ref<V
 }
 
 /// Contract: resolve() finds the free particles closer to the surface than the
-/// collider's offset (or inside it), moves each to the offset along the surface normal
-/// with respond_to_contact(), sets in_contact[p] = 1 for each, and returns how many
-/// it touched. Pinned particles are left alone.
+/// collider's offset (or inside it, or whose path from x_prev to x crossed it), moves
+/// each to the offset along the surface normal with respond_to_contact(), sets
+/// in_contact[p] = 1 for each, and returns how many it touched. Pinned particles are
+/// left alone. x_prev (3 x N) holds the positions before the step.
 class Collider {
  public:
   virtual ~Collider() = default;
   virtual std::string name() const = 0;
-  virtual Index resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+  virtual Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                         std::vector<std::uint8_t>& in_contact) const = 0;
 };
 
@@ -41,7 +42,7 @@ class SphereCollider final : public Collider {
   SphereCollider(const Vec3& center_m, Real radius_m, Real offset_m, Real friction)
       : c_(center_m), r_(radius_m), offset_(offset_m), mu_(friction) {}
   std::string name() const override { return "sphere"; }
-  Index resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+  Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                 std::vector<std::uint8_t>& in_contact) const override;
 
  private:
@@ -56,7 +57,7 @@ class PlaneCollider final : public Collider {
   PlaneCollider(const Vec3& point_m, const Vec3& normal, Real offset_m, Real friction)
       : p_(point_m), n_(normal.normalized()), offset_(offset_m), mu_(friction) {}
   std::string name() const override { return "plane"; }
-  Index resolve(const ClothModel& model, Matrix3X& x, Matrix3X& v,
+  Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                 std::vector<std::uint8_t>& in_contact) const override;
 
  private:

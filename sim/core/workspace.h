@@ -14,6 +14,7 @@ struct Workspace {
   Matrix3X accel_m_s2;     ///< 3 x N accelerations
   Matrix3X accel_prev_m_s2;  ///< 3 x N accelerations of the previous step (leapfrog predictor)
   Matrix3X v_pred_m_s;     ///< 3 x N predicted velocities for velocity-dependent forces
+  Matrix3X x_prev_m;       ///< 3 x N positions before the step (continuous contact)
   Matrix3X x_stage_m;      ///< 3 x N positions of a Runge-Kutta stage
   Matrix3X v_stage_m_s;    ///< 3 x N velocities of a Runge-Kutta stage
   Matrix3X sum_dx_m;       ///< 3 x N weighted sum of the stages' position slopes
@@ -27,6 +28,7 @@ struct Workspace {
     accel_m_s2.setZero(3, n);
     accel_prev_m_s2.setZero(3, n);
     v_pred_m_s.setZero(3, n);
+    x_prev_m.setZero(3, n);
     x_stage_m.setZero(3, n);
     v_stage_m_s.setZero(3, n);
     sum_dx_m.setZero(3, n);

@@ -1,0 +1,65 @@
+// Pure kernels of the mesh contact: segment against triangle, closest point on a triangle.
+#pragma once
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/core/types.h"
+
+namespace drape {
+
+/// Where a segment meets a triangle: the segment parameter t in [0, 1] and the
+/// barycentric coordinates (u, v) of the point a + u (b - a) + v (c - a).
+struct SegmentHit {
+  Real t = 0, u = 0, v = 0;
+};
+
+/// Segment p -> q against triangle (a, b, c) (Moeller-Trumbore). Edges, vertices and the
+/// segment's ends count as hits, each side widened by a relative 1e-9, so a segment
+/// through an edge or vertex shared by two triangles hits both and never falls between
+/// them. A segment parallel to the triangle's plane (in it or beside it) does not
+/// cross it: no hit. Returns false on no hit.
+inline bool segment_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const Vec3& b, const Vec3& c,
+                             SegmentHit& hit) {
+  constexpr Real eps = 1e-9;
+  const Vec3 d = q - p, e1 = b - a, e2 = c - a;
+  const Vec3 pv = d.cross(e2);
+  const Real det = e1.dot(pv);
+  // parallel: |det| = |d| |n| |cos| with |n| = |e1 x e2|
+  if (std::abs(det) <= 1e-12 * d.norm() * e1.cross(e2).norm()) return false;
+  const Real inv = 1 / det;
+  const Vec3 tv = p - a;
+  const Real u = tv.dot(pv) * inv;
+  if (u < -eps || u > 1 + eps) return false;
+  const Vec3 qv = tv.cross(e1);
+  const Real v = d.dot(qv) * inv;
+  if (v < -eps || u + v > 1 + eps) return false;
+  const Real t = e2.dot(qv) * inv;
+  if (t < -eps || t > 1 + eps) return false;
+  hit = {std::clamp<Real>(t, 0, 1), u, v};
+  return true;
+}
+
+/// The point of triangle (a, b, c) closest to x (Ericson, "Real-Time Collision
+/// Detection", 5.1.5: by Voronoi regions of vertices, edges and face).
+inline Vec3 closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 ab = b - a, ac = c - a, ax = x - a;
+  const Real d1 = ab.dot(ax), d2 = ac.dot(ax);
+  if (d1 <= 0 && d2 <= 0) return a;
+  const Vec3 bx = x - b;
+  const Real d3 = ab.dot(bx), d4 = ac.dot(bx);
+  if (d3 >= 0 && d4 <= d3) return b;
+  const Real vc = d1 * d4 - d3 * d2;
+  if (vc <= 0 && d1 >= 0 && d3 <= 0) return a + (d1 / (d1 - d3)) * ab;
+  const Vec3 cx = x - c;
+  const Real d5 = ab.dot(cx), d6 = ac.dot(cx);
+  if (d6 >= 0 && d5 <= d6) return c;
+  const Real vb = d5 * d2 - d1 * d6;
+  if (vb <= 0 && d2 >= 0 && d6 <= 0) return a + (d2 / (d2 - d6)) * ac;
+  const Real va = d3 * d6 - d5 * d4;
+  if (va <= 0 && (d4 - d3) >= 0 && (d5 - d6) >= 0) return b + ((d4 - d3) / ((d4 - d3) + (d5 - d6))) * (c - b);
+  const Real denom = 1 / (va + vb + vc);
+  return a + ab * (vb * denom) + ac * (vc * denom);
+}
+
+}  // namespace drape

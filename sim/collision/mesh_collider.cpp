@@ -1,0 +1,92 @@
+#include "sim/collision/mesh_collider.h"
+
+#include <limits>
+
+namespace drape {
+
+MeshCollider::MeshCollider(TriangleMesh mesh, std::array<Index, 3> cells, Real thickness_m, Real friction)
+    : mesh_(std::make_unique<TriangleMesh>(std::move(mesh))), thickness_(thickness_m), mu_(friction) {
+  grid_ = std::make_unique<MeshGrid>(*mesh_, cells, thickness_m);
+  normals_.resize(3, mesh_->num_faces());
+  for (Index f = 0; f < mesh_->num_faces(); ++f) normals_.col(f) = face_normal(*mesh_, f);
+}
+
+Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
+                            std::vector<std::uint8_t>& in_contact) const {
+  const TriangleMesh& m = *mesh_;
+  const Eigen::AlignedBox<Real, 3>& box = grid_->bounds();
+  Index count = 0;
+  for (Index p = 0; p < model.num_particles; ++p) {
+    if (model.pinned[static_cast<std::size_t>(p)]) continue;
+    const Vec3 a = x_prev.col(p), b = x.col(p);
+    // the body's box, widened by the thickness, rejects most particles at once
+    if (!box.intersects(Eigen::AlignedBox<Real, 3>(a.cwiseMin(b), a.cwiseMax(b)))) continue;
+    // continuous: the path entered through a face
+    const MeshHit hit = grid_->first_hit(a, b);
+    if (hit.face >= 0) {
+      const Vec3 n = normals_.col(hit.face);
+      if ((b - a).dot(n) < 0) {
+        x.col(p) = a + hit.at.t * (b - a) + thickness_ * n;
+        respond_to_contact(n, 0, mu_, x.col(p), v.col(p));
+        in_contact[static_cast<std::size_t>(p)] = 1;
+        ++count;
+        continue;
+      }
+    }
+    // resting: within the thickness of the surface
+    const Vec3 xp = x.col(p);
+    Real best = std::numeric_limits<Real>::infinity();
+    Vec3 best_point = Vec3::Zero();
+    Index best_face = -1;
+    grid_->for_each_near(xp.array() - thickness_, xp.array() + thickness_, [&](Index f) {
+      const Vec3 cp = closest_point_on_triangle(xp, m.vertices_m.col(m.faces(0, f)), m.vertices_m.col(m.faces(1, f)),
+                                                m.vertices_m.col(m.faces(2, f)));
+      const Real d = (xp - cp).squaredNorm();
+      if (d < best) {
+        best = d;
+        best_point = cp;
+        best_face = f;
+      }
+    });
+    if (best_face < 0 || best >= thickness_ * thickness_) continue;
+    const Real dist = std::sqrt(best);
+    const Vec3 nf = normals_.col(best_face);
+    // outside: away from the closest point; under the face (or on it): along its normal
+    const Vec3 n = (dist > 1e-12 && (xp - best_point).dot(nf) > 0) ? Vec3((xp - best_point) / dist) : nf;
+    x.col(p) = best_point + thickness_ * n;
+    respond_to_contact(n, 0, mu_, x.col(p), v.col(p));
+    in_contact[static_cast<std::size_t>(p)] = 1;
+    ++count;
+  }
+  return count;
+}
+
+bool MeshCollider::inside(const Vec3& x) const {
+  const Eigen::AlignedBox<Real, 3>& box = grid_->bounds();
+  if (!box.contains(x)) return false;
+  // a ray in a direction no mesh edge is likely to meet exactly, to beyond the box
+  const Vec3 dir = Vec3(1, 0.0137, 0.0071).normalized();
+  const Vec3 end = x + (box.diagonal().norm() + 1) * dir;
+  const Index crossings = grid_->count_crossings(x, end);
+  return crossings % 2 == 1;
+}
+
+Index MeshCollider::count_deeply_inside(const Matrix3X& x) const {
+  Index n = 0;
+  for (Index p = 0; p < x.cols(); ++p) {
+    const Vec3 xp = x.col(p);
+    if (!inside(xp)) continue;
+    // deeper than the thickness: no face within it
+    bool near = false;
+    grid_->for_each_near(xp.array() - thickness_, xp.array() + thickness_, [&](Index f) {
+      const Vec3 cp = closest_point_on_triangle(xp, mesh_->vertices_m.col(mesh_->faces(0, f)),
+                                                mesh_->vertices_m.col(mesh_->faces(1, f)),
+                                                mesh_->vertices_m.col(mesh_->faces(2, f)));
+      near |= (xp - cp).norm() <= thickness_;
+    });
+    n += near ? 0 : 1;
+  }
+  return n;
+}
+
+}  // namespace drape

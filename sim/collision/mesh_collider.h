@@ -1,0 +1,43 @@
+// MeshCollider: a rigid triangle-mesh body (a mannequin), with continuous contact along
+// each particle's path and resting contact within the cloth's thickness.
+#pragma once
+
+#include <memory>
+
+#include "sim/collision/collider.h"
+#include "sim/collision/mesh_grid.h"
+
+namespace drape {
+
+/// For each free particle: the path from its previous to its new position is tested
+/// against the body (MeshGrid::first_hit, through every cell it passes); a path that
+/// enters through a face (moving against its outward normal) puts the particle back at
+/// the crossing point plus `thickness_m` along the face normal, removes the inward
+/// normal velocity and applies Coulomb friction (respond_to_contact). A particle that
+/// did not cross but lies within the thickness of the surface (resting on it, or just
+/// under it) is pushed out to the thickness along the direction from its closest point
+/// on the surface (the face normal when it is under the face). The mesh should be
+/// closed with outward normals (repair_mesh()).
+class MeshCollider final : public Collider {
+ public:
+  /// cells: per axis (MeshGrid::automatic_cells for the automatic choice).
+  MeshCollider(TriangleMesh mesh, std::array<Index, 3> cells, Real thickness_m, Real friction);
+  std::string name() const override { return "mesh"; }
+  Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
+                std::vector<std::uint8_t>& in_contact) const override;
+
+  /// True when x is inside the closed body (parity of the crossings of a ray).
+  bool inside(const Vec3& x) const;
+  /// Particles inside the body deeper than the thickness (0 in a healthy run).
+  Index count_deeply_inside(const Matrix3X& x) const;
+  const MeshGrid& grid() const { return *grid_; }
+  const TriangleMesh& mesh() const { return *mesh_; }
+
+ private:
+  std::unique_ptr<TriangleMesh> mesh_;  // owned, at a fixed address for the grid
+  std::unique_ptr<MeshGrid> grid_;
+  Matrix3X normals_;                    // 3 x F unit face normals
+  Real thickness_, mu_;
+};
+
+}  // namespace drape

@@ -1,0 +1,90 @@
+// MeshGrid: the seed's contact search (SEED_NOTES section 4): the body's bounding box,
+// each triangle's bounding box, and a uniform grid over the body whose cells list the
+// triangles overlapping them, as flat CSR arrays; and the brute-force search it is
+// tested against.
+#pragma once
+
+#include <array>
+#include <vector>
+
+#include "sim/collision/geometry.h"
+#include "sim/collision/triangle_mesh.h"
+
+namespace drape {
+
+/// The first crossing of a segment with the mesh: the face and where on the segment.
+struct MeshHit {
+  Index face = -1;
+  SegmentHit at;
+};
+
+class MeshGrid {
+ public:
+  /// cells: per axis, each >= 1; margin_m widens every triangle's box (and so the grid)
+  /// so that contacts within the margin of a triangle are found through its cells too.
+  MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m);
+
+  /// Cells per axis for this mesh: about two mean edge lengths per cell, 1 to 128.
+  static std::array<Index, 3> automatic_cells(const TriangleMesh& mesh);
+
+  /// The earliest crossing of p -> q with any face (face -1: none). Rejects the segment
+  /// on the body's box, then walks every cell the segment passes through (3D DDA) and
+  /// tests each listed triangle once, after its own box. Not thread-safe (a stamp array
+  /// marks the triangles seen).
+  MeshHit first_hit(const Vec3& p, const Vec3& q) const;
+
+  /// Faces the segment p -> q crosses, each counted once (for inside tests by parity).
+  Index count_crossings(const Vec3& p, const Vec3& q) const;
+
+  /// Calls visit(face) once for each face listed in a cell that the box
+  /// [lo, hi] overlaps (the candidates for a proximity query).
+  template <typename Visit>
+  void for_each_near(const Vec3& lo, const Vec3& hi, Visit&& visit) const;
+
+  const Eigen::AlignedBox<Real, 3>& bounds() const { return box_; }
+  std::array<Index, 3> cells() const { return n_; }
+  /// Face count listed per cell in all (triangles spanning cells count once per cell).
+  Index listed() const { return static_cast<Index>(cell_faces_.size()); }
+  const TriangleMesh& mesh() const { return mesh_; }
+
+ private:
+  Index cell_index(Index i, Index j, Index k) const { return i + n_[0] * (j + n_[1] * k); }
+  std::array<Index, 3> cell_of(const Vec3& p) const;
+  template <typename VisitCell>
+  void walk(const Vec3& p, const Vec3& q, VisitCell&& visit) const;  // every cell p -> q passes
+  void new_query() const;
+  bool test_face(Index f, const Vec3& p, const Vec3& q, const Eigen::AlignedBox<Real, 3>& seg, MeshHit& best) const;
+
+  const TriangleMesh& mesh_;
+  std::array<Index, 3> n_;
+  Eigen::AlignedBox<Real, 3> box_;          // the body's box, widened by the margin
+  Vec3 cell_size_;
+  std::vector<Eigen::AlignedBox<Real, 3>> face_box_;  // #F, widened by the margin
+  std::vector<Index> cell_start_;           // #cells+1 offsets into cell_faces_
+  std::vector<Index> cell_faces_;           // the faces of each cell
+  mutable std::vector<std::uint32_t> stamp_;  // #F: the query that last tested each face
+  mutable std::uint32_t query_ = 0;
+};
+
+/// The reference: every face against the segment, the earliest crossing.
+MeshHit first_hit_brute_force(const TriangleMesh& mesh, const Vec3& p, const Vec3& q);
+
+template <typename Visit>
+void MeshGrid::for_each_near(const Vec3& lo, const Vec3& hi, Visit&& visit) const {
+  if (!box_.intersects(Eigen::AlignedBox<Real, 3>(lo, hi))) return;
+  const std::array<Index, 3> a = cell_of(lo), b = cell_of(hi);
+  new_query();
+  for (Index k = a[2]; k <= b[2]; ++k)
+    for (Index j = a[1]; j <= b[1]; ++j)
+      for (Index i = a[0]; i <= b[0]; ++i) {
+        const Index c = cell_index(i, j, k);
+        for (Index s = cell_start_[static_cast<std::size_t>(c)]; s < cell_start_[static_cast<std::size_t>(c) + 1]; ++s) {
+          const Index f = cell_faces_[static_cast<std::size_t>(s)];
+          if (stamp_[static_cast<std::size_t>(f)] == query_) continue;
+          stamp_[static_cast<std::size_t>(f)] = query_;
+          visit(f);
+        }
+      }
+}
+
+}  // namespace drape

@@ -1,0 +1,146 @@
+#include "sim/collision/triangle_mesh.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <map>
+#include <numeric>
+#include <queue>
+#include <unordered_map>
+#include <vector>
+
+namespace drape {
+
+std::string MeshRepair::summary() const {
+  char buf[256];
+  std::snprintf(buf, sizeof buf,
+                "%d duplicate vertices merged, %d degenerate faces dropped, %d open edges, %d non-manifold "
+                "edges, %d faces flipped%s%s",
+                int(merged_vertices), int(dropped_degenerate), int(open_edges), int(nonmanifold_edges),
+                int(flipped_faces), closed ? ", closed" : ", open", turned_outward ? ", turned outward" : "");
+  return buf;
+}
+
+Vec3 face_normal(const TriangleMesh& m, Index f) {
+  const Vec3 a = m.vertices_m.col(m.faces(0, f)), b = m.vertices_m.col(m.faces(1, f)),
+             c = m.vertices_m.col(m.faces(2, f));
+  const Vec3 n = (b - a).cross(c - a);
+  const Real l = n.norm();
+  return l > 0 ? Vec3(n / l) : Vec3::Zero();
+}
+
+MeshRepair repair_mesh(TriangleMesh& m, Real merge_m) {
+  MeshRepair rep;
+  const Index nv = static_cast<Index>(m.vertices_m.cols());
+  // merge vertices: hash on a grid of cell merge_m, compare with the 27 cells around
+  std::vector<Index> remap(static_cast<std::size_t>(nv));
+  std::iota(remap.begin(), remap.end(), 0);
+  if (merge_m > 0) {
+    std::unordered_map<long long, std::vector<Index>> cells;
+    auto key = [](long long x, long long y, long long z) { return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL); };
+    for (Index i = 0; i < nv; ++i) {
+      const Vec3 p = m.vertices_m.col(i);
+      const long long cx = std::llround(std::floor(p.x() / merge_m)), cy = std::llround(std::floor(p.y() / merge_m)),
+                      cz = std::llround(std::floor(p.z() / merge_m));
+      Index found = -1;
+      for (long long dx = -1; dx <= 1 && found < 0; ++dx)
+        for (long long dy = -1; dy <= 1 && found < 0; ++dy)
+          for (long long dz = -1; dz <= 1 && found < 0; ++dz) {
+            const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+            if (it == cells.end()) continue;
+            for (Index j : it->second)
+              if ((m.vertices_m.col(j) - p).norm() <= merge_m) {
+                found = j;
+                break;
+              }
+          }
+      if (found >= 0) {
+        remap[static_cast<std::size_t>(i)] = found;
+        ++rep.merged_vertices;
+      } else {
+        cells[key(cx, cy, cz)].push_back(i);
+      }
+    }
+  }
+  // drop degenerate faces
+  std::vector<Eigen::Matrix<Index, 3, 1>> kept;
+  kept.reserve(static_cast<std::size_t>(m.faces.cols()));
+  for (Index f = 0; f < m.faces.cols(); ++f) {
+    Eigen::Matrix<Index, 3, 1> t;
+    for (int k = 0; k < 3; ++k) t[k] = remap[static_cast<std::size_t>(m.faces(k, f))];
+    const Vec3 a = m.vertices_m.col(t[0]), b = m.vertices_m.col(t[1]), c = m.vertices_m.col(t[2]);
+    const Real area2 = (b - a).cross(c - a).norm();
+    if (t[0] == t[1] || t[1] == t[2] || t[0] == t[2] || !(area2 > 2 * merge_m * merge_m) || !std::isfinite(area2)) {
+      ++rep.dropped_degenerate;
+      continue;
+    }
+    kept.push_back(t);
+  }
+  m.faces.resize(3, static_cast<Index>(kept.size()));
+  for (std::size_t f = 0; f < kept.size(); ++f) m.faces.col(static_cast<Index>(f)) = kept[f];
+  const Index nf = m.num_faces();
+
+  // edges -> faces
+  std::map<std::pair<Index, Index>, std::vector<Index>> edge_faces;
+  for (Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Index a = m.faces(k, f), b = m.faces((k + 1) % 3, f);
+      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  for (const auto& [e, fs] : edge_faces) {
+    if (fs.size() == 1) ++rep.open_edges;
+    if (fs.size() > 2) ++rep.nonmanifold_edges;
+  }
+  rep.closed = rep.open_edges == 0 && rep.nonmanifold_edges == 0 && nf > 0;
+
+  // consistent winding: neighbours across a manifold edge traverse it in opposite directions
+  auto has_directed = [&](Index f, Index a, Index b) {
+    for (int k = 0; k < 3; ++k)
+      if (m.faces(k, f) == a && m.faces((k + 1) % 3, f) == b) return true;
+    return false;
+  };
+  std::vector<int> patch(static_cast<std::size_t>(nf), -1);
+  int patches = 0;
+  for (Index seed = 0; seed < nf; ++seed) {
+    if (patch[static_cast<std::size_t>(seed)] >= 0) continue;
+    std::queue<Index> todo;
+    todo.push(seed);
+    patch[static_cast<std::size_t>(seed)] = patches;
+    while (!todo.empty()) {
+      const Index f = todo.front();
+      todo.pop();
+      for (int k = 0; k < 3; ++k) {
+        const Index a = m.faces(k, f), b = m.faces((k + 1) % 3, f);
+        const auto& fs = edge_faces[{std::min(a, b), std::max(a, b)}];
+        if (fs.size() != 2) continue;
+        const Index g = fs[0] == f ? fs[1] : fs[0];
+        if (patch[static_cast<std::size_t>(g)] >= 0) continue;
+        // g must run the edge b -> a; if it runs a -> b, flip it
+        if (has_directed(g, a, b)) {
+          std::swap(m.faces(1, g), m.faces(2, g));
+          ++rep.flipped_faces;
+        }
+        patch[static_cast<std::size_t>(g)] = patches;
+        todo.push(g);
+      }
+    }
+    ++patches;
+  }
+  // outward: a closed patch with negative signed volume is turned
+  if (rep.closed) {
+    std::vector<Real> volume(static_cast<std::size_t>(patches), 0);
+    for (Index f = 0; f < nf; ++f) {
+      const Vec3 a = m.vertices_m.col(m.faces(0, f)), b = m.vertices_m.col(m.faces(1, f)),
+                 c = m.vertices_m.col(m.faces(2, f));
+      volume[static_cast<std::size_t>(patch[static_cast<std::size_t>(f)])] += a.dot(b.cross(c)) / 6;
+    }
+    for (Index f = 0; f < nf; ++f)
+      if (volume[static_cast<std::size_t>(patch[static_cast<std::size_t>(f)])] < 0) {
+        std::swap(m.faces(1, f), m.faces(2, f));
+        rep.turned_outward = true;
+      }
+  }
+  return rep;
+}
+
+}  // namespace drape

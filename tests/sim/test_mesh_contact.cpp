@@ -1,0 +1,226 @@
+// Contact with triangle meshes: the segment-triangle and closest-point kernels on hand
+// cases, the grid search against brute force, mesh repair, and sheets on bodies.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "sim/build/cloth_builder.h"
+#include "sim/collision/mesh_collider.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+#include "sim/simulator.h"
+
+namespace drape {
+namespace {
+
+// an axis-aligned box [lo, hi] as 12 outward triangles on 8 shared vertices
+TriangleMesh box_mesh(const Vec3& lo, const Vec3& hi) {
+  TriangleMesh m;
+  m.vertices_m.resize(3, 8);
+  for (int i = 0; i < 8; ++i)
+    m.vertices_m.col(i) = Vec3(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(), i & 4 ? hi.z() : lo.z());
+  const int f[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                        {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+  m.faces.resize(3, 12);
+  for (int k = 0; k < 12; ++k) m.faces.col(k) << f[k][0], f[k][1], f[k][2];
+  return m;
+}
+
+// a UV sphere of radius r: `rings` x `segments` quads as triangles, poles shared
+TriangleMesh sphere_mesh(const Vec3& c, Real r, int rings, int segments) {
+  TriangleMesh m;
+  m.vertices_m.resize(3, 2 + (rings - 1) * segments);
+  m.vertices_m.col(0) = c + Vec3(0, r, 0);
+  m.vertices_m.col(1) = c - Vec3(0, r, 0);
+  for (int i = 1; i < rings; ++i)
+    for (int j = 0; j < segments; ++j) {
+      const Real th = M_PI * i / rings, ph = 2 * M_PI * j / segments;
+      m.vertices_m.col(2 + (i - 1) * segments + j) = c + r * Vec3(std::sin(th) * std::cos(ph), std::cos(th), std::sin(th) * std::sin(ph));
+    }
+  std::vector<Eigen::Matrix<Index, 3, 1>> f;
+  auto v = [&](int i, int j) { return Index(2 + (i - 1) * segments + (j % segments)); };
+  for (int j = 0; j < segments; ++j) {
+    f.push_back({0, v(1, j + 1), v(1, j)});
+    f.push_back({1, v(rings - 1, j), v(rings - 1, j + 1)});
+    for (int i = 1; i < rings - 1; ++i) {
+      f.push_back({v(i, j), v(i, j + 1), v(i + 1, j)});
+      f.push_back({v(i, j + 1), v(i + 1, j + 1), v(i + 1, j)});
+    }
+  }
+  m.faces.resize(3, Index(f.size()));
+  for (size_t k = 0; k < f.size(); ++k) m.faces.col(Index(k)) = f[k];
+  return m;
+}
+
+TEST(SegmentTriangle, HandCases) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  SegmentHit h;
+  EXPECT_TRUE(segment_triangle(Vec3(0.2, 0.2, 1), Vec3(0.2, 0.2, -1), a, b, c, h));
+  EXPECT_NEAR(h.t, 0.5, 1e-15);
+  EXPECT_NEAR(h.u, 0.2, 1e-15);
+  // through the edge b-c shared with (b, d, c): both triangles report it
+  const Vec3 d(1, 1, 0);
+  EXPECT_TRUE(segment_triangle(Vec3(0.5, 0.5, 1), Vec3(0.5, 0.5, -1), a, b, c, h));
+  EXPECT_TRUE(segment_triangle(Vec3(0.5, 0.5, 1), Vec3(0.5, 0.5, -1), b, d, c, h));
+  // through a vertex
+  EXPECT_TRUE(segment_triangle(Vec3(1, 0, 1), Vec3(1, 0, -1), a, b, c, h));
+  // parallel, in the plane and beside it
+  EXPECT_FALSE(segment_triangle(Vec3(-1, 0.2, 0), Vec3(2, 0.2, 0), a, b, c, h));
+  EXPECT_FALSE(segment_triangle(Vec3(-1, 0.2, 0.1), Vec3(2, 0.2, 0.1), a, b, c, h));
+  // touching at an end point
+  EXPECT_TRUE(segment_triangle(Vec3(0.2, 0.2, 1), Vec3(0.2, 0.2, 0), a, b, c, h));
+  EXPECT_NEAR(h.t, 1, 1e-15);
+  EXPECT_TRUE(segment_triangle(Vec3(0.2, 0.2, 0), Vec3(0.2, 0.2, 1), a, b, c, h));
+  EXPECT_NEAR(h.t, 0, 1e-15);
+  // short of the plane, and outside the triangle
+  EXPECT_FALSE(segment_triangle(Vec3(0.2, 0.2, 1), Vec3(0.2, 0.2, 0.01), a, b, c, h));
+  EXPECT_FALSE(segment_triangle(Vec3(0.8, 0.8, 1), Vec3(0.8, 0.8, -1), a, b, c, h));
+}
+
+TEST(ClosestPoint, FaceEdgeAndVertexRegions) {
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  EXPECT_LT((closest_point_on_triangle(Vec3(0.2, 0.3, 0.7), a, b, c) - Vec3(0.2, 0.3, 0)).norm(), 1e-15);
+  EXPECT_LT((closest_point_on_triangle(Vec3(0.5, -1, 0.2), a, b, c) - Vec3(0.5, 0, 0)).norm(), 1e-15);
+  EXPECT_LT((closest_point_on_triangle(Vec3(1, 1, 0), a, b, c) - Vec3(0.5, 0.5, 0)).norm(), 1e-15);
+  EXPECT_LT((closest_point_on_triangle(Vec3(-1, -1, 3), a, b, c) - a).norm(), 1e-15);
+  EXPECT_LT((closest_point_on_triangle(Vec3(3, -0.5, 0), a, b, c) - b).norm(), 1e-15);
+}
+
+TEST(MeshGrid, SameFirstHitsAsBruteForce) {
+  const TriangleMesh sphere = sphere_mesh(Vec3(0.1, 0.2, -0.05), 0.3, 24, 32);
+  const TriangleMesh box = box_mesh(Vec3(-0.5, -0.2, -0.3), Vec3(0.4, 0.6, 0.2));  // 12 faces over many cells
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<Real> u(-0.7, 0.7), len(0, 1);
+  for (const TriangleMesh* mesh : {&sphere, &box})
+    for (Index n : {1, 5, 10, 23}) {
+      const MeshGrid grid(*mesh, {n, n, n}, 0.001);
+      int hits = 0;
+      for (int s = 0; s < 4000; ++s) {
+        const Vec3 p(u(rng), u(rng), u(rng));
+        Vec3 q;
+        if (s % 4 == 0) {
+          q = p + 0.02 * Vec3(u(rng), u(rng), u(rng));  // a step's motion
+        } else if (s % 4 == 1) {
+          q = Vec3(u(rng), u(rng), u(rng));  // longer than many cells
+        } else {
+          // along a cell boundary: x and z on grid planes, moving in y
+          const Vec3 lo = grid.bounds().min(), size = grid.bounds().sizes() / Real(n);
+          const Real x = lo.x() + size.x() * std::floor(len(rng) * n), z = lo.z() + size.z() * std::floor(len(rng) * n);
+          q = Vec3(x, u(rng), z);
+          const_cast<Vec3&>(p) = Vec3(x, u(rng), z);
+        }
+        const MeshHit g = grid.first_hit(p, q), b = first_hit_brute_force(*mesh, p, q);
+        ASSERT_EQ(g.face, b.face) << "cells " << n << ", segment " << s;
+        if (g.face >= 0) {
+          EXPECT_EQ(g.at.t, b.at.t);
+          ++hits;
+        }
+      }
+      EXPECT_GT(hits, 200) << n;  // the comparison saw real crossings
+    }
+}
+
+TEST(MeshRepair, MergesDropsFlipsAndTurnsOutward) {
+  // a box as 12 separate triangles (36 vertices, as STL stores it), one face flipped,
+  // one degenerate face added, all inside out
+  const TriangleMesh box = box_mesh(Vec3(0, 0, 0), Vec3(1, 2, 3));
+  TriangleMesh soup;
+  soup.vertices_m.resize(3, 39);
+  soup.faces.resize(3, 13);
+  for (Index f = 0; f < 12; ++f)
+    for (int k = 0; k < 3; ++k) {
+      soup.vertices_m.col(3 * f + k) = box.vertices_m.col(box.faces(2 - k, f));  // reversed: inside out
+      soup.faces(k, f) = 3 * f + k;
+    }
+  std::swap(soup.faces(1, 4), soup.faces(2, 4));  // one face disagrees with its neighbours
+  soup.vertices_m.col(36) = Vec3(0, 0, 0);
+  soup.vertices_m.col(37) = Vec3(0.5, 0, 0);
+  soup.vertices_m.col(38) = Vec3(1, 0, 0);  // zero area
+  soup.faces.col(12) << 36, 37, 38;
+  const MeshRepair r = repair_mesh(soup, 1e-9);
+  EXPECT_EQ(r.merged_vertices, 36 + 3 - 8 - 1);  // 8 corners survive, plus the degenerate face's midpoint
+  EXPECT_EQ(r.dropped_degenerate, 1);
+  EXPECT_TRUE(r.closed);
+  EXPECT_EQ(r.open_edges, 0);
+  EXPECT_EQ(r.flipped_faces, 1);
+  EXPECT_TRUE(r.turned_outward);
+  Real volume = 0;
+  for (Index f = 0; f < soup.num_faces(); ++f)
+    volume += soup.vertices_m.col(soup.faces(0, f)).dot(soup.vertices_m.col(soup.faces(1, f)).cross(soup.vertices_m.col(soup.faces(2, f)))) / 6;
+  EXPECT_NEAR(volume, 6.0, 1e-12);
+  // an open mesh: counted, not closed
+  TriangleMesh open = box;
+  open.faces.conservativeResize(3, 11);
+  EXPECT_EQ(repair_mesh(open, 1e-9).open_edges, 3);
+}
+
+// a sheet of n x n particles, flat and level at height y, falling onto `body`
+Simulator sheet_onto(std::unique_ptr<Collider> body, Index n, Real size, Real y, Real v0, Real step) {
+  SheetSpec s;
+  s.count_u = s.count_v = n;
+  s.width_m = s.height_m = size;
+  s.center_m = Vec3(0, y, 0);
+  s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+  s.fabric.damping_N_s_per_m = 0.005;
+  ClothBuilder b;
+  b.add_sheet(s);
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  std::vector<std::unique_ptr<Collider>> colliders;
+  colliders.push_back(std::move(body));
+  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), step,
+                DivergenceLimits{});
+  sim.mutable_state().v_m_per_s.row(1).setConstant(-v0);
+  return sim;
+}
+
+TEST(MeshContact, AFastSheetDoesNotTunnelThroughAThinBox) {
+  // a 1 cm slab; the sheet falls at 10 m/s, 2 cm per step: every step would jump it
+  auto body = std::make_unique<MeshCollider>(box_mesh(Vec3(-0.3, 0, -0.3), Vec3(0.3, 0.01, 0.3)),
+                                             std::array<Index, 3>{8, 1, 8}, 0.002, 0.3);
+  const MeshCollider* slab = body.get();
+  Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.05, 10.0, 2e-3);
+  for (int k = 0; k < 50; ++k) {
+    sim.advance(1);
+    EXPECT_GT(sim.state().x_m.row(1).minCoeff(), 0.01) << "step " << k;  // above the slab's top
+    EXPECT_EQ(slab->count_deeply_inside(sim.state().x_m), 0);
+  }
+  EXPECT_GT(sim.contacts_last_step(), 0);
+}
+
+TEST(MeshContact, ASheetComesToRestOnTheBodyAtTheThicknessWithoutSinking) {
+  const Real thickness = 0.003;
+  auto body = std::make_unique<MeshCollider>(box_mesh(Vec3(-0.3, -0.2, -0.3), Vec3(0.3, 0, 0.3)),
+                                             std::array<Index, 3>{4, 4, 4}, thickness, 0.5);
+  Simulator sim = sheet_onto(std::move(body), 12, 0.4, 0.02, 0, 1e-4);
+  sim.advance(10000);  // 1 s: dropped 2 cm, settled
+  const Real lowest = sim.state().x_m.row(1).minCoeff(), highest = sim.state().x_m.row(1).maxCoeff();
+  EXPECT_NEAR(lowest, thickness, 1e-4);
+  EXPECT_LT(highest - lowest, 1e-3);
+  EXPECT_LT(sim.state().v_m_per_s.norm(), 0.01);  // no jitter
+}
+
+TEST(MeshContact, ASheetDrapedOnASphereMeshNeverEndsInsideIt) {
+  TriangleMesh ball = sphere_mesh(Vec3(0, 0.3, 0), 0.3, 40, 60);
+  const std::array<Index, 3> cells = MeshGrid::automatic_cells(ball);
+  EXPECT_GT(cells[0], 4);
+  auto body = std::make_unique<MeshCollider>(std::move(ball), cells, 0.003, 0.4);
+  const MeshCollider* sphere = body.get();
+  Simulator sim = sheet_onto(std::move(body), 20, 0.8, 0.65, 0, 1e-4);
+  for (int k = 0; k < 40; ++k) {
+    sim.advance(125);  // 0.5 s in all
+    EXPECT_EQ(sphere->count_deeply_inside(sim.state().x_m), 0) << "after " << (k + 1) * 125 << " steps";
+  }
+  EXPECT_GT(sim.contacts_last_step(), 10);
+  // resting on the shell: no particle closer to the centre than the radius (the facets'
+  // chords sit up to r (1 - cos(pi / 60)) = 0.4 mm inside the sphere)
+  Real closest = 1;
+  for (Index p = 0; p < sim.model().num_particles; ++p)
+    closest = std::min(closest, (sim.state().x_m.col(p) - Vec3(0, 0.3, 0)).norm());
+  EXPECT_GT(closest, 0.3 - 0.0005);
+}
+
+}  // namespace
+}  // namespace drape
