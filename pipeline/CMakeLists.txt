@@ -4,6 +4,7 @@ find_package(tomlplusplus REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
+find_package(assimp REQUIRED)
 
 add_library(drape_pipeline
   cache/manifest.cpp
@@ -14,6 +15,7 @@ add_library(drape_pipeline
   jobs/study.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
+  io/mesh_import.cpp
   jobs/progress.cpp
   jobs/simulate.cpp
   scene/build_simulation.cpp
@@ -22,7 +24,7 @@ add_library(drape_pipeline
 target_include_directories(drape_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drape_pipeline
   PUBLIC drape_sim drape_render nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double)
+  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double assimp::assimp)
 
 add_executable(drape main.cpp)
 target_compile_definitions(drape PRIVATE DRAPE_VERSION="${PROJECT_VERSION}")

@@ -10,6 +10,7 @@ packages=(
   libcli11-dev                           # command line
   nlohmann-json3-dev                     # manifest.json
   libtinyobjloader-dev                   # reading OBJ caches
+  libassimp-dev                          # body meshes (OBJ, STL, PLY, glTF, FBX, COLLADA, DXF)
   libosmesa6-dev                         # headless OpenGL (Mesa llvmpipe through OSMesa)
   libpng-dev                             # PNG frames
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev  # MP4 (H.264 via libx264)

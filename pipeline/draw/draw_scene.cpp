@@ -2,6 +2,8 @@
 
 #include <cmath>
 
+#include "pipeline/io/mesh_import.h"
+
 namespace drape {
 
 using render::Vec3f;
@@ -60,6 +62,17 @@ render::Mesh plane_mesh(const Vec3& p, const Vec3& normal, Real half, int materi
   return m;
 }
 
+// a body mesh as the renderer's mesh, flat-shaded by the renderer's smooth normals
+render::Mesh body_mesh(const TriangleMesh& body, int material) {
+  render::Mesh m;
+  m.material = material;
+  for (Index v = 0; v < body.vertices_m.cols(); ++v)
+    for (int k = 0; k < 3; ++k) m.positions.push_back(float(body.vertices_m(k, v)));
+  for (Index f = 0; f < body.num_faces(); ++f)
+    for (int k = 0; k < 3; ++k) m.indices.push_back(std::uint32_t(body.faces(k, f)));
+  return m;
+}
+
 }  // namespace
 
 SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bounds,
@@ -86,11 +99,17 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
 
   // the framed box: the cloth over all frames and every sphere
   render::Box framed = cloth_bounds;
-  for (const ColliderDesc& c : scene.colliders)
+  std::vector<TriangleMesh> bodies;
+  for (const ColliderDesc& c : scene.colliders) {
     if (c.type == "sphere") {
       framed.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
       framed.extend((c.center_m + Vec3::Constant(c.radius_m)).cast<float>());
     }
+    if (c.type == "mesh") {
+      bodies.push_back(import_body(c.file, c.placement).mesh);
+      for (Index v = 0; v < bodies.back().vertices_m.cols(); ++v) framed.extend(bodies.back().vertices_m.col(v).cast<float>());
+    }
+  }
   const float size = framed.empty() ? 1.0f : (framed.max - framed.min).norm();
   // colliders; a plane is drawn as a large square, the floor when it faces up
   bool has_plane = false;
@@ -101,6 +120,7 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
       has_plane = true;
     }
   }
+  for (const TriangleMesh& b : bodies) d.meshes.push_back(body_mesh(b, 1));
   if (rd.ground && !has_plane && !framed.empty()) {
     const float floor_y = std::min(0.0f, framed.min.y());
     d.meshes.push_back(plane_mesh(Vec3(framed.min.x() * 0.5 + framed.max.x() * 0.5, floor_y,

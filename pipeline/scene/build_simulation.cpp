@@ -2,8 +2,10 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <cstdio>
 #include <stdexcept>
 
+#include "sim/collision/mesh_collider.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/repulsion.h"
@@ -57,10 +59,19 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   // colliders, in the order the scene lists them
   std::vector<std::unique_ptr<Collider>> colliders;
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == "sphere")
+    if (c.type == "sphere") {
       colliders.push_back(std::make_unique<SphereCollider>(c.center_m, c.radius_m, c.offset_m, c.friction));
-    else
+    } else if (c.type == "plane") {
       colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
+    } else {
+      ImportedBody body = import_body(c.file, c.placement);
+      const MeshRepair& rep = body.repair;
+      if (rep.merged_vertices + rep.dropped_degenerate + rep.open_edges + rep.nonmanifold_edges + rep.flipped_faces > 0 ||
+          rep.turned_outward)
+        std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
+      const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(body.mesh);
+      colliders.push_back(std::make_unique<MeshCollider>(std::move(body.mesh), cells, c.offset_m, c.friction));
+    }
   }
 
   // step_s = "auto": 0.9 of the integrator's stable step on these links, at most a frame

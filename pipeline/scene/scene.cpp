@@ -372,10 +372,10 @@ void read_forces(TableReader& r, SceneDesc& s) {
 }
 
 // one [[colliders]] entry; its type decides which keys it takes
-ColliderDesc read_collider(TableReader& r, const Fabric& fabric) {
+ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::string& scene_path) {
   ColliderDesc c;
   const std::optional<std::string> type = r.string("type");
-  if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\" or \"plane\"");
+  if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\" or \"mesh\"");
   c.type = *type;
   if (c.type == "sphere") {
     const std::optional<Vec3> center = r.vec3("center_m", "m");
@@ -386,8 +386,30 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric) {
     c.point_m = r.vec3("point_m", "m").value_or(Vec3::Zero());
     c.normal = r.vec3("normal", "direction, any length").value_or(Vec3::UnitY());
     if (c.normal.norm() == 0) r.fail("normal", r.find("normal"), "expected a non-zero vector");
+  } else if (c.type == "mesh") {
+    namespace fs = std::filesystem;
+    const std::optional<std::string> file = r.string("file");
+    if (!file) r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF)");
+    fs::path p(*file);
+    if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
+    if (!fs::is_regular_file(p)) r.fail("file", r.find("file"), "no such file: " + p.string());
+    c.file = p.string();
+    const std::optional<std::string> unit = r.string("units");
+    if (!unit) r.fail("units", nullptr, "missing required key; expected the file's unit: \"m\", \"cm\" or \"mm\"");
+    try {
+      c.placement.unit_m = unit_in_metres(*unit);
+    } catch (const std::invalid_argument& e) {
+      r.fail("units", r.find("units"), e.what());
+    }
+    c.placement.scale = r.number("scale", 1.0, Range::positive, "dimensionless");
+    c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
+    c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
+    if (const toml::node* n = r.find("cells"); n != nullptr && !(n->is_string() && *n->value<std::string>() == "auto")) {
+      const Index k = static_cast<Index>(r.integer("cells", std::nullopt, 1, 256));
+      c.cells = {k, k, k};
+    }
   } else {
-    r.fail("type", r.find("type"), "expected \"sphere\" or \"plane\", got \"" + c.type + "\"");
+    r.fail("type", r.find("type"), "expected \"sphere\", \"plane\" or \"mesh\", got \"" + c.type + "\"");
   }
   c.friction = r.number("friction", fabric.friction, Range::non_negative, "Coulomb coefficient, dimensionless");
   c.offset_m = r.number("offset_m", fabric.thickness_m > 0 ? fabric.thickness_m : 0.002, Range::non_negative, "m");
@@ -564,7 +586,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
       top.fail("colliders", n, "expected an array of tables ([[colliders]]), got " + type_name(*n));
     for (size_t k = 0; k < a->size(); ++k) {
       TableReader r(*(*a)[k].as_table(), "colliders[" + std::to_string(k) + "]", path);
-      s.colliders.push_back(read_collider(r, s.sheet.fabric));
+      s.colliders.push_back(read_collider(r, s.sheet.fabric, path));
     }
   }
   {

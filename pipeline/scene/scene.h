@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "pipeline/scene/scene_error.h"
+#include "pipeline/io/mesh_import.h"
 #include "sim/build/cloth_builder.h"
 
 namespace drape {
@@ -21,6 +22,11 @@ struct ColliderDesc {
   Vec3 normal = Vec3::UnitY();
   Real friction = 0;          ///< Coulomb friction coefficient, dimensionless
   Real offset_m = 0;          ///< distance kept between the surface and the particles, m
+  // type "mesh": the body file (resolved against the scene's folder), its placement and
+  // the contact grid's cells per axis (0: automatic)
+  std::string file;
+  BodyPlacement placement;
+  std::array<Index, 3> cells{0, 0, 0};
 };
 
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].

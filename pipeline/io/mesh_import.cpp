@@ -1,0 +1,70 @@
+#include "pipeline/io/mesh_import.h"
+
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
+#include <assimp/Importer.hpp>
+#include <stdexcept>
+#include <vector>
+
+#include "sim/build/cloth_builder.h"
+
+namespace drape {
+
+Real unit_in_metres(const std::string& unit) {
+  if (unit == "m") return 1;
+  if (unit == "cm") return 0.01;
+  if (unit == "mm") return 0.001;
+  throw std::invalid_argument("expected \"m\", \"cm\" or \"mm\", got \"" + unit + "\"");
+}
+
+namespace {
+
+// the meshes under `node`, with the transforms from (not including) the root down
+void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& above, bool is_root,
+             std::vector<Vec3>& vertices, std::vector<Eigen::Matrix<Index, 3, 1>>& faces) {
+  const aiMatrix4x4 t = is_root ? above : above * node->mTransformation;
+  for (unsigned k = 0; k < node->mNumMeshes; ++k) {
+    const aiMesh* m = scene->mMeshes[node->mMeshes[k]];
+    const auto base = static_cast<Index>(vertices.size());
+    for (unsigned v = 0; v < m->mNumVertices; ++v) {
+      const aiVector3D p = t * m->mVertices[v];
+      vertices.emplace_back(p.x, p.y, p.z);
+    }
+    for (unsigned f = 0; f < m->mNumFaces; ++f) {
+      const aiFace& face = m->mFaces[f];
+      if (face.mNumIndices != 3) continue;  // points and lines
+      faces.push_back({base + Index(face.mIndices[0]), base + Index(face.mIndices[1]), base + Index(face.mIndices[2])});
+    }
+  }
+  for (unsigned c = 0; c < node->mNumChildren; ++c) collect(scene, node->mChildren[c], t, false, vertices, faces);
+}
+
+}  // namespace
+
+ImportedBody import_body(const std::string& path, const BodyPlacement& place) {
+  Assimp::Importer importer;
+  // polygons as triangles; no normals or UVs needed
+  const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
+  if (scene == nullptr || scene->mRootNode == nullptr)
+    throw std::runtime_error(path + ": cannot read the mesh: " + importer.GetErrorString());
+  // the file's own axes: the root node's transform, where importers put their up-axis
+  // conversion (DXF, COLLADA, FBX), is left out, so every format reads the same
+  std::vector<Vec3> vertices;
+  std::vector<Eigen::Matrix<Index, 3, 1>> faces;
+  collect(scene, scene->mRootNode, aiMatrix4x4(), true, vertices, faces);
+  const Eigen::Matrix<Real, 3, 3> r = rotation_from_degrees(place.rotation_deg);
+  const Real s = place.unit_m * place.scale;
+  for (Vec3& v : vertices) v = r * (s * v) + place.translation_m;
+  if (faces.empty()) throw std::runtime_error(path + ": the file holds no triangles");
+  ImportedBody out;
+  out.mesh.vertices_m.resize(3, static_cast<Index>(vertices.size()));
+  for (std::size_t v = 0; v < vertices.size(); ++v) out.mesh.vertices_m.col(static_cast<Index>(v)) = vertices[v];
+  out.mesh.faces.resize(3, static_cast<Index>(faces.size()));
+  for (std::size_t f = 0; f < faces.size(); ++f) out.mesh.faces.col(static_cast<Index>(f)) = faces[f];
+  out.repair = repair_mesh(out.mesh, 1e-6);
+  if (out.mesh.num_faces() == 0) throw std::runtime_error(path + ": every triangle of the file is degenerate");
+  return out;
+}
+
+}  // namespace drape

@@ -1,0 +1,140 @@
+// Body meshes from files: the same cube written as OBJ, STL, PLY and DXF gives the same
+// placed, repaired mesh; bad files give errors naming them; a scene with a mesh body.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pipeline/io/mesh_import.h"
+#include "pipeline/scene/build_simulation.h"
+#include "sim/collision/mesh_collider.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+namespace fs = std::filesystem;
+
+// the unit cube [0, 10]^3 in the file's unit (centimetres below)
+const double kV[8][3] = {{0, 0, 0}, {10, 0, 0}, {0, 10, 0}, {10, 10, 0}, {0, 0, 10}, {10, 0, 10}, {0, 10, 10}, {10, 10, 10}};
+const int kF[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1, 5, 4},
+                       {2, 6, 3}, {3, 6, 7}, {0, 4, 2}, {2, 4, 6}, {1, 3, 5}, {3, 7, 5}};
+
+void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
+
+std::string obj() {
+  std::string s;
+  for (auto& v : kV) s += "v " + std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (auto& f : kF) s += "f " + std::to_string(f[0] + 1) + " " + std::to_string(f[1] + 1) + " " + std::to_string(f[2] + 1) + "\n";
+  return s;
+}
+std::string stl() {  // ASCII STL: every face with its own three vertices
+  std::string s = "solid cube\n";
+  for (auto& f : kF) {
+    s += " facet normal 0 0 0\n  outer loop\n";
+    for (int k = 0; k < 3; ++k)
+      s += "   vertex " + std::to_string(kV[f[k]][0]) + " " + std::to_string(kV[f[k]][1]) + " " + std::to_string(kV[f[k]][2]) + "\n";
+    s += "  endloop\n endfacet\n";
+  }
+  return s + "endsolid cube\n";
+}
+std::string ply() {
+  std::string s = "ply\nformat ascii 1.0\nelement vertex 8\nproperty float x\nproperty float y\nproperty float z\n"
+                  "element face 12\nproperty list uchar int vertex_indices\nend_header\n";
+  for (auto& v : kV) s += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (auto& f : kF) s += "3 " + std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + "\n";
+  return s;
+}
+std::string dxf() {  // 3DFACE entities, the seed's AutoCAD route
+  std::string s = "0\nSECTION\n2\nENTITIES\n";
+  for (auto& f : kF) {
+    s += "0\n3DFACE\n8\n0\n";
+    for (int k = 0; k < 4; ++k) {
+      const double* v = kV[f[std::min(k, 2)]];
+      for (int a = 0; a < 3; ++a) s += std::to_string(10 + 10 * a + k) + "\n" + std::to_string(v[a]) + "\n";
+    }
+  }
+  return s + "0\nENDSEC\n0\nEOF\n";
+}
+
+TEST(MeshImport, TheSameCubeFromEachFormat) {
+  test::TempDir dir;
+  BodyPlacement place;
+  place.unit_m = unit_in_metres("cm");
+  place.translation_m = Vec3(1, 2, 3);
+  for (const auto& [name, text] : {std::pair{"cube.obj", obj()}, {"cube.stl", stl()}, {"cube.ply", ply()}, {"cube.dxf", dxf()}}) {
+    write(dir.path() / name, text);
+    const ImportedBody b = import_body((dir.path() / name).string(), place);
+    EXPECT_EQ(b.mesh.num_faces(), 12) << name;
+    EXPECT_TRUE(b.repair.closed) << name << ": " << b.repair.summary();
+    Eigen::AlignedBox<Real, 3> box;
+    for (Index f = 0; f < b.mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) box.extend(b.mesh.vertices_m.col(b.mesh.faces(k, f)));
+    EXPECT_LT((box.min() - Vec3(1, 2, 3)).norm(), 1e-6) << name;
+    EXPECT_LT((box.max() - Vec3(1.1, 2.1, 3.1)).norm(), 1e-6) << name;
+    // outward: a point inside is inside
+    const MeshCollider c(b.mesh, {2, 2, 2}, 0.001, 0);
+    EXPECT_TRUE(c.inside(Vec3(1.05, 2.05, 3.05))) << name;
+    EXPECT_FALSE(c.inside(Vec3(1.2, 2.05, 3.05))) << name;
+  }
+}
+
+TEST(MeshImport, BadFilesNameThemselves) {
+  test::TempDir dir;
+  // (assimp 5.2.5's PLY reader never returns on a header with an unknown line: not tested)
+  write(dir.path() / "truncated.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0\n");
+  write(dir.path() / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n");
+  write(dir.path() / "points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+  write(dir.path() / "text.obj", "hello world\nthis is not obj\n");
+  for (const char* f : {"truncated.stl", "empty.ply", "points.obj", "text.obj", "missing.stl"}) {
+    try {
+      import_body((dir.path() / f).string(), {});
+      FAIL() << f;
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(f), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(unit_in_metres("inch"), std::invalid_argument);
+}
+
+TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {
+  test::TempDir dir;
+  const fs::path scene_dir = dir.path() / "box";
+  fs::create_directories(scene_dir);
+  // a 40 cm box under the small scene's sheet (which hangs at y = 1 m, 0.5 x 0.4 m)
+  std::string body;
+  for (auto& v : kV)
+    body += "v " + std::to_string(4 * v[0] - 20) + " " + std::to_string(4 * v[1] + 50) + " " + std::to_string(4 * v[2] - 20) + "\n";
+  for (auto& f : kF) body += "f " + std::to_string(f[0] + 1) + " " + std::to_string(f[1] + 1) + " " + std::to_string(f[2] + 1) + "\n";
+  write(scene_dir / "box.obj", body);
+  std::string text = test::replace_once(test::small_scene_text(), "[pins]\ncorners = [\"top_left\", \"top_right\"]\n", "");
+  text = test::replace_once(text, "center_m = [0.0, 1.0, 0.0]", "center_m = [0.0, 0.95, 0.0]\nrotation_deg = [-90.0, 0.0, 0.0]");
+  text += "\n[[colliders]]\ntype = \"mesh\"\nfile = \"box.obj\"\nunits = \"cm\"\ncells = 4\noffset_m = 0.003\nfriction = 0.5\n";
+  write(scene_dir / "scene.toml", text);
+  const SceneDesc scene = parse_scene_file((scene_dir / "scene.toml").string());
+  auto sim = build_simulation(scene);
+  sim->advance_to(0.25);
+  const auto* box = dynamic_cast<const MeshCollider*>(sim->colliders().at(0).get());
+  ASSERT_NE(box, nullptr);
+  EXPECT_EQ(box->count_deeply_inside(sim->state().x_m), 0);
+  EXPECT_GT(sim->contacts_last_step(), 0);
+  // over the box's top (y = 0.9 m) the sheet rests at the offset; its edges hang over
+  int over = 0;
+  for (Index p = 0; p < sim->model().num_particles; ++p) {
+    const Vec3 x = sim->state().x_m.col(p);
+    if (std::abs(x.x()) > 0.19 || std::abs(x.z()) > 0.19) continue;
+    EXPECT_GT(x.y(), 0.9 + 0.003 - 1e-4);
+    ++over;
+  }
+  EXPECT_GT(over, 4);
+  // a missing unit is an error naming the key
+  write(scene_dir / "scene.toml", test::replace_once(text, "units = \"cm\"\n", ""));
+  try {
+    parse_scene_file((scene_dir / "scene.toml").string());
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("units"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace drape
