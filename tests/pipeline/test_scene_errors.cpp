@@ -135,7 +135,13 @@ TEST(SceneErrors, ColliderErrors) {
   const std::string base = small_scene_text() + "\n[[colliders]]\n";
   SceneError e = parse_error(base + "type = \"cube\"\n");
   EXPECT_EQ(e.key, "colliders[0].type");
-  expect_mentions(e, {"\"sphere\" or \"plane\"", "cube"});
+  expect_mentions(e, {"\"sphere\", \"plane\" or \"mesh\"", "cube"});
+  e = parse_error(base + "type = \"mesh\"\nunits = \"cm\"\n");
+  expect_mentions(e, {"file", "missing required key"});
+  e = parse_error(base + "type = \"mesh\"\nfile = \"nowhere.obj\"\nunits = \"cm\"\n");
+  expect_mentions(e, {"file", "no such file", "nowhere.obj"});
+  e = parse_error(base + "type = \"mesh\"\nfile = \"scene.toml\"\nunits = \"inch\"\n");
+  expect_mentions(e, {"units", "\"cm\"", "inch"});
   e = parse_error(base + "type = \"sphere\"\ncenter_m = [0, 0, 0]\nradius_m = -1.0\n");
   EXPECT_EQ(e.key, "colliders[0].radius_m");
   e = parse_error(base + "type = \"plane\"\nnormal = [0, 0, 0]\n");
