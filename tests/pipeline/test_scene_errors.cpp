@@ -140,7 +140,8 @@ TEST(SceneErrors, ColliderErrors) {
   expect_mentions(e, {"file", "missing required key"});
   e = parse_error(base + "type = \"mesh\"\nfile = \"nowhere.obj\"\nunits = \"cm\"\n");
   expect_mentions(e, {"file", "no such file", "nowhere.obj"});
-  e = parse_error(base + "type = \"mesh\"\nfile = \"scene.toml\"\nunits = \"inch\"\n");
+  // (any existing file passes the file check; the unit is read before the file is)
+  e = parse_error(base + "type = \"mesh\"\nfile = \"" DRAPE_SOURCE_DIR "/README.md\"\nunits = \"inch\"\n");
   expect_mentions(e, {"units", "\"cm\"", "inch"});
   e = parse_error(base + "type = \"sphere\"\ncenter_m = [0, 0, 0]\nradius_m = -1.0\n");
   EXPECT_EQ(e.key, "colliders[0].radius_m");
