@@ -22,6 +22,7 @@ add_library(drape_sim
   linalg/block_csr.cpp
   linalg/pcg.cpp
   linalg/system_matrix.cpp
+  mesh/dress_form.cpp
   mesh/grid.cpp
   simulator.cpp
 )

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "pipeline/io/mesh_import.h"
+#include "pipeline/scene/build_simulation.h"
 
 namespace drape {
 
@@ -105,8 +105,8 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
       framed.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
       framed.extend((c.center_m + Vec3::Constant(c.radius_m)).cast<float>());
     }
-    if (c.type == "mesh") {
-      bodies.push_back(import_body(c.file, c.placement).mesh);
+    if (c.type == "mesh" || c.type == "dress_form") {
+      bodies.push_back(collider_mesh(c));
       for (Index v = 0; v < bodies.back().vertices_m.cols(); ++v) framed.extend(bodies.back().vertices_m.col(v).cast<float>());
     }
   }

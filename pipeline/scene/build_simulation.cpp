@@ -33,6 +33,16 @@ Real energy_budget_J(const SceneDesc& scene, const ClothModel& model) {
 
 }  // namespace
 
+TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair) {
+  if (c.type == "dress_form") {
+    if (repair) *repair = MeshRepair{};
+    return make_dress_form(c.dress_form);
+  }
+  ImportedBody body = import_body(c.file, c.placement);
+  if (repair) *repair = body.repair;
+  return std::move(body.mesh);
+}
+
 IntegratorOptions integrator_options(const SceneDesc& scene) {
   IntegratorOptions o;
   o.tolerance_m = scene.tolerance_m;
@@ -64,13 +74,13 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
     } else if (c.type == "plane") {
       colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
     } else {
-      ImportedBody body = import_body(c.file, c.placement);
-      const MeshRepair& rep = body.repair;
+      MeshRepair rep;
+      TriangleMesh mesh = collider_mesh(c, &rep);
       if (rep.merged_vertices + rep.dropped_degenerate + rep.open_edges + rep.nonmanifold_edges + rep.flipped_faces > 0 ||
           rep.turned_outward)
         std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
-      const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(body.mesh);
-      colliders.push_back(std::make_unique<MeshCollider>(std::move(body.mesh), cells, c.offset_m, c.friction));
+      const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(mesh);
+      colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction));
     }
   }
 

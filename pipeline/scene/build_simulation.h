@@ -16,6 +16,10 @@ namespace drape {
 /// box holding the cloth and colliders, plus 1 J.
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene);
 
+/// The triangle mesh of a "mesh" (imported, repaired: what the repair did in *repair) or
+/// "dress_form" collider.
+TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair = nullptr);
+
 /// The integrator settings a scene gives (Merson's tolerance, the CG stop).
 IntegratorOptions integrator_options(const SceneDesc& scene);
 

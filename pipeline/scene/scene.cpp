@@ -375,7 +375,7 @@ void read_forces(TableReader& r, SceneDesc& s) {
 ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::string& scene_path) {
   ColliderDesc c;
   const std::optional<std::string> type = r.string("type");
-  if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\" or \"mesh\"");
+  if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\"");
   c.type = *type;
   if (c.type == "sphere") {
     const std::optional<Vec3> center = r.vec3("center_m", "m");
@@ -404,12 +404,26 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     c.placement.scale = r.number("scale", 1.0, Range::positive, "dimensionless");
     c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
     c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
-    if (const toml::node* n = r.find("cells"); n != nullptr && !(n->is_string() && *n->value<std::string>() == "auto")) {
-      const Index k = static_cast<Index>(r.integer("cells", std::nullopt, 1, 256));
-      c.cells = {k, k, k};
+  } else if (c.type == "dress_form") {
+    DressFormSpec& d = c.dress_form;
+    d.height_m = r.number("height_m", d.height_m, Range::positive, "m, the stature");
+    d.bust_m = r.number("bust_m", d.bust_m, Range::positive, "m, the bust girth");
+    d.waist_m = r.number("waist_m", d.waist_m, Range::positive, "m, the waist girth");
+    d.hip_m = r.number("hip_m", d.hip_m, Range::positive, "m, the hip girth");
+    d.triangles = static_cast<Index>(r.integer("triangles", d.triangles, 1000, 2000000));
+    d.base_m = r.vec3("base_m", "m").value_or(Vec3::Zero());
+    try {
+      make_dress_form(d);
+    } catch (const std::invalid_argument& e) {
+      r.fail("bust_m", r.find("bust_m"), e.what());
     }
   } else {
-    r.fail("type", r.find("type"), "expected \"sphere\", \"plane\" or \"mesh\", got \"" + c.type + "\"");
+    r.fail("type", r.find("type"), "expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\", got \"" + c.type + "\"");
+  }
+  if ((c.type == "mesh" || c.type == "dress_form") && r.find("cells") != nullptr &&
+      !(r.find("cells")->is_string() && *r.find("cells")->value<std::string>() == "auto")) {
+    const Index k = static_cast<Index>(r.integer("cells", std::nullopt, 1, 256));
+    c.cells = {k, k, k};
   }
   c.friction = r.number("friction", fabric.friction, Range::non_negative, "Coulomb coefficient, dimensionless");
   c.offset_m = r.number("offset_m", fabric.thickness_m > 0 ? fabric.thickness_m : 0.002, Range::non_negative, "m");

@@ -135,7 +135,9 @@ TEST(SceneErrors, ColliderErrors) {
   const std::string base = small_scene_text() + "\n[[colliders]]\n";
   SceneError e = parse_error(base + "type = \"cube\"\n");
   EXPECT_EQ(e.key, "colliders[0].type");
-  expect_mentions(e, {"\"sphere\", \"plane\" or \"mesh\"", "cube"});
+  expect_mentions(e, {"\"sphere\", \"plane\", \"mesh\" or \"dress_form\"", "cube"});
+  e = parse_error(base + "type = \"dress_form\"\nbust_m = 0.6\nwaist_m = 0.7\n");
+  expect_mentions(e, {"bust_m", "waist smaller than both bust and hip"});
   e = parse_error(base + "type = \"mesh\"\nunits = \"cm\"\n");
   expect_mentions(e, {"file", "missing required key"});
   e = parse_error(base + "type = \"mesh\"\nfile = \"nowhere.obj\"\nunits = \"cm\"\n");

@@ -136,3 +136,29 @@ TEST(Resolution, SheetHungFromItsTopEdgeAgreesAtThreeSpacings) {
 
 }  // namespace
 }  // namespace drape
+
+#include "sim/collision/mesh_collider.h"
+
+namespace drape {
+namespace {
+
+TEST(BundledScenes, DressFormDrapeKeepsTheClothOutsideTheForm) {
+  SceneDesc s = parse_scene_file(scene_path("dress_form"));
+  ASSERT_EQ(s.colliders.size(), 1u);
+  EXPECT_EQ(s.colliders[0].type, "dress_form");
+  const DressFormSpec& d = s.colliders[0].dress_form;
+  const TriangleMesh form = make_dress_form(d);
+  EXPECT_NEAR(Real(form.num_faces()), 15000, 1500);
+  EXPECT_NEAR(section_perimeter(form, dress_form_levels(d).bust + 1e-7), 0.88, 0.0088);
+  auto sim = build_simulation(s);
+  const auto* body = dynamic_cast<const MeshCollider*>(sim->colliders()[0].get());
+  ASSERT_NE(body, nullptr);
+  for (int frame = 1; frame <= 8; ++frame) {  // the first third of a second: the cloth lands
+    sim->advance_to(frame / 24.0);
+    EXPECT_EQ(body->count_deeply_inside(sim->state().x_m), 0) << "frame " << frame;
+  }
+  EXPECT_GT(sim->contacts_last_step(), 0);
+}
+
+}  // namespace
+}  // namespace drape

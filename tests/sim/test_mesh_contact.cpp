@@ -224,3 +224,48 @@ TEST(MeshContact, ASheetDrapedOnASphereMeshNeverEndsInsideIt) {
 
 }  // namespace
 }  // namespace drape
+
+#include "sim/mesh/dress_form.h"
+
+namespace drape {
+namespace {
+
+TEST(DressForm, GirthsMatchTheMeasurementsAndTheMeshIsClosedAndOutward) {
+  for (const DressFormSpec& spec : {DressFormSpec{}, DressFormSpec{1.60, 0.80, 0.62, 0.88, 15000, Vec3::Zero()},
+                                    DressFormSpec{1.75, 1.00, 0.84, 1.06, 8000, Vec3(0.3, 0, -0.2)}}) {
+    TriangleMesh form = make_dress_form(spec);
+    EXPECT_NEAR(Real(form.num_faces()), Real(spec.triangles), 0.1 * Real(spec.triangles));
+    const DressFormLevels lv = dress_form_levels(spec);
+    const Real y0 = spec.base_m.y() + 1e-7;  // just above the ring: a clean section
+    EXPECT_NEAR(section_perimeter(form, y0 + lv.bust), spec.bust_m, 0.01 * spec.bust_m);
+    EXPECT_NEAR(section_perimeter(form, y0 + lv.waist), spec.waist_m, 0.01 * spec.waist_m);
+    EXPECT_NEAR(section_perimeter(form, y0 + lv.hip), spec.hip_m, 0.01 * spec.hip_m);
+    const MeshRepair r = repair_mesh(form, 1e-9);
+    EXPECT_TRUE(r.closed) << r.summary();
+    EXPECT_EQ(r.flipped_faces, 0) << r.summary();
+    EXPECT_FALSE(r.turned_outward) << "built outward";
+    const MeshCollider c(form, MeshGrid::automatic_cells(form), 0.003, 0);
+    EXPECT_TRUE(c.inside(spec.base_m + Vec3(0, lv.waist, 0)));
+    EXPECT_FALSE(c.inside(spec.base_m + Vec3(0.3, lv.waist, 0)));
+  }
+  EXPECT_THROW(make_dress_form(DressFormSpec{1.68, 0.70, 0.90, 0.96, 15000, Vec3::Zero()}), std::invalid_argument);
+  EXPECT_THROW(make_dress_form(DressFormSpec{1.68, 0.88, 0.70, 0.96, 10, Vec3::Zero()}), std::invalid_argument);
+}
+
+TEST(DressForm, ASheetDroppedOnItHasNoParticleInsideAtAnyFrame) {
+  DressFormSpec spec;
+  spec.triangles = 6000;
+  TriangleMesh form = make_dress_form(spec);
+  const Real top = dress_form_levels(spec).neck_top;
+  auto body = std::make_unique<MeshCollider>(std::move(form), std::array<Index, 3>{10, 20, 10}, 0.003, 0.4);
+  const MeshCollider* f = body.get();
+  Simulator sim = sheet_onto(std::move(body), 20, 0.9, top + 0.03, 0, 1e-4);
+  for (int k = 0; k < 20; ++k) {
+    sim.advance(250);  // 0.5 s in all, frames of 1/40 s
+    EXPECT_EQ(f->count_deeply_inside(sim.state().x_m), 0) << "frame " << k + 1;
+  }
+  EXPECT_GT(sim.contacts_last_step(), 0);
+}
+
+}  // namespace
+}  // namespace drape
