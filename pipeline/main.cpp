@@ -11,6 +11,8 @@
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/jobs/stretch_study.h"
 #include "pipeline/jobs/study.h"
+#include "pipeline/io/atomic_file.h"
+#include "sim/mesh/dress_form.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
 
@@ -139,6 +141,16 @@ int main(int argc, char** argv) {
                      "Particles along the weft for the resolution sweep, comma-separated (default: half, once "
                      "and twice the scene's)")
       ->delimiter(',');
+  drape::DressFormSpec form;
+  std::string form_out;
+  CLI::App* mannequin = app.add_subcommand(
+      "mannequin", "Write the parametric dress form for body measurements as an OBJ file (metres)");
+  mannequin->add_option("--height-m", form.height_m, "Stature, m (default 1.68)");
+  mannequin->add_option("--bust-m", form.bust_m, "Bust girth, m (default 0.88)");
+  mannequin->add_option("--waist-m", form.waist_m, "Waist girth, m (default 0.70)");
+  mannequin->add_option("--hip-m", form.hip_m, "Hip girth, m (default 0.96)");
+  mannequin->add_option("--triangles", form.triangles, "About this many triangles (default 15000)");
+  mannequin->add_option("-o,--out", form_out, "OBJ file to write")->required();
   CLI::App* check = app.add_subcommand("check", "Validate a scene file and print what it would build; writes nothing");
   add_scene(check);
 
@@ -146,6 +158,33 @@ int main(int argc, char** argv) {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? drape::kExitOk : drape::kExitInput;
+  }
+
+  if (mannequin->parsed()) {
+    try {
+      const drape::TriangleMesh m = drape::make_dress_form(form);
+      std::string text = "# drape mannequin: height " + std::to_string(form.height_m) + " m, bust " +
+                         std::to_string(form.bust_m) + " m, waist " + std::to_string(form.waist_m) + " m, hip " +
+                         std::to_string(form.hip_m) + " m; units: metres\n";
+      char line[128];
+      for (drape::Index v = 0; v < m.vertices_m.cols(); ++v) {
+        std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", m.vertices_m(0, v), m.vertices_m(1, v), m.vertices_m(2, v));
+        text += line;
+      }
+      for (drape::Index f = 0; f < m.num_faces(); ++f) {
+        std::snprintf(line, sizeof line, "f %d %d %d\n", m.faces(0, f) + 1, m.faces(1, f) + 1, m.faces(2, f) + 1);
+        text += line;
+      }
+      drape::write_file_atomic(form_out, text);
+      std::fprintf(stderr, "mannequin: %d triangles -> %s\n", int(m.num_faces()), form_out.c_str());
+      return drape::kExitOk;
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return drape::kExitInput;
+    } catch (const std::exception& e) {
+      std::fprintf(stderr, "error: %s\n", e.what());
+      return drape::kExitFailure;
+    }
   }
 
   try {

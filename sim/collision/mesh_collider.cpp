@@ -22,7 +22,7 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     // the body's box, widened by the thickness, rejects most particles at once
     if (!box.intersects(Eigen::AlignedBox<Real, 3>(a.cwiseMin(b), a.cwiseMax(b)))) continue;
     // continuous: the path entered through a face
-    const MeshHit hit = grid_->first_hit(a, b);
+    const MeshHit hit = brute_ ? first_hit_brute_force(m, a, b) : grid_->first_hit(a, b);
     if (hit.face >= 0) {
       const Vec3 n = normals_.col(hit.face);
       if ((b - a).dot(n) < 0) {
@@ -38,7 +38,7 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     Real best = std::numeric_limits<Real>::infinity();
     Vec3 best_point = Vec3::Zero();
     Index best_face = -1;
-    grid_->for_each_near(xp.array() - thickness_, xp.array() + thickness_, [&](Index f) {
+    auto nearest = [&](Index f) {
       const Vec3 cp = closest_point_on_triangle(xp, m.vertices_m.col(m.faces(0, f)), m.vertices_m.col(m.faces(1, f)),
                                                 m.vertices_m.col(m.faces(2, f)));
       const Real d = (xp - cp).squaredNorm();
@@ -47,7 +47,11 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
         best_point = cp;
         best_face = f;
       }
-    });
+    };
+    if (brute_)
+      for (Index f = 0; f < m.num_faces(); ++f) nearest(f);
+    else
+      grid_->for_each_near(xp.array() - thickness_, xp.array() + thickness_, nearest);
     if (best_face < 0 || best >= thickness_ * thickness_) continue;
     const Real dist = std::sqrt(best);
     const Vec3 nf = normals_.col(best_face);

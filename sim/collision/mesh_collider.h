@@ -26,6 +26,10 @@ class MeshCollider final : public Collider {
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                 std::vector<std::uint8_t>& in_contact) const override;
 
+  /// Searches every face for every particle instead of the grid (the reference the tests
+  /// and the seed's Table 2 benchmark compare against).
+  void set_brute_force(bool on) { brute_ = on; }
+
   /// True when x is inside the closed body (parity of the crossings of a ray).
   bool inside(const Vec3& x) const;
   /// Particles inside the body deeper than the thickness (0 in a healthy run).
@@ -38,6 +42,7 @@ class MeshCollider final : public Collider {
   std::unique_ptr<MeshGrid> grid_;
   Matrix3X normals_;                    // 3 x F unit face normals
   Real thickness_, mu_;
+  bool brute_ = false;
 };
 
 }  // namespace drape

@@ -7,6 +7,7 @@
 #include "pipeline/io/mesh_import.h"
 #include "pipeline/scene/build_simulation.h"
 #include "sim/collision/mesh_collider.h"
+#include "sim/mesh/dress_form.h"
 #include "tests/support/test_support.h"
 
 namespace drape {
@@ -134,6 +135,24 @@ TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("units"), std::string::npos) << e.what();
   }
+}
+
+TEST(MeshImport, TheMannequinCommandWritesTheDressFormItMeasures) {
+  test::TempDir dir;
+  const test::CommandResult r = test::run_drape("mannequin --bust-m 0.92 --waist-m 0.74 --hip-m 1.0 -o form.obj", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const ImportedBody b = import_body((dir.path() / "form.obj").string(), {});
+  EXPECT_TRUE(b.repair.closed) << b.repair.summary();
+  EXPECT_FALSE(b.repair.turned_outward);
+  DressFormSpec spec;
+  const DressFormLevels lv = dress_form_levels(spec);
+  EXPECT_NEAR(section_perimeter(b.mesh, lv.bust + 1e-7), 0.92, 0.0092);
+  EXPECT_NEAR(section_perimeter(b.mesh, lv.waist + 1e-7), 0.74, 0.0074);
+  EXPECT_NEAR(section_perimeter(b.mesh, lv.hip + 1e-7), 1.00, 0.0100);
+  const test::CommandResult bad = test::run_drape("mannequin --waist-m 1.2 -o bad.obj", dir.path());
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.output.find("waist_m"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "bad.obj"));
 }
 
 }  // namespace

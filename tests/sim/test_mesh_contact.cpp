@@ -265,6 +265,21 @@ TEST(DressForm, ASheetDroppedOnItHasNoParticleInsideAtAnyFrame) {
     EXPECT_EQ(f->count_deeply_inside(sim.state().x_m), 0) << "frame " << k + 1;
   }
   EXPECT_GT(sim.contacts_last_step(), 0);
+  // the grid resolves the drape exactly as brute force does: from the state reached,
+  // move every particle 20 steps along its velocity and resolve both ways
+  const Matrix3X x_prev = sim.state().x_m;
+  Matrix3X xg = x_prev + 20 * 1e-4 * sim.state().v_m_per_s + Matrix3X::Constant(3, x_prev.cols(), -0.004);
+  Matrix3X vg = sim.state().v_m_per_s, xb = xg, vb = vg;
+  std::vector<std::uint8_t> cg(size_t(x_prev.cols()), 0), cb = cg;
+  const Index ng = f->resolve(sim.model(), x_prev, xg, vg, cg);
+  const_cast<MeshCollider*>(f)->set_brute_force(true);
+  const Index nb = f->resolve(sim.model(), x_prev, xb, vb, cb);
+  const_cast<MeshCollider*>(f)->set_brute_force(false);
+  EXPECT_EQ(ng, nb);
+  EXPECT_GT(ng, 10);
+  EXPECT_EQ(cg, cb);
+  EXPECT_LT((xg - xb).cwiseAbs().maxCoeff(), 1e-12);
+  EXPECT_LT((vg - vb).cwiseAbs().maxCoeff(), 1e-12);
 }
 
 }  // namespace
