@@ -12,6 +12,7 @@
 #include "pipeline/jobs/stretch_study.h"
 #include "pipeline/jobs/study.h"
 #include "pipeline/io/atomic_file.h"
+#include "sim/collision/mesh_collider.h"
 #include "sim/mesh/dress_form.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
@@ -30,7 +31,12 @@ int check_scene(const drape::SceneDesc& scene) {
   std::printf("  forces:");
   for (const std::string& f : sim->forces().names()) std::printf(" %s", f.c_str());
   std::printf("\n  colliders:");
-  for (const auto& c : sim->colliders()) std::printf(" %s", c->name().c_str());
+  for (const auto& c : sim->colliders()) {
+    std::printf(" %s", c->name().c_str());
+    if (const auto* m = dynamic_cast<const drape::MeshCollider*>(c.get()))
+      std::printf(" (%d triangles, grid %dx%dx%d)", int(m->mesh().num_faces()), int(m->grid().cells()[0]),
+                  int(m->grid().cells()[1]), int(m->grid().cells()[2]));
+  }
   std::printf("%s\n", sim->colliders().empty() ? " none" : "");
   std::printf("  integrator %s, step %.4g s (stable bound %.4g s), %lld steps per frame, %lld frames\n",
               sim->integrator().name().c_str(), sim->step_s(), sim->stable_step_s(),

@@ -36,8 +36,9 @@ class MeshGrid {
   /// Faces the segment p -> q crosses, each counted once (for inside tests by parity).
   Index count_crossings(const Vec3& p, const Vec3& q) const;
 
-  /// Calls visit(face) once for each face listed in a cell that the box
-  /// [lo, hi] overlaps (the candidates for a proximity query).
+  /// Calls visit(face) once for each face listed in a cell that the box [lo, hi]
+  /// overlaps and whose own (widened) box overlaps it: the candidates for a proximity
+  /// query.
   template <typename Visit>
   void for_each_near(const Vec3& lo, const Vec3& hi, Visit&& visit) const;
 
@@ -71,7 +72,8 @@ MeshHit first_hit_brute_force(const TriangleMesh& mesh, const Vec3& p, const Vec
 
 template <typename Visit>
 void MeshGrid::for_each_near(const Vec3& lo, const Vec3& hi, Visit&& visit) const {
-  if (!box_.intersects(Eigen::AlignedBox<Real, 3>(lo, hi))) return;
+  const Eigen::AlignedBox<Real, 3> query(lo, hi);
+  if (!box_.intersects(query)) return;
   const std::array<Index, 3> a = cell_of(lo), b = cell_of(hi);
   new_query();
   for (Index k = a[2]; k <= b[2]; ++k)
@@ -82,7 +84,8 @@ void MeshGrid::for_each_near(const Vec3& lo, const Vec3& hi, Visit&& visit) cons
           const Index f = cell_faces_[static_cast<std::size_t>(s)];
           if (stamp_[static_cast<std::size_t>(f)] == query_) continue;
           stamp_[static_cast<std::size_t>(f)] = query_;
-          visit(f);
+          // the triangle's own box rejects it before any exact test
+          if (face_box_[static_cast<std::size_t>(f)].intersects(query)) visit(f);
         }
       }
 }
