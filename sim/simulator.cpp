@@ -118,6 +118,10 @@ FrameMetrics Simulator::measure_and_check() {
   m.solver_iterations_max = solver_iterations_max_;
   m.solver_unconverged = solver_unconverged_;
   m.steps_since_last = steps_ - steps_at_last_measure_;
+  for (const auto& c : colliders_) {
+    const Index n = c->count_inside(state_.x_m);
+    if (n >= 0) m.inside_body = std::max<Index>(m.inside_body, 0) + n;
+  }
   strain_corrections_ = 0;
   solver_iterations_ = solver_unconverged_ = 0;
   solver_iterations_max_ = 0;

@@ -41,6 +41,8 @@ struct FrameMetrics {
   int solver_iterations_max = 0;
   std::int64_t solver_unconverged = 0;
   std::int64_t steps_since_last = 0;  ///< accepted steps since the last measurement
+  /// particles inside a mesh body deeper than its offset (-1: the scene has no mesh body)
+  Index inside_body = -1;
 };
 
 class Simulator {

@@ -63,6 +63,7 @@ void Manifest::add_frame(std::int64_t index, const std::string& file, const Fram
                           {"potential_energy_J", m.potential_J},
                           {"contacts", m.contacts},
                           {"bounds_m", {{lo.x(), lo.y(), lo.z()}, {hi.x(), hi.y(), hi.z()}}}});
+  if (m.inside_body >= 0) j_["frames"].back()["inside_body"] = m.inside_body;
 }
 
 void Manifest::set_status(const std::string& status, const std::string& error) {

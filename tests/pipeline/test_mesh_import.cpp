@@ -4,7 +4,9 @@
 
 #include <fstream>
 
+#include "pipeline/cache/manifest.h"
 #include "pipeline/io/mesh_import.h"
+#include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
 #include "sim/collision/mesh_collider.h"
 #include "sim/mesh/dress_form.h"
@@ -127,6 +129,15 @@ TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {
     ++over;
   }
   EXPECT_GT(over, 4);
+  // the manifest counts particles inside the body every frame (and only for mesh bodies)
+  ASSERT_EQ(run_simulate(scene, {true, (dir.path() / "out").string()}), kExitOk);
+  const nlohmann::json j = read_manifest(dir.path() / "out" / "cache" / "manifest.json");
+  ASSERT_EQ(j["frames"].size(), 6u);
+  for (const auto& f : j["frames"]) EXPECT_EQ(f.at("inside_body"), 0);
+  EXPECT_EQ(j["components"]["colliders"][0], "mesh");
+  const SceneDesc plain = parse_scene_file(test::write_scene(dir.path(), "plain", test::small_scene_text()).string());
+  ASSERT_EQ(run_simulate(plain, {true, (dir.path() / "plain_out").string()}), kExitOk);
+  EXPECT_FALSE(read_manifest(dir.path() / "plain_out" / "cache" / "manifest.json")["frames"][0].contains("inside_body"));
   // a missing unit is an error naming the key
   write(scene_dir / "scene.toml", test::replace_once(text, "units = \"cm\"\n", ""));
   try {
