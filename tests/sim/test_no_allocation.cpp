@@ -6,6 +6,8 @@
 #include <new>
 
 #include "sim/build/cloth_builder.h"
+#include "sim/collision/mesh_collider.h"
+#include "sim/mesh/dress_form.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/repulsion.h"
@@ -68,6 +70,34 @@ TEST(StepLoop, EveryIntegratorStepsWithoutAllocating) {
     sim.advance_to(0.02);  // adaptive methods included: their own steps to the frame time
     EXPECT_EQ(g_allocations.load() - before, 0) << name;
   }
+}
+
+TEST(StepLoop, MeshContactStepsWithoutAllocating) {
+  // the sheet onto the dress form: continuous and resting contact through the grid
+  SheetSpec s;
+  s.count_u = s.count_v = 16;
+  s.width_m = s.height_m = 0.8;
+  DressFormSpec form;
+  form.triangles = 4000;
+  s.center_m = Vec3(0, dress_form_levels(form).neck_top + 0.01, 0);
+  s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+  ClothBuilder b;
+  b.add_sheet(s);
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  TriangleMesh mesh = make_dress_form(form);
+  const auto cells = MeshGrid::automatic_cells(mesh);
+  std::vector<std::unique_ptr<Collider>> colliders;
+  colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, 0.003, 0.4));
+  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), 1e-4,
+                DivergenceLimits{});
+  sim.advance(10);
+  const long before = g_allocations.load();
+  sim.advance(1500);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(sim.contacts_last_step(), 0);
 }
 
 }  // namespace
