@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sim/collision/mesh_collider.h"
+#include "sim/collision/self_contact.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/repulsion.h"
@@ -83,6 +84,10 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
       colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction));
     }
   }
+
+  // cloth self-contact last, after the bodies, when the scene asks for it
+  if (scene.self_contact)
+    colliders.push_back(std::make_unique<SelfContact>(model, scene.self_contact->first, scene.self_contact->second));
 
   // step_s = "auto": 0.9 of the integrator's stable step on these links, at most a frame
   SceneDesc timing = scene;

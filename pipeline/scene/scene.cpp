@@ -586,6 +586,14 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     TableReader r(*t, "forces", path);
     read_forces(r, s);
   }
+  if (const toml::table* t = top.table("self_contact", false)) {
+    TableReader r(*t, "self_contact", path);
+    const Real thick = s.sheet.fabric.thickness_m;
+    const Real d = r.number("thickness_m", thick > 0 ? std::optional<Real>(thick) : std::nullopt, Range::positive, "m");
+    const int it = static_cast<int>(r.integer("iterations", 2, 1, 20));
+    s.self_contact = std::pair{d, it};
+    r.finish();
+  }
   if (const toml::table* t = top.table("repulsion", false)) {
     TableReader r(*t, "repulsion", path);
     const Real thick = s.sheet.fabric.thickness_m;

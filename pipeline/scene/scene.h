@@ -62,6 +62,7 @@ struct SceneDesc {
   std::optional<Real> air_drag_N_s_per_m3;   ///< absent: no air drag
   std::vector<ColliderDesc> colliders;
   std::optional<std::pair<Real, Real>> repulsion;  ///< (distance_m, stiffness_N_per_m); absent: none
+  std::optional<std::pair<Real, int>> self_contact;  ///< (thickness_m, iterations); absent: none
   std::string integrator = "leapfrog";
   Real step_s = 1e-4;         ///< largest step, s (ignored when step_auto)
   bool step_auto = false;     ///< step_s = "auto": 0.9 x the integrator's stable step bound

@@ -8,21 +8,9 @@
 namespace drape {
 
 RepulsionForce::RepulsionForce(const ClothModel& model, Real distance_m, Real stiffness_N_per_m)
-    : d_(distance_m), k_(stiffness_N_per_m) {
+    : d_(distance_m), k_(stiffness_N_per_m), grid_(model) {
   DRAPE_CHECK(d_ > 0 && k_ >= 0);
   const auto n = static_cast<std::size_t>(model.num_particles);
-  panel_of_.assign(n, -1);
-  u_of_.assign(n, 0);
-  v_of_.assign(n, 0);
-  for (Index p = 0; p < static_cast<Index>(model.panels.size()); ++p) {
-    const PanelRange& r = model.panels[static_cast<std::size_t>(p)];
-    for (Index k = 0; k < r.count_u * r.count_v; ++k) {
-      const auto i = static_cast<std::size_t>(r.first + k);
-      panel_of_[i] = p;
-      u_of_[i] = k % r.count_u;
-      v_of_[i] = k / r.count_u;
-    }
-  }
   // a power-of-two table at least twice the particle count
   std::size_t cells = 16;
   while (cells < 2 * n) cells *= 2;
@@ -32,18 +20,9 @@ RepulsionForce::RepulsionForce(const ClothModel& model, Real distance_m, Real st
   start_.assign(cells + 1, 0);
 }
 
-bool RepulsionForce::excluded(Index i, Index j) const {
-  const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-  return panel_of_[a] == panel_of_[b] && panel_of_[a] >= 0 && std::abs(u_of_[a] - u_of_[b]) <= 2 &&
-         std::abs(v_of_[a] - v_of_[b]) <= 2;
-}
+bool RepulsionForce::excluded(Index i, Index j) const { return grid_.neighbours(i, j); }
 
-std::size_t RepulsionForce::cell_hash(long cx, long cy, long cz) const {
-  // Teschner et al. 2003's large primes
-  const auto h = static_cast<std::size_t>(cx * 73856093L) ^ static_cast<std::size_t>(cy * 19349663L) ^
-                 static_cast<std::size_t>(cz * 83492791L);
-  return h & mask_;
-}
+std::size_t RepulsionForce::cell_hash(long cx, long cy, long cz) const { return spatial_hash(cx, cy, cz, mask_); }
 
 void RepulsionForce::build_cells(const Matrix3X& x) const {
   // counting sort of the particles by hash cell

@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "sim/core/grid_coordinates.h"
 #include "sim/forces/force.h"
 
 namespace drape {
@@ -40,7 +41,7 @@ class RepulsionForce final : public Force {
   std::size_t cell_hash(long cx, long cy, long cz) const;
 
   Real d_, k_;
-  std::vector<Index> panel_of_, u_of_, v_of_;  // grid coordinates for the exclusion rule
+  GridCoordinates grid_;  // for the exclusion rule
   mutable std::vector<std::size_t> cell_of_;    // #N hash cell of each particle
   mutable std::vector<Index> sorted_;           // #N particles ordered by cell
   mutable std::vector<Index> start_;            // #cells+1 offsets into sorted_

@@ -1,6 +1,7 @@
 // Bad scene files: each kind of error names the file, the line, the key and what was expected.
 #include <gtest/gtest.h>
 
+#include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
 #include "tests/support/test_support.h"
 
@@ -178,6 +179,17 @@ TEST(SceneErrors, FabricAlternativesAndRepulsion) {
   const SceneDesc rep = parse_scene_text(small_scene_text() + "\n[repulsion]\ndistance_m = 0.004\nstiffness_N_per_m = 50.0\n", kPath);
   ASSERT_TRUE(rep.repulsion.has_value());
   EXPECT_EQ(rep.repulsion->first, 0.004);
+  // self-contact: a thickness (or the fabric's), 1 to 20 sweeps; absent unless asked
+  e = parse_error(small_scene_text() + "\n[self_contact]\niterations = 2\n");
+  EXPECT_EQ(e.key, "self_contact.thickness_m");
+  e = parse_error(small_scene_text() + "\n[self_contact]\nthickness_m = 0.004\niterations = 0\n");
+  EXPECT_EQ(e.key, "self_contact.iterations");
+  const SceneDesc sc = parse_scene_text(small_scene_text() + "\n[self_contact]\nthickness_m = 0.004\n", kPath);
+  ASSERT_TRUE(sc.self_contact.has_value());
+  EXPECT_EQ(sc.self_contact->second, 2);
+  EXPECT_FALSE(parse_scene_text(small_scene_text(), kPath).self_contact.has_value());
+  EXPECT_EQ(build_simulation(sc)->colliders().back()->name(), "self_contact");
+  EXPECT_TRUE(build_simulation(parse_scene_text(small_scene_text(), kPath))->colliders().empty());
 }
 
 TEST(SceneErrors, SimulationErrors) {

@@ -284,3 +284,96 @@ TEST(DressForm, ASheetDroppedOnItHasNoParticleInsideAtAnyFrame) {
 
 }  // namespace
 }  // namespace drape
+
+#include "sim/collision/self_contact.h"
+
+namespace drape {
+namespace {
+
+// two 12 x 12 sheets, the upper 2 cm above the lower, which lies on the floor
+Simulator two_layers(bool self_contact) {
+  ClothBuilder b;
+  for (Real y : {0.002, 0.022}) {
+    SheetSpec s;
+    s.count_u = s.count_v = 12;
+    s.width_m = s.height_m = 0.3;
+    s.center_m = Vec3(0, y, 0);
+    s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+    s.fabric.damping_N_s_per_m = 0.005;
+    b.add_sheet(s);
+  }
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  std::vector<std::unique_ptr<Collider>> colliders;
+  colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
+  if (self_contact) colliders.push_back(std::make_unique<SelfContact>(m, 0.004, 2));
+  return Simulator(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), 1e-4,
+                   DivergenceLimits{});
+}
+
+TEST(SelfContact, TwoLayersStayAtLeastTheThicknessApart) {
+  Simulator with = two_layers(true), without = two_layers(false);
+  const SelfContact checker(with.model(), 0.004, 1);
+  for (int k = 0; k < 10; ++k) {
+    with.advance(500);  // 0.5 s in all
+    without.advance(500);
+    EXPECT_EQ(checker.count_violations(with.model(), with.state().x_m), 0) << "after " << (k + 1) * 500 << " steps";
+  }
+  // the upper layer (particles 144..287) rests on the lower one at the thickness
+  const Real lower_top = with.state().x_m.row(1).head(144).maxCoeff();
+  EXPECT_GT(with.state().x_m.row(1).tail(144).minCoeff(), lower_top + 0.004 * 0.9);
+  // without it, the upper layer falls through onto the floor: the test can fail
+  EXPECT_GT(checker.count_violations(without.model(), without.state().x_m), 50);
+  EXPECT_LT(without.state().x_m.row(1).tail(144).minCoeff(), 0.003);
+}
+
+}  // namespace
+}  // namespace drape
+
+namespace drape {
+namespace {
+
+TEST(SelfContact, ASheetFoldedOntoItselfKeepsItsLayersApart) {
+  // one 24 x 12 sheet on the floor, its right half folded back over its left half 2 cm up
+  SheetSpec s;
+  s.count_u = 24;
+  s.count_v = 12;
+  s.width_m = 0.6;
+  s.height_m = 0.3;
+  s.center_m = Vec3(0, 0.002, 0);
+  s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+  s.fabric.damping_N_s_per_m = 0.005;
+  // no bending: a sharp fold in a stiff fabric would spring open (cloth stays folded by
+  // friction and set, which the model does not have)
+  s.fabric.bending_weft_N_m = s.fabric.bending_warp_N_m = 0;
+  ClothBuilder b;
+  b.add_sheet(s);
+  ClothModel m = b.finalize();
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  std::vector<std::unique_ptr<Collider>> colliders;
+  colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
+  colliders.push_back(std::make_unique<SelfContact>(m, 0.004, 2));
+  const SelfContact checker(m, 0.004, 1);
+  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), 1e-4,
+                DivergenceLimits{});
+  Matrix3X& x = sim.mutable_state().x_m;
+  const Real fold_x = 0.5 * (x(0, 11) + x(0, 12));
+  for (Index p = 0; p < x.cols(); ++p)
+    if (p % 24 >= 12) x.col(p) = Vec3(2 * fold_x - x(0, p), 0.022, x(2, p));
+  for (int k = 0; k < 10; ++k) {
+    sim.advance(500);
+    EXPECT_EQ(checker.count_violations(sim.model(), sim.state().x_m), 0) << "after " << (k + 1) * 500 << " steps";
+  }
+  // the folded half lies on the other at about the thickness, not on the floor
+  Real upper = 1;
+  for (Index p = 0; p < x.cols(); ++p)
+    if (p % 24 >= 14) upper = std::min(upper, sim.state().x_m(1, p));
+  EXPECT_GT(upper, 0.002 + 0.004 * 0.9);
+}
+
+}  // namespace
+}  // namespace drape

@@ -1,0 +1,51 @@
+// SelfContact: the cloth kept from passing through itself (issue 6, "cloth self-contact"):
+// particle-triangle proximity between non-neighbouring parts of the cloth, found with a
+// spatial hash, resolved after each step like a collider.
+#pragma once
+
+#include <vector>
+
+#include "sim/collision/collider.h"
+#include "sim/core/grid_coordinates.h"
+
+namespace drape {
+
+/// After each step, `iterations` sweeps of: for every cloth triangle, the particles
+/// within `thickness_m` of it (hash cells of the particles; the triangle's box widened
+/// by the thickness), other than its own vertices and their grid neighbours within two
+/// rows and columns of the same panel. Such a particle is put back on the side of the
+/// triangle it was on before the step (from the positions before the step), at the
+/// thickness along the triangle's normal; the correction is shared between the
+/// particle and the triangle's vertices (by barycentric weight) in proportion to their
+/// inverse masses, and their approaching normal velocity is removed the same way.
+/// (Particle-particle proximity is the repulsion force's, [repulsion] in a scene.)
+/// Buffers are sized once; resolve() allocates nothing.
+class SelfContact final : public Collider {
+ public:
+  SelfContact(const ClothModel& model, Real thickness_m, int iterations);
+  std::string name() const override { return "self_contact"; }
+  Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
+                std::vector<std::uint8_t>& in_contact) const override;
+
+  /// Pairs of a particle and a triangle (not its neighbours) closer than the
+  /// thickness in x: 0 after a resolve that converged.
+  Index count_violations(const ClothModel& model, const Matrix3X& x) const;
+
+ private:
+  bool excluded(Index i, Index j) const { return grid_.neighbours(i, j); }
+  void build(const Matrix3X& x) const;
+  std::size_t hash(long cx, long cy, long cz) const { return spatial_hash(cx, cy, cz, mask_); }
+  template <typename Visit>
+  void for_each_particle_near(const Matrix3X& x, const Vec3& lo, const Vec3& hi, Visit&& visit) const;
+
+  Real thickness_, cell_;
+  int iterations_;
+  GridCoordinates grid_;
+  mutable std::vector<std::size_t> cell_of_;  // #N hash cell of each particle
+  mutable std::vector<Index> sorted_, start_;  // particles by cell; #cells+1 offsets
+  mutable std::vector<std::uint32_t> stamp_;   // #N: the query that last saw each particle
+  mutable std::uint32_t query_ = 0;
+  std::size_t mask_ = 0;
+};
+
+}  // namespace drape
