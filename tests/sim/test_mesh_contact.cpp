@@ -290,6 +290,18 @@ TEST(DressForm, ASheetDroppedOnItHasNoParticleInsideAtAnyFrame) {
 namespace drape {
 namespace {
 
+// the cloth under gravity on a floor, with self-contact at 4 mm or without
+Simulator on_the_floor(ClothModel m, bool self_contact) {
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+  std::vector<std::unique_ptr<Collider>> colliders;
+  colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
+  if (self_contact) colliders.push_back(std::make_unique<SelfContact>(m, 0.004, 2));
+  return Simulator(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), 1e-4,
+                   DivergenceLimits{});
+}
+
 // two 12 x 12 sheets, the upper 2 cm above the lower, which lies on the floor
 Simulator two_layers(bool self_contact) {
   ClothBuilder b;
@@ -302,15 +314,7 @@ Simulator two_layers(bool self_contact) {
     s.fabric.damping_N_s_per_m = 0.005;
     b.add_sheet(s);
   }
-  ClothModel m = b.finalize();
-  ForceSet forces;
-  add_spring_forces(m, forces);
-  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
-  std::vector<std::unique_ptr<Collider>> colliders;
-  colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
-  if (self_contact) colliders.push_back(std::make_unique<SelfContact>(m, 0.004, 2));
-  return Simulator(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), 1e-4,
-                   DivergenceLimits{});
+  return on_the_floor(b.finalize(), self_contact);
 }
 
 TEST(SelfContact, TwoLayersStayAtLeastTheThicknessApart) {
@@ -350,16 +354,8 @@ TEST(SelfContact, ASheetFoldedOntoItselfKeepsItsLayersApart) {
   s.fabric.bending_weft_N_m = s.fabric.bending_warp_N_m = 0;
   ClothBuilder b;
   b.add_sheet(s);
-  ClothModel m = b.finalize();
-  ForceSet forces;
-  add_spring_forces(m, forces);
-  forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
-  std::vector<std::unique_ptr<Collider>> colliders;
-  colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
-  colliders.push_back(std::make_unique<SelfContact>(m, 0.004, 2));
-  const SelfContact checker(m, 0.004, 1);
-  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator("leapfrog"), 1e-4,
-                DivergenceLimits{});
+  Simulator sim = on_the_floor(b.finalize(), true);
+  const SelfContact checker(sim.model(), 0.004, 1);
   Matrix3X& x = sim.mutable_state().x_m;
   const Real fold_x = 0.5 * (x(0, 11) + x(0, 12));
   for (Index p = 0; p < x.cols(); ++p)
