@@ -1,6 +1,7 @@
 #include "sim/simulator.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdio>
 
@@ -54,7 +55,11 @@ void Simulator::after_step(const StepResult& r) {
   if (strain_limit_ > 0)
     strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
                                         state_.v_m_per_s);
-  if (!colliders_.empty()) contacts_ = resolve_contacts();
+  if (!colliders_.empty()) {
+    const auto start = std::chrono::steady_clock::now();
+    contacts_ = resolve_contacts();
+    contact_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
   if (!all_finite(state_))
     throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
                           h_safe_);
@@ -121,6 +126,8 @@ FrameMetrics Simulator::measure_and_check() {
   for (const auto& c : colliders_) {
     const Index n = c->count_inside(state_.x_m);
     if (n >= 0) m.inside_body = std::max<Index>(m.inside_body, 0) + n;
+    const Index s = c->count_self_violations(model_, state_.x_m);
+    if (s >= 0) m.self_contact_violations = std::max<Index>(m.self_contact_violations, 0) + s;
   }
   strain_corrections_ = 0;
   solver_iterations_ = solver_unconverged_ = 0;

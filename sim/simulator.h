@@ -43,6 +43,8 @@ struct FrameMetrics {
   std::int64_t steps_since_last = 0;  ///< accepted steps since the last measurement
   /// particles inside a mesh body deeper than its offset (-1: the scene has no mesh body)
   Index inside_body = -1;
+  /// particle-triangle pairs closer than the self-contact thickness (-1: no self-contact)
+  Index self_contact_violations = -1;
 };
 
 class Simulator {
@@ -84,6 +86,9 @@ class Simulator {
   /// Steps an adaptive integrator rejected (and retried), in all.
   std::int64_t rejected_steps() const { return rejected_; }
   Index contacts_last_step() const { return contacts_; }
+  /// Wall time spent in contact search and response since the start, s (not part of
+  /// any result: for the stage summary).
+  double contact_time_s() const { return contact_time_s_; }
   /// Conjugate-gradient iterations of an implicit method, in all since the start.
   std::int64_t solver_iterations() const { return solver_iterations_total_; }
 
@@ -113,6 +118,7 @@ class Simulator {
   std::int64_t solver_iterations_ = 0, solver_iterations_total_ = 0, solver_unconverged_ = 0;
   int solver_iterations_max_ = 0;
   std::int64_t steps_at_last_measure_ = 0;
+  double contact_time_s_ = 0;
 };
 
 }  // namespace drape

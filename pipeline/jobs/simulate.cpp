@@ -82,6 +82,10 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   manifest.set_status("complete");
   manifest.write(cache / "manifest.json");
   progress.finish(frames, sim->state().t_s, sim->step_count());
+  if (!options.quiet && !sim->colliders().empty())
+    std::fprintf(stderr, "simulate %s: contact search and response %.2f s of %.2f s (%.0f %%)\n", scene.name.c_str(),
+                 sim->contact_time_s(), progress.elapsed_s(),
+                 progress.elapsed_s() > 0 ? 100 * sim->contact_time_s() / progress.elapsed_s() : 0.0);
   return kExitOk;
 }
 

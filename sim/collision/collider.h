@@ -37,6 +37,9 @@ class Collider {
   /// Particles inside the body deeper than its offset, for bodies that can tell (-1:
   /// this collider does not count; the analytic ones never let a particle in).
   virtual Index count_inside(const Matrix3X&) const { return -1; }
+  /// For cloth self-contact: particle-triangle pairs of the cloth closer than its
+  /// thickness (-1: not this collider's business).
+  virtual Index count_self_violations(const ClothModel&, const Matrix3X&) const { return -1; }
 };
 
 /// A rigid sphere: centre (m), radius (m), contact offset (m), friction coefficient.

@@ -30,6 +30,9 @@ class SelfContact final : public Collider {
   /// Pairs of a particle and a triangle (not its neighbours) closer than the
   /// thickness in x: 0 after a resolve that converged.
   Index count_violations(const ClothModel& model, const Matrix3X& x) const;
+  Index count_self_violations(const ClothModel& model, const Matrix3X& x) const override {
+    return count_violations(model, x);
+  }
 
  private:
   bool excluded(Index i, Index j) const { return grid_.neighbours(i, j); }

@@ -137,7 +137,15 @@ TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {
   EXPECT_EQ(j["components"]["colliders"][0], "mesh");
   const SceneDesc plain = parse_scene_file(test::write_scene(dir.path(), "plain", test::small_scene_text()).string());
   ASSERT_EQ(run_simulate(plain, {true, (dir.path() / "plain_out").string()}), kExitOk);
-  EXPECT_FALSE(read_manifest(dir.path() / "plain_out" / "cache" / "manifest.json")["frames"][0].contains("inside_body"));
+  const nlohmann::json plain_frame = read_manifest(dir.path() / "plain_out" / "cache" / "manifest.json")["frames"][0];
+  EXPECT_FALSE(plain_frame.contains("inside_body"));
+  EXPECT_FALSE(plain_frame.contains("self_contact_violations"));
+  // with self-contact, the frames count its violations (none in a sheet that hangs)
+  const SceneDesc selfc = parse_scene_file(
+      test::write_scene(dir.path(), "selfc", test::small_scene_text() + "\n[self_contact]\nthickness_m = 0.004\n").string());
+  ASSERT_EQ(run_simulate(selfc, {true, (dir.path() / "selfc_out").string()}), kExitOk);
+  for (const auto& f : read_manifest(dir.path() / "selfc_out" / "cache" / "manifest.json")["frames"])
+    EXPECT_EQ(f.at("self_contact_violations"), 0);
   // a missing unit is an error naming the key
   write(scene_dir / "scene.toml", test::replace_once(text, "units = \"cm\"\n", ""));
   try {
