@@ -4,6 +4,7 @@ add_library(drape_sim
   collision/analytic_colliders.cpp
   collision/mesh_collider.cpp
   collision/mesh_grid.cpp
+  collision/moving_body.cpp
   collision/self_contact.cpp
   collision/triangle_mesh.cpp
   constraints/strain_limit.cpp

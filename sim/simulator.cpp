@@ -40,7 +40,10 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
 
 Index Simulator::resolve_contacts() {
   std::fill(ws_.in_contact.begin(), ws_.in_contact.end(), std::uint8_t(0));
-  for (const auto& c : colliders_) c->resolve(model_, ws_.x_prev_m, state_.x_m, state_.v_m_per_s, ws_.in_contact);
+  for (const auto& c : colliders_) {
+    c->set_step(state_.t_s - h_, state_.t_s);
+    c->resolve(model_, ws_.x_prev_m, state_.x_m, state_.v_m_per_s, ws_.in_contact);
+  }
   return static_cast<Index>(std::count(ws_.in_contact.begin(), ws_.in_contact.end(), 1));
 }
 

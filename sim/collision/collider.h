@@ -34,6 +34,9 @@ class Collider {
   virtual std::string name() const = 0;
   virtual Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                         std::vector<std::uint8_t>& in_contact) const = 0;
+  /// The step resolve() is about to see: from t_start_s (x_prev) to t_end_s (x). Only
+  /// moving bodies use it.
+  virtual void set_step(Real /*t_start_s*/, Real /*t_end_s*/) {}
   /// Particles inside the body deeper than its offset, for bodies that can tell (-1:
   /// this collider does not count; the analytic ones never let a particle in).
   virtual Index count_inside(const Matrix3X&) const { return -1; }

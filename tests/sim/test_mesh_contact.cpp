@@ -373,3 +373,43 @@ TEST(SelfContact, ASheetFoldedOntoItselfKeepsItsLayersApart) {
 
 }  // namespace
 }  // namespace drape
+
+#include "sim/collision/moving_body.h"
+
+namespace drape {
+namespace {
+
+TEST(MovingBody, PosesInterpolateBetweenKeyframesAndHoldOutside) {
+  const MovingMeshCollider b(box_mesh(Vec3(-0.1, -0.1, -0.1), Vec3(0.1, 0.1, 0.1)), {2, 2, 2}, 0.002, 0,
+                             {{0.0, Vec3(0, 0, 0), Vec3(0, 0, 0)}, {1.0, Vec3(0.2, 0.4, 0), Vec3(0, 90, 0)}});
+  EXPECT_LT((b.pose(0.5).translation() - Vec3(0.1, 0.2, 0)).norm(), 1e-15);
+  EXPECT_LT((b.pose(0.5).linear() - rotation_from_degrees(Vec3(0, 45, 0))).norm(), 1e-12);
+  EXPECT_LT((b.pose(-1).translation()).norm(), 1e-15);
+  EXPECT_LT((b.pose(2).translation() - Vec3(0.2, 0.4, 0)).norm(), 1e-15);
+  EXPECT_THROW(MovingMeshCollider(box_mesh(Vec3::Zero(), Vec3::Ones()), {1, 1, 1}, 0.002, 0,
+                                  {{1.0, Vec3::Zero(), Vec3::Zero()}, {0.5, Vec3::Zero(), Vec3::Zero()}}),
+               std::invalid_argument);
+}
+
+TEST(MovingBody, ASlabRisingUnderASheetLiftsItWithoutLettingItIn) {
+  // a 1 cm slab rises 5 cm between 0.2 and 0.7 s (0.1 m/s) under a sheet resting on it
+  auto body = std::make_unique<MovingMeshCollider>(
+      box_mesh(Vec3(-0.3, 0, -0.3), Vec3(0.3, 0.01, 0.3)), std::array<Index, 3>{8, 1, 8}, 0.003, 0.5,
+      std::vector<BodyKeyframe>{{0.2, Vec3::Zero(), Vec3::Zero()}, {0.7, Vec3(0, 0.05, 0), Vec3::Zero()}});
+  const MovingMeshCollider* slab = body.get();
+  Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.014, 0, 1e-4);
+  for (int k = 0; k < 9; ++k) {
+    sim.advance(1000);  // 0.1 s
+    const Real t = sim.state().t_s;
+    const Real top = 0.01 + 0.05 * std::clamp((t - 0.2) / 0.5, 0.0, 1.0);
+    EXPECT_EQ(slab->count_inside(sim.state().x_m), 0) << "t = " << t;
+    EXPECT_GT(sim.state().x_m.row(1).minCoeff(), top + 0.003 - 2e-4) << "t = " << t;  // never below the moving top
+    if (t > 0.35 && t < 0.65) {  // riding up with the slab
+      EXPECT_NEAR(sim.state().v_m_per_s.row(1).mean(), 0.1, 0.02) << "t = " << t;
+    }
+  }
+  EXPECT_NEAR(sim.state().x_m.row(1).mean(), 0.06 + 0.003, 1e-3);
+}
+
+}  // namespace
+}  // namespace drape
