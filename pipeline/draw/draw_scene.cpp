@@ -100,6 +100,7 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   // the framed box: the cloth over all frames and every sphere
   render::Box framed = cloth_bounds;
   std::vector<TriangleMesh> bodies;
+  std::vector<const ColliderDesc*> body_desc;
   for (const ColliderDesc& c : scene.colliders) {
     if (c.type == "sphere") {
       framed.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
@@ -107,6 +108,7 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
     }
     if (c.type == "mesh" || c.type == "dress_form") {
       bodies.push_back(collider_mesh(c));
+      body_desc.push_back(&c);
       for (Index v = 0; v < bodies.back().vertices_m.cols(); ++v) framed.extend(bodies.back().vertices_m.col(v).cast<float>());
     }
   }
@@ -120,7 +122,12 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
       has_plane = true;
     }
   }
-  for (const TriangleMesh& b : bodies) d.meshes.push_back(body_mesh(b, 1));
+  for (std::size_t i = 0; i < bodies.size(); ++i) {
+    if (body_desc[i]->keyframes.empty())
+      d.meshes.push_back(body_mesh(bodies[i], 1));
+    else
+      look.moving.push_back({body_mesh(bodies[i], 1), body_desc[i]->keyframes});
+  }
   if (rd.ground && !has_plane && !framed.empty()) {
     const float floor_y = std::min(0.0f, framed.min.y());
     d.meshes.push_back(plane_mesh(Vec3(framed.min.x() * 0.5 + framed.max.x() * 0.5, floor_y,
@@ -139,8 +146,17 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   return look;
 }
 
-render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame) {
+render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, Real t_s) {
   render::DrawList d = look.base;
+  for (const SceneLook::Moving& m : look.moving) {
+    render::Mesh placed = m.mesh;
+    const auto pose = body_pose(m.keyframes, t_s);
+    for (std::size_t v = 0; v + 2 < placed.positions.size(); v += 3) {
+      const Vec3 p = pose * Vec3(placed.positions[v], placed.positions[v + 1], placed.positions[v + 2]);
+      for (int k = 0; k < 3; ++k) placed.positions[v + static_cast<std::size_t>(k)] = float(p[k]);
+    }
+    d.meshes.push_back(std::move(placed));
+  }
   render::Mesh cloth;
   cloth.material = look.cloth_material;
   cloth.two_sided = true;

@@ -10,8 +10,14 @@ namespace drape {
 /// The parts of a picture that stay the same for every frame of a scene: colliders,
 /// the ground, materials, lights and the camera.
 struct SceneLook {
-  render::DrawList base;   ///< everything but the cloth
+  render::DrawList base;   ///< everything but the cloth and the moving bodies
   int cloth_material = 0;  ///< material index of the cloth
+  /// Bodies with keyframes: the mesh in the body's frame and its poses.
+  struct Moving {
+    render::Mesh mesh;
+    std::vector<BodyKeyframe> keyframes;
+  };
+  std::vector<Moving> moving;
 };
 
 /// IEC 61966-2-1 sRGB decoding of one channel in [0, 1].
@@ -25,7 +31,8 @@ float srgb_to_linear(float c);
 SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bounds,
                           const std::string& camera, float aspect);
 
-/// The look plus this frame's cloth, two-sided, with the cache's normals.
-render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame);
+/// The look plus this frame's cloth, two-sided, with the cache's normals, and the
+/// moving bodies at their pose at t_s (the frame's time, s).
+render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, Real t_s = 0);
 
 }  // namespace drape

@@ -97,7 +97,8 @@ void clear_frames(const fs::path& dir) {
     const SceneLook look = make_scene_look(scene, cache.bounds, "",
                                            float(scene.render.width_px) / float(scene.render.height_px));
     for (std::int64_t k = worker + 1; k <= static_cast<std::int64_t>(cache.files.size()); k += jobs) {
-      const render::Image img = renderer.render(make_draw_list(look, load_frame_checked(cache, k)));
+      const render::Image img =
+          renderer.render(make_draw_list(look, load_frame_checked(cache, k), Real(k) / scene.frame_rate_hz));
       const std::vector<std::uint8_t> png = render::encode_png(img);
       write_file_atomic(frames / png_name(k), std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
       const char one = 1;
@@ -198,7 +199,8 @@ int run_still(const SceneDesc& scene, const StillOptions& o) {
   SceneDesc view = scene;
   if (!o.camera.empty()) view.render.camera_position_m.reset();
   const SceneLook look = make_scene_look(view, cache.bounds, o.camera, float(w) / float(h));
-  const std::vector<std::uint8_t> png = render::encode_png(renderer.render(make_draw_list(look, frame)));
+  const std::vector<std::uint8_t> png =
+      render::encode_png(renderer.render(make_draw_list(look, frame, Real(k) / scene.frame_rate_hz)));
   write_file_atomic(o.out_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
   return kExitOk;
 }

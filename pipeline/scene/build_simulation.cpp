@@ -6,6 +6,7 @@
 #include <stdexcept>
 
 #include "sim/collision/mesh_collider.h"
+#include "sim/collision/moving_body.h"
 #include "sim/collision/self_contact.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
@@ -81,7 +82,10 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
           rep.turned_outward)
         std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
       const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(mesh);
-      colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction));
+      if (c.keyframes.empty())
+        colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction));
+      else
+        colliders.push_back(std::make_unique<MovingMeshCollider>(std::move(mesh), cells, c.offset_m, c.friction, c.keyframes));
     }
   }
 

@@ -420,6 +420,36 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
   } else {
     r.fail("type", r.find("type"), "expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\", got \"" + c.type + "\"");
   }
+  if (const toml::node* n = r.find("keyframes"); n != nullptr && (c.type == "mesh" || c.type == "dress_form")) {
+    const toml::array* a = n->as_array();
+    if (a == nullptr || !a->is_array_of_tables() || a->empty())
+      r.fail("keyframes", n, "expected a non-empty array of tables {t_s, translation_m, rotation_deg}");
+    for (const toml::node& e : *a) {
+      const toml::table& t = *e.as_table();
+      BodyKeyframe k;
+      const toml::node* ts = t.get("t_s");
+      if (ts == nullptr || !(ts->is_number()))
+        r.fail("keyframes", &e, "expected each keyframe to have t_s, a time in s");
+      k.t_s = ts->is_integer() ? Real(*ts->value<std::int64_t>()) : *ts->value<double>();
+      for (const auto& [key, out] : {std::pair<const char*, Vec3*>{"translation_m", &k.translation_m}, {"rotation_deg", &k.rotation_deg}}) {
+        const toml::node* v = t.get(key);
+        if (v == nullptr) continue;
+        const toml::array* va = v->as_array();
+        if (va == nullptr || va->size() != 3 || !(*va)[0].is_number() || !(*va)[1].is_number() || !(*va)[2].is_number())
+          r.fail("keyframes", v, std::string("expected ") + key + " to be an array of 3 numbers");
+        for (int i = 0; i < 3; ++i) {
+          const toml::node& q = (*va)[static_cast<std::size_t>(i)];
+          (*out)[i] = q.is_integer() ? Real(*q.value<std::int64_t>()) : *q.value<double>();
+        }
+      }
+      for (const auto& [key, value] : t)
+        if (key.str() != "t_s" && key.str() != "translation_m" && key.str() != "rotation_deg")
+          r.fail("keyframes", &value, "unknown key '" + std::string(key.str()) + "' in a keyframe (expected t_s, translation_m, rotation_deg)");
+      if (!c.keyframes.empty() && !(k.t_s > c.keyframes.back().t_s))
+        r.fail("keyframes", &e, "expected increasing times t_s");
+      c.keyframes.push_back(k);
+    }
+  }
   if ((c.type == "mesh" || c.type == "dress_form") && r.find("cells") != nullptr &&
       !(r.find("cells")->is_string() && *r.find("cells")->value<std::string>() == "auto")) {
     const Index k = static_cast<Index>(r.integer("cells", std::nullopt, 1, 256));

@@ -8,6 +8,7 @@
 
 #include "pipeline/scene/scene_error.h"
 #include "pipeline/io/mesh_import.h"
+#include "sim/collision/moving_body.h"
 #include "sim/mesh/dress_form.h"
 #include "sim/build/cloth_builder.h"
 
@@ -29,6 +30,7 @@ struct ColliderDesc {
   BodyPlacement placement;
   std::array<Index, 3> cells{0, 0, 0};
   DressFormSpec dress_form;   ///< type "dress_form": its measurements
+  std::vector<BodyKeyframe> keyframes;  ///< mesh and dress form: poses over time (empty: at rest)
 };
 
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].

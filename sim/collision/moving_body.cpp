@@ -15,7 +15,7 @@ MovingMeshCollider::MovingMeshCollider(TriangleMesh mesh, std::array<Index, 3> c
     if (!(keys_[k].t_s > keys_[k - 1].t_s)) throw std::invalid_argument("keyframes: expected increasing times t_s");
 }
 
-Eigen::Transform<Real, 3, Eigen::Isometry> MovingMeshCollider::pose(Real t) const {
+Eigen::Transform<Real, 3, Eigen::Isometry> body_pose(const std::vector<BodyKeyframe>& keys_, Real t) {
   auto at = [](const BodyKeyframe& k) { return Eigen::Quaternion<Real>(rotation_from_degrees(k.rotation_deg)); };
   Eigen::Transform<Real, 3, Eigen::Isometry> out = Eigen::Transform<Real, 3, Eigen::Isometry>::Identity();
   if (t <= keys_.front().t_s || keys_.size() == 1) {

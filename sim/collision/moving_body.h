@@ -16,6 +16,10 @@ struct BodyKeyframe {
   Vec3 rotation_deg = Vec3::Zero();
 };
 
+/// The body-to-world pose at time t (s) of a keyframe list (non-empty, increasing
+/// times): translation linear, rotation by quaternion slerp, held outside the list.
+Eigen::Transform<Real, 3, Eigen::Isometry> body_pose(const std::vector<BodyKeyframe>& keys, Real t_s);
+
 /// Poses between keyframes are interpolated (translation linearly, rotation by
 /// quaternion slerp) and held before the first and after the last. Contact is solved in
 /// the body's frame: each particle's position before the step is taken into the frame of
@@ -39,7 +43,7 @@ class MovingMeshCollider final : public Collider {
   Index count_inside(const Matrix3X& x) const override;
 
   /// The body-to-world pose at time t (s).
-  Eigen::Transform<Real, 3, Eigen::Isometry> pose(Real t_s) const;
+  Eigen::Transform<Real, 3, Eigen::Isometry> pose(Real t_s) const { return body_pose(keys_, t_s); }
 
  private:
   MeshCollider body_;

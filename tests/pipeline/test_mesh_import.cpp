@@ -5,6 +5,7 @@
 #include <fstream>
 
 #include "pipeline/cache/manifest.h"
+#include "pipeline/draw/draw_scene.h"
 #include "pipeline/io/mesh_import.h"
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
@@ -172,6 +173,49 @@ TEST(MeshImport, TheMannequinCommandWritesTheDressFormItMeasures) {
   EXPECT_EQ(bad.exit_code, 2);
   EXPECT_NE(bad.output.find("waist_m"), std::string::npos) << bad.output;
   EXPECT_FALSE(fs::exists(dir.path() / "bad.obj"));
+}
+
+TEST(MeshImport, KeyframedBodiesMoveInTheSimulationAndInTheDrawList) {
+  test::TempDir dir;
+  const fs::path scene_dir = dir.path() / "lift";
+  fs::create_directories(scene_dir);
+  write(scene_dir / "box.obj", obj());  // the 10 cm cube, in cm: [0, 0.1]^3 m
+  std::string text = test::replace_once(test::small_scene_text(), "[pins]\ncorners = [\"top_left\", \"top_right\"]\n", "");
+  text += "\n[[colliders]]\ntype = \"mesh\"\nfile = \"box.obj\"\nunits = \"cm\"\n"
+          "keyframes = [{ t_s = 0.0, translation_m = [0.0, 0.0, 0.0] },\n"
+          "             { t_s = 0.25, translation_m = [0.0, 0.5, 0.0], rotation_deg = [0.0, 90.0, 0.0] }]\n";
+  write(scene_dir / "scene.toml", text);
+  const SceneDesc scene = parse_scene_file((scene_dir / "scene.toml").string());
+  ASSERT_EQ(scene.colliders[0].keyframes.size(), 2u);
+  EXPECT_EQ(build_simulation(scene)->colliders()[0]->name(), "moving_mesh");
+  // the draw list puts the body at the frame's pose: halfway, half the lift and 45 degrees
+  MeshFrame frame;
+  frame.positions_m = Matrix3X::Zero(3, 3);
+  frame.triangles = Eigen::Matrix<Index, 3, Eigen::Dynamic>(3, 1);
+  frame.triangles << 0, 1, 2;
+  const SceneLook look = make_scene_look(scene, render::Box(), "", 16.0f / 9.0f);
+  ASSERT_EQ(look.moving.size(), 1u);
+  const render::DrawList d = make_draw_list(look, frame, 0.125);
+  const render::Mesh& body = d.meshes.back();
+  Eigen::AlignedBox<Real, 3> box;
+  for (std::size_t v = 0; v + 2 < body.positions.size(); v += 3)
+    box.extend(Vec3(body.positions[v], body.positions[v + 1], body.positions[v + 2]));
+  EXPECT_NEAR(box.min().y(), 0.25, 1e-6);
+  EXPECT_NEAR(box.max().y(), 0.35, 1e-6);
+  EXPECT_NEAR(box.sizes().x(), 0.1 * std::sqrt(2.0), 1e-6);  // the cube turned 45 degrees about y
+  // bad keyframes name the key
+  for (const std::string& bad : {std::string("keyframes = [{ t_s = 0.5 }, { t_s = 0.25 }]"),
+                                 std::string("keyframes = [{ t_s = 0.0, spin = 1.0 }]"),
+                                 std::string("keyframes = [{ translation_m = [0.0, 0.0, 0.0] }]")}) {
+    std::string t = test::replace_once(text, text.substr(text.find("keyframes")), bad + "\n");
+    write(scene_dir / "scene.toml", t);
+    try {
+      parse_scene_file((scene_dir / "scene.toml").string());
+      ADD_FAILURE() << bad;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("keyframes"), std::string::npos) << e.what();
+    }
+  }
 }
 
 }  // namespace
