@@ -1,5 +1,6 @@
-// Body meshes from files: the same cube written as OBJ, STL, PLY and DXF gives the same
-// placed, repaired mesh; bad files give errors naming them; a scene with a mesh body.
+// Body meshes from files: the same cube written as OBJ, STL, PLY, DXF, COLLADA and glTF
+// gives the same placed, repaired mesh; bad files give errors naming them; scenes with
+// mesh bodies, the mannequin command, keyframed bodies.
 #include <gtest/gtest.h>
 
 #include <fstream>
@@ -60,12 +61,67 @@ std::string dxf() {  // 3DFACE entities, the seed's AutoCAD route
   return s + "0\nENDSEC\n0\nEOF\n";
 }
 
+std::string collada() {
+  std::string pos, idx;
+  for (auto& v : kV) pos += std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + " ";
+  for (auto& f : kF) idx += std::to_string(f[0]) + " " + std::to_string(f[1]) + " " + std::to_string(f[2]) + " ";
+  return R"(<?xml version="1.0" encoding="utf-8"?>
+<COLLADA xmlns="http://www.collada.org/2005/11/COLLADASchema" version="1.4.1">
+ <asset><unit name="meter" meter="1"/><up_axis>Y_UP</up_axis></asset>
+ <library_geometries><geometry id="cube"><mesh>
+  <source id="pos"><float_array id="pos-array" count="24">)" + pos + R"(</float_array>
+   <technique_common><accessor source="#pos-array" count="8" stride="3"><param name="X" type="float"/><param name="Y" type="float"/><param name="Z" type="float"/></accessor></technique_common></source>
+  <vertices id="verts"><input semantic="POSITION" source="#pos"/></vertices>
+  <triangles count="12"><input semantic="VERTEX" source="#verts" offset="0"/><p>)" + idx + R"(</p></triangles>
+ </mesh></geometry></library_geometries>
+ <library_visual_scenes><visual_scene id="scene"><node id="n"><instance_geometry url="#cube"/></node></visual_scene></library_visual_scenes>
+ <scene><instance_visual_scene url="#scene"/></scene>
+</COLLADA>
+)";
+}
+std::string base64(const std::string& bytes) {
+  static const char* t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  for (std::size_t i = 0; i < bytes.size(); i += 3) {
+    const unsigned b0 = static_cast<unsigned char>(bytes[i]);
+    const unsigned b1 = i + 1 < bytes.size() ? static_cast<unsigned char>(bytes[i + 1]) : 0u;
+    const unsigned b2 = i + 2 < bytes.size() ? static_cast<unsigned char>(bytes[i + 2]) : 0u;
+    const unsigned w = (b0 << 16) | (b1 << 8) | b2;
+    out += t[(w >> 18) & 63];
+    out += t[(w >> 12) & 63];
+    out += i + 1 < bytes.size() ? t[(w >> 6) & 63] : '=';
+    out += i + 2 < bytes.size() ? t[w & 63] : '=';
+  }
+  return out;
+}
+std::string gltf() {  // glTF 2.0 with the buffer inline: 8 float positions, 36 uint16 indices
+  std::string buffer;
+  for (auto& v : kV)
+    for (int a = 0; a < 3; ++a) {
+      const float f = float(v[a]);
+      buffer.append(reinterpret_cast<const char*>(&f), 4);
+    }
+  for (auto& f : kF)
+    for (int k = 0; k < 3; ++k) {
+      const std::uint16_t i = std::uint16_t(f[k]);
+      buffer.append(reinterpret_cast<const char*>(&i), 2);
+    }
+  return R"({"asset":{"version":"2.0"},"scene":0,"scenes":[{"nodes":[0]}],"nodes":[{"mesh":0}],
+"meshes":[{"primitives":[{"attributes":{"POSITION":0},"indices":1}]}],
+"buffers":[{"byteLength":168,"uri":"data:application/octet-stream;base64,)" + base64(buffer) + R"("}],
+"bufferViews":[{"buffer":0,"byteOffset":0,"byteLength":96},{"buffer":0,"byteOffset":96,"byteLength":72}],
+"accessors":[{"bufferView":0,"componentType":5126,"count":8,"type":"VEC3","min":[0,0,0],"max":[10,10,10]},
+{"bufferView":1,"componentType":5123,"count":36,"type":"SCALAR"}]})";
+}
+
 TEST(MeshImport, TheSameCubeFromEachFormat) {
   test::TempDir dir;
   BodyPlacement place;
   place.unit_m = unit_in_metres("cm");
   place.translation_m = Vec3(1, 2, 3);
-  for (const auto& [name, text] : {std::pair{"cube.obj", obj()}, {"cube.stl", stl()}, {"cube.ply", ply()}, {"cube.dxf", dxf()}}) {
+  // (FBX is read through the same importer; no FBX file is written here)
+  for (const auto& [name, text] : {std::pair{"cube.obj", obj()}, {"cube.stl", stl()}, {"cube.ply", ply()}, {"cube.dxf", dxf()},
+                                   {"cube.dae", collada()}, {"cube.gltf", gltf()}}) {
     write(dir.path() / name, text);
     const ImportedBody b = import_body((dir.path() / name).string(), place);
     EXPECT_EQ(b.mesh.num_faces(), 12) << name;
