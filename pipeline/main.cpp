@@ -11,7 +11,7 @@
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/jobs/stretch_study.h"
 #include "pipeline/jobs/study.h"
-#include "pipeline/io/atomic_file.h"
+#include "pipeline/cache/obj_cache.h"
 #include "sim/collision/mesh_collider.h"
 #include "sim/mesh/dress_form.h"
 #include "pipeline/scene/build_simulation.h"
@@ -121,12 +121,12 @@ int main(int argc, char** argv) {
   still->add_option("-o,--out", still_out, "PNG file to write")->required();
   still->add_option("--output", output_dir, "Results folder holding the cache (default: the scene's)");
   std::vector<double> tensile{350, 450, 550, 650, 750, 1150, 1550};
-  CLI::App* study = app.add_subcommand(
+  CLI::App* stretch = app.add_subcommand(
       "stretch-study", "The seed's Table 1: stretch of the scene's sheet against its tensile stiffness "
                        "(<output>/stretch_study/table.md, table.csv, stretch.png)");
-  add_scene(study);
-  add_output(study);
-  study->add_option("--tensile-N-per-m", tensile,
+  add_scene(stretch);
+  add_output(stretch);
+  stretch->add_option("--tensile-N-per-m", tensile,
                     "Tensile stiffnesses to run, N/m, comma-separated (default: the seed's coefficients "
                     "3.5 ... 15.5 times 100 N/m: 350,450,550,650,750,1150,1550)")
       ->delimiter(',');
@@ -134,16 +134,16 @@ int main(int argc, char** argv) {
   std::vector<int> study_resolutions;
   double study_duration = 0;
   int study_levels = 3;
-  CLI::App* istudy = app.add_subcommand(
+  CLI::App* study = app.add_subcommand(
       "study", "Every integrator's speed against its accuracy on the scene: a step sweep per method and a "
                "resolution sweep (<output>/study/study.md, study.csv, error_vs_time.png, stable_step.png, "
                "resolution_error.png)");
-  add_scene(istudy);
-  add_output(istudy);
-  istudy->add_option("--methods", study_methods, "Integrators, comma-separated (default: all)")->delimiter(',');
-  istudy->add_option("--duration-s", study_duration, "Simulated time per run, s (default: the scene's, at most 0.25 s)");
-  istudy->add_option("--levels", study_levels, "Step sizes per method, each half the last (default 3)");
-  istudy->add_option("--resolutions", study_resolutions,
+  add_scene(study);
+  add_output(study);
+  study->add_option("--methods", study_methods, "Integrators, comma-separated (default: all)")->delimiter(',');
+  study->add_option("--duration-s", study_duration, "Simulated time per run, s (default: the scene's, at most 0.25 s)");
+  study->add_option("--levels", study_levels, "Step sizes per method, each half the last (default 3)");
+  study->add_option("--resolutions", study_resolutions,
                      "Particles along the weft for the resolution sweep, comma-separated (default: half, once "
                      "and twice the scene's)")
       ->delimiter(',');
@@ -169,19 +169,13 @@ int main(int argc, char** argv) {
   if (mannequin->parsed()) {
     try {
       const drape::TriangleMesh m = drape::make_dress_form(form);
-      std::string text = "# drape mannequin: height " + std::to_string(form.height_m) + " m, bust " +
-                         std::to_string(form.bust_m) + " m, waist " + std::to_string(form.waist_m) + " m, hip " +
-                         std::to_string(form.hip_m) + " m; units: metres\n";
-      char line[128];
-      for (drape::Index v = 0; v < m.vertices_m.cols(); ++v) {
-        std::snprintf(line, sizeof line, "v %.6f %.6f %.6f\n", m.vertices_m(0, v), m.vertices_m(1, v), m.vertices_m(2, v));
-        text += line;
-      }
-      for (drape::Index f = 0; f < m.num_faces(); ++f) {
-        std::snprintf(line, sizeof line, "f %d %d %d\n", m.faces(0, f) + 1, m.faces(1, f) + 1, m.faces(2, f) + 1);
-        text += line;
-      }
-      drape::write_file_atomic(form_out, text);
+      drape::MeshFrame obj;
+      obj.positions_m = m.vertices_m;
+      obj.triangles = m.faces;
+      drape::write_obj_frame(form_out, obj,
+                             "drape mannequin: height " + std::to_string(form.height_m) + " m, bust " +
+                                 std::to_string(form.bust_m) + " m, waist " + std::to_string(form.waist_m) +
+                                 " m, hip " + std::to_string(form.hip_m) + " m; units: metres");
       std::fprintf(stderr, "mannequin: %d triangles -> %s\n", int(m.num_faces()), form_out.c_str());
       return drape::kExitOk;
     } catch (const std::invalid_argument& e) {
@@ -215,7 +209,7 @@ int main(int argc, char** argv) {
     if (simulate->parsed()) return drape::run_simulate(scene, {quiet, output_dir});
     if (render->parsed()) return drape::run_render(scene, stage);
     if (encode->parsed()) return drape::run_encode(scene, stage);
-    if (study->parsed()) {
+    if (stretch->parsed()) {
       drape::StretchStudyOptions o;
       o.tensile_N_per_m = tensile;
       o.quiet = quiet;
@@ -223,7 +217,7 @@ int main(int argc, char** argv) {
       drape::run_stretch_study(scene, o);
       return drape::kExitOk;
     }
-    if (istudy->parsed()) {
+    if (study->parsed()) {
       drape::StudyOptions o;
       o.methods = study_methods;
       o.duration_s = study_duration;

@@ -14,6 +14,7 @@
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
 #include "render/image/plot.h"
+#include "sim/build/cloth_builder.h"
 
 namespace drape {
 
@@ -45,10 +46,14 @@ SceneDesc at_resolution(const SceneDesc& scene, Index nu) {
 // a finite step, or the fallback when there is none
 Real predicted_step_s_or(Real h, Real fallback) { return std::isfinite(h) && h > 0 ? h : fallback; }
 
-Real predicted_stable_step(const SceneDesc& s, const std::string& method) {
-  SceneDesc probe = s;
-  probe.integrator = "leapfrog";
-  const Real rate = stiffness_rate_bound(build_simulation(probe)->model());
+// the links' highest rate of the scene's sheet (its bodies and integrator play no part)
+Real links_rate(const SceneDesc& s) {
+  ClothBuilder b;
+  b.add_sheet(s.sheet);
+  return stiffness_rate_bound(b.finalize());
+}
+
+Real predicted_stable_step(Real rate, const std::string& method) {
   const Real limit = make_integrator(method)->stability_limit();
   if (!std::isfinite(limit)) return std::numeric_limits<Real>::infinity();
   return rate > 0 ? limit / rate : std::numeric_limits<Real>::infinity();
@@ -211,11 +216,12 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
     Real step_s, tolerance_m;
   };
   std::vector<Plan> plan;
-  const Real lf_step = 0.9 * predicted_step_s_or(predicted_stable_step(scene, "leapfrog"), 1.0 / 240);
+  const Real rate = links_rate(scene);
+  const Real lf_step = 0.9 * predicted_step_s_or(predicted_stable_step(rate, "leapfrog"), 1.0 / 240);
   Real smallest_explicit = lf_step;
   for (const std::string& m : methods) {
     const auto integ = make_integrator(m);
-    const Real stable = predicted_stable_step(scene, m);
+    const Real stable = predicted_stable_step(rate, m);
     for (int k = 0; k < opt.levels; ++k) {
       const Real scale = std::pow(0.5, k);
       if (integ->adaptive()) {
@@ -254,15 +260,16 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
   }
   // resolution sweep: leapfrog at 0.9 x its stable step; reference the finest at half
   const SceneDesc finest = at_resolution(scene, res.back());
-  const Real finest_step = 0.9 * predicted_step_s_or(predicted_stable_step(finest, "leapfrog"), 1.0 / 240);
+  const Real finest_step = 0.9 * predicted_step_s_or(predicted_stable_step(links_rate(finest), "leapfrog"), 1.0 / 240);
   Outcome res_ref = run_once(variant(finest, "leapfrog", 0.5 * finest_step, 0), t_end, "reference");
   progress.update(++done, 0, 0);
   if (res_ref.row.diverged) throw DivergenceError("the reference run diverged: " + res_ref.row.error, 0, 0, 0, 0);
   for (Index r : res) {
     const SceneDesc s = at_resolution(scene, r);
-    const Real h = 0.9 * predicted_step_s_or(predicted_stable_step(s, "leapfrog"), 1.0 / 240);
+    const Real stable = predicted_stable_step(links_rate(s), "leapfrog");
+    const Real h = 0.9 * predicted_step_s_or(stable, 1.0 / 240);
     Outcome o = run_once(variant(s, "leapfrog", h, 0), t_end, "resolution");
-    o.row.stable_step_s = predicted_stable_step(s, "leapfrog");
+    o.row.stable_step_s = stable;
     compare(o, res_ref);
     rows.push_back(o.row);
     progress.update(++done, 0, 0);
@@ -299,11 +306,14 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
     c.x_label = "particles along the weft";
     c.y_label = "step, s";
     c.log_x = c.log_y = true;
+    std::vector<Real> rates;
+    for (Index r : res) rates.push_back(links_rate(at_resolution(scene, r)));
     size_t colour = 0;
     for (const std::string& m : methods) {
       render::Series s{m, {}, {}, kColours[colour++ % std::size(kColours)]};
-      for (Index r : res) {
-        const Real h = predicted_stable_step(at_resolution(scene, r), m);
+      for (std::size_t i = 0; i < res.size(); ++i) {
+        const Index r = res[i];
+        const Real h = predicted_stable_step(rates[i], m);
         if (std::isfinite(h) && h > 0) {
           s.x.push_back(Real(r));
           s.y.push_back(h);

@@ -75,7 +75,7 @@ bool MeshCollider::inside(const Vec3& x) const {
   return crossings % 2 == 1;
 }
 
-Index MeshCollider::count_deeply_inside(const Matrix3X& x) const {
+Index MeshCollider::count_inside(const Matrix3X& x) const {
   Index n = 0;
   for (Index p = 0; p < x.cols(); ++p) {
     const Vec3 xp = x.col(p);

@@ -33,8 +33,7 @@ class MeshCollider final : public Collider {
   /// True when x is inside the closed body (parity of the crossings of a ray).
   bool inside(const Vec3& x) const;
   /// Particles inside the body deeper than the thickness (0 in a healthy run).
-  Index count_deeply_inside(const Matrix3X& x) const;
-  Index count_inside(const Matrix3X& x) const override { return count_deeply_inside(x); }
+  Index count_inside(const Matrix3X& x) const override;
   const MeshGrid& grid() const { return *grid_; }
   const TriangleMesh& mesh() const { return *mesh_; }
 

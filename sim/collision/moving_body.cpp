@@ -40,7 +40,7 @@ Eigen::Transform<Real, 3, Eigen::Isometry> body_pose(const std::vector<BodyKeyfr
 Index MovingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                                   std::vector<std::uint8_t>& in_contact) const {
   const Index n = model.num_particles;
-  if (xb_.cols() != n) {  // sized on the first call
+  if (touched_.size() != static_cast<std::size_t>(n)) {  // sized on the first call
     xb_prev_.setZero(3, n);
     xb_.setZero(3, n);
     vb_.setZero(3, n);
@@ -68,10 +68,11 @@ Index MovingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_pre
 }
 
 Index MovingMeshCollider::count_inside(const Matrix3X& x) const {
+  // into the body's frame at the last step's end, in resolve()'s buffer
   const auto i1 = pose(t1_).inverse();
-  Matrix3X xb(3, x.cols());
-  for (Index p = 0; p < x.cols(); ++p) xb.col(p) = i1 * Vec3(x.col(p));
-  return body_.count_deeply_inside(xb);
+  if (xb_.cols() != x.cols()) xb_.resize(3, x.cols());
+  for (Index p = 0; p < x.cols(); ++p) xb_.col(p) = i1 * Vec3(x.col(p));
+  return body_.count_inside(xb_);
 }
 
 }  // namespace drape

@@ -2,6 +2,16 @@
 
 namespace drape {
 
+namespace {
+
+Index total_links(const ClothModel& model) {
+  Index n = 0;
+  for (const LinkSet& s : model.links) n += s.size();
+  return n;
+}
+
+}  // namespace
+
 void LinearlyImplicit::prepare(const ClothModel& model) {
   const Index n = model.num_particles;
   system_ = SystemMatrix::for_model(model);
@@ -21,19 +31,13 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
         pinned_blocks_.push_back(s);
   prepared_model_ = &model;
   prepared_particles_ = n;
-  prepared_blocks_ = a.nonzero_blocks();
+  prepared_links_ = total_links(model);
+  prepared_hinges_ = model.hinges.size();
 }
 
 bool LinearlyImplicit::prepared_for(const ClothModel& model) const {
-  Index links = 0;
-  for (const LinkSet& s : model.links) links += s.size();
   return prepared_model_ == &model && prepared_particles_ == model.num_particles &&
-         system_.hinge_slots.size() == 9 * static_cast<std::size_t>(model.hinges.size()) &&
-         system_.link_slots.size() == model.links.size() && [&] {
-           Index have = 0;
-           for (const auto& s : system_.link_slots) have += static_cast<Index>(s.size() / 4);
-           return have == links;
-         }();
+         prepared_links_ == total_links(model) && prepared_hinges_ == model.hinges.size();
 }
 
 void LinearlyImplicit::assemble(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,

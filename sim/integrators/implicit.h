@@ -33,7 +33,7 @@ class LinearlyImplicit : public Integrator {
   // the model prepare() saw (address and sizes): step() prepares again for another one
   bool prepared_for(const ClothModel& model) const;
   const ClothModel* prepared_model_ = nullptr;
-  Index prepared_particles_ = -1, prepared_blocks_ = -1;
+  Index prepared_particles_ = -1, prepared_links_ = -1, prepared_hinges_ = -1;
   SystemMatrix system_;
   PcgSolver cg_;
   Matrix3X rhs_, unknown_, zero_v_, v_last_;   // 3 x N

@@ -175,7 +175,7 @@ TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {
   sim->advance_to(0.25);
   const auto* box = dynamic_cast<const MeshCollider*>(sim->colliders().at(0).get());
   ASSERT_NE(box, nullptr);
-  EXPECT_EQ(box->count_deeply_inside(sim->state().x_m), 0);
+  EXPECT_EQ(box->count_inside(sim->state().x_m), 0);
   EXPECT_GT(sim->contacts_last_step(), 0);
   // over the box's top (y = 0.9 m) the sheet rests at the offset; its edges hang over
   int over = 0;

@@ -155,7 +155,7 @@ TEST(BundledScenes, DressFormDrapeKeepsTheClothOutsideTheForm) {
   ASSERT_NE(body, nullptr);
   for (int frame = 1; frame <= 8; ++frame) {  // the first third of a second: the cloth lands
     sim->advance_to(frame / 24.0);
-    EXPECT_EQ(body->count_deeply_inside(sim->state().x_m), 0) << "frame " << frame;
+    EXPECT_EQ(body->count_inside(sim->state().x_m), 0) << "frame " << frame;
   }
   EXPECT_GT(sim->contacts_last_step(), 0);
 }

@@ -185,7 +185,7 @@ TEST(MeshContact, AFastSheetDoesNotTunnelThroughAThinBox) {
   for (int k = 0; k < 50; ++k) {
     sim.advance(1);
     EXPECT_GT(sim.state().x_m.row(1).minCoeff(), 0.01) << "step " << k;  // above the slab's top
-    EXPECT_EQ(slab->count_deeply_inside(sim.state().x_m), 0);
+    EXPECT_EQ(slab->count_inside(sim.state().x_m), 0);
   }
   EXPECT_GT(sim.contacts_last_step(), 0);
 }
@@ -211,7 +211,7 @@ TEST(MeshContact, ASheetDrapedOnASphereMeshNeverEndsInsideIt) {
   Simulator sim = sheet_onto(std::move(body), 20, 0.8, 0.65, 0, 1e-4);
   for (int k = 0; k < 40; ++k) {
     sim.advance(125);  // 0.5 s in all
-    EXPECT_EQ(sphere->count_deeply_inside(sim.state().x_m), 0) << "after " << (k + 1) * 125 << " steps";
+    EXPECT_EQ(sphere->count_inside(sim.state().x_m), 0) << "after " << (k + 1) * 125 << " steps";
   }
   EXPECT_GT(sim.contacts_last_step(), 10);
   // resting on the shell: no particle closer to the centre than the radius (the facets'
@@ -262,7 +262,7 @@ TEST(DressForm, ASheetDroppedOnItHasNoParticleInsideAtAnyFrame) {
   Simulator sim = sheet_onto(std::move(body), 20, 0.9, top + 0.03, 0, 1e-4);
   for (int k = 0; k < 20; ++k) {
     sim.advance(250);  // 0.5 s in all, frames of 1/40 s
-    EXPECT_EQ(f->count_deeply_inside(sim.state().x_m), 0) << "frame " << k + 1;
+    EXPECT_EQ(f->count_inside(sim.state().x_m), 0) << "frame " << k + 1;
   }
   EXPECT_GT(sim.contacts_last_step(), 0);
   // the grid resolves the drape exactly as brute force does: from the state reached,
