@@ -136,6 +136,8 @@ FrameMetrics Simulator::measure_and_check() {
   solver_iterations_ = solver_unconverged_ = 0;
   solver_iterations_max_ = 0;
   steps_at_last_measure_ = steps_;
+  if (!colliders_.empty()) m.contact_wall_s = contact_time_s_ - contact_time_at_last_measure_s_;
+  contact_time_at_last_measure_s_ = contact_time_s_;
   char what[256];
   if (m.stretch.max_pct > 100 * limits_.max_strain) {
     std::snprintf(what, sizeof what, "a stretch link is strained %.3g %% (limit %.3g %%)",

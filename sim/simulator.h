@@ -45,6 +45,9 @@ struct FrameMetrics {
   Index inside_body = -1;
   /// particle-triangle pairs closer than the self-contact thickness (-1: no self-contact)
   Index self_contact_violations = -1;
+  /// wall time spent in contact search and response since the last measurement, s
+  /// (-1: the scene has no colliders). Not deterministic: a timing, not a result.
+  double contact_wall_s = -1;
 };
 
 class Simulator {
@@ -118,6 +121,7 @@ class Simulator {
   std::int64_t solver_iterations_ = 0, solver_iterations_total_ = 0, solver_unconverged_ = 0;
   int solver_iterations_max_ = 0;
   std::int64_t steps_at_last_measure_ = 0;
+  double contact_time_at_last_measure_s_ = 0;
   double contact_time_s_ = 0;
 };
 

@@ -40,6 +40,9 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_simulate.cpp
     pipeline/test_stretch_study.cpp
     pipeline/test_study.cpp)
+  # the FBX import test writes its file with assimp's exporter
+  find_package(assimp REQUIRED)
+  target_link_libraries(pipeline_tests PRIVATE assimp::assimp)
   drape_test(scene_tests scenes/test_bundled_scenes.cpp)
   drape_test(render_tests render/test_renderer.cpp render/test_mp4.cpp render/test_plot.cpp)
   find_package(PkgConfig REQUIRED)

@@ -110,6 +110,11 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
       bodies.push_back(collider_mesh(c));
       body_desc.push_back(&c);
       for (Index v = 0; v < bodies.back().vertices_m.cols(); ++v) framed.extend(bodies.back().vertices_m.col(v).cast<float>());
+      if (!c.sequence.empty()) {
+        look.deforming.push_back({{}, collider_mesh_sequence(c, bodies.back())});
+        for (const BodyFrame& f : look.deforming.back().frames)
+          for (Index v = 0; v < f.vertices_m.cols(); ++v) framed.extend(f.vertices_m.col(v).cast<float>());
+      }
     }
   }
   const float size = framed.empty() ? 1.0f : (framed.max - framed.min).norm();
@@ -122,8 +127,10 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
       has_plane = true;
     }
   }
-  for (std::size_t i = 0; i < bodies.size(); ++i) {
-    if (body_desc[i]->keyframes.empty())
+  for (std::size_t i = 0, d_i = 0; i < bodies.size(); ++i) {
+    if (!body_desc[i]->sequence.empty())
+      look.deforming[d_i++].mesh = body_mesh(bodies[i], 1);
+    else if (body_desc[i]->keyframes.empty())
       d.meshes.push_back(body_mesh(bodies[i], 1));
     else
       look.moving.push_back({body_mesh(bodies[i], 1), body_desc[i]->keyframes});
@@ -155,6 +162,14 @@ render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, R
       const Vec3 p = pose * Vec3(placed.positions[v], placed.positions[v + 1], placed.positions[v + 2]);
       for (int k = 0; k < 3; ++k) placed.positions[v + static_cast<std::size_t>(k)] = float(p[k]);
     }
+    d.meshes.push_back(std::move(placed));
+  }
+  Matrix3X vertices;
+  for (const SceneLook::Deforming& m : look.deforming) {
+    render::Mesh placed = m.mesh;
+    body_vertices_at(m.frames, t_s, vertices);
+    for (Index v = 0; v < vertices.cols(); ++v)
+      for (int k = 0; k < 3; ++k) placed.positions[static_cast<std::size_t>(3 * v + k)] = float(vertices(k, v));
     d.meshes.push_back(std::move(placed));
   }
   render::Mesh cloth;

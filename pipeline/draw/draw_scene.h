@@ -18,6 +18,12 @@ struct SceneLook {
     std::vector<BodyKeyframe> keyframes;
   };
   std::vector<Moving> moving;
+  /// Deforming bodies (mesh sequences): the mesh's faces and its vertices over time.
+  struct Deforming {
+    render::Mesh mesh;
+    std::vector<BodyFrame> frames;
+  };
+  std::vector<Deforming> deforming;
 };
 
 /// IEC 61966-2-1 sRGB decoding of one channel in [0, 1].

@@ -1,5 +1,6 @@
 #include "pipeline/jobs/simulate.h"
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 
@@ -58,6 +59,10 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   const std::int64_t frames = scene.frame_count();
   Progress progress("simulate " + scene.name, frames, options.quiet);
   std::int64_t k = 0;
+  // wall-clock times per frame go to their own file beside the cache, which stays
+  // byte-identical from run to run
+  std::string timings = "frame,t_s,wall_s,contact_wall_s\n";
+  double wall_before = 0;
   try {
     for (k = 1; k <= frames; ++k) {
       // step to the frame's time, check it, write it, record it
@@ -70,6 +75,12 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
                       "drape cache " + scene.name + " frame " + std::to_string(k));
       manifest.add_frame(k, file, m, mesh.positions_m);
       manifest.write(cache / "manifest.json");
+      char row[128];
+      std::snprintf(row, sizeof row, "%lld,%.9g,%.6f,%.6f\n", static_cast<long long>(k), m.t_s,
+                    progress.elapsed_s() - wall_before, std::max(0.0, m.contact_wall_s));
+      wall_before = progress.elapsed_s();
+      timings += row;
+      write_file_atomic(cache.parent_path() / "timings.csv", timings);
       progress.update(k, sim->state().t_s, sim->step_count());
     }
   } catch (const DivergenceError& e) {

@@ -45,6 +45,21 @@ TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair) {
   return std::move(body.mesh);
 }
 
+std::vector<BodyFrame> collider_mesh_sequence(const ColliderDesc& c, const TriangleMesh& first) {
+  std::vector<BodyFrame> frames;
+  for (const auto& [t, file] : c.sequence) {
+    ImportedBody b = import_body(file, c.placement);
+    if (b.mesh.vertices_m.cols() != first.vertices_m.cols() || b.mesh.faces != first.faces)
+      throw std::runtime_error(file + ": the frame at t_s = " + std::to_string(t) + " has " +
+                               std::to_string(b.mesh.vertices_m.cols()) + " vertices and " +
+                               std::to_string(b.mesh.num_faces()) + " faces (after repair), the first frame " +
+                               std::to_string(first.vertices_m.cols()) + " and " + std::to_string(first.num_faces()) +
+                               ": a mesh sequence needs one topology");
+    frames.push_back({t, std::move(b.mesh.vertices_m)});
+  }
+  return frames;
+}
+
 IntegratorOptions integrator_options(const SceneDesc& scene) {
   IntegratorOptions o;
   o.tolerance_m = scene.tolerance_m;
@@ -82,7 +97,11 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
           rep.turned_outward)
         std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
       const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(mesh);
-      if (c.keyframes.empty())
+      if (!c.sequence.empty()) {
+        std::vector<BodyFrame> frames = collider_mesh_sequence(c, mesh);
+        colliders.push_back(std::make_unique<DeformingMeshCollider>(std::move(mesh.faces), std::move(frames), cells,
+                                                                    c.offset_m, c.friction));
+      } else if (c.keyframes.empty())
         colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction));
       else
         colliders.push_back(std::make_unique<MovingMeshCollider>(std::move(mesh), cells, c.offset_m, c.friction, c.keyframes));

@@ -20,6 +20,11 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene);
 /// "dress_form" collider.
 TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair = nullptr);
 
+/// The frames of a deforming "mesh" collider (its `sequence`), each imported, placed and
+/// repaired like the first; `first` is collider_mesh(c). Throws std::runtime_error naming
+/// a file whose mesh (after repair) does not have the first one's vertices and faces.
+std::vector<BodyFrame> collider_mesh_sequence(const ColliderDesc& c, const TriangleMesh& first);
+
 /// The integrator settings a scene gives (Merson's tolerance, the CG stop).
 IntegratorOptions integrator_options(const SceneDesc& scene);
 

@@ -388,12 +388,40 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     if (c.normal.norm() == 0) r.fail("normal", r.find("normal"), "expected a non-zero vector");
   } else if (c.type == "mesh") {
     namespace fs = std::filesystem;
-    const std::optional<std::string> file = r.string("file");
-    if (!file) r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF)");
-    fs::path p(*file);
-    if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
-    if (!fs::is_regular_file(p)) r.fail("file", r.find("file"), "no such file: " + p.string());
-    c.file = p.string();
+    auto resolve = [&](const std::string& key, const std::string& file, const toml::node* at) {
+      fs::path p(file);
+      if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
+      if (!fs::is_regular_file(p)) r.fail(key, at, "no such file: " + p.string());
+      return p.string();
+    };
+    if (const toml::node* n = r.find("sequence"); n != nullptr) {
+      // a deforming body: frames {t_s, file} of one topology
+      if (r.find("file") != nullptr)
+        r.fail("file", r.find("file"), "give either file (a rigid body) or sequence (a deforming one), not both");
+      const toml::array* a = n->as_array();
+      if (a == nullptr || !a->is_array_of_tables() || a->empty())
+        r.fail("sequence", n, "expected a non-empty array of tables {t_s, file}");
+      for (const toml::node& e : *a) {
+        const toml::table& t = *e.as_table();
+        const toml::node* ts = t.get("t_s");
+        const toml::node* f = t.get("file");
+        if (ts == nullptr || !ts->is_number() || f == nullptr || !f->is_string())
+          r.fail("sequence", &e, "expected each frame to have t_s (a time in s) and file (a mesh file)");
+        for (const auto& [key, value] : t)
+          if (key.str() != "t_s" && key.str() != "file")
+            r.fail("sequence", &value, "unknown key '" + std::string(key.str()) + "' in a frame (expected t_s, file)");
+        const Real time = ts->is_integer() ? Real(*ts->value<std::int64_t>()) : *ts->value<double>();
+        if (!c.sequence.empty() && !(time > c.sequence.back().first))
+          r.fail("sequence", &e, "expected increasing times t_s");
+        c.sequence.emplace_back(time, resolve("sequence", *f->value<std::string>(), f));
+      }
+      c.file = c.sequence.front().second;
+    } else {
+      const std::optional<std::string> file = r.string("file");
+      if (!file)
+        r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF), or a sequence of them");
+      c.file = resolve("file", *file, r.find("file"));
+    }
     const std::optional<std::string> unit = r.string("units");
     if (!unit) r.fail("units", nullptr, "missing required key; expected the file's unit: \"m\", \"cm\" or \"mm\"");
     try {
@@ -421,6 +449,8 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     r.fail("type", r.find("type"), "expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\", got \"" + c.type + "\"");
   }
   if (const toml::node* n = r.find("keyframes"); n != nullptr && (c.type == "mesh" || c.type == "dress_form")) {
+    if (!c.sequence.empty())
+      r.fail("keyframes", n, "a mesh sequence moves by its frames; place it with rotation_deg and translation_m, not keyframes");
     const toml::array* a = n->as_array();
     if (a == nullptr || !a->is_array_of_tables() || a->empty())
       r.fail("keyframes", n, "expected a non-empty array of tables {t_s, translation_m, rotation_deg}");

@@ -31,6 +31,9 @@ struct ColliderDesc {
   std::array<Index, 3> cells{0, 0, 0};
   DressFormSpec dress_form;   ///< type "dress_form": its measurements
   std::vector<BodyKeyframe> keyframes;  ///< mesh and dress form: poses over time (empty: at rest)
+  /// type "mesh": a deforming body, (t_s, file) frames of one topology, files resolved
+  /// against the scene's folder (empty: a rigid body in `file`; else `file` is the first)
+  std::vector<std::pair<Real, std::string>> sequence;
 };
 
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].

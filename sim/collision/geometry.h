@@ -62,4 +62,15 @@ inline Vec3 closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3& 
   return a + ab * (vb * denom) + ac * (vc * denom);
 }
 
+/// Barycentric weights (wa, wb, wc), summing to 1, of a point y in the plane of triangle
+/// (a, b, c) (least squares for a point off it); (1, 0, 0) for a degenerate triangle.
+inline Vec3 barycentric(const Vec3& y, const Vec3& a, const Vec3& b, const Vec3& c) {
+  const Vec3 e0 = b - a, e1 = c - a, d = y - a;
+  const Real d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = d.dot(e0), d21 = d.dot(e1);
+  const Real den = d00 * d11 - d01 * d01;
+  if (!(den > 1e-30)) return Vec3(1, 0, 0);
+  const Real wb = (d11 * d20 - d01 * d21) / den, wc = (d00 * d21 - d01 * d20) / den;
+  return Vec3(1 - wb - wc, wb, wc);
+}
+
 }  // namespace drape

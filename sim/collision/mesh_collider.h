@@ -35,6 +35,17 @@ class MeshCollider final : public Collider {
   /// Particles inside the body deeper than the thickness (0 in a healthy run).
   Index count_inside(const Matrix3X& x) const override;
   const MeshGrid& grid() const { return *grid_; }
+
+  // For a deforming body (DeformingMeshCollider): the vertices move, the faces stay.
+  /// New vertex positions (3 x V), within the sweep the grid was last built for; the
+  /// face normals follow.
+  void move_vertices(const Matrix3X& vertices_m);
+  /// Rebuilds the grid to cover the current vertices and each of `sweep` (3 x V each).
+  void rebuild_grid(const std::vector<Matrix3X>& sweep);
+  /// The surface's velocity at each vertex (3 x V, m/s; nullptr: at rest). Responses are
+  /// then taken relative to the surface's velocity at the contact point, and a touched
+  /// particle leaves with it. The matrix must outlive the calls to resolve().
+  void set_vertex_velocity(const Matrix3X* velocity_m_s) { vertex_velocity_ = velocity_m_s; }
   const TriangleMesh& mesh() const { return *mesh_; }
 
  private:
@@ -42,7 +53,11 @@ class MeshCollider final : public Collider {
   std::unique_ptr<MeshGrid> grid_;
   Matrix3X normals_;                    // 3 x F unit face normals
   Real thickness_, mu_;
+  std::array<Index, 3> cells_;
   bool brute_ = false;
+  const Matrix3X* vertex_velocity_ = nullptr;
+  // the surface's velocity at weights w of face f
+  Vec3 surface_velocity(Index f, const Vec3& w) const;
 };
 
 }  // namespace drape

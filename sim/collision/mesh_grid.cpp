@@ -8,13 +8,18 @@
 
 namespace drape {
 
-MeshGrid::MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m) : mesh_(mesh), n_(cells) {
+MeshGrid::MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m, const std::vector<Matrix3X>& sweep)
+    : mesh_(mesh), n_(cells) {
   DRAPE_CHECK(n_[0] >= 1 && n_[1] >= 1 && n_[2] >= 1 && mesh.num_faces() > 0);
+  for (const Matrix3X& s : sweep) DRAPE_CHECK(s.cols() == mesh.vertices_m.cols());
   const Index nf = mesh.num_faces();
   face_box_.resize(static_cast<std::size_t>(nf));
   for (Index f = 0; f < nf; ++f) {
     Eigen::AlignedBox<Real, 3> b;
-    for (int k = 0; k < 3; ++k) b.extend(mesh.vertices_m.col(mesh.faces(k, f)));
+    for (int k = 0; k < 3; ++k) {
+      b.extend(mesh.vertices_m.col(mesh.faces(k, f)));
+      for (const Matrix3X& s : sweep) b.extend(s.col(mesh.faces(k, f)));
+    }
     b.min().array() -= margin_m;
     b.max().array() += margin_m;
     face_box_[static_cast<std::size_t>(f)] = b;

@@ -22,7 +22,12 @@ class MeshGrid {
  public:
   /// cells: per axis, each >= 1; margin_m widens every triangle's box (and so the grid)
   /// so that contacts within the margin of a triangle are found through its cells too.
-  MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m);
+  /// sweep: other positions of the same vertices (3 x V each, a deforming body's frames);
+  /// each triangle's box then covers the triangle at every one of them and at every
+  /// blend between them, so the grid stays valid while the mesh's vertices move among
+  /// them (the owner updates the mesh in place).
+  MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m,
+           const std::vector<Matrix3X>& sweep = {});
 
   /// Cells per axis for this mesh: about two mean edge lengths per cell, 1 to 128.
   static std::array<Index, 3> automatic_cells(const TriangleMesh& mesh);

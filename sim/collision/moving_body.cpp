@@ -1,6 +1,7 @@
 #include "sim/collision/moving_body.h"
 
 #include <algorithm>
+#include <limits>
 #include <stdexcept>
 
 #include "sim/build/cloth_builder.h"
@@ -73,6 +74,97 @@ Index MovingMeshCollider::count_inside(const Matrix3X& x) const {
   if (xb_.cols() != x.cols()) xb_.resize(3, x.cols());
   for (Index p = 0; p < x.cols(); ++p) xb_.col(p) = i1 * Vec3(x.col(p));
   return body_.count_inside(xb_);
+}
+
+void body_vertices_at(const std::vector<BodyFrame>& frames, Real t, Matrix3X& out) {
+  if (t <= frames.front().t_s || frames.size() == 1) {
+    out = frames.front().vertices_m;
+    return;
+  }
+  if (t >= frames.back().t_s) {
+    out = frames.back().vertices_m;
+    return;
+  }
+  std::size_t k = 1;
+  while (frames[k].t_s < t) ++k;
+  const Real s = (t - frames[k - 1].t_s) / (frames[k].t_s - frames[k - 1].t_s);
+  out = (1 - s) * frames[k - 1].vertices_m + s * frames[k].vertices_m;
+}
+
+DeformingMeshCollider::DeformingMeshCollider(Faces faces, std::vector<BodyFrame> frames, std::array<Index, 3> cells,
+                                             Real thickness_m, Real friction)
+    : frames_(std::move(frames)), thickness_(thickness_m) {
+  if (frames_.empty()) throw std::invalid_argument("mesh sequence: expected at least one frame");
+  for (std::size_t k = 0; k < frames_.size(); ++k) {
+    if (frames_[k].vertices_m.cols() != frames_[0].vertices_m.cols())
+      throw std::invalid_argument("mesh sequence: frame " + std::to_string(k) + " has " +
+                                  std::to_string(frames_[k].vertices_m.cols()) + " vertices, frame 0 has " +
+                                  std::to_string(frames_[0].vertices_m.cols()));
+    if (k > 0 && !(frames_[k].t_s > frames_[k - 1].t_s))
+      throw std::invalid_argument("mesh sequence: expected increasing times t_s");
+  }
+  TriangleMesh m{frames_[0].vertices_m, std::move(faces)};
+  body_ = std::make_unique<MeshCollider>(std::move(m), cells, thickness_m, friction);
+  v0_ = v1_ = frames_[0].vertices_m;
+  vel_.setZero(3, v0_.cols());
+  body_->set_vertex_velocity(&vel_);
+  set_step(0, 0);
+}
+
+void DeformingMeshCollider::set_step(Real t0, Real t1) {
+  body_vertices_at(frames_, t0, v0_);
+  body_vertices_at(frames_, t1, v1_);
+  if (t1 > t0)
+    vel_ = (v1_ - v0_) / (t1 - t0);
+  else
+    vel_.setZero();
+  reach_ = thickness_ + (v1_ - v0_).colwise().norm().maxCoeff();
+  body_->move_vertices(v1_);
+  if (t0 >= covered_lo_ && t1 <= covered_hi_) return;
+  // a grid whose boxes cover every frame from the one at or before t0 to the one at or
+  // after t1 (and so every blend between them)
+  std::size_t a = 0, b = frames_.size() - 1;
+  while (a + 1 < frames_.size() && frames_[a + 1].t_s <= t0) ++a;
+  while (b > 0 && frames_[b - 1].t_s >= t1) --b;
+  std::vector<Matrix3X> sweep;
+  for (std::size_t k = a; k <= b; ++k) sweep.push_back(frames_[k].vertices_m);
+  body_->rebuild_grid(sweep);
+  covered_lo_ = a == 0 ? -std::numeric_limits<Real>::infinity() : frames_[a].t_s;
+  covered_hi_ = b + 1 == frames_.size() ? std::numeric_limits<Real>::infinity() : frames_[b].t_s;
+  ++builds_;
+}
+
+Index DeformingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
+                                     std::vector<std::uint8_t>& in_contact) const {
+  const Index n = model.num_particles;
+  if (carried_.cols() != n) carried_.resize(3, n);  // sized on the first call
+  const MeshGrid& grid = body_->grid();
+  const Faces& faces = body_->mesh().faces;
+  for (Index p = 0; p < n; ++p) {
+    const Vec3 a = x_prev.col(p);
+    carried_.col(p) = a;
+    if (model.pinned[static_cast<std::size_t>(p)]) continue;
+    // the closest point of the surface at the step's start, within reach
+    Real best = reach_ * reach_;
+    Index best_face = -1;
+    Vec3 best_point = Vec3::Zero();
+    grid.for_each_near(a.array() - reach_, a.array() + reach_, [&](Index f) {
+      const Vec3 cp = closest_point_on_triangle(a, v0_.col(faces(0, f)), v0_.col(faces(1, f)), v0_.col(faces(2, f)));
+      const Real d = (a - cp).squaredNorm();
+      if (d < best) {
+        best = d;
+        best_face = f;
+        best_point = cp;
+      }
+    });
+    if (best_face < 0) continue;
+    const Vec3 w = barycentric(best_point, v0_.col(faces(0, best_face)), v0_.col(faces(1, best_face)),
+                               v0_.col(faces(2, best_face)));
+    const Vec3 moved = w[0] * v1_.col(faces(0, best_face)) + w[1] * v1_.col(faces(1, best_face)) +
+                       w[2] * v1_.col(faces(2, best_face));
+    carried_.col(p) = a + (moved - best_point);
+  }
+  return body_->resolve(model, carried_, x, v, in_contact);
 }
 
 }  // namespace drape

@@ -2,6 +2,7 @@
 // settling, a stand turning), with contact against each particle's path relative to it.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "sim/collision/mesh_collider.h"
@@ -51,6 +52,53 @@ class MovingMeshCollider final : public Collider {
   Real t0_ = 0, t1_ = 0;
   mutable Matrix3X xb_prev_, xb_, vb_;       // 3 x N, the body's frame
   mutable std::vector<std::uint8_t> touched_;  // #N
+};
+
+/// One frame of a deforming body: its vertices (3 x V, m) at time t_s.
+struct BodyFrame {
+  Real t_s = 0;
+  Matrix3X vertices_m;
+};
+
+/// The vertices at time t (s) of a frame list (non-empty, increasing times, equal sizes):
+/// linear between frames, held before the first and after the last.
+void body_vertices_at(const std::vector<BodyFrame>& frames, Real t_s, Matrix3X& out);
+
+/// A body given as a sequence of meshes of one topology (a posed mannequin from an
+/// animation, a body breathing): vertices blend linearly between frames. Each step the
+/// surface is placed at the step's start and end; a particle within reach of the surface
+/// at the start (the thickness plus the step's largest vertex motion) has its start
+/// carried with the closest surface point (x0 + s1 - s0, s0 and s1 the same barycentric
+/// point at the start and end), and that carried path is tested against the surface at
+/// the end as for a static MeshCollider, responses taken relative to the surface's
+/// velocity there. Exact for a translating surface, first order in the step for others:
+/// a surface point that sweeps past a particle within one step is caught because the
+/// carried start keeps the particle's side. The contact grid is built once per frame
+/// interval, each triangle's box covering it at both frames (MeshGrid's sweep), so the
+/// step loop rebuilds nothing until the body passes a frame.
+class DeformingMeshCollider final : public Collider {
+ public:
+  DeformingMeshCollider(Faces faces, std::vector<BodyFrame> frames, std::array<Index, 3> cells, Real thickness_m,
+                        Real friction);
+  std::string name() const override { return "mesh_sequence"; }
+  void set_step(Real t_start_s, Real t_end_s) override;
+  Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
+                std::vector<std::uint8_t>& in_contact) const override;
+  /// Counted against the surface at the last step's end.
+  Index count_inside(const Matrix3X& x) const override { return body_->count_inside(x); }
+  /// Grid rebuilds so far (once per frame interval the run passes through).
+  Index grid_builds() const { return builds_; }
+  const MeshCollider& surface() const { return *body_; }
+
+ private:
+  std::vector<BodyFrame> frames_;
+  std::unique_ptr<MeshCollider> body_;  // the surface at the step's end
+  Real thickness_;
+  Matrix3X v0_, v1_, vel_;   // 3 x V: vertices at the step's start and end, velocity
+  Real reach_ = 0;           // thickness + the step's largest vertex motion, m
+  Real covered_lo_ = 1, covered_hi_ = 0;  // times the grid's boxes cover (empty at first)
+  Index builds_ = 0;
+  mutable Matrix3X carried_;  // 3 x N, the carried starts
 };
 
 }  // namespace drape

@@ -3,7 +3,13 @@
 // mesh bodies, the mannequin command, keyframed bodies.
 #include <gtest/gtest.h>
 
+#include <assimp/Exporter.hpp>
+#include <assimp/Importer.hpp>
+#include <assimp/postprocess.h>
+#include <assimp/scene.h>
+
 #include <fstream>
+#include <iterator>
 
 #include "pipeline/cache/manifest.h"
 #include "pipeline/draw/draw_scene.h"
@@ -26,9 +32,10 @@ const int kF[12][3] = {{0, 2, 1}, {1, 2, 3}, {4, 5, 6}, {5, 7, 6}, {0, 1, 4}, {1
 
 void write(const fs::path& p, const std::string& text) { std::ofstream(p) << text; }
 
-std::string obj() {
+// the cube as OBJ, its top (y = 10) at `top` instead
+std::string obj(double top = 10) {
   std::string s;
-  for (auto& v : kV) s += "v " + std::to_string(v[0]) + " " + std::to_string(v[1]) + " " + std::to_string(v[2]) + "\n";
+  for (auto& v : kV) s += "v " + std::to_string(v[0]) + " " + std::to_string(v[1] == 10 ? top : v[1]) + " " + std::to_string(v[2]) + "\n";
   for (auto& f : kF) s += "f " + std::to_string(f[0] + 1) + " " + std::to_string(f[1] + 1) + " " + std::to_string(f[2] + 1) + "\n";
   return s;
 }
@@ -119,7 +126,6 @@ TEST(MeshImport, TheSameCubeFromEachFormat) {
   BodyPlacement place;
   place.unit_m = unit_in_metres("cm");
   place.translation_m = Vec3(1, 2, 3);
-  // (FBX is read through the same importer; no FBX file is written here)
   for (const auto& [name, text] : {std::pair{"cube.obj", obj()}, {"cube.stl", stl()}, {"cube.ply", ply()}, {"cube.dxf", dxf()},
                                    {"cube.dae", collada()}, {"cube.gltf", gltf()}}) {
     write(dir.path() / name, text);
@@ -135,6 +141,46 @@ TEST(MeshImport, TheSameCubeFromEachFormat) {
     const MeshCollider c(b.mesh, {2, 2, 2}, 0.001, 0);
     EXPECT_TRUE(c.inside(Vec3(1.05, 2.05, 3.05))) << name;
     EXPECT_FALSE(c.inside(Vec3(1.2, 2.05, 3.05))) << name;
+  }
+}
+
+// FBX is not simple enough to write by hand: assimp's own exporter writes the OBJ cube as
+// ASCII FBX and the importer must read back the same box. (Its binary FBX writer in
+// Debian's assimp 5.2.5 writes files that its own reader rejects, "block offset is out
+// of range": the padding bug of assimp issue #4686; binary FBX from other tools reads.)
+TEST(MeshImport, TheSameCubeFromFbx) {
+  test::TempDir dir;
+  write(dir.path() / "cube.obj", obj());
+  Assimp::Importer importer;
+  const aiScene* source = importer.ReadFile((dir.path() / "cube.obj").string(), aiProcess_Triangulate);
+  ASSERT_NE(source, nullptr) << importer.GetErrorString();
+  BodyPlacement place;
+  place.unit_m = unit_in_metres("cm");
+  place.translation_m = Vec3(1, 2, 3);
+  for (const char* format : {"fbxa"}) {
+    const fs::path file = dir.path() / (std::string("cube_") + format + ".fbx");
+    Assimp::Exporter exporter;
+    ASSERT_EQ(exporter.Export(source, format, file.string()), AI_SUCCESS) << exporter.GetErrorString();
+    const ImportedBody b = import_body(file.string(), place);
+    EXPECT_EQ(b.mesh.num_faces(), 12) << format;
+    EXPECT_TRUE(b.repair.closed) << format << ": " << b.repair.summary();
+    Eigen::AlignedBox<Real, 3> box;
+    for (Index f = 0; f < b.mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) box.extend(b.mesh.vertices_m.col(b.mesh.faces(k, f)));
+    EXPECT_LT((box.min() - Vec3(1, 2, 3)).norm(), 1e-6) << format;
+    EXPECT_LT((box.max() - Vec3(1.1, 2.1, 3.1)).norm(), 1e-6) << format;
+  }
+  // a truncated FBX names itself
+  const std::string bytes = [&] {
+    std::ifstream in(dir.path() / "cube_fbxa.fbx", std::ios::binary);
+    return std::string(std::istreambuf_iterator<char>(in), {});
+  }();
+  write(dir.path() / "cut.fbx", bytes.substr(0, bytes.size() / 3));
+  try {
+    import_body((dir.path() / "cut.fbx").string(), place);
+    FAIL() << "a truncated FBX was read";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("cut.fbx"), std::string::npos) << e.what();
   }
 }
 
@@ -192,6 +238,26 @@ TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {
   ASSERT_EQ(j["frames"].size(), 6u);
   for (const auto& f : j["frames"]) EXPECT_EQ(f.at("inside_body"), 0);
   EXPECT_EQ(j["components"]["colliders"][0], "mesh");
+  // timings beside the manifest: one row per frame, contact time within the frame's
+  {
+    std::ifstream in(dir.path() / "out" / "timings.csv");
+    std::string line;
+    std::getline(in, line);
+    EXPECT_EQ(line, "frame,t_s,wall_s,contact_wall_s");
+    int rows = 0;
+    double contact = 0;
+    while (std::getline(in, line)) {
+      ++rows;
+      double t = 0, wall = 0, c = 0;
+      int frame = 0;
+      ASSERT_EQ(std::sscanf(line.c_str(), "%d,%lf,%lf,%lf", &frame, &t, &wall, &c), 4) << line;
+      EXPECT_EQ(frame, rows);
+      EXPECT_LE(c, wall + 1e-6);
+      contact += c;
+    }
+    EXPECT_EQ(rows, 6);
+    EXPECT_GT(contact, 0);
+  }
   const SceneDesc plain = parse_scene_file(test::write_scene(dir.path(), "plain", test::small_scene_text()).string());
   ASSERT_EQ(run_simulate(plain, {true, (dir.path() / "plain_out").string()}), kExitOk);
   const nlohmann::json plain_frame = read_manifest(dir.path() / "plain_out" / "cache" / "manifest.json")["frames"][0];
@@ -231,6 +297,20 @@ TEST(MeshImport, TheMannequinCommandWritesTheDressFormItMeasures) {
   EXPECT_FALSE(fs::exists(dir.path() / "bad.obj"));
 }
 
+// the box of the last mesh in the draw list at time t_s (the body drawn after the cloth)
+Eigen::AlignedBox<Real, 3> last_body_box(const SceneLook& look, Real t_s) {
+  MeshFrame frame;
+  frame.positions_m = Matrix3X::Zero(3, 3);
+  frame.triangles = Eigen::Matrix<Index, 3, Eigen::Dynamic>(3, 1);
+  frame.triangles << 0, 1, 2;
+  const render::DrawList d = make_draw_list(look, frame, t_s);
+  const render::Mesh& body = d.meshes.back();
+  Eigen::AlignedBox<Real, 3> box;
+  for (std::size_t v = 0; v + 2 < body.positions.size(); v += 3)
+    box.extend(Vec3(body.positions[v], body.positions[v + 1], body.positions[v + 2]));
+  return box;
+}
+
 TEST(MeshImport, KeyframedBodiesMoveInTheSimulationAndInTheDrawList) {
   test::TempDir dir;
   const fs::path scene_dir = dir.path() / "lift";
@@ -245,17 +325,9 @@ TEST(MeshImport, KeyframedBodiesMoveInTheSimulationAndInTheDrawList) {
   ASSERT_EQ(scene.colliders[0].keyframes.size(), 2u);
   EXPECT_EQ(build_simulation(scene)->colliders()[0]->name(), "moving_mesh");
   // the draw list puts the body at the frame's pose: halfway, half the lift and 45 degrees
-  MeshFrame frame;
-  frame.positions_m = Matrix3X::Zero(3, 3);
-  frame.triangles = Eigen::Matrix<Index, 3, Eigen::Dynamic>(3, 1);
-  frame.triangles << 0, 1, 2;
   const SceneLook look = make_scene_look(scene, render::Box(), "", 16.0f / 9.0f);
   ASSERT_EQ(look.moving.size(), 1u);
-  const render::DrawList d = make_draw_list(look, frame, 0.125);
-  const render::Mesh& body = d.meshes.back();
-  Eigen::AlignedBox<Real, 3> box;
-  for (std::size_t v = 0; v + 2 < body.positions.size(); v += 3)
-    box.extend(Vec3(body.positions[v], body.positions[v + 1], body.positions[v + 2]));
+  const Eigen::AlignedBox<Real, 3> box = last_body_box(look, 0.125);
   EXPECT_NEAR(box.min().y(), 0.25, 1e-6);
   EXPECT_NEAR(box.max().y(), 0.35, 1e-6);
   EXPECT_NEAR(box.sizes().x(), 0.1 * std::sqrt(2.0), 1e-6);  // the cube turned 45 degrees about y
@@ -271,6 +343,54 @@ TEST(MeshImport, KeyframedBodiesMoveInTheSimulationAndInTheDrawList) {
     } catch (const SceneError& e) {
       EXPECT_NE(std::string(e.what()).find("keyframes"), std::string::npos) << e.what();
     }
+  }
+}
+
+TEST(MeshImport, MeshSequenceBodiesDeformInTheSimulationAndInTheDrawList) {
+  test::TempDir dir;
+  const fs::path scene_dir = dir.path() / "grow";
+  fs::create_directories(scene_dir);
+  write(scene_dir / "low.obj", obj());        // top at 10 cm
+  write(scene_dir / "high.obj", obj(30));     // the same vertices, top at 30 cm
+  write(scene_dir / "other.obj", test::replace_once(obj(), "f 1 3 2\n", ""));  // a face short
+  std::string text = test::replace_once(test::small_scene_text(), "[pins]\ncorners = [\"top_left\", \"top_right\"]\n", "");
+  const std::string body = "\n[[colliders]]\ntype = \"mesh\"\nunits = \"cm\"\n"
+                           "sequence = [{ t_s = 0.0, file = \"low.obj\" }, { t_s = 0.25, file = \"high.obj\" }]\n";
+  write(scene_dir / "scene.toml", text + body);
+  const SceneDesc scene = parse_scene_file((scene_dir / "scene.toml").string());
+  ASSERT_EQ(scene.colliders[0].sequence.size(), 2u);
+  EXPECT_EQ(build_simulation(scene)->colliders()[0]->name(), "mesh_sequence");
+  // the draw list blends the frames: halfway, the top at 20 cm
+  const SceneLook look = make_scene_look(scene, render::Box(), "", 16.0f / 9.0f);
+  ASSERT_EQ(look.deforming.size(), 1u);
+  const Eigen::AlignedBox<Real, 3> box = last_body_box(look, 0.125);
+  EXPECT_NEAR(box.min().y(), 0.0, 1e-6);
+  EXPECT_NEAR(box.max().y(), 0.2, 1e-6);
+  // a frame of another topology names its file; bad sequences name the key
+  write(scene_dir / "scene.toml", text + test::replace_once(body, "high.obj", "other.obj"));
+  try {
+    build_simulation(parse_scene_file((scene_dir / "scene.toml").string()));
+    ADD_FAILURE() << "a sequence of two topologies was accepted";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("other.obj"), std::string::npos) << e.what();
+  }
+  for (const std::string& bad : {std::string("sequence = [{ t_s = 0.5, file = \"low.obj\" }, { t_s = 0.25, file = \"high.obj\" }]"),
+                                 std::string("sequence = [{ t_s = 0.0, file = \"missing.obj\" }]"),
+                                 std::string("sequence = [{ t_s = 0.0 }]"),
+                                 std::string("sequence = [{ t_s = 0.0, file = \"low.obj\", scale = 2.0 }]"),
+                                 std::string("sequence = []")}) {
+    write(scene_dir / "scene.toml", text + test::replace_once(body, body.substr(body.find("sequence")), bad + "\n"));
+    try {
+      parse_scene_file((scene_dir / "scene.toml").string());
+      ADD_FAILURE() << bad;
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("sequence"), std::string::npos) << e.what();
+    }
+  }
+  // not both a file and a sequence, and no keyframes on a sequence
+  for (const std::string& extra : {std::string("file = \"low.obj\"\n"), std::string("keyframes = [{ t_s = 0.0 }]\n")}) {
+    write(scene_dir / "scene.toml", text + body + extra);
+    EXPECT_THROW(parse_scene_file((scene_dir / "scene.toml").string()), SceneError) << extra;
   }
 }
 

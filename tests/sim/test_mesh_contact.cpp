@@ -411,5 +411,64 @@ TEST(MovingBody, ASlabRisingUnderASheetLiftsItWithoutLettingItIn) {
   EXPECT_NEAR(sim.state().x_m.row(1).mean(), 0.06 + 0.003, 1e-3);
 }
 
+// a sphere mesh inflating from 10 to 60 cm radius in 50 ms (10 m/s: each 0.1 ms step
+// moves the surface 1 mm, more than three times the 0.3 mm thickness) under a sheet lying on it:
+// the surface sweeps past the particles within a step, and the carried starts must keep
+// every one outside
+TEST(DeformingBody, AnInflatingSphereLiftsASheetWithoutLettingAParticleIn) {
+  const Real thickness = 0.0003;
+  const TriangleMesh unit = sphere_mesh(Vec3::Zero(), 1.0, 16, 32);
+  std::vector<BodyFrame> frames;
+  for (const auto& [t, r] : {std::pair{0.0, 0.1}, {0.025, 0.35}, {0.05, 0.6}}) frames.push_back({t, r * unit.vertices_m});
+  Matrix3X mid;
+  body_vertices_at(frames, 0.0125, mid);  // halfway between the first two frames
+  EXPECT_LT((mid - 0.225 * unit.vertices_m).norm(), 1e-12);
+  body_vertices_at(frames, 1.0, mid);  // held after the last
+  EXPECT_LT((mid - 0.6 * unit.vertices_m).norm(), 1e-12);
+  auto body = std::make_unique<DeformingMeshCollider>(unit.faces, frames, std::array<Index, 3>{6, 6, 6}, thickness, 0.3);
+  const DeformingMeshCollider* sphere = body.get();
+  Simulator sim = sheet_onto(std::move(body), 12, 0.4, 0.1 + thickness, 0, 1e-4);
+  for (int k = 0; k < 600; ++k) {
+    sim.advance(1);
+    EXPECT_EQ(sphere->count_inside(sim.state().x_m), 0) << "step " << k;
+  }
+  // every particle over the sphere's top left at or above the final surface
+  Index over = 0;
+  for (Index p = 0; p < sim.model().num_particles; ++p) {
+    const Vec3 x = sim.state().x_m.col(p);
+    EXPECT_GT(x.norm(), 0.6 + thickness - 2e-3) << "particle " << p;
+    over += std::hypot(x.x(), x.z()) < 0.05 ? 1 : 0;
+  }
+  EXPECT_GT(over, 0);
+  EXPECT_EQ(sphere->grid_builds(), 3);  // at set-up, then once per frame interval
+}
+
+TEST(DeformingBody, ABoxGrowingTallerUnderASheetRaisesItAtTheSurfaceSpeed) {
+  // only the top face moves: 5 cm up between 0.2 and 0.7 s (0.1 m/s), a deformation
+  const TriangleMesh low = box_mesh(Vec3(-0.3, 0, -0.3), Vec3(0.3, 0.01, 0.3));
+  const TriangleMesh high = box_mesh(Vec3(-0.3, 0, -0.3), Vec3(0.3, 0.06, 0.3));
+  auto body = std::make_unique<DeformingMeshCollider>(
+      low.faces, std::vector<BodyFrame>{{0.2, low.vertices_m}, {0.7, high.vertices_m}}, std::array<Index, 3>{8, 2, 8},
+      0.003, 0.5);
+  const DeformingMeshCollider* box = body.get();
+  Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.014, 0, 1e-4);
+  for (int k = 0; k < 9; ++k) {
+    sim.advance(1000);  // 0.1 s
+    const Real t = sim.state().t_s;
+    const Real top = 0.01 + 0.05 * std::clamp((t - 0.2) / 0.5, 0.0, 1.0);
+    EXPECT_EQ(box->count_inside(sim.state().x_m), 0) << "t = " << t;
+    EXPECT_GT(sim.state().x_m.row(1).minCoeff(), top + 0.003 - 2e-4) << "t = " << t;
+    if (t > 0.35 && t < 0.65) {
+      EXPECT_NEAR(sim.state().v_m_per_s.row(1).mean(), 0.1, 0.02) << "t = " << t;
+    }
+  }
+  EXPECT_NEAR(sim.state().x_m.row(1).mean(), 0.06 + 0.003, 1e-3);
+  // frames of another topology are refused
+  EXPECT_THROW(DeformingMeshCollider(low.faces, {{0.0, low.vertices_m}, {1.0, Matrix3X::Zero(3, 5)}}, {1, 1, 1}, 0.003, 0),
+               std::invalid_argument);
+  EXPECT_THROW(DeformingMeshCollider(low.faces, {{1.0, low.vertices_m}, {1.0, high.vertices_m}}, {1, 1, 1}, 0.003, 0),
+               std::invalid_argument);
+}
+
 }  // namespace
 }  // namespace drape
