@@ -26,6 +26,8 @@ add_library(drape_sim
   linalg/system_matrix.cpp
   mesh/dress_form.cpp
   mesh/grid.cpp
+  pattern/outline.cpp
+  pattern/panel_grid.cpp
   simulator.cpp
 )
 target_include_directories(drape_sim PUBLIC ${PROJECT_SOURCE_DIR})

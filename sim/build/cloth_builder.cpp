@@ -5,53 +5,85 @@
 #include <Eigen/Geometry>
 
 #include "sim/core/check.h"
-#include "sim/mesh/grid.h"
 
 namespace drape {
+
+namespace {
+Real cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+}  // namespace
+
 
 void ClothBuilder::add_sheet(const SheetSpec& sheet) {
   DRAPE_CHECK(sheet.count_u >= 2 && sheet.count_v >= 2);
   DRAPE_CHECK(sheet.width_m > 0 && sheet.height_m > 0);
   DRAPE_CHECK(sheet.fabric.density_kg_m2 > 0);
-  sheets_.push_back(sheet);
+  // a full rectangle of even spacing, its rest layout from (0, 0), centred by the placement
+  PanelSpec p;
+  p.name = sheet.name;
+  p.fabric = sheet.fabric;
+  p.grain_angle_deg = sheet.grain_angle_deg;
+  PanelGrid& g = p.grid;
+  g.count_u = sheet.count_u;
+  g.count_v = sheet.count_v;
+  g.uv_m.resize(2, g.count_u * g.count_v);
+  g.present.assign(static_cast<std::size_t>(g.count_u * g.count_v), 1);
+  const Real du = sheet.width_m / Real(sheet.count_u - 1), dv = sheet.height_m / Real(sheet.count_v - 1);
+  for (Index v = 0; v < g.count_v; ++v)
+    for (Index u = 0; u < g.count_u; ++u) g.uv_m.col(g.lattice(u, v)) << Real(u) * du, Real(v) * dv;
+  p.placement.origin_m = sheet.center_m - sheet.rotation * Vec3(sheet.width_m / 2, sheet.height_m / 2, 0);
+  p.placement.rotation = sheet.rotation;
+  for (const auto& [u, v] : sheet.pins) {
+    DRAPE_CHECK(u >= 0 && u < sheet.count_u && v >= 0 && v < sheet.count_v);
+    p.pins.push_back(g.lattice(u, v));
+  }
+  panels_.push_back(std::move(p));
+}
+
+void ClothBuilder::add_panel(PanelSpec panel) {
+  DRAPE_CHECK(panel.fabric.density_kg_m2 > 0);
+  DRAPE_CHECK(panel.grid.uv_m.cols() == panel.grid.count_u * panel.grid.count_v);
+  DRAPE_CHECK(panel.grid.num_nodes() > 0);
+  panels_.push_back(std::move(panel));
+}
+
+Vec3 PanelPlacement::place(const Eigen::Matrix<Real, 2, 1>& p) const {
+  if (kind == Kind::flat) return origin_m + rotation * Vec3(p.x(), p.y(), 0);
+  const Real theta = angle_deg * M_PI / 180 + p.x() / radius_m;
+  return Vec3(origin_m.x() + radius_m * std::sin(theta), origin_m.y() + p.y(), origin_m.z() + radius_m * std::cos(theta));
 }
 
 namespace {
 
-// appends one grid family of a sheet to a link set; k_axis[axis] is the interior
-// constant, scaled by the link's weight (its share of a full strip)
-void append_links(const std::vector<GridLink>& links, const Matrix3X& x, const Real k_axis[4],
-                  Real c, LinkSet& out) {
-  for (const GridLink& l : links) {
-    out.i.push_back(l.a);
-    out.j.push_back(l.b);
-    out.rest_length_m.push_back((x.col(l.b) - x.col(l.a)).norm());
-    out.stiffness_N_per_m.push_back(l.weight * k_axis[l.axis]);
-    out.damping_N_s_per_m.push_back(l.weight * c);
-    out.axis.push_back(l.axis);
+// the constants of one cell: its spacing (means of opposite edges) and the grain's angle
+// to its u direction; consecutive cells of one shape share one evaluation
+class CellConstants {
+ public:
+  CellConstants(const Fabric& f, Real grain_rad) : fabric_(f), grain_(grain_rad) {}
+  const GridConstants& at(const Vec2& p00, const Vec2& p10, const Vec2& p11, const Vec2& p01) {
+    const Real du = ((p10 - p00).norm() + (p11 - p01).norm()) / 2, dv = ((p01 - p00).norm() + (p11 - p10).norm()) / 2;
+    const Vec2 u = (p10 - p00) + (p11 - p01);
+    const Real angle = grain_ - std::atan2(u.y(), u.x());
+    if (!(valid_ && du == du_ && dv == dv_ && angle == angle_)) {
+      k_ = map_to_grid(fabric_, du, dv, angle);
+      du_ = du, dv_ = dv, angle_ = angle, valid_ = true;
+    }
+    return k_;
   }
-}
 
-void append_hinges(const std::vector<GridHinge>& hinges, const Matrix3X& x, Real k_u, Real k_v,
-                   HingeSet& out) {
-  for (const GridHinge& h : hinges) {
-    const Real k = h.weight * (h.axis == 0 ? k_u : k_v);
-    if (k <= 0) continue;
-    out.a.push_back(h.a);
-    out.m.push_back(h.m);
-    out.b.push_back(h.b);
-    out.stiffness_N_m.push_back(k);
-    out.rest_length_m.push_back((x.col(h.m) - x.col(h.a)).norm() + (x.col(h.b) - x.col(h.m)).norm());
-    out.axis.push_back(h.axis);
-  }
-}
+ private:
+  const Fabric& fabric_;
+  Real grain_;
+  bool valid_ = false;
+  Real du_ = 0, dv_ = 0, angle_ = 0;
+  GridConstants k_;
+};
 
 }  // namespace
 
 ClothModel ClothBuilder::finalize() const {
   ClothModel m;
   Index n = 0;
-  for (const SheetSpec& s : sheets_) n += s.count_u * s.count_v;
+  for (const PanelSpec& s : panels_) n += s.grid.num_nodes();
   m.num_particles = n;
   m.mass_kg.setZero(n);
   m.area_m2.setZero(n);
@@ -60,55 +92,115 @@ ClothModel ClothBuilder::finalize() const {
   m.rest_uv_m.setZero(2, n);
   m.links = {LinkSet{"stretch", {}, {}, {}, {}, {}, {}},
              LinkSet{"shear", {}, {}, {}, {}, {}, {}}};
-  std::vector<Eigen::Matrix<Index, 3, Eigen::Dynamic>> tris;
-  Index first = 0, num_tris = 0;
-  for (const SheetSpec& s : sheets_) {
-    const Real du = s.width_m / Real(s.count_u - 1);
-    const Real dv = s.height_m / Real(s.count_v - 1);
-    // rest layout, placement and the area each particle stands for
-    for (Index v = 0; v < s.count_v; ++v) {
-      for (Index u = 0; u < s.count_u; ++u) {
-        const Index p = first + u + s.count_u * v;
-        const Real lu = u * du, lv = v * dv;
-        m.rest_uv_m.col(p) << lu, lv;
-        const Vec3 local(lu - s.width_m / 2, lv - s.height_m / 2, 0);
-        m.rest_position_m.col(p) = s.center_m + s.rotation * local;
-        const Real wu = (u == 0 || u == s.count_u - 1) ? 0.5 : 1.0;
-        const Real wv = (v == 0 || v == s.count_v - 1) ? 0.5 : 1.0;
-        m.area_m2[p] = wu * du * wv * dv;
-        m.mass_kg[p] = s.fabric.density_kg_m2 * m.area_m2[p];
+  LinkSet &stretch = m.links[0], &shear = m.links[1];
+  std::vector<Eigen::Matrix<Index, 3, 1>> tris;
+  Index first = 0;
+  for (const PanelSpec& s : panels_) {
+    const PanelGrid& g = s.grid;
+    const Index nu = g.count_u, nv = g.count_v;
+    PanelRange range{s.name, first, nu, nv, std::vector<Index>(static_cast<size_t>(nu * nv), -1)};
+    Index next = first;
+    for (Index k = 0; k < nu * nv; ++k)
+      if (g.present[size_t(k)]) {
+        range.node[size_t(k)] = next;
+        m.rest_uv_m.col(next) = g.uv_m.col(k);
+        m.rest_position_m.col(next) = s.placement.place(g.uv_m.col(k));
+        ++next;
       }
+    auto id = [&](Index i, Index j) { return range.at(i, j); };
+    auto uv = [&](Index i, Index j) { return Vec2(g.uv_m.col(g.lattice(i, j))); };
+    // per cell: area to the corners, constants, shear links, triangles
+    CellConstants cells(s.fabric, s.grain_angle_deg * M_PI / 180);
+    std::vector<GridConstants> kc(static_cast<size_t>(std::max<Index>(0, (nu - 1) * (nv - 1))));
+    const Real c = s.fabric.damping_N_s_per_m;
+    for (Index j = 0; j + 1 < nv; ++j)
+      for (Index i = 0; i + 1 < nu; ++i) {
+        if (!g.cell_present(i, j)) continue;
+        const Vec2 p00 = uv(i, j), p10 = uv(i + 1, j), p11 = uv(i + 1, j + 1), p01 = uv(i, j + 1);
+        const GridConstants& k = cells.at(p00, p10, p11, p01);
+        kc[size_t(i + (nu - 1) * j)] = k;
+        const Real area = (cross2(p10 - p00, p11 - p00) + cross2(p11 - p00, p01 - p00)) / 2;
+        for (Index q : {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)}) m.area_m2[q] += area / 4;
+        auto link = [&](LinkSet& set, Index a, Index b, Real kk, Real damping, std::uint8_t axis) {
+          set.i.push_back(a);
+          set.j.push_back(b);
+          set.rest_length_m.push_back((m.rest_uv_m.col(b) - m.rest_uv_m.col(a)).norm());
+          set.stiffness_N_per_m.push_back(kk);
+          set.damping_N_s_per_m.push_back(damping);
+          set.axis.push_back(axis);
+        };
+        if (k.shear_N_per_m > 0 || k.shear_minus_N_per_m > 0) {
+          link(shear, id(i, j), id(i + 1, j + 1), k.shear_N_per_m, c, 2);
+          link(shear, id(i + 1, j), id(i, j + 1), k.shear_minus_N_per_m, c, 3);
+        }
+        tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+        tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      }
+    auto cell = [&](Index i, Index j) -> const GridConstants* {
+      return g.cell_present(i, j) ? &kc[size_t(i + (nu - 1) * j)] : nullptr;
+    };
+    // a stretch link's share of the cells beside it: (weight, constant, hinge constant)
+    struct Share {
+      Real weight = 0, k = 0, bend = 0;
+    };
+    auto u_link = [&](Index i, Index j) {  // (i, j) - (i + 1, j)
+      Share sh;
+      for (const GridConstants* k : {cell(i, j - 1), cell(i, j)})
+        if (k) sh.weight += 0.5, sh.k += 0.5 * k->stretch_u_N_per_m, sh.bend += 0.5 * k->bend_u_N_m;
+      return sh;
+    };
+    auto v_link = [&](Index i, Index j) {  // (i, j) - (i, j + 1)
+      Share sh;
+      for (const GridConstants* k : {cell(i - 1, j), cell(i, j)})
+        if (k) sh.weight += 0.5, sh.k += 0.5 * k->stretch_v_N_per_m, sh.bend += 0.5 * k->bend_v_N_m;
+      return sh;
+    };
+    for (Index j = 0; j < nv; ++j)
+      for (Index i = 0; i < nu; ++i) {
+        if (id(i, j) < 0) continue;
+        for (int axis = 0; axis < 2; ++axis) {
+          const Index i1 = axis == 0 ? i + 1 : i, j1 = axis == 0 ? j : j + 1;
+          if (id(i1, j1) < 0) continue;
+          const Share sh = axis == 0 ? u_link(i, j) : v_link(i, j);
+          if (sh.weight == 0) continue;  // two nodes with no cell between them
+          stretch.i.push_back(id(i, j));
+          stretch.j.push_back(id(i1, j1));
+          stretch.rest_length_m.push_back((m.rest_uv_m.col(id(i1, j1)) - m.rest_uv_m.col(id(i, j))).norm());
+          stretch.stiffness_N_per_m.push_back(sh.k);
+          stretch.damping_N_s_per_m.push_back(sh.weight * c);
+          stretch.axis.push_back(std::uint8_t(axis));
+          // the hinge at the far end of this link, to the next node on
+          const Index i2 = axis == 0 ? i + 2 : i, j2 = axis == 0 ? j : j + 2;
+          if (id(i2, j2) < 0) continue;
+          const Share next_sh = axis == 0 ? u_link(i1, j1) : v_link(i1, j1);
+          if (next_sh.weight == 0) continue;
+          const Real kb = (sh.bend + next_sh.bend) / 2;
+          if (kb <= 0) continue;
+          const Index a = id(i, j), mid = id(i1, j1), b = id(i2, j2);
+          m.hinges.a.push_back(a);
+          m.hinges.m.push_back(mid);
+          m.hinges.b.push_back(b);
+          m.hinges.stiffness_N_m.push_back(kb);
+          m.hinges.rest_length_m.push_back((m.rest_uv_m.col(mid) - m.rest_uv_m.col(a)).norm() +
+                                           (m.rest_uv_m.col(b) - m.rest_uv_m.col(mid)).norm());
+          m.hinges.axis.push_back(std::uint8_t(axis));
+        }
+      }
+    for (Index p = first; p < next; ++p) m.mass_kg[p] = s.fabric.density_kg_m2 * m.area_m2[p];
+    for (Index k : s.pins) {
+      DRAPE_CHECK(k >= 0 && k < nu * nv && range.node[size_t(k)] >= 0);
+      m.pinned[static_cast<size_t>(range.node[size_t(k)])] = 1;
     }
-    // the 12-neighbour links and hinges, with constants from the fabric and the spacing
-    const GridLinks g = grid_links(first, s.count_u, s.count_v);
-    const GridConstants k = map_to_grid(s.fabric, du, dv, s.grain_angle_deg * M_PI / 180);
-    const Real k_stretch[4] = {k.stretch_u_N_per_m, k.stretch_v_N_per_m, 0, 0};
-    const Real k_shear[4] = {0, 0, k.shear_N_per_m, k.shear_minus_N_per_m};
-    append_links(g.stretch, m.rest_position_m, k_stretch, s.fabric.damping_N_s_per_m, m.links[0]);
-    if (k.shear_N_per_m > 0 || k.shear_minus_N_per_m > 0)
-      append_links(g.shear, m.rest_position_m, k_shear, s.fabric.damping_N_s_per_m, m.links[1]);
-    append_hinges(g.bend, m.rest_position_m, k.bend_u_N_m, k.bend_v_N_m, m.hinges);
-    // pins
-    for (const auto& [u, v] : s.pins) {
-      DRAPE_CHECK(u >= 0 && u < s.count_u && v >= 0 && v < s.count_v);
-      m.pinned[static_cast<size_t>(first + u + s.count_u * v)] = 1;
-    }
-    tris.push_back(grid_triangles(first, s.count_u, s.count_v));
-    num_tris += static_cast<Index>(tris.back().cols());
-    m.panels.push_back({s.name, first, s.count_u, s.count_v});
-    first += s.count_u * s.count_v;
+    m.panels.push_back(std::move(range));
+    first = next;
   }
   // drop empty families (a fabric without shear rigidity), join the triangles
   std::vector<LinkSet> kept;
   for (LinkSet& s : m.links)
     if (s.size() > 0) kept.push_back(std::move(s));
   m.links = std::move(kept);
-  m.triangles.resize(3, num_tris);
-  Index t = 0;
-  for (const auto& block : tris) {
-    m.triangles.middleCols(t, block.cols()) = block;
-    t += static_cast<Index>(block.cols());
-  }
+  m.triangles.resize(3, static_cast<Index>(tris.size()));
+  for (std::size_t t = 0; t < tris.size(); ++t) m.triangles.col(static_cast<Index>(t)) = tris[t];
   // a hinge whose middle and one end are pinned is the root of a clamped thread: the
   // clamp holds the slope on one side only, so the central difference of the slopes
   // sees half the root curvature; the ghost-point (mirrored) clamp doubles its stiffness

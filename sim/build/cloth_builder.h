@@ -6,6 +6,7 @@
 
 #include "sim/core/cloth_model.h"
 #include "sim/fabric/fabric.h"
+#include "sim/pattern/panel_grid.h"
 
 namespace drape {
 
@@ -28,19 +29,54 @@ struct SheetSpec {
   std::vector<std::pair<Index, Index>> pins;
 };
 
-/// Collects sheets, then finalize() lays out particles, masses and the 12-neighbour links.
+/// Where a panel's pattern plane (x, y in metres) goes in 3D.
+struct PanelPlacement {
+  /// flat: X = origin_m + rotation (x, y, 0). cylinder: around the vertical axis through
+  /// origin_m, the pattern's x wrapped at radius_m from angle_deg (measured from +z
+  /// towards +x, so 0 is the front of a body facing +z) and y going up from origin_m.y;
+  /// either way the pattern's +z side (x cross y) faces outward.
+  enum class Kind { flat, cylinder };
+  Kind kind = Kind::flat;
+  Vec3 origin_m = Vec3::Zero();
+  Mat3 rotation = Mat3::Identity();
+  Real radius_m = 0;
+  Real angle_deg = 0;
+  Vec3 place(const Eigen::Matrix<Real, 2, 1>& p) const;
+};
+
+/// A panel meshed from its outline (sim/pattern/panel_grid.h), placed in 3D.
+struct PanelSpec {
+  std::string name = "panel";
+  PanelGrid grid;
+  PanelPlacement placement;
+  Fabric fabric;
+  /// Angle of the weft to the pattern's x axis, degrees. Each cell takes the stiffness
+  /// of the fabric at the angle between the weft and its own u direction.
+  Real grain_angle_deg = 0;
+  std::vector<Index> pins;  ///< lattice indices of pinned nodes (present ones)
+};
+
+/// Collects sheets and panels, then finalize() lays out particles, masses and the
+/// 12-neighbour links.
 class ClothBuilder {
  public:
-  /// Adds a sheet; its particles follow those of the sheets added before it.
+  /// Adds a sheet; its particles follow those of the sheets and panels added before it.
   void add_sheet(const SheetSpec& sheet);
-  /// Builds the model. Particle mass = density x the area the particle represents
-  /// (a full du x dv cell inside, half on an edge, a quarter at a corner); link and
-  /// hinge constants from map_to_grid() for the sheet's spacing, halved along edges.
-  /// Throws std::invalid_argument when a fabric cannot be mapped.
+  /// Adds a panel (a sheet is a panel whose grid is a full rectangle of even spacing).
+  void add_panel(PanelSpec panel);
+  /// Builds the model. Every present cell gives a quarter of its area (in the pattern)
+  /// to each corner; particle mass = density x that area (on a rectangle: a full
+  /// du x dv inside, half on an edge, a quarter at a corner). Each cell's link and hinge
+  /// constants come from map_to_grid() for its own spacing (the mean of its opposite
+  /// edges) and grain angle; a stretch link takes half the constant of each present cell
+  /// beside it (so half along an edge), a shear link its cell's, a hinge the mean of its
+  /// two stretch links'. Rest lengths come from the pattern, so a panel is at rest
+  /// flat wherever it is placed. Throws std::invalid_argument when a fabric cannot be
+  /// mapped.
   ClothModel finalize() const;
 
  private:
-  std::vector<SheetSpec> sheets_;
+  std::vector<PanelSpec> panels_;
 };
 
 /// Rotation matrix from angles in degrees about x, then y, then z (fixed axes):

@@ -35,13 +35,21 @@ struct HingeSet {
   Index size() const { return static_cast<Index>(m.size()); }
 };
 
-/// A rectangular panel of particles on a grid of count_u x count_v nodes.
-/// Particle (a, b) has index first + a + count_u * b.
+/// A panel of particles on a structured grid of count_u x count_v lattice nodes, some of
+/// which may be absent (a panel meshed from an outline). Its particles are first,
+/// first + 1, ... in lattice order; for a full grid particle (a, b) is first + a + count_u b.
 struct PanelRange {
   std::string name;
-  Index first = 0;    ///< index of particle (0, 0)
-  Index count_u = 0;  ///< nodes along the weft (columns)
-  Index count_v = 0;  ///< nodes along the warp (rows)
+  Index first = 0;    ///< index of the panel's first particle
+  Index count_u = 0;  ///< lattice nodes along u (the weft on the grain)
+  Index count_v = 0;  ///< lattice nodes along v
+  /// Particle at each lattice node a + count_u b, -1 where the node is absent.
+  std::vector<Index> node;
+  /// The particle at lattice node (a, b), -1 when absent or outside the lattice.
+  Index at(Index a, Index b) const {
+    if (a < 0 || b < 0 || a >= count_u || b >= count_v) return -1;
+    return node[static_cast<std::size_t>(a + count_u * b)];
+  }
 };
 
 /// The model: masses, pins, links, rest layout and render topology of all particles.

@@ -40,13 +40,19 @@ StretchMetrics measure_stretch(const ClothModel& model, const Matrix3X& x) {
 
 Real max_shear_angle_deg(const ClothModel& model, const Matrix3X& x) {
   Real worst = 0;
+  // the change of the angle between a cell's u and v edges from its rest layout
+  auto angle2 = [](const Eigen::Matrix<Real, 2, 1>& a, const Eigen::Matrix<Real, 2, 1>& b) {
+    return std::atan2(std::abs(a.x() * b.y() - a.y() * b.x()), a.dot(b));
+  };
   for (const PanelRange& p : model.panels) {
     for (Index v = 0; v + 1 < p.count_v; ++v)
       for (Index u = 0; u + 1 < p.count_u; ++u) {
-        const Index i = p.first + u + p.count_u * v;
-        const Vec3 eu = x.col(i + 1) - x.col(i), ev = x.col(i + p.count_u) - x.col(i);
+        const Index i = p.at(u, v), iu = p.at(u + 1, v), iv = p.at(u, v + 1);
+        if (i < 0 || iu < 0 || iv < 0 || p.at(u + 1, v + 1) < 0) continue;
+        const Vec3 eu = x.col(iu) - x.col(i), ev = x.col(iv) - x.col(i);
         const Real angle = std::atan2(eu.cross(ev).norm(), eu.dot(ev));
-        worst = std::max(worst, std::abs(M_PI / 2 - angle));
+        const Real rest = angle2(model.rest_uv_m.col(iu) - model.rest_uv_m.col(i), model.rest_uv_m.col(iv) - model.rest_uv_m.col(i));
+        worst = std::max(worst, std::abs(rest - angle));
       }
   }
   return worst * 180 / M_PI;

@@ -21,7 +21,8 @@ struct GridCoordinates {
     for (Index p = 0; p < static_cast<Index>(model.panels.size()); ++p) {
       const PanelRange& r = model.panels[static_cast<std::size_t>(p)];
       for (Index k = 0; k < r.count_u * r.count_v; ++k) {
-        const auto i = static_cast<std::size_t>(r.first + k);
+        if (r.node[static_cast<std::size_t>(k)] < 0) continue;
+        const auto i = static_cast<std::size_t>(r.node[static_cast<std::size_t>(k)]);
         panel[i] = p;
         u[i] = k % r.count_u;
         v[i] = k / r.count_u;

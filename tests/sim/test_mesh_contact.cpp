@@ -177,11 +177,13 @@ Simulator sheet_onto(std::unique_ptr<Collider> body, Index n, Real size, Real y,
 }
 
 TEST(MeshContact, AFastSheetDoesNotTunnelThroughAThinBox) {
-  // a 1 cm slab; the sheet falls at 10 m/s, 2 cm per step: every step would jump it
+  // a 1 cm slab; the sheet falls at 100 m/s, 1.5 cm per step (a stable step): any step
+  // could jump it
   auto body = std::make_unique<MeshCollider>(box_mesh(Vec3(-0.3, 0, -0.3), Vec3(0.3, 0.01, 0.3)),
                                              std::array<Index, 3>{8, 1, 8}, 0.002, 0.3);
   const MeshCollider* slab = body.get();
-  Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.05, 10.0, 2e-3);
+  Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.05, 100.0, 1.5e-4);
+  ASSERT_LT(sim.step_s(), sim.stable_step_s());
   for (int k = 0; k < 50; ++k) {
     sim.advance(1);
     EXPECT_GT(sim.state().x_m.row(1).minCoeff(), 0.01) << "step " << k;  // above the slab's top

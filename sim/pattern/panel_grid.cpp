@@ -1,0 +1,290 @@
+#include "sim/pattern/panel_grid.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace drape {
+
+namespace {
+
+Real cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
+
+[[noreturn]] void fail(const std::string& panel, const std::string& what) {
+  throw PatternError("panel '" + panel + "': " + what);
+}
+
+// the point of the outline closest to x: its arc length from point 0, and the distance
+struct OutlinePoint {
+  Real sigma = 0, distance = std::numeric_limits<Real>::infinity();
+  Vec2 at = Vec2::Zero();
+};
+
+OutlinePoint closest_on_outline(const Outline& o, const std::vector<Real>& cum, const Vec2& x) {
+  OutlinePoint best;
+  for (Index i = 0; i < o.size(); ++i) {
+    const Vec2 &a = o.points[size_t(i)], &b = o.points[size_t((i + 1) % o.size())];
+    const Vec2 d = b - a;
+    const Real t = std::clamp((x - a).dot(d) / d.squaredNorm(), Real(0), Real(1));
+    const Vec2 p = a + t * d;
+    const Real dist = (x - p).norm();
+    if (dist < best.distance) best = {cum[size_t(i)] + t * d.norm(), dist, p};
+  }
+  return best;
+}
+
+// arc length of each outline point from point 0 (cum[n] = perimeter)
+std::vector<Real> cumulative_lengths(const Outline& o) {
+  std::vector<Real> cum(size_t(o.size()) + 1, 0);
+  for (Index i = 0; i < o.size(); ++i)
+    cum[size_t(i) + 1] = cum[size_t(i)] + (o.points[size_t((i + 1) % o.size())] - o.points[size_t(i)]).norm();
+  return cum;
+}
+
+// the named edges of the outline on the grid: every present node on the outline (within
+// tol of it) whose arc position falls in the edge's range
+void assign_edges(const Outline& o, PanelGrid& g, Real tol) {
+  const std::vector<Real> cum = cumulative_lengths(o);
+  const Real perimeter = cum.back();
+  std::vector<Index> on;
+  std::vector<Real> sigma;
+  for (Index k = 0; k < g.count_u * g.count_v; ++k) {
+    if (!g.present[size_t(k)]) continue;
+    const OutlinePoint p = closest_on_outline(o, cum, g.uv_m.col(k));
+    if (p.distance > tol) continue;
+    on.push_back(k);
+    sigma.push_back(p.sigma);
+  }
+  for (const OutlineEdge& e : o.edges) {
+    GridEdge ge;
+    ge.name = e.name;
+    const Real start = cum[size_t(e.from)];
+    ge.length_m = std::fmod(cum[size_t(e.to)] - start + perimeter, perimeter);
+    std::vector<std::pair<Real, Index>> found;
+    for (std::size_t q = 0; q < on.size(); ++q) {
+      Real rel = std::fmod(sigma[q] - start + perimeter, perimeter);
+      if (rel > perimeter - tol) rel -= perimeter;  // just before the start: the start
+      if (rel >= -tol && rel <= ge.length_m + tol) found.emplace_back(std::clamp(rel, Real(0), ge.length_m), on[q]);
+    }
+    std::sort(found.begin(), found.end());
+    for (const auto& [s, k] : found) {
+      ge.nodes.push_back(k);
+      ge.s.push_back(s);
+    }
+    if (ge.nodes.size() < 2)
+      fail(o.panel, "edge '" + e.name + "' has " + std::to_string(ge.nodes.size()) +
+                        " grid node(s) on it; make the grid finer or the edge longer");
+    g.edges.push_back(std::move(ge));
+  }
+}
+
+}  // namespace
+
+bool PanelGrid::cell_present(Index i, Index j) const {
+  if (i < 0 || j < 0 || i + 1 >= count_u || j + 1 >= count_v) return false;
+  return present[size_t(lattice(i, j))] && present[size_t(lattice(i + 1, j))] && present[size_t(lattice(i + 1, j + 1))] &&
+         present[size_t(lattice(i, j + 1))];
+}
+
+Index PanelGrid::num_nodes() const {
+  return static_cast<Index>(std::count(present.begin(), present.end(), std::uint8_t(1)));
+}
+
+const GridEdge& PanelGrid::edge(const std::string& panel, const std::string& name) const {
+  for (const GridEdge& e : edges)
+    if (e.name == name) return e;
+  fail(panel, "no edge named '" + name + "'");
+}
+
+Real smallest_cell_triangle_area(const PanelGrid& g) {
+  Real least = std::numeric_limits<Real>::infinity();
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i) {
+      if (!g.cell_present(i, j)) continue;
+      const Vec2 a = g.uv_m.col(g.lattice(i, j)), b = g.uv_m.col(g.lattice(i + 1, j)),
+                 c = g.uv_m.col(g.lattice(i + 1, j + 1)), d = g.uv_m.col(g.lattice(i, j + 1));
+      least = std::min({least, cross2(b - a, c - a) / 2, cross2(c - a, d - a) / 2});
+    }
+  return least;
+}
+
+Corners automatic_corners(const Outline& o, Real grain) {
+  // in the grain's frame: x along the weft
+  const Real c = std::cos(-grain), s = std::sin(-grain);
+  std::vector<Vec2> q;
+  Eigen::AlignedBox<Real, 2> box;
+  for (const Vec2& p : o.points) {
+    q.emplace_back(c * p.x() - s * p.y(), s * p.x() + c * p.y());
+    box.extend(q.back());
+  }
+  const Vec2 targets[4] = {box.min(), Vec2(box.max().x(), box.min().y()), box.max(), Vec2(box.min().x(), box.max().y())};
+  Corners out{};
+  for (int k = 0; k < 4; ++k) {
+    Real best = std::numeric_limits<Real>::infinity();
+    for (Index i = 0; i < o.size(); ++i) {
+      const Real d = (q[size_t(i)] - targets[k]).squaredNorm();
+      if (d < best) {
+        best = d;
+        out[size_t(k)] = i;
+      }
+    }
+  }
+  for (int a = 0; a < 4; ++a)
+    for (int b = a + 1; b < 4; ++b)
+      if (out[size_t(a)] == out[size_t(b)])
+        fail(o.panel, "cannot choose four distinct corners automatically (point " + std::to_string(out[size_t(a)]) +
+                          " is nearest two corners of the bounding box); give corners");
+  return out;
+}
+
+PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& res, int smoothing) {
+  const Index n = o.size();
+  for (Index c : k)
+    if (c < 0 || c >= n)
+      fail(o.panel, "corner point " + std::to_string(c) + " is not on the outline (points 0 to " + std::to_string(n - 1) + ")");
+  auto forward = [n](Index a, Index b) { return (b - a + n) % n; };
+  const Index total = forward(k[0], k[1]) + forward(k[1], k[2]) + forward(k[2], k[3]) + forward(k[3], k[0]);
+  if (total != n || forward(k[0], k[1]) == 0 || forward(k[1], k[2]) == 0 || forward(k[2], k[3]) == 0 ||
+      forward(k[3], k[0]) == 0)
+    fail(o.panel, "corners must be four distinct outline points in counter-clockwise order "
+                  "(bottom-left, bottom-right, top-right, top-left)");
+  auto chain = [&](Index a, Index b) { return o.edge_points({"", a, b}); };
+  // bottom and right run with the outline (counter-clockwise), top and left against it
+  const std::vector<Vec2> bottom = chain(k[0], k[1]), right = chain(k[1], k[2]);
+  std::vector<Vec2> top = chain(k[2], k[3]), left = chain(k[3], k[0]);
+  std::reverse(top.begin(), top.end());   // k[3] -> k[2]
+  std::reverse(left.begin(), left.end()); // k[0] -> k[3]
+  PanelGrid g;
+  auto count = [&](Index given, Real length) {
+    if (given > 0) return given;
+    return std::max<Index>(2, static_cast<Index>(std::lround(length / res.spacing_m)) + 1);
+  };
+  g.count_u = count(res.count_u, std::max(polyline_length(bottom), polyline_length(top)));
+  g.count_v = count(res.count_v, std::max(polyline_length(left), polyline_length(right)));
+  if (g.count_u < 2 || g.count_v < 2) fail(o.panel, "a grid needs at least 2 nodes along each side");
+  const std::vector<Vec2> B = resample_by_arc_length(bottom, g.count_u), T = resample_by_arc_length(top, g.count_u),
+                          L = resample_by_arc_length(left, g.count_v), R = resample_by_arc_length(right, g.count_v);
+  const Vec2 p00 = B.front(), p10 = B.back(), p01 = T.front(), p11 = T.back();
+  g.uv_m.resize(2, g.count_u * g.count_v);
+  g.present.assign(size_t(g.count_u * g.count_v), 1);
+  for (Index j = 0; j < g.count_v; ++j)
+    for (Index i = 0; i < g.count_u; ++i) {
+      const Real u = Real(i) / Real(g.count_u - 1), v = Real(j) / Real(g.count_v - 1);
+      g.uv_m.col(g.lattice(i, j)) = (1 - v) * B[size_t(i)] + v * T[size_t(i)] + (1 - u) * L[size_t(j)] + u * R[size_t(j)] -
+                                    ((1 - u) * (1 - v) * p00 + u * (1 - v) * p10 + (1 - u) * v * p01 + u * v * p11);
+    }
+  // boundary rows and columns exactly on the chains (the formula gives them up to rounding)
+  for (Index i = 0; i < g.count_u; ++i) {
+    g.uv_m.col(g.lattice(i, 0)) = B[size_t(i)];
+    g.uv_m.col(g.lattice(i, g.count_v - 1)) = T[size_t(i)];
+  }
+  for (Index j = 0; j < g.count_v; ++j) {
+    g.uv_m.col(g.lattice(0, j)) = L[size_t(j)];
+    g.uv_m.col(g.lattice(g.count_u - 1, j)) = R[size_t(j)];
+  }
+  for (int sweep = 0; sweep < smoothing; ++sweep) {
+    const Matrix2X old = g.uv_m;
+    for (Index j = 1; j + 1 < g.count_v; ++j)
+      for (Index i = 1; i + 1 < g.count_u; ++i)
+        g.uv_m.col(g.lattice(i, j)) = (old.col(g.lattice(i - 1, j)) + old.col(g.lattice(i + 1, j)) +
+                                       old.col(g.lattice(i, j - 1)) + old.col(g.lattice(i, j + 1))) / 4;
+  }
+  const Real least = smallest_cell_triangle_area(g);
+  if (!(least > 0)) {
+    for (Index j = 0; j + 1 < g.count_v; ++j)
+      for (Index i = 0; i + 1 < g.count_u; ++i) {
+        PanelGrid one = g;
+        std::fill(one.present.begin(), one.present.end(), std::uint8_t(0));
+        for (Index dj = 0; dj < 2; ++dj)
+          for (Index di = 0; di < 2; ++di) one.present[size_t(g.lattice(i + di, j + dj))] = 1;
+        if (!(smallest_cell_triangle_area(one) > 0))
+          fail(o.panel, "the 4-boundary grid folds over at cell (" + std::to_string(i) + ", " + std::to_string(j) +
+                            ") (a triangle of area " + std::to_string(smallest_cell_triangle_area(one)) +
+                            " m^2): choose other corners, a uniform grid, or split the panel");
+      }
+  }
+  assign_edges(o, g, 1e-9 * std::max<Real>(1, o.perimeter_m()));
+  return g;
+}
+
+PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
+  if (!(h > 0)) fail(o.panel, "the grid spacing must be positive");
+  const Real c = std::cos(grain), s = std::sin(grain);
+  auto to_grain = [&](const Vec2& p) { return Vec2(c * p.x() + s * p.y(), -s * p.x() + c * p.y()); };
+  auto from_grain = [&](const Vec2& q) { return Vec2(c * q.x() - s * q.y(), s * q.x() + c * q.y()); };
+  Eigen::AlignedBox<Real, 2> box;
+  for (const Vec2& p : o.points) box.extend(to_grain(p));
+  PanelGrid g;
+  g.count_u = static_cast<Index>(std::floor(box.sizes().x() / h + 1e-9)) + 2;
+  g.count_v = static_cast<Index>(std::floor(box.sizes().y() / h + 1e-9)) + 2;
+  const Index total = g.count_u * g.count_v;
+  if (total > 50'000'000) fail(o.panel, "the grid spacing is too fine for the panel's size");
+  g.uv_m.resize(2, total);
+  const std::vector<Real> cum = cumulative_lengths(o);
+  const Real tol = 1e-9 * std::max<Real>(1, o.perimeter_m());
+  std::vector<std::uint8_t> inside(size_t(total), 0);
+  for (Index j = 0; j < g.count_v; ++j)
+    for (Index i = 0; i < g.count_u; ++i) {
+      const Vec2 p = from_grain(box.min() + h * Vec2(Real(i), Real(j)));
+      g.uv_m.col(g.lattice(i, j)) = p;
+      inside[size_t(g.lattice(i, j))] = o.contains(p) || closest_on_outline(o, cum, p).distance <= tol;
+    }
+  // cells with a node inside; their outside nodes move onto the outline
+  std::vector<std::uint8_t> touched(size_t(total), 0);
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i) {
+      const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
+      if (inside[size_t(a)] || inside[size_t(b)] || inside[size_t(cc)] || inside[size_t(d)])
+        touched[size_t(a)] = touched[size_t(b)] = touched[size_t(cc)] = touched[size_t(d)] = 1;
+    }
+  for (Index k = 0; k < total; ++k)
+    if (touched[size_t(k)] && !inside[size_t(k)]) g.uv_m.col(k) = closest_on_outline(o, cum, g.uv_m.col(k)).at;
+  // keep the cells that had a node inside and stayed well shaped (no triangle under a
+  // tenth of a full cell's half), and the nodes of kept cells
+  g.present.assign(size_t(total), 0);
+  const Real min_area = 0.05 * h * h;
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i) {
+      const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
+      if (!(inside[size_t(a)] || inside[size_t(b)] || inside[size_t(cc)] || inside[size_t(d)])) continue;
+      const Vec2 pa = g.uv_m.col(a), pb = g.uv_m.col(b), pc = g.uv_m.col(cc), pd = g.uv_m.col(d);
+      if (cross2(pb - pa, pc - pa) / 2 < min_area || cross2(pc - pa, pd - pa) / 2 < min_area ||
+          cross2(pb - pa, pd - pa) / 2 < min_area || cross2(pc - pb, pd - pb) / 2 < min_area)
+        continue;
+      g.present[size_t(a)] = g.present[size_t(b)] = g.present[size_t(cc)] = g.present[size_t(d)] = 1;
+    }
+  // a node kept by one cell may complete a neighbouring cell that was dropped: such cells
+  // count as present (cell_present), so check them too and drop nodes until none folds
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (Index j = 0; j + 1 < g.count_v; ++j)
+      for (Index i = 0; i + 1 < g.count_u; ++i) {
+        if (!g.cell_present(i, j)) continue;
+        const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
+        const Vec2 pa = g.uv_m.col(a), pb = g.uv_m.col(b), pc = g.uv_m.col(cc), pd = g.uv_m.col(d);
+        if (cross2(pb - pa, pc - pa) / 2 >= min_area && cross2(pc - pa, pd - pa) / 2 >= min_area &&
+            cross2(pb - pa, pd - pa) / 2 >= min_area && cross2(pc - pb, pd - pb) / 2 >= min_area)
+          continue;
+        // drop the corner that is not inside the outline (it was moved), one at a time
+        for (Index q : {a, b, cc, d})
+          if (!inside[size_t(q)]) {
+            g.present[size_t(q)] = 0;
+            changed = true;
+            break;
+          }
+        if (!changed) g.present[size_t(a)] = 0, changed = true;
+      }
+  }
+  // nodes left without a cell go
+  std::vector<std::uint8_t> used(size_t(total), 0);
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i)
+      if (g.cell_present(i, j))
+        for (Index q : {g.lattice(i, j), g.lattice(i + 1, j), g.lattice(i + 1, j + 1), g.lattice(i, j + 1)}) used[size_t(q)] = 1;
+  g.present = used;
+  if (g.num_nodes() == 0) fail(o.panel, "no grid cell fits inside the outline at spacing " + std::to_string(h) + " m");
+  assign_edges(o, g, tol);
+  return g;
+}
+
+}  // namespace drape

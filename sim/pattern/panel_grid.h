@@ -1,0 +1,79 @@
+// Panel grids: a cutting pattern's outline meshed into a structured grid of particles,
+// either the thesis' 4-boundary (Coons) grid or a uniform grid clipped to the outline
+// (SEED_NOTES section 2).
+#pragma once
+
+#include <array>
+#include <optional>
+
+#include "sim/pattern/outline.h"
+
+namespace drape {
+
+/// The particles of one named outline edge on a grid, in the edge's own direction.
+struct GridEdge {
+  std::string name;
+  std::vector<Index> nodes;  ///< lattice indices, from the edge's first point to its last
+  std::vector<Real> s;       ///< arc length of each node along the edge, m (increasing)
+  Real length_m = 0;         ///< the edge's length on the outline, m
+};
+
+/// A structured grid on a panel: count_u x count_v lattice nodes, node (i, j) at index
+/// i + count_u * j, each present or not, with its position in the pattern's plane. Grid
+/// rows (u) run along the weft when the grid follows the grain. A cell is present when
+/// its four corners are; every present node belongs to a present cell.
+struct PanelGrid {
+  Index count_u = 0, count_v = 0;
+  Matrix2X uv_m;                        ///< 2 x (count_u count_v) positions in the pattern, m
+  std::vector<std::uint8_t> present;    ///< #lattice: 1 where the node is a particle
+  std::vector<GridEdge> edges;          ///< the outline's named edges on the grid
+
+  Index lattice(Index i, Index j) const { return i + count_u * j; }
+  bool cell_present(Index i, Index j) const;
+  /// Number of present nodes.
+  Index num_nodes() const;
+  /// The named edge; throws PatternError when the grid has none of that name.
+  const GridEdge& edge(const std::string& panel, const std::string& name) const;
+};
+
+/// How many nodes along u and v: given counts, or a spacing.
+struct GridResolution {
+  Real spacing_m = 0.01;   ///< target node spacing, m (used when the counts are 0)
+  Index count_u = 0;       ///< nodes along the bottom and top chains (0: from the spacing)
+  Index count_v = 0;       ///< nodes along the left and right chains (0: from the spacing)
+};
+
+/// Corner points (outline indices) of the 4-boundary split, counter-clockwise:
+/// bottom-left, bottom-right, top-right, top-left. Bottom runs from corner 0 to 1,
+/// right from 1 to 2, top from 3 to 2 and left from 0 to 3 (u along bottom and top).
+using Corners = std::array<Index, 4>;
+
+/// The four outline points nearest the corners of the outline's bounding box in the
+/// grain's frame (weft along x after turning the pattern by -grain_angle_rad).
+/// Throws PatternError when two of them coincide.
+Corners automatic_corners(const Outline& outline, Real grain_angle_rad);
+
+/// The 4-boundary grid: the outline split at the corners into bottom, top, left and
+/// right chains, bottom and top resampled to count_u nodes and left and right to count_v
+/// by arc length, the interior by transfinite (Coons) interpolation with u = i/(n-1),
+/// v = j/(m-1), then `smoothing` Laplacian sweeps of the interior nodes (0: none). With
+/// counts from a spacing, count_u = round(longer of bottom and top / spacing) + 1 and
+/// count_v likewise (at least 2). Throws PatternError naming the panel when the corners
+/// are not four distinct points in counter-clockwise order or a cell folds over (a
+/// triangle of non-positive area).
+PanelGrid coons_grid(const Outline& outline, const Corners& corners, const GridResolution& res, int smoothing = 0);
+
+/// The uniform grid: a square lattice of the given spacing along the grain (u along the
+/// weft, at grain_angle_rad to the pattern's x axis), through the outline's lowest-left
+/// point in the grain's frame; nodes inside the outline kept, and every lattice node of
+/// a cell that has a node inside moved onto the outline (its closest point), so that
+/// the boundary follows the outline instead of the lattice's staircase. Cells that this
+/// folds or flattens (at sharp corners) are dropped, and with them nodes left without a
+/// cell. Throws PatternError when no cell remains.
+PanelGrid uniform_grid(const Outline& outline, Real spacing_m, Real grain_angle_rad);
+
+/// Signed area of each present cell's two triangles (i,j)-(i+1,j)-(i+1,j+1) and
+/// (i,j)-(i+1,j+1)-(i,j+1); the smallest of all, m^2 (+inf when no cell).
+Real smallest_cell_triangle_area(const PanelGrid& grid);
+
+}  // namespace drape
