@@ -11,6 +11,7 @@ add_library(drape_sim
   fabric/fabric.cpp
   forces/bend_force.cpp
   forces/repulsion.cpp
+  forces/seam_force.cpp
   core/diagnostics.cpp
   forces/air_drag.cpp
   forces/gravity.cpp
@@ -28,6 +29,7 @@ add_library(drape_sim
   mesh/grid.cpp
   pattern/outline.cpp
   pattern/panel_grid.cpp
+  pattern/seam.cpp
   simulator.cpp
 )
 target_include_directories(drape_sim PUBLIC ${PROJECT_SOURCE_DIR})

@@ -28,6 +28,7 @@ if(DRAPE_BUILD_TESTS)
     sim/test_linalg.cpp
     sim/test_leapfrog.cpp
     sim/test_mesh_contact.cpp
+    sim/test_pattern.cpp
     sim/test_repulsion.cpp
     sim/test_stability_edges.cpp)
   # counts heap allocations with a replaced operator new, so it gets its own program

@@ -1,0 +1,75 @@
+#include "sim/forces/seam_force.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/core/check.h"
+
+namespace drape {
+
+SeamForce::SeamForce(SeamPairs pairs) : p_(std::move(pairs)), stitched_(p_.a.size(), 0) {
+  const std::size_t n = p_.a.size();
+  DRAPE_CHECK(p_.b0.size() == n && p_.b1.size() == n && p_.w.size() == n && p_.seam.size() == n &&
+              p_.pull_N.size() == n && p_.stiffness_N_per_m.size() == n && p_.damping_N_s_per_m.size() == n);
+}
+
+void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& v, Matrix3X& f) const {
+  for (Index k = 0; k < p_.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    const Vec3 d = gap(x, k);
+    const Real len = d.norm(), kk = p_.stiffness_N_per_m[s];
+    // the pull on a: k d, capped at pull_N until the pair is stitched
+    Vec3 pull = kk * d;
+    if (!stitched_[s] && kk * len > p_.pull_N[s]) pull = (p_.pull_N[s] / len) * d;
+    const Real w = p_.w[s];
+    const Vec3 dv = (1 - w) * v.col(p_.b0[s]) + w * v.col(p_.b1[s]) - v.col(p_.a[s]);
+    const Vec3 total = pull + p_.damping_N_s_per_m[s] * dv;
+    f.col(p_.a[s]) += total;
+    f.col(p_.b0[s]) -= (1 - w) * total;
+    f.col(p_.b1[s]) -= w * total;
+  }
+}
+
+Real SeamForce::potential_energy(const ClothModel&, const Matrix3X& x) const {
+  Real e = 0;
+  for (Index k = 0; k < p_.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    const Real len = gap(x, k).norm(), kk = p_.stiffness_N_per_m[s];
+    const Real d0 = kk > 0 ? p_.pull_N[s] / kk : 0;
+    e += (stitched_[s] || len <= d0) ? 0.5 * kk * len * len : p_.pull_N[s] * (len - d0) + 0.5 * kk * d0 * d0;
+  }
+  return e;
+}
+
+void SeamForce::add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&, Real alpha, Real beta,
+                             SystemMatrix& a) const {
+  for (Index k = 0; k < p_.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    const Real c = alpha * p_.stiffness_N_per_m[s] + beta * p_.damping_N_s_per_m[s];
+    const Real w = p_.w[s];
+    a.a.block(a.a.diag(p_.a[s])).diagonal().array() += c;
+    a.a.block(a.a.diag(p_.b0[s])).diagonal().array() += (1 - w) * (1 - w) * c;
+    if (p_.b1[s] != p_.b0[s]) a.a.block(a.a.diag(p_.b1[s])).diagonal().array() += w * w * c;
+  }
+}
+
+Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
+  for (Index k = 0; k < p_.size(); ++k)
+    if (gap(x, k).norm() <= tolerance_m) stitched_[static_cast<std::size_t>(k)] = 1;
+  return stitched();
+}
+
+Index SeamForce::stitched() const {
+  return static_cast<Index>(std::count(stitched_.begin(), stitched_.end(), std::uint8_t(1)));
+}
+
+std::vector<Real> SeamForce::seam_gaps_m(const Matrix3X& x) const {
+  std::vector<Real> g(p_.seam_names.size(), 0);
+  for (Index k = 0; k < p_.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(p_.seam[static_cast<std::size_t>(k)]);
+    g[s] = std::max(g[s], gap(x, k).norm());
+  }
+  return g;
+}
+
+}  // namespace drape

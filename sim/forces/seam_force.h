@@ -1,0 +1,64 @@
+// SeamForce: seams pulling panel edges together (SEED_NOTES section 5), then holding
+// them as stitches.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/forces/force.h"
+
+namespace drape {
+
+/// The particle pairs of every seam. Pair k joins particle a[k] to the point
+/// (1 - w[k]) x[b0[k]] + w[k] x[b1[k]] of the other side (w = 0 or 1: a particle).
+struct SeamPairs {
+  std::vector<std::string> seam_names;  ///< one per seam
+  std::vector<Index> seam;              ///< #pairs: the seam of each pair
+  std::vector<Index> a, b0, b1;
+  std::vector<Real> w;
+  std::vector<Real> pull_N;             ///< #pairs: the cap on the pulling force, N
+  std::vector<Real> stiffness_N_per_m;  ///< #pairs: the stitch's stiffness, N/m
+  std::vector<Real> damping_N_s_per_m;  ///< #pairs: the stitch's dashpot, N.s/m
+  Index size() const { return static_cast<Index>(a.size()); }
+  Index num_seams() const { return static_cast<Index>(seam_names.size()); }
+};
+
+/// Each pair pulls its two sides towards their midpoint (equal and opposite forces,
+/// the other side's share split by its weights): f = k d for a gap d up to
+/// pull_N / k, a constant pull_N along d beyond, so that edges starting far apart are
+/// drawn together at a bounded force instead of exploding; plus a dashpot on the pair's
+/// relative velocity. Once a pair has closed within the tolerance (close_pairs()) it is
+/// a stitch: a zero-length spring of stiffness k with no cap, so the seam holds in the
+/// drape. Potential energy: k |d|^2 / 2 below the cap, pull_N (|d| - d0) + k d0^2 / 2
+/// above it (d0 = pull_N / k). Jacobian for the implicit methods: the stitch stiffness
+/// and the dashpot on the diagonal blocks only (the pairs are not in the matrix's
+/// pattern), which keeps the system positive definite and damps the stiff stitch
+/// modes; the coupling between the sides is then treated explicitly.
+class SeamForce final : public Force {
+ public:
+  explicit SeamForce(SeamPairs pairs);
+  std::string name() const override { return "seams"; }
+  void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
+                 Matrix3X& f) const override;
+  Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;
+  void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
+                    Real beta, SystemMatrix& a) const override;
+
+  /// Marks every pair whose gap is under tolerance_m as stitched (for good); returns how
+  /// many pairs are stitched in all.
+  Index close_pairs(const Matrix3X& x, Real tolerance_m);
+  /// The largest gap of each seam, m.
+  std::vector<Real> seam_gaps_m(const Matrix3X& x) const;
+  const SeamPairs& pairs() const { return p_; }
+  Index stitched() const;
+
+ private:
+  Vec3 gap(const Matrix3X& x, Index k) const {
+    const std::size_t s = static_cast<std::size_t>(k);
+    return (1 - p_.w[s]) * x.col(p_.b0[s]) + p_.w[s] * x.col(p_.b1[s]) - x.col(p_.a[s]);
+  }
+  SeamPairs p_;
+  std::vector<std::uint8_t> stitched_;
+};
+
+}  // namespace drape
