@@ -103,6 +103,10 @@ void Simulator::advance_to(Real t_end) {
   state_.t_s = t_end;  // land exactly on the frame time
 }
 
+void Simulator::rebase_energy() {
+  energy0_J_ = kinetic_energy(model_, state_.v_m_per_s) + forces_.potential_energy(model_, state_.x_m);
+}
+
 void Simulator::set_strain_limit(Real max_strain, int iterations) {
   DRAPE_CHECK(max_strain > 0 && iterations > 0);
   strain_limit_ = max_strain;

@@ -79,6 +79,11 @@ class Simulator {
   /// The state, for tests and scenes that set initial velocities before the first step.
   ClothState& mutable_state() { return state_; }
   const ForceSet& forces() const { return forces_; }
+  /// For stage changes (a garment's assembly, then its drape): forces whose parameters
+  /// change between frames. Call rebase_energy() after changing a conservative one.
+  ForceSet& mutable_forces() { return forces_; }
+  /// Takes the present total energy as the divergence check's reference.
+  void rebase_energy();
   const Integrator& integrator() const { return *integrator_; }
   const std::vector<std::unique_ptr<Collider>>& colliders() const { return colliders_; }
   Real step_s() const { return h_; }

@@ -26,6 +26,10 @@ class Manifest {
   /// Writes the manifest atomically.
   void write(const std::filesystem::path& path) const;
   const nlohmann::json& json() const { return j_; }
+  /// Sets a key of the last frame added (a garment's stage and seam gaps).
+  void annotate_frame(const std::string& key, const nlohmann::json& value) { j_["frames"].back()[key] = value; }
+  /// Sets a top-level key.
+  void set(const std::string& key, const nlohmann::json& value) { j_[key] = value; }
 
  private:
   nlohmann::json j_;

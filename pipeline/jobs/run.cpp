@@ -13,7 +13,8 @@ bool cache_is_current(const SceneDesc& scene, const std::string& output_dir) {
   try {
     const CacheInfo c = load_cache(fs::path(output_dir) / "cache");
     if (c.scene_hash != scene.hash || c.status != "complete") return false;
-    if (static_cast<std::int64_t>(c.files.size()) != scene.frame_count()) return false;
+    // a garment's assembly adds a number of frames known only once it has run
+    if (!scene.garment && static_cast<std::int64_t>(c.files.size()) != scene.frame_count()) return false;
     for (const std::string& f : c.files)
       if (!fs::exists(c.dir / f)) return false;
     return true;
@@ -27,11 +28,12 @@ bool frames_are_current(const SceneDesc& scene, const std::string& output_dir) {
   try {
     if (!fs::exists(frames / "render.json") || !fs::exists(manifest)) return false;
     const nlohmann::json stamp = read_manifest(frames / "render.json");
+    const auto cached = static_cast<std::int64_t>(read_manifest(manifest).at("frames").size());
     if (stamp.at("scene_hash") != scene.hash || stamp.at("width_px") != scene.render.width_px ||
-        stamp.at("height_px") != scene.render.height_px || stamp.at("frames") != scene.frame_count())
+        stamp.at("height_px") != scene.render.height_px || stamp.at("frames") != cached)
       return false;
     const auto cache_time = fs::last_write_time(manifest);
-    for (std::int64_t k = 1; k <= scene.frame_count(); ++k) {
+    for (std::int64_t k = 1; k <= cached; ++k) {
       const fs::path png = frames / png_name(k);
       if (!fs::exists(png) || fs::last_write_time(png) < cache_time) return false;
     }

@@ -9,6 +9,9 @@
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/jobs/progress.h"
 #include "pipeline/scene/build_simulation.h"
+#include "sim/forces/air_drag.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/seam_force.h"
 
 namespace drape {
 
@@ -37,6 +40,12 @@ void clear_cache(const fs::path& cache) {
   remove_stale_temporaries(cache);
 }
 
+std::string fmt_seconds(Real x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
+
 }  // namespace
 
 int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
@@ -56,32 +65,92 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   MeshFrame mesh;
   mesh.uv_m = sim->model().rest_uv_m;
   mesh.triangles = sim->model().triangles;
-  const std::int64_t frames = scene.frame_count();
-  Progress progress("simulate " + scene.name, frames, options.quiet);
+  SeamForce* seams = sim->mutable_forces().find<SeamForce>();
+  const GarmentDesc* garment = scene.garment ? &*scene.garment : nullptr;
+  const std::int64_t drape_frames = scene.frame_count();
+  const std::int64_t assembly_frames =
+      garment && seams ? std::max<std::int64_t>(1, std::llround(std::ceil(garment->max_assembly_s * scene.frame_rate_hz))) : 0;
+  Progress progress("simulate " + scene.name, assembly_frames + drape_frames, options.quiet);
   std::int64_t k = 0;
   // wall-clock times per frame go to their own file beside the cache, which stays
   // byte-identical from run to run
   std::string timings = "frame,t_s,wall_s,contact_wall_s\n";
   double wall_before = 0;
+  // steps to frame k, checks it, writes it, records it
+  auto frame = [&](int stage) {
+    sim->advance_to(Real(k) / scene.frame_rate_hz);
+    if (seams) seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m);
+    const FrameMetrics m = sim->measure_and_check();
+    mesh.positions_m = sim->state().x_m;
+    mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);
+    const std::string file = frame_file_name(k);
+    write_obj_frame(cache / file, mesh, "drape cache " + scene.name + " frame " + std::to_string(k));
+    manifest.add_frame(k, file, m, mesh.positions_m);
+    std::vector<Real> gaps;
+    if (garment) {
+      manifest.annotate_frame("stage", stage);
+      if (seams) {
+        gaps = seams->seam_gaps_m(sim->state().x_m);
+        nlohmann::json g = nlohmann::json::object();
+        for (std::size_t s = 0; s < gaps.size(); ++s) g[seams->pairs().seam_names[s]] = gaps[s];
+        manifest.annotate_frame("seam_gaps_m", g);
+        manifest.annotate_frame("stitched_pairs", seams->stitched());
+      }
+    }
+    manifest.write(cache / "manifest.json");
+    char row[128];
+    std::snprintf(row, sizeof row, "%lld,%.9g,%.6f,%.6f\n", static_cast<long long>(k), m.t_s,
+                  progress.elapsed_s() - wall_before, std::max(0.0, m.contact_wall_s));
+    wall_before = progress.elapsed_s();
+    timings += row;
+    write_file_atomic(cache.parent_path() / "timings.csv", timings);
+    progress.update(k, sim->state().t_s, sim->step_count());
+    return gaps;
+  };
   try {
-    for (k = 1; k <= frames; ++k) {
-      // step to the frame's time, check it, write it, record it
-      sim->advance_to(Real(k) / scene.frame_rate_hz);
-      const FrameMetrics m = sim->measure_and_check();
-      mesh.positions_m = sim->state().x_m;
-      mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);
-      const std::string file = frame_file_name(k);
-      write_obj_frame(cache / file, mesh,
-                      "drape cache " + scene.name + " frame " + std::to_string(k));
-      manifest.add_frame(k, file, m, mesh.positions_m);
-      manifest.write(cache / "manifest.json");
-      char row[128];
-      std::snprintf(row, sizeof row, "%lld,%.9g,%.6f,%.6f\n", static_cast<long long>(k), m.t_s,
-                    progress.elapsed_s() - wall_before, std::max(0.0, m.contact_wall_s));
-      wall_before = progress.elapsed_s();
-      timings += row;
-      write_file_atomic(cache.parent_path() / "timings.csv", timings);
-      progress.update(k, sim->state().t_s, sim->step_count());
+    if (assembly_frames > 0) {
+      // stage 1: the seams pull the panels together, until every pair is stitched
+      std::vector<Real> gaps;
+      bool closed = false;
+      while (!closed) {
+        if (k == assembly_frames) {
+          std::string open;
+          for (std::size_t s = 0; s < gaps.size(); ++s)
+            if (gaps[s] > garment->gap_tolerance_m) {
+              char g[64];
+              std::snprintf(g, sizeof g, " (gap %.1f mm)", 1000 * gaps[s]);
+              open += (open.empty() ? "" : ", ") + seams->pairs().seam_names[s] + g;
+            }
+          const std::string what = "assembly: seams still open after " + fmt_seconds(garment->max_assembly_s) + " s: " + open +
+                                   " (tolerance " + fmt_seconds(1000 * garment->gap_tolerance_m) +
+                                   " mm; raise [assembly] max_time_s or pull_N_per_m, or place the panels closer)";
+          manifest.set_status("assembly_failed", what);
+          manifest.write(cache / "manifest.json");
+          std::fprintf(stderr, "%s: %s\n%lld frames written so far are kept in %s\n", scene.path.c_str(), what.c_str(),
+                       static_cast<long long>(k), cache.c_str());
+          return kExitAssemblyFailed;
+        }
+        ++k;
+        gaps = frame(1);
+        closed = seams->stitched() == seams->pairs().size();
+      }
+      // stage 2: the drape, under the scene's gravity and drag, seams held as stitches
+      if (GravityForce* g = sim->mutable_forces().find<GravityForce>()) g->set_acceleration(*scene.gravity_m_s2);
+      if (AirDragForce* d = sim->mutable_forces().find<AirDragForce>()) d->set_coefficient(scene.air_drag_N_s_per_m3.value_or(0));
+      sim->rebase_energy();
+      nlohmann::json a;
+      a["assembly_frames"] = k;
+      a["closed_at_s"] = Real(k) / scene.frame_rate_hz;
+      a["seams"] = seams->pairs().seam_names;
+      a["pairs"] = seams->pairs().size();
+      manifest.set("assembly", a);
+      if (!options.quiet)
+        std::fprintf(stderr, "simulate %s: every seam closed at %.3f s (frame %lld); draping for %.3f s\n", scene.name.c_str(),
+                     Real(k) / scene.frame_rate_hz, static_cast<long long>(k), scene.duration_s);
+    }
+    for (std::int64_t j = 1; j <= drape_frames; ++j) {
+      ++k;
+      frame(2);
     }
   } catch (const DivergenceError& e) {
     manifest.set_status("diverged", e.what());
@@ -92,7 +161,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   }
   manifest.set_status("complete");
   manifest.write(cache / "manifest.json");
-  progress.finish(frames, sim->state().t_s, sim->step_count());
+  progress.finish(k, sim->state().t_s, sim->step_count());
   if (!options.quiet && !sim->colliders().empty())
     std::fprintf(stderr, "simulate %s: contact search and response %.2f s of %.2f s (%.0f %%)\n", scene.name.c_str(),
                  sim->contact_time_s(), progress.elapsed_s(),

@@ -13,14 +13,18 @@ struct SimulateOptions {
 };
 
 /// Exit statuses of the drape command.
-enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitInput = 2, kExitDiverged = 3 };
+enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitInput = 2, kExitDiverged = 3, kExitAssemblyFailed = 4 };
 
 /// Simulates `scene` and writes `<output>/cache/frame_NNNN.obj` (frames 1..F at
 /// t = k / frame_rate_hz) and `<output>/cache/manifest.json`, each atomically; the
 /// manifest is rewritten after every frame, so it always describes the frames on disk.
 /// Previous frames in the cache folder are removed first. Returns kExitOk, or
 /// kExitDiverged after writing the frames done so far and a manifest with status
-/// "diverged"; throws std::runtime_error on I/O failure.
+/// "diverged"; throws std::runtime_error on I/O failure. A garment runs in two stages
+/// (the seams pulled closed with the assembly's gravity and drag, then the drape), both
+/// writing frames; the manifest gives each frame's stage and seam gaps. When seams are
+/// still open after the assembly's time limit it returns kExitAssemblyFailed, naming
+/// them, with the frames so far kept and status "assembly_failed".
 int run_simulate(const SceneDesc& scene, const SimulateOptions& options);
 
 /// The folder results go to for these options.

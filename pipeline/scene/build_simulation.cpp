@@ -11,6 +11,7 @@
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/repulsion.h"
+#include "sim/forces/seam_force.h"
 #include "sim/forces/spring_force.h"
 
 namespace drape {
@@ -69,19 +70,84 @@ IntegratorOptions integrator_options(const SceneDesc& scene) {
   return o;
 }
 
+std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
+  const GarmentDesc& g = *scene.garment;
+  std::vector<PanelGrid> grids;
+  for (const PanelDesc& p : g.panels) {
+    const Real grain = p.grain_deg * M_PI / 180;
+    try {
+      if (g.mesh == "uniform")
+        grids.push_back(uniform_grid(p.outline, g.spacing_m, grain));
+      else
+        grids.push_back(coons_grid(p.outline, p.corners ? *p.corners : automatic_corners(p.outline, grain),
+                                   {g.spacing_m, 0, 0}, g.smoothing));
+    } catch (const PatternError& e) {
+      throw std::invalid_argument(g.pattern_file + ": " + e.what());
+    }
+  }
+  return grids;
+}
+
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   ClothBuilder builder;
-  builder.add_sheet(scene.sheet);
+  std::vector<PanelGrid> grids;
+  if (scene.garment) {
+    grids = garment_grids(scene);
+    for (std::size_t k = 0; k < grids.size(); ++k) {
+      const PanelDesc& d = scene.garment->panels[k];
+      PanelSpec p;
+      p.name = d.outline.panel;
+      p.grid = grids[k];
+      p.placement = d.placement;
+      p.fabric = scene.sheet.fabric;
+      p.grain_angle_deg = d.grain_deg;
+      for (const std::string& e : d.pin_edges)
+        for (Index node : grids[k].edge(p.name, e).nodes) p.pins.push_back(node);
+      builder.add_panel(std::move(p));
+    }
+  } else {
+    builder.add_sheet(scene.sheet);
+  }
   ClothModel model = builder.finalize();
 
   // forces: one spring force per link family present, then the external fields
   ForceSet forces;
   add_spring_forces(model, forces);
-  if (scene.gravity_m_s2) forces.add(std::make_unique<GravityForce>(*scene.gravity_m_s2));
+  if (scene.gravity_m_s2) {
+    // a garment's first stage runs with gravity scaled (off by default)
+    const Real scale = scene.garment ? scene.garment->assembly_gravity_scale : 1.0;
+    forces.add(std::make_unique<GravityForce>(scale * *scene.gravity_m_s2));
+  }
   if (scene.repulsion)
     forces.add(std::make_unique<RepulsionForce>(model, scene.repulsion->first, scene.repulsion->second));
-  if (scene.air_drag_N_s_per_m3)
+  if (scene.garment)  // the first stage's drag, the scene's (or none) in the second
+    forces.add(std::make_unique<AirDragForce>(scene.garment->assembly_air_drag_N_s_per_m3));
+  else if (scene.air_drag_N_s_per_m3)
     forces.add(std::make_unique<AirDragForce>(*scene.air_drag_N_s_per_m3));
+  if (scene.garment) {
+    const GarmentDesc& g = *scene.garment;
+    const Real stiffness = g.stitch_stiffness_N_per_m ? *g.stitch_stiffness_N_per_m
+                                                      : map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m).stretch_u_N_per_m;
+    SeamPairs pairs;
+    auto panel_index = [&](const std::string& name) {
+      for (std::size_t k = 0; k < g.panels.size(); ++k)
+        if (g.panels[k].outline.panel == name) return k;
+      throw std::invalid_argument(g.pattern_file + ": no panel named '" + name + "'");
+    };
+    for (std::size_t s = 0; s < g.seams.size(); ++s) {
+      const SeamSpec& seam = g.seams[s];
+      pairs.seam_names.push_back(seam.name);
+      try {
+        const std::size_t ia = panel_index(seam.a.panel), ib = panel_index(seam.b.panel);
+        const SeamSideNodes a = seam_side(seam.name, model.panels[ia], grids[ia], seam.a);
+        const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
+        pair_seam(static_cast<Index>(s), a, b, g.pull_N_per_m, stiffness, scene.sheet.fabric.damping_N_s_per_m, pairs);
+      } catch (const PatternError& e) {
+        throw std::invalid_argument(g.pattern_file + ": " + e.what());
+      }
+    }
+    if (pairs.size() > 0) forces.add(std::make_unique<SeamForce>(std::move(pairs)));
+  }
 
   // colliders, in the order the scene lists them
   std::vector<std::unique_ptr<Collider>> colliders;

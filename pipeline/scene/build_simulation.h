@@ -25,6 +25,11 @@ TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair = nullptr);
 /// a file whose mesh (after repair) does not have the first one's vertices and faces.
 std::vector<BodyFrame> collider_mesh_sequence(const ColliderDesc& c, const TriangleMesh& first);
 
+/// A garment scene's panels meshed as [garment] asks (the Coons grid or the uniform
+/// grid). Throws std::invalid_argument naming the pattern file and the panel when an
+/// outline cannot be meshed.
+std::vector<PanelGrid> garment_grids(const SceneDesc& scene);
+
 /// The integrator settings a scene gives (Merson's tolerance, the CG stop).
 IntegratorOptions integrator_options(const SceneDesc& scene);
 

@@ -11,6 +11,7 @@
 #include "sim/collision/moving_body.h"
 #include "sim/mesh/dress_form.h"
 #include "sim/build/cloth_builder.h"
+#include "sim/pattern/seam.h"
 
 namespace drape {
 
@@ -56,12 +57,41 @@ struct RenderDesc {
   int video_crf = 18;              ///< x264 constant rate factor, 0-51 (lower is better)
 };
 
+/// One panel of a garment's pattern, as its pattern file gives it.
+struct PanelDesc {
+  Outline outline;                  ///< validated, counter-clockwise, curves flattened
+  std::optional<Corners> corners;   ///< 4-boundary corners (outline points); none: automatic
+  Real grain_deg = 0;               ///< the grain line's (warp's) angle to the pattern's y axis, degrees
+  PanelPlacement placement;
+  std::vector<std::string> pin_edges;  ///< edges whose particles are pinned where placed
+};
+
+/// A garment: its pattern (panels and seams), how the panels are meshed, and the
+/// two-stage assembly ([garment] and [assembly] tables, and the pattern file).
+struct GarmentDesc {
+  std::string pattern_file;
+  std::vector<PanelDesc> panels;
+  std::vector<SeamSpec> seams;
+  std::string mesh = "coons";        ///< "coons" (4-boundary) or "uniform"
+  Real spacing_m = 0.01;             ///< node spacing, m
+  int smoothing = 0;                 ///< Laplacian sweeps of a Coons grid's interior
+  Real flatten_tolerance_m = 0.001;  ///< curves flattened to within this, m
+  // stage 1
+  Real gap_tolerance_m = 0.002;      ///< a seam pair is closed (stitched) within this gap, m
+  Real max_assembly_s = 2;           ///< stage 1 fails when seams are still open after this, s
+  Real assembly_gravity_scale = 0;   ///< gravity during stage 1, times the scene's
+  Real assembly_air_drag_N_s_per_m3 = 10;  ///< air drag during stage 1 (N.s/m^3)
+  Real pull_N_per_m = 2;             ///< the seams' pulling force per metre of seam, N/m
+  std::optional<Real> stitch_stiffness_N_per_m;  ///< per pair, N/m; none: the fabric's stretch link at the spacing
+};
+
 /// A parsed and validated scene. Keys, units and defaults: scenes/README.md.
 struct SceneDesc {
   std::string path;           ///< the scene file as given
   std::string name;           ///< the scene's folder name
   std::string hash;           ///< "fnv1a64:<16 hex digits>" of the file's bytes
-  SheetSpec sheet;            ///< the cloth, its fabric and its pins
+  SheetSpec sheet;            ///< the cloth, its fabric and its pins (a garment: only the fabric)
+  std::optional<GarmentDesc> garment;  ///< [garment]: panels from a pattern instead of the sheet
   Vec3 rotation_deg = Vec3::Zero();
   std::optional<Vec3> gravity_m_s2;          ///< absent: no gravity
   std::optional<Real> air_drag_N_s_per_m3;   ///< absent: no air drag

@@ -61,6 +61,13 @@ class ForceSet {
   }
 
   bool empty() const { return forces_.empty(); }
+  /// The first force of type T, or nullptr.
+  template <typename T>
+  T* find() {
+    for (const auto& force : forces_)
+      if (T* t = dynamic_cast<T*>(force.get())) return t;
+    return nullptr;
+  }
 
  private:
   std::vector<std::unique_ptr<Force>> forces_;

@@ -10,6 +10,8 @@ class GravityForce final : public Force {
  public:
   explicit GravityForce(const Vec3& g_m_s2) : g_(g_m_s2) {}
   std::string name() const override { return "gravity"; }
+  void set_acceleration(const Vec3& g_m_s2) { g_ = g_m_s2; }
+  const Vec3& acceleration() const { return g_; }
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;

@@ -7,7 +7,7 @@
 
 namespace drape {
 
-SeamForce::SeamForce(SeamPairs pairs) : p_(std::move(pairs)), stitched_(p_.a.size(), 0) {
+SeamForce::SeamForce(SeamPairs pairs) : p_(std::move(pairs)), stitched_(p_.a.size(), 0), uncapped_(p_.a.size(), 0) {
   const std::size_t n = p_.a.size();
   DRAPE_CHECK(p_.b0.size() == n && p_.b1.size() == n && p_.w.size() == n && p_.seam.size() == n &&
               p_.pull_N.size() == n && p_.stiffness_N_per_m.size() == n && p_.damping_N_s_per_m.size() == n);
@@ -20,7 +20,7 @@ void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& 
     const Real len = d.norm(), kk = p_.stiffness_N_per_m[s];
     // the pull on a: k d, capped at pull_N until the pair is stitched
     Vec3 pull = kk * d;
-    if (!stitched_[s] && kk * len > p_.pull_N[s]) pull = (p_.pull_N[s] / len) * d;
+    if (!uncapped_[s] && kk * len > p_.pull_N[s]) pull = (p_.pull_N[s] / len) * d;
     const Real w = p_.w[s];
     const Vec3 dv = (1 - w) * v.col(p_.b0[s]) + w * v.col(p_.b1[s]) - v.col(p_.a[s]);
     const Vec3 total = pull + p_.damping_N_s_per_m[s] * dv;
@@ -36,7 +36,7 @@ Real SeamForce::potential_energy(const ClothModel&, const Matrix3X& x) const {
     const std::size_t s = static_cast<std::size_t>(k);
     const Real len = gap(x, k).norm(), kk = p_.stiffness_N_per_m[s];
     const Real d0 = kk > 0 ? p_.pull_N[s] / kk : 0;
-    e += (stitched_[s] || len <= d0) ? 0.5 * kk * len * len : p_.pull_N[s] * (len - d0) + 0.5 * kk * d0 * d0;
+    e += (uncapped_[s] || len <= d0) ? 0.5 * kk * len * len : p_.pull_N[s] * (len - d0) + 0.5 * kk * d0 * d0;
   }
   return e;
 }
@@ -55,7 +55,13 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&
 
 Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
   for (Index k = 0; k < p_.size(); ++k)
-    if (gap(x, k).norm() <= tolerance_m) stitched_[static_cast<std::size_t>(k)] = 1;
+    if (gap(x, k).norm() <= tolerance_m) stitched_[static_cast<std::size_t>(k)] = uncapped_[static_cast<std::size_t>(k)] = 1;
+  // zip: the neighbours of stitches along each seam (pairs are stored seam by seam, in order)
+  for (std::size_t k = 0; k < stitched_.size(); ++k) {
+    if (!stitched_[k]) continue;
+    if (k > 0 && p_.seam[k - 1] == p_.seam[k]) uncapped_[k - 1] = 1;
+    if (k + 1 < stitched_.size() && p_.seam[k + 1] == p_.seam[k]) uncapped_[k + 1] = 1;
+  }
   return stitched();
 }
 

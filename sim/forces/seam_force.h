@@ -29,7 +29,10 @@ struct SeamPairs {
 /// drawn together at a bounded force instead of exploding; plus a dashpot on the pair's
 /// relative velocity. Once a pair has closed within the tolerance (close_pairs()) it is
 /// a stitch: a zero-length spring of stiffness k with no cap, so the seam holds in the
-/// drape. Potential energy: k |d|^2 / 2 below the cap, pull_N (|d| - d0) + k d0^2 / 2
+/// drape. A pair next to a stitched one (its neighbour along the same seam) loses its
+/// cap too and zips shut: its gap is then about a node spacing, so the full spring is a
+/// link like the panel's own, while the capped pull alone would stall against folds and
+/// friction that hold one pair apart between two stitched ones. Potential energy: k |d|^2 / 2 below the cap, pull_N (|d| - d0) + k d0^2 / 2
 /// above it (d0 = pull_N / k). Jacobian for the implicit methods: the stitch stiffness
 /// and the dashpot on the diagonal blocks only (the pairs are not in the matrix's
 /// pattern), which keeps the system positive definite and damps the stiff stitch
@@ -44,8 +47,8 @@ class SeamForce final : public Force {
   void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v, Real alpha,
                     Real beta, SystemMatrix& a) const override;
 
-  /// Marks every pair whose gap is under tolerance_m as stitched (for good); returns how
-  /// many pairs are stitched in all.
+  /// Marks every pair whose gap is under tolerance_m as stitched (for good) and uncaps
+  /// the pairs beside stitched ones; returns how many pairs are stitched in all.
   Index close_pairs(const Matrix3X& x, Real tolerance_m);
   /// The largest gap of each seam, m.
   std::vector<Real> seam_gaps_m(const Matrix3X& x) const;
@@ -59,6 +62,7 @@ class SeamForce final : public Force {
   }
   SeamPairs p_;
   std::vector<std::uint8_t> stitched_;
+  std::vector<std::uint8_t> uncapped_;  // stitched, or zipping next to a stitch
 };
 
 }  // namespace drape

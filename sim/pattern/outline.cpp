@@ -71,7 +71,7 @@ bool Outline::contains(const Vec2& x) const {
   return in;
 }
 
-void validate_outline(Outline& o) {
+bool validate_outline(Outline& o) {
   if (o.points.size() >= 2 && (o.points.back() - o.points.front()).norm() <= 1e-12) o.points.pop_back();
   if (o.size() < 3) fail(o, "an outline needs at least 3 points, got " + std::to_string(o.size()));
   for (Index i = 0; i < o.size(); ++i) {
@@ -105,7 +105,9 @@ void validate_outline(Outline& o) {
     std::reverse(o.points.begin() + 1, o.points.end());
     auto r = [n](Index i) { return (n - i) % n; };
     for (OutlineEdge& e : o.edges) e = {e.name, r(e.to), r(e.from)};
+    return true;
   }
+  return false;
 }
 
 void flatten_cubic(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2& p3, Real tol, std::vector<Vec2>& out) {

@@ -52,8 +52,9 @@ struct Outline {
 /// for fewer than 3 points, repeated consecutive points, zero area, a self-intersecting
 /// boundary (two non-adjacent sides that touch or cross), edges whose points are out
 /// of range or which run from a point to itself, and duplicate edge names. A final
-/// point equal to the first is dropped (a polygon written closed).
-void validate_outline(Outline& outline);
+/// point equal to the first is dropped (a polygon written closed). Returns true when it
+/// reversed the points (point i is then point (n - i) mod n).
+bool validate_outline(Outline& outline);
 
 /// Appends a cubic Bezier segment from p0 (already in `out`) through controls c1, c2 to
 /// p3, flattened so that no point of the curve is farther than tolerance_m from the
