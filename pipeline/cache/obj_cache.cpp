@@ -84,7 +84,13 @@ std::string format_obj(const MeshFrame& f, const std::string& comment) {
     a.number(f.uv_m(1, p), 9);
     a.text("\n");
   }
+  std::size_t group = 0;
   for (Index t = 0; t < f.triangles.cols(); ++t) {
+    for (; group < f.groups.size() && f.groups[group].second <= t; ++group) {
+      a.text("g ");
+      a.text(f.groups[group].first.c_str());
+      a.text("\n");
+    }
     a.text("f");
     for (int c = 0; c < 3; ++c) {
       const long long k = f.triangles(c, t) + 1;
@@ -168,6 +174,7 @@ MeshFrame read_obj_frame(const std::filesystem::path& path) {
   f.triangles.resize(3, static_cast<Index>(tri_count));
   Index t = 0;
   for (const tinyobj::shape_t& s : reader.GetShapes()) {
+    if (!s.name.empty() && !s.mesh.num_face_vertices.empty()) f.groups.emplace_back(s.name, t);
     for (size_t face = 0; face < s.mesh.num_face_vertices.size(); ++face, ++t) {
       if (s.mesh.num_face_vertices[face] != 3)
         throw std::runtime_error(path.string() + ": face " + std::to_string(t + 1) +

@@ -3,6 +3,8 @@
 
 #include <filesystem>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "sim/core/types.h"
 
@@ -14,6 +16,9 @@ struct MeshFrame {
   Matrix3X normals;                          ///< 3 x N unit normals (may be empty: 3 x 0)
   Eigen::Matrix<Real, 2, Eigen::Dynamic> uv_m;  ///< 2 x N rest-layout coordinates, m
   Eigen::Matrix<Index, 3, Eigen::Dynamic> triangles;  ///< 3 x T zero-based vertex indices
+  /// Named groups (a garment's panels): each name and its first triangle, increasing;
+  /// a group runs to the next one's first triangle. Empty: no `g` lines.
+  std::vector<std::pair<std::string, Index>> groups;
 };
 
 /// Area-weighted vertex normals of a triangle mesh (3 x N, unit length; zero for
@@ -22,7 +27,8 @@ Matrix3X vertex_normals(const Matrix3X& positions_m,
                         const Eigen::Matrix<Index, 3, Eigen::Dynamic>& triangles);
 
 /// The OBJ text of a frame: `v` with 9 significant digits, `vn` with 6, `vt` with 9,
-/// faces `f a/a/a ...` (1-based). `comment` goes on the first line after "# ".
+/// faces `f a/a/a ...` (1-based), each group's faces after its `g name` line. `comment`
+/// goes on the first line after "# ".
 std::string format_obj(const MeshFrame& frame, const std::string& comment);
 
 /// Writes format_obj() atomically to `path` (see write_file_atomic).

@@ -65,6 +65,13 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   MeshFrame mesh;
   mesh.uv_m = sim->model().rest_uv_m;
   mesh.triangles = sim->model().triangles;
+  if (scene.garment)  // each panel's triangles are one run, in the panels' order
+    for (const PanelRange& p : sim->model().panels)
+      for (Index t = 0; t < mesh.triangles.cols(); ++t)
+        if (mesh.triangles(0, t) >= p.first) {
+          mesh.groups.emplace_back(p.name, t);
+          break;
+        }
   SeamForce* seams = sim->mutable_forces().find<SeamForce>();
   const GarmentDesc* garment = scene.garment ? &*scene.garment : nullptr;
   const std::int64_t drape_frames = scene.frame_count();
@@ -79,7 +86,8 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   // steps to frame k, checks it, writes it, records it
   auto frame = [&](int stage) {
     sim->advance_to(Real(k) / scene.frame_rate_hz);
-    if (seams) seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m);
+    // newly uncapped seam pairs hold more energy: an input, not a divergence
+    if (seams && seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m) > 0) sim->rebase_energy();
     const FrameMetrics m = sim->measure_and_check();
     mesh.positions_m = sim->state().x_m;
     mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);

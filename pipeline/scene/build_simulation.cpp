@@ -108,7 +108,14 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   } else {
     builder.add_sheet(scene.sheet);
   }
-  ClothModel model = builder.finalize();
+  ClothModel model = [&] {
+    try {
+      return builder.finalize();
+    } catch (const std::invalid_argument& e) {
+      if (!scene.garment) throw;
+      throw std::invalid_argument(scene.garment->pattern_file + ": " + e.what());
+    }
+  }();
 
   // forces: one spring force per link family present, then the external fields
   ForceSet forces;

@@ -274,6 +274,8 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   o.panel = *name;
   const std::vector<Vec2> given = read_points(r, "points_m", true);
   const Index n = static_cast<Index>(given.size());
+  if (n < 3)
+    r.fail("points_m", r.find("points_m"), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
   // curves on sides: {after = i, controls_m = [[x, y], [x, y]]} (cubic) or {after = i, bulge = b} (arc)
   std::vector<std::vector<Vec2>> inner(given.size());
   read_table_array(r, "curves", r.key_name("curves"), [&](TableReader& c, size_t) {

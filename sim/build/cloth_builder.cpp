@@ -1,6 +1,8 @@
 #include "sim/build/cloth_builder.h"
 
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/Geometry>
 
@@ -117,7 +119,14 @@ ClothModel ClothBuilder::finalize() const {
       for (Index i = 0; i + 1 < nu; ++i) {
         if (!g.cell_present(i, j)) continue;
         const Vec2 p00 = uv(i, j), p10 = uv(i + 1, j), p11 = uv(i + 1, j + 1), p01 = uv(i, j + 1);
-        const GridConstants& k = cells.at(p00, p10, p11, p01);
+        const GridConstants& k = [&]() -> const GridConstants& {
+          try {
+            return cells.at(p00, p10, p11, p01);
+          } catch (const std::invalid_argument& e) {
+            throw std::invalid_argument("panel '" + s.name + "', cell (" + std::to_string(i) + ", " + std::to_string(j) +
+                                        "): " + e.what());
+          }
+        }();
         kc[size_t(i + (nu - 1) * j)] = k;
         const Real area = (cross2(p10 - p00, p11 - p00) + cross2(p11 - p00, p01 - p00)) / 2;
         for (Index q : {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)}) m.area_m2[q] += area / 4;

@@ -54,6 +54,7 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&
 }
 
 Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
+  const auto before = std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1));
   for (Index k = 0; k < p_.size(); ++k)
     if (gap(x, k).norm() <= tolerance_m) stitched_[static_cast<std::size_t>(k)] = uncapped_[static_cast<std::size_t>(k)] = 1;
   // zip: the neighbours of stitches along each seam (pairs are stored seam by seam, in order)
@@ -62,7 +63,7 @@ Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
     if (k > 0 && p_.seam[k - 1] == p_.seam[k]) uncapped_[k - 1] = 1;
     if (k + 1 < stitched_.size() && p_.seam[k + 1] == p_.seam[k]) uncapped_[k + 1] = 1;
   }
-  return stitched();
+  return static_cast<Index>(std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1)) - before);
 }
 
 Index SeamForce::stitched() const {

@@ -48,7 +48,9 @@ class SeamForce final : public Force {
                     Real beta, SystemMatrix& a) const override;
 
   /// Marks every pair whose gap is under tolerance_m as stitched (for good) and uncaps
-  /// the pairs beside stitched ones; returns how many pairs are stitched in all.
+  /// the pairs beside stitched ones; returns how many pairs it uncapped now. Uncapping
+  /// raises the potential energy (k |d|^2 / 2 over the capped form): an input the
+  /// divergence check must be told of (Simulator::rebase_energy()).
   Index close_pairs(const Matrix3X& x, Real tolerance_m);
   /// The largest gap of each seam, m.
   std::vector<Real> seam_gaps_m(const Matrix3X& x) const;

@@ -371,6 +371,7 @@ TEST(Seams, TwoFlatPanelsCloseTheirSeamWithoutStretching) {
   }
   EXPECT_LT(s->seam_gaps_m(sim.state().x_m)[0], 1e-3) << "after " << time << " s";
   EXPECT_EQ(s->stitched(), 16);
+  EXPECT_EQ(s->close_pairs(sim.state().x_m, 1e-3), 0);  // nothing newly uncapped
   // the panels keep their rest shape: stretch under 1 %
   const LinkSet& links = *sim.model().find_links("stretch");
   Real worst = 0;

@@ -1,0 +1,155 @@
+// Garments from cutting patterns through the pipeline: pattern-file errors, the
+// two-stage assembly of the bundled straight skirt on the dress form, the assembly's
+// failure naming the open seams, and the OBJ groups of the panels.
+#include <gtest/gtest.h>
+
+#include <fstream>
+
+#include "pipeline/cache/manifest.h"
+#include "pipeline/jobs/simulate.h"
+#include "pipeline/scene/build_simulation.h"
+#include "sim/collision/mesh_collider.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kSkirt = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_straight";
+
+// the skirt scene and its pattern copied to dir/skirt (with the fabric presets beside),
+// each edited by the given replacements
+fs::path skirt_copy(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& scene_edits,
+                    const std::vector<std::pair<std::string, std::string>>& pattern_edits = {}) {
+  const fs::path d = dir / "skirt";
+  fs::create_directories(d);
+  if (!fs::exists(dir / "fabrics")) fs::copy(fs::path(DRAPE_SOURCE_DIR) / "scenes" / "fabrics", dir / "fabrics");
+  std::string scene = test::read_text(kSkirt / "scene.toml"), pattern = test::read_text(kSkirt / "pattern.toml");
+  for (const auto& [from, to] : scene_edits) scene = test::replace_once(scene, from, to);
+  for (const auto& [from, to] : pattern_edits) pattern = test::replace_once(pattern, from, to);
+  std::ofstream(d / "scene.toml") << scene;
+  std::ofstream(d / "pattern.toml") << pattern;
+  return d / "scene.toml";
+}
+
+std::string scene_error(const fs::path& scene) {
+  try {
+    parse_scene_file(scene.string());
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
+  test::TempDir dir;
+  const std::string front_points = "[[0.0, 0.0], [0.50, 0.0], [0.50, 0.382], [0.435, 0.55], [0.065, 0.55], [0.0, 0.382]]";
+  const std::string curves_line = "curves = [{ after = 2, controls_m = [[0.50, 0.46], [0.465, 0.53]] },\n"
+                                  "          { after = 4, controls_m = [[0.035, 0.53], [0.0, 0.46]] }]\n";
+  struct Case {
+    std::vector<std::pair<std::string, std::string>> edits;
+    std::string expect;
+  };
+  const std::vector<Case> cases = {
+      {{{front_points, "[[0.0, 0.0], [0.5, 0.0]]"}, {curves_line, ""}}, "panel 'front': an outline needs at least 3 points"},
+      {{{front_points, "[[0.0, 0.0], [0.50, 0.0], [0.0, 0.55], [0.435, 0.55], [0.065, 0.3], [0.0, 0.382]]"}, {curves_line, ""}},
+       "panel 'front': the outline intersects itself"},
+      {{{front_points, "[[0.0, 0.0], [0.25, 0.0], [0.50, 0.0], [0.75, 0.0], [1.0, 0.0], [1.25, 0.0]]"}, {curves_line, ""}},
+       "panel 'front': the outline has zero area"},
+      {{{"b = { panel = \"back\", edge = \"left_side\", reversed = true }", "b = { panel = \"back\", edge = \"armhole\" }"}},
+       "seam 'left_side_seam': panel 'back': no edge named 'armhole'"},
+      {{{"b = { panel = \"back\", edge = \"left_side\", reversed = true }", "b = { panel = \"sleeve\", edge = \"left_side\" }"}},
+       "seam 'left_side_seam': no panel named 'sleeve'"},
+      {{{"a = { panel = \"back\", edge = \"right_side\" }", "a = { panel = \"front\", edge = \"right_side\" }"}},
+       "seam 'right_side_seam' and seam 'left_side_seam' both use panel 'front', edge 'right_side'"},
+      {{{"corners = [0, 1, 3, 4]   #", "corners = [0, 1, 3]   #"}}, "expected 4 point indices"},
+      {{{"{ name = \"hem\", from = 0, to = 1 }", "{ name = \"hem\", from = 0, to = 9 }"}}, "expected an integer from 0 to 5"},
+      {{{"type = \"cylinder\", axis_m", "type = \"cone\", axis_m"}}, "expected \"flat\" or \"cylinder\""},
+  };
+  for (const Case& c : cases) {
+    const fs::path scene = skirt_copy(dir.path(), {}, c.edits);
+    const std::string m = scene_error(scene);
+    EXPECT_NE(m.find("pattern.toml"), std::string::npos) << m;
+    EXPECT_NE(m.find(c.expect), std::string::npos) << c.expect << "\n  got: " << m;
+  }
+  // scene-level mistakes
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"delaunay\""}})).find("garment.mesh"), std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pattern = \"pattern.toml\"", "pattern = \"missing.toml\""}})).find("no such file"),
+            std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"[garment]", "[cloth]\nwidth_m = 1.0\n\n[garment]"}})).find("either [cloth]"),
+            std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = -2.0"}})).find("assembly.pull_N_per_m"),
+            std::string::npos);
+  // a grid on corners that skew its cells past what the fabric's grid can represent is
+  // refused when the simulation is built, naming the panel
+  const fs::path folded = skirt_copy(dir.path(), {}, {{"corners = [0, 1, 3, 4]   #", "corners = [0, 1, 2, 5]   #"}});
+  try {
+    build_simulation(parse_scene_file(folded.string()));
+  } catch (const std::invalid_argument& e) {
+    EXPECT_NE(std::string(e.what()).find("pattern.toml: panel 'front'"), std::string::npos) << e.what();
+    return;
+  }
+  ADD_FAILURE() << "a grid on the wrong corners was accepted";
+}
+
+// the skirt at 3 cm, for the test suite's time
+struct SkirtRun {
+  int exit_code = -1;
+  nlohmann::json manifest;
+  fs::path out;
+};
+
+SkirtRun run_skirt(const fs::path& dir, const std::string& mesh, const std::string& duration, const std::string& max_time = "2.0") {
+  const fs::path scene = skirt_copy(dir / mesh, {{"mesh = \"coons\"", "mesh = \"" + mesh + "\""},
+                                                 {"spacing_m = 0.02", "spacing_m = 0.03"},
+                                                 {"duration_s = 2.0", "duration_s = " + duration},
+                                                 {"max_time_s = 2.0", "max_time_s = " + max_time}});
+  SkirtRun r;
+  r.out = dir / mesh / "out";
+  r.exit_code = run_simulate(parse_scene_file(scene.string()), {true, r.out.string()});
+  r.manifest = read_manifest(r.out / "cache" / "manifest.json");
+  return r;
+}
+
+TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
+  test::TempDir dir;
+  for (const std::string mesh : {"coons", "uniform"}) {
+    const SkirtRun r = run_skirt(dir.path(), mesh, "3.0");
+    ASSERT_EQ(r.exit_code, kExitOk) << mesh << ": " << r.manifest.value("error", std::string());
+    const auto& frames = r.manifest["frames"];
+    const int closed_at = r.manifest["assembly"]["assembly_frames"];
+    EXPECT_LT(closed_at, 24) << mesh;  // within 1 s of the 2 s allowed
+    EXPECT_EQ(static_cast<int>(frames.size()), closed_at + 72);
+    for (const auto& f : frames) {
+      EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");
+      EXPECT_EQ(f.at("stage"), f.at("index").get<int>() <= closed_at ? 1 : 2);
+      EXPECT_LT(f.at("max_stretch_pct").get<double>(), 3.0) << mesh << " frame " << f.at("index");
+    }
+    const auto& last = frames.back();
+    for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << mesh << " " << seam;
+    EXPECT_EQ(last.at("stitched_pairs"), r.manifest["assembly"]["pairs"]);
+    EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.01) << mesh;  // static at the end
+    // held at the waist: the skirt's top stays within 2 cm of the waist (1.042 m)
+    EXPECT_NEAR(last.at("bounds_m")[1][1].get<double>(), 1.042, 0.02) << mesh;
+    // the cache's OBJ names each panel as a group
+    const std::string obj = test::read_text(r.out / "cache" / last.at("file").get<std::string>());
+    EXPECT_NE(obj.find("\ng front\n"), std::string::npos) << mesh;
+    EXPECT_NE(obj.find("\ng back\n"), std::string::npos) << mesh;
+  }
+}
+
+TEST(Garment, AnAssemblyThatCannotCloseNamesTheOpenSeams) {
+  test::TempDir dir;
+  const SkirtRun r = run_skirt(dir.path(), "coons", "1.0", "0.05");
+  EXPECT_EQ(r.exit_code, kExitAssemblyFailed);
+  EXPECT_EQ(r.manifest["status"], "assembly_failed");
+  const std::string error = r.manifest["error"];
+  EXPECT_NE(error.find("left_side_seam (gap"), std::string::npos) << error;
+  EXPECT_NE(error.find("right_side_seam (gap"), std::string::npos) << error;
+  EXPECT_EQ(r.manifest["frames"].size(), 2u);  // ceil(0.05 s x 24 Hz) frames, kept
+  for (const auto& f : r.manifest["frames"]) EXPECT_TRUE(fs::exists(r.out / "cache" / f.at("file").get<std::string>()));
+}
+
+}  // namespace
+}  // namespace drape
