@@ -15,6 +15,7 @@ add_library(drape_pipeline
   jobs/study.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
+  io/mesh_export.cpp
   io/mesh_import.cpp
   jobs/progress.cpp
   jobs/simulate.cpp

@@ -12,6 +12,8 @@
 #include "pipeline/jobs/stretch_study.h"
 #include "pipeline/jobs/study.h"
 #include "pipeline/cache/obj_cache.h"
+#include "pipeline/io/mesh_export.h"
+#include "pipeline/jobs/render.h"
 #include "sim/collision/mesh_collider.h"
 #include "sim/mesh/dress_form.h"
 #include "pipeline/scene/build_simulation.h"
@@ -120,6 +122,15 @@ int main(int argc, char** argv) {
   still->add_option("--size", size, "Image size WxH, each side 1..4096 (default: the scene's size)");
   still->add_option("-o,--out", still_out, "PNG file to write")->required();
   still->add_option("--output", output_dir, "Results folder holding the cache (default: the scene's)");
+  std::string export_format = "dxf", export_out;
+  CLI::App* exp = app.add_subcommand(
+      "export", "Write one cached frame for CAD and 3D tools: OBJ, DXF (3DFACE, mm, z up), GLB or FBX (m, y up)");
+  add_scene(exp);
+  exp->add_option("--format", export_format, "obj, dxf, glb or fbx (default dxf)")
+      ->check(CLI::IsMember(drape::export_formats()));
+  exp->add_option("--frame", frame, "Cache frame, 1-based (default: the last)")->check(CLI::Range(1LL, 1LL << 40));
+  exp->add_option("-o,--out", export_out, "File to write")->required();
+  exp->add_option("--output", output_dir, "Results folder holding the cache (default: the scene's)");
   std::vector<double> tensile{350, 450, 550, 650, 750, 1150, 1550};
   CLI::App* stretch = app.add_subcommand(
       "stretch-study", "The seed's Table 1: stretch of the scene's sheet against its tensile stiffness "
@@ -226,6 +237,16 @@ int main(int argc, char** argv) {
       o.quiet = quiet;
       o.output_dir = output_dir;
       drape::run_study(scene, o);
+      return drape::kExitOk;
+    }
+    if (exp->parsed()) {
+      // one cache frame (the last by default) as a CAD or 3D file
+      const drape::CacheInfo cache =
+          drape::load_cache(std::filesystem::path(output_dir.empty() ? scene.output_dir : output_dir) / "cache");
+      const std::int64_t k = frame > 0 ? frame : static_cast<std::int64_t>(cache.files.size());
+      drape::export_mesh(drape::load_frame_checked(cache, k), export_format, export_out);
+      if (!quiet) std::fprintf(stderr, "export %s: frame %lld to %s (%s)\n", scene.name.c_str(), static_cast<long long>(k),
+                               export_out.c_str(), export_format.c_str());
       return drape::kExitOk;
     }
     if (still->parsed()) {

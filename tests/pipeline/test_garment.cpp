@@ -6,6 +6,8 @@
 #include <fstream>
 
 #include "pipeline/cache/manifest.h"
+#include "pipeline/io/mesh_export.h"
+#include "pipeline/io/mesh_import.h"
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
 #include "sim/collision/mesh_collider.h"
@@ -112,6 +114,33 @@ SkirtRun run_skirt(const fs::path& dir, const std::string& mesh, const std::stri
   return r;
 }
 
+// the frame exported as each format reads back (through the body importer) as the same
+// box: OBJ, GLB and FBX in metres, DXF in millimetres with z up
+void check_exports(const fs::path& frame_file, const fs::path& dir) {
+  const MeshFrame frame = read_obj_frame(frame_file);
+  const Vec3 lo = frame.positions_m.rowwise().minCoeff(), hi = frame.positions_m.rowwise().maxCoeff();
+  for (const std::string& format : export_formats()) {
+    const fs::path out = dir / ("skirt." + format);
+    export_mesh(frame, format, out);
+    BodyPlacement place;
+    if (format == "dxf") place.unit_m = 0.001;
+    const ImportedBody b = import_body(out.string(), place);
+    EXPECT_EQ(b.mesh.num_faces(), frame.triangles.cols()) << format;
+    Eigen::AlignedBox<Real, 3> box;
+    for (Index f = 0; f < b.mesh.num_faces(); ++f)
+      for (int k = 0; k < 3; ++k) box.extend(b.mesh.vertices_m.col(b.mesh.faces(k, f)));
+    const Vec3 want_lo = format == "dxf" ? Vec3(lo.x(), -hi.z(), lo.y()) : lo;
+    const Vec3 want_hi = format == "dxf" ? Vec3(hi.x(), -lo.z(), hi.y()) : hi;
+    EXPECT_LT((box.min() - want_lo).norm(), 1e-5) << format;  // float storage in GLB and FBX
+    EXPECT_LT((box.max() - want_hi).norm(), 1e-5) << format;
+  }
+  // DXF: each panel on its own layer
+  const std::string dxf = test::read_text(dir / "skirt.dxf");
+  EXPECT_NE(dxf.find("3DFACE\n8\nfront\n"), std::string::npos);
+  EXPECT_NE(dxf.find("3DFACE\n8\nback\n"), std::string::npos);
+  EXPECT_THROW(export_mesh(frame, "stl", dir / "skirt.stl"), std::invalid_argument);
+}
+
 TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
   test::TempDir dir;
   for (const std::string mesh : {"coons", "uniform"}) {
@@ -136,6 +165,7 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     const std::string obj = test::read_text(r.out / "cache" / last.at("file").get<std::string>());
     EXPECT_NE(obj.find("\ng front\n"), std::string::npos) << mesh;
     EXPECT_NE(obj.find("\ng back\n"), std::string::npos) << mesh;
+    if (mesh == "coons") check_exports(r.out / "cache" / last.at("file").get<std::string>(), dir.path());
   }
 }
 
