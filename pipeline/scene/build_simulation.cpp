@@ -136,6 +136,8 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
     const Real stiffness = g.stitch_stiffness_N_per_m ? *g.stitch_stiffness_N_per_m
                                                       : map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m).stretch_u_N_per_m;
     SeamPairs pairs;
+    // the seam bends like a hinge of the cloth at this spacing (the mean of weft and warp)
+    const GridConstants bend = map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m);
     auto panel_index = [&](const std::string& name) {
       for (std::size_t k = 0; k < g.panels.size(); ++k)
         if (g.panels[k].outline.panel == name) return k;
@@ -148,7 +150,8 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
         const std::size_t ia = panel_index(seam.a.panel), ib = panel_index(seam.b.panel);
         const SeamSideNodes a = seam_side(seam.name, model.panels[ia], grids[ia], seam.a);
         const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
-        pair_seam(static_cast<Index>(s), a, b, g.pull_N_per_m, stiffness, scene.sheet.fabric.damping_N_s_per_m, pairs);
+        pair_seam(static_cast<Index>(s), a, b, g.pull_N_per_m, stiffness, scene.sheet.fabric.damping_N_s_per_m,
+                  (bend.bend_u_N_m + bend.bend_v_N_m) / 2, g.spacing_m, pairs);
       } catch (const PatternError& e) {
         throw std::invalid_argument(g.pattern_file + ": " + e.what());
       }

@@ -4,13 +4,20 @@
 #include <cmath>
 
 #include "sim/core/check.h"
+#include "sim/forces/bend_kernel.h"
 
 namespace drape {
 
 SeamForce::SeamForce(SeamPairs pairs) : p_(std::move(pairs)), stitched_(p_.a.size(), 0), uncapped_(p_.a.size(), 0) {
   const std::size_t n = p_.a.size();
+  if (p_.a_inward.empty()) {  // no threads across
+    p_.a_inward.assign(n, -1);
+    p_.b_inward.assign(n, -1);
+    p_.bend_N_m.assign(n, 0);
+  }
   DRAPE_CHECK(p_.b0.size() == n && p_.b1.size() == n && p_.w.size() == n && p_.seam.size() == n &&
-              p_.pull_N.size() == n && p_.stiffness_N_per_m.size() == n && p_.damping_N_s_per_m.size() == n);
+              p_.pull_N.size() == n && p_.stiffness_N_per_m.size() == n && p_.damping_N_s_per_m.size() == n &&
+              p_.a_inward.size() == n && p_.b_inward.size() == n && p_.bend_N_m.size() == n);
 }
 
 void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& v, Matrix3X& f) const {
@@ -27,6 +34,13 @@ void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& 
     f.col(p_.a[s]) += total;
     f.col(p_.b0[s]) -= (1 - w) * total;
     f.col(p_.b1[s]) -= w * total;
+    if (stitched_[s] && p_.a_inward[s] >= 0) {
+      Vec3 fa, fm, fb;
+      hinge_forces(x.col(p_.a_inward[s]), x.col(p_.a[s]), x.col(p_.b_inward[s]), p_.bend_N_m[s], fa, fm, fb);
+      f.col(p_.a_inward[s]) += fa;
+      f.col(p_.a[s]) += fm;
+      f.col(p_.b_inward[s]) += fb;
+    }
   }
 }
 
@@ -37,6 +51,8 @@ Real SeamForce::potential_energy(const ClothModel&, const Matrix3X& x) const {
     const Real len = gap(x, k).norm(), kk = p_.stiffness_N_per_m[s];
     const Real d0 = kk > 0 ? p_.pull_N[s] / kk : 0;
     e += (uncapped_[s] || len <= d0) ? 0.5 * kk * len * len : p_.pull_N[s] * (len - d0) + 0.5 * kk * d0 * d0;
+    if (stitched_[s] && p_.a_inward[s] >= 0)
+      e += hinge_energy(x.col(p_.a_inward[s]), x.col(p_.a[s]), x.col(p_.b_inward[s]), p_.bend_N_m[s]);
   }
   return e;
 }
@@ -45,7 +61,8 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&
                              SystemMatrix& a) const {
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
-    const Real c = alpha * p_.stiffness_N_per_m[s] + beta * p_.damping_N_s_per_m[s];
+    // capped pairs pull with a constant force: only their dashpot enters the matrix
+    const Real c = (uncapped_[s] ? alpha * p_.stiffness_N_per_m[s] : 0) + beta * p_.damping_N_s_per_m[s];
     const Real w = p_.w[s];
     a.a.block(a.a.diag(p_.a[s])).diagonal().array() += c;
     a.a.block(a.a.diag(p_.b0[s])).diagonal().array() += (1 - w) * (1 - w) * c;
@@ -54,7 +71,7 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&
 }
 
 Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
-  const auto before = std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1));
+  const auto before = std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1)) + stitched();
   for (Index k = 0; k < p_.size(); ++k)
     if (gap(x, k).norm() <= tolerance_m) stitched_[static_cast<std::size_t>(k)] = uncapped_[static_cast<std::size_t>(k)] = 1;
   // zip: the neighbours of stitches along each seam (pairs are stored seam by seam, in order)
@@ -63,7 +80,7 @@ Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
     if (k > 0 && p_.seam[k - 1] == p_.seam[k]) uncapped_[k - 1] = 1;
     if (k + 1 < stitched_.size() && p_.seam[k + 1] == p_.seam[k]) uncapped_[k + 1] = 1;
   }
-  return static_cast<Index>(std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1)) - before);
+  return static_cast<Index>(std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1)) + stitched() - before);
 }
 
 Index SeamForce::stitched() const {

@@ -19,6 +19,10 @@ struct SeamPairs {
   std::vector<Real> pull_N;             ///< #pairs: the cap on the pulling force, N
   std::vector<Real> stiffness_N_per_m;  ///< #pairs: the stitch's stiffness, N/m
   std::vector<Real> damping_N_s_per_m;  ///< #pairs: the stitch's dashpot, N.s/m
+  /// #pairs: the thread across the seam, bent at a once the pair is stitched: from
+  /// a_inward through a to b_inward (-1: none), angle stiffness bend_N_m (N.m)
+  std::vector<Index> a_inward, b_inward;
+  std::vector<Real> bend_N_m;
   Index size() const { return static_cast<Index>(a.size()); }
   Index num_seams() const { return static_cast<Index>(seam_names.size()); }
 };
@@ -29,14 +33,17 @@ struct SeamPairs {
 /// drawn together at a bounded force instead of exploding; plus a dashpot on the pair's
 /// relative velocity. Once a pair has closed within the tolerance (close_pairs()) it is
 /// a stitch: a zero-length spring of stiffness k with no cap, so the seam holds in the
-/// drape. A pair next to a stitched one (its neighbour along the same seam) loses its
+/// drape, and the thread across it (a_inward, a, b_inward) resists bending as a hinge
+/// of the cloth does (energy k theta^2 / 2), so the sewn panels do not fold at the seam
+/// as bare stitches would let them. A pair next to a stitched one (its neighbour along the same seam) loses its
 /// cap too and zips shut: its gap is then about a node spacing, so the full spring is a
 /// link like the panel's own, while the capped pull alone would stall against folds and
 /// friction that hold one pair apart between two stitched ones. Potential energy: k |d|^2 / 2 below the cap, pull_N (|d| - d0) + k d0^2 / 2
 /// above it (d0 = pull_N / k). Jacobian for the implicit methods: the stitch stiffness
-/// and the dashpot on the diagonal blocks only (the pairs are not in the matrix's
-/// pattern), which keeps the system positive definite and damps the stiff stitch
-/// modes; the coupling between the sides is then treated explicitly.
+/// of uncapped pairs and every dashpot, on the diagonal blocks only (the pairs are not
+/// in the matrix's pattern), which keeps the system positive definite and damps the
+/// stiff stitch modes; the coupling between the sides is then treated explicitly, and a
+/// capped pair's constant pull has no stiffness to add; the seam's bending is explicit.
 class SeamForce final : public Force {
  public:
   explicit SeamForce(SeamPairs pairs);
@@ -48,9 +55,9 @@ class SeamForce final : public Force {
                     Real beta, SystemMatrix& a) const override;
 
   /// Marks every pair whose gap is under tolerance_m as stitched (for good) and uncaps
-  /// the pairs beside stitched ones; returns how many pairs it uncapped now. Uncapping
-  /// raises the potential energy (k |d|^2 / 2 over the capped form): an input the
-  /// divergence check must be told of (Simulator::rebase_energy()).
+  /// the pairs beside stitched ones; returns how many pairs changed. A change raises
+  /// the potential energy (k |d|^2 / 2 over the capped form, the seam's bending): an
+  /// input the divergence check must be told of (Simulator::rebase_energy()).
   Index close_pairs(const Matrix3X& x, Real tolerance_m);
   /// The largest gap of each seam, m.
   std::vector<Real> seam_gaps_m(const Matrix3X& x) const;

@@ -22,13 +22,30 @@ SeamSideNodes seam_side(const std::string& seam, const PanelRange& panel, const 
   out.length_m = to - side.from_m;
   for (std::size_t k = 0; k < e->nodes.size(); ++k) {
     if (e->s[k] < side.from_m - tol || e->s[k] > to + tol) continue;
-    out.particles.push_back(panel.node[static_cast<std::size_t>(e->nodes[k])]);
+    const Index lattice = e->nodes[k];
+    out.particles.push_back(panel.node[static_cast<std::size_t>(lattice)]);
     out.f.push_back(std::clamp((e->s[k] - side.from_m) / out.length_m, Real(0), Real(1)));
+    // the edge's direction here (from its neighbours along it) and the inward normal:
+    // the interior is on the left of a counter-clockwise outline
+    const std::size_t prev = k > 0 ? k - 1 : k, next = k + 1 < e->nodes.size() ? k + 1 : k;
+    const Vec2 t = grid.uv_m.col(e->nodes[next]) - grid.uv_m.col(e->nodes[prev]);
+    const Vec2 inward(-t.y(), t.x());
+    const Index i = lattice % grid.count_u, j = lattice / grid.count_u;
+    Index best = -1;
+    Real best_dot = 0;
+    for (const auto& [di, dj] : {std::pair<Index, Index>{1, 0}, {-1, 0}, {0, 1}, {0, -1}}) {
+      const Index q = panel.at(i + di, j + dj);
+      if (q < 0) continue;
+      const Real d = (grid.uv_m.col(grid.lattice(i + di, j + dj)) - grid.uv_m.col(lattice)).normalized().dot(inward.normalized());
+      if (d > best_dot + 1e-12) best_dot = d, best = q;
+    }
+    out.inward.push_back(best_dot > 0.5 ? best : -1);  // within 60 degrees of the normal
   }
   if (out.particles.size() < 2)
     fail("only " + std::to_string(out.particles.size()) + " grid node(s) in the seam's range; make the grid finer");
   if (side.reversed) {
     std::reverse(out.particles.begin(), out.particles.end());
+    std::reverse(out.inward.begin(), out.inward.end());
     std::reverse(out.f.begin(), out.f.end());
     for (Real& f : out.f) f = 1 - f;
   }
@@ -36,7 +53,7 @@ SeamSideNodes seam_side(const std::string& seam, const PanelRange& panel, const 
 }
 
 void pair_seam(Index seam_index, const SeamSideNodes& a_in, const SeamSideNodes& b_in, Real pull_N_per_m,
-               Real stiffness_N_per_m, Real damping_N_s_per_m, SeamPairs& out) {
+               Real stiffness_N_per_m, Real damping_N_s_per_m, Real bend_N_m, Real spacing_m, SeamPairs& out) {
   const bool swap = b_in.particles.size() < a_in.particles.size();
   const SeamSideNodes& a = swap ? b_in : a_in;
   const SeamSideNodes& b = swap ? a_in : b_in;
@@ -59,6 +76,11 @@ void pair_seam(Index seam_index, const SeamSideNodes& a_in, const SeamSideNodes&
     out.pull_N.push_back(pull_N_per_m * share);
     out.stiffness_N_per_m.push_back(stiffness_N_per_m);
     out.damping_N_s_per_m.push_back(damping_N_s_per_m);
+    const Index b_in = w < 0.5 ? b.inward[j - 1] : b.inward[j];
+    const bool thread = a.inward[k] >= 0 && b_in >= 0 && bend_N_m > 0;
+    out.a_inward.push_back(thread ? a.inward[k] : -1);
+    out.b_inward.push_back(thread ? b_in : -1);
+    out.bend_N_m.push_back(thread ? bend_N_m * share / spacing_m : 0);
   }
 }
 

@@ -29,6 +29,7 @@ struct SeamSpec {
 struct SeamSideNodes {
   std::vector<Index> particles;
   std::vector<Real> f;
+  std::vector<Index> inward;  ///< each node's grid neighbour into the panel (-1: none)
   Real length_m = 0;
 };
 
@@ -40,9 +41,13 @@ SeamSideNodes seam_side(const std::string& seam, const PanelRange& panel, const 
 /// Pairs two sides: every node of the side with fewer nodes (a, when equal) meets the
 /// point at the same fraction along the other, between its two nearest nodes. Each
 /// pair's pull is pull_N_per_m times the length of seam it stands for (half a spacing
-/// at the ends). Appends to `out` as seam number `seam_index`.
+/// at the ends). Each pair also gets the thread across the seam that SeamForce bends
+/// once the pair is stitched: from a's inward neighbour to that of b's nearer node, its
+/// stiffness bend_N_m times the pair's length of seam over spacing_m (a hinge of the
+/// cloth's own, per unit width). Appends to `out` as seam number `seam_index`.
 void pair_seam(Index seam_index, const SeamSideNodes& a, const SeamSideNodes& b, Real pull_N_per_m,
-               Real stiffness_N_per_m, Real damping_N_s_per_m, SeamPairs& out);
+               Real stiffness_N_per_m, Real damping_N_s_per_m, Real bend_N_m, Real spacing_m, SeamPairs& out);
+
 
 /// Checks that no stretch of an edge is used by two seams (a seam of three layers,
 /// not supported yet); throws PatternError naming both seams and the edge.

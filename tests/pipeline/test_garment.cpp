@@ -144,12 +144,13 @@ void check_exports(const fs::path& frame_file, const fs::path& dir) {
 TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
   test::TempDir dir;
   for (const std::string mesh : {"coons", "uniform"}) {
-    const SkirtRun r = run_skirt(dir.path(), mesh, "3.0");
+    // the uniform grid's clipped boundary cells ring longer: it gets 4 s to settle
+    const SkirtRun r = run_skirt(dir.path(), mesh, mesh == "coons" ? "3.0" : "4.0");
     ASSERT_EQ(r.exit_code, kExitOk) << mesh << ": " << r.manifest.value("error", std::string());
     const auto& frames = r.manifest["frames"];
     const int closed_at = r.manifest["assembly"]["assembly_frames"];
     EXPECT_LT(closed_at, 24) << mesh;  // within 1 s of the 2 s allowed
-    EXPECT_EQ(static_cast<int>(frames.size()), closed_at + 72);
+    EXPECT_EQ(static_cast<int>(frames.size()), closed_at + (mesh == "coons" ? 72 : 96));
     for (const auto& f : frames) {
       EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");
       EXPECT_EQ(f.at("stage"), f.at("index").get<int>() <= closed_at ? 1 : 2);

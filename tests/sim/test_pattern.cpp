@@ -312,7 +312,7 @@ TwoPanels two_panels(Index nodes_left, Index nodes_right, Real gap) {
   const SeamSideNodes a = seam_side("side", out.model.panels[0], out.grids[0], {"left", "right", 0, -1, false});
   const SeamSideNodes c = seam_side("side", out.model.panels[1], out.grids[1], {"right", "left", 0, -1, true});
   out.pairs.seam_names = {"side"};
-  pair_seam(0, a, c, 5.0, 50.0, 0.01, out.pairs);
+  pair_seam(0, a, c, 5.0, 50.0, 0.01, 1e-4, 0.02, out.pairs);
   return out;
 }
 
