@@ -71,7 +71,7 @@ bool parse_size(const std::string& text, int& w, int& h) {
 int main(int argc, char** argv) {
   CLI::App app{"drape: sews, drapes and renders garments from their cutting patterns.\n"
                "Exit status: 0 success, 1 I/O, render or internal failure, 2 bad input, 3 the "
-               "simulation diverged (frames written so far are kept)."};
+               "simulation diverged (frames written so far are kept), 4 a garment's seams did not close in its assembly time."};
   app.set_version_flag("--version", std::string("drape ") + DRAPE_VERSION);
   app.require_subcommand(1);
 

@@ -407,6 +407,7 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   } catch (const toml::parse_error& e) {
     throw SceneError(g.pattern_file, static_cast<int>(e.source().begin.line), "", "TOML syntax error: " + std::string(e.description()));
   }
+  g.pattern_text = text.str();
   TableReader top(root, "", g.pattern_file);
   read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {
     g.panels.push_back(read_panel(t, g.flatten_tolerance_m));
@@ -936,6 +937,8 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     r.finish();
   }
   top.finish();
+  // a garment's cache depends on its pattern too
+  if (s.garment) s.hash = "fnv1a64:" + fnv1a64_hex(text + "\n" + s.garment->pattern_text);
   return s;
 }
 

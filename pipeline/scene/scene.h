@@ -70,6 +70,7 @@ struct PanelDesc {
 /// two-stage assembly ([garment] and [assembly] tables, and the pattern file).
 struct GarmentDesc {
   std::string pattern_file;
+  std::string pattern_text;          ///< the pattern file's bytes (part of the scene's hash)
   std::vector<PanelDesc> panels;
   std::vector<SeamSpec> seams;
   std::string mesh = "coons";        ///< "coons" (4-boundary) or "uniform"
@@ -89,7 +90,7 @@ struct GarmentDesc {
 struct SceneDesc {
   std::string path;           ///< the scene file as given
   std::string name;           ///< the scene's folder name
-  std::string hash;           ///< "fnv1a64:<16 hex digits>" of the file's bytes
+  std::string hash;           ///< "fnv1a64:<16 hex digits>" of the file's bytes (and a garment's pattern file's)
   SheetSpec sheet;            ///< the cloth, its fabric and its pins (a garment: only the fabric)
   std::optional<GarmentDesc> garment;  ///< [garment]: panels from a pattern instead of the sheet
   Vec3 rotation_deg = Vec3::Zero();

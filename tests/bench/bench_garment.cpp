@@ -54,7 +54,7 @@ void BM_Skirt(benchmark::State& state, const std::string& integrator, Real spaci
 BENCHMARK_CAPTURE(BM_Skirt, leapfrog_2cm, std::string("leapfrog"), 0.02, 4e-5)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_Skirt, implicit_euler_2cm, std::string("implicit_euler"), 0.02, 2e-3)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_Skirt, implicit_euler_1cm, std::string("implicit_euler"), 0.01, 2e-3)->Iterations(1)->Unit(benchmark::kSecond);
-BENCHMARK_CAPTURE(BM_Skirt, leapfrog_1cm, std::string("leapfrog"), 0.01, 2e-5)->Iterations(1)->Unit(benchmark::kSecond);
+BENCHMARK_CAPTURE(BM_Skirt, leapfrog_1cm, std::string("leapfrog"), 0.01, 1.6e-5)->Iterations(1)->Unit(benchmark::kSecond);
 
 }  // namespace
 }  // namespace drape

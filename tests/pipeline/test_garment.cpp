@@ -75,6 +75,10 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
     EXPECT_NE(m.find("pattern.toml"), std::string::npos) << m;
     EXPECT_NE(m.find(c.expect), std::string::npos) << c.expect << "\n  got: " << m;
   }
+  // the pattern is part of the scene's hash: a changed pattern invalidates the cache
+  const std::string h0 = parse_scene_file(skirt_copy(dir.path(), {}).string()).hash;
+  const std::string h1 = parse_scene_file(skirt_copy(dir.path(), {}, {{"grain_deg = 0.0", "grain_deg = 5.0"}}).string()).hash;
+  EXPECT_NE(h0, h1);
   // scene-level mistakes
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"delaunay\""}})).find("garment.mesh"), std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pattern = \"pattern.toml\"", "pattern = \"missing.toml\""}})).find("no such file"),
