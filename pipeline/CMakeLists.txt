@@ -17,6 +17,7 @@ add_library(drape_pipeline
   io/atomic_file.cpp
   io/mesh_export.cpp
   io/mesh_import.cpp
+  io/outline_import.cpp
   jobs/progress.cpp
   jobs/simulate.cpp
   scene/build_simulation.cpp

@@ -37,6 +37,7 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_garment.cpp
     pipeline/test_mesh_import.cpp
     pipeline/test_obj_cache.cpp
+    pipeline/test_outline_import.cpp
     pipeline/test_render_stage.cpp
     pipeline/test_scene_errors.cpp
     pipeline/test_simulate.cpp

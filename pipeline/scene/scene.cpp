@@ -1,5 +1,7 @@
 #include "pipeline/scene/scene.h"
 
+#include "pipeline/io/outline_import.h"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -272,12 +274,40 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   const std::optional<std::string> name = r.string("name");
   if (!name || name->empty()) r.fail("name", r.find("name"), "expected the panel's name, a non-empty string");
   o.panel = *name;
-  const std::vector<Vec2> given = read_points(r, "points_m", true);
+  // the outline: points (and curves) here, or a DXF or SVG file
+  std::vector<Vec2> given;
+  std::vector<std::vector<Vec2>> inner;
+  const char* points_key = "points_m";
+  if (const std::optional<std::string> file = r.string("outline_file")) {
+    namespace fs = std::filesystem;
+    points_key = "outline_file";
+    if (r.find("points_m") != nullptr || r.find("curves") != nullptr)
+      r.fail("outline_file", r.find("outline_file"), "give either outline_file or points_m (with curves), not both");
+    fs::path p(*file);
+    if (p.is_relative()) p = fs::path(r.file()).parent_path() / p;
+    const std::optional<std::string> units = r.string("outline_units");
+    if (!units) r.fail("outline_units", nullptr, "missing required key; expected the outline file's unit: \"m\", \"cm\" or \"mm\"");
+    Real unit = 1;
+    try {
+      unit = unit_in_metres(*units);
+    } catch (const std::invalid_argument& e) {
+      r.fail("outline_units", r.find("outline_units"), e.what());
+    }
+    try {
+      ImportedOutline imported = import_outline(p.string(), unit, tolerance_m, r.string("outline_layer").value_or(""));
+      given = std::move(imported.points);
+      inner = std::move(imported.inner);
+    } catch (const std::runtime_error& e) {
+      r.fail("outline_file", r.find("outline_file"), "panel '" + o.panel + "': " + e.what());
+    }
+  } else {
+    given = read_points(r, "points_m", true);
+    inner.assign(given.size(), {});
+  }
   const Index n = static_cast<Index>(given.size());
   if (n < 3)
-    r.fail("points_m", r.find("points_m"), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
+    r.fail(points_key, r.find(points_key), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
   // curves on sides: {after = i, controls_m = [[x, y], [x, y]]} (cubic) or {after = i, bulge = b} (arc)
-  std::vector<std::vector<Vec2>> inner(given.size());
   read_table_array(r, "curves", r.key_name("curves"), [&](TableReader& c, size_t) {
     const Index after = static_cast<Index>(c.integer("after", std::nullopt, 0, std::max<Index>(0, n - 1)));
     const Vec2 p0 = given[size_t(after)], p1 = given[size_t((after + 1) % n)];
@@ -326,7 +356,7 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   try {
     clockwise = validate_outline(o);
   } catch (const PatternError& e) {
-    r.fail("points_m", r.find("points_m"), e.what());
+    r.fail(points_key, r.find(points_key), e.what());
   }
   if (clockwise && d.corners) {
     const Index m = o.size();

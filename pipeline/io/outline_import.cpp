@@ -1,0 +1,253 @@
+#include "pipeline/io/outline_import.h"
+
+#include <cctype>
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+namespace drape {
+
+namespace {
+
+[[noreturn]] void fail(const std::string& path, const std::string& what) {
+  throw std::runtime_error(path + ": " + what);
+}
+
+std::string read_all(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) fail(path, "cannot open the outline file");
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+std::string trim(const std::string& s) {
+  std::size_t a = 0, b = s.size();
+  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
+  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
+  return s.substr(a, b - a);
+}
+
+// DXF: group code / value pairs; the first (LW)POLYLINE on the layer
+ImportedOutline read_dxf(const std::string& path, Real unit, Real tol, const std::string& layer) {
+  std::istringstream in(read_all(path));
+  std::vector<std::pair<int, std::string>> pairs;
+  std::string code, value;
+  while (std::getline(in, code) && std::getline(in, value)) {
+    char* end = nullptr;
+    const long c = std::strtol(trim(code).c_str(), &end, 10);
+    if (end == nullptr || *end != '\0') fail(path, "not a DXF file (a group code is not a number)");
+    pairs.emplace_back(static_cast<int>(c), trim(value));
+  }
+  struct Vertex {
+    Vec2 p;
+    Real bulge;
+  };
+  for (std::size_t k = 0; k < pairs.size(); ++k) {
+    if (pairs[k].first != 0 || (pairs[k].second != "LWPOLYLINE" && pairs[k].second != "POLYLINE")) continue;
+    const bool lw = pairs[k].second == "LWPOLYLINE";
+    std::vector<Vertex> v;
+    std::string on_layer;
+    int flags = 0;
+    std::size_t q = k + 1;
+    // the entity's own groups, then (POLYLINE) its VERTEX entities up to SEQEND
+    for (; q < pairs.size() && pairs[q].first != 0; ++q) {
+      const auto& [c, val] = pairs[q];
+      if (c == 8) on_layer = val;
+      if (c == 70) flags = std::atoi(val.c_str());
+      if (lw && c == 10) v.push_back({Vec2(std::atof(val.c_str()), 0), 0});
+      if (lw && c == 20 && !v.empty()) v.back().p.y() = std::atof(val.c_str());
+      if (lw && c == 42 && !v.empty()) v.back().bulge = std::atof(val.c_str());
+    }
+    while (!lw && q < pairs.size() && pairs[q].first == 0 && pairs[q].second == "VERTEX") {
+      Vertex vx{Vec2::Zero(), 0};
+      for (++q; q < pairs.size() && pairs[q].first != 0; ++q) {
+        if (pairs[q].first == 10) vx.p.x() = std::atof(pairs[q].second.c_str());
+        if (pairs[q].first == 20) vx.p.y() = std::atof(pairs[q].second.c_str());
+        if (pairs[q].first == 42) vx.bulge = std::atof(pairs[q].second.c_str());
+      }
+      v.push_back(vx);
+    }
+    if (!layer.empty() && on_layer != layer) continue;
+    if (!(flags & 1)) fail(path, "the polyline" + (on_layer.empty() ? "" : " on layer '" + on_layer + "'") +
+                                     " is open (flag 70 bit 1 unset); a panel outline must be closed");
+    ImportedOutline out;
+    for (std::size_t i = 0; i < v.size(); ++i) {
+      out.points.push_back(unit * v[i].p);
+      std::vector<Vec2> pts{unit * v[i].p};
+      flatten_arc(unit * v[i].p, unit * v[(i + 1) % v.size()].p, v[i].bulge, tol, pts);
+      out.inner.emplace_back(pts.begin() + 1, pts.end() - 1);
+    }
+    return out;
+  }
+  fail(path, layer.empty() ? "no LWPOLYLINE or POLYLINE in the file" : "no LWPOLYLINE or POLYLINE on layer '" + layer + "'");
+}
+
+// the value of attribute `name` in an XML start tag
+std::string attribute(const std::string& tag, const std::string& name) {
+  for (std::size_t at = tag.find(name + "="); at != std::string::npos; at = tag.find(name + "=", at + 1)) {
+    if (at > 0 && !std::isspace(static_cast<unsigned char>(tag[at - 1]))) continue;
+    const std::size_t q = at + name.size() + 1;
+    if (q >= tag.size() || (tag[q] != '"' && tag[q] != '\'')) continue;
+    const std::size_t end = tag.find(tag[q], q + 1);
+    if (end == std::string::npos) return "";
+    return tag.substr(q + 1, end - q - 1);
+  }
+  return "";
+}
+
+ImportedOutline read_svg(const std::string& path, Real unit, Real tol, const std::string& id) {
+  const std::string text = read_all(path);
+  std::string d;
+  for (std::size_t at = text.find("<path"); at != std::string::npos; at = text.find("<path", at + 1)) {
+    const std::size_t end = text.find('>', at);
+    if (end == std::string::npos) break;
+    const std::string tag = text.substr(at, end - at);
+    if (!id.empty() && attribute(tag, "id") != id) continue;
+    d = attribute(tag, "d");
+    if (!d.empty()) break;
+  }
+  if (d.empty()) fail(path, id.empty() ? "no <path> with a d attribute" : "no <path> with id '" + id + "'");
+  // tokens: commands and numbers
+  std::size_t i = 0;
+  auto skip = [&] {
+    while (i < d.size() && (std::isspace(static_cast<unsigned char>(d[i])) || d[i] == ',')) ++i;
+  };
+  auto number = [&]() -> Real {
+    skip();
+    const char* start = d.c_str() + i;
+    char* end = nullptr;
+    const Real x = std::strtod(start, &end);
+    if (end == start) fail(path, "path data: expected a number at offset " + std::to_string(i));
+    i += static_cast<std::size_t>(end - start);
+    return x;
+  };
+  auto point = [&] {  // x then y (argument order is unspecified in C++)
+    const Real x = number();
+    const Real y = number();
+    return Vec2(x, y);
+  };
+  // SVG's y points down: turn it up, so the outline reads as drawn
+  auto out_pt = [&](const Vec2& p) { return Vec2(unit * p.x(), -unit * p.y()); };
+  ImportedOutline out;
+  Vec2 cur = Vec2::Zero(), start = Vec2::Zero(), last_control = Vec2::Zero();
+  char last_cmd = 0;
+  bool closed = false, started = false;
+  auto corner = [&](const Vec2& p) {  // a segment ends at a new corner point
+    out.points.push_back(out_pt(p));
+    out.inner.emplace_back();
+  };
+  auto curve_to = [&](const Vec2& c1, const Vec2& c2, const Vec2& p) {
+    std::vector<Vec2> pts{out_pt(cur)};
+    flatten_cubic(out_pt(cur), out_pt(c1), out_pt(c2), out_pt(p), tol, pts);
+    out.inner.back().insert(out.inner.back().end(), pts.begin() + 1, pts.end() - 1);
+    last_control = c2;
+    cur = p;
+    corner(p);
+  };
+  char cmd = 0;
+  while (true) {
+    skip();
+    if (i >= d.size()) break;
+    if (std::isalpha(static_cast<unsigned char>(d[i]))) {
+      cmd = d[i++];
+    } else if (cmd == 0) {
+      fail(path, "path data does not start with a command");
+    }
+    const bool rel = std::islower(static_cast<unsigned char>(cmd));
+    const Vec2 base = rel ? cur : Vec2::Zero();
+    switch (std::toupper(static_cast<unsigned char>(cmd))) {
+      case 'M': {
+        if (started) fail(path, "the path has more than one subpath; a panel outline is one closed path");
+        cur = start = base + point();
+        started = true;
+        corner(cur);
+        cmd = rel ? 'l' : 'L';  // further pairs are line-tos
+        break;
+      }
+      case 'L': {
+        cur = base + point();
+        corner(cur);
+        break;
+      }
+      case 'H': {
+        cur = Vec2((rel ? cur.x() : 0) + number(), cur.y());
+        corner(cur);
+        break;
+      }
+      case 'V': {
+        cur = Vec2(cur.x(), (rel ? cur.y() : 0) + number());
+        corner(cur);
+        break;
+      }
+      case 'C': {
+        const Vec2 c1 = base + point(), c2 = base + point(), p = base + point();
+        curve_to(c1, c2, p);
+        break;
+      }
+      case 'S': {
+        const bool smooth = std::toupper(static_cast<unsigned char>(last_cmd)) == 'C' || std::toupper(static_cast<unsigned char>(last_cmd)) == 'S';
+        const Vec2 c1 = smooth ? Vec2(2 * cur - last_control) : cur;
+        const Vec2 c2 = base + point(), p = base + point();
+        curve_to(c1, c2, p);
+        break;
+      }
+      case 'Q': {  // a quadratic as the cubic it equals
+        const Vec2 q = base + point(), p = base + point();
+        curve_to(cur + 2.0 / 3 * (q - cur), p + 2.0 / 3 * (q - p), p);
+        last_control = q;
+        break;
+      }
+      case 'T': {
+        const bool smooth = std::toupper(static_cast<unsigned char>(last_cmd)) == 'Q' || std::toupper(static_cast<unsigned char>(last_cmd)) == 'T';
+        const Vec2 q = smooth ? Vec2(2 * cur - last_control) : cur;
+        const Vec2 p = base + point();
+        curve_to(cur + 2.0 / 3 * (q - cur), p + 2.0 / 3 * (q - p), p);
+        last_control = q;
+        break;
+      }
+      case 'Z': {
+        closed = true;
+        cur = start;
+        break;
+      }
+      default:
+        fail(path, std::string("path command '") + cmd + "' is not supported (use M, L, H, V, C, S, Q, T, Z)");
+    }
+    last_cmd = cmd;
+    if (closed) {
+      skip();
+      if (i < d.size()) fail(path, "the path goes on after Z; a panel outline is one closed path");
+      break;
+    }
+  }
+  if (!closed) fail(path, "the path is open (no Z); a panel outline must be closed");
+  // a last segment back onto the start adds a repeated corner: drop it (its curve, if
+  // any, stays on the side before)
+  if (out.points.size() > 1 && (out.points.back() - out.points.front()).norm() < 1e-12 * std::max<Real>(1, unit)) {
+    out.points.pop_back();
+    std::vector<Vec2> tail = out.inner.back();
+    out.inner.pop_back();
+    out.inner.back().insert(out.inner.back().end(), tail.begin(), tail.end());
+  }
+  return out;
+}
+
+}  // namespace
+
+ImportedOutline import_outline(const std::string& path, Real unit_m, Real tolerance_m, const std::string& layer) {
+  namespace fs = std::filesystem;
+  if (!fs::is_regular_file(path)) fail(path, "no such file");
+  std::string ext = fs::path(path).extension().string();
+  for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  ImportedOutline o = ext == ".dxf"   ? read_dxf(path, unit_m, tolerance_m, layer)
+                      : ext == ".svg" ? read_svg(path, unit_m, tolerance_m, layer)
+                                      : (fail(path, "outline files are .dxf or .svg"), ImportedOutline{});
+  if (o.points.size() < 3) fail(path, "the outline has " + std::to_string(o.points.size()) + " points; at least 3 are needed");
+  return o;
+}
+
+}  // namespace drape
