@@ -14,6 +14,27 @@ std::string scene_path(const std::string& name) {
   return std::string(DRAPE_SOURCE_DIR) + "/scenes/" + name + "/scene.toml";
 }
 
+// every bundled scene parses and builds its simulation (garments: meshed and seamed)
+TEST(BundledScenes, EverySceneParsesAndBuilds) {
+  int scenes = 0, garments = 0;
+  for (const auto& e : std::filesystem::directory_iterator(std::string(DRAPE_SOURCE_DIR) + "/scenes")) {
+    const auto file = e.path() / "scene.toml";
+    if (!std::filesystem::exists(file)) continue;
+    SCOPED_TRACE(file.string());
+    const SceneDesc s = parse_scene_file(file.string());
+    const auto sim = build_simulation(s);
+    EXPECT_GT(sim->model().num_particles, 0);
+    EXPECT_GT(sim->stable_step_s(), 0);
+    if (s.garment) {
+      ++garments;
+      EXPECT_EQ(sim->model().panels.size(), s.garment->panels.size());
+    }
+    ++scenes;
+  }
+  EXPECT_GE(scenes, 8);
+  EXPECT_GE(garments, 3);
+}
+
 TEST(BundledScenes, HangingSheetMatchesTheIssue) {
   const SceneDesc s = parse_scene_file(scene_path("hanging_sheet"));
   EXPECT_EQ(s.sheet.count_u, 40);
