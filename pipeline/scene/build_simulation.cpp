@@ -3,6 +3,8 @@
 #include <Eigen/Geometry>
 #include <cmath>
 #include <cstdio>
+#include <limits>
+#include <map>
 #include <stdexcept>
 
 #include "sim/collision/mesh_collider.h"
@@ -70,6 +72,31 @@ IntegratorOptions integrator_options(const SceneDesc& scene) {
   return o;
 }
 
+PanelPlacement placement_around(const SceneDesc& scene, const PanelDesc& panel) {
+  const PanelDesc::Around& a = *panel.around;
+  const ColliderDesc* form = nullptr;
+  for (const ColliderDesc& c : scene.colliders)
+    if (c.type == "dress_form" && form == nullptr) form = &c;
+  if (form == nullptr)
+    throw std::invalid_argument(scene.garment->pattern_file + ": panel '" + panel.outline.panel +
+                                "': placement \"around\" a body part needs a dress_form collider in the scene");
+  const DressFormLevels lv = dress_form_levels(form->dress_form);
+  const std::map<std::string, Real> level{{"legs", lv.legs},   {"hip", lv.hip},           {"waist", lv.waist},
+                                          {"bust", lv.bust},   {"shoulder", lv.shoulder}, {"neck", lv.neck_base}};
+  const Vec3 base = form->dress_form.base_m;
+  const Real height = base.y() + level.at(a.part);
+  // the cylinder: the body's widest reach at that height, plus the clearance
+  const Real radius = section_radius(make_dress_form(form->dress_form), height, base) + a.clearance_m;
+  Real x_lo = std::numeric_limits<Real>::infinity(), x_hi = -x_lo;
+  for (const Vec2& q : panel.outline.points) x_lo = std::min(x_lo, q.x()), x_hi = std::max(x_hi, q.x());
+  PanelPlacement p;
+  p.kind = PanelPlacement::Kind::cylinder;
+  p.origin_m = Vec3(base.x(), height - a.pattern_y_m, base.z());
+  p.radius_m = radius;
+  p.angle_deg = a.centre_deg - (x_lo + x_hi) / 2 / radius * 180 / M_PI;
+  return p;
+}
+
 std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
   const GarmentDesc& g = *scene.garment;
   std::vector<PanelGrid> grids;
@@ -98,7 +125,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
       PanelSpec p;
       p.name = d.outline.panel;
       p.grid = grids[k];
-      p.placement = d.placement;
+      p.placement = d.around ? placement_around(scene, d) : d.placement;
       p.fabric = scene.sheet.fabric;
       p.grain_angle_deg = d.grain_deg;
       for (const std::string& e : d.pin_edges)

@@ -30,6 +30,12 @@ std::vector<BodyFrame> collider_mesh_sequence(const ColliderDesc& c, const Trian
 /// outline cannot be meshed.
 std::vector<PanelGrid> garment_grids(const SceneDesc& scene);
 
+/// A panel's placement "around" a body part: a vertical cylinder through the dress
+/// form's axis, its radius the form's widest reach at the part's level plus the
+/// clearance, the pattern's pattern_y_m at that level and the panel's middle (of its x
+/// extent) at centre_deg. Throws std::invalid_argument when the scene has no dress form.
+PanelPlacement placement_around(const SceneDesc& scene, const PanelDesc& panel);
+
 /// The integrator settings a scene gives (Merson's tolerance, the CG stop).
 IntegratorOptions integrator_options(const SceneDesc& scene);
 

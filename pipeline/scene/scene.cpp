@@ -377,8 +377,18 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     d.placement.origin_m = pr.vec3("axis_m", "m, a point of the vertical axis at the pattern's y = 0").value_or(Vec3::Zero());
     d.placement.radius_m = pr.number("radius_m", std::nullopt, Range::positive, "m");
     d.placement.angle_deg = pr.number("angle_deg", 0.0, Range::any, "degrees from +z towards +x, where the pattern's x = 0 goes");
+  } else if (type == std::optional<std::string>("around")) {
+    PanelDesc::Around a;
+    a.part = pr.string("part").value_or("");
+    const std::vector<std::string> parts{"legs", "hip", "waist", "bust", "shoulder", "neck"};
+    if (std::find(parts.begin(), parts.end(), a.part) == parts.end())
+      pr.fail("part", pr.find("part"), "expected a dress-form level: " + join(parts));
+    a.pattern_y_m = pr.number("pattern_y_m", 0.0, Range::any, "m, the pattern's y placed at the part's height");
+    a.clearance_m = pr.number("clearance_m", a.clearance_m, Range::non_negative, "m over the body's radius there");
+    a.centre_deg = pr.number("centre_deg", 0.0, Range::any, "degrees from +z towards +x, where the panel's middle goes");
+    d.around = a;
   } else {
-    pr.fail("type", pr.find("type"), "expected \"flat\" or \"cylinder\"");
+    pr.fail("type", pr.find("type"), "expected \"flat\", \"cylinder\" or \"around\"");
   }
   pr.finish();
   if (const toml::node* pe = r.find("pin_edges")) {

@@ -64,6 +64,15 @@ struct PanelDesc {
   Real grain_deg = 0;               ///< the grain line's (warp's) angle to the pattern's y axis, degrees
   PanelPlacement placement;
   std::vector<std::string> pin_edges;  ///< edges whose particles are pinned where placed
+  /// placement type "around": a cylinder around the dress form at a named level, fixed
+  /// when the simulation is built (`placement` holds the result then)
+  struct Around {
+    std::string part;        ///< "legs", "hip", "waist", "bust", "shoulder", "neck"
+    Real pattern_y_m = 0;    ///< the pattern's y that goes to the part's height, m
+    Real clearance_m = 0.02; ///< the cylinder's radius over the body's at that height, m
+    Real centre_deg = 0;     ///< where the panel's middle goes, degrees from +z towards +x
+  };
+  std::optional<Around> around;
 };
 
 /// A garment: its pattern (panels and seams), how the panels are meshed, and the

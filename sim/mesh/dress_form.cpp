@@ -115,4 +115,17 @@ Real section_perimeter(const TriangleMesh& m, Real y) {
   return out;
 }
 
+Real section_radius(const TriangleMesh& m, Real y, const Vec3& axis) {
+  Real out = 0;
+  for (Index f = 0; f < m.num_faces(); ++f)
+    for (int e = 0; e < 3; ++e) {
+      const Vec3 a = m.vertices_m.col(m.faces(e, f)), b = m.vertices_m.col(m.faces((e + 1) % 3, f));
+      const Real da = a.y() - y, db = b.y() - y;
+      if (!((da < 0 && db >= 0) || (da >= 0 && db < 0))) continue;
+      const Vec3 p = a + (b - a) * (da / (da - db));
+      out = std::max(out, std::hypot(p.x() - axis.x(), p.z() - axis.z()));
+    }
+  return out;
+}
+
 }  // namespace drape

@@ -38,4 +38,8 @@ TriangleMesh make_dress_form(const DressFormSpec& spec);
 /// segments where faces cross the plane.
 Real section_perimeter(const TriangleMesh& mesh, Real height_m);
 
+/// The largest horizontal distance (m) from the vertical axis through axis_m of the
+/// points where the plane y = height (m) cuts the mesh's edges (0: the plane misses it).
+Real section_radius(const TriangleMesh& mesh, Real height_m, const Vec3& axis_m);
+
 }  // namespace drape
