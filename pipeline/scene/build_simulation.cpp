@@ -183,6 +183,10 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
         throw std::invalid_argument(g.pattern_file + ": " + e.what());
       }
     }
+    // The seam pairs stay out of the implicit methods' matrix pattern (SeamForce then adds
+    // their diagonal blocks only): with them in (seam_couplings() into model.coupled,
+    // exact blocks, tested against finite differences) the 2 cm skirt under implicit
+    // Euler at 2 ms ended at 15.5 % max stretch against 4.2 % without; not understood yet.
     if (pairs.size() > 0) forces.add(std::make_unique<SeamForce>(std::move(pairs)));
   }
 

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/core/types.h"
@@ -64,6 +65,10 @@ struct ClothModel {
   std::vector<LinkSet> links;   ///< "stretch" and "shear", when they exist
   HingeSet hinges;              ///< bending (empty when the fabric has no bending rigidity)
   std::vector<PanelRange> panels;
+  /// Particle pairs that a force couples beyond the links and hinges (a garment's seam
+  /// pairs and the threads across its seams): the implicit methods' matrix holds their
+  /// blocks too.
+  std::vector<std::pair<Index, Index>> coupled;
   /// Triangles for output, 3 x T particle indices, counter-clockwise seen from +normal.
   Eigen::Matrix<Index, 3, Eigen::Dynamic> triangles;
 

@@ -57,16 +57,51 @@ Real SeamForce::potential_energy(const ClothModel&, const Matrix3X& x) const {
   return e;
 }
 
-void SeamForce::add_jacobian(const ClothModel&, const Matrix3X&, const Matrix3X&, Real alpha, Real beta,
+void seam_couplings(const SeamPairs& p, std::vector<std::pair<Index, Index>>& out) {
+  for (Index k = 0; k < p.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    out.emplace_back(p.a[s], p.b0[s]);
+    out.emplace_back(p.a[s], p.b1[s]);
+    out.emplace_back(p.b0[s], p.b1[s]);
+    if (s < p.a_inward.size() && p.a_inward[s] >= 0) {
+      out.emplace_back(p.a_inward[s], p.a[s]);
+      out.emplace_back(p.a[s], p.b_inward[s]);
+      out.emplace_back(p.a_inward[s], p.b_inward[s]);
+    }
+  }
+}
+
+void SeamForce::add_jacobian(const ClothModel&, const Matrix3X& x, const Matrix3X&, Real alpha, Real beta,
                              SystemMatrix& a) const {
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
     // capped pairs pull with a constant force: only their dashpot enters the matrix
     const Real c = (uncapped_[s] ? alpha * p_.stiffness_N_per_m[s] : 0) + beta * p_.damping_N_s_per_m[s];
     const Real w = p_.w[s];
-    a.a.block(a.a.diag(p_.a[s])).diagonal().array() += c;
-    a.a.block(a.a.diag(p_.b0[s])).diagonal().array() += (1 - w) * (1 - w) * c;
-    if (p_.b1[s] != p_.b0[s]) a.a.block(a.a.diag(p_.b1[s])).diagonal().array() += w * w * c;
+    const Index idx[3] = {p_.a[s], p_.b0[s], p_.b1[s]};
+    const Real coef[3] = {-1, 1 - w, w};
+    const int count = p_.b1[s] != p_.b0[s] ? 3 : 2;
+    const Real coef2[3] = {-1, 1, 0};  // b0 == b1: one particle on the other side
+    const Real* cc = count == 3 ? coef : coef2;
+    bool full = true;
+    for (int i = 0; i < count && full; ++i)
+      for (int j = 0; j < count && full; ++j) full = a.a.find(idx[i], idx[j]) >= 0;
+    for (int i = 0; i < count; ++i)
+      for (int j = 0; j < count; ++j) {
+        if (!full && i != j) continue;
+        a.a.block(a.a.find(idx[i], idx[j])).diagonal().array() += c * cc[i] * cc[j];
+      }
+    // the thread across a stitched seam: the hinge's positive semidefinite blocks
+    if (stitched_[s] && p_.a_inward[s] >= 0 && alpha > 0) {
+      const Index h[3] = {p_.a_inward[s], p_.a[s], p_.b_inward[s]};
+      Mat3 blocks[3][3];
+      hinge_stiffness(x.col(h[0]), x.col(h[1]), x.col(h[2]), p_.bend_N_m[s], blocks);
+      for (int i = 0; i < 3; ++i)
+        for (int j = 0; j < 3; ++j) {
+          const Index slot = a.a.find(h[i], h[j]);
+          if (slot >= 0) a.a.block(slot) += alpha * blocks[i][j];
+        }
+    }
   }
 }
 

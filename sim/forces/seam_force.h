@@ -39,11 +39,19 @@ struct SeamPairs {
 /// cap too and zips shut: its gap is then about a node spacing, so the full spring is a
 /// link like the panel's own, while the capped pull alone would stall against folds and
 /// friction that hold one pair apart between two stitched ones. Potential energy: k |d|^2 / 2 below the cap, pull_N (|d| - d0) + k d0^2 / 2
-/// above it (d0 = pull_N / k). Jacobian for the implicit methods: the stitch stiffness
-/// of uncapped pairs and every dashpot, on the diagonal blocks only (the pairs are not
-/// in the matrix's pattern), which keeps the system positive definite and damps the
-/// stiff stitch modes; the coupling between the sides is then treated explicitly, and a
-/// capped pair's constant pull has no stiffness to add; the seam's bending is explicit.
+/// above it (d0 = pull_N / k). Jacobian for the implicit methods: an uncapped pair is a
+/// zero-length spring on the combination c = (-1, 1 - w, w) of (a, b0, b1), blocks
+/// k c_i c_j I (exact), its dashpot likewise, a capped pair only its dashpot (its
+/// constant pull has no stiffness to speak of); a stitched pair's thread across the
+/// seam adds the hinge's Gauss-Newton blocks. The pairs must be in the matrix's pattern
+/// (seam_couplings() into ClothModel::coupled); where they are not, only the diagonal
+/// blocks are added, which keeps the system positive definite but treats the coupling
+/// explicitly.
+/// The particle pairs the seams couple (for ClothModel::coupled): each pair's
+/// (a, b0), (a, b1), (b0, b1), and its thread's (a_inward, a), (a, b_inward),
+/// (a_inward, b_inward).
+void seam_couplings(const SeamPairs& pairs, std::vector<std::pair<Index, Index>>& out);
+
 class SeamForce final : public Force {
  public:
   explicit SeamForce(SeamPairs pairs);

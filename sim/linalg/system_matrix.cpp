@@ -12,6 +12,7 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model) {
     pairs.emplace_back(h.m[k], h.b[k]);
     pairs.emplace_back(h.a[k], h.b[k]);
   }
+  pairs.insert(pairs.end(), model.coupled.begin(), model.coupled.end());
   SystemMatrix out;
   out.a = BlockCsr(model.num_particles, pairs);
   for (const LinkSet& s : model.links) {

@@ -9,8 +9,8 @@
 
 namespace drape {
 
-/// The pattern holds the diagonal, every link (i, j) and every hinge's three pairs
-/// (a, m), (m, b), (a, b).
+/// The pattern holds the diagonal, every link (i, j), every hinge's three pairs
+/// (a, m), (m, b), (a, b), and the model's other coupled pairs.
 struct SystemMatrix {
   BlockCsr a;
   /// Per model.links entry, 4 slots per link k: (i,i), (i,j), (j,i), (j,j).

@@ -2,6 +2,8 @@
 // every force's Jacobian against finite differences of its force.
 #include <gtest/gtest.h>
 
+#include "sim/forces/seam_force.h"
+
 #include <Eigen/Dense>
 #include <random>
 
@@ -102,6 +104,45 @@ TEST(Jacobians, SpringsAndHingesOfAStretchedFlatSheetMatchFiniteDifferences) {
   const Dense fd_v = fd_jacobian(m, forces, x, v, true, 1e-6);
   EXPECT_LT((exact_v - fd_v).norm(), 1e-6 * fd_v.norm());
   EXPECT_GT(fd_v.norm(), 0);
+}
+
+TEST(Jacobians, SeamStitchesAndTheirThreadsMatchFiniteDifferences) {
+  // three rows of a seam: a meets the point a quarter of the way from b0 (1 mm off a)
+  // to b1; the thread across runs straight from a's inward neighbour through a to b1
+  ClothModel m = sheet(4, 3, 0.3);
+  SeamPairs p;
+  p.seam_names = {"s"};
+  Matrix3X x = m.rest_position_m;
+  for (Index j = 0; j < 3; ++j) {
+    const Index a = 4 * j, a_in = 4 * j + 1, b0 = 4 * j + 2, b1 = 4 * j + 3;
+    const Real y = 0.1 * Real(j);
+    x.col(a_in) = Vec3(-0.1, y, 0);
+    x.col(a) = Vec3(0, y, 0);
+    x.col(b0) = Vec3(0.001, y, 0.0005);
+    x.col(b1) = Vec3(0.1, y, 0);
+    p.seam.push_back(0);
+    p.a.push_back(a);
+    p.b0.push_back(b0);
+    p.b1.push_back(b1);
+    p.w.push_back(0.25);
+    p.pull_N.push_back(0.01);
+    p.stiffness_N_per_m.push_back(40);
+    p.damping_N_s_per_m.push_back(0.05);
+    p.a_inward.push_back(a_in);
+    p.b_inward.push_back(b1);
+    p.bend_N_m.push_back(1e-3);
+  }
+  seam_couplings(p, m.coupled);
+  ForceSet forces;
+  auto seam = std::make_unique<SeamForce>(p);
+  seam->close_pairs(x, 1.0);  // every pair stitched
+  forces.add(std::move(seam));
+  const Matrix3X v = Matrix3X::Zero(3, m.num_particles);
+  const Dense exact = assembled(m, forces, x, v, 1, 0), fd = fd_jacobian(m, forces, x, v, false, 1e-7);
+  EXPECT_LT((exact - fd).norm(), 1e-5 * fd.norm());
+  const Dense exact_v = assembled(m, forces, x, v, 0, 1), fd_v = fd_jacobian(m, forces, x, v, true, 1e-6);
+  EXPECT_LT((exact_v - fd_v).norm(), 1e-6 * fd_v.norm());
+  EXPECT_GT(min_eigenvalue(exact), -1e-9);
 }
 
 TEST(Jacobians, ABentHingeIsApproximatedToOrderThetaAndNeverIndefinite) {
