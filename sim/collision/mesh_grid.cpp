@@ -66,7 +66,7 @@ std::array<Index, 3> MeshGrid::automatic_cells(const TriangleMesh& mesh) {
   const Real mean_edge = edges / std::max<Real>(1, 3 * Real(mesh.num_faces()));
   std::array<Index, 3> n{};
   for (int a = 0; a < 3; ++a)
-    n[static_cast<std::size_t>(a)] = std::clamp<Index>(static_cast<Index>(box.sizes()[a] / (2 * mean_edge)), 1, 128);
+    n[static_cast<std::size_t>(a)] = std::clamp<Index>(static_cast<Index>(box.sizes()[a] / mean_edge), 1, 128);
   return n;
 }
 

@@ -29,7 +29,9 @@ class MeshGrid {
   MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m,
            const std::vector<Matrix3X>& sweep = {});
 
-  /// Cells per axis for this mesh: about two mean edge lengths per cell, 1 to 128.
+  /// Cells per axis for this mesh: about one mean edge length per cell, 1 to 128 (two
+  /// per cell was measured 1.1-1.7x slower in running drapes, where every particle
+  /// near the body is queried each step).
   static std::array<Index, 3> automatic_cells(const TriangleMesh& mesh);
 
   /// The earliest crossing of p -> q with any face (face -1: none). Rejects the segment
