@@ -177,6 +177,15 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
         const std::size_t ia = panel_index(seam.a.panel), ib = panel_index(seam.b.panel);
         const SeamSideNodes a = seam_side(seam.name, model.panels[ia], grids[ia], seam.a);
         const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
+        // sides of different lengths are paired by fraction: the longer one is eased in
+        const Real diff = std::abs(a.length_m - b.length_m);
+        if (diff > std::max(g.gap_tolerance_m, 0.005 * std::max(a.length_m, b.length_m)))
+          std::fprintf(stderr,
+                       "warning: %s: seam '%s': sides of %.1f mm (panel '%s', edge '%s', %zu nodes) and %.1f mm (panel "
+                       "'%s', edge '%s', %zu nodes) differ by %.1f mm; paired by arc-length fraction, the longer eased in\n",
+                       g.pattern_file.c_str(), seam.name.c_str(), 1000 * a.length_m, seam.a.panel.c_str(), seam.a.edge.c_str(),
+                       a.particles.size(), 1000 * b.length_m, seam.b.panel.c_str(), seam.b.edge.c_str(), b.particles.size(),
+                       1000 * diff);
         pair_seam(static_cast<Index>(s), a, b, g.pull_N_per_m, stiffness, scene.sheet.fabric.damping_N_s_per_m,
                   (bend.bend_u_N_m + bend.bend_v_N_m) / 2, g.spacing_m, pairs);
       } catch (const PatternError& e) {

@@ -127,6 +127,20 @@ TEST(Garment, PanelsPlacedAroundABodyPartWrapTheFormAtThatLevel) {
   EXPECT_THROW(build_simulation(no_form), std::invalid_argument);
 }
 
+TEST(Garment, SeamSidesOfDifferentLengthsAreReported) {
+  test::TempDir dir;
+  // the back 4 cm longer at the hem: its side seams run 4 cm longer than the front's
+  const std::string back_points = "name = \"back\"\npoints_m = [[0.0, 0.0], [0.50, 0.0]";
+  const fs::path scene = skirt_copy(dir.path(), {}, {{back_points, "name = \"back\"\npoints_m = [[0.0, -0.04], [0.50, -0.04]"}});
+  const test::CommandResult r = test::run_drape("check " + scene.string(), dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("seam 'left_side_seam': sides of"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("differ by 40.0 mm"), std::string::npos) << r.output;
+  // matched sides say nothing
+  const test::CommandResult ok = test::run_drape("check " + skirt_copy(dir.path(), {}).string(), dir.path());
+  EXPECT_EQ(ok.output.find("differ by"), std::string::npos) << ok.output;
+}
+
 // the skirt at 3 cm, for the test suite's time
 struct SkirtRun {
   int exit_code = -1;
