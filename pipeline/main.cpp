@@ -15,6 +15,7 @@
 #include "pipeline/io/mesh_export.h"
 #include "pipeline/jobs/render.h"
 #include "sim/collision/mesh_collider.h"
+#include "sim/forces/seam_force.h"
 #include "sim/mesh/dress_form.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
@@ -30,6 +31,22 @@ int check_scene(const drape::SceneDesc& scene) {
               static_cast<long long>(m.triangles.cols()), m.mass_kg.sum());
   for (const drape::LinkSet& s : m.links) std::printf("  %s links %d\n", s.family.c_str(), s.size());
   std::printf("  bend hinges %d\n", m.hinges.size());
+  if (scene.garment) {
+    // a garment: each panel's grid, each seam's pairs
+    std::printf("  garment %s, %s grid at %.3g m\n", scene.garment->pattern_file.c_str(), scene.garment->mesh.c_str(),
+                scene.garment->spacing_m);
+    for (const drape::PanelRange& p : m.panels) {
+      drape::Index nodes = 0;
+      for (drape::Index q : p.node) nodes += q >= 0 ? 1 : 0;
+      std::printf("    panel %s: %d particles on a %d x %d lattice\n", p.name.c_str(), nodes, p.count_u, p.count_v);
+    }
+    if (const auto* seams = sim->forces().find<drape::SeamForce>()) {
+      std::vector<int> pairs(static_cast<std::size_t>(seams->pairs().num_seams()), 0);
+      for (drape::Index s : seams->pairs().seam) ++pairs[static_cast<std::size_t>(s)];
+      for (std::size_t s = 0; s < pairs.size(); ++s)
+        std::printf("    seam %s: %d pairs\n", seams->pairs().seam_names[s].c_str(), pairs[s]);
+    }
+  }
   std::printf("  forces:");
   for (const std::string& f : sim->forces().names()) std::printf(" %s", f.c_str());
   std::printf("\n  colliders:");

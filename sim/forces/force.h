@@ -68,6 +68,12 @@ class ForceSet {
       if (T* t = dynamic_cast<T*>(force.get())) return t;
     return nullptr;
   }
+  template <typename T>
+  const T* find() const {
+    for (const auto& force : forces_)
+      if (const T* t = dynamic_cast<const T*>(force.get())) return t;
+    return nullptr;
+  }
 
  private:
   std::vector<std::unique_ptr<Force>> forces_;

@@ -136,9 +136,11 @@ TEST(Garment, SeamSidesOfDifferentLengthsAreReported) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("seam 'left_side_seam': sides of"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("differ by 40.0 mm"), std::string::npos) << r.output;
-  // matched sides say nothing
+  // matched sides say nothing; check lists the panels and the seams' pairs
   const test::CommandResult ok = test::run_drape("check " + skirt_copy(dir.path(), {}).string(), dir.path());
   EXPECT_EQ(ok.output.find("differ by"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("panel front: 754 particles on a 26 x 29 lattice"), std::string::npos) << ok.output;
+  EXPECT_NE(ok.output.find("seam left_side_seam: 29 pairs"), std::string::npos) << ok.output;
 }
 
 // the skirt at 3 cm, for the test suite's time
