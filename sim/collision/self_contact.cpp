@@ -9,38 +9,24 @@
 
 namespace drape {
 
-SelfContact::SelfContact(const ClothModel& model, Real thickness_m, int iterations)
-    : thickness_(thickness_m), iterations_(iterations), grid_(model) {
-  DRAPE_CHECK(thickness_m > 0 && iterations >= 1);
-  const auto n = static_cast<std::size_t>(model.num_particles);
-  // cells as large as the longest rest link (and twice the thickness): a triangle's
-  // widened box spans a few cells
+namespace {
+
+// cubes as large as the longest rest link (and twice the thickness): a triangle's
+// widened box spans a few of them
+Real cube_edge(const ClothModel& model, Real thickness_m) {
   Real longest = 2 * thickness_m;
   for (const LinkSet& s : model.links)
     for (Real l : s.rest_length_m) longest = std::max(longest, l);
-  cell_ = longest;
-  std::size_t cells = 16;
-  while (cells < 2 * n) cells *= 2;
-  mask_ = cells - 1;
-  cell_of_.assign(n, 0);
-  sorted_.assign(n, 0);
-  start_.assign(cells + 1, 0);
-  stamp_.assign(n, 0);
+  return longest;
 }
 
-void SelfContact::build(const Matrix3X& x) const {
-  // counting sort of the particles by hash cell
-  std::fill(start_.begin(), start_.end(), 0);
-  for (std::size_t i = 0; i < cell_of_.size(); ++i) {
-    const auto p = static_cast<Index>(i);
-    cell_of_[i] = hash(static_cast<long>(std::floor(x(0, p) / cell_)), static_cast<long>(std::floor(x(1, p) / cell_)),
-                       static_cast<long>(std::floor(x(2, p) / cell_)));
-    ++start_[cell_of_[i] + 1];
-  }
-  for (std::size_t c = 1; c < start_.size(); ++c) start_[c] += start_[c - 1];
-  for (std::size_t i = 0; i < cell_of_.size(); ++i) sorted_[static_cast<std::size_t>(start_[cell_of_[i]]++)] = static_cast<Index>(i);
-  for (std::size_t c = start_.size() - 1; c > 0; --c) start_[c] = start_[c - 1];
-  start_[0] = 0;
+}  // namespace
+
+SelfContact::SelfContact(const ClothModel& model, Real thickness_m, int iterations)
+    : thickness_(thickness_m), iterations_(iterations), grid_(model),
+      cells_(model.num_particles, cube_edge(model, thickness_m)) {
+  DRAPE_CHECK(thickness_m > 0 && iterations >= 1);
+  stamp_.assign(static_cast<std::size_t>(model.num_particles), 0);
 }
 
 template <typename Visit>
@@ -49,21 +35,15 @@ void SelfContact::for_each_particle_near(const Matrix3X& x, const Vec3& lo, cons
     std::fill(stamp_.begin(), stamp_.end(), 0u);
     query_ = 1;
   }
-  const long x0 = static_cast<long>(std::floor(lo.x() / cell_)), x1 = static_cast<long>(std::floor(hi.x() / cell_));
-  const long y0 = static_cast<long>(std::floor(lo.y() / cell_)), y1 = static_cast<long>(std::floor(hi.y() / cell_));
-  const long z0 = static_cast<long>(std::floor(lo.z() / cell_)), z1 = static_cast<long>(std::floor(hi.z() / cell_));
-  for (long cz = z0; cz <= z1; ++cz)
-    for (long cy = y0; cy <= y1; ++cy)
-      for (long cx = x0; cx <= x1; ++cx) {
-        const std::size_t c = hash(cx, cy, cz);
-        for (Index k = start_[c]; k < start_[c + 1]; ++k) {
-          const Index p = sorted_[static_cast<std::size_t>(k)];
-          if (stamp_[static_cast<std::size_t>(p)] == query_) continue;  // a hash collision listed it twice
+  for (long cz = cells_.coord(lo.z()); cz <= cells_.coord(hi.z()); ++cz)
+    for (long cy = cells_.coord(lo.y()); cy <= cells_.coord(hi.y()); ++cy)
+      for (long cx = cells_.coord(lo.x()); cx <= cells_.coord(hi.x()); ++cx)
+        cells_.for_each_in(cells_.table_cell(cx, cy, cz), [&](Index p) {
+          if (stamp_[static_cast<std::size_t>(p)] == query_) return;  // a hash collision listed it twice
           stamp_[static_cast<std::size_t>(p)] = query_;
           const Vec3 xp = x.col(p);
           if ((xp.array() >= lo.array()).all() && (xp.array() <= hi.array()).all()) visit(p);
-        }
-      }
+        });
 }
 
 Index SelfContact::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
@@ -72,7 +52,7 @@ Index SelfContact::resolve(const ClothModel& model, const Matrix3X& x_prev, Matr
   const auto& tris = model.triangles;
   const VectorX& im = model.inv_mass_per_kg;
   for (int sweep = 0; sweep < iterations_; ++sweep) {
-    build(x);
+    cells_.build(x);
     for (Index t = 0; t < tris.cols(); ++t) {
       const Index ia = tris(0, t), ib = tris(1, t), ic = tris(2, t);
       const Vec3 a = x.col(ia), b = x.col(ib), c = x.col(ic);
@@ -124,7 +104,7 @@ Index SelfContact::resolve(const ClothModel& model, const Matrix3X& x_prev, Matr
 }
 
 Index SelfContact::count_violations(const ClothModel& model, const Matrix3X& x) const {
-  build(x);
+  cells_.build(x);
   Index n = 0;
   const auto& tris = model.triangles;
   for (Index t = 0; t < tris.cols(); ++t) {

@@ -36,19 +36,15 @@ class SelfContact final : public Collider {
 
  private:
   bool excluded(Index i, Index j) const { return grid_.neighbours(i, j); }
-  void build(const Matrix3X& x) const;
-  std::size_t hash(long cx, long cy, long cz) const { return spatial_hash(cx, cy, cz, mask_); }
   template <typename Visit>
   void for_each_particle_near(const Matrix3X& x, const Vec3& lo, const Vec3& hi, Visit&& visit) const;
 
-  Real thickness_, cell_;
+  Real thickness_;
   int iterations_;
   GridCoordinates grid_;
-  mutable std::vector<std::size_t> cell_of_;  // #N hash cell of each particle
-  mutable std::vector<Index> sorted_, start_;  // particles by cell; #cells+1 offsets
+  mutable ParticleHash cells_;
   mutable std::vector<std::uint32_t> stamp_;   // #N: the query that last saw each particle
   mutable std::uint32_t query_ = 0;
-  std::size_t mask_ = 0;
 };
 
 }  // namespace drape

@@ -37,42 +37,32 @@ class RepulsionForce final : public Force {
   bool excluded(Index i, Index j) const;
 
  private:
-  void build_cells(const Matrix3X& x) const;
-  std::size_t cell_hash(long cx, long cy, long cz) const;
-
   Real d_, k_;
-  GridCoordinates grid_;  // for the exclusion rule
-  mutable std::vector<std::size_t> cell_of_;    // #N hash cell of each particle
-  mutable std::vector<Index> sorted_;           // #N particles ordered by cell
-  mutable std::vector<Index> start_;            // #cells+1 offsets into sorted_
-  std::size_t mask_ = 0;
+  GridCoordinates grid_;         // for the exclusion rule
+  mutable ParticleHash cells_;   // cubes of edge d
 };
 
 template <typename Visit>
 void RepulsionForce::for_each_pair(const ClothModel& model, const Matrix3X& x, Visit&& visit) const {
-  build_cells(x);
-  const Real inv = 1 / d_;
+  cells_.build(x);
   for (Index i = 0; i < model.num_particles; ++i) {
-    const long cx = static_cast<long>(std::floor(x(0, i) * inv));
-    const long cy = static_cast<long>(std::floor(x(1, i) * inv));
-    const long cz = static_cast<long>(std::floor(x(2, i) * inv));
+    const long cx = cells_.coord(x(0, i)), cy = cells_.coord(x(1, i)), cz = cells_.coord(x(2, i));
     // the 27 cells around; a hash collision can list a cell twice, so skip repeats
     std::size_t seen[27];
     int n_seen = 0;
     for (long dz = -1; dz <= 1; ++dz)
       for (long dy = -1; dy <= 1; ++dy)
         for (long dx = -1; dx <= 1; ++dx) {
-          const std::size_t c = cell_hash(cx + dx, cy + dy, cz + dz);
+          const std::size_t c = cells_.table_cell(cx + dx, cy + dy, cz + dz);
           bool repeat = false;
           for (int s = 0; s < n_seen; ++s) repeat |= seen[s] == c;
           if (repeat) continue;
           seen[n_seen++] = c;
-          for (Index k = start_[c]; k < start_[c + 1]; ++k) {
-            const Index j = sorted_[static_cast<std::size_t>(k)];
-            if (j <= i || excluded(i, j)) continue;
+          cells_.for_each_in(c, [&](Index j) {
+            if (j <= i || excluded(i, j)) return;
             const Real dist = (x.col(j) - x.col(i)).norm();
             if (dist < d_) visit(i, j, dist);
-          }
+          });
         }
   }
 }
