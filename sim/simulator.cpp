@@ -34,8 +34,7 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
   state_.v_m_per_s.setZero(3, model_.num_particles);
   ws_.resize(model_.num_particles);
   integrator_->prepare(model_);
-  energy0_J_ = kinetic_energy(model_, state_.v_m_per_s) +
-               forces_.potential_energy(model_, state_.x_m);
+  rebase_energy();
 }
 
 Index Simulator::resolve_contacts() {

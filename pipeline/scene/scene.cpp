@@ -41,6 +41,9 @@ std::string type_name(const toml::node& n) {
   }
 }
 
+// a TOML number (integer or float) as a Real; the node must be a number
+Real number_of(const toml::node& n) { return n.is_integer() ? Real(*n.value<std::int64_t>()) : *n.value<double>(); }
+
 std::string join(const std::vector<std::string>& items) {
   std::string out;
   for (const std::string& s : items) out += (out.empty() ? "" : ", ") + s;
@@ -85,7 +88,7 @@ class TableReader {
       fail(key, nullptr, "missing required key; expected " + what);
     }
     if (!n->is_number()) fail(key, n, "expected " + what + ", got " + type_name(*n));
-    const Real x = n->is_integer() ? Real(*n->value<std::int64_t>()) : *n->value<double>();
+    const Real x = number_of(*n);
     check_range(key, n, x, range, what);
     return x;
   }
@@ -117,7 +120,7 @@ class TableReader {
     for (size_t c = 0; c < 3; ++c) {
       const toml::node& e = (*a)[c];
       if (!e.is_number()) fail(key, &e, "expected " + what + ", got " + type_name(e) + " inside");
-      out[static_cast<Index>(c)] = e.is_integer() ? Real(*e.value<std::int64_t>()) : *e.value<double>();
+      out[static_cast<Index>(c)] = number_of(e);
       if (!std::isfinite(out[static_cast<Index>(c)])) fail(key, &e, "expected finite numbers");
     }
     return out;
@@ -243,7 +246,7 @@ std::vector<Vec2> read_points(TableReader& r, const std::string& key, bool requi
     Vec2 p;
     for (int c = 0; c < 2; ++c) {
       const toml::node& v = (*q)[size_t(c)];
-      p[c] = v.is_integer() ? Real(*v.value<std::int64_t>()) : *v.value<double>();
+      p[c] = number_of(v);
     }
     if (!p.allFinite()) r.fail(key, &e, "expected finite numbers");
     out.push_back(p);
@@ -688,7 +691,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
         for (const auto& [key, value] : t)
           if (key.str() != "t_s" && key.str() != "file")
             r.fail("sequence", &value, "unknown key '" + std::string(key.str()) + "' in a frame (expected t_s, file)");
-        const Real time = ts->is_integer() ? Real(*ts->value<std::int64_t>()) : *ts->value<double>();
+        const Real time = number_of(*ts);
         if (!c.sequence.empty() && !(time > c.sequence.back().first))
           r.fail("sequence", &e, "expected increasing times t_s");
         c.sequence.emplace_back(time, resolve("sequence", *f->value<std::string>(), f));
@@ -738,7 +741,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
       const toml::node* ts = t.get("t_s");
       if (ts == nullptr || !(ts->is_number()))
         r.fail("keyframes", &e, "expected each keyframe to have t_s, a time in s");
-      k.t_s = ts->is_integer() ? Real(*ts->value<std::int64_t>()) : *ts->value<double>();
+      k.t_s = number_of(*ts);
       for (const auto& [key, out] : {std::pair<const char*, Vec3*>{"translation_m", &k.translation_m}, {"rotation_deg", &k.rotation_deg}}) {
         const toml::node* v = t.get(key);
         if (v == nullptr) continue;
@@ -747,7 +750,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
           r.fail("keyframes", v, std::string("expected ") + key + " to be an array of 3 numbers");
         for (int i = 0; i < 3; ++i) {
           const toml::node& q = (*va)[static_cast<std::size_t>(i)];
-          (*out)[i] = q.is_integer() ? Real(*q.value<std::int64_t>()) : *q.value<double>();
+          (*out)[i] = number_of(q);
         }
       }
       for (const auto& [key, value] : t)

@@ -29,14 +29,7 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
       const Vec3 n = normals_.col(hit.face);
       if ((b - a).dot(n) < 0) {
         x.col(p) = a + hit.at.t * (b - a) + thickness_ * n;
-        if (vertex_velocity_ == nullptr) {
-          respond_to_contact(n, 0, mu_, x.col(p), v.col(p));
-        } else {  // relative to the moving surface
-          const Vec3 vs = surface_velocity(hit.face, Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v));
-          Vec3 rel = v.col(p) - vs;
-          respond_to_contact(n, 0, mu_, x.col(p), rel);
-          v.col(p) = rel + vs;
-        }
+        respond(n, hit.face, [&] { return Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v); }, x.col(p), v.col(p));
         in_contact[static_cast<std::size_t>(p)] = 1;
         ++count;
         continue;
@@ -67,26 +60,19 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     // outside: away from the closest point; under the face (or on it): along its normal
     const Vec3 n = (dist > 1e-12 && (xp - best_point).dot(nf) > 0) ? Vec3((xp - best_point) / dist) : nf;
     x.col(p) = best_point + thickness_ * n;
-    if (vertex_velocity_ == nullptr) {
-      respond_to_contact(n, 0, mu_, x.col(p), v.col(p));
-    } else {
-      const Vec3 vs = surface_velocity(best_face, barycentric(best_point, m.vertices_m.col(m.faces(0, best_face)),
-                                                              m.vertices_m.col(m.faces(1, best_face)),
-                                                              m.vertices_m.col(m.faces(2, best_face))));
-      Vec3 rel = v.col(p) - vs;
-      respond_to_contact(n, 0, mu_, x.col(p), rel);
-      v.col(p) = rel + vs;
-    }
+    respond(n, best_face,
+            [&] {
+              return barycentric(best_point, m.vertices_m.col(m.faces(0, best_face)), m.vertices_m.col(m.faces(1, best_face)),
+                                 m.vertices_m.col(m.faces(2, best_face)));
+            },
+            x.col(p), v.col(p));
     in_contact[static_cast<std::size_t>(p)] = 1;
     ++count;
   }
   return count;
 }
 
-Vec3 MeshCollider::surface_velocity(Index f, const Vec3& w) const {
-  const Matrix3X& u = *vertex_velocity_;
-  return w[0] * u.col(mesh_->faces(0, f)) + w[1] * u.col(mesh_->faces(1, f)) + w[2] * u.col(mesh_->faces(2, f));
-}
+
 
 void MeshCollider::move_vertices(const Matrix3X& vertices_m) {
   DRAPE_CHECK(vertices_m.cols() == mesh_->vertices_m.cols());

@@ -56,8 +56,21 @@ class MeshCollider final : public Collider {
   std::array<Index, 3> cells_;
   bool brute_ = false;
   const Matrix3X* vertex_velocity_ = nullptr;
-  // the surface's velocity at weights w of face f
-  Vec3 surface_velocity(Index f, const Vec3& w) const;
+  // respond_to_contact() at face f, relative to the surface's velocity there when it
+  // moves (weights() gives the contact point's barycentric weights on f, asked only then)
+  template <typename Weights>
+  void respond(const Vec3& n, Index f, Weights&& weights, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v) const {
+    if (vertex_velocity_ == nullptr) {
+      respond_to_contact(n, 0, mu_, x, v);
+      return;
+    }
+    const Vec3 w = weights();
+    const Matrix3X& u = *vertex_velocity_;
+    const Vec3 vs = w[0] * u.col(mesh_->faces(0, f)) + w[1] * u.col(mesh_->faces(1, f)) + w[2] * u.col(mesh_->faces(2, f));
+    Vec3 rel = v - vs;
+    respond_to_contact(n, 0, mu_, x, rel);
+    v = rel + vs;
+  }
 };
 
 }  // namespace drape

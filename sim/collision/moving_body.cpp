@@ -118,7 +118,9 @@ void DeformingMeshCollider::set_step(Real t0, Real t1) {
     vel_ = (v1_ - v0_) / (t1 - t0);
   else
     vel_.setZero();
-  reach_ = thickness_ + (v1_ - v0_).colwise().norm().maxCoeff();
+  // the reach: the thickness plus the step's largest vertex motion (a loop: no temporary)
+  reach_ = thickness_;
+  for (Index v = 0; v < v0_.cols(); ++v) reach_ = std::max(reach_, thickness_ + (v1_.col(v) - v0_.col(v)).norm());
   body_->move_vertices(v1_);
   if (t0 >= covered_lo_ && t1 <= covered_hi_) return;
   // a grid whose boxes cover every frame from the one at or before t0 to the one at or

@@ -78,6 +78,17 @@ void assign_edges(const Outline& o, PanelGrid& g, Real tol) {
   }
 }
 
+// the smallest of the signed areas of cell (i, j)'s triangles: the two the mesh uses
+// ((i,j)-(i+1,j)-(i+1,j+1), (i,j)-(i+1,j+1)-(i,j+1)) and, with both_diagonals, the two
+// of the other diagonal as well
+Real cell_least_area(const PanelGrid& g, Index i, Index j, bool both_diagonals) {
+  const Vec2 a = g.uv_m.col(g.lattice(i, j)), b = g.uv_m.col(g.lattice(i + 1, j)), c = g.uv_m.col(g.lattice(i + 1, j + 1)),
+             d = g.uv_m.col(g.lattice(i, j + 1));
+  Real least = std::min(cross2(b - a, c - a), cross2(c - a, d - a)) / 2;
+  if (both_diagonals) least = std::min({least, cross2(b - a, d - a) / 2, cross2(c - b, d - b) / 2});
+  return least;
+}
+
 }  // namespace
 
 bool PanelGrid::cell_present(Index i, Index j) const {
@@ -99,12 +110,8 @@ const GridEdge& PanelGrid::edge(const std::string& panel, const std::string& nam
 Real smallest_cell_triangle_area(const PanelGrid& g) {
   Real least = std::numeric_limits<Real>::infinity();
   for (Index j = 0; j + 1 < g.count_v; ++j)
-    for (Index i = 0; i + 1 < g.count_u; ++i) {
-      if (!g.cell_present(i, j)) continue;
-      const Vec2 a = g.uv_m.col(g.lattice(i, j)), b = g.uv_m.col(g.lattice(i + 1, j)),
-                 c = g.uv_m.col(g.lattice(i + 1, j + 1)), d = g.uv_m.col(g.lattice(i, j + 1));
-      least = std::min({least, cross2(b - a, c - a) / 2, cross2(c - a, d - a) / 2});
-    }
+    for (Index i = 0; i + 1 < g.count_u; ++i)
+      if (g.cell_present(i, j)) least = std::min(least, cell_least_area(g, i, j, false));
   return least;
 }
 
@@ -189,20 +196,12 @@ PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& r
         g.uv_m.col(g.lattice(i, j)) = (old.col(g.lattice(i - 1, j)) + old.col(g.lattice(i + 1, j)) +
                                        old.col(g.lattice(i, j - 1)) + old.col(g.lattice(i, j + 1))) / 4;
   }
-  const Real least = smallest_cell_triangle_area(g);
-  if (!(least > 0)) {
-    for (Index j = 0; j + 1 < g.count_v; ++j)
-      for (Index i = 0; i + 1 < g.count_u; ++i) {
-        PanelGrid one = g;
-        std::fill(one.present.begin(), one.present.end(), std::uint8_t(0));
-        for (Index dj = 0; dj < 2; ++dj)
-          for (Index di = 0; di < 2; ++di) one.present[size_t(g.lattice(i + di, j + dj))] = 1;
-        if (!(smallest_cell_triangle_area(one) > 0))
-          fail(o.panel, "the 4-boundary grid folds over at cell (" + std::to_string(i) + ", " + std::to_string(j) +
-                            ") (a triangle of area " + std::to_string(smallest_cell_triangle_area(one)) +
-                            " m^2): choose other corners, a uniform grid, or split the panel");
-      }
-  }
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i)
+      if (const Real area = cell_least_area(g, i, j, false); !(area > 0))
+        fail(o.panel, "the 4-boundary grid folds over at cell (" + std::to_string(i) + ", " + std::to_string(j) +
+                          ") (a triangle of area " + std::to_string(area) +
+                          " m^2): choose other corners, a uniform grid, or split the panel");
   assign_edges(o, g, 1e-9 * std::max<Real>(1, o.perimeter_m()));
   return g;
 }
@@ -247,10 +246,7 @@ PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
     for (Index i = 0; i + 1 < g.count_u; ++i) {
       const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
       if (!(inside[size_t(a)] || inside[size_t(b)] || inside[size_t(cc)] || inside[size_t(d)])) continue;
-      const Vec2 pa = g.uv_m.col(a), pb = g.uv_m.col(b), pc = g.uv_m.col(cc), pd = g.uv_m.col(d);
-      if (cross2(pb - pa, pc - pa) / 2 < min_area || cross2(pc - pa, pd - pa) / 2 < min_area ||
-          cross2(pb - pa, pd - pa) / 2 < min_area || cross2(pc - pb, pd - pb) / 2 < min_area)
-        continue;
+      if (cell_least_area(g, i, j, true) < min_area) continue;
       g.present[size_t(a)] = g.present[size_t(b)] = g.present[size_t(cc)] = g.present[size_t(d)] = 1;
     }
   // a node kept by one cell may complete a neighbouring cell that was dropped: such cells
@@ -260,11 +256,8 @@ PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
     for (Index j = 0; j + 1 < g.count_v; ++j)
       for (Index i = 0; i + 1 < g.count_u; ++i) {
         if (!g.cell_present(i, j)) continue;
+        if (cell_least_area(g, i, j, true) >= min_area) continue;
         const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
-        const Vec2 pa = g.uv_m.col(a), pb = g.uv_m.col(b), pc = g.uv_m.col(cc), pd = g.uv_m.col(d);
-        if (cross2(pb - pa, pc - pa) / 2 >= min_area && cross2(pc - pa, pd - pa) / 2 >= min_area &&
-            cross2(pb - pa, pd - pa) / 2 >= min_area && cross2(pc - pb, pd - pb) / 2 >= min_area)
-          continue;
         // drop the corner that is not inside the outline (it was moved), one at a time
         for (Index q : {a, b, cc, d})
           if (!inside[size_t(q)]) {

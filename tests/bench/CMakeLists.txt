@@ -1,20 +1,15 @@
 # Google Benchmark programs (cmake -DDRAPE_BUILD_BENCHMARKS=ON). None asserts a time.
 find_package(benchmark REQUIRED)
-add_executable(bench_step bench_step.cpp)
-target_include_directories(bench_step PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(bench_step PRIVATE drape_pipeline benchmark::benchmark)
-target_compile_definitions(bench_step PRIVATE DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-add_executable(bench_render bench_render.cpp)
-target_include_directories(bench_render PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(bench_render PRIVATE drape_render benchmark::benchmark)
+# a benchmark program on one of drape's libraries, with the source folder for its scenes
+function(drape_bench name library)
+  add_executable(${name} ${name}.cpp)
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR})
+  target_link_libraries(${name} PRIVATE ${library} benchmark::benchmark)
+  target_compile_definitions(${name} PRIVATE DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endfunction()
 
-add_executable(bench_contact bench_contact.cpp)
-target_include_directories(bench_contact PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(bench_contact PRIVATE drape_pipeline benchmark::benchmark)
-target_compile_definitions(bench_contact PRIVATE DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-
-add_executable(bench_garment bench_garment.cpp)
-target_include_directories(bench_garment PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(bench_garment PRIVATE drape_pipeline benchmark::benchmark)
-target_compile_definitions(bench_garment PRIVATE DRAPE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+drape_bench(bench_step drape_pipeline)
+drape_bench(bench_render drape_render)
+drape_bench(bench_contact drape_pipeline)
+drape_bench(bench_garment drape_pipeline)

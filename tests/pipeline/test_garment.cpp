@@ -136,7 +136,9 @@ TEST(Garment, SeamSidesOfDifferentLengthsAreReported) {
   EXPECT_EQ(r.exit_code, 0) << r.output;
   EXPECT_NE(r.output.find("seam 'left_side_seam': sides of"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("differ by 40.0 mm"), std::string::npos) << r.output;
-  // matched sides say nothing; check lists the panels and the seams' pairs
+  // matched sides say nothing; check lists the panels and the seams' pairs: at 2 cm the
+  // 50 cm hem gives round(0.50 / 0.02) + 1 = 26 columns and the 56.7 cm sides
+  // round(0.567 / 0.02) + 1 = 29 rows, every lattice node a particle (a Coons grid)
   const test::CommandResult ok = test::run_drape("check " + skirt_copy(dir.path(), {}).string(), dir.path());
   EXPECT_EQ(ok.output.find("differ by"), std::string::npos) << ok.output;
   EXPECT_NE(ok.output.find("panel front: 754 particles on a 26 x 29 lattice"), std::string::npos) << ok.output;

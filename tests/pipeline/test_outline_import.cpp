@@ -58,7 +58,8 @@ TEST(OutlineImport, ADxfPolylineWithABulgeIsFlattenedInMetres) {
   write(dir.path() / "text.dxf", "hello\nworld\n");
   EXPECT_NE(error_of(dir.path() / "text.dxf").find("not a DXF file"), std::string::npos);
   EXPECT_NE(error_of(dir.path() / "missing.dxf").find("missing.dxf: no such file"), std::string::npos);
-  EXPECT_NE(error_of(dir.path() / "front.txt").find("no such file"), std::string::npos);
+  write(dir.path() / "front.txt", kLwpolyline);
+  EXPECT_NE(error_of(dir.path() / "front.txt").find("front.txt: outline files are .dxf or .svg"), std::string::npos);
 }
 
 TEST(OutlineImport, AnSvgPathReadsAsDrawnWithYUp) {

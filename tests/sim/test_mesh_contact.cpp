@@ -393,6 +393,23 @@ TEST(MovingBody, PosesInterpolateBetweenKeyframesAndHoldOutside) {
                std::invalid_argument);
 }
 
+// a sheet resting on a top at 1 cm that rises 5 cm between 0.2 and 0.7 s (0.1 m/s),
+// with a 3 mm offset: checked every 0.1 s for 0.9 s, never inside or below the moving
+// top, riding up at the top's speed, ending at 6 cm plus the offset
+void expect_lifted_by_a_rising_top(Simulator& sim, const Collider& body) {
+  for (int k = 0; k < 9; ++k) {
+    sim.advance(1000);  // 0.1 s
+    const Real t = sim.state().t_s;
+    const Real top = 0.01 + 0.05 * std::clamp((t - 0.2) / 0.5, 0.0, 1.0);
+    EXPECT_EQ(body.count_inside(sim.state().x_m), 0) << "t = " << t;
+    EXPECT_GT(sim.state().x_m.row(1).minCoeff(), top + 0.003 - 2e-4) << "t = " << t;
+    if (t > 0.35 && t < 0.65) {
+      EXPECT_NEAR(sim.state().v_m_per_s.row(1).mean(), 0.1, 0.02) << "t = " << t;
+    }
+  }
+  EXPECT_NEAR(sim.state().x_m.row(1).mean(), 0.06 + 0.003, 1e-3);
+}
+
 TEST(MovingBody, ASlabRisingUnderASheetLiftsItWithoutLettingItIn) {
   // a 1 cm slab rises 5 cm between 0.2 and 0.7 s (0.1 m/s) under a sheet resting on it
   auto body = std::make_unique<MovingMeshCollider>(
@@ -400,17 +417,7 @@ TEST(MovingBody, ASlabRisingUnderASheetLiftsItWithoutLettingItIn) {
       std::vector<BodyKeyframe>{{0.2, Vec3::Zero(), Vec3::Zero()}, {0.7, Vec3(0, 0.05, 0), Vec3::Zero()}});
   const MovingMeshCollider* slab = body.get();
   Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.014, 0, 1e-4);
-  for (int k = 0; k < 9; ++k) {
-    sim.advance(1000);  // 0.1 s
-    const Real t = sim.state().t_s;
-    const Real top = 0.01 + 0.05 * std::clamp((t - 0.2) / 0.5, 0.0, 1.0);
-    EXPECT_EQ(slab->count_inside(sim.state().x_m), 0) << "t = " << t;
-    EXPECT_GT(sim.state().x_m.row(1).minCoeff(), top + 0.003 - 2e-4) << "t = " << t;  // never below the moving top
-    if (t > 0.35 && t < 0.65) {  // riding up with the slab
-      EXPECT_NEAR(sim.state().v_m_per_s.row(1).mean(), 0.1, 0.02) << "t = " << t;
-    }
-  }
-  EXPECT_NEAR(sim.state().x_m.row(1).mean(), 0.06 + 0.003, 1e-3);
+  expect_lifted_by_a_rising_top(sim, *slab);
 }
 
 // a sphere mesh inflating from 10 to 60 cm radius in 50 ms (10 m/s: each 0.1 ms step
@@ -454,17 +461,7 @@ TEST(DeformingBody, ABoxGrowingTallerUnderASheetRaisesItAtTheSurfaceSpeed) {
       0.003, 0.5);
   const DeformingMeshCollider* box = body.get();
   Simulator sim = sheet_onto(std::move(body), 10, 0.4, 0.014, 0, 1e-4);
-  for (int k = 0; k < 9; ++k) {
-    sim.advance(1000);  // 0.1 s
-    const Real t = sim.state().t_s;
-    const Real top = 0.01 + 0.05 * std::clamp((t - 0.2) / 0.5, 0.0, 1.0);
-    EXPECT_EQ(box->count_inside(sim.state().x_m), 0) << "t = " << t;
-    EXPECT_GT(sim.state().x_m.row(1).minCoeff(), top + 0.003 - 2e-4) << "t = " << t;
-    if (t > 0.35 && t < 0.65) {
-      EXPECT_NEAR(sim.state().v_m_per_s.row(1).mean(), 0.1, 0.02) << "t = " << t;
-    }
-  }
-  EXPECT_NEAR(sim.state().x_m.row(1).mean(), 0.06 + 0.003, 1e-3);
+  expect_lifted_by_a_rising_top(sim, *box);
   // frames of another topology are refused
   EXPECT_THROW(DeformingMeshCollider(low.faces, {{0.0, low.vertices_m}, {1.0, Matrix3X::Zero(3, 5)}}, {1, 1, 1}, 0.003, 0),
                std::invalid_argument);

@@ -40,6 +40,19 @@ Real distance_to_outline(const Outline& o, const Vec2& x) {
   return best;
 }
 
+// the area the grid's present cells cover (each as its two mesh triangles), m^2
+Real grid_area(const PanelGrid& g) {
+  Real area = 0;
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i) {
+      if (!g.cell_present(i, j)) continue;
+      const Vec2 a = g.uv_m.col(g.lattice(i, j)), b = g.uv_m.col(g.lattice(i + 1, j)), c = g.uv_m.col(g.lattice(i + 1, j + 1)),
+                 d = g.uv_m.col(g.lattice(i, j + 1));
+      area += ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x() + (c - a).x() * (d - a).y() - (c - a).y() * (d - a).x()) / 2;
+    }
+  return area;
+}
+
 std::string message_of(const std::function<void()>& f) {
   try {
     f();
@@ -170,14 +183,7 @@ TEST(CoonsGrid, ATrapezoidHasNoFoldedCellAndAFoldingOutlineIsRejected) {
   const PanelGrid g = coons_grid(t, automatic_corners(t, 0), {0.02, 0, 0});
   EXPECT_GT(smallest_cell_triangle_area(g), 0);
   // area is kept: the cells tile the trapezoid
-  Real area = 0;
-  for (Index j = 0; j + 1 < g.count_v; ++j)
-    for (Index i = 0; i + 1 < g.count_u; ++i) {
-      const Vec2 a = g.uv_m.col(g.lattice(i, j)), b = g.uv_m.col(g.lattice(i + 1, j)), c = g.uv_m.col(g.lattice(i + 1, j + 1)),
-                 d = g.uv_m.col(g.lattice(i, j + 1));
-      area += ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x() + (c - a).x() * (d - a).y() - (c - a).y() * (d - a).x()) / 2;
-    }
-  EXPECT_NEAR(area, t.signed_area_m2(), 1e-12);
+  EXPECT_NEAR(grid_area(g), t.signed_area_m2(), 1e-12);
   // a U: the top chain dips down the notch, and interpolation folds the cells beside it
   Outline u = polygon("u_shape", {{0, 0}, {3, 0}, {3, 1}, {2, 1}, {2, 0.1}, {1, 0.1}, {1, 1}, {0, 1}});
   validate_outline(u);
@@ -203,18 +209,12 @@ TEST(UniformGrid, ACircleKeepsItsOutlineSmooth) {
     EXPECT_TRUE(o.contains(x) || d < 1e-12);
     on_outline += d < 1e-12 ? 1 : 0;
   }
+  // the rim is 2 pi 0.2 = 1.26 m long, 63 spacings of 2 cm: most of its crossings
+  // with the lattice leave a node on it
   EXPECT_GT(on_outline, 40);
   EXPECT_GT(smallest_cell_triangle_area(g), 0.05 * h * h - 1e-15);
   // the mesh covers the disc within a small fraction (clipped corners lose a little)
-  Real area = 0;
-  for (Index j = 0; j + 1 < g.count_v; ++j)
-    for (Index i = 0; i + 1 < g.count_u; ++i) {
-      if (!g.cell_present(i, j)) continue;
-      const Vec2 a = g.uv_m.col(g.lattice(i, j)), b = g.uv_m.col(g.lattice(i + 1, j)), c = g.uv_m.col(g.lattice(i + 1, j + 1)),
-                 d = g.uv_m.col(g.lattice(i, j + 1));
-      area += ((b - a).x() * (c - a).y() - (b - a).y() * (c - a).x() + (c - a).x() * (d - a).y() - (c - a).y() * (d - a).x()) / 2;
-    }
-  EXPECT_NEAR(area / o.signed_area_m2(), 1.0, 0.02);
+  EXPECT_NEAR(grid_area(g) / o.signed_area_m2(), 1.0, 0.02);
   EXPECT_GE(g.edge("disc", "rim").nodes.size(), size_t(on_outline - 2));
 }
 
@@ -316,15 +316,18 @@ TwoPanels two_panels(Index nodes_left, Index nodes_right, Real gap) {
   return out;
 }
 
+// where pair k's other side is at rest
+Vec3 pair_target(const TwoPanels& t, Index k) {
+  const Real w = t.pairs.w[size_t(k)];
+  return (1 - w) * t.model.rest_position_m.col(t.pairs.b0[size_t(k)]) + w * t.model.rest_position_m.col(t.pairs.b1[size_t(k)]);
+}
+
 TEST(Seams, PairsHaveEqualCountsAndMeetAtTheSameFraction) {
   const TwoPanels same = two_panels(16, 16, 0.1);
   ASSERT_EQ(same.pairs.size(), 16);
   for (Index k = 0; k < same.pairs.size(); ++k) {
     // the left panel's right edge runs up; the right panel's left edge, reversed, too
-    const Vec3 xa = same.model.rest_position_m.col(same.pairs.a[size_t(k)]);
-    const Real w = same.pairs.w[size_t(k)];
-    const Vec3 xb = (1 - w) * same.model.rest_position_m.col(same.pairs.b0[size_t(k)]) +
-                    w * same.model.rest_position_m.col(same.pairs.b1[size_t(k)]);
+    const Vec3 xa = same.model.rest_position_m.col(same.pairs.a[size_t(k)]), xb = pair_target(same, k);
     EXPECT_NEAR(xa.y(), xb.y(), 1e-12);
     EXPECT_NEAR(xb.x() - xa.x(), 0.1, 1e-12);
   }
@@ -334,13 +337,8 @@ TEST(Seams, PairsHaveEqualCountsAndMeetAtTheSameFraction) {
   // unequal counts: the sparser side drives, its nodes meet points between the other's
   const TwoPanels odd = two_panels(11, 16, 0.1);
   EXPECT_EQ(odd.pairs.size(), 11);
-  for (Index k = 0; k < odd.pairs.size(); ++k) {
-    const Vec3 xa = odd.model.rest_position_m.col(odd.pairs.a[size_t(k)]);
-    const Real w = odd.pairs.w[size_t(k)];
-    const Vec3 xb = (1 - w) * odd.model.rest_position_m.col(odd.pairs.b0[size_t(k)]) +
-                    w * odd.model.rest_position_m.col(odd.pairs.b1[size_t(k)]);
-    EXPECT_NEAR(xa.y(), xb.y(), 1e-12);
-  }
+  for (Index k = 0; k < odd.pairs.size(); ++k)
+    EXPECT_NEAR(odd.model.rest_position_m(1, odd.pairs.a[size_t(k)]), pair_target(odd, k).y(), 1e-12);
   // bad sides name the seam, the panel and the edge
   EXPECT_NE(message_of([&] { seam_side("s", odd.model.panels[0], odd.grids[0], {"left", "armhole"}); })
                 .find("seam 's': panel 'left', edge 'armhole'"),
