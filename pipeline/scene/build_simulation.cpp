@@ -69,6 +69,7 @@ IntegratorOptions integrator_options(const SceneDesc& scene) {
   o.cg_tolerance = scene.cg_tolerance;
   o.cg_max_iterations = scene.cg_max_iterations;
   o.cg_ssor = scene.cg_ssor;
+  o.cg_chunks = scene.cg_chunks;
   return o;
 }
 

@@ -604,6 +604,7 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   if (pre != "ssor" && pre != "block_jacobi")
     r.fail("cg_preconditioner", r.find("cg_preconditioner"), "expected \"ssor\" or \"block_jacobi\", got \"" + pre + "\"");
   s.cg_ssor = pre == "ssor";
+  s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
   const Real frames = s.duration_s * s.frame_rate_hz;
   if (frames < 0.5 || std::abs(frames - std::round(frames)) > 1e-6 * std::max(Real(1), frames))
     r.fail("duration_s", r.find("duration_s"),

@@ -57,6 +57,9 @@ struct IntegratorOptions {
   int cg_max_iterations = 200;  ///< implicit methods: conjugate-gradient iteration cap
   bool cg_ssor = true;          ///< implicit methods: SSOR preconditioner (else block Jacobi)
   Real cg_ssor_omega = 1.6;     ///< SSOR relaxation factor, 0 < omega < 2
+  /// implicit methods: row chunks of the solve, each on its own thread, SSOR sweeping each
+  /// chunk alone (PcgSolver); the same results on any thread count
+  int cg_chunks = 2;
 };
 
 /// Makes an integrator by name; throws std::invalid_argument listing the known names.

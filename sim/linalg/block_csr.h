@@ -33,9 +33,14 @@ class BlockCsr {
     return Eigen::Map<const Mat3>(val_.data() + 9 * slot);
   }
   void set_zero();
+  /// The 9 values of block `slot`, column-major, for hand-written kernels.
+  const Real* block_data(Index slot) const { return val_.data() + 9 * static_cast<std::size_t>(slot); }
 
-  /// y = A x; x and y are 3 x n and must not alias.
+  /// y = A x; x and y are 3 x n and must not alias. Rows run across OpenMP threads for
+  /// large n (each row's sum in the same order: the bits do not depend on the threads).
   void multiply(const Matrix3X& x, Matrix3X& y) const;
+  /// The block rows [first, last) of y = A x only.
+  void multiply_rows(const Matrix3X& x, Matrix3X& y, Index first, Index last) const;
 
   /// The same matrix as a dense 3n x 3n one, for tests.
   Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> to_dense() const;

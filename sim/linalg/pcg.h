@@ -1,6 +1,9 @@
 // Preconditioned conjugate gradients on a symmetric positive definite BlockCsr, with a
-// block-Jacobi preconditioner (the inverse of each 3 x 3 diagonal block).
+// block-Jacobi or a block-SSOR preconditioner, run across OpenMP threads with results
+// that do not depend on the thread count.
 #pragma once
+
+#include <vector>
 
 #include "sim/linalg/block_csr.h"
 
@@ -16,7 +19,16 @@ struct CgResult {
 /// Preconditioners: block Jacobi, P = D (the 3 x 3 diagonal blocks); block SSOR,
 /// P = (D/w + L) (D/w)^-1 (D/w + U) with L, U the strict lower and upper block triangles,
 /// applied by one forward and one backward sweep (the cost of one more product with A
-/// per iteration, sequential). A symmetric positive definite P for 0 < w < 2.
+/// per iteration). A symmetric positive definite P for 0 < w < 2.
+///
+/// Chunks: the rows are cut into a fixed number of equal ranges (asked for by the caller,
+/// at most one per kMinChunkRows rows: never chosen by the thread count), and SSOR sweeps
+/// each chunk on its own, leaving out the blocks that couple one chunk to another (block
+/// Jacobi over chunks of SSOR: still symmetric positive definite, but weaker than one
+/// sweep over everything where a cut crosses the cloth's load paths: a 100 x 100 sheet in
+/// 10 chunks took 105 iterations a step, in 2 chunks 64, against 46 in one; the skirt's two panels in two
+/// chunks, 55 against 54). Threads take whole chunks; every sum is taken chunk by chunk
+/// and the chunks' sums added in order, so 1 thread or 16 give the same bits.
 enum class Preconditioner { block_jacobi, ssor };
 
 /// Solves A x = b for symmetric positive definite A (3n x 3n in 3 x 3 blocks), starting
@@ -24,19 +36,33 @@ enum class Preconditioner { block_jacobi, ssor };
 /// buffers are sized by resize(n); solve() allocates nothing.
 class PcgSolver {
  public:
-  void resize(Index n);
+  static constexpr Index kMinChunkRows = 512;
+
+  /// Buffers for n block rows, cut into `chunks` chunks (fewer where n is small).
+  void resize(Index n, Index chunks = 1);
   void set_preconditioner(Preconditioner p, Real omega = 1.0) {
     kind_ = p;
     omega_ = omega;
   }
   CgResult solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Real tolerance,
                  int max_iterations);
+  Index chunks() const { return static_cast<Index>(chunk_start_.size()) - 1; }
 
  private:
-  Matrix3X r_, z_, p_, q_;      // 3 x n residual, preconditioned residual, direction, A p
-  void precondition(const BlockCsr& a);  // z_ = P^-1 r_
+  // z_ = P^-1 r_ over the rows [first, last) of one chunk
+  void precondition(const BlockCsr& a, Index first, Index last);
+  // inv_diag_, lower_begin_ and upper_end_ for the rows [first, last) of one chunk
+  void factor(const BlockCsr& a, Index first, Index last);
+  // the sum over chunks, in chunk order, of column k of partial_
+  Real total(int k) const;
 
-  std::vector<Mat3> inv_diag_;  // #n inverses of the diagonal blocks
+  Matrix3X r_, z_, p_, q_;        // 3 x n residual, preconditioned residual, direction, A p
+  std::vector<Mat3> inv_diag_;    // #n inverses of the diagonal blocks (times w for SSOR)
+  // #n: per row, the first slot of its strict lower part inside its chunk, and one past
+  // the last slot of its strict upper part inside its chunk
+  std::vector<Index> lower_begin_, upper_end_;
+  std::vector<Index> chunk_start_;  // #chunks + 1 row ranges
+  std::vector<Real> partial_;     // #chunks x 4 partial sums of the running loop
   Preconditioner kind_ = Preconditioner::block_jacobi;
   Real omega_ = 1.0;
 };

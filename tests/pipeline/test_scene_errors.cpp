@@ -201,6 +201,14 @@ TEST(SceneErrors, SimulationErrors) {
   expect_mentions(e, {"whole number"});
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 0.1"));
   EXPECT_EQ(e.key, "simulation.step_s");
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_chunks = 0"));
+  EXPECT_EQ(e.key, "simulation.cg_chunks");
+  expect_mentions(e, {"1", "4096"});
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_chunks = 1.5"));
+  EXPECT_EQ(e.key, "simulation.cg_chunks");
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_chunks = 8"), kPath)
+                .cg_chunks,
+            8);
   e = parse_error(replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]", "gravity_m_s2 = [0.0, -9.81]"));
   EXPECT_EQ(e.key, "forces.gravity_m_s2");
   expect_mentions(e, {"array of 3 numbers (m/s^2)", "got an array of 2"});

@@ -5,6 +5,9 @@
 #include "sim/forces/seam_force.h"
 
 #include <Eigen/Dense>
+#include <Eigen/SparseCholesky>
+#include <omp.h>
+#include <cstring>
 #include <random>
 
 #include "sim/build/cloth_builder.h"
@@ -285,6 +288,41 @@ TEST(Pcg, ConvergesOnA100By100ClothWithinTheCap) {
   EXPECT_GT(f.solver_iterations, 0);
   std::printf("100 x 100 sheet, h = 1/240 s: %.1f CG iterations per step (most %d)\n",
               double(f.solver_iterations) / 24, f.solver_iterations_max);
+}
+
+// A 60 x 60 sheet (3,600 rows) in 4 chunks, SSOR sweeping each on its own: the solve
+// agrees with a sparse Cholesky factorisation, and one thread and two give the same bits
+TEST(Pcg, ChunkedSsorAgreesWithADirectSolveAndDoesNotDependOnTheThreads) {
+  const ClothModel m = sheet(60, 60, 0.6);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 21);
+  const Index n = m.num_particles;
+  std::vector<Eigen::Triplet<Real>> entries;
+  for (Index i = 0; i < n; ++i)
+    for (Index s = sys.a.row_start(i); s < sys.a.row_start(i + 1); ++s)
+      for (int r = 0; r < 3; ++r)
+        for (int c = 0; c < 3; ++c) entries.emplace_back(3 * i + r, 3 * sys.a.col(s) + c, sys.a.block(s)(r, c));
+  Eigen::SparseMatrix<Real> sparse(3 * n, 3 * n);
+  sparse.setFromTriplets(entries.begin(), entries.end());
+  const Matrix3X b = Matrix3X::Random(3, n);
+  const VectorX expect = Eigen::SimplicialLDLT<Eigen::SparseMatrix<Real>>(sparse).solve(
+      Eigen::Map<const VectorX>(b.data(), b.size()));
+  Matrix3X x[2];
+  CgResult r[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    PcgSolver cg;
+    cg.resize(n, 4);
+    EXPECT_EQ(cg.chunks(), 4);
+    cg.set_preconditioner(Preconditioner::ssor, 1.6);
+    x[t] = Matrix3X::Zero(3, n);
+    r[t] = cg.solve(sys.a, b, x[t], 1e-10, 2000);
+    EXPECT_TRUE(r[t].converged) << r[t].iterations << " iterations, residual " << r[t].relative_residual;
+  }
+  omp_set_num_threads(1);
+  EXPECT_LT((Eigen::Map<const VectorX>(x[0].data(), x[0].size()) - expect).norm(), 1e-8 * expect.norm());
+  EXPECT_EQ(r[0].iterations, r[1].iterations);
+  EXPECT_EQ(std::memcmp(x[0].data(), x[1].data(), sizeof(Real) * 3 * n), 0);
+  std::printf("60 x 60 sheet, 4 SSOR chunks: %d iterations to 1e-10\n", r[0].iterations);
 }
 
 TEST(Pcg, ZeroRightHandSideAndTheIterationCap) {
