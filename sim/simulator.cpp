@@ -38,12 +38,12 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
 }
 
 Index Simulator::resolve_contacts() {
-  std::fill(ws_.in_contact.begin(), ws_.in_contact.end(), std::uint8_t(0));
+  ws_.contacts.clear();
   for (const auto& c : colliders_) {
     c->set_step(state_.t_s - h_, state_.t_s);
-    c->resolve(model_, ws_.x_prev_m, state_.x_m, state_.v_m_per_s, ws_.in_contact);
+    c->resolve(model_, ws_.x_prev_m, state_.x_m, state_.v_m_per_s, ws_.contacts);
   }
-  return static_cast<Index>(std::count(ws_.in_contact.begin(), ws_.in_contact.end(), 1));
+  return ws_.contacts.count();
 }
 
 // what follows every accepted step: strain limit, contact (only when the scene has

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sim/core/cloth_model.h"
+#include "sim/core/contacts.h"
 
 namespace drape {
 
@@ -26,14 +27,14 @@ inline void respond_to_contact(const Vec3& n, Real push_m, Real mu, Eigen::Ref<V
 /// Contract: resolve() finds the free particles closer to the surface than the
 /// collider's offset (or inside it, or whose path from x_prev to x crossed it), moves
 /// each to the offset along the surface normal with respond_to_contact(), sets
-/// in_contact[p] = 1 for each, and returns how many it touched. Pinned particles are
+/// marks each in `contacts` (with the surface's normal, velocity and friction), and returns how many it touched. Pinned particles are
 /// left alone. x_prev (3 x N) holds the positions before the step.
 class Collider {
  public:
   virtual ~Collider() = default;
   virtual std::string name() const = 0;
   virtual Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                        std::vector<std::uint8_t>& in_contact) const = 0;
+                        Contacts& contacts) const = 0;
   /// The step resolve() is about to see: from t_start_s (x_prev) to t_end_s (x). Only
   /// moving bodies use it.
   virtual void set_step(Real /*t_start_s*/, Real /*t_end_s*/) {}
@@ -52,7 +53,7 @@ class SphereCollider final : public Collider {
       : c_(center_m), r_(radius_m), offset_(offset_m), mu_(friction) {}
   std::string name() const override { return "sphere"; }
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                std::vector<std::uint8_t>& in_contact) const override;
+                Contacts& contacts) const override;
 
  private:
   Vec3 c_;
@@ -67,7 +68,7 @@ class PlaneCollider final : public Collider {
       : p_(point_m), n_(normal.normalized()), offset_(offset_m), mu_(friction) {}
   std::string name() const override { return "plane"; }
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                std::vector<std::uint8_t>& in_contact) const override;
+                Contacts& contacts) const override;
 
  private:
   Vec3 p_, n_;

@@ -18,9 +18,10 @@ MeshCollider::MeshCollider(TriangleMesh mesh, std::array<Index, 3> cells, Real t
 }
 
 Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                            std::vector<std::uint8_t>& in_contact) const {
+                            Contacts& contacts) const {
   const TriangleMesh& m = *mesh_;
   const Eigen::AlignedBox<Real, 3>& box = grid_->bounds();
+  const Real reach = (1 + Contacts::kNearFraction) * thickness_;  // the near band's outer edge
   Index count = 0;
   // each particle reads only its own positions and writes only its own: any thread count
   // gives the same result; dynamic chunks because particles near the body cost the most
@@ -37,8 +38,9 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
       const Vec3 n = normals_.col(hit.face);
       if ((b - a).dot(n) < 0) {
         x.col(p) = a + hit.at.t * (b - a) + thickness_ * n;
-        respond(n, hit.face, [&] { return Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v); }, x.col(p), v.col(p));
-        in_contact[static_cast<std::size_t>(p)] = 1;
+        const Vec3 vs =
+            respond(n, hit.face, [&] { return Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v); }, x.col(p), v.col(p));
+        contacts.mark(p, n, vs, mu_);
         ++count;
         continue;
       }
@@ -61,20 +63,23 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     if (brute_)
       for (Index f = 0; f < m.num_faces(); ++f) nearest(f);
     else
-      grid_->for_each_near(xp.array() - thickness_, xp.array() + thickness_, nearest, scratch);
-    if (best_face < 0 || best >= thickness_ * thickness_) continue;
+      grid_->for_each_near(xp.array() - reach, xp.array() + reach, nearest, scratch);
+    if (best_face < 0 || best >= reach * reach) continue;
     const Real dist = std::sqrt(best);
     const Vec3 nf = normals_.col(best_face);
     // outside: away from the closest point; under the face (or on it): along its normal
     const Vec3 n = (dist > 1e-12 && (xp - best_point).dot(nf) > 0) ? Vec3((xp - best_point) / dist) : nf;
+    const auto weights = [&] {
+      return barycentric(best_point, m.vertices_m.col(m.faces(0, best_face)), m.vertices_m.col(m.faces(1, best_face)),
+                         m.vertices_m.col(m.faces(2, best_face)));
+    };
+    if (best >= thickness_ * thickness_) {  // just outside the offset: near, left alone
+      contacts.mark_near(p, n, surface_velocity(best_face, weights), mu_);
+      continue;
+    }
     x.col(p) = best_point + thickness_ * n;
-    respond(n, best_face,
-            [&] {
-              return barycentric(best_point, m.vertices_m.col(m.faces(0, best_face)), m.vertices_m.col(m.faces(1, best_face)),
-                                 m.vertices_m.col(m.faces(2, best_face)));
-            },
-            x.col(p), v.col(p));
-    in_contact[static_cast<std::size_t>(p)] = 1;
+    const Vec3 vs = respond(n, best_face, weights, x.col(p), v.col(p));
+    contacts.mark(p, n, vs, mu_);
     ++count;
   }
   return count;

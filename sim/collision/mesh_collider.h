@@ -26,7 +26,7 @@ class MeshCollider final : public Collider {
   /// Particles are independent: the loop runs on OpenMP's threads (OMP_NUM_THREADS), each
   /// with its own query marks, and gives the same result for any thread count.
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                std::vector<std::uint8_t>& in_contact) const override;
+                Contacts& contacts) const override;
 
   /// Searches every face for every particle instead of the grid (the reference the tests
   /// and the seed's Table 2 benchmark compare against).
@@ -60,19 +60,26 @@ class MeshCollider final : public Collider {
   const Matrix3X* vertex_velocity_ = nullptr;
   mutable std::vector<MeshGrid::Scratch> scratch_;  // one per thread of the contact loop
   // respond_to_contact() at face f, relative to the surface's velocity there when it
-  // moves (weights() gives the contact point's barycentric weights on f, asked only then)
+  // moves (weights() gives the contact point's barycentric weights on f, asked only then);
+  // returns that velocity
   template <typename Weights>
-  void respond(const Vec3& n, Index f, Weights&& weights, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v) const {
+  Vec3 respond(const Vec3& n, Index f, Weights&& weights, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v) const {
     if (vertex_velocity_ == nullptr) {
       respond_to_contact(n, 0, mu_, x, v);
-      return;
+      return Vec3::Zero();
     }
-    const Vec3 w = weights();
-    const Matrix3X& u = *vertex_velocity_;
-    const Vec3 vs = w[0] * u.col(mesh_->faces(0, f)) + w[1] * u.col(mesh_->faces(1, f)) + w[2] * u.col(mesh_->faces(2, f));
+    const Vec3 vs = surface_velocity(f, weights);
     Vec3 rel = v - vs;
     respond_to_contact(n, 0, mu_, x, rel);
     v = rel + vs;
+    return vs;
+  }
+  template <typename Weights>
+  Vec3 surface_velocity(Index f, Weights&& weights) const {
+    if (vertex_velocity_ == nullptr) return Vec3::Zero();
+    const Vec3 w = weights();
+    const Matrix3X& u = *vertex_velocity_;
+    return w[0] * u.col(mesh_->faces(0, f)) + w[1] * u.col(mesh_->faces(1, f)) + w[2] * u.col(mesh_->faces(2, f));
   }
 };
 

@@ -63,13 +63,13 @@ Eigen::Transform<Real, 3, Eigen::Isometry> body_pose(const std::vector<BodyKeyfr
 }
 
 Index MovingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                                  std::vector<std::uint8_t>& in_contact) const {
+                                  Contacts& contacts) const {
   const Index n = model.num_particles;
-  if (touched_.size() != static_cast<std::size_t>(n)) {  // sized on the first call
+  if (touched_.in_contact.size() != static_cast<std::size_t>(n)) {  // sized on the first call
     xb_prev_.setZero(3, n);
     xb_.setZero(3, n);
     vb_.setZero(3, n);
-    touched_.assign(static_cast<std::size_t>(n), 0);
+    touched_.resize(n);
   }
   const auto p0 = pose(t0_), p1 = pose(t1_);
   const auto i0 = p0.inverse(), i1 = p1.inverse();
@@ -81,13 +81,14 @@ Index MovingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_pre
     xb_.col(p) = i1 * Vec3(x.col(p));
     vb_.col(p) = p1.linear().transpose() * (Vec3(v.col(p)) - body_velocity(xb_.col(p)));
   }
-  std::fill(touched_.begin(), touched_.end(), std::uint8_t(0));
+  touched_.clear();
   const Index count = body_.resolve(model, xb_prev_, xb_, vb_, touched_);
   for (Index p = 0; p < n; ++p) {
-    if (!touched_[static_cast<std::size_t>(p)]) continue;
+    if (!touched_.in_contact[static_cast<std::size_t>(p)]) continue;
     x.col(p) = p1 * Vec3(xb_.col(p));
     v.col(p) = p1.linear() * Vec3(vb_.col(p)) + body_velocity(xb_.col(p));
-    in_contact[static_cast<std::size_t>(p)] = 1;
+    contacts.mark(p, p1.linear() * Vec3(touched_.normal.col(p)), body_velocity(xb_.col(p)),
+                  touched_.friction[static_cast<std::size_t>(p)]);
   }
   return count;
 }
@@ -161,7 +162,7 @@ void DeformingMeshCollider::set_step(Real t0, Real t1) {
 }
 
 Index DeformingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                                     std::vector<std::uint8_t>& in_contact) const {
+                                     Contacts& contacts) const {
   const Index n = model.num_particles;
   if (carried_.cols() != n) carried_.resize(3, n);  // sized on the first call
   const MeshGrid& grid = body_->grid();
@@ -190,7 +191,7 @@ Index DeformingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_
                        w[2] * v1_.col(faces(2, best_face));
     carried_.col(p) = a + (moved - best_point);
   }
-  return body_->resolve(model, carried_, x, v, in_contact);
+  return body_->resolve(model, carried_, x, v, contacts);
 }
 
 }  // namespace drape

@@ -40,7 +40,7 @@ class MovingMeshCollider final : public Collider {
     t1_ = t_end_s;
   }
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                std::vector<std::uint8_t>& in_contact) const override;
+                Contacts& contacts) const override;
   Index count_inside(const Matrix3X& x) const override;
 
   /// The body-to-world pose at time t (s).
@@ -51,7 +51,7 @@ class MovingMeshCollider final : public Collider {
   std::vector<BodyKeyframe> keys_;
   Real t0_ = 0, t1_ = 0;
   mutable Matrix3X xb_prev_, xb_, vb_;       // 3 x N, the body's frame
-  mutable std::vector<std::uint8_t> touched_;  // #N
+  mutable Contacts touched_;  // #N, in the body's frame
 };
 
 /// One frame of a deforming body: its vertices (3 x V, m) at time t_s.
@@ -83,7 +83,7 @@ class DeformingMeshCollider final : public Collider {
   std::string name() const override { return "mesh_sequence"; }
   void set_step(Real t_start_s, Real t_end_s) override;
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                std::vector<std::uint8_t>& in_contact) const override;
+                Contacts& contacts) const override;
   /// Counted against the surface at the last step's end.
   Index count_inside(const Matrix3X& x) const override { return body_->count_inside(x); }
   /// Grid rebuilds so far (once per frame interval the run passes through).

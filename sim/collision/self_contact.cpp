@@ -47,7 +47,7 @@ void SelfContact::for_each_particle_near(const Matrix3X& x, const Vec3& lo, cons
 }
 
 Index SelfContact::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                           std::vector<std::uint8_t>& in_contact) const {
+                           Contacts& contacts) const {
   Index corrections = 0;
   const auto& tris = model.triangles;
   const VectorX& im = model.inv_mass_per_kg;
@@ -95,7 +95,7 @@ Index SelfContact::resolve(const ClothModel& model, const Matrix3X& x_prev, Matr
           v.col(ib) -= im[ib] * wb * mu * dn;
           v.col(ic) -= im[ic] * wc * mu * dn;
         }
-        in_contact[static_cast<std::size_t>(p)] = 1;
+        contacts.mark(p);
         ++corrections;
       });
     }

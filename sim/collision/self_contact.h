@@ -25,7 +25,7 @@ class SelfContact final : public Collider {
   SelfContact(const ClothModel& model, Real thickness_m, int iterations);
   std::string name() const override { return "self_contact"; }
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
-                std::vector<std::uint8_t>& in_contact) const override;
+                Contacts& contacts) const override;
 
   /// Pairs of a particle and a triangle (not its neighbours) closer than the
   /// thickness in x: 0 after a resolve that converged.

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sim/core/cloth_model.h"
+#include "sim/core/contacts.h"
 
 namespace drape {
 
@@ -20,7 +21,7 @@ struct Workspace {
   Matrix3X sum_dx_m;       ///< 3 x N weighted sum of the stages' position slopes
   Matrix3X sum_dv_m_s;     ///< 3 x N weighted sum of the stages' velocity slopes
   std::array<Matrix3X, 10> rk;  ///< 3 x N stage slopes of embedded Runge-Kutta methods
-  std::vector<std::uint8_t> in_contact;  ///< #N 1 where a particle touched a collider this step
+  Contacts contacts;       ///< what the colliders found in the last step
   bool accel_prev_valid = false;
 
   void resize(Index n) {
@@ -34,7 +35,7 @@ struct Workspace {
     sum_dx_m.setZero(3, n);
     sum_dv_m_s.setZero(3, n);
     for (Matrix3X& k : rk) k.setZero(3, n);
-    in_contact.assign(static_cast<size_t>(n), 0);
+    contacts.resize(n);
     accel_prev_valid = false;
   }
 };

@@ -22,6 +22,14 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   unknown_.setZero(3, n);
   zero_v_.setZero(3, n);
   v_last_.setZero(3, n);
+  hold_normal_.setZero(3, n);
+  hold_value_.assign(static_cast<std::size_t>(n), 0);
+  normal_force_N_.assign(static_cast<std::size_t>(n), 0);
+  friction_N_s_m_.assign(static_cast<std::size_t>(n), 0);
+  slide_dir_.setZero(3, n);
+  slide_speed_m_s_.assign(static_cast<std::size_t>(n), 0);
+  let_go_.assign(static_cast<std::size_t>(n), 0);
+  cg_.set_constraints(&hold_normal_, &hold_value_);
   // the blocks that couple a pinned particle to another
   pinned_blocks_.clear();
   const BlockCsr& a = system_.a;
@@ -50,6 +58,75 @@ void LinearlyImplicit::assemble(const ClothModel& model, const ForceSet& forces,
   for (Index s : pinned_blocks_) a.block(s).setZero();
   for (Index p = 0; p < model.num_particles; ++p)
     if (model.pinned[static_cast<std::size_t>(p)]) a.block(a.diag(p)).setIdentity();
+  // held particles' friction: the dashpot -c (v - v_surface)_t, like the forces' damping
+  for (Index p = 0; p < model.num_particles; ++p) {
+    const Real cf = friction_N_s_m_[static_cast<std::size_t>(p)];
+    if (cf == 0) continue;
+    a.block(a.diag(p)) += beta * cf * friction_directions(p);
+  }
+}
+
+void LinearlyImplicit::hold_contacts(const ClothModel& model, const Workspace& ws, const Matrix3X& base,
+                                     const Matrix3X& v, Real coef) {
+  const Contacts& c = ws.contacts;
+  for (Index p = 0; p < model.num_particles; ++p) {
+    const std::size_t u = static_cast<std::size_t>(p);
+    // touching a rigid surface, or near one (Contacts::mark_near)
+    const bool hold = !let_go_[u] && !model.pinned[u] && c.normal.col(p).squaredNorm() > 0;
+    let_go_[u] = 0;
+    friction_N_s_m_[u] = 0;
+    slide_dir_.col(p).setZero();
+    if (!hold) {
+      hold_normal_.col(p).setZero();
+      normal_force_N_[u] = 0;
+      continue;
+    }
+    const Vec3 n = c.normal.col(p).normalized();
+    hold_normal_.col(p) = n;
+    // n . (base + unknown) = n . v_surface
+    const Vec3 vs = c.surface_velocity_m_s.col(p);
+    hold_value_[u] = n.dot(vs - Vec3(base.col(p)));
+    const Vec3 rel = Vec3(v.col(p)) - vs, rel_t = rel - n.dot(rel) * n;
+    const Real slip = rel_t.norm(), force = c.friction[u] * normal_force_N_[u];
+    friction_N_s_m_[u] = force / std::max(slip, kStickSpeed);
+    if (slip > std::max(kStickSpeed, 10 * force * coef / model.mass_kg[p])) {
+      slide_dir_.col(p) = rel_t / slip;
+      slide_speed_m_s_[u] = slip;
+    }
+  }
+}
+
+Mat3 LinearlyImplicit::friction_directions(Index p) const {
+  const Vec3 n = hold_normal_.col(p), t = slide_dir_.col(p);
+  return Mat3::Identity() - n * n.transpose() - t * t.transpose();
+}
+
+void LinearlyImplicit::add_friction_rhs(const Workspace& ws, Real coef) {
+  for (Index p = 0; p < hold_normal_.cols(); ++p) {
+    const Real cf = friction_N_s_m_[static_cast<std::size_t>(p)];
+    if (cf == 0) continue;
+    // the dashpot's force at zero velocity, and a sliding particle's constant mu N
+    const Vec3 vs = ws.contacts.surface_velocity_m_s.col(p), t = slide_dir_.col(p);
+    rhs_.col(p) += coef * cf * (friction_directions(p) * vs - (slide_speed_m_s_[static_cast<std::size_t>(p)]) * t);
+  }
+}
+
+Vec3 LinearlyImplicit::row_product(Index p) const {
+  const BlockCsr& a = system_.a;
+  Vec3 s = Vec3::Zero();
+  for (Index k = a.row_start(p); k < a.row_start(p + 1); ++k) s.noalias() += a.block(k) * unknown_.col(a.col(k));
+  return s;
+}
+
+void LinearlyImplicit::release_contacts(const ClothModel& model, Real duration_s) {
+  for (Index p = 0; p < model.num_particles; ++p) {
+    const std::size_t u = static_cast<std::size_t>(p);
+    const Vec3 n = hold_normal_.col(p);
+    if (n.squaredNorm() == 0) continue;
+    const Real impulse = n.dot(row_product(p) - Vec3(rhs_.col(p)));
+    if (impulse < 0) let_go_[u] = 1;
+    normal_force_N_[u] = std::max(Real(0), impulse) / duration_s;
+  }
 }
 
 void LinearlyImplicit::solve(StepResult& result) {
@@ -65,11 +142,13 @@ StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, 
   Matrix3X& v = state.v_m_per_s;
   // f(x0, 0): the force without its velocity-proportional part
   forces.compute(model, x, zero_v_, ws.force_N);
+  hold_contacts(model, ws, zero_v_, v, h);
   assemble(model, forces, x, v, h * h, h);
   // right-hand side M v0 + h f(x0, 0); a pinned particle keeps its velocity
   for (Index p = 0; p < model.num_particles; ++p)
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)] ? Vec3(v.col(p))
                                                             : Vec3(model.mass_kg[p] * v.col(p) + h * ws.force_N.col(p));
+  add_friction_rhs(ws, h);
   // warm start: v0 extrapolated by the last step's change
   if (ws.accel_prev_valid) unknown_ = 2 * v - v_last_;
   else unknown_ = v;
@@ -77,6 +156,7 @@ StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, 
   ws.accel_prev_valid = true;
   StepResult result{true, h, 0};
   solve(result);
+  release_contacts(model, h);
   v = unknown_;
   x.noalias() += h * v;
   state.t_s += h;
@@ -90,15 +170,18 @@ StepResult ImplicitMidpoint::step(const ClothModel& model, const ForceSet& force
   Matrix3X& v = state.v_m_per_s;
   // A at the start of the step, f(x0, 0), and (M - A) v0 = (h/2) D v0 + (h^2/4) K v0
   forces.compute(model, x, zero_v_, ws.force_N);
+  hold_contacts(model, ws, v, v, h);
   assemble(model, forces, x, v, h * h / 4, h / 2);
   system_.a.multiply(v, ws.v_pred_m_s);
   for (Index p = 0; p < model.num_particles; ++p)
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)]
                       ? Vec3::Zero()
                       : Vec3(h * ws.force_N.col(p) + 2 * (model.mass_kg[p] * v.col(p) - ws.v_pred_m_s.col(p)));
+  add_friction_rhs(ws, h);
   // warm start: the previous step's dv, kept in unknown_
   StepResult result{true, h, 0};
   solve(result);
+  release_contacts(model, h);
   x.noalias() += h * v + (h / 2) * unknown_;
   v.noalias() += unknown_;
   state.t_s += h;
@@ -135,13 +218,16 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
   h_prev_ = h;
   ws.accel_prev_valid = true;
   forces.compute(model, ws.x_stage_m, zero_v_, ws.force_N);
+  hold_contacts(model, ws, zero_v_, v, b);
   assemble(model, forces, ws.x_stage_m, v, b * b, b);
   for (Index p = 0; p < model.num_particles; ++p)
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)]
                       ? Vec3(v.col(p))
                       : Vec3(model.mass_kg[p] * ws.v_stage_m_s.col(p) + b * ws.force_N.col(p));
+  add_friction_rhs(ws, b);
   StepResult result{true, h, 0};
   solve(result);
+  release_contacts(model, b);
   v = unknown_;
   x = ws.x_stage_m + b * v;
   state.t_s += h;

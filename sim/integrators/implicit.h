@@ -27,7 +27,29 @@ class LinearlyImplicit : public Integrator {
   void assemble(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
                 const Matrix3X& v, Real alpha, Real beta);
   /// Solves A unknown_ = rhs_ from the unknown_ it holds; fills the result's solver fields.
+  /// With contacts, the particles the colliders left on a rigid surface at the end of the
+  /// last step are held on it inside the solve (hold_contacts() before, release_contacts()
+  /// after), the new velocity being base + unknown_.
   void solve(StepResult& result);
+  /// Holds each particle in ws.contacts on its surface (normal velocity equal to the
+  /// surface's) in the coming solve, unless the last solve found its surface pulling it,
+  /// and sets its Coulomb friction at the last solve's normal force N and the relative
+  /// tangential velocity v_t of v, in the matrix like the forces (a friction applied to
+  /// one particle after the solve tears it from its neighbours at these steps): sliding
+  /// (|v_t| more than ten times the speed friction takes in one step, mu N coef / m), the
+  /// force -mu N along v_t plus its linearisation across (a dashpot mu N / |v_t| on the
+  /// other tangential direction); slower, a tangential dashpot mu N / max(|v_t|,
+  /// kStickSpeed), which cannot reverse the motion and sticks with a creep under
+  /// kStickSpeed. `coef` is the step's factor on the forces in the right-hand side.
+  void hold_contacts(const ClothModel& model, const Workspace& ws, const Matrix3X& base, const Matrix3X& v,
+                     Real coef);
+  /// rhs += coef c (v_surface)_t: the friction dashpot's force at zero velocity.
+  void add_friction_rhs(const Workspace& ws, Real coef);
+  /// After the solve: each held particle's contact impulse J = n . (A unknown - rhs) (N s),
+  /// over `duration_s`; where J < 0 the surface would have pulled it, so it is let go
+  /// for the next step; else N = J / duration_s is kept for the next step's friction.
+  void release_contacts(const ClothModel& model, Real duration_s);
+  static constexpr Real kStickSpeed = 1e-3;  ///< m/s
 
   IntegratorOptions options_;
   // the model prepare() saw (address and sizes): step() prepares again for another one
@@ -38,6 +60,17 @@ class LinearlyImplicit : public Integrator {
   PcgSolver cg_;
   Matrix3X rhs_, unknown_, zero_v_, v_last_;   // 3 x N
   std::vector<Index> pinned_blocks_;  // off-diagonal slots in a pinned row or column
+  // contact holding: per particle the held normal (zero: free), the held value of
+  // n . unknown, and whether the last solve let it go
+  Matrix3X hold_normal_;
+  std::vector<Real> hold_value_;
+  std::vector<std::uint8_t> let_go_;
+  std::vector<Real> normal_force_N_;   // #N: the last solve's contact force, N
+  std::vector<Real> friction_N_s_m_;   // #N: this step's friction dashpot, N.s/m
+  Matrix3X slide_dir_;                 // 3 x N: unit slip direction where sliding (else 0)
+  std::vector<Real> slide_speed_m_s_;  // #N: the slip speed where sliding
+  Mat3 friction_directions(Index p) const;  // the dashpot's: tangential, less the slip direction
+  Vec3 row_product(Index p) const;  // row p of A unknown_
 };
 
 /// Implicit Euler, linearised once per step at the start of the step (Baraff & Witkin

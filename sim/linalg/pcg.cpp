@@ -48,7 +48,14 @@ void PcgSolver::factor(const BlockCsr& a, Index first, Index last) {
   const Real scale = kind_ == Preconditioner::ssor ? omega_ : 1;
   for (Index i = first; i < last; ++i) {
     const std::size_t u = static_cast<std::size_t>(i);
-    inv_diag_[u] = scale * a.block(a.diag(i)).inverse();
+    if (held(i)) {
+      // the held row's block of S A S + n n^T, the matrix the filtered solve sees
+      const Vec3 n = normal_->col(i);
+      const Mat3 s = Mat3::Identity() - n * n.transpose();
+      inv_diag_[u] = scale * (s * a.block(a.diag(i)) * s + n * n.transpose()).inverse();
+    } else {
+      inv_diag_[u] = scale * a.block(a.diag(i)).inverse();
+    }
     Index lo = a.row_start(i), hi = a.row_start(i + 1);
     while (lo < a.diag(i) && a.col(lo) < first) ++lo;
     while (hi > a.diag(i) + 1 && a.col(hi - 1) >= last) --hi;
@@ -69,6 +76,14 @@ inline void add_block_product(const Real* b, const Real* y, Real sign, Real* s) 
 }  // namespace
 
 void PcgSolver::precondition(const BlockCsr& a, Index first, Index last) {
+  // SSOR (or block Jacobi) of S A S + (I - S): r_ is filtered, each row's sum is filtered
+  // before its diagonal block's inverse (which keeps the filtered space), so z_ is too
+  const auto filter_row = [&](Index i, Real* s) {
+    if (!held(i)) return;
+    const Real* n = normal_->data() + 3 * i;
+    const Real d = n[0] * s[0] + n[1] * s[1] + n[2] * s[2];
+    for (int k = 0; k < 3; ++k) s[k] -= d * n[k];
+  };
   if (kind_ == Preconditioner::block_jacobi) {
     for (Index i = first; i < last; ++i) z_.col(i).noalias() = inv_diag_[static_cast<std::size_t>(i)] * r_.col(i);
     return;
@@ -80,6 +95,7 @@ void PcgSolver::precondition(const BlockCsr& a, Index first, Index last) {
     Real s[3] = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
     for (Index k = lower_begin_[static_cast<std::size_t>(i)]; k < a.diag(i); ++k)
       add_block_product(a.block_data(k), z + 3 * a.col(k), -1, s);
+    filter_row(i, s);
     const Real* d = inv_diag_[static_cast<std::size_t>(i)].data();
     z[3 * i] = z[3 * i + 1] = z[3 * i + 2] = 0;
     add_block_product(d, s, 1, z + 3 * i);
@@ -90,8 +106,18 @@ void PcgSolver::precondition(const BlockCsr& a, Index first, Index last) {
     Real s[3] = {0, 0, 0};
     for (Index k = a.diag(i) + 1; k < upper_end_[static_cast<std::size_t>(i)]; ++k)
       add_block_product(a.block_data(k), z + 3 * a.col(k), 1, s);
+    filter_row(i, s);
     add_block_product(inv_diag_[static_cast<std::size_t>(i)].data(), s, -1, z + 3 * i);
   }
+}
+
+void PcgSolver::filter(Matrix3X& v, Index first, Index last) const {
+  if (normal_ == nullptr) return;
+  for (Index i = first; i < last; ++i)
+    if (held(i)) {
+      const Vec3 n = normal_->col(i);
+      v.col(i) -= n.dot(v.col(i)) * n;
+    }
 }
 
 CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Real tol, int max_it) {
@@ -101,18 +127,33 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
   const auto last = [&](Index c) { return chunk_start_[static_cast<std::size_t>(c) + 1]; };
   const auto part = [&](Index c, int k) -> Real& { return partial_[4 * static_cast<std::size_t>(c) + static_cast<std::size_t>(k)]; };
 
-  // the inverse of each diagonal block (positive definite for an SPD A) and the slots
-  // inside each chunk; r = b - A x; |b|^2 and |r|^2
+  // the held components of x set; the inverse of each diagonal block (positive definite
+  // for an SPD A) and the slots inside each chunk
 #pragma omp parallel for schedule(static) if (threads)
   for (Index c = 0; c < chunk_count; ++c) {
+    for (Index i = first(c); i < last(c); ++i)
+      if (held(i)) {
+        const Vec3 n = normal_->col(i);
+        x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - n.dot(x.col(i))) * n;
+      }
     factor(a, first(c), last(c));
+  }
+  // r = S (b - A x); |S b|^2 and |r|^2
+#pragma omp parallel for schedule(static) if (threads)
+  for (Index c = 0; c < chunk_count; ++c) {
     a.multiply_rows(x, q_, first(c), last(c));
-    for (Index i = first(c); i < last(c); ++i) r_.col(i) = b.col(i) - q_.col(i);
-    part(c, 0) = dot_cols(b, b, first(c), last(c));
+    for (Index i = first(c); i < last(c); ++i) {
+      r_.col(i) = b.col(i) - q_.col(i);
+      z_.col(i) = b.col(i);
+    }
+    filter(r_, first(c), last(c));
+    filter(z_, first(c), last(c));
+    part(c, 0) = dot_cols(z_, z_, first(c), last(c));
     part(c, 1) = dot_cols(r_, r_, first(c), last(c));
   }
-  const Real b_norm = std::sqrt(total(0));
+  Real b_norm = std::sqrt(total(0));
   CgResult out;
+  if (b_norm == 0 && normal_ != nullptr) b_norm = std::max(Real(1e-300), std::sqrt(total(1)));  // all held
   if (b_norm == 0) {
     x.setZero();
     out.converged = true;
@@ -127,6 +168,7 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
 #pragma omp parallel for schedule(static) if (threads)
   for (Index c = 0; c < chunk_count; ++c) {
     precondition(a, first(c), last(c));
+    filter(z_, first(c), last(c));
     p_.middleCols(first(c), last(c) - first(c)) = z_.middleCols(first(c), last(c) - first(c));
     part(c, 0) = dot_cols(r_, z_, first(c), last(c));
   }
@@ -136,6 +178,7 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
 #pragma omp parallel for schedule(static) if (threads)
     for (Index c = 0; c < chunk_count; ++c) {
       a.multiply_rows(p_, q_, first(c), last(c));
+      filter(q_, first(c), last(c));
       part(c, 0) = dot_cols(p_, q_, first(c), last(c));
     }
     const Real pq = total(0);
@@ -149,6 +192,7 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
       r_.middleCols(f, n).noalias() -= alpha * q_.middleCols(f, n);
       part(c, 1) = dot_cols(r_, r_, f, f + n);
       precondition(a, f, f + n);
+      filter(z_, f, f + n);
       part(c, 2) = dot_cols(r_, z_, f, f + n);
     }
     ++out.iterations;

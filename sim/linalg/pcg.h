@@ -46,6 +46,16 @@ class PcgSolver {
   }
   CgResult solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Real tolerance,
                  int max_iterations);
+  /// Constraints for the next solves (Baraff & Witkin 1998, section 5.3: the "modified"
+  /// conjugate gradients): where normal.col(i) is a unit vector (not zero), the component
+  /// n . x_i is held at value[i] and the solve finds the rest, minimising over the others
+  /// with the residual S (b - A x) (S_i = I - n n^T at a held row, I elsewhere). The
+  /// tolerance is then on |S (b - A x)| against |S b|. nullptr: none. The arrays must
+  /// outlive the solves.
+  void set_constraints(const Matrix3X* normal, const std::vector<Real>* value) {
+    normal_ = normal;
+    value_ = value;
+  }
   Index chunks() const { return static_cast<Index>(chunk_start_.size()) - 1; }
 
  private:
@@ -63,6 +73,12 @@ class PcgSolver {
   std::vector<Index> lower_begin_, upper_end_;
   std::vector<Index> chunk_start_;  // #chunks + 1 row ranges
   std::vector<Real> partial_;     // #chunks x 4 partial sums of the running loop
+  // v = S v over the rows [first, last)
+  void filter(Matrix3X& v, Index first, Index last) const;
+  bool held(Index i) const { return normal_ != nullptr && normal_->col(i).squaredNorm() > 0; }
+
+  const Matrix3X* normal_ = nullptr;
+  const std::vector<Real>* value_ = nullptr;
   Preconditioner kind_ = Preconditioner::block_jacobi;
   Real omega_ = 1.0;
 };

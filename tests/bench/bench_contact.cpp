@@ -45,7 +45,8 @@ void contact_step(benchmark::State& state, const TriangleMesh& mesh, const Cloth
   MeshCollider c(mesh, cells, 0.003, 0.4);
   c.set_brute_force(n < 0);
   Matrix3X x = x_next, v = v0;
-  std::vector<std::uint8_t> in_contact(static_cast<std::size_t>(x.cols()), 0);
+  Contacts in_contact;
+  in_contact.resize(static_cast<Index>(x.cols()));
   Index contacts = 0;
   for (auto _ : state) {
     x = x_next;

@@ -100,6 +100,42 @@ TEST(Contact, CoulombFrictionStopsASlidingParticleAtTheAnalyticDistance) {
   EXPECT_NEAR(sim.state().x_m(1, 0), 0.0, 1e-12);
 }
 
+// Implicit Euler holds a resting particle on the surface inside its solve, with friction
+// as an implicit dashpot: on a 20 degree slope with mu = 0.2 a particle slides down at
+// a = g (sin 20 - mu cos 20) = 1.511 m/s^2 at the plane's offset; with mu = 0.5
+// (> tan 20 = 0.364) it stays, creeping at under the stick speed
+TEST(Contact, ImplicitEulerSlidesAndSticksOnASlopeAsCoulombSays) {
+  for (const Real mu : {0.2, 0.5}) {
+    ClothModel m;
+    m.num_particles = 1;
+    m.mass_kg = VectorX::Constant(1, 0.001);
+    m.inv_mass_per_kg = VectorX::Constant(1, 1000);
+    m.area_m2 = VectorX::Constant(1, 0.01);
+    m.pinned = {0};
+    const Real theta = 20 * M_PI / 180, offset = 0.003, h = 0.002;
+    const Vec3 n(-std::sin(theta), std::cos(theta), 0), down_slope(-std::cos(theta), -std::sin(theta), 0);
+    m.rest_position_m = Matrix3X(offset * n);
+    ForceSet forces;
+    forces.add(std::make_unique<GravityForce>(kG));
+    std::vector<std::unique_ptr<Collider>> c;
+    c.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), n, offset, mu));
+    Simulator sim(std::move(m), std::move(forces), std::move(c), make_integrator("implicit_euler"), h,
+                  DivergenceLimits{});
+    sim.advance(250);  // 0.5 s
+    const Vec3 x = sim.state().x_m.col(0);
+    const Real along = (x - offset * n).dot(down_slope), t = 0.5;
+    EXPECT_NEAR(x.dot(n), offset, 1e-6 * offset) << "mu " << mu;  // on the offset, never inside
+    if (mu < std::tan(theta)) {
+      const Real a = 9.81 * (std::sin(theta) - mu * std::cos(theta));
+      EXPECT_NEAR(along, 0.5 * a * t * t, 0.02 * 0.5 * a * t * t) << "mu " << mu;
+      EXPECT_NEAR(sim.state().v_m_per_s.col(0).dot(down_slope), a * t, 0.02 * a * t);
+    } else {
+      EXPECT_GE(along, 0);
+      EXPECT_LT(along, 1e-3 * t);  // LinearlyImplicit::kStickSpeed
+    }
+  }
+}
+
 TEST(Contact, RespondRemovesOnlyInwardNormalVelocity) {
   // leaving the surface is untouched; arriving loses its normal part and mu |vn| of slip
   Vec3 x(0, -0.01, 0), v(0.3, 0.2, 0);

@@ -272,14 +272,17 @@ TEST(DressForm, ASheetDroppedOnItHasNoParticleInsideAtAnyFrame) {
   const Matrix3X x_prev = sim.state().x_m;
   Matrix3X xg = x_prev + 20 * 1e-4 * sim.state().v_m_per_s + Matrix3X::Constant(3, x_prev.cols(), -0.004);
   Matrix3X vg = sim.state().v_m_per_s, xb = xg, vb = vg;
-  std::vector<std::uint8_t> cg(size_t(x_prev.cols()), 0), cb = cg;
+  Contacts cg, cb;
+  cg.resize(static_cast<Index>(x_prev.cols()));
+  cb.resize(static_cast<Index>(x_prev.cols()));
   const Index ng = f->resolve(sim.model(), x_prev, xg, vg, cg);
   const_cast<MeshCollider*>(f)->set_brute_force(true);
   const Index nb = f->resolve(sim.model(), x_prev, xb, vb, cb);
   const_cast<MeshCollider*>(f)->set_brute_force(false);
   EXPECT_EQ(ng, nb);
   EXPECT_GT(ng, 10);
-  EXPECT_EQ(cg, cb);
+  EXPECT_EQ(cg.in_contact, cb.in_contact);
+  EXPECT_EQ(cg.normal, cb.normal);
   EXPECT_LT((xg - xb).cwiseAbs().maxCoeff(), 1e-12);
   EXPECT_LT((vg - vb).cwiseAbs().maxCoeff(), 1e-12);
 }
