@@ -76,15 +76,21 @@ TEST(Contact, SheetDroppedOnSphereEndsOutsideIt) {
   EXPECT_LT(x.row(1).minCoeff(), center.y() + r - 0.1);
 }
 
-TEST(Contact, CoulombFrictionStopsASlidingParticleAtTheAnalyticDistance) {
-  // a particle sliding at v0 on a plane decelerates at mu g: it stops after v0^2 / (2 mu g)
+// one free particle of 1 g at x
+ClothModel one_particle(const Vec3& x) {
   ClothModel m;
   m.num_particles = 1;
   m.mass_kg = VectorX::Constant(1, 0.001);
   m.inv_mass_per_kg = VectorX::Constant(1, 1000);
   m.area_m2 = VectorX::Constant(1, 0.01);
   m.pinned = {0};
-  m.rest_position_m = Matrix3X::Zero(3, 1);
+  m.rest_position_m = Matrix3X(x);
+  return m;
+}
+
+TEST(Contact, CoulombFrictionStopsASlidingParticleAtTheAnalyticDistance) {
+  // a particle sliding at v0 on a plane decelerates at mu g: it stops after v0^2 / (2 mu g)
+  ClothModel m = one_particle(Vec3::Zero());
   ForceSet forces;
   forces.add(std::make_unique<GravityForce>(kG));
   const Real mu = 0.5, v0 = 1.0, h = 1e-4;
@@ -106,15 +112,9 @@ TEST(Contact, CoulombFrictionStopsASlidingParticleAtTheAnalyticDistance) {
 // (> tan 20 = 0.364) it stays, creeping at under the stick speed
 TEST(Contact, ImplicitEulerSlidesAndSticksOnASlopeAsCoulombSays) {
   for (const Real mu : {0.2, 0.5}) {
-    ClothModel m;
-    m.num_particles = 1;
-    m.mass_kg = VectorX::Constant(1, 0.001);
-    m.inv_mass_per_kg = VectorX::Constant(1, 1000);
-    m.area_m2 = VectorX::Constant(1, 0.01);
-    m.pinned = {0};
     const Real theta = 20 * M_PI / 180, offset = 0.003, h = 0.002;
     const Vec3 n(-std::sin(theta), std::cos(theta), 0), down_slope(-std::cos(theta), -std::sin(theta), 0);
-    m.rest_position_m = Matrix3X(offset * n);
+    ClothModel m = one_particle(offset * n);
     ForceSet forces;
     forces.add(std::make_unique<GravityForce>(kG));
     std::vector<std::unique_ptr<Collider>> c;
