@@ -84,11 +84,16 @@ Index MovingMeshCollider::resolve(const ClothModel& model, const Matrix3X& x_pre
   touched_.clear();
   const Index count = body_.resolve(model, xb_prev_, xb_, vb_, touched_);
   for (Index p = 0; p < n; ++p) {
-    if (!touched_.in_contact[static_cast<std::size_t>(p)]) continue;
+    if (touched_.normal.col(p).squaredNorm() == 0) continue;  // neither touched nor near
+    const Vec3 normal = p1.linear() * Vec3(touched_.normal.col(p)), vs = body_velocity(xb_.col(p));
+    const Real mu = touched_.friction[static_cast<std::size_t>(p)];
+    if (!touched_.in_contact[static_cast<std::size_t>(p)]) {
+      contacts.mark_near(p, normal, vs, mu);
+      continue;
+    }
     x.col(p) = p1 * Vec3(xb_.col(p));
-    v.col(p) = p1.linear() * Vec3(vb_.col(p)) + body_velocity(xb_.col(p));
-    contacts.mark(p, p1.linear() * Vec3(touched_.normal.col(p)), body_velocity(xb_.col(p)),
-                  touched_.friction[static_cast<std::size_t>(p)]);
+    v.col(p) = p1.linear() * Vec3(vb_.col(p)) + vs;
+    contacts.mark(p, normal, vs, mu);
   }
   return count;
 }

@@ -111,19 +111,12 @@ void LinearlyImplicit::add_friction_rhs(const Workspace& ws, Real coef) {
   }
 }
 
-Vec3 LinearlyImplicit::row_product(Index p) const {
-  const BlockCsr& a = system_.a;
-  Vec3 s = Vec3::Zero();
-  for (Index k = a.row_start(p); k < a.row_start(p + 1); ++k) s.noalias() += a.block(k) * unknown_.col(a.col(k));
-  return s;
-}
-
 void LinearlyImplicit::release_contacts(const ClothModel& model, Real duration_s) {
   for (Index p = 0; p < model.num_particles; ++p) {
     const std::size_t u = static_cast<std::size_t>(p);
     const Vec3 n = hold_normal_.col(p);
     if (n.squaredNorm() == 0) continue;
-    const Real impulse = n.dot(row_product(p) - Vec3(rhs_.col(p)));
+    const Real impulse = n.dot(system_.a.multiply_row(unknown_, p) - Vec3(rhs_.col(p)));
     if (impulse < 0) let_go_[u] = 1;
     normal_force_N_[u] = std::max(Real(0), impulse) / duration_s;
   }

@@ -13,8 +13,8 @@ namespace drape {
 
 /// What both methods share: the matrix A = M - alpha df/dx - beta df/dv assembled into
 /// the model's SystemMatrix (pattern built once by prepare(), values refilled each
-/// step), pinned particles' rows and columns replaced by the identity, and block-Jacobi
-/// conjugate gradients. The force Jacobians are each force's positive semidefinite
+/// step), pinned particles' rows and columns replaced by the identity, preconditioned
+/// conjugate gradients (PcgSolver) holding resting particles on their surfaces. The force Jacobians are each force's positive semidefinite
 /// form (Force::add_jacobian), so A is positive definite and CG converges.
 class LinearlyImplicit : public Integrator {
  public:
@@ -26,10 +26,9 @@ class LinearlyImplicit : public Integrator {
   /// Fills A at (x, v); pinned rows and columns become the identity.
   void assemble(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
                 const Matrix3X& v, Real alpha, Real beta);
-  /// Solves A unknown_ = rhs_ from the unknown_ it holds; fills the result's solver fields.
-  /// With contacts, the particles the colliders left on a rigid surface at the end of the
-  /// last step are held on it inside the solve (hold_contacts() before, release_contacts()
-  /// after), the new velocity being base + unknown_.
+  /// Solves A unknown_ = rhs_ from the unknown_ it holds, the particles resting on rigid
+  /// surfaces held on them (hold_contacts() before, release_contacts() after; the new
+  /// velocity is base + unknown_); fills the result's solver fields.
   void solve(StepResult& result);
   /// Holds each particle in ws.contacts on its surface (normal velocity equal to the
   /// surface's) in the coming solve, unless the last solve found its surface pulling it,
@@ -70,7 +69,6 @@ class LinearlyImplicit : public Integrator {
   Matrix3X slide_dir_;                 // 3 x N: unit slip direction where sliding (else 0)
   std::vector<Real> slide_speed_m_s_;  // #N: the slip speed where sliding
   Mat3 friction_directions(Index p) const;  // the dashpot's: tangential, less the slip direction
-  Vec3 row_product(Index p) const;  // row p of A unknown_
 };
 
 /// Implicit Euler, linearised once per step at the start of the step (Baraff & Witkin

@@ -47,21 +47,7 @@ Index BlockCsr::find(Index i, Index j) const {
 void BlockCsr::set_zero() { std::fill(val_.begin(), val_.end(), Real(0)); }
 
 void BlockCsr::multiply_rows(const Matrix3X& x, Matrix3X& y, Index first, Index last) const {
-  const Real* xd = x.data();
-  Real* yd = y.data();
-  for (Index i = first; i < last; ++i) {
-    Real s0 = 0, s1 = 0, s2 = 0;
-    for (Index s = row_start_[i]; s < row_start_[i + 1]; ++s) {
-      const Real* b = val_.data() + 9 * s;  // column-major 3 x 3
-      const Real* xc = xd + 3 * col_[s];
-      s0 += b[0] * xc[0] + b[3] * xc[1] + b[6] * xc[2];
-      s1 += b[1] * xc[0] + b[4] * xc[1] + b[7] * xc[2];
-      s2 += b[2] * xc[0] + b[5] * xc[1] + b[8] * xc[2];
-    }
-    yd[3 * i] = s0;
-    yd[3 * i + 1] = s1;
-    yd[3 * i + 2] = s2;
-  }
+  for (Index i = first; i < last; ++i) y.col(i) = multiply_row(x, i);
 }
 
 void BlockCsr::multiply(const Matrix3X& x, Matrix3X& y) const {

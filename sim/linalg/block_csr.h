@@ -41,6 +41,19 @@ class BlockCsr {
   void multiply(const Matrix3X& x, Matrix3X& y) const;
   /// The block rows [first, last) of y = A x only.
   void multiply_rows(const Matrix3X& x, Matrix3X& y, Index first, Index last) const;
+  /// Block row i of A x.
+  Vec3 multiply_row(const Matrix3X& x, Index i) const {
+    const Real* xd = x.data();
+    Real s0 = 0, s1 = 0, s2 = 0;
+    for (Index s = row_start_[static_cast<std::size_t>(i)]; s < row_start_[static_cast<std::size_t>(i) + 1]; ++s) {
+      const Real* b = block_data(s);  // column-major 3 x 3
+      const Real* xc = xd + 3 * col_[static_cast<std::size_t>(s)];
+      s0 += b[0] * xc[0] + b[3] * xc[1] + b[6] * xc[2];
+      s1 += b[1] * xc[0] + b[4] * xc[1] + b[7] * xc[2];
+      s2 += b[2] * xc[0] + b[5] * xc[1] + b[8] * xc[2];
+    }
+    return Vec3(s0, s1, s2);
+  }
 
   /// The same matrix as a dense 3n x 3n one, for tests.
   Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic> to_dense() const;

@@ -131,10 +131,12 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
   // for an SPD A) and the slots inside each chunk
 #pragma omp parallel for schedule(static) if (threads)
   for (Index c = 0; c < chunk_count; ++c) {
+    part(c, 3) = 0;
     for (Index i = first(c); i < last(c); ++i)
       if (held(i)) {
         const Vec3 n = normal_->col(i);
         x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - n.dot(x.col(i))) * n;
+        part(c, 3) += 1;
       }
     factor(a, first(c), last(c));
   }
@@ -153,9 +155,15 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
   }
   Real b_norm = std::sqrt(total(0));
   CgResult out;
-  if (b_norm == 0 && normal_ != nullptr) b_norm = std::max(Real(1e-300), std::sqrt(total(1)));  // all held
-  if (b_norm == 0) {
+  if (b_norm == 0 && total(3) == 0) {  // nothing held: x = 0
     x.setZero();
+    out.converged = true;
+    return out;
+  }
+  // S b = 0 with held components: the held values alone drive the rest, measured against
+  // the first residual
+  if (b_norm == 0) b_norm = std::sqrt(total(1));
+  if (b_norm == 0) {
     out.converged = true;
     return out;
   }

@@ -136,6 +136,34 @@ TEST(Contact, ImplicitEulerSlidesAndSticksOnASlopeAsCoulombSays) {
   }
 }
 
+// the plane's offset is 3 mm: a particle at 2 mm is pushed out and touches; at 3.2 mm it
+// is near (within Contacts::kNearFraction = 10 % beyond the offset: normal reported,
+// left where it is); at 3.4 mm it is neither
+TEST(Contact, ParticlesJustOutsideTheOffsetAreReportedNearAndLeftAlone) {
+  ClothModel m = one_particle(Vec3::Zero());
+  m.num_particles = 3;
+  m.mass_kg = VectorX::Constant(3, 0.001);
+  m.inv_mass_per_kg = VectorX::Constant(3, 1000);
+  m.area_m2 = VectorX::Constant(3, 0.01);
+  m.pinned = {0, 0, 0};
+  Matrix3X x(3, 3);
+  x << 0, 0.1, 0.2, 0.002, 0.0032, 0.0034, 0, 0, 0;
+  const Matrix3X before = x;
+  Matrix3X v = Matrix3X::Zero(3, 3);
+  Contacts c;
+  c.resize(3);
+  const PlaneCollider plane(Vec3::Zero(), Vec3::UnitY(), 0.003, 0.4);
+  EXPECT_EQ(plane.resolve(m, x, x, v, c), 1);
+  EXPECT_EQ(c.in_contact, (std::vector<std::uint8_t>{1, 0, 0}));
+  EXPECT_DOUBLE_EQ(x(1, 0), 0.003);
+  EXPECT_EQ(c.normal.col(0), Vec3::UnitY());
+  EXPECT_EQ(c.normal.col(1), Vec3::UnitY());
+  EXPECT_EQ(c.friction[1], 0.4);
+  EXPECT_EQ(x.col(1), before.col(1));
+  EXPECT_EQ(c.normal.col(2), Vec3::Zero());
+  EXPECT_EQ(c.count(), 2);
+}
+
 TEST(Contact, RespondRemovesOnlyInwardNormalVelocity) {
   // leaving the surface is untouched; arriving loses its normal part and mu |vn| of slip
   Vec3 x(0, -0.01, 0), v(0.3, 0.2, 0);
