@@ -605,6 +605,10 @@ void read_simulation(TableReader& r, SceneDesc& s) {
     r.fail("cg_preconditioner", r.find("cg_preconditioner"), "expected \"ssor\" or \"block_jacobi\", got \"" + pre + "\"");
   s.cg_ssor = pre == "ssor";
   s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
+  s.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
+  if (!(s.cg_ssor_omega < 2))
+    r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),
+           "expected SSOR's relaxation factor below 2 (0 < omega < 2), got " + fmt(s.cg_ssor_omega));
   const Real frames = s.duration_s * s.frame_rate_hz;
   if (frames < 0.5 || std::abs(frames - std::round(frames)) > 1e-6 * std::max(Real(1), frames))
     r.fail("duration_s", r.find("duration_s"),

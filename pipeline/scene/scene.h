@@ -122,6 +122,7 @@ struct SceneDesc {
   int cg_max_iterations = 200;  ///< implicit integrators: CG iteration cap
   bool cg_ssor = true;        ///< implicit integrators: "ssor" (true) or "block_jacobi"
   int cg_chunks = 2;          ///< implicit integrators: row chunks of the solve (threads)
+  Real cg_ssor_omega = 1.0;   ///< implicit integrators: SSOR's relaxation factor (dimensionless)
   Real strain_limit = 0;      ///< Provot strain limit on stretch links (0 = off)
   int strain_limit_iterations = 4;
   std::string output_dir;     ///< where results go: output/<name> unless the scene says

@@ -56,7 +56,9 @@ struct IntegratorOptions {
   Real cg_tolerance = 1e-3;
   int cg_max_iterations = 200;  ///< implicit methods: conjugate-gradient iteration cap
   bool cg_ssor = true;          ///< implicit methods: SSOR preconditioner (else block Jacobi)
-  Real cg_ssor_omega = 1.6;     ///< SSOR relaxation factor, 0 < omega < 2
+  /// SSOR relaxation factor, 0 < omega < 2 (1: symmetric Gauss-Seidel, measured best on
+  /// the draped garments; 1.3-1.6 on a free-swinging sheet: README, linear algebra)
+  Real cg_ssor_omega = 1.0;
   /// implicit methods: row chunks of the solve, each on its own thread, SSOR sweeping each
   /// chunk alone (PcgSolver); the same results on any thread count
   int cg_chunks = 2;

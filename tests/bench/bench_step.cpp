@@ -63,6 +63,9 @@ void step_method(benchmark::State& state, const std::string& method) {
   const Index n = static_cast<Index>(state.range(0));
   SceneDesc s = bundled("hanging_sheet", n);
   s.integrator = method;
+  // the falling sheet's own best SSOR factor (the default, 1.0, suits the garments):
+  // README, linear algebra
+  s.cg_ssor_omega = 1.6;
   Real bound = 0;
   {
     const auto probe = build_simulation(s);

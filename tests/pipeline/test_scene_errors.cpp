@@ -209,6 +209,18 @@ TEST(SceneErrors, SimulationErrors) {
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_chunks = 8"), kPath)
                 .cg_chunks,
             8);
+  // SSOR's relaxation factor: 0 < omega < 2 (SSOR is positive definite only there)
+  for (const char* bad : {"0.0", "-1.0", "2.0", "2.5"}) {
+    e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_ssor_omega = ") + bad));
+    EXPECT_EQ(e.key, "simulation.cg_ssor_omega") << bad;
+    expect_mentions(e, {"0 < omega < 2"});
+  }
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_ssor_omega = \"fast\""));
+  EXPECT_EQ(e.key, "simulation.cg_ssor_omega");
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).cg_ssor_omega, 1.0);
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_ssor_omega = 1.6"), kPath)
+                .cg_ssor_omega,
+            1.6);
   e = parse_error(replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]", "gravity_m_s2 = [0.0, -9.81]"));
   EXPECT_EQ(e.key, "forces.gravity_m_s2");
   expect_mentions(e, {"array of 3 numbers (m/s^2)", "got an array of 2"});
