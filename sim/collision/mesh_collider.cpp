@@ -22,16 +22,32 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
   const TriangleMesh& m = *mesh_;
   const Eigen::AlignedBox<Real, 3>& box = grid_->bounds();
   const Real reach = (1 + Contacts::kNearFraction) * thickness_;  // the near band's outer edge
-  Index count = 0;
+  const Real far = kClearanceReach * reach;  // how far a clearance query looks
+  if (static_cast<Index>(clearance_m_.size()) != model.num_particles) {
+    clearance_m_.assign(static_cast<std::size_t>(model.num_particles), 0);
+    clearance_at_m_.setZero(3, model.num_particles);
+  }
+  Index count = 0, skips = 0;
   // each particle reads only its own positions and writes only its own: any thread count
   // gives the same result; dynamic chunks because particles near the body cost the most
-#pragma omp parallel for num_threads(static_cast<int>(scratch_.size())) schedule(dynamic, 64) reduction(+ : count)
+#pragma omp parallel for num_threads(static_cast<int>(scratch_.size())) schedule(dynamic, 64) reduction(+ : count, skips)
   for (Index p = 0; p < model.num_particles; ++p) {
     if (model.pinned[static_cast<std::size_t>(p)]) continue;
     MeshGrid::Scratch* scratch = &scratch_[static_cast<std::size_t>(omp_get_thread_num())];
     const Vec3 a = x_prev.col(p), b = x.col(p);
     // the body's box, widened by the thickness, rejects most particles at once
     if (!box.intersects(Eigen::AlignedBox<Real, 3>(a.cwiseMin(b), a.cwiseMax(b)))) continue;
+    // far from the body when last measured, and not moved far enough to reach it since
+    Real& clearance = clearance_m_[static_cast<std::size_t>(p)];
+    if (clearance > 0) {
+      const Vec3 o = clearance_at_m_.col(p);
+      if (std::max((a - o).squaredNorm(), (b - o).squaredNorm()) < (clearance - reach) * (clearance - reach) &&
+          clearance > reach) {
+        ++skips;
+        continue;
+      }
+      clearance = 0;
+    }
     // continuous: the path entered through a face
     const MeshHit hit = brute_ ? first_hit_brute_force(m, a, b) : grid_->first_hit(a, b, scratch);
     if (hit.face >= 0) {
@@ -64,7 +80,19 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
       for (Index f = 0; f < m.num_faces(); ++f) nearest(f);
     else
       grid_->for_each_near(xp.array() - reach, xp.array() + reach, nearest, scratch);
-    if (best_face < 0 || best >= reach * reach) continue;
+    if (best_face < 0 || best >= reach * reach) {
+      // nothing within the near band: how far the surface is, for the next steps
+      if (!brute_) {
+        Real lo = far * far;
+        grid_->for_each_near(xp.array() - far, xp.array() + far, [&](Index f) {
+          lo = std::min(lo, (xp - closest_point_on_triangle(xp, m.vertices_m.col(m.faces(0, f)), m.vertices_m.col(m.faces(1, f)),
+                                                            m.vertices_m.col(m.faces(2, f)))).squaredNorm());
+        }, scratch);
+        clearance = std::sqrt(lo);
+        clearance_at_m_.col(p) = xp;
+      }
+      continue;
+    }
     const Real dist = std::sqrt(best);
     const Vec3 nf = normals_.col(best_face);
     // outside: away from the closest point; under the face (or on it): along its normal
@@ -82,6 +110,7 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     contacts.mark(p, n, vs, mu_);
     ++count;
   }
+  skips_ = skips;
   return count;
 }
 
@@ -91,10 +120,12 @@ void MeshCollider::move_vertices(const Matrix3X& vertices_m) {
   DRAPE_CHECK(vertices_m.cols() == mesh_->vertices_m.cols());
   mesh_->vertices_m = vertices_m;  // same size: no allocation
   for (Index f = 0; f < mesh_->num_faces(); ++f) normals_.col(f) = face_normal(*mesh_, f);
+  std::fill(clearance_m_.begin(), clearance_m_.end(), Real(0));  // the surface moved
 }
 
 void MeshCollider::rebuild_grid(const std::vector<Matrix3X>& sweep) {
   grid_ = std::make_unique<MeshGrid>(*mesh_, cells_, thickness_, sweep);
+  std::fill(clearance_m_.begin(), clearance_m_.end(), Real(0));
 }
 
 bool MeshCollider::inside(const Vec3& x) const {

@@ -18,6 +18,13 @@ namespace drape {
 /// under it) is pushed out to the thickness along the direction from its closest point
 /// on the surface (the face normal when it is under the face). The mesh should be
 /// closed with outward normals (repair_mesh()).
+///
+/// Clearance: a particle found with no face within the near band gets a lower bound on
+/// its distance to the surface (the nearest face within kClearanceReach near bands, or
+/// that radius), kept with the position it was measured at; while its previous and new
+/// positions both stay within (that bound - the near band) of that position, its path
+/// cannot come within the near band of the body, and it is skipped: the same contacts
+/// as a full query, without the search. Moving the body's vertices forgets every bound.
 class MeshCollider final : public Collider {
  public:
   /// cells: per axis (MeshGrid::automatic_cells for the automatic choice).
@@ -49,6 +56,8 @@ class MeshCollider final : public Collider {
   /// particle leaves with it. The matrix must outlive the calls to resolve().
   void set_vertex_velocity(const Matrix3X* velocity_m_s) { vertex_velocity_ = velocity_m_s; }
   const TriangleMesh& mesh() const { return *mesh_; }
+  /// Particles the last resolve() skipped by their clearance (see above).
+  Index clearance_skips() const { return skips_; }
 
  private:
   std::unique_ptr<TriangleMesh> mesh_;  // owned, at a fixed address for the grid
@@ -59,6 +68,12 @@ class MeshCollider final : public Collider {
   bool brute_ = false;
   const Matrix3X* vertex_velocity_ = nullptr;
   mutable std::vector<MeshGrid::Scratch> scratch_;  // one per thread of the contact loop
+  // per particle (by index, sized on first use): a lower bound on the distance to the
+  // surface from clearance_at_ (0: none), each written only by its particle's thread
+  static constexpr Real kClearanceReach = 3;
+  mutable std::vector<Real> clearance_m_;
+  mutable Matrix3X clearance_at_m_;
+  mutable Index skips_ = 0;
   // respond_to_contact() at face f, relative to the surface's velocity there when it
   // moves (weights() gives the contact point's barycentric weights on f, asked only then);
   // returns that velocity

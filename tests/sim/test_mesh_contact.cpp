@@ -120,6 +120,63 @@ TEST(MeshGrid, SameFirstHitsAsBruteForce) {
     }
 }
 
+// resolves x_prev -> x (in place) with `body` and with a fresh collider on the same
+// mesh (no clearance kept yet), expecting the same contacts to the bit
+void expect_same_as_a_fresh_collider(const MeshCollider& body, const ClothModel& m, const Matrix3X& x_prev,
+                                     Matrix3X& x, Matrix3X& v, const std::string& when) {
+  const MeshCollider fresh(body.mesh(), body.grid().cells(), 0.003, 0.4);
+  Matrix3X xf = x, vf = v;
+  Contacts c, cf;
+  c.resize(m.num_particles);
+  cf.resize(m.num_particles);
+  const Index n = body.resolve(m, x_prev, x, v, c);
+  EXPECT_EQ(n, fresh.resolve(m, x_prev, xf, vf, cf)) << when;
+  EXPECT_GT(n + (c.normal.array() != 0).count(), 0) << when;
+  EXPECT_EQ(c.in_contact, cf.in_contact) << when;
+  EXPECT_EQ(c.normal, cf.normal) << when;
+  EXPECT_EQ(x, xf) << when;
+  EXPECT_EQ(v, vf) << when;
+}
+
+TEST(MeshContact, SkippingParticlesByTheirClearanceChangesNoContact) {
+  // 600 particles wandering around a sphere of 0.3 m (steps of ~1 mm, and every 20th
+  // step a tenth of them jumping up to 3 cm), 200 steps: the collider that keeps
+  // clearances gives the same contacts as a fresh one every step
+  const Index n = 600;
+  ClothModel m;
+  m.num_particles = n;
+  m.pinned.assign(static_cast<std::size_t>(n), 0);
+  const TriangleMesh ball = sphere_mesh(Vec3::Zero(), 0.3, 16, 32);
+  MeshCollider body(ball, {8, 8, 8}, 0.003, 0.4);
+  std::mt19937 rng(11);
+  std::normal_distribution<Real> gauss(0, 1);
+  std::uniform_real_distribution<Real> radius(0.27, 0.34), jump(-0.03, 0.03), pick(0, 1);
+  Matrix3X x(3, n), v = Matrix3X::Zero(3, n);
+  for (Index p = 0; p < n; ++p) x.col(p) = radius(rng) * Vec3(gauss(rng), gauss(rng), gauss(rng)).normalized();
+  Index skipped = 0;
+  for (int step = 0; step < 200; ++step) {
+    const Matrix3X x_prev = x;
+    for (Index p = 0; p < n; ++p) {
+      for (int c = 0; c < 3; ++c) x(c, p) += 0.001 * gauss(rng);
+      if (step % 20 == 19 && pick(rng) < 0.1)
+        for (int c = 0; c < 3; ++c) x(c, p) += jump(rng);
+    }
+    expect_same_as_a_fresh_collider(body, m, x_prev, x, v, "step " + std::to_string(step));
+    skipped += body.clearance_skips();
+  }
+  // not vacuous: a good share of the particles was skipped
+  EXPECT_GT(skipped, 200 * n / 10);
+  // the body grows under particles whose clearance was measured before: every bound is
+  // forgotten, and the contacts are a fresh collider's again
+  TriangleMesh bigger = ball;
+  bigger.vertices_m *= 1.04;
+  body.rebuild_grid({bigger.vertices_m});
+  body.move_vertices(bigger.vertices_m);
+  const Matrix3X x_prev = x;
+  expect_same_as_a_fresh_collider(body, m, x_prev, x, v, "after the body grew");
+  EXPECT_EQ(body.clearance_skips(), 0);
+}
+
 TEST(MeshRepair, MergesDropsFlipsAndTurnsOutward) {
   // a box as 12 separate triangles (36 vertices, as STL stores it), one face flipped,
   // one degenerate face added, all inside out
