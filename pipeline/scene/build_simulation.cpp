@@ -205,10 +205,12 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
         throw std::invalid_argument(g.pattern_file + ": " + e.what());
       }
     }
-    // The seam pairs stay out of the implicit methods' matrix pattern (SeamForce then adds
-    // their diagonal blocks only): with them in (seam_couplings() into model.coupled,
-    // exact blocks, tested against finite differences) the 2 cm skirt under implicit
-    // Euler at 2 ms ended at 15.5 % max stretch against 4.2 % without; not understood yet.
+    // The seam pairs in the implicit methods' matrix pattern (exact blocks, tested against
+    // finite differences), unless the scene asks for their diagonal blocks only: measured
+    // in session 8 (README, garments), the diagonal-only seams diverge on the 3 cm uniform
+    // skirt under implicit Euler at 2 ms and stretch the 2 cm skirt to 7.4 %, against
+    // 1.6 % coupled; at 1 cm they hold and cost 2.5x fewer CG iterations
+    if (g.seam_jacobian_full) seam_couplings(pairs, model.coupled);
     if (pairs.size() > 0) forces.add(std::make_unique<SeamForce>(std::move(pairs)));
   }
 

@@ -309,6 +309,10 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
   if (r.find("stitch_stiffness_N_per_m"))
     g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");
+  const std::string jacobian = r.string("seam_jacobian").value_or("full");
+  if (jacobian != "full" && jacobian != "diagonal")
+    r.fail("seam_jacobian", r.find("seam_jacobian"), "expected \"full\" or \"diagonal\", got \"" + jacobian + "\"");
+  g.seam_jacobian_full = jacobian == "full";
   r.finish();
 }
 

@@ -96,6 +96,9 @@ struct GarmentDesc {
   Real assembly_air_drag_N_s_per_m3 = 10;  ///< air drag during stage 1 (N.s/m^3)
   Real pull_N_per_m = 2;             ///< the seams' pulling force per metre of seam, N/m
   std::optional<Real> stitch_stiffness_N_per_m;  ///< per pair, N/m; none: the fabric's stretch link at the spacing
+  /// seam_jacobian = "full" (default): the seams' exact blocks in the implicit methods'
+  /// matrix, coupling the paired particles; "diagonal": their diagonal blocks only
+  bool seam_jacobian_full = true;
 };
 
 /// A parsed and validated scene. Keys, units and defaults: scenes/README.md.

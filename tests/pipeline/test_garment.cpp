@@ -88,6 +88,12 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
             std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = -2.0"}})).find("assembly.pull_N_per_m"),
             std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_jacobian = \"exact\""}}))
+                .find("assembly.seam_jacobian: expected \"full\" or \"diagonal\", got \"exact\""),
+            std::string::npos);
+  EXPECT_TRUE(parse_scene_file(skirt_copy(dir.path(), {}).string()).garment->seam_jacobian_full);
+  EXPECT_FALSE(parse_scene_file(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_jacobian = \"diagonal\""}}).string())
+                   .garment->seam_jacobian_full);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"coons\"\noff_grain_cells = \"maybe\""}}))
                 .find("garment.off_grain_cells: expected \"error\" or \"nearest\""),
             std::string::npos);
@@ -253,6 +259,33 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     EXPECT_NE(obj.find("\ng front\n"), std::string::npos) << mesh;
     EXPECT_NE(obj.find("\ng back\n"), std::string::npos) << mesh;
     if (mesh == "coons") check_exports(r.out / "cache" / last.at("file").get<std::string>(), dir.path());
+  }
+}
+
+// Under implicit Euler at 2 ms the seams' coupling must be in the matrix: with their
+// diagonal blocks only, the 3 cm uniform skirt (light clipped boundary nodes on the
+// seams) diverged within 0.21 s, and the 3 cm Coons skirt reached 18 % stretch
+TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMatrix) {
+  test::TempDir dir;
+  for (const std::string mesh : {"uniform", "coons"}) {
+    const fs::path scene = skirt_copy(dir.path() / mesh, {{"mesh = \"coons\"", "mesh = \"" + mesh + "\""},
+                                                          {"spacing_m = 0.02", "spacing_m = 0.03"},
+                                                          {"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
+                                                          {"step_s = 4.0e-5", "step_s = 0.002"},
+                                                          {"duration_s = 2.0", "duration_s = 3.0"}});
+    const fs::path out = dir.path() / mesh / "out";
+    const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
+    const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
+    ASSERT_EQ(code, kExitOk) << mesh << ": " << manifest.value("error", std::string());
+    const auto& frames = manifest["frames"];
+    for (const auto& f : frames) {
+      EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");
+      EXPECT_LT(f.at("max_stretch_pct").get<double>(), 6.0) << mesh << " frame " << f.at("index");
+    }
+    const auto& last = frames.back();
+    EXPECT_EQ(last.at("stitched_pairs"), manifest["assembly"]["pairs"]) << mesh;
+    EXPECT_LT(last.at("max_stretch_pct").get<double>(), 2.0) << mesh;
+    EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.05) << mesh;
   }
 }
 
