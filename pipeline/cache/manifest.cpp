@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "pipeline/io/atomic_file.h"
+#include "sim/integrators/implicit.h"
 
 namespace drape {
 
@@ -34,6 +35,18 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
                       {"colliders", colliders},
                       {"pinned_particles", pins},
                       {"strain_limit", scene.strain_limit > 0 ? nlohmann::json(scene.strain_limit) : nlohmann::json()}};
+  // the implicit methods' linear solve, as it was set up (nothing for the explicit ones)
+  if (dynamic_cast<const LinearlyImplicit*>(&sim.integrator()) != nullptr) {
+    nlohmann::json solver = {{"method", "conjugate_gradients"},
+                             {"tolerance", scene.cg_tolerance},
+                             {"max_iterations", scene.cg_max_iterations},
+                             {"preconditioner", scene.cg_ssor ? "ssor" : "block_jacobi"},
+                             {"chunks", scene.cg_chunks}};
+    if (scene.cg_ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
+    if (scene.garment && !scene.garment->seams.empty())
+      solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
+    j_["components"]["solver"] = solver;
+  }
   j_["status"] = "running";
   j_["frames"] = nlohmann::json::array();
 }

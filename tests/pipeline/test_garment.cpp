@@ -277,6 +277,7 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
     const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
     const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
     ASSERT_EQ(code, kExitOk) << mesh << ": " << manifest.value("error", std::string());
+    EXPECT_EQ(manifest["components"]["solver"]["seam_jacobian"], "full");
     const auto& frames = manifest["frames"];
     for (const auto& f : frames) {
       EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");

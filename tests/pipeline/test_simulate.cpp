@@ -64,6 +64,16 @@ TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
   EXPECT_EQ(bare["components"]["pinned_particles"], 2);
   EXPECT_EQ(full["components"]["forces"].back(), "air_drag");
   EXPECT_EQ(full["components"]["colliders"], nlohmann::json({"plane"}));
+  EXPECT_FALSE(bare["components"].contains("solver"));  // leapfrog: no linear solve
+  // an implicit method's solve is listed as it was set up
+  test::write_scene(dir.path(), "implicit",
+                    replace_once(replace_once(small_scene_text(), "\"leapfrog\"", "\"implicit_euler\""), "step_s = 2.0e-4",
+                                 "step_s = 2.0e-4\ncg_ssor_omega = 1.4\ncg_tolerance = 1e-4"));
+  ASSERT_EQ(test::run_drape("simulate implicit/scene.toml -q", dir.path()).exit_code, 0);
+  const nlohmann::json implicit = read_manifest(dir.path() / "output/implicit/cache/manifest.json");
+  EXPECT_EQ(implicit["components"]["solver"],
+            nlohmann::json({{"method", "conjugate_gradients"}, {"tolerance", 1e-4}, {"max_iterations", 200},
+                            {"preconditioner", "ssor"}, {"ssor_omega", 1.4}, {"chunks", 2}}));
   for (const auto& f : bare["frames"]) EXPECT_EQ(f["contacts"], 0);
   // the sheet's bottom row starts at 0.8 m, under the plane at 0.82 m: it is held on it
   EXPECT_GE(full["frames"].back()["contacts"].get<int>(), 6);
