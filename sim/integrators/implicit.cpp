@@ -214,15 +214,13 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
   // x^, v^ and b: BDF2 with a history at this step, else implicit Euler
   const bool history = ws.accel_prev_valid && h_prev_ == h;
   const Real b = history ? 2 * h / 3 : h;
-  // warm start for v_{n+1}: v_n extrapolated by the last step's change
   if (history) {
     ws.x_stage_m = (4 * x - x_prev_) / 3;
     ws.v_stage_m_s = (4 * v - v_prev_) / 3;
-    unknown_ = 2 * v - v_prev_;
+    v_last_ = v_prev_;  // for the warm start
   } else {
     ws.x_stage_m = x;
     ws.v_stage_m_s = v;
-    unknown_ = v;
   }
   x_prev_ = x;
   v_prev_ = v;
@@ -236,6 +234,9 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
                       ? Vec3(v.col(p))
                       : Vec3(model.mass_kg[p] * ws.v_stage_m_s.col(p) + b * ws.force_N.col(p));
   add_friction_rhs(ws, b);
+  // warm start for v_{n+1}: between v_n and its extrapolation by the last step's change
+  // (as implicit Euler's)
+  warm_start(v, history);
   StepResult result{true, h, 0};
   solve(result);
   release_contacts(model, b);
