@@ -45,6 +45,8 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
     if (scene.cg_ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
     if (scene.garment && !scene.garment->seams.empty())
       solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
+    if (const auto* li = dynamic_cast<const LinearlyImplicit*>(&sim.integrator()))
+      solver["row_order"] = li->ordered_by_height() ? "height" : "model";
     j_["components"]["solver"] = solver;
   }
   j_["status"] = "running";

@@ -70,6 +70,7 @@ IntegratorOptions integrator_options(const SceneDesc& scene) {
   o.cg_max_iterations = scene.cg_max_iterations;
   o.cg_ssor = scene.cg_ssor;
   o.cg_chunks = scene.cg_chunks;
+  o.cg_order_by_height = scene.cg_order_by_height;
   o.cg_ssor_omega = scene.cg_ssor_omega;
   return o;
 }

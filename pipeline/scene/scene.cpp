@@ -609,6 +609,10 @@ void read_simulation(TableReader& r, SceneDesc& s) {
     r.fail("cg_preconditioner", r.find("cg_preconditioner"), "expected \"ssor\" or \"block_jacobi\", got \"" + pre + "\"");
   s.cg_ssor = pre == "ssor";
   s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
+  const std::string row_order = r.string("cg_row_order").value_or("auto");
+  if (row_order != "auto" && row_order != "model")
+    r.fail("cg_row_order", r.find("cg_row_order"), "expected \"auto\" or \"model\", got \"" + row_order + "\"");
+  s.cg_order_by_height = row_order == "auto";
   s.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
   if (!(s.cg_ssor_omega < 2))
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),

@@ -21,6 +21,8 @@ class LinearlyImplicit : public Integrator {
   explicit LinearlyImplicit(const IntegratorOptions& options) : options_(options) {}
   Real stability_limit() const override { return std::numeric_limits<Real>::infinity(); }
   void prepare(const ClothModel& model) override;
+  /// Whether the solves run with the rows ordered by height (see order_).
+  bool ordered_by_height() const { return !order_.empty(); }
 
  protected:
   /// Fills A at (x, v); pinned rows and columns become the identity.
@@ -63,6 +65,15 @@ class LinearlyImplicit : public Integrator {
   // step's change (c = d . (rhs - A v) / d . A d, d = v - v_last_); v where there is none
   void warm_start(const Matrix3X& v, bool have_last);
   std::vector<Index> pinned_blocks_;  // off-diagonal slots in a pinned row or column
+  // The solve's row order where the model couples its panels (seams in the matrix) and
+  // CG runs in chunks: the particles by height, so that each chunk is a band across
+  // every panel with the stitches inside it rather than a panel with every stitch cut.
+  // order_[k] is the particle at row k (empty: the model's own order); ordered_a_ is A
+  // in that order, filled from ordered_slot_ (its slot's slot in system_.a) each solve.
+  std::vector<Index> order_, ordered_slot_;
+  BlockCsr ordered_a_;
+  Matrix3X ordered_rhs_, ordered_x_, ordered_normal_;
+  std::vector<Real> ordered_value_;
   // contact holding: per particle the held normal (zero: free), the held value of
   // n . unknown, and whether the last solve let it go
   Matrix3X hold_normal_;

@@ -62,6 +62,10 @@ struct IntegratorOptions {
   /// implicit methods: row chunks of the solve, each on its own thread, SSOR sweeping each
   /// chunk alone (PcgSolver); the same results on any thread count
   int cg_chunks = 2;
+  /// implicit methods: where the model couples its panels (seams in the matrix) and CG
+  /// runs in chunks, solve with the rows ordered by height, so that the chunks are bands
+  /// across the panels (false: the model's own order, panel by panel)
+  bool cg_order_by_height = true;
 };
 
 /// Makes an integrator by name; throws std::invalid_argument listing the known names.

@@ -290,6 +290,31 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
   }
 }
 
+// CG's rows ordered by height (the default where seams couple the panels and the solve
+// runs in chunks) solve the same systems as the model's own order: the 2 cm skirt's
+// first 0.125 s under implicit Euler, solved to 1e-10, is the same within 0.1 um (at
+// the default 1e-3 the two orders' solves differ within the tolerance, and stage 1
+// amplifies that to 12 mm in 0.25 s)
+TEST(Garment, RowsOrderedByHeightSolveTheSameStepsAsTheModelsOrder) {
+  test::TempDir dir;
+  std::vector<MeshFrame> last;
+  for (const std::string order : {"auto", "model"}) {
+    const fs::path scene = skirt_copy(dir.path() / order, {{"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
+                                                           {"step_s = 4.0e-5", "step_s = 0.002\ncg_tolerance = 1e-10\ncg_max_iterations = 5000\ncg_row_order = \"" + order + "\""},
+                                                           {"duration_s = 2.0", "duration_s = 0.125"},
+                                                           {"max_time_s = 2.0", "max_time_s = 0.125"}});
+    const fs::path out = dir.path() / order / "out";
+    run_simulate(parse_scene_file(scene.string()), {true, out.string()});
+    const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
+    EXPECT_EQ(manifest["components"]["solver"]["row_order"], order == "auto" ? "height" : "model");
+    EXPECT_EQ(manifest["components"]["solver"]["chunks"], 2);
+    ASSERT_GE(manifest["frames"].size(), 3u) << manifest.value("error", std::string());
+    last.push_back(read_obj_frame(out / "cache" / manifest["frames"][2].at("file").get<std::string>()));
+  }
+  const Matrix3X moved = last[1].positions_m - last[0].positions_m;
+  EXPECT_LT(moved.colwise().norm().maxCoeff(), 1e-7);  // measured 2.6e-9 m at 0.25 s
+}
+
 TEST(Garment, AnAssemblyThatCannotCloseNamesTheOpenSeams) {
   test::TempDir dir;
   const SkirtRun r = run_skirt(dir.path(), "coons", "1.0", "0.05");

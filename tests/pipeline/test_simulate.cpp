@@ -73,7 +73,7 @@ TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
   const nlohmann::json implicit = read_manifest(dir.path() / "output/implicit/cache/manifest.json");
   EXPECT_EQ(implicit["components"]["solver"],
             nlohmann::json({{"method", "conjugate_gradients"}, {"tolerance", 1e-4}, {"max_iterations", 200},
-                            {"preconditioner", "ssor"}, {"ssor_omega", 1.4}, {"chunks", 2}}));
+                            {"preconditioner", "ssor"}, {"ssor_omega", 1.4}, {"chunks", 2}, {"row_order", "model"}}));
   for (const auto& f : bare["frames"]) EXPECT_EQ(f["contacts"], 0);
   // the sheet's bottom row starts at 0.8 m, under the plane at 0.82 m: it is held on it
   EXPECT_GE(full["frames"].back()["contacts"].get<int>(), 6);
