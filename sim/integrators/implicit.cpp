@@ -1,7 +1,6 @@
 #include "sim/integrators/implicit.h"
 
 #include <algorithm>
-#include <cstdlib>
 
 namespace drape {
 
@@ -37,31 +36,7 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   let_go_.assign(static_cast<std::size_t>(n), 0);
   cg_.set_constraints(&hold_normal_, &hold_value_);
   order_.clear();
-  if (options_.cg_order_by_height && !model.coupled.empty() && cg_.chunks() > 1) {
-    order_.resize(static_cast<std::size_t>(n));
-    for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(k)] = k;
-    std::stable_sort(order_.begin(), order_.end(), [&](Index p, Index q) {
-      return model.rest_position_m(1, p) > model.rest_position_m(1, q);
-    });
-    std::vector<Index> rank(static_cast<std::size_t>(n));
-    for (Index k = 0; k < n; ++k) rank[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] = k;
-    const BlockCsr& a = system_.a;
-    std::vector<std::pair<Index, Index>> pairs;
-    for (Index i = 0; i < n; ++i)
-      for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s)
-        if (a.col(s) > i) pairs.emplace_back(rank[static_cast<std::size_t>(i)], rank[static_cast<std::size_t>(a.col(s))]);
-    ordered_a_ = BlockCsr(n, pairs);
-    ordered_slot_.resize(static_cast<std::size_t>(ordered_a_.nonzero_blocks()));
-    for (Index r = 0; r < n; ++r)
-      for (Index s = ordered_a_.row_start(r); s < ordered_a_.row_start(r + 1); ++s)
-        ordered_slot_[static_cast<std::size_t>(s)] =
-            a.find(order_[static_cast<std::size_t>(r)], order_[static_cast<std::size_t>(ordered_a_.col(s))]);
-    ordered_rhs_.setZero(3, n);
-    ordered_x_.setZero(3, n);
-    ordered_normal_.setZero(3, n);
-    ordered_value_.assign(static_cast<std::size_t>(n), 0);
-    cg_.set_constraints(&ordered_normal_, &ordered_value_);
-  }
+  if (options_.cg_order_by_height && !model.coupled.empty() && cg_.chunks() > 1) order_rows_by_height(model);
   // the blocks that couple a pinned particle to another
   pinned_blocks_.clear();
   const BlockCsr& a = system_.a;
@@ -73,6 +48,33 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   prepared_particles_ = n;
   prepared_links_ = total_links(model);
   prepared_hinges_ = model.hinges.size();
+}
+
+void LinearlyImplicit::order_rows_by_height(const ClothModel& model) {
+  const Index n = model.num_particles;
+  order_.resize(static_cast<std::size_t>(n));
+  for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(k)] = k;
+  std::stable_sort(order_.begin(), order_.end(), [&](Index p, Index q) {
+    return model.rest_position_m(1, p) > model.rest_position_m(1, q);
+  });
+  std::vector<Index> rank(static_cast<std::size_t>(n));
+  for (Index k = 0; k < n; ++k) rank[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] = k;
+  const BlockCsr& a = system_.a;
+  std::vector<std::pair<Index, Index>> pairs;
+  for (Index i = 0; i < n; ++i)
+    for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s)
+      if (a.col(s) > i) pairs.emplace_back(rank[static_cast<std::size_t>(i)], rank[static_cast<std::size_t>(a.col(s))]);
+  ordered_a_ = BlockCsr(n, pairs);
+  ordered_slot_.resize(static_cast<std::size_t>(ordered_a_.nonzero_blocks()));
+  for (Index r = 0; r < n; ++r)
+    for (Index s = ordered_a_.row_start(r); s < ordered_a_.row_start(r + 1); ++s)
+      ordered_slot_[static_cast<std::size_t>(s)] =
+          a.find(order_[static_cast<std::size_t>(r)], order_[static_cast<std::size_t>(ordered_a_.col(s))]);
+  ordered_rhs_.setZero(3, n);
+  ordered_x_.setZero(3, n);
+  ordered_normal_.setZero(3, n);
+  ordered_value_.assign(static_cast<std::size_t>(n), 0);
+  cg_.set_constraints(&ordered_normal_, &ordered_value_);
 }
 
 bool LinearlyImplicit::prepared_for(const ClothModel& model) const {
@@ -170,7 +172,10 @@ void LinearlyImplicit::warm_start(const Matrix3X& v, bool have_last) {
 }
 
 void LinearlyImplicit::solve(StepResult& result) {
-  if (!order_.empty()) {
+  CgResult r;
+  if (order_.empty()) {
+    r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, options_.cg_max_iterations);
+  } else {
     const Index n = static_cast<Index>(order_.size()), blocks = ordered_a_.nonzero_blocks();
 #pragma omp parallel for schedule(static)
     for (Index s = 0; s < blocks; ++s) ordered_a_.block(s) = system_.a.block(ordered_slot_[static_cast<std::size_t>(s)]);
@@ -181,14 +186,9 @@ void LinearlyImplicit::solve(StepResult& result) {
       ordered_normal_.col(k) = hold_normal_.col(p);
       ordered_value_[static_cast<std::size_t>(k)] = hold_value_[static_cast<std::size_t>(p)];
     }
-    const CgResult r =
-        cg_.solve(ordered_a_, ordered_rhs_, ordered_x_, options_.cg_tolerance, options_.cg_max_iterations);
+    r = cg_.solve(ordered_a_, ordered_rhs_, ordered_x_, options_.cg_tolerance, options_.cg_max_iterations);
     for (Index k = 0; k < n; ++k) unknown_.col(order_[static_cast<std::size_t>(k)]) = ordered_x_.col(k);
-    result.solver_iterations = r.iterations;
-    result.solver_converged = r.converged;
-    return;
   }
-  const CgResult r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, options_.cg_max_iterations);
   result.solver_iterations = r.iterations;
   result.solver_converged = r.converged;
 }

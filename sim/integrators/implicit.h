@@ -71,6 +71,7 @@ class LinearlyImplicit : public Integrator {
   // order_[k] is the particle at row k (empty: the model's own order); ordered_a_ is A
   // in that order, filled from ordered_slot_ (its slot's slot in system_.a) each solve.
   std::vector<Index> order_, ordered_slot_;
+  void order_rows_by_height(const ClothModel& model);  // fills order_ and the ordered_ arrays
   BlockCsr ordered_a_;
   Matrix3X ordered_rhs_, ordered_x_, ordered_normal_;
   std::vector<Real> ordered_value_;
