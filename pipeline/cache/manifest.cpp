@@ -36,7 +36,7 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
                       {"pinned_particles", pins},
                       {"strain_limit", scene.strain_limit > 0 ? nlohmann::json(scene.strain_limit) : nlohmann::json()}};
   // the implicit methods' linear solve, as it was set up (nothing for the explicit ones)
-  if (dynamic_cast<const LinearlyImplicit*>(&sim.integrator()) != nullptr) {
+  if (const auto* implicit = dynamic_cast<const LinearlyImplicit*>(&sim.integrator())) {
     nlohmann::json solver = {{"method", "conjugate_gradients"},
                              {"tolerance", scene.cg_tolerance},
                              {"max_iterations", scene.cg_max_iterations},
@@ -45,8 +45,7 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
     if (scene.cg_ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
     if (scene.garment && !scene.garment->seams.empty())
       solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
-    if (const auto* li = dynamic_cast<const LinearlyImplicit*>(&sim.integrator()))
-      solver["row_order"] = li->ordered_by_height() ? "height" : "model";
+    solver["row_order"] = implicit->ordered_by_height() ? "height" : "model";
     j_["components"]["solver"] = solver;
   }
   j_["status"] = "running";

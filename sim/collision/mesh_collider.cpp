@@ -41,8 +41,8 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     Real& clearance = clearance_m_[static_cast<std::size_t>(p)];
     if (clearance > 0) {
       const Vec3 o = clearance_at_m_.col(p);
-      if (std::max((a - o).squaredNorm(), (b - o).squaredNorm()) < (clearance - reach) * (clearance - reach) &&
-          clearance > reach) {
+      if (clearance > reach &&
+          std::max((a - o).squaredNorm(), (b - o).squaredNorm()) < (clearance - reach) * (clearance - reach)) {
         ++skips;
         continue;
       }
@@ -81,14 +81,11 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
     else
       grid_->for_each_near(xp.array() - reach, xp.array() + reach, nearest, scratch);
     if (best_face < 0 || best >= reach * reach) {
-      // nothing within the near band: how far the surface is, for the next steps
+      // nothing within the near band: how far the surface is (the nearest face within
+      // `far`, every face within the band's box having been farther), for the next steps
       if (!brute_) {
-        Real lo = far * far;
-        grid_->for_each_near(xp.array() - far, xp.array() + far, [&](Index f) {
-          lo = std::min(lo, (xp - closest_point_on_triangle(xp, m.vertices_m.col(m.faces(0, f)), m.vertices_m.col(m.faces(1, f)),
-                                                            m.vertices_m.col(m.faces(2, f)))).squaredNorm());
-        }, scratch);
-        clearance = std::sqrt(lo);
+        grid_->for_each_near(xp.array() - far, xp.array() + far, nearest, scratch);
+        clearance = std::sqrt(std::min(best, far * far));
         clearance_at_m_.col(p) = xp;
       }
       continue;

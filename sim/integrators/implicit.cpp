@@ -156,14 +156,14 @@ void LinearlyImplicit::release_contacts(const ClothModel& model, Real duration_s
   }
 }
 
-void LinearlyImplicit::warm_start(const Matrix3X& v, bool have_last) {
+void LinearlyImplicit::warm_start(const Matrix3X& v, const Matrix3X* last) {
   // the full extrapolation 2 v - v_last overshoots when the cloth decelerates (a damped
   // system), v alone lags when it moves steadily: the best point between, in the norm
   // CG minimises, costs two products with A (measured on the 1 cm skirt, 4 s: 34.5 CG
   // iterations a step with 2 v - v_last, 29.7 with v, 27.3 with this)
   unknown_ = v;
-  if (!have_last) return;
-  change_ = v - v_last_;
+  if (last == nullptr) return;
+  change_ = v - *last;
   system_.a.multiply(v, a_v_);
   system_.a.multiply(change_, a_change_);
   const Real num = change_.cwiseProduct(rhs_ - a_v_).sum(), den = change_.cwiseProduct(a_change_).sum();
@@ -207,7 +207,7 @@ StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, 
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)] ? Vec3(v.col(p))
                                                             : Vec3(model.mass_kg[p] * v.col(p) + h * ws.force_N.col(p));
   add_friction_rhs(ws, h);
-  warm_start(v, ws.accel_prev_valid);
+  warm_start(v, ws.accel_prev_valid ? &v_last_ : nullptr);
   v_last_ = v;
   ws.accel_prev_valid = true;
   StepResult result{true, h, 0};
@@ -262,14 +262,10 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
   if (history) {
     ws.x_stage_m = (4 * x - x_prev_) / 3;
     ws.v_stage_m_s = (4 * v - v_prev_) / 3;
-    v_last_ = v_prev_;  // for the warm start
   } else {
     ws.x_stage_m = x;
     ws.v_stage_m_s = v;
   }
-  x_prev_ = x;
-  v_prev_ = v;
-  h_prev_ = h;
   ws.accel_prev_valid = true;
   forces.compute(model, ws.x_stage_m, zero_v_, ws.force_N);
   hold_contacts(model, ws, zero_v_, v, b);
@@ -280,8 +276,11 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
                       : Vec3(model.mass_kg[p] * ws.v_stage_m_s.col(p) + b * ws.force_N.col(p));
   add_friction_rhs(ws, b);
   // warm start for v_{n+1}: between v_n and its extrapolation by the last step's change
-  // (as implicit Euler's)
-  warm_start(v, history);
+  // (as implicit Euler's); then this step becomes the history
+  warm_start(v, history ? &v_prev_ : nullptr);
+  x_prev_ = x;
+  v_prev_ = v;
+  h_prev_ = h;
   StepResult result{true, h, 0};
   solve(result);
   release_contacts(model, b);

@@ -61,9 +61,9 @@ class LinearlyImplicit : public Integrator {
   PcgSolver cg_;
   Matrix3X rhs_, unknown_, zero_v_, v_last_;   // 3 x N
   Matrix3X change_, a_change_, a_v_;            // 3 x N: the warm start's scratch
-  // unknown_ = v + c (v - v_last_), c in [0, 1] the A-norm-optimal step along the last
-  // step's change (c = d . (rhs - A v) / d . A d, d = v - v_last_); v where there is none
-  void warm_start(const Matrix3X& v, bool have_last);
+  // unknown_ = v + c (v - last), c in [0, 1] the A-norm-optimal step along the last
+  // step's change (c = d . (rhs - A v) / d . A d, d = v - last); v where last is null
+  void warm_start(const Matrix3X& v, const Matrix3X* last);
   std::vector<Index> pinned_blocks_;  // off-diagonal slots in a pinned row or column
   // The solve's row order where the model couples its panels (seams in the matrix) and
   // CG runs in chunks: the particles by height, so that each chunk is a band across

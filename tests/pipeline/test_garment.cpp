@@ -264,7 +264,9 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
 
 // Under implicit Euler at 2 ms the seams' coupling must be in the matrix: with their
 // diagonal blocks only, the 3 cm uniform skirt (light clipped boundary nodes on the
-// seams) diverged within 0.21 s, and the 3 cm Coons skirt reached 18 % stretch
+// seams) diverged within 0.21 s, and the 3 cm Coons skirt reached 18 % stretch. With
+// them (measured, 3 s of drape): peak / end stretch 4.3 / 1.3 % and 0.2 cm/s at the end
+// (uniform), 1.7 / 0.8 % and 0.2 cm/s (Coons); the bounds leave room for round-off
 TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMatrix) {
   test::TempDir dir;
   for (const std::string mesh : {"uniform", "coons"}) {
@@ -292,9 +294,9 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
 
 // CG's rows ordered by height (the default where seams couple the panels and the solve
 // runs in chunks) solve the same systems as the model's own order: the 2 cm skirt's
-// first 0.125 s under implicit Euler, solved to 1e-10, is the same within 0.1 um (at
-// the default 1e-3 the two orders' solves differ within the tolerance, and stage 1
-// amplifies that to 12 mm in 0.25 s)
+// first 0.125 s under implicit Euler, solved to 1e-10, is the same within 1 um
+// (measured 52 nm; at the default 1e-3 the two orders' solves differ within the
+// tolerance, and stage 1 amplifies that to 12 mm in 0.25 s)
 TEST(Garment, RowsOrderedByHeightSolveTheSameStepsAsTheModelsOrder) {
   test::TempDir dir;
   std::vector<MeshFrame> last;
@@ -302,17 +304,21 @@ TEST(Garment, RowsOrderedByHeightSolveTheSameStepsAsTheModelsOrder) {
     const fs::path scene = skirt_copy(dir.path() / order, {{"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
                                                            {"step_s = 4.0e-5", "step_s = 0.002\ncg_tolerance = 1e-10\ncg_max_iterations = 5000\ncg_row_order = \"" + order + "\""},
                                                            {"duration_s = 2.0", "duration_s = 0.125"},
-                                                           {"max_time_s = 2.0", "max_time_s = 0.125"}});
+                                                           {"gap_tolerance_m = 0.002", "gap_tolerance_m = 0.05"}});
     const fs::path out = dir.path() / order / "out";
-    run_simulate(parse_scene_file(scene.string()), {true, out.string()});
+    const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
     const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
+    ASSERT_EQ(code, kExitOk) << manifest.value("error", std::string());
+    // pairs that start within the 5 cm tolerance are stitched at once (46 of them): the
+    // stitches' stiff blocks are in the matrix from the first steps
+    EXPECT_GT(manifest["frames"][0].at("stitched_pairs").get<int>(), 20);
     EXPECT_EQ(manifest["components"]["solver"]["row_order"], order == "auto" ? "height" : "model");
     EXPECT_EQ(manifest["components"]["solver"]["chunks"], 2);
     ASSERT_GE(manifest["frames"].size(), 3u) << manifest.value("error", std::string());
     last.push_back(read_obj_frame(out / "cache" / manifest["frames"][2].at("file").get<std::string>()));
   }
   const Matrix3X moved = last[1].positions_m - last[0].positions_m;
-  EXPECT_LT(moved.colwise().norm().maxCoeff(), 1e-7);  // measured 2.6e-9 m at 0.25 s
+  EXPECT_LT(moved.colwise().norm().maxCoeff(), 1e-6);  // measured 5.2e-8 m
 }
 
 TEST(Garment, AnAssemblyThatCannotCloseNamesTheOpenSeams) {

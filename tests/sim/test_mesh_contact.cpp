@@ -164,7 +164,8 @@ TEST(MeshContact, SkippingParticlesByTheirClearanceChangesNoContact) {
     expect_same_as_a_fresh_collider(body, m, x_prev, x, v, "step " + std::to_string(step));
     skipped += body.clearance_skips();
   }
-  // not vacuous: a good share of the particles was skipped
+  // not vacuous: 88,818 of the 120,000 particle steps were skipped (measured); a tenth
+  // is enough to show the comparison covered skipped particles
   EXPECT_GT(skipped, 200 * n / 10);
   // the body grows under particles whose clearance was measured before: every bound is
   // forgotten, and the contacts are a fresh collider's again
