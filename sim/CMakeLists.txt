@@ -14,6 +14,7 @@ add_library(drape_sim
   forces/repulsion.cpp
   forces/seam_force.cpp
   core/diagnostics.cpp
+  core/welds.cpp
   forces/air_drag.cpp
   forces/gravity.cpp
   forces/spring_force.cpp

@@ -4,6 +4,8 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 #include "sim/constraints/strain_limit.h"
 #include "sim/core/check.h"
@@ -62,6 +64,9 @@ void Simulator::after_step(const StepResult& r) {
     contacts_ = resolve_contacts();
     contact_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   }
+  // the strain limit and the contact response move particles one by one: welded members
+  // back together (they agree already unless one of those moved one alone)
+  if (!ws_.welds.empty()) ws_.welds.snap(model_.mass_kg, state_.x_m, state_.v_m_per_s);
   if (!all_finite(state_))
     throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
                           h_safe_);
@@ -100,6 +105,25 @@ void Simulator::advance_to(Real t_end) {
     h_ = keep;
   }
   state_.t_s = t_end;  // land exactly on the frame time
+}
+
+Index Simulator::weld(const std::vector<std::pair<Index, Index>>& pairs) {
+  const Index n = model_.num_particles;
+  for (const auto& [p, q] : pairs) {
+    if (p < 0 || q < 0 || p >= n || q >= n)
+      throw std::invalid_argument("weld: particle " + std::to_string(p < 0 || p >= n ? p : q) + " is not one of the " +
+                                  std::to_string(n) + " particles");
+    if (model_.pinned[static_cast<std::size_t>(p)] || model_.pinned[static_cast<std::size_t>(q)])
+      throw std::invalid_argument("weld: particle " + std::to_string(model_.pinned[static_cast<std::size_t>(p)] ? p : q) +
+                                  " is pinned; a pinned particle cannot be welded");
+  }
+  Index joined = 0;
+  for (const auto& [p, q] : pairs) joined += ws_.welds.join(p, q) ? 1 : 0;
+  if (joined == 0) return 0;
+  ws_.welds.finish();
+  ws_.welds.snap(model_.mass_kg, state_.x_m, state_.v_m_per_s);
+  ws_.accel_prev_valid = false;  // the state jumped: no history across it
+  return joined;
 }
 
 void Simulator::rebase_energy() {

@@ -70,6 +70,15 @@ class Simulator {
   /// Resets the strain-correction count it reports.
   FrameMetrics measure_and_check();
 
+  /// Welds each pair's two particles together (Welds): from now on each group moves as one
+  /// particle of their summed mass, and joining puts the members at their mass-weighted
+  /// mean position and velocity (momentum kept). Returns how many pairs joined groups
+  /// that were apart. Throws std::invalid_argument for a pinned particle or an index out
+  /// of range. The state changes: call rebase_energy() after. Allocates.
+  Index weld(const std::vector<std::pair<Index, Index>>& pairs);
+  /// The welded groups (empty: none).
+  const Welds& welds() const { return ws_.welds; }
+
   /// Turns on strain limiting (limit_strain) after every step: stretch links are kept
   /// within max_strain (e.g. 0.05 for 5 %), with `iterations` sweeps.
   void set_strain_limit(Real max_strain, int iterations);

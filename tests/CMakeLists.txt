@@ -35,7 +35,8 @@ if(DRAPE_BUILD_TESTS)
     sim/test_mesh_contact.cpp
     sim/test_pattern.cpp
     sim/test_repulsion.cpp
-    sim/test_stability_edges.cpp)
+    sim/test_stability_edges.cpp
+    sim/test_welds.cpp)
   # counts heap allocations with a replaced operator new, so it gets its own program
   drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
   drape_test(pipeline_tests

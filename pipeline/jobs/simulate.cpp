@@ -88,6 +88,20 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
     sim->advance_to(Real(k) / scene.frame_rate_hz);
     // newly uncapped seam pairs hold more energy: an input, not a divergence
     if (seams && seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m) > 0) sim->rebase_energy();
+    // stitched pairs that have closed up: welded, so no stiff spring holds them
+    if (seams && garment->weld_seams) {
+      std::vector<std::pair<Index, Index>> weld = seams->weldable_pairs(sim->state().x_m, garment->weld_gap_m);
+      const auto& pinned = sim->model().pinned;
+      weld.erase(std::remove_if(weld.begin(), weld.end(),
+                                [&](const auto& w) {
+                                  return pinned[static_cast<std::size_t>(w.first)] || pinned[static_cast<std::size_t>(w.second)];
+                                }),
+                 weld.end());
+      if (sim->weld(weld) > 0) {
+        seams->mark_welded(sim->welds());
+        sim->rebase_energy();
+      }
+    }
     const FrameMetrics m = sim->measure_and_check();
     mesh.positions_m = sim->state().x_m;
     mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);
@@ -103,6 +117,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
         for (std::size_t s = 0; s < gaps.size(); ++s) g[seams->pairs().seam_names[s]] = gaps[s];
         manifest.annotate_frame("seam_gaps_m", g);
         manifest.annotate_frame("stitched_pairs", seams->stitched());
+        if (garment->weld_seams) manifest.annotate_frame("welded_pairs", seams->welded());
       }
     }
     manifest.write(cache / "manifest.json");

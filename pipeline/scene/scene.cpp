@@ -313,6 +313,14 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   if (jacobian != "full" && jacobian != "diagonal")
     r.fail("seam_jacobian", r.find("seam_jacobian"), "expected \"full\" or \"diagonal\", got \"" + jacobian + "\"");
   g.seam_jacobian_full = jacobian == "full";
+  const std::string join = r.string("seam_join").value_or("weld");
+  if (join != "weld" && join != "stitch")
+    r.fail("seam_join", r.find("seam_join"), "expected \"weld\" or \"stitch\", got \"" + join + "\"");
+  g.weld_seams = join == "weld";
+  g.weld_gap_m = r.number("weld_gap_m", g.weld_gap_m, Range::positive, "m");
+  if (g.weld_gap_m > g.gap_tolerance_m)
+    r.fail("weld_gap_m", r.find("weld_gap_m"),
+           "expected at most gap_tolerance_m (" + std::to_string(g.gap_tolerance_m) + " m): a pair is welded only once stitched");
   r.finish();
 }
 

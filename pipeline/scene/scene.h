@@ -99,6 +99,11 @@ struct GarmentDesc {
   /// seam_jacobian = "full" (default): the seams' exact blocks in the implicit methods'
   /// matrix, coupling the paired particles; "diagonal": their diagonal blocks only
   bool seam_jacobian_full = true;
+  /// seam_join = "weld" (default): a stitched pair whose gap has fallen under weld_gap_m
+  /// is welded (its two particles move as one, Simulator::weld()); "stitch": every pair
+  /// stays a stitch spring
+  bool weld_seams = true;
+  Real weld_gap_m = 2e-4;            ///< a stitched pair is welded within this gap, m
 };
 
 /// A parsed and validated scene. Keys, units and defaults: scenes/README.md.

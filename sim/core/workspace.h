@@ -6,6 +6,7 @@
 
 #include "sim/core/cloth_model.h"
 #include "sim/core/contacts.h"
+#include "sim/core/welds.h"
 
 namespace drape {
 
@@ -22,6 +23,8 @@ struct Workspace {
   Matrix3X sum_dv_m_s;     ///< 3 x N weighted sum of the stages' velocity slopes
   std::array<Matrix3X, 10> rk;  ///< 3 x N stage slopes of embedded Runge-Kutta methods
   Contacts contacts;       ///< what the colliders found in the last step
+  /// Particles welded together (Simulator::weld()): every method moves each group as one.
+  Welds welds;
   bool accel_prev_valid = false;
 
   void resize(Index n) {
@@ -36,6 +39,7 @@ struct Workspace {
     sum_dv_m_s.setZero(3, n);
     for (Matrix3X& k : rk) k.setZero(3, n);
     contacts.resize(n);
+    welds.resize(n);
     accel_prev_valid = false;
   }
 };

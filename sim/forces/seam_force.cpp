@@ -8,7 +8,8 @@
 
 namespace drape {
 
-SeamForce::SeamForce(SeamPairs pairs) : p_(std::move(pairs)), stitched_(p_.a.size(), 0), uncapped_(p_.a.size(), 0) {
+SeamForce::SeamForce(SeamPairs pairs)
+    : p_(std::move(pairs)), stitched_(p_.a.size(), 0), uncapped_(p_.a.size(), 0), welded_(p_.a.size(), 0) {
   const std::size_t n = p_.a.size();
   if (p_.a_inward.empty()) {  // no threads across
     p_.a_inward.assign(n, -1);
@@ -23,6 +24,10 @@ SeamForce::SeamForce(SeamPairs pairs) : p_(std::move(pairs)), stitched_(p_.a.siz
 void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& v, Matrix3X& f) const {
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
+    if (welded_[s]) {  // one particle now: no gap, no relative velocity, only the thread across
+      add_thread_force(x, s, f);
+      continue;
+    }
     const Vec3 d = gap(x, k);
     const Real len = d.norm(), kk = p_.stiffness_N_per_m[s];
     // the pull on a: k d, capped at pull_N until the pair is stitched
@@ -34,14 +39,17 @@ void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& 
     f.col(p_.a[s]) += total;
     f.col(p_.b0[s]) -= (1 - w) * total;
     f.col(p_.b1[s]) -= w * total;
-    if (stitched_[s] && p_.a_inward[s] >= 0) {
-      Vec3 fa, fm, fb;
-      hinge_forces(x.col(p_.a_inward[s]), x.col(p_.a[s]), x.col(p_.b_inward[s]), p_.bend_N_m[s], fa, fm, fb);
-      f.col(p_.a_inward[s]) += fa;
-      f.col(p_.a[s]) += fm;
-      f.col(p_.b_inward[s]) += fb;
-    }
+    add_thread_force(x, s, f);
   }
+}
+
+void SeamForce::add_thread_force(const Matrix3X& x, std::size_t s, Matrix3X& f) const {
+  if (!stitched_[s] || p_.a_inward[s] < 0) return;
+  Vec3 fa, fm, fb;
+  hinge_forces(x.col(p_.a_inward[s]), x.col(p_.a[s]), x.col(p_.b_inward[s]), p_.bend_N_m[s], fa, fm, fb);
+  f.col(p_.a_inward[s]) += fa;
+  f.col(p_.a[s]) += fm;
+  f.col(p_.b_inward[s]) += fb;
 }
 
 Real SeamForce::potential_energy(const ClothModel&, const Matrix3X& x) const {
@@ -75,8 +83,10 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X& x, const Matrix3
                              SystemMatrix& a) const {
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
-    // capped pairs pull with a constant force: only their dashpot enters the matrix
-    const Real c = (uncapped_[s] ? alpha * p_.stiffness_N_per_m[s] : 0) + beta * p_.damping_N_s_per_m[s];
+    // capped pairs pull with a constant force: only their dashpot enters the matrix; a
+    // welded pair's blocks would cancel in the welded row (and its diagonal-only ones
+    // would hold the row back): none
+    const Real c = welded_[s] ? 0 : (uncapped_[s] ? alpha * p_.stiffness_N_per_m[s] : 0) + beta * p_.damping_N_s_per_m[s];
     const Real w = p_.w[s];
     const Index idx[3] = {p_.a[s], p_.b0[s], p_.b1[s]};
     const Real coef[3] = {-1, 1 - w, w};
@@ -118,8 +128,35 @@ Index SeamForce::close_pairs(const Matrix3X& x, Real tolerance_m) {
   return static_cast<Index>(std::count(uncapped_.begin(), uncapped_.end(), std::uint8_t(1)) + stitched() - before);
 }
 
+Index SeamForce::welded() const {
+  return static_cast<Index>(std::count(welded_.begin(), welded_.end(), std::uint8_t(1)));
+}
+
 Index SeamForce::stitched() const {
   return static_cast<Index>(std::count(stitched_.begin(), stitched_.end(), std::uint8_t(1)));
+}
+
+std::vector<std::pair<Index, Index>> SeamForce::weldable_pairs(const Matrix3X& x, Real max_gap_m) const {
+  std::vector<std::pair<Index, Index>> out;
+  for (Index k = 0; k < p_.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    const Real w = p_.w[s];
+    if (!stitched_[s] || (w > kWeldWeight && w < 1 - kWeldWeight) || gap(x, k).norm() > max_gap_m) continue;
+    out.emplace_back(p_.a[s], w <= kWeldWeight ? p_.b0[s] : p_.b1[s]);
+  }
+  return out;
+}
+
+Index SeamForce::mark_welded(const Welds& welds) {
+  Index n = 0;
+  for (Index k = 0; k < p_.size(); ++k) {
+    const std::size_t s = static_cast<std::size_t>(k);
+    const Real w = p_.w[s];
+    const Index b = w <= kWeldWeight ? p_.b0[s] : w >= 1 - kWeldWeight ? p_.b1[s] : -1;
+    welded_[s] = b >= 0 && welds.size() > std::max(p_.a[s], b) && welds.root(p_.a[s]) == welds.root(b);
+    n += welded_[s];
+  }
+  return n;
 }
 
 std::vector<Real> SeamForce::seam_gaps_m(const Matrix3X& x) const {

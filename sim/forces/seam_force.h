@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "sim/core/welds.h"
 #include "sim/forces/force.h"
 
 namespace drape {
@@ -67,18 +68,31 @@ class SeamForce final : public Force {
   /// the potential energy (k |d|^2 / 2 over the capped form, the seam's bending): an
   /// input the divergence check must be told of (Simulator::rebase_energy()).
   Index close_pairs(const Matrix3X& x, Real tolerance_m);
+  /// The stitched pairs that can be welded (Simulator::weld()): those whose other side
+  /// is one particle (w within kWeldWeight of 0 or 1: the two sides' nodes meet) and
+  /// whose gap is at most max_gap_m, as (a, that particle).
+  std::vector<std::pair<Index, Index>> weldable_pairs(const Matrix3X& x, Real max_gap_m) const;
+  static constexpr Real kWeldWeight = 1e-6;
+  /// Notes which pairs' two particles are welded (one group of `welds`): their spring
+  /// and dashpot are left out (the welded particle has no gap), their thread across the
+  /// seam kept. Returns how many pairs are welded.
+  Index mark_welded(const Welds& welds);
   /// The largest gap of each seam, m.
   std::vector<Real> seam_gaps_m(const Matrix3X& x) const;
   const SeamPairs& pairs() const { return p_; }
   Index stitched() const;
+  /// Pairs welded (mark_welded()).
+  Index welded() const;
 
  private:
   Vec3 gap(const Matrix3X& x, Index k) const {
     const std::size_t s = static_cast<std::size_t>(k);
     return (1 - p_.w[s]) * x.col(p_.b0[s]) + p_.w[s] * x.col(p_.b1[s]) - x.col(p_.a[s]);
   }
+  void add_thread_force(const Matrix3X& x, std::size_t s, Matrix3X& f) const;
   SeamPairs p_;
   std::vector<std::uint8_t> stitched_;
+  std::vector<std::uint8_t> welded_;
   std::vector<std::uint8_t> uncapped_;  // stitched, or zipping next to a stitch
 };
 

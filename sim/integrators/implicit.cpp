@@ -35,8 +35,9 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   slide_speed_m_s_.assign(static_cast<std::size_t>(n), 0);
   let_go_.assign(static_cast<std::size_t>(n), 0);
   cg_.set_constraints(&hold_normal_, &hold_value_);
-  order_.clear();
-  if (options_.cg_order_by_height && !model.coupled.empty() && cg_.chunks() > 1) order_rows_by_height(model);
+  ordered_ = options_.cg_order_by_height && !model.coupled.empty() && cg_.chunks() > 1;
+  row_start_.clear();
+  rows_for_ = ~std::uint64_t(0);  // the first step builds the rows
   // the blocks that couple a pinned particle to another
   pinned_blocks_.clear();
   const BlockCsr& a = system_.a;
@@ -50,31 +51,73 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   prepared_hinges_ = model.hinges.size();
 }
 
-void LinearlyImplicit::order_rows_by_height(const ClothModel& model) {
+void LinearlyImplicit::build_rows(const ClothModel& model, const Welds& welds) {
+  rows_for_ = welds.version();
   const Index n = model.num_particles;
-  order_.resize(static_cast<std::size_t>(n));
-  for (Index k = 0; k < n; ++k) order_[static_cast<std::size_t>(k)] = k;
-  std::stable_sort(order_.begin(), order_.end(), [&](Index p, Index q) {
-    return model.rest_position_m(1, p) > model.rest_position_m(1, q);
-  });
-  std::vector<Index> rank(static_cast<std::size_t>(n));
-  for (Index k = 0; k < n; ++k) rank[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])] = k;
+  const bool welded = !welds.empty() && welds.size() == n;
+  row_start_.clear();
+  row_particle_.clear();
+  if (!ordered_ && !welded) {  // the model's own rows
+    cg_.resize(n, options_.cg_chunks);
+    cg_.set_constraints(&hold_normal_, &hold_value_);
+    return;
+  }
+  // one row per group (a particle alone is a group of one), by the representative's
+  // starting height where ordered_ (the stable sort keeps the model's order among equal
+  // heights), else in the model's order
+  std::vector<Index> group_of(static_cast<std::size_t>(n), -1);
+  if (welded)
+    for (Index g = 0; g < welds.groups(); ++g) group_of[static_cast<std::size_t>(welds.members()[static_cast<std::size_t>(welds.first(g))])] = g;
+  std::vector<Index> roots;
+  for (Index p = 0; p < n; ++p)
+    if (!welded || welds.root(p) == p) roots.push_back(p);
+  if (ordered_)
+    std::stable_sort(roots.begin(), roots.end(), [&](Index p, Index q) {
+      return model.rest_position_m(1, p) > model.rest_position_m(1, q);
+    });
+  const Index rows = static_cast<Index>(roots.size());
+  row_of_.assign(static_cast<std::size_t>(n), -1);
+  row_start_.assign(1, 0);
+  for (Index r = 0; r < rows; ++r) {
+    const Index p = roots[static_cast<std::size_t>(r)], g = group_of[static_cast<std::size_t>(p)];
+    if (g < 0) {
+      row_particle_.push_back(p);
+    } else {
+      for (Index k = welds.first(g); k < welds.first(g + 1); ++k) row_particle_.push_back(welds.members()[static_cast<std::size_t>(k)]);
+    }
+    row_start_.push_back(static_cast<Index>(row_particle_.size()));
+  }
+  for (Index r = 0; r < rows; ++r)
+    for (Index k = row_start_[static_cast<std::size_t>(r)]; k < row_start_[static_cast<std::size_t>(r) + 1]; ++k)
+      row_of_[static_cast<std::size_t>(row_particle_[static_cast<std::size_t>(k)])] = r;
+  // the reduced pattern, and each reduced slot's sources in system_.a (in slot order)
   const BlockCsr& a = system_.a;
   std::vector<std::pair<Index, Index>> pairs;
   for (Index i = 0; i < n; ++i)
-    for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s)
-      if (a.col(s) > i) pairs.emplace_back(rank[static_cast<std::size_t>(i)], rank[static_cast<std::size_t>(a.col(s))]);
-  ordered_a_ = BlockCsr(n, pairs);
-  ordered_slot_.resize(static_cast<std::size_t>(ordered_a_.nonzero_blocks()));
-  for (Index r = 0; r < n; ++r)
-    for (Index s = ordered_a_.row_start(r); s < ordered_a_.row_start(r + 1); ++s)
-      ordered_slot_[static_cast<std::size_t>(s)] =
-          a.find(order_[static_cast<std::size_t>(r)], order_[static_cast<std::size_t>(ordered_a_.col(s))]);
-  ordered_rhs_.setZero(3, n);
-  ordered_x_.setZero(3, n);
-  ordered_normal_.setZero(3, n);
-  ordered_value_.assign(static_cast<std::size_t>(n), 0);
-  cg_.set_constraints(&ordered_normal_, &ordered_value_);
+    for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s) {
+      const Index ri = row_of_[static_cast<std::size_t>(i)], rj = row_of_[static_cast<std::size_t>(a.col(s))];
+      if (ri < rj) pairs.emplace_back(ri, rj);
+    }
+  reduced_a_ = BlockCsr(rows, pairs);
+  const Index blocks = a.nonzero_blocks();
+  std::vector<Index> target(static_cast<std::size_t>(blocks));
+  slot_start_.assign(static_cast<std::size_t>(reduced_a_.nonzero_blocks()) + 1, 0);
+  for (Index i = 0; i < n; ++i)
+    for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s) {
+      const Index t = reduced_a_.find(row_of_[static_cast<std::size_t>(i)], row_of_[static_cast<std::size_t>(a.col(s))]);
+      target[static_cast<std::size_t>(s)] = t;
+      ++slot_start_[static_cast<std::size_t>(t) + 1];
+    }
+  for (std::size_t t = 1; t < slot_start_.size(); ++t) slot_start_[t] += slot_start_[t - 1];
+  slot_source_.assign(static_cast<std::size_t>(blocks), -1);
+  std::vector<Index> fill(slot_start_.begin(), slot_start_.end() - 1);
+  for (Index s = 0; s < blocks; ++s) slot_source_[static_cast<std::size_t>(fill[static_cast<std::size_t>(target[static_cast<std::size_t>(s)])]++)] = s;
+  reduced_rhs_.setZero(3, rows);
+  reduced_x_.setZero(3, rows);
+  reduced_normal_.setZero(3, rows);
+  reduced_value_.assign(static_cast<std::size_t>(rows), 0);
+  cg_.resize(rows, options_.cg_chunks);
+  cg_.set_constraints(&reduced_normal_, &reduced_value_);
 }
 
 bool LinearlyImplicit::prepared_for(const ClothModel& model) const {
@@ -150,7 +193,22 @@ void LinearlyImplicit::release_contacts(const ClothModel& model, Real duration_s
     const std::size_t u = static_cast<std::size_t>(p);
     const Vec3 n = hold_normal_.col(p);
     if (n.squaredNorm() == 0) continue;
-    const Real impulse = n.dot(system_.a.multiply_row(unknown_, p) - Vec3(rhs_.col(p)));
+    Real impulse = 0;
+    const Index q = row_start_.empty() ? -1 : row_of_[u];
+    if (q < 0 || row_start_[static_cast<std::size_t>(q) + 1] - row_start_[static_cast<std::size_t>(q)] == 1) {
+      impulse = n.dot(system_.a.multiply_row(unknown_, p) - Vec3(rhs_.col(p)));
+    } else {
+      // a welded group: the members' forces on one another cancel in the sum of their
+      // rows, which leaves the surfaces' push, shared among the members held
+      Vec3 sum = Vec3::Zero();
+      int held = 0;
+      for (Index k = row_start_[static_cast<std::size_t>(q)]; k < row_start_[static_cast<std::size_t>(q) + 1]; ++k) {
+        const Index m = row_particle_[static_cast<std::size_t>(k)];
+        sum += system_.a.multiply_row(unknown_, m) - Vec3(rhs_.col(m));
+        held += hold_normal_.col(m).squaredNorm() > 0 ? 1 : 0;
+      }
+      impulse = n.dot(sum) / held;
+    }
     if (impulse < 0) let_go_[u] = 1;
     normal_force_N_[u] = std::max(Real(0), impulse) / duration_s;
   }
@@ -173,21 +231,39 @@ void LinearlyImplicit::warm_start(const Matrix3X& v, const Matrix3X* last) {
 
 void LinearlyImplicit::solve(StepResult& result) {
   CgResult r;
-  if (order_.empty()) {
+  if (row_start_.empty()) {
     r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, options_.cg_max_iterations);
   } else {
-    const Index n = static_cast<Index>(order_.size()), blocks = ordered_a_.nonzero_blocks();
+    const Index rows = static_cast<Index>(row_start_.size()) - 1, blocks = reduced_a_.nonzero_blocks();
 #pragma omp parallel for schedule(static)
-    for (Index s = 0; s < blocks; ++s) ordered_a_.block(s) = system_.a.block(ordered_slot_[static_cast<std::size_t>(s)]);
-    for (Index k = 0; k < n; ++k) {
-      const Index p = order_[static_cast<std::size_t>(k)];
-      ordered_rhs_.col(k) = rhs_.col(p);
-      ordered_x_.col(k) = unknown_.col(p);
-      ordered_normal_.col(k) = hold_normal_.col(p);
-      ordered_value_[static_cast<std::size_t>(k)] = hold_value_[static_cast<std::size_t>(p)];
+    for (Index t = 0; t < blocks; ++t) {
+      const std::size_t k0 = static_cast<std::size_t>(slot_start_[static_cast<std::size_t>(t)]);
+      const std::size_t k1 = static_cast<std::size_t>(slot_start_[static_cast<std::size_t>(t) + 1]);
+      reduced_a_.block(t) = system_.a.block(slot_source_[k0]);
+      for (std::size_t k = k0 + 1; k < k1; ++k) reduced_a_.block(t) += system_.a.block(slot_source_[k]);
     }
-    r = cg_.solve(ordered_a_, ordered_rhs_, ordered_x_, options_.cg_tolerance, options_.cg_max_iterations);
-    for (Index k = 0; k < n; ++k) unknown_.col(order_[static_cast<std::size_t>(k)]) = ordered_x_.col(k);
+    for (Index q = 0; q < rows; ++q) {
+      const Index k0 = row_start_[static_cast<std::size_t>(q)], k1 = row_start_[static_cast<std::size_t>(q) + 1];
+      const Index p0 = row_particle_[static_cast<std::size_t>(k0)];
+      // welded members share their velocity, so the first one's start is the row's; the
+      // row is held where a member is (the first held one's normal)
+      reduced_rhs_.col(q) = rhs_.col(p0);
+      reduced_x_.col(q) = unknown_.col(p0);
+      reduced_normal_.col(q) = hold_normal_.col(p0);
+      reduced_value_[static_cast<std::size_t>(q)] = hold_value_[static_cast<std::size_t>(p0)];
+      for (Index k = k0 + 1; k < k1; ++k) {
+        const Index p = row_particle_[static_cast<std::size_t>(k)];
+        reduced_rhs_.col(q) += rhs_.col(p);
+        if (reduced_normal_.col(q).squaredNorm() == 0 && hold_normal_.col(p).squaredNorm() > 0) {
+          reduced_normal_.col(q) = hold_normal_.col(p);
+          reduced_value_[static_cast<std::size_t>(q)] = hold_value_[static_cast<std::size_t>(p)];
+        }
+      }
+    }
+    r = cg_.solve(reduced_a_, reduced_rhs_, reduced_x_, options_.cg_tolerance, options_.cg_max_iterations);
+    for (Index q = 0; q < rows; ++q)
+      for (Index k = row_start_[static_cast<std::size_t>(q)]; k < row_start_[static_cast<std::size_t>(q) + 1]; ++k)
+        unknown_.col(row_particle_[static_cast<std::size_t>(k)]) = reduced_x_.col(q);
   }
   result.solver_iterations = r.iterations;
   result.solver_converged = r.converged;
@@ -196,6 +272,7 @@ void LinearlyImplicit::solve(StepResult& result) {
 StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                                Real h, Workspace& ws) {
   if (!prepared_for(model)) prepare(model);
+  update_rows(model, ws.welds);
   Matrix3X& x = state.x_m;
   Matrix3X& v = state.v_m_per_s;
   // f(x0, 0): the force without its velocity-proportional part
@@ -222,6 +299,7 @@ StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, 
 StepResult ImplicitMidpoint::step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                                   Real h, Workspace& ws) {
   if (!prepared_for(model)) prepare(model);
+  update_rows(model, ws.welds);
   Matrix3X& x = state.x_m;
   Matrix3X& v = state.v_m_per_s;
   // A at the start of the step, f(x0, 0), and (M - A) v0 = (h/2) D v0 + (h^2/4) K v0
@@ -254,6 +332,7 @@ void Bdf2::prepare(const ClothModel& model) {
 StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h,
                       Workspace& ws) {
   if (!prepared_for(model)) prepare(model);
+  update_rows(model, ws.welds);
   Matrix3X& x = state.x_m;
   Matrix3X& v = state.v_m_per_s;
   // x^, v^ and b: BDF2 with a history at this step, else implicit Euler

@@ -21,8 +21,10 @@ class LinearlyImplicit : public Integrator {
   explicit LinearlyImplicit(const IntegratorOptions& options) : options_(options) {}
   Real stability_limit() const override { return std::numeric_limits<Real>::infinity(); }
   void prepare(const ClothModel& model) override;
-  /// Whether the solves run with the rows ordered by height (see order_).
-  bool ordered_by_height() const { return !order_.empty(); }
+  /// Whether the solves run with the rows ordered by height (see build_rows()).
+  bool ordered_by_height() const { return ordered_; }
+  /// Rows of the last solve (the particles less those welding merged).
+  Index solve_rows() const { return row_start_.empty() ? static_cast<Index>(rhs_.cols()) : static_cast<Index>(row_start_.size()) - 1; }
 
  protected:
   /// Fills A at (x, v); pinned rows and columns become the identity.
@@ -52,7 +54,13 @@ class LinearlyImplicit : public Integrator {
   void release_contacts(const ClothModel& model, Real duration_s);
   static constexpr Real kStickSpeed = 1e-3;  ///< m/s
 
+  /// Before each step: the rows for the present welds (build_rows() when they changed).
+  void update_rows(const ClothModel& model, const Welds& welds) {
+    if (rows_for_ != welds.version()) build_rows(model, welds);
+  }
+
   IntegratorOptions options_;
+  bool ordered_ = false;
   // the model prepare() saw (address and sizes): step() prepares again for another one
   bool prepared_for(const ClothModel& model) const;
   const ClothModel* prepared_model_ = nullptr;
@@ -65,16 +73,23 @@ class LinearlyImplicit : public Integrator {
   // step's change (c = d . (rhs - A v) / d . A d, d = v - last); v where last is null
   void warm_start(const Matrix3X& v, const Matrix3X* last);
   std::vector<Index> pinned_blocks_;  // off-diagonal slots in a pinned row or column
-  // The solve's row order where the model couples its panels (seams in the matrix) and
-  // CG runs in chunks: the particles by height, so that each chunk is a band across
-  // every panel with the stitches inside it rather than a panel with every stitch cut.
-  // order_[k] is the particle at row k (empty: the model's own order); ordered_a_ is A
-  // in that order, filled from ordered_slot_ (its slot's slot in system_.a) each solve.
-  std::vector<Index> order_, ordered_slot_;
-  void order_rows_by_height(const ClothModel& model);  // fills order_ and the ordered_ arrays
-  BlockCsr ordered_a_;
-  Matrix3X ordered_rhs_, ordered_x_, ordered_normal_;
-  std::vector<Real> ordered_value_;
+  // The solve's rows, where they are not the model's particles one to one (built by
+  // build_rows() when the welds change; empty: the model's own rows):
+  // - welded particles (Workspace::welds) are one row, their blocks, right-hand sides
+  //   and held normals summed into it (the reduced system P^T A P, P the n x rows map),
+  //   so no stiff stitch spring is in the matrix (its blocks cancel in the sum);
+  // - where the model couples its panels (seams in the matrix) and CG runs in chunks, the
+  //   rows are ordered by height, so that each chunk is a band across every panel with
+  //   the seams inside it rather than a panel with every seam cut.
+  // Row r holds the particles row_particle_[row_start_[r] .. row_start_[r + 1]); reduced
+  // slot t sums system_.a's slots slot_source_[slot_start_[t] .. slot_start_[t + 1]).
+  void build_rows(const ClothModel& model, const Welds& welds);
+  std::uint64_t rows_for_ = ~std::uint64_t(0);  // the welds' version the rows are for
+  std::vector<Index> row_start_, row_particle_, row_of_;
+  std::vector<Index> slot_start_, slot_source_;
+  BlockCsr reduced_a_;
+  Matrix3X reduced_rhs_, reduced_x_, reduced_normal_;
+  std::vector<Real> reduced_value_;
   // contact holding: per particle the held normal (zero: free), the held value of
   // n . unknown, and whether the last solve let it go
   Matrix3X hold_normal_;

@@ -25,8 +25,9 @@ struct StepResult {
 /// Contract: prepare() sizes what a method keeps for a model (the implicit methods'
 /// matrix and solver; allocates; step() calls it itself if it was not called for this
 /// model). step() advances `state` by h seconds under `forces`, using only buffers in
-/// `ws` (sized by Workspace::resize), so it never allocates. Pinned particles
-/// (inv_mass 0) do not move. A method may carry values from one step to the next in
+/// `ws` (sized by Workspace::resize), so it never allocates (except that the implicit
+/// methods lay out their solve again in the first step after ws.welds changed). Pinned
+/// particles (inv_mass 0) do not move; welded ones (ws.welds) move as one. A method may carry values from one step to the next in
 /// `ws` (leapfrog's previous acceleration); clear ws.accel_prev_valid when the state is
 /// replaced by one that does not follow from the previous step.
 class Integrator {
@@ -45,7 +46,8 @@ class Integrator {
                           Real h_s, Workspace& ws) = 0;
 };
 
-/// Computes accelerations a = M^-1 F(x, v) into ws.accel_m_s2 (0 for pinned particles).
+/// Computes accelerations a = M^-1 F(x, v) into ws.accel_m_s2 (0 for pinned particles),
+/// each welded group's the sum of its forces over the sum of its masses (ws.welds).
 void compute_accelerations(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
                            const Matrix3X& v, Workspace& ws);
 

@@ -14,6 +14,7 @@ void compute_accelerations(const ClothModel& model, const ForceSet& forces, cons
                            const Matrix3X& v, Workspace& ws) {
   forces.compute(model, x, v, ws.force_N);
   ws.accel_m_s2.noalias() = ws.force_N * model.inv_mass_per_kg.asDiagonal();
+  if (!ws.welds.empty()) ws.welds.share(model.mass_kg, ws.force_N, ws.accel_m_s2);
 }
 
 std::vector<std::string> integrator_names() {

@@ -94,6 +94,17 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
   EXPECT_TRUE(parse_scene_file(skirt_copy(dir.path(), {}).string()).garment->seam_jacobian_full);
   EXPECT_FALSE(parse_scene_file(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_jacobian = \"diagonal\""}}).string())
                    .garment->seam_jacobian_full);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"glue\""}}))
+                .find("assembly.seam_join: expected \"weld\" or \"stitch\", got \"glue\""),
+            std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nweld_gap_m = 0.003"}}))
+                .find("assembly.weld_gap_m: expected at most gap_tolerance_m (0.002"),
+            std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nweld_gap_m = 0.0"}})).find("assembly.weld_gap_m"),
+            std::string::npos);
+  EXPECT_TRUE(parse_scene_file(skirt_copy(dir.path(), {}).string()).garment->weld_seams);
+  EXPECT_FALSE(parse_scene_file(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"stitch\""}}).string())
+                   .garment->weld_seams);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"coons\"\noff_grain_cells = \"maybe\""}}))
                 .find("garment.off_grain_cells: expected \"error\" or \"nearest\""),
             std::string::npos);
@@ -240,8 +251,13 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
       EXPECT_LT(f.at("max_stretch_pct").get<double>(), 3.0) << mesh << " frame " << f.at("index");
     }
     const auto& last = frames.back();
-    for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << mesh << " " << seam;
+    // the Coons grid's two sides meet node for node: every pair welded, its two particles
+    // one (no gap beyond round-off); the uniform grid's clipped sides meet at 28 of their
+    // 38 pairs (measured), the other 10 pairs stay stitches within the weld gap
     EXPECT_EQ(last.at("stitched_pairs"), r.manifest["assembly"]["pairs"]);
+    const double gap_bound = mesh == "coons" ? 1e-12 : 2e-4;
+    for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), gap_bound) << mesh << " " << seam;
+    EXPECT_EQ(last.at("welded_pairs").get<int>(), r.manifest["assembly"]["pairs"].get<int>() - (mesh == "coons" ? 0 : 10)) << mesh;
     if (mesh == "coons") {
       EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.01) << mesh;  // static at the end
     } else {
@@ -265,8 +281,10 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
 // Under implicit Euler at 2 ms the seams' coupling must be in the matrix: with their
 // diagonal blocks only, the 3 cm uniform skirt (light clipped boundary nodes on the
 // seams) diverged within 0.21 s, and the 3 cm Coons skirt reached 18 % stretch. With
-// them (measured, 3 s of drape): peak / end stretch 4.3 / 1.3 % and 0.2 cm/s at the end
-// (uniform), 1.7 / 0.8 % and 0.2 cm/s (Coons); the bounds leave room for round-off
+// them (measured, 3 s of drape, stitched): peak / end stretch 4.3 / 1.3 % and 0.2 cm/s at
+// the end (uniform), 1.7 / 0.8 % and 0.2 cm/s (Coons); welded (the default since session
+// 9) the same within 0.05 %, and still 70 % (diverged) and 16.7 % with the diagonal
+// blocks (checked); the bounds leave room for round-off
 TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMatrix) {
   test::TempDir dir;
   for (const std::string mesh : {"uniform", "coons"}) {
@@ -280,6 +298,8 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
     const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
     ASSERT_EQ(code, kExitOk) << mesh << ": " << manifest.value("error", std::string());
     EXPECT_EQ(manifest["components"]["solver"]["seam_jacobian"], "full");
+    EXPECT_EQ(manifest["components"]["seams"]["join"], "weld");
+    EXPECT_EQ(manifest["components"]["seams"]["weld_gap_m"], 2e-4);
     const auto& frames = manifest["frames"];
     for (const auto& f : frames) {
       EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");
@@ -287,38 +307,50 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
     }
     const auto& last = frames.back();
     EXPECT_EQ(last.at("stitched_pairs"), manifest["assembly"]["pairs"]) << mesh;
+    EXPECT_EQ(last.at("welded_pairs").get<int>(), manifest["assembly"]["pairs"].get<int>() - (mesh == "coons" ? 0 : 10)) << mesh;
     EXPECT_LT(last.at("max_stretch_pct").get<double>(), 2.0) << mesh;
     EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.05) << mesh;
   }
 }
 
 // CG's rows ordered by height (the default where seams couple the panels and the solve
-// runs in chunks) solve the same systems as the model's own order: the 2 cm skirt's
-// first 0.125 s under implicit Euler, solved to 1e-10, is the same within 1 um
-// (measured 52 nm; at the default 1e-3 the two orders' solves differ within the
-// tolerance, and stage 1 amplifies that to 12 mm in 0.25 s)
+// runs in chunks) solve the same systems as the model's own order, with the pairs as
+// stitches and welded: the 2 cm skirt's first 0.2 s under implicit Euler, solved to
+// 1e-10, is the same within 5 um (measured 0.28 um stitched, 0.41 um welded; a row
+// permuted wrongly moves it by millimetres; at the default 1e-3 the two orders' solves
+// differ within the tolerance, and stage 1 amplifies that to 12 mm in 0.25 s)
 TEST(Garment, RowsOrderedByHeightSolveTheSameStepsAsTheModelsOrder) {
   test::TempDir dir;
-  std::vector<MeshFrame> last;
-  for (const std::string order : {"auto", "model"}) {
-    const fs::path scene = skirt_copy(dir.path() / order, {{"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
-                                                           {"step_s = 4.0e-5", "step_s = 0.002\ncg_tolerance = 1e-10\ncg_max_iterations = 5000\ncg_row_order = \"" + order + "\""},
-                                                           {"duration_s = 2.0", "duration_s = 0.125"},
-                                                           {"gap_tolerance_m = 0.002", "gap_tolerance_m = 0.05"}});
-    const fs::path out = dir.path() / order / "out";
-    const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
-    const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
-    ASSERT_EQ(code, kExitOk) << manifest.value("error", std::string());
-    // pairs that start within the 5 cm tolerance are stitched at once (46 of them): the
-    // stitches' stiff blocks are in the matrix from the first steps
-    EXPECT_GT(manifest["frames"][0].at("stitched_pairs").get<int>(), 20);
-    EXPECT_EQ(manifest["components"]["solver"]["row_order"], order == "auto" ? "height" : "model");
-    EXPECT_EQ(manifest["components"]["solver"]["chunks"], 2);
-    ASSERT_GE(manifest["frames"].size(), 3u) << manifest.value("error", std::string());
-    last.push_back(read_obj_frame(out / "cache" / manifest["frames"][2].at("file").get<std::string>()));
+  for (const std::string join : {"stitch", "weld"}) {
+    std::vector<MeshFrame> last;
+    for (const std::string order : {"auto", "model"}) {
+      const fs::path scene =
+          skirt_copy(dir.path() / join / order,
+                     {{"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
+                      {"step_s = 4.0e-5", "step_s = 0.002\ncg_tolerance = 1e-10\ncg_max_iterations = 5000\ncg_row_order = \"" + order + "\""},
+                      {"duration_s = 2.0", "duration_s = 0.125"},
+                      {"gap_tolerance_m = 0.002", "gap_tolerance_m = 0.05\nseam_join = \"" + join + "\""}});
+      const fs::path out = dir.path() / join / order / "out";
+      const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
+      const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
+      ASSERT_EQ(code, kExitOk) << manifest.value("error", std::string());
+      // pairs that start within the 5 cm tolerance are stitched (and welded) at once (46
+      // of them): the stitches' stiff blocks, or the welded rows, are in the solve from
+      // the first steps
+      const auto& first = manifest["frames"][0];
+      EXPECT_GT(first.at("stitched_pairs").get<int>(), 20) << join;
+      EXPECT_EQ(first.contains("welded_pairs"), join == "weld");
+      EXPECT_EQ(manifest["components"]["seams"]["join"], join);
+      // welded from the second frame on (48 pairs, all 58 from the third: measured)
+      if (join == "weld") EXPECT_GT(manifest["frames"][1].at("welded_pairs").get<int>(), 40);
+      EXPECT_EQ(manifest["components"]["solver"]["row_order"], order == "auto" ? "height" : "model");
+      EXPECT_EQ(manifest["components"]["solver"]["chunks"], 2);
+      ASSERT_GE(manifest["frames"].size(), 5u) << manifest.value("error", std::string());
+      last.push_back(read_obj_frame(out / "cache" / manifest["frames"].back().at("file").get<std::string>()));
+    }
+    const Matrix3X moved = last[1].positions_m - last[0].positions_m;
+    EXPECT_LT(moved.colwise().norm().maxCoeff(), 5e-6) << join;
   }
-  const Matrix3X moved = last[1].positions_m - last[0].positions_m;
-  EXPECT_LT(moved.colwise().norm().maxCoeff(), 1e-6);  // measured 5.2e-8 m
 }
 
 TEST(Garment, AnAssemblyThatCannotCloseNamesTheOpenSeams) {
