@@ -27,6 +27,7 @@ if(DRAPE_BUILD_TESTS)
     sim/test_contact.cpp
     sim/test_det_math.cpp
     sim/test_diagnostics.cpp
+    sim/test_explicit_bending.cpp
     sim/test_fabric.cpp
     sim/test_forces.cpp
     sim/test_integrators.cpp

@@ -51,6 +51,10 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
     if (scene.garment && !scene.garment->seams.empty())
       solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
     solver["row_order"] = implicit->ordered_by_height() ? "height" : "model";
+    // the bending in the matrix or explicit, and h omega of its bound (explicit where "auto"
+    // finds it at most kExplicitBendingLimit)
+    solver["bending"] = implicit->implicit_bending() ? "implicit" : "explicit";
+    solver["bending_rate_h"] = sim.step_s() * bending_rate_bound(sim.model());
     j_["components"]["solver"] = solver;
   }
   j_["status"] = "running";

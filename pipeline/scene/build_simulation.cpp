@@ -63,8 +63,10 @@ std::vector<BodyFrame> collider_mesh_sequence(const ColliderDesc& c, const Trian
   return frames;
 }
 
-IntegratorOptions integrator_options(const SceneDesc& scene) {
+// h_s: the step the run takes; the model: for the bending's bound
+IntegratorOptions integrator_options(const SceneDesc& scene, const ClothModel& model, Real h_s) {
   IntegratorOptions o;
+  o.implicit_bending = scene.bending == "implicit" || (scene.bending == "auto" && !explicit_bending_stable(model, h_s));
   o.tolerance_m = scene.tolerance_m;
   o.cg_tolerance = scene.cg_tolerance;
   o.cg_max_iterations = scene.cg_max_iterations;
@@ -260,9 +262,9 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   DivergenceLimits limits;
   limits.max_strain = scene.max_strain;
   limits.max_energy_growth_J = energy_budget_J(scene, model);
+  const IntegratorOptions options = integrator_options(scene, model, timing.effective_step_s());
   auto sim = std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
-                                         make_integrator(scene.integrator, integrator_options(scene)), timing.effective_step_s(),
-                                         limits);
+                                         make_integrator(scene.integrator, options), timing.effective_step_s(), limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   return sim;
 }

@@ -36,7 +36,9 @@ std::vector<PanelGrid> garment_grids(const SceneDesc& scene);
 /// extent) at centre_deg. Throws std::invalid_argument when the scene has no dress form.
 PanelPlacement placement_around(const SceneDesc& scene, const PanelDesc& panel);
 
-/// The integrator settings a scene gives (Merson's tolerance, the CG stop).
-IntegratorOptions integrator_options(const SceneDesc& scene);
+/// The integrator settings a scene gives (Merson's tolerance, the CG stop), and for the
+/// implicit methods whether the bending goes in the matrix: [simulation] bending, "auto"
+/// deciding by explicit_bending_stable(model, h_s) at the run's step h_s.
+IntegratorOptions integrator_options(const SceneDesc& scene, const ClothModel& model, Real h_s);
 
 }  // namespace drape

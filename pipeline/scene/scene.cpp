@@ -621,6 +621,9 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   if (row_order != "auto" && row_order != "model")
     r.fail("cg_row_order", r.find("cg_row_order"), "expected \"auto\" or \"model\", got \"" + row_order + "\"");
   s.cg_order_by_height = row_order == "auto";
+  s.bending = r.string("bending").value_or("auto");
+  if (s.bending != "auto" && s.bending != "implicit" && s.bending != "explicit")
+    r.fail("bending", r.find("bending"), "expected \"auto\", \"implicit\" or \"explicit\", got \"" + s.bending + "\"");
   s.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
   if (!(s.cg_ssor_omega < 2))
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),

@@ -131,6 +131,9 @@ struct SceneDesc {
   bool cg_ssor = true;        ///< implicit integrators: "ssor" (true) or "block_jacobi"
   int cg_chunks = 2;          ///< implicit integrators: row chunks of the solve (threads)
   bool cg_order_by_height = true;  ///< cg_row_order = "auto" (true) or "model"
+  /// implicit integrators: the bending in the matrix ("implicit"), explicit ("explicit"),
+  /// or explicit where the step is within its bound ("auto": explicit_bending_stable())
+  std::string bending = "auto";
   Real cg_ssor_omega = 1.0;   ///< implicit integrators: SSOR's relaxation factor (dimensionless)
   Real strain_limit = 0;      ///< Provot strain limit on stretch links (0 = off)
   int strain_limit_iterations = 4;

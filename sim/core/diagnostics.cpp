@@ -111,6 +111,37 @@ Real stable_step_bound(const ClothModel& model) {
   return rate > 0 ? 2 / rate : std::numeric_limits<Real>::infinity();
 }
 
+namespace {
+
+// hinges: theta ~ (ya - 2 ym + yb) / h, so the rows of k/h^2 (1, -2, 1) x (1, -2, 1)
+// sum to 4 k/h^2 at the ends and 8 k/h^2 at the middle (h = half the rest length); half
+// of that into k_sum (the caller doubles it)
+void add_hinge_rates(const ClothModel& model, VectorX& k_sum) {
+  const HingeSet& hs = model.hinges;
+  for (Index e = 0; e < hs.size(); ++e) {
+    const Real h = 0.5 * hs.rest_length_m[e];
+    const Real kk = hs.stiffness_N_m[e] / (h * h);
+    k_sum[hs.a[e]] += 2 * kk;
+    k_sum[hs.b[e]] += 2 * kk;
+    k_sum[hs.m[e]] += 4 * kk;
+  }
+}
+
+}  // namespace
+
+Real bending_rate_bound(const ClothModel& model) {
+  VectorX k_sum = VectorX::Zero(model.num_particles);
+  add_hinge_rates(model, k_sum);
+  Real omega2 = 0;
+  for (Index p = 0; p < model.num_particles; ++p)
+    if (!model.pinned[static_cast<size_t>(p)]) omega2 = std::max(omega2, 2 * k_sum[p] / model.mass_kg[p]);
+  return std::sqrt(omega2);
+}
+
+bool explicit_bending_stable(const ClothModel& model, Real h_s) {
+  return h_s * bending_rate_bound(model) <= kExplicitBendingLimit;
+}
+
 Real stiffness_rate_bound(const ClothModel& model) {
   VectorX k_sum = VectorX::Zero(model.num_particles);
   VectorX c_sum = VectorX::Zero(model.num_particles);
@@ -122,16 +153,7 @@ Real stiffness_rate_bound(const ClothModel& model) {
       c_sum[s.j[e]] += s.damping_N_s_per_m[e];
     }
   }
-  // hinges: theta ~ (ya - 2 ym + yb) / h, so the rows of k/h^2 (1, -2, 1) x (1, -2, 1)
-  // sum to 4 k/h^2 at the ends and 8 k/h^2 at the middle (h = half the rest length)
-  const HingeSet& hs = model.hinges;
-  for (Index e = 0; e < hs.size(); ++e) {
-    const Real h = 0.5 * hs.rest_length_m[e];
-    const Real kk = hs.stiffness_N_m[e] / (h * h);
-    k_sum[hs.a[e]] += 2 * kk;
-    k_sum[hs.b[e]] += 2 * kk;
-    k_sum[hs.m[e]] += 4 * kk;
-  }
+  add_hinge_rates(model, k_sum);
   Real omega2 = 0, gamma = 0;
   for (Index p = 0; p < model.num_particles; ++p) {
     if (model.pinned[static_cast<size_t>(p)]) continue;

@@ -40,6 +40,22 @@ bool all_finite(const ClothState& s);
 /// is stable for h < c / rate. 0 when no free particle has links.
 Real stiffness_rate_bound(const ClothModel& model);
 
+/// The hinges' part of that bound alone: omega_max of the bending (rad/s, Gershgorin on
+/// the hinges' linearised stiffness over the masses, as in stiffness_rate_bound); 0
+/// without hinges. Where the implicit methods leave the bending out of their matrix
+/// (IntegratorOptions::implicit_bending), it acts as in symplectic Euler, stable for
+/// omega h < 2.
+Real bending_rate_bound(const ClothModel& model);
+
+/// Whether the bending may act explicitly in an implicit method at step h_s: h omega <=
+/// kExplicitBendingLimit for omega the bending_rate_bound(): 0.9 of symplectic Euler's
+/// limit 2, the margin step_s = "auto" leaves on the links. The bound is Gershgorin's at
+/// rest, tight on a free flat grid; folds stiffen a hinge beyond it, particles held on a
+/// body cannot move across it (the 1 cm skirt, at 1.74 of the bound at 2 ms, ran stable
+/// explicit at 3 ms and 6 ms too: README, garments).
+constexpr Real kExplicitBendingLimit = 1.8;
+bool explicit_bending_stable(const ClothModel& model, Real h_s);
+
 /// Upper bound on the highest angular frequency of the linearised link network
 /// (Gershgorin, PHYSICS_NOTES "Integrators"): omega_max^2 <= max_i (2/m_i) sum_j k_ij,
 /// with the dashpots' rate gamma_max = max_i (2/m_i) sum_j c_ij. The returned step,

@@ -55,6 +55,7 @@ Real BendForce::potential_energy(const ClothModel& model, const Matrix3X& x) con
 
 void BendForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X&,
                              Real alpha, Real, SystemMatrix& a) const {
+  if (!a.hinges_in_matrix) return;  // the bending acts explicitly
   const HingeSet& h = model.hinges;
   const Index n = h.size();
   DRAPE_CHECK(static_cast<Index>(a.hinge_product.size()) == 3 * n);

@@ -101,8 +101,9 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X& x, const Matrix3
         if (!full && i != j) continue;
         a.a.block(a.a.find(idx[i], idx[j])).diagonal().array() += c * cc[i] * cc[j];
       }
-    // the thread across a stitched seam: the hinge's positive semidefinite blocks
-    if (stitched_[s] && p_.a_inward[s] >= 0 && alpha > 0) {
+    // the thread across a stitched seam: the hinge's positive semidefinite blocks (none
+    // where the bending acts explicitly)
+    if (stitched_[s] && p_.a_inward[s] >= 0 && alpha > 0 && a.hinges_in_matrix) {
       const Index h[3] = {p_.a_inward[s], p_.a[s], p_.b_inward[s]};
       Mat3 blocks[3][3];
       hinge_stiffness(x.col(h[0]), x.col(h[1]), x.col(h[2]), p_.bend_N_m[s], blocks);

@@ -16,7 +16,7 @@ Index total_links(const ClothModel& model) {
 
 void LinearlyImplicit::prepare(const ClothModel& model) {
   const Index n = model.num_particles;
-  system_ = SystemMatrix::for_model(model);
+  system_ = SystemMatrix::for_model(model, options_.implicit_bending);
   cg_.resize(n, options_.cg_chunks);
   cg_.set_preconditioner(options_.cg_ssor ? Preconditioner::ssor : Preconditioner::block_jacobi,
                          options_.cg_ssor_omega);

@@ -21,6 +21,8 @@ class LinearlyImplicit : public Integrator {
   explicit LinearlyImplicit(const IntegratorOptions& options) : options_(options) {}
   Real stability_limit() const override { return std::numeric_limits<Real>::infinity(); }
   void prepare(const ClothModel& model) override;
+  /// Whether the hinges' bending is in the matrix (IntegratorOptions::implicit_bending).
+  bool implicit_bending() const { return options_.implicit_bending; }
   /// Whether the solves run with the rows ordered by height (see build_rows()).
   bool ordered_by_height() const { return ordered_; }
   /// Rows of the last solve (the particles less those welding merged).

@@ -68,6 +68,11 @@ struct IntegratorOptions {
   /// runs in chunks, solve with the rows ordered by height, so that the chunks are bands
   /// across the panels (false: the model's own order, panel by panel)
   bool cg_order_by_height = true;
+  /// implicit methods: the hinges' bending in the matrix (true), or acting explicitly at
+  /// the step's start (false: an implicit-explicit step, the bending as in symplectic
+  /// Euler, stable for h below 2 / bending_rate_bound(); the matrix loses the bend
+  /// neighbours' blocks: 9 blocks a row instead of 13)
+  bool implicit_bending = true;
 };
 
 /// Makes an integrator by name; throws std::invalid_argument listing the known names.

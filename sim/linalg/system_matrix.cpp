@@ -2,18 +2,19 @@
 
 namespace drape {
 
-SystemMatrix SystemMatrix::for_model(const ClothModel& model) {
+SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
   std::vector<std::pair<Index, Index>> pairs;
   for (const LinkSet& s : model.links)
     for (Index k = 0; k < s.size(); ++k) pairs.emplace_back(s.i[k], s.j[k]);
   const HingeSet& h = model.hinges;
-  for (Index k = 0; k < h.size(); ++k) {
+  for (Index k = 0; k < (hinges ? h.size() : 0); ++k) {
     pairs.emplace_back(h.a[k], h.m[k]);
     pairs.emplace_back(h.m[k], h.b[k]);
     pairs.emplace_back(h.a[k], h.b[k]);
   }
   pairs.insert(pairs.end(), model.coupled.begin(), model.coupled.end());
   SystemMatrix out;
+  out.hinges_in_matrix = hinges;
   out.a = BlockCsr(model.num_particles, pairs);
   for (const LinkSet& s : model.links) {
     std::vector<Index> slots;
@@ -27,6 +28,7 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model) {
       out.link_block.assign(static_cast<std::size_t>(s.size()), Mat3::Zero());
     out.link_slots.push_back(std::move(slots));
   }
+  if (!hinges) return out;
   out.hinge_slots.reserve(9 * static_cast<std::size_t>(h.size()));
   for (Index k = 0; k < h.size(); ++k) {
     const Index p[3] = {h.a[k], h.m[k], h.b[k]};

@@ -28,7 +28,10 @@ struct SystemMatrix {
   Gather hinge_gather;
   std::vector<Mat3> hinge_product;
 
-  static SystemMatrix for_model(const ClothModel& model);
+  /// hinges = false: no hinge blocks (the bend neighbours' pattern and slots left out;
+  /// BendForce adds nothing), for an explicit bending.
+  static SystemMatrix for_model(const ClothModel& model, bool hinges = true);
+  bool hinges_in_matrix = true;
 
   /// Adds the block pattern of a two-particle interaction: +b at (i,i) and (j,j), -b at
   /// (i,j) and (j,i), with slots as in link_slots.

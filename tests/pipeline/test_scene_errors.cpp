@@ -214,6 +214,12 @@ TEST(SceneErrors, SimulationErrors) {
   expect_mentions(e, {"\"auto\" or \"model\"", "random"});
   EXPECT_FALSE(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_row_order = \"model\""), kPath)
                    .cg_order_by_height);
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"semi\""));
+  EXPECT_EQ(e.key, "simulation.bending");
+  expect_mentions(e, {"\"auto\", \"implicit\" or \"explicit\"", "semi"});
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).bending, "auto");
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"explicit\""), kPath).bending,
+            "explicit");
   // SSOR's relaxation factor: 0 < omega < 2 (SSOR is positive definite only there)
   for (const char* bad : {"0.0", "-1.0", "2.0", "2.5"}) {
     e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_ssor_omega = ") + bad));

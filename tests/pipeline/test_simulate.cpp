@@ -4,9 +4,11 @@
 #include <cstdlib>
 #include <fstream>
 #include <iterator>
+#include <tuple>
 
 #include "pipeline/cache/manifest.h"
 #include "pipeline/cache/obj_cache.h"
+#include "sim/core/diagnostics.h"
 #include "tests/support/test_support.h"
 
 namespace drape {
@@ -71,9 +73,36 @@ TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
                                  "step_s = 2.0e-4\ncg_ssor_omega = 1.4\ncg_tolerance = 1e-4"));
   ASSERT_EQ(test::run_drape("simulate implicit/scene.toml -q", dir.path()).exit_code, 0);
   const nlohmann::json implicit = read_manifest(dir.path() / "output/implicit/cache/manifest.json");
-  EXPECT_EQ(implicit["components"]["solver"],
-            nlohmann::json({{"method", "conjugate_gradients"}, {"tolerance", 1e-4}, {"max_iterations", 200},
-                            {"preconditioner", "ssor"}, {"ssor_omega", 1.4}, {"chunks", 2}, {"row_order", "model"}}));
+  nlohmann::json solver = implicit["components"]["solver"];
+  // the bending: explicit where its bound allows ("auto"), with h omega of the bound
+  const double rate_h = solver.at("bending_rate_h");
+  EXPECT_GT(rate_h, 0);
+  EXPECT_EQ(solver.at("bending"), rate_h <= kExplicitBendingLimit ? "explicit" : "implicit");
+  solver.erase("bending");
+  solver.erase("bending_rate_h");
+  EXPECT_EQ(solver, nlohmann::json({{"method", "conjugate_gradients"}, {"tolerance", 1e-4}, {"max_iterations", 200},
+                                    {"preconditioner", "ssor"}, {"ssor_omega", 1.4}, {"chunks", 2}, {"row_order", "model"}}));
+  // "auto" takes the bending into the matrix past its bound, and leaves it out within it;
+  // the keys force either (a stiffer bending, so that the bound falls within a frame)
+  const std::string stiff = replace_once(replace_once(small_scene_text(), "\"leapfrog\"", "\"implicit_euler\""),
+                                         "bending_N_m = 1.0e-5", "bending_N_m = 1.0");
+  test::write_scene(dir.path(), "bending", stiff);
+  ASSERT_EQ(test::run_drape("simulate bending/scene.toml -q", dir.path()).exit_code, 0);
+  const double rate =
+      read_manifest(dir.path() / "output/bending/cache/manifest.json")["components"]["solver"]["bending_rate_h"].get<double>() / 2.0e-4;
+  const std::vector<std::tuple<std::string, double, std::string>> cases = {
+      {"auto", 0.9 * kExplicitBendingLimit / rate, "explicit"},
+      {"auto", 1.1 * kExplicitBendingLimit / rate, "implicit"},
+      {"implicit", 0.9 * kExplicitBendingLimit / rate, "implicit"},
+      {"explicit", 1.1 * kExplicitBendingLimit / rate, "explicit"}};
+  for (const auto& [key, step, expected] : cases) {
+    char text[64];
+    std::snprintf(text, sizeof text, "step_s = %.6g\nbending = \"%s\"", step, key.c_str());
+    test::write_scene(dir.path(), "bending", replace_once(stiff, "step_s = 2.0e-4", text));
+    ASSERT_EQ(test::run_drape("simulate bending/scene.toml -q", dir.path()).exit_code, 0) << text;
+    const nlohmann::json m = read_manifest(dir.path() / "output/bending/cache/manifest.json");
+    EXPECT_EQ(m["components"]["solver"]["bending"], expected) << text;
+  }
   for (const auto& f : bare["frames"]) EXPECT_EQ(f["contacts"], 0);
   // the sheet's bottom row starts at 0.8 m, under the plane at 0.82 m: it is held on it
   EXPECT_GE(full["frames"].back()["contacts"].get<int>(), 6);
