@@ -258,16 +258,10 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     const double gap_bound = mesh == "coons" ? 1e-12 : 2e-4;
     for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), gap_bound) << mesh << " " << seam;
     EXPECT_EQ(last.at("welded_pairs").get<int>(), r.manifest["assembly"]["pairs"].get<int>() - (mesh == "coons" ? 0 : 10)) << mesh;
-    if (mesh == "coons") {
-      EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.01) << mesh;  // static at the end
-    } else {
-      // the uniform grid's skirt settles, then slips now and then (stick-slip of the
-      // waist on the body): it must come to rest within its last 2 s
-      double slowest = 1e9;
-      for (std::size_t k = frames.size() - 48; k < frames.size(); ++k)
-        slowest = std::min(slowest, frames[k].at("max_speed_m_s").get<double>());
-      EXPECT_LT(slowest, 0.01) << mesh;
-    }
+    // static at the end (measured with welded seams: 0.5 cm/s Coons, 0.4 cm/s uniform;
+    // the uniform grid's skirt still slips once, at 39.5 cm/s, 1.4 s before its end:
+    // stick-slip of the waist on the body)
+    EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.01) << mesh;
     // held at the waist: the skirt's top stays within 2 cm of the waist (1.042 m)
     EXPECT_NEAR(last.at("bounds_m")[1][1].get<double>(), 1.042, 0.02) << mesh;
     // the cache's OBJ names each panel as a group
