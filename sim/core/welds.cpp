@@ -67,6 +67,14 @@ void Welds::finish() {
 
 void Welds::snap(const VectorX& mass, Matrix3X& x, Matrix3X& v) const {
   for (Index g = 0; g < groups(); ++g) {
+    // members that agree already keep their bits (the mean of equal values can round off)
+    const Index p0 = members_[static_cast<std::size_t>(first(g))];
+    bool agree = true;
+    for (Index k = first(g) + 1; k < first(g + 1) && agree; ++k) {
+      const Index p = members_[static_cast<std::size_t>(k)];
+      agree = x.col(p) == x.col(p0) && v.col(p) == v.col(p0);
+    }
+    if (agree) continue;
     Real m = 0;
     Vec3 mx = Vec3::Zero(), mv = Vec3::Zero();
     for (Index k = first(g); k < first(g + 1); ++k) {

@@ -41,7 +41,7 @@ class Welds {
 
   /// Each group's members to its mass-weighted mean position and velocity (momentum
   /// kept; the kinetic energy of their relative motion is lost, as in a perfectly
-  /// inelastic collision).
+  /// inelastic collision). A group whose members agree already is left as it is.
   void snap(const VectorX& mass_kg, Matrix3X& x, Matrix3X& v) const;
   /// Each group's members to the group's acceleration: the sum of their forces over the
   /// sum of their masses.
