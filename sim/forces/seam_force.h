@@ -47,7 +47,8 @@ struct SeamPairs {
 /// seam adds the hinge's Gauss-Newton blocks. The pairs must be in the matrix's pattern
 /// (seam_couplings() into ClothModel::coupled); where they are not, only the diagonal
 /// blocks are added, which keeps the system positive definite but treats the coupling
-/// explicitly.
+/// explicitly. A stitched pair whose two particles have been welded (mark_welded()) has
+/// no spring, dashpot or blocks any more, only its thread across.
 /// The particle pairs the seams couple (for ClothModel::coupled): each pair's
 /// (a, b0), (a, b1), (b0, b1), and its thread's (a_inward, a), (a, b_inward),
 /// (a_inward, b_inward).

@@ -15,7 +15,10 @@ namespace drape {
 /// the model's SystemMatrix (pattern built once by prepare(), values refilled each
 /// step), pinned particles' rows and columns replaced by the identity, preconditioned
 /// conjugate gradients (PcgSolver) holding resting particles on their surfaces. The force Jacobians are each force's positive semidefinite
-/// form (Force::add_jacobian), so A is positive definite and CG converges.
+/// form (Force::add_jacobian), so A is positive definite and CG converges. Welded
+/// particles (Workspace::welds) are one unknown of the solve, and the hinges' bending may
+/// stay out of A (IntegratorOptions::implicit_bending: it then acts explicitly, through
+/// f(x0, 0)).
 class LinearlyImplicit : public Integrator {
  public:
   explicit LinearlyImplicit(const IntegratorOptions& options) : options_(options) {}
