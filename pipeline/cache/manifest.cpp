@@ -37,8 +37,9 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
                       {"strain_limit", scene.strain_limit > 0 ? nlohmann::json(scene.strain_limit) : nlohmann::json()}};
   // how a garment's closed seam pairs are joined
   if (scene.garment && !scene.garment->seams.empty()) {
-    j_["components"]["seams"] = {{"join", scene.garment->weld_seams ? "weld" : "stitch"}};
-    if (scene.garment->weld_seams) j_["components"]["seams"]["weld_gap_m"] = scene.garment->weld_gap_m;
+    const bool weld = welds_seams(scene);
+    j_["components"]["seams"] = {{"join", weld ? "weld" : "stitch"}};
+    if (weld) j_["components"]["seams"]["weld_gap_m"] = scene.garment->weld_gap_m;
   }
   // the implicit methods' linear solve, as it was set up (nothing for the explicit ones)
   if (const auto* implicit = dynamic_cast<const LinearlyImplicit*>(&sim.integrator())) {

@@ -74,6 +74,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
         }
   SeamForce* seams = sim->mutable_forces().find<SeamForce>();
   const GarmentDesc* garment = scene.garment ? &*scene.garment : nullptr;
+  const bool weld = welds_seams(scene);
   const std::int64_t drape_frames = scene.frame_count();
   const std::int64_t assembly_frames =
       garment && seams ? std::max<std::int64_t>(1, std::llround(std::ceil(garment->max_assembly_s * scene.frame_rate_hz))) : 0;
@@ -89,15 +90,15 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
     // newly uncapped seam pairs hold more energy: an input, not a divergence
     if (seams && seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m) > 0) sim->rebase_energy();
     // stitched pairs that have closed up: welded, so no stiff spring holds them
-    if (seams && garment->weld_seams) {
-      std::vector<std::pair<Index, Index>> weld = seams->weldable_pairs(sim->state().x_m, garment->weld_gap_m);
+    if (seams && weld) {
+      std::vector<std::pair<Index, Index>> pairs = seams->weldable_pairs(sim->state().x_m, garment->weld_gap_m);
       const auto& pinned = sim->model().pinned;
-      weld.erase(std::remove_if(weld.begin(), weld.end(),
-                                [&](const auto& w) {
-                                  return pinned[static_cast<std::size_t>(w.first)] || pinned[static_cast<std::size_t>(w.second)];
-                                }),
-                 weld.end());
-      if (sim->weld(weld) > 0) {
+      pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
+                                 [&](const auto& w) {
+                                   return pinned[static_cast<std::size_t>(w.first)] || pinned[static_cast<std::size_t>(w.second)];
+                                 }),
+                  pairs.end());
+      if (sim->weld(pairs) > 0) {
         seams->mark_welded(sim->welds());
         sim->rebase_energy();
       }
@@ -117,7 +118,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
         for (std::size_t s = 0; s < gaps.size(); ++s) g[seams->pairs().seam_names[s]] = gaps[s];
         manifest.annotate_frame("seam_gaps_m", g);
         manifest.annotate_frame("stitched_pairs", seams->stitched());
-        if (garment->weld_seams) manifest.annotate_frame("welded_pairs", seams->welded());
+        if (weld) manifest.annotate_frame("welded_pairs", seams->welded());
       }
     }
     manifest.write(cache / "manifest.json");

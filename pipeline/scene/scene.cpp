@@ -11,6 +11,7 @@
 #include <toml++/toml.h>
 
 #include "pipeline/scene/toml_reader.h"
+#include "sim/integrators/integrator.h"
 
 #include "render/scene/draw_list.h"
 #include "sim/integrators/integrator.h"
@@ -313,10 +314,9 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   if (jacobian != "full" && jacobian != "diagonal")
     r.fail("seam_jacobian", r.find("seam_jacobian"), "expected \"full\" or \"diagonal\", got \"" + jacobian + "\"");
   g.seam_jacobian_full = jacobian == "full";
-  const std::string join = r.string("seam_join").value_or("weld");
-  if (join != "weld" && join != "stitch")
-    r.fail("seam_join", r.find("seam_join"), "expected \"weld\" or \"stitch\", got \"" + join + "\"");
-  g.weld_seams = join == "weld";
+  g.seam_join = r.string("seam_join").value_or("auto");
+  if (g.seam_join != "auto" && g.seam_join != "weld" && g.seam_join != "stitch")
+    r.fail("seam_join", r.find("seam_join"), "expected \"auto\", \"weld\" or \"stitch\", got \"" + g.seam_join + "\"");
   g.weld_gap_m = r.number("weld_gap_m", g.weld_gap_m, Range::positive, "m");
   if (g.weld_gap_m > g.gap_tolerance_m)
     r.fail("weld_gap_m", r.find("weld_gap_m"),
@@ -857,6 +857,12 @@ std::int64_t SceneDesc::steps_per_frame() const {
 
 Real SceneDesc::effective_step_s() const {
   return 1 / (frame_rate_hz * Real(steps_per_frame()));
+}
+
+bool welds_seams(const SceneDesc& scene) {
+  if (!scene.garment) return false;
+  const std::string& join = scene.garment->seam_join;
+  return join == "weld" || (join == "auto" && implicit_method(scene.integrator));
 }
 
 }  // namespace drape

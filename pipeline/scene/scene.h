@@ -99,12 +99,20 @@ struct GarmentDesc {
   /// seam_jacobian = "full" (default): the seams' exact blocks in the implicit methods'
   /// matrix, coupling the paired particles; "diagonal": their diagonal blocks only
   bool seam_jacobian_full = true;
-  /// seam_join = "weld" (default): a stitched pair whose gap has fallen under weld_gap_m
-  /// is welded (its two particles move as one, Simulator::weld()); "stitch": every pair
-  /// stays a stitch spring
-  bool weld_seams = true;
+  /// seam_join = "weld": a stitched pair whose gap has fallen under weld_gap_m is welded
+  /// (its two particles move as one, Simulator::weld()); "stitch": every pair stays a
+  /// stitch spring; "auto" (default): "weld" under the implicit methods, "stitch" under
+  /// the explicit ones (welds_seams())
+  std::string seam_join = "auto";
   Real weld_gap_m = 2e-4;            ///< a stitched pair is welded within this gap, m
 };
+
+struct SceneDesc;
+/// Whether a garment scene welds its closed seam pairs: seam_join "weld", or "auto" under
+/// an implicit method (where the stitches' stiff blocks cost the solve: README, garments;
+/// under the explicit ones welding gains nothing and the 3 cm skirts slipped more after
+/// settling welded). False for a scene without a garment.
+bool welds_seams(const SceneDesc& scene);
 
 /// A parsed and validated scene. Keys, units and defaults: scenes/README.md.
 struct SceneDesc {

@@ -22,6 +22,10 @@ std::vector<std::string> integrator_names() {
           "implicit_midpoint", "bdf2", "merson_stiff"};
 }
 
+bool implicit_method(const std::string& name) {
+  return name == "implicit_euler" || name == "implicit_midpoint" || name == "bdf2";
+}
+
 std::unique_ptr<Integrator> make_integrator(const std::string& name, const IntegratorOptions& options) {
   if (name == "leapfrog") return std::make_unique<Leapfrog>();
   if (name == "explicit_euler") return std::make_unique<ExplicitEuler>();

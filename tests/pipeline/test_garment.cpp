@@ -95,16 +95,22 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
   EXPECT_FALSE(parse_scene_file(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_jacobian = \"diagonal\""}}).string())
                    .garment->seam_jacobian_full);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"glue\""}}))
-                .find("assembly.seam_join: expected \"weld\" or \"stitch\", got \"glue\""),
+                .find("assembly.seam_join: expected \"auto\", \"weld\" or \"stitch\", got \"glue\""),
             std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nweld_gap_m = 0.003"}}))
                 .find("assembly.weld_gap_m: expected at most gap_tolerance_m (0.002"),
             std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nweld_gap_m = 0.0"}})).find("assembly.weld_gap_m"),
             std::string::npos);
-  EXPECT_TRUE(parse_scene_file(skirt_copy(dir.path(), {}).string()).garment->weld_seams);
-  EXPECT_FALSE(parse_scene_file(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"stitch\""}}).string())
-                   .garment->weld_seams);
+  // "auto": welded under the implicit methods, stitched under the explicit ones
+  EXPECT_FALSE(welds_seams(parse_scene_file(skirt_copy(dir.path(), {}).string())));  // leapfrog
+  EXPECT_TRUE(welds_seams(parse_scene_file(
+      skirt_copy(dir.path(), {{"integrator = \"leapfrog\"", "integrator = \"bdf2\""}}).string())));
+  EXPECT_TRUE(welds_seams(parse_scene_file(
+      skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"weld\""}}).string())));
+  EXPECT_FALSE(welds_seams(parse_scene_file(skirt_copy(dir.path(), {{"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
+                                                                   {"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"stitch\""}})
+                                                .string())));
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"coons\"\noff_grain_cells = \"maybe\""}}))
                 .find("garment.off_grain_cells: expected \"error\" or \"nearest\""),
             std::string::npos);
@@ -252,13 +258,11 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
       EXPECT_LT(f.at("max_stretch_pct").get<double>(), 3.0) << mesh << " frame " << f.at("index");
     }
     const auto& last = frames.back();
-    // the Coons grid's two sides meet node for node: every pair welded, its two particles
-    // one (no gap beyond round-off); the uniform grid's clipped sides meet at 28 of their
-    // 38 pairs (measured), the other 10 pairs stay stitches within the weld gap
+    // leapfrog: the pairs stay stitches ("auto")
+    EXPECT_EQ(r.manifest["components"]["seams"]["join"], "stitch");
+    EXPECT_FALSE(last.contains("welded_pairs"));
+    for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << mesh << " " << seam;
     EXPECT_EQ(last.at("stitched_pairs"), r.manifest["assembly"]["pairs"]);
-    const double gap_bound = mesh == "coons" ? 1e-12 : 2e-4;
-    for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), gap_bound) << mesh << " " << seam;
-    EXPECT_EQ(last.at("welded_pairs").get<int>(), r.manifest["assembly"]["pairs"].get<int>() - (mesh == "coons" ? 0 : 10)) << mesh;
     // the skirts settle, then slip now and then (stick-slip on the body: bursts of 2-18
     // cm/s every 1-2 s, measured to 8 s of drape), so the speed of the last frame depends
     // on the round-off (the Coons skirt 0.5 or 4.2 cm/s in two builds that differ only
@@ -307,7 +311,13 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
     }
     const auto& last = frames.back();
     EXPECT_EQ(last.at("stitched_pairs"), manifest["assembly"]["pairs"]) << mesh;
+    // implicit Euler: welded ("auto"). The Coons grid's two sides meet node for node:
+    // every pair welded, its two particles one (no gap beyond round-off); the uniform
+    // grid's clipped sides meet at 28 of their 38 pairs (measured), the other 10 pairs stay
+    // stitches within the weld gap
     EXPECT_EQ(last.at("welded_pairs").get<int>(), manifest["assembly"]["pairs"].get<int>() - (mesh == "coons" ? 0 : 10)) << mesh;
+    const double gap_bound = mesh == "coons" ? 1e-12 : 2e-4;
+    for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), gap_bound) << mesh << " " << seam;
     EXPECT_LT(last.at("max_stretch_pct").get<double>(), 2.0) << mesh;
     EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.05) << mesh;
   }
