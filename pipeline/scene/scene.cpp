@@ -11,7 +11,6 @@
 #include <toml++/toml.h>
 
 #include "pipeline/scene/toml_reader.h"
-#include "sim/integrators/integrator.h"
 
 #include "render/scene/draw_list.h"
 #include "sim/integrators/integrator.h"
@@ -243,10 +242,7 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   g.spacing_m = r.number("spacing_m", g.spacing_m, Range::positive, "m");
   g.smoothing = static_cast<int>(r.integer("smoothing", 0, 0, 1000));
   g.flatten_tolerance_m = r.number("flatten_tolerance_m", g.flatten_tolerance_m, Range::positive, "m");
-  const std::string off = r.string("off_grain_cells").value_or("error");
-  if (off != "error" && off != "nearest")
-    r.fail("off_grain_cells", r.find("off_grain_cells"), "expected \"error\" or \"nearest\", got \"" + off + "\"");
-  g.off_grain_nearest = off == "nearest";
+  g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
   r.finish();
   // the pattern file
   std::ifstream in(p, std::ios::binary);
@@ -310,13 +306,8 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
   if (r.find("stitch_stiffness_N_per_m"))
     g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");
-  const std::string jacobian = r.string("seam_jacobian").value_or("full");
-  if (jacobian != "full" && jacobian != "diagonal")
-    r.fail("seam_jacobian", r.find("seam_jacobian"), "expected \"full\" or \"diagonal\", got \"" + jacobian + "\"");
-  g.seam_jacobian_full = jacobian == "full";
-  g.seam_join = r.string("seam_join").value_or("auto");
-  if (g.seam_join != "auto" && g.seam_join != "weld" && g.seam_join != "stitch")
-    r.fail("seam_join", r.find("seam_join"), "expected \"auto\", \"weld\" or \"stitch\", got \"" + g.seam_join + "\"");
+  g.seam_jacobian_full = r.choice("seam_jacobian", {"full", "diagonal"}) == "full";
+  g.seam_join = r.choice("seam_join", {"auto", "weld", "stitch"});
   g.weld_gap_m = r.number("weld_gap_m", g.weld_gap_m, Range::positive, "m");
   if (g.weld_gap_m > g.gap_tolerance_m)
     r.fail("weld_gap_m", r.find("weld_gap_m"),
@@ -612,18 +603,10 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
   s.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
   s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
-  const std::string pre = r.string("cg_preconditioner").value_or("ssor");
-  if (pre != "ssor" && pre != "block_jacobi")
-    r.fail("cg_preconditioner", r.find("cg_preconditioner"), "expected \"ssor\" or \"block_jacobi\", got \"" + pre + "\"");
-  s.cg_ssor = pre == "ssor";
+  s.cg_ssor = r.choice("cg_preconditioner", {"ssor", "block_jacobi"}) == "ssor";
   s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
-  const std::string row_order = r.string("cg_row_order").value_or("auto");
-  if (row_order != "auto" && row_order != "model")
-    r.fail("cg_row_order", r.find("cg_row_order"), "expected \"auto\" or \"model\", got \"" + row_order + "\"");
-  s.cg_order_by_height = row_order == "auto";
-  s.bending = r.string("bending").value_or("auto");
-  if (s.bending != "auto" && s.bending != "implicit" && s.bending != "explicit")
-    r.fail("bending", r.find("bending"), "expected \"auto\", \"implicit\" or \"explicit\", got \"" + s.bending + "\"");
+  s.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
+  s.bending = r.choice("bending", {"auto", "implicit", "explicit"});
   s.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
   if (!(s.cg_ssor_omega < 2))
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),

@@ -140,6 +140,16 @@ class TableReader {
     return *n->value<std::string>();
   }
 
+  // one of the allowed strings; the first is the default when the key is absent
+  std::string choice(const std::string& key, const std::vector<std::string>& allowed) {
+    const std::string s = string(key).value_or(allowed.front());
+    if (std::find(allowed.begin(), allowed.end(), s) != allowed.end()) return s;
+    std::string list;
+    for (std::size_t k = 0; k < allowed.size(); ++k)
+      list += (k == 0 ? "" : k + 1 == allowed.size() ? " or " : ", ") + ("\"" + allowed[k] + "\"");
+    fail(key, find(key), "expected " + list + ", got \"" + s + "\"");
+  }
+
   // each element of a string array, checked against the allowed values
   std::vector<std::string> choices(const std::string& key, const std::vector<std::string>& allowed) {
     std::vector<std::string> out;

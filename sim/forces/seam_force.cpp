@@ -137,13 +137,17 @@ Index SeamForce::stitched() const {
   return static_cast<Index>(std::count(stitched_.begin(), stitched_.end(), std::uint8_t(1)));
 }
 
+Index SeamForce::weld_partner(std::size_t s) const {
+  const Real w = p_.w[s];
+  return w <= kWeldWeight ? p_.b0[s] : w >= 1 - kWeldWeight ? p_.b1[s] : -1;
+}
+
 std::vector<std::pair<Index, Index>> SeamForce::weldable_pairs(const Matrix3X& x, Real max_gap_m) const {
   std::vector<std::pair<Index, Index>> out;
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
-    const Real w = p_.w[s];
-    if (!stitched_[s] || (w > kWeldWeight && w < 1 - kWeldWeight) || gap(x, k).norm() > max_gap_m) continue;
-    out.emplace_back(p_.a[s], w <= kWeldWeight ? p_.b0[s] : p_.b1[s]);
+    const Index b = weld_partner(s);
+    if (stitched_[s] && b >= 0 && gap(x, k).norm() <= max_gap_m) out.emplace_back(p_.a[s], b);
   }
   return out;
 }
@@ -152,8 +156,7 @@ Index SeamForce::mark_welded(const Welds& welds) {
   Index n = 0;
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
-    const Real w = p_.w[s];
-    const Index b = w <= kWeldWeight ? p_.b0[s] : w >= 1 - kWeldWeight ? p_.b1[s] : -1;
+    const Index b = weld_partner(s);
     welded_[s] = b >= 0 && welds.size() > std::max(p_.a[s], b) && welds.root(p_.a[s]) == welds.root(b);
     n += welded_[s];
   }

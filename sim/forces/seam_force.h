@@ -91,10 +91,12 @@ class SeamForce final : public Force {
     return (1 - p_.w[s]) * x.col(p_.b0[s]) + p_.w[s] * x.col(p_.b1[s]) - x.col(p_.a[s]);
   }
   void add_thread_force(const Matrix3X& x, std::size_t s, Matrix3X& f) const;
+  // pair s's other side when it is one particle (w within kWeldWeight of 0 or 1), else -1
+  Index weld_partner(std::size_t s) const;
   SeamPairs p_;
   std::vector<std::uint8_t> stitched_;
-  std::vector<std::uint8_t> welded_;
   std::vector<std::uint8_t> uncapped_;  // stitched, or zipping next to a stitch
+  std::vector<std::uint8_t> welded_;    // its two particles one (mark_welded())
 };
 
 }  // namespace drape

@@ -28,8 +28,6 @@ class LinearlyImplicit : public Integrator {
   bool implicit_bending() const { return options_.implicit_bending; }
   /// Whether the solves run with the rows ordered by height (see build_rows()).
   bool ordered_by_height() const { return ordered_; }
-  /// Rows of the last solve (the particles less those welding merged).
-  Index solve_rows() const { return row_start_.empty() ? static_cast<Index>(rhs_.cols()) : static_cast<Index>(row_start_.size()) - 1; }
 
  protected:
   /// Fills A at (x, v); pinned rows and columns become the identity.

@@ -82,8 +82,8 @@ std::unique_ptr<Integrator> make_integrator(const std::string& name,
 /// Names make_integrator() accepts, for tests, benchmarks and error messages.
 std::vector<std::string> integrator_names();
 
-/// Whether the method of this name solves a linear system each step (LinearlyImplicit:
-/// implicit_euler, implicit_midpoint, bdf2).
+/// Whether the method of this name solves a linear system each step (a LinearlyImplicit:
+/// implicit_euler, implicit_midpoint, bdf2); false for an unknown name.
 bool implicit_method(const std::string& name);
 
 }  // namespace drape

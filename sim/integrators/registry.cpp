@@ -1,4 +1,5 @@
 // The one place that maps integrator names to implementations.
+#include <algorithm>
 #include <stdexcept>
 
 #include "sim/integrators/integrator.h"
@@ -23,7 +24,9 @@ std::vector<std::string> integrator_names() {
 }
 
 bool implicit_method(const std::string& name) {
-  return name == "implicit_euler" || name == "implicit_midpoint" || name == "bdf2";
+  const std::vector<std::string> names = integrator_names();
+  if (std::find(names.begin(), names.end(), name) == names.end()) return false;
+  return dynamic_cast<const LinearlyImplicit*>(make_integrator(name).get()) != nullptr;
 }
 
 std::unique_ptr<Integrator> make_integrator(const std::string& name, const IntegratorOptions& options) {

@@ -244,14 +244,13 @@ void check_exports(const fs::path& frame_file, const fs::path& dir) {
 TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
   test::TempDir dir;
   for (const std::string mesh : {"coons", "uniform"}) {
-    // 4 s to settle (the Coons skirt's slowest frame of its last 2 s was 1.05 cm/s after
-    // 3 s of drape, 0.8 cm/s after 4 s)
-    const SkirtRun r = run_skirt(dir.path(), mesh, "4.0");
+    // the uniform grid's clipped boundary cells ring longer: it gets 4 s to settle
+    const SkirtRun r = run_skirt(dir.path(), mesh, mesh == "coons" ? "3.0" : "4.0");
     ASSERT_EQ(r.exit_code, kExitOk) << mesh << ": " << r.manifest.value("error", std::string());
     const auto& frames = r.manifest["frames"];
     const int closed_at = r.manifest["assembly"]["assembly_frames"];
     EXPECT_LT(closed_at, 24) << mesh;  // within 1 s of the 2 s allowed
-    EXPECT_EQ(static_cast<int>(frames.size()), closed_at + 96);
+    EXPECT_EQ(static_cast<int>(frames.size()), closed_at + (mesh == "coons" ? 72 : 96));
     for (const auto& f : frames) {
       EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");
       EXPECT_EQ(f.at("stage"), f.at("index").get<int>() <= closed_at ? 1 : 2);
@@ -263,10 +262,11 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     EXPECT_FALSE(last.contains("welded_pairs"));
     for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << mesh << " " << seam;
     EXPECT_EQ(last.at("stitched_pairs"), r.manifest["assembly"]["pairs"]);
-    // the skirts settle, then slip now and then (stick-slip on the body: bursts of 2-18
-    // cm/s every 1-2 s, measured to 8 s of drape), so the speed of the last frame depends
-    // on the round-off (the Coons skirt 0.5 or 4.2 cm/s in two builds that differ only
-    // there): they must come to rest within their last 2 s, and not be flying at the end
+    // the skirts settle, then slip now and then (stick-slip on the body), so the speed of
+    // the last frame is round-off luck (welded, the Coons skirt ended at 0.5 or 4.2 cm/s
+    // in two builds differing only there): they must come to rest within their last 2 s
+    // and not be flying at the end. Measured stitched: slowest 0.29 / 0.70 cm/s, fastest
+    // 10.8 / 36.6 cm/s in the last 2 s, 0.35 / 0.70 cm/s at the end (Coons / uniform)
     double slowest = 1e9;
     for (std::size_t k = frames.size() - 48; k < frames.size(); ++k)
       slowest = std::min(slowest, frames[k].at("max_speed_m_s").get<double>());
@@ -352,7 +352,9 @@ TEST(Garment, RowsOrderedByHeightSolveTheSameStepsAsTheModelsOrder) {
       EXPECT_EQ(first.contains("welded_pairs"), join == "weld");
       EXPECT_EQ(manifest["components"]["seams"]["join"], join);
       // welded from the second frame on (48 pairs, all 58 from the third: measured)
-      if (join == "weld") EXPECT_GT(manifest["frames"][1].at("welded_pairs").get<int>(), 40);
+      if (join == "weld") {
+        EXPECT_GT(manifest["frames"][1].at("welded_pairs").get<int>(), 40);
+      }
       EXPECT_EQ(manifest["components"]["solver"]["row_order"], order == "auto" ? "height" : "model");
       EXPECT_EQ(manifest["components"]["solver"]["chunks"], 2);
       ASSERT_GE(manifest["frames"].size(), 5u) << manifest.value("error", std::string());

@@ -119,16 +119,19 @@ TEST(Welds, AWeldedPairMovesAsTheOneParticleItStandsFor) {
     b->advance(300);
     const Vec3 xb = b->state().x_m.col(1), vb = b->state().v_m_per_s.col(1);
     EXPECT_GT((xb - x0).norm(), 0.01) << method;  // it went somewhere
+    // to round-off: the welded pair's forces are summed in another order (measured at
+    // most 3e-16 m and 1.1e-14 m/s, BDF2, whose CG stops at 1e-13)
     for (Index p : {1, 3}) {
-      EXPECT_LT((w->state().x_m.col(p) - xb).norm(), 1e-11) << method << " particle " << p;
-      EXPECT_LT((w->state().v_m_per_s.col(p) - vb).norm(), 1e-9) << method << " particle " << p;
+      EXPECT_LT((w->state().x_m.col(p) - xb).norm(), 1e-13) << method << " particle " << p;
+      EXPECT_LT((w->state().v_m_per_s.col(p) - vb).norm(), 1e-11) << method << " particle " << p;
     }
     EXPECT_EQ(w->state().x_m.col(1), w->state().x_m.col(3)) << method;  // one particle, bit for bit
   }
 }
 
-// along the springs' line, without gravity or damping... the dashpots are on, so check
-// the analytic damped oscillator of mass m1 + m3, stiffness k1 + k2, damping 2 c
+// along the springs' line, without gravity: the analytic damped oscillator of mass
+// m1 + m3, stiffness k1 + k2 and the two dashpots 2 c, started 1 cm out at rest (RK4 at
+// omega h = 0.01 measured within 1.8e-11 m of it over the 0.5 s)
 TEST(Welds, AWeldedPairOscillatesWithTheSummedMassAndStiffness) {
   auto w = two_spring_sim(true, "rk4", false, 2e-4);
   w->mutable_state().x_m.col(1) = Vec3(0.11, 0, 0);
@@ -140,7 +143,7 @@ TEST(Welds, AWeldedPairOscillatesWithTheSummedMassAndStiffness) {
     w->advance(250);
     const Real t = w->state().t_s;
     const Real expected = 0.01 * std::exp(-zeta * wn * t) * (std::cos(wd * t) + zeta * wn / wd * std::sin(wd * t));
-    EXPECT_NEAR(w->state().x_m(0, 1) - 0.1, expected, 1e-8) << "t = " << t;
+    EXPECT_NEAR(w->state().x_m(0, 1) - 0.1, expected, 1e-9) << "t = " << t;
   }
 }
 
