@@ -36,6 +36,9 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
   state_.v_m_per_s.setZero(3, model_.num_particles);
   ws_.resize(model_.num_particles);
   integrator_->prepare(model_);
+  // the explicit methods' friction is the colliders' response alone: it shortens the
+  // step's travel too, or a particle it holds creeps by a_t h^2 a step (README, contact)
+  for (const auto& c : colliders_) c->set_friction_travel(!integrator_->holds_contacts());
   rebase_energy();
 }
 

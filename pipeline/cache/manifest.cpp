@@ -35,6 +35,11 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
                       {"colliders", colliders},
                       {"pinned_particles", pins},
                       {"strain_limit", scene.strain_limit > 0 ? nlohmann::json(scene.strain_limit) : nlohmann::json()}};
+  // where the colliders' friction acts: in the contact response after the step, on the
+  // velocity and the step's travel (explicit methods), or inside the solve on the
+  // resting particles (implicit methods; Collider::set_friction_travel)
+  if (!sim.colliders().empty())
+    j_["components"]["friction"] = sim.integrator().holds_contacts() ? "in_solve" : "after_step";
   // how a garment's closed seam pairs are joined
   if (scene.garment && !scene.garment->seams.empty()) {
     const bool weld = welds_seams(scene);

@@ -2,7 +2,7 @@
 
 namespace drape {
 
-Index SphereCollider::resolve(const ClothModel& model, const Matrix3X&, Matrix3X& x, Matrix3X& v,
+Index SphereCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                               Contacts& contacts) const {
   const Real shell = r_ + offset_, near = shell + Contacts::kNearFraction * offset_;
   Index count = 0;
@@ -18,14 +18,14 @@ Index SphereCollider::resolve(const ClothModel& model, const Matrix3X&, Matrix3X
       contacts.mark_near(p, n, Vec3::Zero(), mu_);
       continue;
     }
-    respond_to_contact(n, shell - dist, mu_, x.col(p), v.col(p));
+    respond_to_contact(n, shell - dist, mu_, x.col(p), v.col(p), travel(x.col(p) - x_prev.col(p)));
     contacts.mark(p, n, Vec3::Zero(), mu_);
     ++count;
   }
   return count;
 }
 
-Index PlaneCollider::resolve(const ClothModel& model, const Matrix3X&, Matrix3X& x, Matrix3X& v,
+Index PlaneCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                              Contacts& contacts) const {
   Index count = 0;
   for (Index p = 0; p < model.num_particles; ++p) {
@@ -35,7 +35,7 @@ Index PlaneCollider::resolve(const ClothModel& model, const Matrix3X&, Matrix3X&
       if (s < (1 + Contacts::kNearFraction) * offset_) contacts.mark_near(p, n_, Vec3::Zero(), mu_);
       continue;
     }
-    respond_to_contact(n_, offset_ - s, mu_, x.col(p), v.col(p));
+    respond_to_contact(n_, offset_ - s, mu_, x.col(p), v.col(p), travel(x.col(p) - x_prev.col(p)));
     contacts.mark(p, n_, Vec3::Zero(), mu_);
     ++count;
   }

@@ -12,16 +12,24 @@ namespace drape {
 /// Contact response at one particle (SEED_NOTES section 4, "response"): move it by
 /// `push_m` along the unit outward normal n, remove the inward normal velocity, and
 /// apply Coulomb friction: the tangential speed drops by mu times the removed normal
-/// speed, never below zero (static friction when it would). x in m, v in m/s.
-inline void respond_to_contact(const Vec3& n, Real push_m, Real mu, Eigen::Ref<Vec3> x,
-                               Eigen::Ref<Vec3> v) {
+/// speed, never below zero (static friction when it would). The friction acts over the
+/// whole step, so the step's tangential travel `moved_m` (the particle's displacement
+/// over the step, relative to the surface) shrinks by the same fraction as the
+/// tangential speed: a stuck particle ends where it started along the surface, as
+/// symplectic Euler's x_{n+1} = x_n + h v_{n+1} with the friction in v_{n+1} says. Without
+/// it a particle that friction holds still creeps by its tangential acceleration times
+/// h^2 every step. x in m, v in m/s.
+inline void respond_to_contact(const Vec3& n, Real push_m, Real mu, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v,
+                               const Vec3& moved_m) {
   x += push_m * n;
   const Real vn = v.dot(n);
   if (vn >= 0) return;
   const Vec3 vt = v - vn * n;
   const Real speed_t = vt.norm();
   const Real drop = -mu * vn;
-  v = (speed_t > drop) ? Vec3(vt * (1 - drop / speed_t)) : Vec3::Zero();
+  const Real keep = speed_t > drop ? 1 - drop / speed_t : 0;
+  v = keep * vt;
+  x -= (1 - keep) * (moved_m - moved_m.dot(n) * n);
 }
 
 /// Contract: resolve() finds the free particles closer to the surface than the
@@ -44,6 +52,18 @@ class Collider {
   /// For cloth self-contact: particle-triangle pairs of the cloth closer than its
   /// thickness (-1: not this collider's business).
   virtual Index count_self_violations(const ClothModel&, const Matrix3X&) const { return -1; }
+  /// Whether friction also shortens the step's tangential travel (respond_to_contact's
+  /// moved_m; default on). The Simulator turns it off under the methods that apply the
+  /// friction of resting particles inside their solve (Integrator::holds_contacts()).
+  virtual void set_friction_travel(bool on) { friction_travel_ = on; }
+  bool friction_travel() const { return friction_travel_; }
+
+ protected:
+  /// moved_m as respond_to_contact() takes it: the step's travel, or none when off
+  Vec3 travel(const Vec3& moved_m) const { return friction_travel_ ? moved_m : Vec3::Zero(); }
+
+ private:
+  bool friction_travel_ = true;
 };
 
 /// A rigid sphere: centre (m), radius (m), contact offset (m), friction coefficient.

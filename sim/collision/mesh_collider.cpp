@@ -55,7 +55,8 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
       if ((b - a).dot(n) < 0) {
         x.col(p) = a + hit.at.t * (b - a) + thickness_ * n;
         const Vec3 vs =
-            respond(n, hit.face, [&] { return Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v); }, x.col(p), v.col(p));
+            respond(n, hit.face, [&] { return Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v); }, x.col(p), v.col(p),
+                    Vec3(x.col(p) - a));
         contacts.mark(p, n, vs, mu_);
         ++count;
         continue;
@@ -103,7 +104,7 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
       continue;
     }
     x.col(p) = best_point + thickness_ * n;
-    const Vec3 vs = respond(n, best_face, weights, x.col(p), v.col(p));
+    const Vec3 vs = respond(n, best_face, weights, x.col(p), v.col(p), b - a);
     contacts.mark(p, n, vs, mu_);
     ++count;
   }

@@ -76,16 +76,18 @@ class MeshCollider final : public Collider {
   mutable Index skips_ = 0;
   // respond_to_contact() at face f, relative to the surface's velocity there when it
   // moves (weights() gives the contact point's barycentric weights on f, asked only then);
-  // returns that velocity
+  // moved_m: the step's displacement relative to the surface (x_prev is carried with a
+  // moving surface); returns that velocity
   template <typename Weights>
-  Vec3 respond(const Vec3& n, Index f, Weights&& weights, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v) const {
+  Vec3 respond(const Vec3& n, Index f, Weights&& weights, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v,
+               const Vec3& moved_m) const {
     if (vertex_velocity_ == nullptr) {
-      respond_to_contact(n, 0, mu_, x, v);
+      respond_to_contact(n, 0, mu_, x, v, travel(moved_m));
       return Vec3::Zero();
     }
     const Vec3 vs = surface_velocity(f, weights);
     Vec3 rel = v - vs;
-    respond_to_contact(n, 0, mu_, x, rel);
+    respond_to_contact(n, 0, mu_, x, rel, travel(moved_m));
     v = rel + vs;
     return vs;
   }

@@ -42,6 +42,10 @@ class MovingMeshCollider final : public Collider {
   Index resolve(const ClothModel& model, const Matrix3X& x_prev, Matrix3X& x, Matrix3X& v,
                 Contacts& contacts) const override;
   Index count_inside(const Matrix3X& x) const override;
+  void set_friction_travel(bool on) override {
+    Collider::set_friction_travel(on);
+    body_.set_friction_travel(on);
+  }
 
   /// The body-to-world pose at time t (s).
   Eigen::Transform<Real, 3, Eigen::Isometry> pose(Real t_s) const { return body_pose(keys_, t_s); }
@@ -86,6 +90,10 @@ class DeformingMeshCollider final : public Collider {
                 Contacts& contacts) const override;
   /// Counted against the surface at the last step's end.
   Index count_inside(const Matrix3X& x) const override { return body_->count_inside(x); }
+  void set_friction_travel(bool on) override {
+    Collider::set_friction_travel(on);
+    body_->set_friction_travel(on);
+  }
   /// Grid rebuilds so far (once per frame interval the run passes through).
   Index grid_builds() const { return builds_; }
   const MeshCollider& surface() const { return *body_; }

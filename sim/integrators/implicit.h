@@ -23,6 +23,7 @@ class LinearlyImplicit : public Integrator {
  public:
   explicit LinearlyImplicit(const IntegratorOptions& options) : options_(options) {}
   Real stability_limit() const override { return std::numeric_limits<Real>::infinity(); }
+  bool holds_contacts() const override { return true; }
   void prepare(const ClothModel& model) override;
   /// Whether the hinges' bending is in the matrix (IntegratorOptions::implicit_bending).
   bool implicit_bending() const { return options_.implicit_bending; }

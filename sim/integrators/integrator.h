@@ -41,6 +41,11 @@ class Integrator {
   virtual Real stability_limit() const = 0;
   /// True when the method chooses its own steps (StepResult::h_next, rejections).
   virtual bool adaptive() const { return false; }
+  /// True when the method holds the particles resting on rigid surfaces inside its step,
+  /// their friction with them (LinearlyImplicit::hold_contacts): the colliders' response
+  /// after the step then keeps its friction on the velocity only
+  /// (Collider::set_friction_travel).
+  virtual bool holds_contacts() const { return false; }
   virtual void prepare(const ClothModel&) {}
   virtual StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                           Real h_s, Workspace& ws) = 0;

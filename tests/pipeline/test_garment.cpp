@@ -262,16 +262,17 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     EXPECT_FALSE(last.contains("welded_pairs"));
     for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << mesh << " " << seam;
     EXPECT_EQ(last.at("stitched_pairs"), r.manifest["assembly"]["pairs"]);
-    // the skirts settle, then slip now and then (stick-slip on the body), so the speed of
-    // the last frame is round-off luck (welded, the Coons skirt ended at 0.5 or 4.2 cm/s
-    // in two builds differing only there): they must come to rest within their last 2 s
-    // and not be flying at the end. Measured stitched: slowest 0.29 / 0.70 cm/s, fastest
-    // 10.8 / 36.6 cm/s in the last 2 s, 0.35 / 0.70 cm/s at the end (Coons / uniform)
-    double slowest = 1e9;
-    for (std::size_t k = frames.size() - 48; k < frames.size(); ++k)
-      slowest = std::min(slowest, frames[k].at("max_speed_m_s").get<double>());
-    EXPECT_LT(slowest, 0.01) << mesh;
-    EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.2) << mesh;
+    // at rest at the end, as the issue asks (under 1 cm/s), and settling, not slipping:
+    // measured 0.55 / 0.09 cm/s at the end, at most 2.3 / 0.41 cm/s in the last second
+    // (Coons / uniform). Before the friction shortened the step's travel (collider.h) the
+    // skirts crept down the body at about 0.5 mm/s and slipped now and then, at up to
+    // 10.8 / 36.6 cm/s in their last 2 s; the last frame's speed was round-off luck
+    double fastest = 0;
+    for (std::size_t k = frames.size() - 24; k < frames.size(); ++k)
+      fastest = std::max(fastest, frames[k].at("max_speed_m_s").get<double>());
+    EXPECT_LT(fastest, 0.03) << mesh;
+    EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.01) << mesh;
+    EXPECT_EQ(r.manifest["components"]["friction"], "after_step");
     // held at the waist: the skirt's top stays within 2 cm of the waist (1.042 m)
     EXPECT_NEAR(last.at("bounds_m")[1][1].get<double>(), 1.042, 0.02) << mesh;
     // the cache's OBJ names each panel as a group
@@ -304,6 +305,7 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
     EXPECT_EQ(manifest["components"]["solver"]["seam_jacobian"], "full");
     EXPECT_EQ(manifest["components"]["seams"]["join"], "weld");
     EXPECT_EQ(manifest["components"]["seams"]["weld_gap_m"], 2e-4);
+    EXPECT_EQ(manifest["components"]["friction"], "in_solve");
     const auto& frames = manifest["frames"];
     for (const auto& f : frames) {
       EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");

@@ -66,6 +66,8 @@ TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
   EXPECT_EQ(bare["components"]["pinned_particles"], 2);
   EXPECT_EQ(full["components"]["forces"].back(), "air_drag");
   EXPECT_EQ(full["components"]["colliders"], nlohmann::json({"plane"}));
+  EXPECT_FALSE(bare["components"].contains("friction"));
+  EXPECT_EQ(full["components"]["friction"], "after_step");  // leapfrog: the response's
   EXPECT_FALSE(bare["components"].contains("solver"));  // leapfrog: no linear solve
   // an implicit method's solve is listed as it was set up
   test::write_scene(dir.path(), "implicit",

@@ -136,6 +136,53 @@ TEST(Contact, ImplicitEulerSlidesAndSticksOnASlopeAsCoulombSays) {
   }
 }
 
+// The explicit methods' friction is the contact response after the step, and it shortens
+// the step's travel as it does the speed: on a 20 degree slope with mu = 0.5 (> tan 20)
+// a particle put on the plane's offset stays exactly where it was (without the travel it
+// crept by g sin 20 h^2 a step under symplectic Euler, half that under leapfrog, explicit
+// Euler and RK4: 0.17 and 0.084 mm in 0.5 s at h = 0.1 ms, checked); with mu = 0.2 it
+// slides at a = g (sin 20 - mu cos 20) = 1.511 m/s^2, its speed exactly a t (each
+// step adds g h and friction takes mu g cos 20 h), its travel a t^2 / 2 within two
+// steps' worth (2 a h t: explicit Euler's position lags its speed by a step)
+TEST(Contact, ExplicitFrictionHoldsAParticleOnASlopeWithoutCreepAndSlidesItAsCoulombSays) {
+  const Real theta = 20 * M_PI / 180, offset = 0.003, h = 1e-4, t = 0.5;
+  const Vec3 n(-std::sin(theta), std::cos(theta), 0), down_slope(-std::cos(theta), -std::sin(theta), 0);
+  for (const std::string method : {"leapfrog", "symplectic_euler", "explicit_euler", "rk4"})
+    for (const Real mu : {0.2, 0.5}) {
+      ForceSet forces;
+      forces.add(std::make_unique<GravityForce>(kG));
+      std::vector<std::unique_ptr<Collider>> c;
+      c.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), n, offset, mu));
+      Simulator sim(one_particle(offset * n), std::move(forces), std::move(c), make_integrator(method), h,
+                    DivergenceLimits{});
+      EXPECT_TRUE(sim.colliders()[0]->friction_travel()) << method;
+      sim.advance(std::llround(t / h));
+      const Vec3 x = sim.state().x_m.col(0), v = sim.state().v_m_per_s.col(0);
+      const Real along = (x - offset * n).dot(down_slope);
+      EXPECT_NEAR(x.dot(n), offset, 1e-12) << method << " mu " << mu;
+      if (mu > std::tan(theta)) {
+        EXPECT_LT((x - offset * n).norm(), 1e-15) << method;
+        EXPECT_EQ(v.norm(), 0.0) << method;
+      } else {
+        const Real a = 9.81 * (std::sin(theta) - mu * std::cos(theta));
+        EXPECT_NEAR(v.dot(down_slope), a * t, 1e-9 * a * t) << method;
+        EXPECT_NEAR(along, 0.5 * a * t * t, 2 * a * h * t) << method;
+      }
+    }
+}
+
+// The implicit methods hold resting particles inside their solve, the friction with them
+// (above): the colliders' response after their steps keeps its friction on the velocity
+TEST(Contact, TheImplicitMethodsLeaveTheFrictionTravelToTheirSolve) {
+  for (const std::string& method : integrator_names()) {
+    std::vector<std::unique_ptr<Collider>> c;
+    c.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.003, 0.5));
+    const Simulator sim(one_particle(Vec3(0, 0.01, 0)), ForceSet{}, std::move(c), make_integrator(method), 1e-4,
+                        DivergenceLimits{});
+    EXPECT_EQ(sim.colliders()[0]->friction_travel(), !implicit_method(method)) << method;
+  }
+}
+
 // the plane's offset is 3 mm: a particle at 2 mm is pushed out and touches; at 3.2 mm it
 // is near (within Contacts::kNearFraction = 10 % beyond the offset: normal reported,
 // left where it is); at 3.4 mm it is neither
@@ -167,13 +214,26 @@ TEST(Contact, ParticlesJustOutsideTheOffsetAreReportedNearAndLeftAlone) {
 TEST(Contact, RespondRemovesOnlyInwardNormalVelocity) {
   // leaving the surface is untouched; arriving loses its normal part and mu |vn| of slip
   Vec3 x(0, -0.01, 0), v(0.3, 0.2, 0);
-  respond_to_contact(Vec3::UnitY(), 0.01, 0.5, x, v);
+  respond_to_contact(Vec3::UnitY(), 0.01, 0.5, x, v, Vec3::Zero());
   EXPECT_NEAR(x.y(), 0, 1e-15);
   EXPECT_EQ(v, Vec3(0.3, 0.2, 0));
   v = Vec3(0.3, -0.2, 0);
-  respond_to_contact(Vec3::UnitY(), 0, 0.5, x, v);
+  respond_to_contact(Vec3::UnitY(), 0, 0.5, x, v, Vec3::Zero());
   EXPECT_NEAR(v.x(), 0.2, 1e-15);
   EXPECT_EQ(v.y(), 0);
+  // the step's travel shrinks by the fraction the tangential speed lost (a third here),
+  // its normal part untouched; stopped (mu |vn| over the speed), none is left
+  x = Vec3(0, 0, 0);
+  v = Vec3(0.3, -0.2, 0);
+  respond_to_contact(Vec3::UnitY(), 0, 0.5, x, v, Vec3(0.03, -0.02, 0.0));
+  EXPECT_NEAR(x.x(), -0.01, 1e-15);
+  EXPECT_EQ(x.y(), 0);
+  x = Vec3(0, 0, 0);
+  v = Vec3(0.1, -0.2, 0.1);
+  respond_to_contact(Vec3::UnitY(), 0, 0.8, x, v, Vec3(0.01, -0.02, 0.01));
+  EXPECT_EQ(v, Vec3::Zero());
+  EXPECT_NEAR(x.x(), -0.01, 1e-15);
+  EXPECT_NEAR(x.z(), -0.01, 1e-15);
 }
 
 }  // namespace

@@ -262,6 +262,43 @@ TEST(MeshContact, ASheetComesToRestOnTheBodyAtTheThicknessWithoutSinking) {
   EXPECT_LT(sim.state().v_m_per_s.norm(), 0.01);  // no jitter
 }
 
+// The mesh's contact response shortens the step's travel with the speed as the plane's
+// does (test_contact.cpp): a particle resting on a box's top face tilted 20 degrees stays
+// put with mu = 0.5 (it crept 0.084 mm in 0.5 s before, checked) and slides at
+// g (sin 20 - mu cos 20) with mu = 0.2, under leapfrog at 0.1 ms
+TEST(MeshContact, FrictionOnATiltedFaceHoldsWithoutCreepAndSlidesAsCoulombSays) {
+  const Real theta = 20 * M_PI / 180, thickness = 0.003, h = 1e-4, t = 0.5;
+  const Mat3 tilt = Eigen::AngleAxis<Real>(theta, Vec3::UnitZ()).toRotationMatrix();
+  const Vec3 n = tilt * Vec3::UnitY(), down_slope = tilt * Vec3(-1, 0, 0);
+  for (const Real mu : {0.2, 0.5}) {
+    TriangleMesh slab = box_mesh(Vec3(-1, -0.2, -0.5), Vec3(1, 0, 0.5));
+    slab.vertices_m = tilt * slab.vertices_m;
+    std::vector<std::unique_ptr<Collider>> c;
+    c.push_back(std::make_unique<MeshCollider>(std::move(slab), std::array<Index, 3>{8, 4, 4}, thickness, mu));
+    ClothModel m;
+    m.num_particles = 1;
+    m.mass_kg = VectorX::Constant(1, 0.001);
+    m.inv_mass_per_kg = VectorX::Constant(1, 1000);
+    m.area_m2 = VectorX::Constant(1, 0.01);
+    m.pinned = {0};
+    m.rest_position_m = Matrix3X(thickness * n);
+    ForceSet forces;
+    forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+    Simulator sim(std::move(m), std::move(forces), std::move(c), make_integrator("leapfrog"), h, DivergenceLimits{});
+    sim.advance(std::llround(t / h));
+    const Vec3 x = sim.state().x_m.col(0), v = sim.state().v_m_per_s.col(0);
+    EXPECT_NEAR(x.dot(n), thickness, 1e-12) << "mu " << mu;
+    if (mu > std::tan(theta)) {
+      EXPECT_LT((x - thickness * n).norm(), 1e-15);
+      EXPECT_EQ(v.norm(), 0.0);
+    } else {
+      const Real a = 9.81 * (std::sin(theta) - mu * std::cos(theta));
+      EXPECT_NEAR(v.dot(down_slope), a * t, 1e-9 * a * t);
+      EXPECT_NEAR((x - thickness * n).dot(down_slope), 0.5 * a * t * t, a * h * t);
+    }
+  }
+}
+
 TEST(MeshContact, ASheetDrapedOnASphereMeshNeverEndsInsideIt) {
   TriangleMesh ball = sphere_mesh(Vec3(0, 0.3, 0), 0.3, 40, 60);
   const std::array<Index, 3> cells = MeshGrid::automatic_cells(ball);
