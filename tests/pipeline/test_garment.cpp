@@ -205,7 +205,7 @@ SkirtRun run_skirt(const fs::path& dir, const std::string& mesh, const std::stri
   const fs::path scene = skirt_copy(dir / mesh, {{"mesh = \"coons\"", "mesh = \"" + mesh + "\""},
                                                  {"spacing_m = 0.02", "spacing_m = 0.03"},
                                                  {"step_s = 4.0e-5", mesh == "uniform" ? "step_s = \"auto\"" : "step_s = 4.0e-5"},
-                                                 {"duration_s = 2.0", "duration_s = " + duration},
+                                                 {"duration_s = 4.0", "duration_s = " + duration},
                                                  {"max_time_s = 2.0", "max_time_s = " + max_time}});
   SkirtRun r;
   r.out = dir / mesh / "out";
@@ -297,7 +297,7 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
                                                           {"spacing_m = 0.02", "spacing_m = 0.03"},
                                                           {"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
                                                           {"step_s = 4.0e-5", "step_s = 0.002"},
-                                                          {"duration_s = 2.0", "duration_s = 3.0"}});
+                                                          {"duration_s = 4.0", "duration_s = 3.0"}});
     const fs::path out = dir.path() / mesh / "out";
     const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
     const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
@@ -340,7 +340,7 @@ TEST(Garment, RowsOrderedByHeightSolveTheSameStepsAsTheModelsOrder) {
           skirt_copy(dir.path() / join / order,
                      {{"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
                       {"step_s = 4.0e-5", "step_s = 0.002\ncg_tolerance = 1e-10\ncg_max_iterations = 5000\ncg_row_order = \"" + order + "\""},
-                      {"duration_s = 2.0", "duration_s = 0.125"},
+                      {"duration_s = 4.0", "duration_s = 0.125"},
                       {"gap_tolerance_m = 0.002", "gap_tolerance_m = 0.05\nseam_join = \"" + join + "\""}});
       const fs::path out = dir.path() / join / order / "out";
       const int code = run_simulate(parse_scene_file(scene.string()), {true, out.string()});
