@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <fstream>
+#include <limits>
 #include <sstream>
 #include <stdexcept>
 
@@ -107,6 +108,20 @@ std::string format_obj(const MeshFrame& f, const std::string& comment) {
     }
     a.text("\n");
   }
+  for (const MeshFrame::Lines& g : f.lines) {
+    a.text("g ");
+    a.text(g.name.c_str());
+    a.text("\n");
+    for (const std::vector<Index>& line : g.polylines) {
+      if (line.size() < 2) continue;  // not a line
+      a.text("l");
+      for (const Index v : line) {
+        a.text(" ");
+        a.integer(static_cast<long long>(v) + 1);
+      }
+      a.text("\n");
+    }
+  }
   return out;
 }
 
@@ -136,6 +151,37 @@ void check_vertex_lines(const std::string& text, const std::filesystem::path& pa
       }
     }
     line_start = end + 1;
+  }
+}
+
+// the `l` polylines, by their `g` group (tinyobjloader 2.0's shapes do not split line
+// groups that follow one another (Debian's 2.0.0~rc10): read here)
+void read_lines(const std::string& text, const std::filesystem::path& path, Index n, std::vector<MeshFrame::Lines>& out) {
+  std::string group;
+  std::size_t line_start = 0;
+  for (int line = 1; line_start < text.size(); ++line) {
+    std::size_t end = text.find('\n', line_start);
+    if (end == std::string::npos) end = text.size();
+    const std::string row = text.substr(line_start, end - line_start);
+    line_start = end + 1;
+    if (row.rfind("g ", 0) == 0) {
+      group = row.substr(2);
+      while (!group.empty() && (group.back() == '\r' || group.back() == ' ')) group.pop_back();
+    } else if (row.rfind("l ", 0) == 0) {
+      if (out.empty() || out.back().name != group) out.push_back({group, {}});
+      std::vector<Index> poly;
+      std::istringstream in(row.substr(2));
+      long long v = 0;
+      while (in >> v) {
+        if (v < 1 || v > n)
+          throw std::runtime_error(path.string() + ":" + std::to_string(line) + ": line names vertex " + std::to_string(v) +
+                                   " of " + std::to_string(n));
+        poly.push_back(static_cast<Index>(v - 1));
+        if (in.peek() == '/') in.ignore(std::numeric_limits<std::streamsize>::max(), ' ');  // v/vt: the position
+      }
+      if (poly.size() < 2) throw std::runtime_error(path.string() + ":" + std::to_string(line) + ": a line needs 2 vertices");
+      out.back().polylines.push_back(std::move(poly));
+    }
   }
 }
 
@@ -190,6 +236,7 @@ MeshFrame read_obj_frame(const std::filesystem::path& path) {
       }
     }
   }
+  read_lines(text, path, n, f.lines);
   return f;
 }
 

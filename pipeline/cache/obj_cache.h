@@ -19,6 +19,13 @@ struct MeshFrame {
   /// Named groups (a garment's panels): each name and its first triangle, increasing;
   /// a group runs to the next one's first triangle. Empty: no `g` lines.
   std::vector<std::pair<std::string, Index>> groups;
+  /// Named polylines (a garment's seams: the particles along each side), written after
+  /// the faces, each name's lines as `l` elements in a `g name` group of their own.
+  struct Lines {
+    std::string name;
+    std::vector<std::vector<Index>> polylines;  ///< zero-based vertex indices, 2 or more each
+  };
+  std::vector<Lines> lines;
 };
 
 /// Area-weighted vertex normals of a triangle mesh (3 x N, unit length; zero for
@@ -27,7 +34,8 @@ Matrix3X vertex_normals(const Matrix3X& positions_m,
                         const Eigen::Matrix<Index, 3, Eigen::Dynamic>& triangles);
 
 /// The OBJ text of a frame: `v` with 9 significant digits, `vn` with 6, `vt` with 9,
-/// faces `f a/a/a ...` (1-based), each group's faces after its `g name` line. `comment`
+/// faces `f a/a/a ...` (1-based), each group's faces after its `g name` line, then the
+/// named polylines (`g name`, `l a b ...`, 1-based). `comment`
 /// goes on the first line after "# ".
 std::string format_obj(const MeshFrame& frame, const std::string& comment);
 

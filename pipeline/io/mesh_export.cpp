@@ -48,6 +48,18 @@ std::string dxf(const MeshFrame& f) {
         num(30 + c, 1000 * p.y());
       }
     }
+  // the named polylines (a garment's seams) as LINE entities, a layer per name
+  for (const MeshFrame::Lines& g : f.lines)
+    for (const std::vector<Index>& line : g.polylines)
+      for (std::size_t k = 0; k + 1 < line.size(); ++k) {
+        s += "0\nLINE\n8\n" + g.name + "\n";
+        for (int c = 0; c < 2; ++c) {
+          const Vec3 p = f.positions_m.col(line[k + static_cast<std::size_t>(c)]);
+          num(10 + c, 1000 * p.x());
+          num(20 + c, -1000 * p.z());
+          num(30 + c, 1000 * p.y());
+        }
+      }
   return s + "0\nENDSEC\n0\nEOF\n";
 }
 

@@ -72,6 +72,8 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
           mesh.groups.emplace_back(p.name, t);
           break;
         }
+  // each seam as a group of two polylines, its sides
+  for (const ClothModel::SeamLine& s : sim->model().seam_lines) mesh.lines.push_back({s.name, {s.side_a, s.side_b}});
   SeamForce* seams = sim->mutable_forces().find<SeamForce>();
   const GarmentDesc* garment = scene.garment ? &*scene.garment : nullptr;
   const bool weld = welds_seams(scene);

@@ -193,6 +193,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
         const std::size_t ia = panel_index(seam.a.panel), ib = panel_index(seam.b.panel);
         const SeamSideNodes a = seam_side(seam.name, model.panels[ia], grids[ia], seam.a);
         const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
+        model.seam_lines.push_back({seam.name, a.particles, b.particles});
         // sides of different lengths are paired by fraction: the longer one is eased in
         const Real diff = std::abs(a.length_m - b.length_m);
         if (diff > std::max(g.gap_tolerance_m, 0.005 * std::max(a.length_m, b.length_m)))

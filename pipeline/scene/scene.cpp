@@ -269,6 +269,12 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
     const std::optional<std::string> name = t.string("name");
     if (!name) t.fail("name", nullptr, "missing required key; expected the seam's name");
     seam.name = *name;
+    // the cache's OBJ names each panel and each seam as a group: one name, one thing
+    for (const SeamSpec& other : g.seams)
+      if (other.name == seam.name) t.fail("name", t.find("name"), "seam '" + seam.name + "' is named twice");
+    for (const PanelDesc& pd : g.panels)
+      if (pd.outline.panel == seam.name)
+        t.fail("name", t.find("name"), "seam '" + seam.name + "' has a panel's name; expected a name of its own");
     std::vector<Real> len;
     for (const char* key : {"a", "b"}) {
       TableReader side(*t.table(key, true), t.key_name(key), t.file());

@@ -69,6 +69,13 @@ struct ClothModel {
   std::vector<LinkSet> links;   ///< "stretch" and "shear", when they exist
   HingeSet hinges;              ///< bending (empty when the fabric has no bending rigidity)
   std::vector<PanelRange> panels;
+  /// A garment's seams for output: each seam's name and the particles along its two
+  /// sides, in the seam's direction (the cache writes each side as a polyline).
+  struct SeamLine {
+    std::string name;
+    std::vector<Index> side_a, side_b;
+  };
+  std::vector<SeamLine> seam_lines;
   /// Particle pairs that a force couples beyond the links and hinges (a garment's seam
   /// pairs and the threads across its seams): the implicit methods' matrix holds their
   /// blocks too.

@@ -1,8 +1,9 @@
 // Garments from cutting patterns through the pipeline: pattern-file errors, the
 // two-stage assembly of the bundled straight skirt on the dress form, the assembly's
-// failure naming the open seams, and the OBJ groups of the panels.
+// failure naming the open seams, and the OBJ groups of the panels and the seams.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "pipeline/cache/manifest.h"
@@ -69,6 +70,9 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
       {{{"corners = [0, 1, 3, 4]   #", "corners = [0, 1, 3]   #"}}, "expected 4 point indices"},
       {{{"{ name = \"hem\", from = 0, to = 1 }", "{ name = \"hem\", from = 0, to = 9 }"}}, "expected an integer from 0 to 5"},
       {{{"type = \"around\", part", "type = \"cone\", part"}}, "expected \"flat\", \"cylinder\" or \"around\""},
+      // the cache's OBJ groups: one name, one panel or seam
+      {{{"name = \"right_side_seam\"", "name = \"left_side_seam\""}}, "seam 'left_side_seam' is named twice"},
+      {{{"name = \"right_side_seam\"", "name = \"back\""}}, "seam 'back' has a panel's name; expected a name of its own"},
   };
   for (const Case& c : cases) {
     const fs::path scene = skirt_copy(dir.path(), {}, c.edits);
@@ -238,6 +242,7 @@ void check_exports(const fs::path& frame_file, const fs::path& dir) {
   const std::string dxf = test::read_text(dir / "skirt.dxf");
   EXPECT_NE(dxf.find("3DFACE\n8\nfront\n"), std::string::npos);
   EXPECT_NE(dxf.find("3DFACE\n8\nback\n"), std::string::npos);
+  EXPECT_NE(dxf.find("LINE\n8\nleft_side_seam\n"), std::string::npos);  // the seams' sides
   EXPECT_THROW(export_mesh(frame, "stl", dir / "skirt.stl"), std::invalid_argument);
 }
 
@@ -279,6 +284,40 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     const std::string obj = test::read_text(r.out / "cache" / last.at("file").get<std::string>());
     EXPECT_NE(obj.find("\ng front\n"), std::string::npos) << mesh;
     EXPECT_NE(obj.find("\ng back\n"), std::string::npos) << mesh;
+    // and each seam as a group of two polylines, its sides: closed, each node of the side
+    // with fewer nodes (the side whose nodes are paired: pair_seam) lies within the gap
+    // tolerance (2 mm) of the other side's line (the other side's extra nodes, eased in,
+    // may stand off it: up to 9 mm measured)
+    EXPECT_NE(obj.find("\ng left_side_seam\nl "), std::string::npos) << mesh;
+    const MeshFrame read = read_obj_frame(r.out / "cache" / last.at("file").get<std::string>());
+    ASSERT_EQ(read.lines.size(), 2u) << mesh;
+    EXPECT_EQ(read.lines[0].name, "left_side_seam");
+    EXPECT_EQ(read.lines[1].name, "right_side_seam");
+    Index nodes = 0;
+    for (const MeshFrame::Lines& seam : read.lines) {
+      ASSERT_EQ(seam.polylines.size(), 2u) << mesh << " " << seam.name;
+      // two panels' edges: no particle on both
+      for (const Index p : seam.polylines[0])
+        EXPECT_EQ(std::count(seam.polylines[1].begin(), seam.polylines[1].end(), p), 0) << mesh << " " << seam.name;
+      for (int side = 0; side < 2; ++side) {
+        const std::vector<Index>& from = seam.polylines[static_cast<std::size_t>(side)];
+        const std::vector<Index>& to = seam.polylines[static_cast<std::size_t>(1 - side)];
+        EXPECT_GE(from.size(), 15u) << mesh;  // a 55 cm side seam at 3 cm: 19-20 nodes
+        nodes += static_cast<Index>(from.size());
+        if (from.size() > to.size()) continue;
+        for (const Index p : from) {
+          Real nearest = 1e9;
+          for (std::size_t k = 0; k + 1 < to.size(); ++k) {
+            const Vec3 a = read.positions_m.col(to[k]), b = read.positions_m.col(to[k + 1]), x = read.positions_m.col(p);
+            const Real s = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), Real(0), Real(1));
+            nearest = std::min(nearest, (a + s * (b - a) - x).norm());
+          }
+          EXPECT_LT(nearest, 0.002) << mesh << " " << seam.name << " particle " << p;
+        }
+      }
+    }
+    // every pair's particle lies on a side: at least as many nodes as pairs
+    EXPECT_GE(nodes, r.manifest["assembly"]["pairs"].get<Index>()) << mesh;
     if (mesh == "coons") check_exports(r.out / "cache" / last.at("file").get<std::string>(), dir.path());
   }
 }

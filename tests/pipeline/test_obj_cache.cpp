@@ -79,6 +79,29 @@ TEST(ObjCache, RoundTripIsExactToThePrintedPrecision) {
   }
 }
 
+// a garment's seams: named polylines after the faces, each name a `g` group of `l` lines,
+// read back by name and vertex; two groups in a row stay two (tinyobjloader 2.0.0~rc10 merged
+// them, checked); a one-vertex line is not written
+TEST(ObjCache, NamedPolylinesRoundTripAsGroupsOfLines) {
+  test::TempDir dir;
+  MeshFrame f = random_frame(5, 4, 3);
+  f.groups = {{"front", 0}, {"back", 12}};
+  f.lines = {{"left_seam", {{0, 5, 10, 15}, {4, 9, 14, 19}}}, {"right_seam", {{1, 2}, {7}}}};
+  const fs::path path = dir.path() / "frame_0001.obj";
+  write_obj_frame(path, f, "lines");
+  const std::string text = test::read_text(path);
+  EXPECT_NE(text.find("\ng left_seam\nl 1 6 11 16\nl 5 10 15 20\ng right_seam\nl 2 3\n"), std::string::npos) << text;
+  const MeshFrame g = read_obj_frame(path);
+  EXPECT_EQ(g.triangles, f.triangles);
+  ASSERT_EQ(g.groups.size(), 2u);
+  EXPECT_EQ(g.groups[1], f.groups[1]);
+  ASSERT_EQ(g.lines.size(), 2u);
+  EXPECT_EQ(g.lines[0].name, "left_seam");
+  EXPECT_EQ(g.lines[0].polylines, f.lines[0].polylines);
+  EXPECT_EQ(g.lines[1].name, "right_seam");
+  EXPECT_EQ(g.lines[1].polylines, (std::vector<std::vector<Index>>{{1, 2}}));
+}
+
 TEST(ObjCache, VertexNormalsOfAFlatSheetPointAlongItsNormal) {
   MeshFrame f = random_frame(4, 3, 1);
   for (Index p = 0; p < f.positions_m.cols(); ++p)
@@ -102,15 +125,22 @@ TEST(ObjCache, ReaderNamesTheFileOnBadInput) {
   const fs::path mixed = dir.path() / "mixed.obj";
   write_file_atomic(mixed, "v 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nf 1/2 2/3 3/1\n");
   EXPECT_THROW(read_obj_frame(mixed), std::runtime_error);
+  // the reader's message names the file and the line
+  auto expect_error = [&](const std::string& name, const std::string& text, const std::string& message) {
+    const fs::path path = dir.path() / name;
+    write_file_atomic(path, text);
+    try {
+      read_obj_frame(path);
+      ADD_FAILURE() << name << " was read";
+    } catch (const std::runtime_error& e) {
+      EXPECT_NE(std::string(e.what()).find(name + message), std::string::npos) << e.what();
+    }
+  };
+  // a line naming a vertex the file does not have, and a line of one vertex
+  expect_error("far.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\ng seam\nl 1 4\n", ":6: line names vertex 4 of 3");
+  expect_error("dot.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nf 1 2 3\ng seam\nl 2\n", ":6: a line needs 2 vertices");
   // tinyobjloader alone would read "nan" as 0
-  const fs::path nan = dir.path() / "nan.obj";
-  write_file_atomic(nan, "# banana\nv 0 0 0\nv 1 nan 0\nv 1 1 0\nf 1 2 3\n");
-  try {
-    read_obj_frame(nan);
-    FAIL();
-  } catch (const std::runtime_error& e) {
-    EXPECT_NE(std::string(e.what()).find("nan.obj:3: cache frame has NaN"), std::string::npos) << e.what();
-  }
+  expect_error("nan.obj", "# banana\nv 0 0 0\nv 1 nan 0\nv 1 1 0\nf 1 2 3\n", ":3: cache frame has NaN");
 }
 
 TEST(AtomicFile, FailedWriteLeavesNothing) {
