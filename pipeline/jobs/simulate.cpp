@@ -163,12 +163,14 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
       // stage 2: the drape, under the scene's gravity and drag, seams held as stitches
       if (GravityForce* g = sim->mutable_forces().find<GravityForce>()) g->set_acceleration(*scene.gravity_m_s2);
       if (AirDragForce* d = sim->mutable_forces().find<AirDragForce>()) d->set_coefficient(scene.air_drag_N_s_per_m3.value_or(0));
+      for (const auto& c : sim->colliders()) c->set_friction_scale(1);
       sim->rebase_energy();
       nlohmann::json a;
       a["assembly_frames"] = k;
       a["closed_at_s"] = Real(k) / scene.frame_rate_hz;
       a["seams"] = seams->pairs().seam_names;
       a["pairs"] = seams->pairs().size();
+      a["friction_scale"] = garment->assembly_friction_scale;
       manifest.set("assembly", a);
       if (!options.quiet)
         std::fprintf(stderr, "simulate %s: every seam closed at %.3f s (frame %lld); draping for %.3f s\n", scene.name.c_str(),

@@ -309,6 +309,7 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   g.max_assembly_s = r.number("max_time_s", g.max_assembly_s, Range::positive, "s");
   g.assembly_gravity_scale = r.number("gravity_scale", g.assembly_gravity_scale, Range::non_negative, "times the scene's gravity");
   g.assembly_air_drag_N_s_per_m3 = r.number("air_drag_N_s_per_m3", g.assembly_air_drag_N_s_per_m3, Range::non_negative, "N.s/m^3");
+  g.assembly_friction_scale = r.number("friction_scale", g.assembly_friction_scale, Range::non_negative, "times the bodies' friction");
   g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
   if (r.find("stitch_stiffness_N_per_m"))
     g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");

@@ -94,6 +94,10 @@ struct GarmentDesc {
   Real max_assembly_s = 2;           ///< stage 1 fails when seams are still open after this, s
   Real assembly_gravity_scale = 0;   ///< gravity during stage 1, times the scene's
   Real assembly_air_drag_N_s_per_m3 = 10;  ///< air drag during stage 1 (N.s/m^3)
+  /// the bodies' friction during stage 1, times their own (0: the panels slide over the
+  /// body while the seams close; with it the straight skirt's front waist edge snagged
+  /// on the form and turned over, README, garments)
+  Real assembly_friction_scale = 0;
   Real pull_N_per_m = 2;             ///< the seams' pulling force per metre of seam, N/m
   std::optional<Real> stitch_stiffness_N_per_m;  ///< per pair, N/m; none: the fabric's stretch link at the spacing
   /// seam_jacobian = "full" (default): the seams' exact blocks in the implicit methods'

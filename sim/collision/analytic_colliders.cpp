@@ -15,11 +15,11 @@ Index SphereCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, M
     const Real dist = std::sqrt(dist2);
     const Vec3 n = dist > 0 ? Vec3(d / dist) : Vec3::UnitY();
     if (dist2 >= shell * shell) {
-      contacts.mark_near(p, n, Vec3::Zero(), mu_);
+      contacts.mark_near(p, n, Vec3::Zero(), scaled(mu_));
       continue;
     }
-    respond_to_contact(n, shell - dist, mu_, x.col(p), v.col(p), travel(x.col(p) - x_prev.col(p)));
-    contacts.mark(p, n, Vec3::Zero(), mu_);
+    respond_to_contact(n, shell - dist, scaled(mu_), x.col(p), v.col(p), travel(x.col(p) - x_prev.col(p)));
+    contacts.mark(p, n, Vec3::Zero(), scaled(mu_));
     ++count;
   }
   return count;
@@ -32,11 +32,11 @@ Index PlaneCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Ma
     if (model.pinned[static_cast<size_t>(p)]) continue;
     const Real s = (x.col(p) - p_).dot(n_);
     if (s >= offset_) {
-      if (s < (1 + Contacts::kNearFraction) * offset_) contacts.mark_near(p, n_, Vec3::Zero(), mu_);
+      if (s < (1 + Contacts::kNearFraction) * offset_) contacts.mark_near(p, n_, Vec3::Zero(), scaled(mu_));
       continue;
     }
-    respond_to_contact(n_, offset_ - s, mu_, x.col(p), v.col(p), travel(x.col(p) - x_prev.col(p)));
-    contacts.mark(p, n_, Vec3::Zero(), mu_);
+    respond_to_contact(n_, offset_ - s, scaled(mu_), x.col(p), v.col(p), travel(x.col(p) - x_prev.col(p)));
+    contacts.mark(p, n_, Vec3::Zero(), scaled(mu_));
     ++count;
   }
   return count;

@@ -57,13 +57,20 @@ class Collider {
   /// friction of resting particles inside their solve (Integrator::holds_contacts()).
   virtual void set_friction_travel(bool on) { friction_travel_ = on; }
   bool friction_travel() const { return friction_travel_; }
+  /// A factor on the collider's friction coefficient (default 1; a garment's assembly
+  /// stage slides its panels over the body with [assembly] friction_scale).
+  virtual void set_friction_scale(Real scale) { friction_scale_ = scale; }
+  Real friction_scale() const { return friction_scale_; }
 
  protected:
   /// moved_m as respond_to_contact() takes it: the step's travel, or none when off
   Vec3 travel(const Vec3& moved_m) const { return friction_travel_ ? moved_m : Vec3::Zero(); }
+  /// a friction coefficient times the present scale
+  Real scaled(Real mu) const { return friction_scale_ * mu; }
 
  private:
   bool friction_travel_ = true;
+  Real friction_scale_ = 1;
 };
 
 /// A rigid sphere: centre (m), radius (m), contact offset (m), friction coefficient.

@@ -57,7 +57,7 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
         const Vec3 vs =
             respond(n, hit.face, [&] { return Vec3(1 - hit.at.u - hit.at.v, hit.at.u, hit.at.v); }, x.col(p), v.col(p),
                     Vec3(x.col(p) - a));
-        contacts.mark(p, n, vs, mu_);
+        contacts.mark(p, n, vs, scaled(mu_));
         ++count;
         continue;
       }
@@ -100,12 +100,12 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
                          m.vertices_m.col(m.faces(2, best_face)));
     };
     if (best >= thickness_ * thickness_) {  // just outside the offset: near, left alone
-      contacts.mark_near(p, n, surface_velocity(best_face, weights), mu_);
+      contacts.mark_near(p, n, surface_velocity(best_face, weights), scaled(mu_));
       continue;
     }
     x.col(p) = best_point + thickness_ * n;
     const Vec3 vs = respond(n, best_face, weights, x.col(p), v.col(p), b - a);
-    contacts.mark(p, n, vs, mu_);
+    contacts.mark(p, n, vs, scaled(mu_));
     ++count;
   }
   skips_ = skips;

@@ -82,12 +82,12 @@ class MeshCollider final : public Collider {
   Vec3 respond(const Vec3& n, Index f, Weights&& weights, Eigen::Ref<Vec3> x, Eigen::Ref<Vec3> v,
                const Vec3& moved_m) const {
     if (vertex_velocity_ == nullptr) {
-      respond_to_contact(n, 0, mu_, x, v, travel(moved_m));
+      respond_to_contact(n, 0, scaled(mu_), x, v, travel(moved_m));
       return Vec3::Zero();
     }
     const Vec3 vs = surface_velocity(f, weights);
     Vec3 rel = v - vs;
-    respond_to_contact(n, 0, mu_, x, rel, travel(moved_m));
+    respond_to_contact(n, 0, scaled(mu_), x, rel, travel(moved_m));
     v = rel + vs;
     return vs;
   }

@@ -46,6 +46,10 @@ class MovingMeshCollider final : public Collider {
     Collider::set_friction_travel(on);
     body_.set_friction_travel(on);
   }
+  void set_friction_scale(Real scale) override {
+    Collider::set_friction_scale(scale);
+    body_.set_friction_scale(scale);
+  }
 
   /// The body-to-world pose at time t (s).
   Eigen::Transform<Real, 3, Eigen::Isometry> pose(Real t_s) const { return body_pose(keys_, t_s); }
@@ -93,6 +97,10 @@ class DeformingMeshCollider final : public Collider {
   void set_friction_travel(bool on) override {
     Collider::set_friction_travel(on);
     body_->set_friction_travel(on);
+  }
+  void set_friction_scale(Real scale) override {
+    Collider::set_friction_scale(scale);
+    body_->set_friction_scale(scale);
   }
   /// Grid rebuilds so far (once per frame interval the run passes through).
   Index grid_builds() const { return builds_; }

@@ -106,6 +106,14 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
             std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nweld_gap_m = 0.0"}})).find("assembly.weld_gap_m"),
             std::string::npos);
+  // the bodies' friction in stage 1: off unless the scene says, never negative
+  EXPECT_EQ(parse_scene_file(skirt_copy(dir.path(), {}).string()).garment->assembly_friction_scale, 0.0);
+  EXPECT_EQ(parse_scene_file(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nfriction_scale = 0.5"}}).string())
+                .garment->assembly_friction_scale,
+            0.5);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nfriction_scale = -1.0"}}))
+                .find("assembly.friction_scale"),
+            std::string::npos);
   // "auto": welded under the implicit methods, stitched under the explicit ones
   EXPECT_FALSE(welds_seams(parse_scene_file(skirt_copy(dir.path(), {}).string())));  // leapfrog
   EXPECT_TRUE(welds_seams(parse_scene_file(
@@ -268,8 +276,8 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << mesh << " " << seam;
     EXPECT_EQ(last.at("stitched_pairs"), r.manifest["assembly"]["pairs"]);
     // at rest at the end, as the issue asks (under 1 cm/s), and settling, not slipping:
-    // measured 0.55 / 0.09 cm/s at the end, at most 2.3 / 0.41 cm/s in the last second
-    // (Coons / uniform). Before the friction shortened the step's travel (collider.h) the
+    // measured 0.31 / 0.13 cm/s at the end, at most 1.35 / 0.41 cm/s in the last second
+    // (Coons / uniform; 0.55 / 0.09 and 2.3 / 0.41 with the body's friction in stage 1). Before the friction shortened the step's travel (collider.h) the
     // skirts crept down the body at about 0.5 mm/s and slipped now and then, at up to
     // 10.8 / 36.6 cm/s in their last 2 s; the last frame's speed was round-off luck
     double fastest = 0;
@@ -278,6 +286,7 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     EXPECT_LT(fastest, 0.03) << mesh;
     EXPECT_LT(last.at("max_speed_m_s").get<double>(), 0.01) << mesh;
     EXPECT_EQ(r.manifest["components"]["friction"], "after_step");
+    EXPECT_EQ(r.manifest["assembly"]["friction_scale"], 0.0);  // stage 1 slid over the form
     // held at the waist: the skirt's top stays within 2 cm of the waist (1.042 m)
     EXPECT_NEAR(last.at("bounds_m")[1][1].get<double>(), 1.042, 0.02) << mesh;
     // the cache's OBJ names each panel as a group

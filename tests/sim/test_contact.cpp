@@ -171,6 +171,31 @@ TEST(Contact, ExplicitFrictionHoldsAParticleOnASlopeWithoutCreepAndSlidesItAsCou
     }
 }
 
+// A collider's friction scale (a garment's assembly stage: 0 by default) multiplies its
+// coefficient: at 0 the particle slides down the 20 degree slope at g sin 20, at 2 x 0.2
+// it sticks as mu = 0.4 (> tan 20) does; the implicit methods' held contacts see it too
+TEST(Contact, TheFrictionScaleMultipliesTheCoefficient) {
+  const Real theta = 20 * M_PI / 180, offset = 0.003, h = 1e-4, t = 0.5;
+  const Vec3 n(-std::sin(theta), std::cos(theta), 0), down_slope(-std::cos(theta), -std::sin(theta), 0);
+  for (const std::string method : {"leapfrog", "implicit_euler"})
+    for (const Real scale : {0.0, 2.0}) {
+      ForceSet forces;
+      forces.add(std::make_unique<GravityForce>(kG));
+      std::vector<std::unique_ptr<Collider>> c;
+      c.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), n, offset, 0.2));
+      Simulator sim(one_particle(offset * n), std::move(forces), std::move(c), make_integrator(method), h,
+                    DivergenceLimits{});
+      sim.colliders()[0]->set_friction_scale(scale);
+      EXPECT_EQ(sim.colliders()[0]->friction_scale(), scale);
+      sim.advance(std::llround(t / h));
+      const Real speed = sim.state().v_m_per_s.col(0).dot(down_slope);
+      if (scale == 0)
+        EXPECT_NEAR(speed, 9.81 * std::sin(theta) * t, 1e-6 * t) << method;
+      else
+        EXPECT_LT(std::abs(speed), 1e-3) << method;  // implicit: under LinearlyImplicit::kStickSpeed
+    }
+}
+
 // The implicit methods hold resting particles inside their solve, the friction with them
 // (above): the colliders' response after their steps keeps its friction on the velocity
 TEST(Contact, TheImplicitMethodsLeaveTheFrictionTravelToTheirSolve) {
