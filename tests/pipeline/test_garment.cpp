@@ -373,6 +373,56 @@ TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMat
   }
 }
 
+// A scene at two resolutions should look alike: the straight skirt (Coons grid, implicit
+// Euler at 2 ms, 3 s of drape) at 3 cm and 2 cm spacing. Measured, 3 / 2 / 1 cm: mean
+// distance from the body's axis over the hip band (0.80-0.86 m) 158.0 / 158.1 / 157.3 mm,
+// over the waist band (1.00-1.04 m) 122.5 / 119.5 / 117.7 mm, over the lowest 3 cm
+// (the hem) 124.6 / 133.6 / 136.4 mm; hem height 0.500 / 0.495 / 0.489 m, top 1.053 /
+// 1.050 / 1.046 m (the 1 cm run takes 14 s: left out; the differences shrink with the
+// spacing). The bounds are the 3-2 cm differences with room for round-off
+TEST(Garment, TheSkirtLooksAlikeAtTwoSpacings) {
+  test::TempDir dir;
+  struct Shape {
+    Real hip, waist, hem, hem_y, top_y;
+  };
+  std::vector<Shape> shapes;
+  for (const std::string spacing : {"0.03", "0.02"}) {
+    const fs::path scene = skirt_copy(dir.path() / spacing, {{"spacing_m = 0.02", "spacing_m = " + spacing},
+                                                             {"integrator = \"leapfrog\"", "integrator = \"implicit_euler\""},
+                                                             {"step_s = 4.0e-5", "step_s = 0.002"},
+                                                             {"duration_s = 4.0", "duration_s = 3.0"}});
+    const fs::path out = dir.path() / spacing / "out";
+    ASSERT_EQ(run_simulate(parse_scene_file(scene.string()), {true, out.string()}), kExitOk) << spacing;
+    const nlohmann::json manifest = read_manifest(out / "cache" / "manifest.json");
+    const MeshFrame last = read_obj_frame(out / "cache" / manifest["frames"].back().at("file").get<std::string>());
+    const Eigen::Matrix<Real, 1, Eigen::Dynamic> y = last.positions_m.row(1);
+    const Real lowest = y.minCoeff();
+    // the mean distance from the form's axis (x = z = 0) of the particles between two heights
+    auto band = [&](Real y0, Real y1) {
+      Real sum = 0;
+      int count = 0;
+      for (Index p = 0; p < last.positions_m.cols(); ++p)
+        if (y(p) > y0 && y(p) < y1) {
+          sum += std::hypot(last.positions_m(0, p), last.positions_m(2, p));
+          ++count;
+        }
+      EXPECT_GT(count, 10) << spacing << " " << y0;
+      return sum / std::max(count, 1);
+    };
+    shapes.push_back({band(0.80, 0.86), band(1.00, 1.04), band(lowest, lowest + 0.03), lowest, y.maxCoeff()});
+  }
+  const Shape &a = shapes[0], &b = shapes[1];
+  EXPECT_NEAR(a.hip, b.hip, 0.002);      // 0.1 mm measured: the body holds it
+  EXPECT_NEAR(a.waist, b.waist, 0.006);  // 3.0 mm
+  EXPECT_NEAR(a.hem, b.hem, 0.015);      // 9.0 mm: the free hem, which 3 cm resolves least
+  EXPECT_NEAR(a.hem_y, b.hem_y, 0.01);   // 5 mm
+  EXPECT_NEAR(a.top_y, b.top_y, 0.01);   // 3 mm
+  // and both where a straight skirt hangs: hip band on the 96 cm hips (15.3 cm radius
+  // plus the offset and the ease), the hem above the form's end
+  EXPECT_NEAR(b.hip, 0.158, 0.005);
+  EXPECT_GT(b.hem_y, 0.45);
+}
+
 // CG's rows ordered by height (the default where seams couple the panels and the solve
 // runs in chunks) solve the same systems as the model's own order, with the pairs as
 // stitches and welded: the 2 cm skirt's first 0.2 s under implicit Euler, solved to
