@@ -162,12 +162,15 @@ void read_lines(const std::string& text, const std::filesystem::path& path, Inde
   for (int line = 1; line_start < text.size(); ++line) {
     std::size_t end = text.find('\n', line_start);
     if (end == std::string::npos) end = text.size();
-    const std::string row = text.substr(line_start, end - line_start);
+    const std::size_t start = line_start;
     line_start = end + 1;
-    if (row.rfind("g ", 0) == 0) {
+    // only `g` and `l` rows are copied out (the cache's v, vn, vt and f rows are most)
+    if (end - start < 2 || text[start + 1] != ' ' || (text[start] != 'g' && text[start] != 'l')) continue;
+    const std::string row = text.substr(start, end - start);
+    if (row[0] == 'g') {
       group = row.substr(2);
       while (!group.empty() && (group.back() == '\r' || group.back() == ' ')) group.pop_back();
-    } else if (row.rfind("l ", 0) == 0) {
+    } else {
       if (out.empty() || out.back().name != group) out.push_back({group, {}});
       std::vector<Index> poly;
       std::istringstream in(row.substr(2));

@@ -418,9 +418,10 @@ TEST(Garment, TheSkirtLooksAlikeAtTwoSpacings) {
   EXPECT_NEAR(a.hem_y, b.hem_y, 0.01);   // 5 mm
   EXPECT_NEAR(a.top_y, b.top_y, 0.01);   // 3 mm
   // and both where a straight skirt hangs: hip band on the 96 cm hips (15.3 cm radius
-  // plus the offset and the ease), the hem above the form's end
+  // plus the 3 mm offset and the ease: 158.1 mm measured), the pattern's 55 cm from waist
+  // to hem hanging nearly straight down (measured 0.555 m)
   EXPECT_NEAR(b.hip, 0.158, 0.005);
-  EXPECT_GT(b.hem_y, 0.45);
+  EXPECT_NEAR(b.top_y - b.hem_y, 0.55, 0.01);
 }
 
 // CG's rows ordered by height (the default where seams couple the panels and the solve

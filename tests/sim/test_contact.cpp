@@ -7,6 +7,7 @@
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"
+#include "tests/support/sim_models.h"
 
 namespace drape {
 namespace {
@@ -78,13 +79,8 @@ TEST(Contact, SheetDroppedOnSphereEndsOutsideIt) {
 
 // one free particle of 1 g at x
 ClothModel one_particle(const Vec3& x) {
-  ClothModel m;
-  m.num_particles = 1;
-  m.mass_kg = VectorX::Constant(1, 0.001);
-  m.inv_mass_per_kg = VectorX::Constant(1, 1000);
-  m.area_m2 = VectorX::Constant(1, 0.01);
-  m.pinned = {0};
-  m.rest_position_m = Matrix3X(x);
+  ClothModel m = test::free_particles(1, 0.001);
+  m.rest_position_m.col(0) = x;
   return m;
 }
 

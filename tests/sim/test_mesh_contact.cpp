@@ -9,6 +9,7 @@
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"
+#include "tests/support/sim_models.h"
 
 namespace drape {
 namespace {
@@ -275,13 +276,8 @@ TEST(MeshContact, FrictionOnATiltedFaceHoldsWithoutCreepAndSlidesAsCoulombSays) 
     slab.vertices_m = tilt * slab.vertices_m;
     std::vector<std::unique_ptr<Collider>> c;
     c.push_back(std::make_unique<MeshCollider>(std::move(slab), std::array<Index, 3>{8, 4, 4}, thickness, mu));
-    ClothModel m;
-    m.num_particles = 1;
-    m.mass_kg = VectorX::Constant(1, 0.001);
-    m.inv_mass_per_kg = VectorX::Constant(1, 1000);
-    m.area_m2 = VectorX::Constant(1, 0.01);
-    m.pinned = {0};
-    m.rest_position_m = Matrix3X(thickness * n);
+    ClothModel m = test::free_particles(1, 0.001);
+    m.rest_position_m.col(0) = thickness * n;
     ForceSet forces;
     forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
     Simulator sim(std::move(m), std::move(forces), std::move(c), make_integrator("leapfrog"), h, DivergenceLimits{});
