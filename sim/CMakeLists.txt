@@ -25,6 +25,7 @@ add_library(drape_sim
   integrators/rk4.cpp
   integrators/registry.cpp
   linalg/block_csr.cpp
+  linalg/amg.cpp
   linalg/block_kernels.cpp
   linalg/pcg.cpp
   linalg/system_matrix.cpp

@@ -58,7 +58,16 @@ void Simulator::after_step(const StepResult& r) {
   solver_iterations_ += r.solver_iterations;
   solver_iterations_total_ += r.solver_iterations;
   solver_iterations_max_ = std::max(solver_iterations_max_, r.solver_iterations);
-  solver_unconverged_ += r.solver_converged ? 0 : 1;
+  solver_over_cap_ += r.solver_over_cap ? 1 : 0;
+  solver_over_cap_total_ += r.solver_over_cap ? 1 : 0;
+  if (!r.solver_converged) {
+    char what[256];
+    std::snprintf(what, sizeof what,
+                  "the linear solve stopped at its hard cap of %d conjugate-gradient iterations with a relative "
+                  "residual of %.3g, above cg_tolerance",
+                  r.solver_iterations, r.solver_residual);
+    throw SolverError(what, steps_, state_.t_s, h_);
+  }
   if (strain_limit_ > 0)
     strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
                                         state_.v_m_per_s);
@@ -154,7 +163,7 @@ FrameMetrics Simulator::measure_and_check() {
   m.rejected_steps = rejected_;
   m.solver_iterations = solver_iterations_;
   m.solver_iterations_max = solver_iterations_max_;
-  m.solver_unconverged = solver_unconverged_;
+  m.solver_over_cap = solver_over_cap_;
   m.steps_since_last = steps_ - steps_at_last_measure_;
   for (const auto& c : colliders_) {
     const Index n = c->count_inside(state_.x_m);
@@ -163,7 +172,7 @@ FrameMetrics Simulator::measure_and_check() {
     if (s >= 0) m.self_contact_violations = std::max<Index>(m.self_contact_violations, 0) + s;
   }
   strain_corrections_ = 0;
-  solver_iterations_ = solver_unconverged_ = 0;
+  solver_iterations_ = solver_over_cap_ = 0;
   solver_iterations_max_ = 0;
   steps_at_last_measure_ = steps_;
   if (!colliders_.empty()) m.contact_wall_s = contact_time_s_ - contact_time_at_last_measure_s_;

@@ -39,7 +39,7 @@ struct FrameMetrics {
   /// iterations in all, the most in one step, and solves that hit the iteration cap
   std::int64_t solver_iterations = 0;
   int solver_iterations_max = 0;
-  std::int64_t solver_unconverged = 0;
+  std::int64_t solver_over_cap = 0;  ///< implicit methods: solves past cg_max_iterations
   std::int64_t steps_since_last = 0;  ///< accepted steps since the last measurement
   /// particles inside a mesh body deeper than its offset (-1: the scene has no mesh body)
   Index inside_body = -1;
@@ -108,6 +108,8 @@ class Simulator {
   double contact_time_s() const { return contact_time_s_; }
   /// Conjugate-gradient iterations of an implicit method, in all since the start.
   std::int64_t solver_iterations() const { return solver_iterations_total_; }
+  /// Steps whose solve needed more than cg_max_iterations, since the start.
+  std::int64_t solver_over_cap_steps() const { return solver_over_cap_total_; }
 
  private:
   Index resolve_contacts();
@@ -132,7 +134,7 @@ class Simulator {
   int strain_iterations_ = 0;
   std::int64_t strain_corrections_ = 0;
   // solver counts since the last measurement, and in all
-  std::int64_t solver_iterations_ = 0, solver_iterations_total_ = 0, solver_unconverged_ = 0;
+  std::int64_t solver_iterations_ = 0, solver_iterations_total_ = 0, solver_over_cap_ = 0, solver_over_cap_total_ = 0;
   int solver_iterations_max_ = 0;
   std::int64_t steps_at_last_measure_ = 0;
   double contact_time_at_last_measure_s_ = 0;

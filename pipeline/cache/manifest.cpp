@@ -51,9 +51,15 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
     nlohmann::json solver = {{"method", "conjugate_gradients"},
                              {"tolerance", scene.cg_tolerance},
                              {"max_iterations", scene.cg_max_iterations},
-                             {"preconditioner", scene.cg_ssor ? "ssor" : "block_jacobi"},
+                             {"preconditioner", scene.cg_preconditioner},
                              {"chunks", scene.cg_chunks}};
-    if (scene.cg_ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
+    // what "auto" chose for this model's rows
+    const Preconditioner used = implicit->solver().preconditioner();
+    solver["preconditioner_used"] = used == Preconditioner::amg    ? "amg"
+                                    : used == Preconditioner::ssor ? "ssor"
+                                                                   : "block_jacobi";
+    if (used == Preconditioner::ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
+    if (used == Preconditioner::amg) solver["amg_refresh"] = scene.cg_amg_refresh;
     if (scene.garment && !scene.garment->seams.empty())
       solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
     solver["row_order"] = implicit->ordered_by_height() ? "height" : "model";
@@ -86,7 +92,7 @@ void Manifest::add_frame(std::int64_t index, const std::string& file, const Fram
                           {"rejected_steps", m.rejected_steps},
                           {"cg_iterations_mean", m.steps_since_last > 0 ? double(m.solver_iterations) / double(m.steps_since_last) : 0.0},
                           {"cg_iterations_max", m.solver_iterations_max},
-                          {"cg_unconverged_steps", m.solver_unconverged},
+                          {"cg_over_cap_steps", m.solver_over_cap},
                           {"max_speed_m_s", m.max_speed_m_s},
                           {"kinetic_energy_J", m.kinetic_J},
                           {"potential_energy_J", m.potential_J},

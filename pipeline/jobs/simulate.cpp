@@ -12,6 +12,7 @@
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/seam_force.h"
+#include "sim/integrators/implicit.h"
 
 namespace drape {
 
@@ -181,15 +182,41 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
       frame(2);
     }
   } catch (const DivergenceError& e) {
-    manifest.set_status("diverged", e.what());
+    manifest.set_status(dynamic_cast<const SolverError*>(&e) != nullptr ? "solver_failed" : "diverged", e.what());
     manifest.write(cache / "manifest.json");
     std::fprintf(stderr, "%s: %s\n%lld frames written so far are kept in %s\n",
                  scene.path.c_str(), e.what(), static_cast<long long>(k - 1), cache.c_str());
     return kExitDiverged;
   }
+  // the multigrid as it was built (its levels' rows, cost and memory)
+  const auto* implicit = dynamic_cast<const LinearlyImplicit*>(&sim->integrator());
+  if (implicit != nullptr && implicit->solver().amg().ready()) {
+    const PcgSolver& cg = implicit->solver();
+    nlohmann::json rows = nlohmann::json::array();
+    for (int k = 0; k < cg.amg().levels(); ++k) rows.push_back(cg.amg().rows(k));
+    nlohmann::json amg = {{"level_rows", rows},
+                          {"memory_bytes", cg.amg().memory_bytes()},
+                          {"builds", cg.amg_builds()},
+                          {"refreshes", cg.amg_refreshes()}};
+    nlohmann::json components = manifest.json()["components"];
+    components["solver"]["amg"] = amg;
+    manifest.set("components", components);
+    if (!options.quiet)
+      std::fprintf(stderr, "simulate %s: multigrid of %d levels (%s rows), %.1f MB, refreshed %lld times\n",
+                   scene.name.c_str(), cg.amg().levels(), rows.dump().c_str(), cg.amg().memory_bytes() / 1e6,
+                   static_cast<long long>(cg.amg_refreshes()));
+  }
   manifest.set_status("complete");
   manifest.write(cache / "manifest.json");
   progress.finish(k, sim->state().t_s, sim->step_count());
+  if (sim->solver_over_cap_steps() > 0)
+    std::fprintf(stderr,
+                 "warning: %s: %lld of %lld steps needed more than cg_max_iterations = %d CG iterations (each "
+                 "converged within %d; manifest cg_over_cap_steps): a shorter step or cg_preconditioner = \"amg\" "
+                 "converges sooner\n",
+                 scene.path.c_str(), static_cast<long long>(sim->solver_over_cap_steps()),
+                 static_cast<long long>(sim->step_count()), scene.cg_max_iterations,
+                 kCgHardCapFactor * scene.cg_max_iterations);
   if (!options.quiet && !sim->colliders().empty())
     std::fprintf(stderr, "simulate %s: contact search and response %.2f s of %.2f s (%.0f %%)\n", scene.name.c_str(),
                  sim->contact_time_s(), progress.elapsed_s(),

@@ -70,7 +70,11 @@ IntegratorOptions integrator_options(const SceneDesc& scene, const ClothModel& m
   o.tolerance_m = scene.tolerance_m;
   o.cg_tolerance = scene.cg_tolerance;
   o.cg_max_iterations = scene.cg_max_iterations;
-  o.cg_ssor = scene.cg_ssor;
+  o.cg_preconditioner = scene.cg_preconditioner == "auto"   ? Preconditioner::automatic
+                         : scene.cg_preconditioner == "amg"  ? Preconditioner::amg
+                         : scene.cg_preconditioner == "ssor" ? Preconditioner::ssor
+                                                             : Preconditioner::block_jacobi;
+  o.cg_amg_refresh = scene.cg_amg_refresh;
   o.cg_chunks = scene.cg_chunks;
   o.cg_order_by_height = scene.cg_order_by_height;
   o.cg_ssor_omega = scene.cg_ssor_omega;

@@ -610,7 +610,8 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
   s.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
   s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
-  s.cg_ssor = r.choice("cg_preconditioner", {"ssor", "block_jacobi"}) == "ssor";
+  s.cg_preconditioner = r.choice("cg_preconditioner", {"auto", "amg", "ssor", "block_jacobi"});
+  s.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));
   s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
   s.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
   s.bending = r.choice("bending", {"auto", "implicit", "explicit"});

@@ -140,7 +140,8 @@ struct SceneDesc {
   Real tolerance_m = 1e-6;    ///< adaptive integrators: local position error per step, m
   Real cg_tolerance = 1e-3;   ///< implicit integrators: CG relative residual (dimensionless)
   int cg_max_iterations = 200;  ///< implicit integrators: CG iteration cap
-  bool cg_ssor = true;        ///< implicit integrators: "ssor" (true) or "block_jacobi"
+  std::string cg_preconditioner = "auto";  ///< implicit integrators: "auto", "amg", "ssor" or "block_jacobi"
+  int cg_amg_refresh = 1;     ///< implicit integrators, "amg": the hierarchy refreshed every N solves
   int cg_chunks = 2;          ///< implicit integrators: row chunks of the solve (threads)
   bool cg_order_by_height = true;  ///< cg_row_order = "auto" (true) or "model"
   /// implicit integrators: the bending in the matrix ("implicit"), explicit ("explicit"),

@@ -189,4 +189,21 @@ DivergenceError::DivergenceError(const std::string& what, std::int64_t step_, Re
       h_s(h),
       h_stable_s(h_stable) {}
 
+DivergenceError::DivergenceError(Message, const std::string& message, std::int64_t step_, Real t, Real h)
+    : std::runtime_error(message), step(step_), t_s(t), h_s(h), h_stable_s(0) {}
+
+namespace {
+std::string solver_message(const std::string& what, std::int64_t step, Real t, Real h) {
+  char buf[640];
+  std::snprintf(buf, sizeof buf,
+                "simulation stopped at step %lld (t = %.6g s, step %.3g s): %s; a solve that converges needs "
+                "a shorter step (step_s = %.3g s), cg_preconditioner = \"amg\" or a larger cg_max_iterations",
+                static_cast<long long>(step), t, h, what.c_str(), h / 2);
+  return buf;
+}
+}  // namespace
+
+SolverError::SolverError(const std::string& what, std::int64_t step_, Real t, Real h)
+    : DivergenceError(Message{}, solver_message(what, step_, t, h), step_, t, h) {}
+
 }  // namespace drape

@@ -76,6 +76,19 @@ class DivergenceError : public std::runtime_error {
                   Real h_stable_s);
   std::int64_t step;
   Real t_s, h_s, h_stable_s;
+
+ protected:
+  struct Message {};  // the message given whole
+  DivergenceError(Message, const std::string& message, std::int64_t step, Real t_s, Real h_s);
+};
+
+/// Thrown when an implicit step's linear solve does not meet its tolerance even at its
+/// hard cap (kCgHardCapFactor x cg_max_iterations): a wrong answer is never passed on.
+/// A DivergenceError, so the run stops the same way (exit status 3, frames kept); the
+/// message names the step, the time and what would converge.
+class SolverError : public DivergenceError {
+ public:
+  SolverError(const std::string& what, std::int64_t step, Real t_s, Real h_s);
 };
 
 }  // namespace drape

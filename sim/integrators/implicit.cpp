@@ -18,8 +18,7 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   const Index n = model.num_particles;
   system_ = SystemMatrix::for_model(model, options_.implicit_bending);
   cg_.resize(n, options_.cg_chunks);
-  cg_.set_preconditioner(options_.cg_ssor ? Preconditioner::ssor : Preconditioner::block_jacobi,
-                         options_.cg_ssor_omega);
+  cg_.set_preconditioner(options_.cg_preconditioner, options_.cg_ssor_omega, options_.cg_amg_refresh);
   rhs_.setZero(3, n);
   unknown_.setZero(3, n);
   zero_v_.setZero(3, n);
@@ -116,6 +115,7 @@ void LinearlyImplicit::build_rows(const ClothModel& model, const Welds& welds) {
   reduced_x_.setZero(3, rows);
   reduced_normal_.setZero(3, rows);
   reduced_value_.assign(static_cast<std::size_t>(rows), 0);
+  reduced_position_.setZero(3, rows);
   cg_.resize(rows, options_.cg_chunks);
   cg_.set_constraints(&reduced_normal_, &reduced_value_);
 }
@@ -229,10 +229,11 @@ void LinearlyImplicit::warm_start(const Matrix3X& v, const Matrix3X* last) {
   unknown_ += std::clamp(num / den, Real(0), Real(1)) * change_;
 }
 
-void LinearlyImplicit::solve(StepResult& result) {
+void LinearlyImplicit::solve(StepResult& result, const Matrix3X& x_m) {
   CgResult r;
   if (row_start_.empty()) {
-    r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, options_.cg_max_iterations);
+    cg_.set_positions(&x_m);
+    r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, kCgHardCapFactor * options_.cg_max_iterations);
   } else {
     const Index rows = static_cast<Index>(row_start_.size()) - 1, blocks = reduced_a_.nonzero_blocks();
 #pragma omp parallel for schedule(static)
@@ -248,6 +249,7 @@ void LinearlyImplicit::solve(StepResult& result) {
       // welded members share their velocity, so the first one's start is the row's; the
       // row is held where a member is (the first held one's normal)
       reduced_rhs_.col(q) = rhs_.col(p0);
+      reduced_position_.col(q) = x_m.col(p0);
       reduced_x_.col(q) = unknown_.col(p0);
       reduced_normal_.col(q) = hold_normal_.col(p0);
       reduced_value_[static_cast<std::size_t>(q)] = hold_value_[static_cast<std::size_t>(p0)];
@@ -260,13 +262,16 @@ void LinearlyImplicit::solve(StepResult& result) {
         }
       }
     }
-    r = cg_.solve(reduced_a_, reduced_rhs_, reduced_x_, options_.cg_tolerance, options_.cg_max_iterations);
+    cg_.set_positions(&reduced_position_);
+    r = cg_.solve(reduced_a_, reduced_rhs_, reduced_x_, options_.cg_tolerance, kCgHardCapFactor * options_.cg_max_iterations);
     for (Index q = 0; q < rows; ++q)
       for (Index k = row_start_[static_cast<std::size_t>(q)]; k < row_start_[static_cast<std::size_t>(q) + 1]; ++k)
         unknown_.col(row_particle_[static_cast<std::size_t>(k)]) = reduced_x_.col(q);
   }
   result.solver_iterations = r.iterations;
   result.solver_converged = r.converged;
+  result.solver_over_cap = r.iterations > options_.cg_max_iterations;
+  result.solver_residual = r.relative_residual;
 }
 
 StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, ClothState& state,
@@ -288,7 +293,7 @@ StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, 
   v_last_ = v;
   ws.accel_prev_valid = true;
   StepResult result{true, h, 0};
-  solve(result);
+  solve(result, x);
   release_contacts(model, h);
   v = unknown_;
   x.noalias() += h * v;
@@ -314,7 +319,7 @@ StepResult ImplicitMidpoint::step(const ClothModel& model, const ForceSet& force
   add_friction_rhs(ws, h);
   // warm start: the previous step's dv, kept in unknown_
   StepResult result{true, h, 0};
-  solve(result);
+  solve(result, x);
   release_contacts(model, h);
   x.noalias() += h * v + (h / 2) * unknown_;
   v.noalias() += unknown_;
@@ -361,7 +366,7 @@ StepResult Bdf2::step(const ClothModel& model, const ForceSet& forces, ClothStat
   v_prev_ = v;
   h_prev_ = h;
   StepResult result{true, h, 0};
-  solve(result);
+  solve(result, ws.x_stage_m);
   release_contacts(model, b);
   v = unknown_;
   x = ws.x_stage_m + b * v;

@@ -29,6 +29,8 @@ class LinearlyImplicit : public Integrator {
   bool implicit_bending() const { return options_.implicit_bending; }
   /// Whether the solves run with the rows ordered by height (see build_rows()).
   bool ordered_by_height() const { return ordered_; }
+  /// The linear solver (its preconditioner as resolved, the multigrid hierarchy).
+  const PcgSolver& solver() const { return cg_; }
 
  protected:
   /// Fills A at (x, v); pinned rows and columns become the identity.
@@ -37,7 +39,7 @@ class LinearlyImplicit : public Integrator {
   /// Solves A unknown_ = rhs_ from the unknown_ it holds, the particles resting on rigid
   /// surfaces held on them (hold_contacts() before, release_contacts() after; the new
   /// velocity is base + unknown_); fills the result's solver fields.
-  void solve(StepResult& result);
+  void solve(StepResult& result, const Matrix3X& x_m);
   /// Holds each particle in ws.contacts on its surface (normal velocity equal to the
   /// surface's) in the coming solve, unless the last solve found its surface pulling it,
   /// and sets its Coulomb friction at the last solve's normal force N and the relative
@@ -92,7 +94,7 @@ class LinearlyImplicit : public Integrator {
   std::vector<Index> row_start_, row_particle_, row_of_;
   std::vector<Index> slot_start_, slot_source_;
   BlockCsr reduced_a_;
-  Matrix3X reduced_rhs_, reduced_x_, reduced_normal_;
+  Matrix3X reduced_rhs_, reduced_x_, reduced_normal_, reduced_position_;
   std::vector<Real> reduced_value_;
   // contact holding: per particle the held normal (zero: free), the held value of
   // n . unknown, and whether the last solve let it go

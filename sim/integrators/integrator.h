@@ -9,6 +9,7 @@
 #include "sim/core/cloth_state.h"
 #include "sim/core/workspace.h"
 #include "sim/forces/force.h"
+#include "sim/linalg/pcg.h"
 
 namespace drape {
 
@@ -20,7 +21,17 @@ struct StepResult {
   Real error_estimate = 0;    ///< method's local error estimate (0 if it has none)
   int solver_iterations = 0;  ///< implicit methods: conjugate-gradient iterations taken
   bool solver_converged = true;  ///< implicit methods: the solve met its tolerance
+  /// implicit methods: the solve needed more than cg_max_iterations (and at most
+  /// kCgHardCapFactor times that)
+  bool solver_over_cap = false;
+  Real solver_residual = 0;  ///< implicit methods: the solve's relative residual at its end
 };
+
+/// No capped solve passes silently: an implicit step's solve that has not met
+/// cg_tolerance after cg_max_iterations goes on, up to this many times the cap (the step is
+/// counted as over the cap: manifest cg_over_cap_steps, a warning in the summary); one
+/// that still has not met it stops the run (Simulator: SolverError, exit status 3).
+constexpr int kCgHardCapFactor = 4;
 
 /// Contract: prepare() sizes what a method keeps for a model (the implicit methods'
 /// matrix and solver; allocates; step() calls it itself if it was not called for this
@@ -61,8 +72,14 @@ struct IntegratorOptions {
   Real tolerance_m = 1e-6;  ///< adaptive methods: largest local position error per step, m
   /// implicit methods: conjugate gradients stop at |r| <= cg_tolerance |b| (dimensionless)
   Real cg_tolerance = 1e-3;
-  int cg_max_iterations = 200;  ///< implicit methods: conjugate-gradient iteration cap
-  bool cg_ssor = true;          ///< implicit methods: SSOR preconditioner (else block Jacobi)
+  /// implicit methods: the conjugate-gradient iterations a solve should need at most (one
+  /// that needs more goes on to kCgHardCapFactor times this, counted; past that, the run
+  /// stops)
+  int cg_max_iterations = 200;
+  /// implicit methods: CG's preconditioner (PcgSolver: multigrid, SSOR or block Jacobi)
+  Preconditioner cg_preconditioner = Preconditioner::automatic;
+  /// implicit methods, AMG: the hierarchy's numbers refreshed every this many solves
+  int cg_amg_refresh = 1;
   /// SSOR relaxation factor, 0 < omega < 2 (1: symmetric Gauss-Seidel, measured best on
   /// the draped garments; 1.3-1.6 on a free-swinging sheet: README, linear algebra)
   Real cg_ssor_omega = 1.0;

@@ -27,15 +27,17 @@ inline void factor_times(const Real* f, const Real* s, Real* out) {
   for (int c = 0; c < 3; ++c) out[c] = o[c];
 }
 
-void multiply_rows_portable(const BlockCsr& a, const Real* x, Real* y, Index first, Index last) {
-  const Index* start = a.row_starts();
-  const Index* col = a.cols();
-  const Real* val = a.values();
+void sparse_rows_portable(const Index* start, const Index* col, const Real* val, const Real* x, Real* y, Index first,
+                          Index last, bool add) {
   for (Index i = first; i < last; ++i) {
     Real s[3] = {0, 0, 0};
     for (Index k = start[i]; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], 1, s);
-    for (int c = 0; c < 3; ++c) y[3 * i + c] = s[c];
+    for (int c = 0; c < 3; ++c) y[3 * i + c] = add ? y[3 * i + c] + s[c] : s[c];
   }
+}
+
+void multiply_rows_portable(const BlockCsr& a, const Real* x, Real* y, Index first, Index last) {
+  sparse_rows_portable(a.row_starts(), a.cols(), a.values(), x, y, first, last, false);
 }
 
 void ssor_forward_portable(const BlockCsr& a, const Index* lower_begin, const Real* f, const Real* r, Real* z,
@@ -117,15 +119,18 @@ DRAPE_AVX2 inline __m256d factor_times(const Real* f, __m256d s) {
   return _mm256_fmadd_pd(_mm256_load_pd(f + 8), _mm256_permute4x64_pd(s, 0xAA), out);
 }
 
-DRAPE_AVX2 void multiply_rows_avx2(const BlockCsr& a, const Real* x, Real* y, Index first, Index last) {
-  const Index* start = a.row_starts();
-  const Index* col = a.cols();
-  const Real* val = a.values();
+DRAPE_AVX2 void sparse_rows_avx2(const Index* start, const Index* col, const Real* val, const Real* x, Real* y,
+                                 Index first, Index last, bool add) {
   for (Index i = first; i < last; ++i) {
     __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
     for (Index k = start[i]; k < start[i + 1]; ++k) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
-    store3(y + 3 * i, sum3(a0, a1, a2));
+    const __m256d s = sum3(a0, a1, a2);
+    store3(y + 3 * i, add ? _mm256_add_pd(_mm256_maskload_pd(y + 3 * i, lanes3()), s) : s);
   }
+}
+
+DRAPE_AVX2 void multiply_rows_avx2(const BlockCsr& a, const Real* x, Real* y, Index first, Index last) {
+  sparse_rows_avx2(a.row_starts(), a.cols(), a.values(), x, y, first, last, false);
 }
 
 DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Index* lower_begin, const Real* f, const Real* r, Real* z,
@@ -223,6 +228,11 @@ void run(Kernel vectorised_form, Kernel portable_form, Args... args) {
 
 void multiply_rows(const BlockCsr& a, const Real* x, Real* y, Index first, Index last) {
   run(multiply_rows_avx2, multiply_rows_portable, std::cref(a), x, y, first, last);
+}
+
+void sparse_rows(const Index* start, const Index* col, const Real* val, const Real* x, Real* y, Index first,
+                 Index last, bool add) {
+  run(sparse_rows_avx2, sparse_rows_portable, start, col, val, x, y, first, last, add);
 }
 
 void ssor_forward(const BlockCsr& a, const Index* lower_begin, const DiagonalFactor* f, const Real* r, Real* z,

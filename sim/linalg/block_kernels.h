@@ -30,6 +30,12 @@ static_assert(sizeof(DiagonalFactor) == 12 * sizeof(Real), "DiagonalFactor: 12 v
 /// y_i = sum_j A_ij x_j for the block rows [first, last); x, y are 3 x n, column-major.
 void multiply_rows(const BlockCsr& a, const Real* x, Real* y, Index first, Index last);
 
+/// The same for any block rows in CSR form (a rectangular matrix: start #rows+1, col and
+/// the column-major blocks val, followed by BlockCsr::kPadding readable values); add: y_i
+/// += instead of =.
+void sparse_rows(const Index* start, const Index* col, const Real* val, const Real* x, Real* y, Index first,
+                 Index last, bool add);
+
 /// The SSOR forward solve over the rows [first, last) (M1^-1 of SSOR, M1 = D/w + L; r
 /// and z may be the same array): z_i = f_i (r_i - sum_{lower_begin_i <= k < diag_i} A_k z_col(k)),
 /// f_i the row's diagonal factor (PcgSolver: w D_ii^-1, times the filter S_i on a held row).

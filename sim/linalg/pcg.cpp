@@ -74,6 +74,12 @@ void PcgSolver::resize(Index n, Index chunks_wanted) {
     chunk_start_[static_cast<std::size_t>(c)] = static_cast<Index>((static_cast<long long>(n) * c) / count);
   partial_.assign(4 * static_cast<std::size_t>(count), 0);
   chunk_coupled_.assign(static_cast<std::size_t>(count), 0);
+  kind_ = resolve(requested_, n);
+  // a new pattern: the hierarchy is built again by the next solve
+  amg_.reset(amg_options_);
+  filtered_ = BlockCsr();
+  solves_since_refresh_ = iterations_after_refresh_ = last_iterations_ = 0;
+  amg_builds_ = amg_refreshes_ = 0;
 }
 
 Real PcgSolver::total(int k) const {
@@ -183,17 +189,77 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
     return out;
   }
   if (kind_ == Preconditioner::ssor) return solve_eisenstat(a, x, std::sqrt(total(1)), b_norm, tol, max_it);
-  // z = P r; p = z; r . z
+  if (kind_ == Preconditioner::amg) prepare_amg(a);
+  return solve_preconditioned(a, x, b_norm, tol, max_it);
+}
+
+void PcgSolver::prepare_amg(const BlockCsr& a) {
+  if (filtered_.rows() != a.rows() || filtered_.nonzero_blocks() != a.nonzero_blocks()) filtered_ = a;
+  const Index chunk_count = chunks();
+  const bool threads = chunk_count > 1;
+  // S A S + (I - S): a held row and column lose their normal component, which the
+  // identity takes over
 #pragma omp parallel for schedule(static) if (threads)
-  for (Index c = 0; c < chunk_count; ++c) {
-    precondition(first(c), last(c));
-    filter(z_, first(c), last(c));
-    p_.middleCols(first(c), last(c) - first(c)) = z_.middleCols(first(c), last(c) - first(c));
-    part(c, 0) = dot_cols(r_, z_, first(c), last(c));
+  for (Index c = 0; c < chunk_count; ++c)
+    for (Index i = chunk_start_[static_cast<std::size_t>(c)]; i < chunk_start_[static_cast<std::size_t>(c) + 1]; ++i) {
+      const bool hi = held(i);
+      const Vec3 ni = hi ? Vec3(normal_->col(i)) : Vec3::Zero();
+      const Mat3 si = Mat3::Identity() - ni * ni.transpose();
+      for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s) {
+        const Index j = a.col(s);
+        Mat3 block = a.block(s);
+        if (hi) block = si * block;
+        if (held(j)) {
+          const Vec3 nj = normal_->col(j);
+          block = block * (Mat3::Identity() - nj * nj.transpose());
+        }
+        if (hi && j == i) block += ni * ni.transpose();
+        filtered_.block(s) = block;
+      }
+    }
+  const bool slower = iterations_after_refresh_ > 0 && last_iterations_ > 2 * std::max(iterations_after_refresh_, 5);
+  if (!amg_.built_for(filtered_)) {
+    amg_.reset(amg_options_);
+    amg_.setup(filtered_, chunk_count, normal_, position_);
+    ++amg_builds_;
+  } else if (++solves_since_refresh_ >= amg_refresh_ || slower) {
+    amg_.refresh(filtered_, normal_, position_);
+    ++amg_refreshes_;
+  } else {
+    amg_.refresh_finest(filtered_);
+    return;
   }
-  Real rz = total(0);
+  solves_since_refresh_ = 0;
+  iterations_after_refresh_ = -1;
+}
+
+// CG from the residual r_ of x, each residual preconditioned (block Jacobi, or one
+// V-cycle of the multigrid for S A S + (I - S)) and filtered; the steps p stay where
+// S p = p, so S A p is the filtered system's product
+CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_norm, Real tol, int max_it) {
+  const Index chunk_count = chunks();
+  const bool threads = chunk_count > 1;
+  const auto first = [&](Index c) { return chunk_start_[static_cast<std::size_t>(c)]; };
+  const auto last = [&](Index c) { return chunk_start_[static_cast<std::size_t>(c) + 1]; };
+  const auto part = [&](Index c, int k) -> Real& { return partial_[4 * static_cast<std::size_t>(c) + static_cast<std::size_t>(k)]; };
+  const bool multigrid = kind_ == Preconditioner::amg;
+  // z = S P r; r . z summed into column k
+  const auto precondition_all = [&](int k) {
+    if (multigrid) amg_.apply(filtered_, r_, z_);
+#pragma omp parallel for schedule(static) if (threads)
+    for (Index c = 0; c < chunk_count; ++c) {
+      if (!multigrid) precondition(first(c), last(c));
+      filter(z_, first(c), last(c));
+      part(c, k) = dot_cols(r_, z_, first(c), last(c));
+    }
+    return total(k);
+  };
+  Real rz = precondition_all(0);
+  p_ = z_;
+  CgResult out;
+  out.relative_residual = std::sqrt(dot_cols(r_, r_, 0, r_.cols())) / b_norm;
   while (out.iterations < max_it) {
-    // q = A p, p . q
+    // q = S A p, p . q
 #pragma omp parallel for schedule(static) if (threads)
     for (Index c = 0; c < chunk_count; ++c) {
       a.multiply_rows(p_, q_, first(c), last(c));
@@ -203,16 +269,13 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
     const Real pq = total(0);
     if (!(pq > 0)) break;  // not positive definite along p (or NaN): stop with what we have
     const Real alpha = rz / pq;
-    // x += alpha p, r -= alpha q, |r|^2, z = P r, r . z
+    // x += alpha p, r -= alpha q, |r|^2
 #pragma omp parallel for schedule(static) if (threads)
     for (Index c = 0; c < chunk_count; ++c) {
       const Index f = first(c), n = last(c) - f;
       x.middleCols(f, n).noalias() += alpha * p_.middleCols(f, n);
       r_.middleCols(f, n).noalias() -= alpha * q_.middleCols(f, n);
       part(c, 1) = dot_cols(r_, r_, f, f + n);
-      precondition(f, f + n);
-      filter(z_, f, f + n);
-      part(c, 2) = dot_cols(r_, z_, f, f + n);
     }
     ++out.iterations;
     out.relative_residual = std::sqrt(total(1)) / b_norm;
@@ -220,7 +283,7 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
       out.converged = true;
       break;
     }
-    const Real rz_next = total(2);
+    const Real rz_next = precondition_all(2);
     const Real beta = rz_next / rz;
     rz = rz_next;
 #pragma omp parallel for schedule(static) if (threads)
@@ -228,6 +291,16 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
       const Index f = first(c), n = last(c) - f;
       p_.middleCols(f, n) = z_.middleCols(f, n) + beta * p_.middleCols(f, n);
     }
+  }
+  // the held components again exactly (the steps keep them only to round-off)
+  for (Index i = 0; i < x.cols(); ++i)
+    if (held(i)) {
+      const Vec3 nn = normal_->col(i);
+      x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - nn.dot(x.col(i))) * nn;
+    }
+  if (multigrid) {
+    if (iterations_after_refresh_ < 0) iterations_after_refresh_ = out.iterations;
+    last_iterations_ = out.iterations;
   }
   return out;
 }

@@ -3,10 +3,12 @@
 // that do not depend on the thread count.
 #pragma once
 
+#include <algorithm>
 #include <cstdint>
 #include <vector>
 
 #include "sim/linalg/block_csr.h"
+#include "sim/linalg/amg.h"
 #include "sim/linalg/block_kernels.h"
 
 namespace drape {
@@ -34,7 +36,17 @@ struct CgResult {
 /// 10 chunks took 105 iterations a step, in 2 chunks 64, against 46 in one; the skirt's two panels in two
 /// chunks, 55 against 54). Threads take whole chunks; every sum is taken chunk by chunk
 /// and the chunks' sums added in order, so 1 thread or 16 give the same bits.
-enum class Preconditioner { block_jacobi, ssor };
+///
+/// AMG: one V-cycle of smoothed-aggregation multigrid (SmoothedAggregation) on the
+/// filtered matrix S A S + (I - S), formed explicitly each solve, then filtered; its
+/// iteration count does not grow with the resolution. The hierarchy is built when the
+/// pattern is new (the first solve, after resize()) and its numbers refreshed every
+/// `amg_refresh` solves (the finest level's smoother every solve), and at once when a
+/// solve took more than twice the iterations of the one after the last refresh.
+///
+/// Automatic: AMG for systems of at least kAmgRows rows, SSOR below (where SSOR's
+/// cheaper iterations still win: docs/solvers.md).
+enum class Preconditioner { block_jacobi, ssor, amg, automatic };
 
 /// Solves A x = b for symmetric positive definite A (3n x 3n in 3 x 3 blocks), starting
 /// from the x it is given, until |b - A x| <= tolerance |b| or max_iterations. The
@@ -42,13 +54,29 @@ enum class Preconditioner { block_jacobi, ssor };
 class PcgSolver {
  public:
   static constexpr Index kMinChunkRows = 512;
+  /// Preconditioner::automatic takes AMG from this many rows on
+  static constexpr Index kAmgRows = 20000;
 
   /// Buffers for n block rows, cut into `chunks` chunks (fewer where n is small).
   void resize(Index n, Index chunks = 1);
-  void set_preconditioner(Preconditioner p, Real omega = 1.0) {
-    kind_ = p;
+  void set_preconditioner(Preconditioner p, Real omega = 1.0, int amg_refresh = 1) {
+    requested_ = p;
+    kind_ = resolve(p, static_cast<Index>(r_.cols()));
     omega_ = omega;
+    amg_refresh_ = std::max(1, amg_refresh);
   }
+  /// The preconditioner the solves use (automatic resolved for the rows of resize()).
+  Preconditioner preconditioner() const { return kind_; }
+  static Preconditioner resolve(Preconditioner p, Index rows) {
+    return p != Preconditioner::automatic ? p : rows >= kAmgRows ? Preconditioner::amg : Preconditioner::ssor;
+  }
+  /// The multigrid's settings (takes effect at the next build: resize()).
+  void set_amg_options(const AmgOptions& options) { amg_options_ = options; }
+  /// The multigrid hierarchy (Preconditioner::amg; not ready() before the first solve).
+  const SmoothedAggregation& amg() const { return amg_; }
+  /// Times the hierarchy was built and refreshed since resize().
+  std::int64_t amg_builds() const { return amg_builds_; }
+  std::int64_t amg_refreshes() const { return amg_refreshes_; }
   CgResult solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Real tolerance,
                  int max_iterations);
   /// Constraints for the next solves (Baraff & Witkin 1998, section 5.3: the "modified"
@@ -61,6 +89,9 @@ class PcgSolver {
     normal_ = normal;
     value_ = value;
   }
+  /// The rows' positions (3 x n, m) for the multigrid's rotations in the next solves;
+  /// nullptr: translations only. The array must outlive the solves.
+  void set_positions(const Matrix3X* position_m) { position_ = position_m; }
   Index chunks() const { return static_cast<Index>(chunk_start_.size()) - 1; }
 
  private:
@@ -71,6 +102,10 @@ class PcgSolver {
   bool factor(const BlockCsr& a, Index first, Index last);
   // the sum over chunks, in chunk order, of column k of partial_
   Real total(int k) const;
+  // block Jacobi's and the multigrid's solve from the residual r_ of x
+  CgResult solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_norm, Real tolerance, int max_iterations);
+  // filtered_ = S a S + (I - S), the hierarchy built or refreshed for it
+  void prepare_amg(const BlockCsr& a);
   // the SSOR solve by Eisenstat's trick, from the residual r_ of x (|r_| = r0)
   CgResult solve_eisenstat(const BlockCsr& a, Matrix3X& x, Real r0, Real b_norm, Real tolerance,
                            int max_iterations);
@@ -92,8 +127,14 @@ class PcgSolver {
 
   const Matrix3X* normal_ = nullptr;
   const std::vector<Real>* value_ = nullptr;
-  Preconditioner kind_ = Preconditioner::block_jacobi;
+  const Matrix3X* position_ = nullptr;
+  Preconditioner kind_ = Preconditioner::block_jacobi, requested_ = Preconditioner::block_jacobi;
   Real omega_ = 1.0;
+  AmgOptions amg_options_;
+  SmoothedAggregation amg_;
+  BlockCsr filtered_;
+  int amg_refresh_ = 1, solves_since_refresh_ = 0, iterations_after_refresh_ = 0, last_iterations_ = 0;
+  std::int64_t amg_builds_ = 0, amg_refreshes_ = 0;
 };
 
 }  // namespace drape

@@ -220,6 +220,19 @@ TEST(SceneErrors, SimulationErrors) {
   EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).bending, "auto");
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"explicit\""), kPath).bending,
             "explicit");
+  // the preconditioner: "auto" by default; the multigrid's refresh interval a positive count
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).cg_preconditioner, "auto");
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_preconditioner = \"amg\""), kPath)
+                .cg_preconditioner,
+            "amg");
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_preconditioner = \"multigrid\""));
+  EXPECT_EQ(e.key, "simulation.cg_preconditioner");
+  expect_mentions(e, {"\"auto\", \"amg\", \"ssor\" or \"block_jacobi\"", "multigrid"});
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).cg_amg_refresh, 1);
+  for (const char* bad : {"0", "-3", "1.5", "\"often\""}) {
+    e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_amg_refresh = ") + bad));
+    EXPECT_EQ(e.key, "simulation.cg_amg_refresh") << bad;
+  }
   // SSOR's relaxation factor: 0 < omega < 2 (SSOR is positive definite only there)
   for (const char* bad : {"0.0", "-1.0", "2.0", "2.5"}) {
     e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_ssor_omega = ") + bad));

@@ -83,7 +83,8 @@ TEST(Simulate, ManifestListsOnlyTheComponentsTheSceneHas) {
   solver.erase("bending");
   solver.erase("bending_rate_h");
   EXPECT_EQ(solver, nlohmann::json({{"method", "conjugate_gradients"}, {"tolerance", 1e-4}, {"max_iterations", 200},
-                                    {"preconditioner", "ssor"}, {"ssor_omega", 1.4}, {"chunks", 2}, {"row_order", "model"}}));
+                                    {"preconditioner", "auto"}, {"preconditioner_used", "ssor"}, {"ssor_omega", 1.4},
+                                    {"chunks", 2}, {"row_order", "model"}}));
   // "auto" takes the bending into the matrix past its bound, and leaves it out within it;
   // the keys force either (a stiffer bending, so that the bound falls within a frame)
   const std::string stiff = replace_once(replace_once(small_scene_text(), "\"leapfrog\"", "\"implicit_euler\""),
@@ -173,6 +174,41 @@ TEST(Simulate, DivergenceStopsWithStepTimeAndStableStepAndKeepsFrames) {
   EXPECT_EQ(on_disk, static_cast<int>(m["frames"].size()));
   EXPECT_LT(m["frames"].size(), 48u);
   for (const auto& f : m["frames"]) EXPECT_EQ(read_obj_frame(cache / f["file"].get<std::string>()).positions_m.cols(), 30);
+}
+
+// no capped solve passes silently: a solve past cg_max_iterations goes on to 4 x the cap
+// and is counted (cg_over_cap_steps, a warning); one that fails even that stops the run
+// with exit status 3, the frames so far kept, status "solver_failed"
+TEST(Simulate, ASolvePastItsCapIsCountedAndOnePastTheHardCapStopsTheRun) {
+  test::TempDir dir;
+  const std::string implicit = replace_once(replace_once(small_scene_text(), "\"leapfrog\"", "\"implicit_euler\""),
+                                            "step_s = 2.0e-4", "step_s = 0.01\ncg_preconditioner = \"block_jacobi\"");
+  // block Jacobi on these 30 rows at 1e-6 needs 22-26 iterations a step (1/120 s):
+  // more than a cap of 8, within its hard cap of 32
+  test::write_scene(dir.path(), "slow", replace_once(implicit, "step_s = 0.01", "step_s = 0.01\ncg_tolerance = 1e-6\ncg_max_iterations = 8"));
+  test::CommandResult r = test::run_drape("simulate slow/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("needed more than cg_max_iterations = 8"), std::string::npos) << r.output;
+  nlohmann::json m = read_manifest(dir.path() / "output/slow/cache/manifest.json");
+  EXPECT_EQ(m["status"], "complete");
+  std::int64_t over = 0;
+  for (const auto& f : m["frames"]) {
+    over += f["cg_over_cap_steps"].get<std::int64_t>();
+    EXPECT_LE(f["cg_iterations_max"].get<int>(), 32);
+    EXPECT_GT(f["cg_iterations_max"].get<int>(), 8);
+  }
+  EXPECT_GT(over, 0);
+  // 1e-14 cannot be met in 4 x 1 iterations: the first step stops the run
+  test::write_scene(dir.path(), "capped", replace_once(implicit, "step_s = 0.01", "step_s = 0.01\ncg_tolerance = 1e-14\ncg_max_iterations = 1"));
+  r = test::run_drape("simulate capped/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("simulation stopped at step 1 (t = 0.00833333 s, step 0.00833 s)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("hard cap of 4 conjugate-gradient iterations"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("step_s = 0.00417 s"), std::string::npos) << r.output;
+  m = read_manifest(dir.path() / "output/capped/cache/manifest.json");
+  EXPECT_EQ(m["status"], "solver_failed");
+  EXPECT_NE(m["error"].get<std::string>().find("hard cap"), std::string::npos);
+  EXPECT_TRUE(m["frames"].empty());
 }
 
 TEST(Simulate, AutomaticStepIsNineTenthsOfTheStableBound) {

@@ -284,7 +284,7 @@ TEST(Pcg, ConvergesOnA100By100ClothWithinTheCap) {
                 DivergenceLimits{});
   sim.advance(24);
   const FrameMetrics f = sim.measure_and_check();
-  EXPECT_EQ(f.solver_unconverged, 0);
+  EXPECT_EQ(f.solver_over_cap, 0);
   EXPECT_LE(f.solver_iterations_max, o.cg_max_iterations);
   EXPECT_GT(f.solver_iterations, 0);
   std::printf("100 x 100 sheet, h = 1/240 s: %.1f CG iterations per step (most %d)\n",
@@ -488,6 +488,176 @@ TEST(Pcg, ZeroRightHandSideAndTheIterationCap) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.iterations, 2);
   EXPECT_GT(r.relative_residual, 1e-14);
+}
+
+}  // namespace
+}  // namespace drape
+
+namespace drape {
+namespace {
+
+// CG preconditioned by the multigrid (Preconditioner::amg) on one system
+struct AmgRun {
+  CgResult result;
+  Matrix3X x;
+  int levels = 0;
+  Real complexity = 0;
+};
+AmgRun amg_solve(const BlockCsr& a, const Matrix3X& b, const Matrix3X& position_m, Real tolerance,
+                 const Held* held = nullptr, AmgOptions options = {}, Index chunks = 2) {
+  PcgSolver cg;
+  cg.set_amg_options(options);
+  cg.resize(a.rows(), chunks);
+  cg.set_preconditioner(Preconditioner::amg);
+  cg.set_positions(&position_m);
+  if (held != nullptr) cg.set_constraints(&held->normal, &held->value);
+  AmgRun run;
+  run.x = Matrix3X::Zero(3, a.rows());
+  run.result = cg.solve(a, b, run.x, tolerance, 2000);
+  run.levels = cg.amg().levels();
+  run.complexity = cg.amg().operator_complexity(a);
+  return run;
+}
+
+// against a dense Cholesky solve: one level (the whole system factored) and several
+// (30 x 30: 900 rows, coarsened to the dense level of at most 96 rows), with and without
+// the rotations in the near-null space
+TEST(Amg, AgreesWithADenseSolve) {
+  for (Index n : {6, 30})
+    for (bool rotations : {false, true}) {
+      const ClothModel m = sheet(n, n, 0.01 * n);
+      const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 7);
+      const Matrix3X b = Matrix3X::Random(3, m.num_particles);
+      const VectorX expect = sys.a.to_dense().llt().solve(Eigen::Map<const VectorX>(b.data(), b.size()));
+      AmgOptions o;
+      o.rotations = rotations;
+      const AmgRun run = amg_solve(sys.a, b, m.rest_position_m, 1e-12, nullptr, o);
+      EXPECT_TRUE(run.result.converged) << n << " " << run.result.iterations;
+      EXPECT_EQ(run.levels, n == 6 ? 1 : 3) << n;
+      EXPECT_LT((Eigen::Map<const VectorX>(run.x.data(), run.x.size()) - expect).norm(), 1e-9 * expect.norm()) << n;
+      if (n == 6) {
+        EXPECT_LE(run.result.iterations, 2);  // an exact preconditioner: one step
+      }
+    }
+}
+
+// held rows: the same solution as the SSOR solve of the filtered system (itself checked
+// against dense SSOR-CG above), the held components exact
+TEST(Amg, HeldRowsGiveTheConstrainedSolution) {
+  const ClothModel m = sheet(40, 40, 0.4);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 9);
+  const Index n = m.num_particles;
+  const Held held = held_rows(n, 5);
+  const Matrix3X b = Matrix3X::Random(3, n);
+  const AmgRun run = amg_solve(sys.a, b, m.rest_position_m, 1e-11, &held);
+  ASSERT_TRUE(run.result.converged);
+  PcgSolver ssor;
+  ssor.resize(n);
+  ssor.set_preconditioner(Preconditioner::ssor);
+  ssor.set_constraints(&held.normal, &held.value);
+  Matrix3X y = Matrix3X::Zero(3, n);
+  ASSERT_TRUE(ssor.solve(sys.a, b, y, 1e-11, 5000).converged);
+  EXPECT_LT((run.x - y).norm(), 1e-8 * y.norm());
+  for (Index i = 0; i < n; ++i)
+    if (held.normal.col(i).squaredNorm() > 0) {
+      EXPECT_NEAR(held.normal.col(i).dot(run.x.col(i)), held.value[static_cast<std::size_t>(i)], 1e-12 * run.x.norm());
+    }
+}
+
+// the point of the multigrid: sheets of 20 x 20 to 160 x 160 particles (1 cm spacing,
+// 400 to 25,600 rows), implicit Euler's matrix at 1/240 s and at 1/24 s, solved to 1e-6
+// from zero: the iterations stay within 1.5x of each other (measured 29-38), while SSOR's
+// grow with the side (164 -> 438 from 20 to 80 at 1/240 s, 219 -> 870 at 1/24 s)
+TEST(Amg, IterationsDoNotGrowWithTheResolution) {
+  for (Real h : {1.0 / 240, 1.0 / 24}) {
+    int fewest = 1 << 30, most = 0, ssor_first = 0, ssor_last = 0;
+    for (Index n : {20, 40, 80, 160}) {
+      const ClothModel m = sheet(n, n, 0.01 * n);
+      const SystemMatrix sys = implicit_matrix(m, h, 3);
+      const Matrix3X b = Matrix3X::Random(3, m.num_particles);
+      const AmgRun run = amg_solve(sys.a, b, m.rest_position_m, 1e-6);
+      const bool compare = n == 20 || n == 80;
+      EXPECT_TRUE(run.result.converged);
+      EXPECT_LT(run.complexity, 1.5);
+      fewest = std::min(fewest, run.result.iterations);
+      most = std::max(most, run.result.iterations);
+      PcgSolver ssor;
+      ssor.resize(m.num_particles, 2);
+      ssor.set_preconditioner(Preconditioner::ssor);
+      Matrix3X y = Matrix3X::Zero(3, m.num_particles);
+      const CgResult q = compare ? ssor.solve(sys.a, b, y, 1e-6, 5000) : CgResult{};
+      if (compare) (n == 20 ? ssor_first : ssor_last) = q.iterations;
+      std::printf("h = %.4g s, %d x %d: AMG %d iterations (%d levels, operator complexity %.2f), SSOR %d\n", h, n, n,
+                  run.result.iterations, run.levels, run.complexity, q.iterations);
+    }
+    EXPECT_LE(most, 40) << h;
+    EXPECT_LE(most, 1.5 * fewest) << h;
+    EXPECT_GT(ssor_last, 2.5 * ssor_first) << h;  // what the multigrid is for (20 -> 80)
+  }
+}
+
+// every sum in a fixed order over fixed chunks: 1 and 2 threads give the same bits
+TEST(Amg, SameBitsOnOneAndTwoThreads) {
+  const ClothModel m = sheet(80, 80, 0.8);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 100, 13);
+  const Held held = held_rows(m.num_particles, 3);
+  const Matrix3X b = Matrix3X::Random(3, m.num_particles);
+  AmgRun run[2];
+  for (int t = 0; t < 2; ++t) {
+    omp_set_num_threads(t + 1);
+    run[t] = amg_solve(sys.a, b, m.rest_position_m, 1e-8, &held, AmgOptions{}, 4);
+  }
+  omp_set_num_threads(1);
+  ASSERT_TRUE(run[0].result.converged);
+  EXPECT_EQ(run[0].result.iterations, run[1].result.iterations);
+  EXPECT_EQ(std::memcmp(run[0].x.data(), run[1].x.data(), sizeof(Real) * 3 * m.num_particles), 0);
+}
+
+// the hierarchy: levels that shrink by aggregation, a pinned particle's identity row in
+// no aggregate; a refresh for the matrix a build saw reproduces the build (to the power
+// iterations' estimate of rho, 3 from the last vector instead of 10 from a fixed one),
+// and one for another matrix (the aggregates kept) is still an SPD preconditioner that
+// CG converges with
+TEST(Amg, RefreshKeepsTheAggregatesAndTheCycleSymmetric) {
+  SheetSpec s;
+  s.count_u = s.count_v = 50;
+  s.width_m = s.height_m = 0.49;
+  s.pins = {{0, 49}, {49, 49}};
+  ClothBuilder builder;
+  builder.add_sheet(s);
+  const ClothModel m = builder.finalize();
+  SystemMatrix one = implicit_matrix(m, 1.0 / 240, 1), two = implicit_matrix(m, 1.0 / 60, 2);
+  for (SystemMatrix* sys : {&one, &two})
+    for (Index p = 0; p < m.num_particles; ++p)
+      if (m.pinned[static_cast<std::size_t>(p)]) {
+        for (Index k = sys->a.row_start(p); k < sys->a.row_start(p + 1); ++k) {
+          sys->a.block(k).setZero();
+          sys->a.block(sys->a.find(sys->a.col(k), p)).setZero();
+        }
+        sys->a.block(sys->a.diag(p)).setIdentity();
+      }
+  SmoothedAggregation fresh, again, refreshed;
+  fresh.setup(two.a, 2, nullptr, nullptr);
+  again.setup(two.a, 2, nullptr, nullptr);
+  again.refresh(two.a, nullptr, nullptr);
+  refreshed.setup(one.a, 2, nullptr, nullptr);
+  refreshed.refresh(two.a, nullptr, nullptr);
+  EXPECT_GE(fresh.levels(), 3);
+  for (int k = 1; k < fresh.levels(); ++k) EXPECT_LT(fresh.rows(k), fresh.rows(k - 1) / 4) << k;  // 6-9 particles
+  EXPECT_GT(fresh.memory_bytes(), static_cast<std::size_t>(two.a.nonzero_blocks()) * 9 * sizeof(Real) / 2);
+  const Index n = m.num_particles;
+  const Matrix3X r1 = Matrix3X::Random(3, n), r2 = Matrix3X::Random(3, n);
+  Matrix3X z[2], w;
+  fresh.apply(two.a, r1, z[0]);
+  again.apply(two.a, r1, z[1]);
+  EXPECT_LT((z[0] - z[1]).norm(), 1e-2 * z[0].norm());
+  // the V-cycle is symmetric positive definite: r1 . B r2 = r2 . B r1, r . B r > 0
+  for (SmoothedAggregation* h : {&fresh, &refreshed}) {
+    h->apply(two.a, r1, z[0]);
+    h->apply(two.a, r2, w);
+    EXPECT_NEAR(r1.cwiseProduct(w).sum(), r2.cwiseProduct(z[0]).sum(), 1e-10 * r1.cwiseProduct(z[0]).sum());
+    EXPECT_GT(r1.cwiseProduct(z[0]).sum(), 0);
+  }
 }
 
 }  // namespace
