@@ -64,6 +64,7 @@ void SmoothedAggregation::lay_out(Level& level, const BlockCsr& a, Index chunks)
   }
   level.smoother.assign(u(n), kernels::DiagonalFactor{});
   level.inv_diag.assign(u(n), kernels::DiagonalFactor{});
+  level.l1.setZero(3, n);
   level.x.setZero(3, n);
   level.b.setZero(3, n);
   level.t.setZero(3, n);
@@ -82,6 +83,7 @@ void SmoothedAggregation::factor_smoother(Level& level, const BlockCsr& a) {
       const Mat3 inv = d.inverse();
       level.inv_diag[u(i)].set(inv);
       level.smoother[u(i)].set(l1.isZero() ? inv : Mat3((d + Mat3(l1.asDiagonal())).inverse()));
+      level.l1.col(i) = l1;
     }
 }
 
@@ -584,11 +586,28 @@ void SmoothedAggregation::cycle(std::size_t k, const BlockCsr& finest) {
     kernels::ssor_forward(a, level.lower_begin.data(), level.smoother.data(), level.b.data(), level.x.data(), first(c),
                           last(c));
   }
+  // its residual from the blocks the sweep did not use (every x it needs written first)
 #pragma omp parallel for schedule(static) if (count > 1)
-  for (Index c = 0; c < count; ++c) {
-    kernels::multiply_rows(a, level.x.data(), level.t.data(), first(c), last(c));
-    level.t.middleCols(first(c), last(c) - first(c)) =
-        level.b.middleCols(first(c), last(c) - first(c)) - level.t.middleCols(first(c), last(c) - first(c));
+  for (Index c = 0; c < count; ++c)
+    kernels::sweep_residual(a, level.lower_begin.data(), level.l1.data(), level.x.data(), level.t.data(), first(c),
+                            last(c));
+  const auto residual = [&]() {
+#pragma omp parallel for schedule(static) if (count > 1)
+    for (Index c = 0; c < count; ++c) {
+      kernels::multiply_rows(a, level.x.data(), level.t.data(), first(c), last(c));
+      level.t.middleCols(first(c), last(c) - first(c)) =
+          level.b.middleCols(first(c), last(c) - first(c)) - level.t.middleCols(first(c), last(c) - first(c));
+    }
+  };
+  const int sweeps = std::max(1, options_.sweeps);
+  for (int s = 1; s < sweeps; ++s) {
+#pragma omp parallel for schedule(static) if (count > 1)
+    for (Index c = 0; c < count; ++c) {
+      kernels::ssor_forward(a, level.lower_begin.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
+                            last(c));
+      level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
+    }
+    residual();
   }
   if (!coarsest) {
     // the coarse correction: b_c = R t, x += P x_c
@@ -610,11 +629,14 @@ void SmoothedAggregation::cycle(std::size_t k, const BlockCsr& finest) {
     }
   }
   // x += (D + U)^-1 t (the backward sweep: the cycle is symmetric)
+  for (int s = 0; s < sweeps; ++s) {
+    if (s > 0) residual();
 #pragma omp parallel for schedule(static) if (count > 1)
-  for (Index c = 0; c < count; ++c) {
-    kernels::upper_solve(a, level.upper_end.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
-                         last(c));
-    level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
+    for (Index c = 0; c < count; ++c) {
+      kernels::upper_solve(a, level.upper_end.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
+                           last(c));
+      level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
+    }
   }
 }
 

@@ -44,6 +44,9 @@ struct AmgOptions {
   /// the near-null space: the three translations and, where positions are given, the
   /// three rotations of each aggregate (false: translations only)
   bool rotations = false;
+  /// Gauss-Seidel sweeps before and after the coarse correction (2 cut the iterations by a
+  /// third on the draped sheets and cost as much time as they saved)
+  int sweeps = 1;
 };
 
 /// The hierarchy for one matrix pattern. setup() aggregates and lays out every level from
@@ -114,6 +117,7 @@ class SmoothedAggregation {
     std::vector<Index> lower_begin, upper_end;              // #n: slots inside the chunk
     std::vector<kernels::DiagonalFactor> smoother;          // #n: (A_ii + l1_i)^-1
     std::vector<kernels::DiagonalFactor> inv_diag;          // #n: A_ii^-1 (P's smoothing)
+    Matrix3X l1;                        // 3 x n: the absolute row sums the sweeps leave out
     // the rows in nodes (a particle; below the finest, an aggregate's 1 or 2 rows)
     std::vector<Index> node_start, node_of;  // #nodes + 1, #n
     Matrix3X position;                  // 3 x nodes, m: the particle, an aggregate's centroid

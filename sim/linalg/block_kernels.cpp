@@ -85,6 +85,20 @@ void eisenstat_forward_portable(const BlockCsr& a, const Index* lower_begin, con
   }
 }
 
+void sweep_residual_portable(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x, Real* t,
+                             Index first, Index last) {
+  const Index* start = a.row_starts();
+  const Index* col = a.cols();
+  const Real* val = a.values();
+  const Index* diag = a.diags();
+  for (Index i = first; i < last; ++i) {
+    Real s[3] = {l1[3 * i] * x[3 * i], l1[3 * i + 1] * x[3 * i + 1], l1[3 * i + 2] * x[3 * i + 2]};
+    for (Index k = start[i]; k < lower_begin[i]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], -1, s);
+    for (Index k = diag[i] + 1; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], -1, s);
+    for (int c = 0; c < 3; ++c) t[3 * i + c] = s[c];
+  }
+}
+
 void diag_times_portable(const Real* g, const Real* in, Real* out, Index first, Index last) {
   for (Index i = first; i < last; ++i) factor_times(g + 12 * i, in + 3 * i, out + 3 * i);
 }
@@ -189,6 +203,21 @@ DRAPE_AVX2 void eisenstat_forward_avx2(const BlockCsr& a, const Index* lower_beg
   }
 }
 
+DRAPE_AVX2 void sweep_residual_avx2(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x,
+                                    Real* t, Index first, Index last) {
+  const Index* start = a.row_starts();
+  const Index* col = a.cols();
+  const Real* val = a.values();
+  const Index* diag = a.diags();
+  for (Index i = first; i < last; ++i) {
+    __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
+    for (Index k = start[i]; k < lower_begin[i]; ++k) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+    for (Index k = diag[i] + 1; k < start[i + 1]; ++k) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+    const __m256d own = _mm256_mul_pd(_mm256_maskload_pd(l1 + 3 * i, lanes3()), _mm256_maskload_pd(x + 3 * i, lanes3()));
+    store3(t + 3 * i, _mm256_sub_pd(own, sum3(a0, a1, a2)));
+  }
+}
+
 DRAPE_AVX2 void diag_times_avx2(const Real* g, const Real* in, Real* out, Index first, Index last) {
   for (Index i = first; i < last; ++i)
     store3(out + 3 * i, factor_times(g + 12 * i, _mm256_maskload_pd(in + 3 * i, lanes3())));
@@ -250,6 +279,11 @@ void eisenstat_forward(const BlockCsr& a, const Index* lower_begin, const Index*
                        Index first, Index last) {
   run(eisenstat_forward_avx2, eisenstat_forward_portable, std::cref(a), lower_begin, upper_end, f->v, g->v,
       kappa_omega, p, t, u, dq, first, last);
+}
+
+void sweep_residual(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x, Real* t, Index first,
+                    Index last) {
+  run(sweep_residual_avx2, sweep_residual_portable, std::cref(a), lower_begin, l1, x, t, first, last);
 }
 
 void diag_times(const DiagonalFactor* g, const Real* in, Real* out, Index first, Index last) {

@@ -56,6 +56,12 @@ void eisenstat_forward(const BlockCsr& a, const Index* lower_begin, const Index*
                        const DiagonalFactor* g, Real kappa_omega, const Real* p, const Real* t, Real* u, Real* dq,
                        Index first, Index last);
 
+/// The residual b - A x left by a forward sweep x = (D + diag(l1) + L)^-1 b over the rows
+/// [first, last) (ssor_forward, its lower part from lower_begin), without b:
+/// t_i = l1_i * x_i - sum_{k < lower_begin_i or k > diag_i} A_k x_col(k), half a product.
+void sweep_residual(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x, Real* t, Index first,
+                    Index last);
+
 /// out_i = g_i in_i over the rows [first, last).
 void diag_times(const DiagonalFactor* g, const Real* in, Real* out, Index first, Index last);
 
