@@ -25,6 +25,7 @@ add_library(drape_pipeline
   io/outline_import.cpp
   jobs/progress.cpp
   jobs/simulate.cpp
+  jobs/thread_governor.cpp
   scene/build_simulation.cpp
   scene/scene.cpp
 )

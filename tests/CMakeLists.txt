@@ -53,7 +53,8 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_scene_errors.cpp
     pipeline/test_simulate.cpp
     pipeline/test_stretch_study.cpp
-    pipeline/test_study.cpp)
+    pipeline/test_study.cpp
+    pipeline/test_thread_governor.cpp)
   # the FBX import test writes its file with assimp's exporter
   find_package(assimp REQUIRED)
   target_link_libraries(pipeline_tests PRIVATE assimp::assimp)

@@ -4,10 +4,13 @@
 #include <cstdio>
 #include <filesystem>
 
+#include <omp.h>
+
 #include "pipeline/cache/manifest.h"
 #include "pipeline/cache/obj_cache.h"
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/jobs/progress.h"
+#include "pipeline/jobs/thread_governor.h"
 #include "pipeline/scene/build_simulation.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
@@ -88,8 +91,14 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   std::string timings = "frame,t_s,wall_s,contact_wall_s\n";
   double wall_before = 0;
   // steps to frame k, checks it, writes it, records it
+  // the thread count per frame, by measurement (the results do not depend on it)
+  ThreadGovernor governor(options.adapt_threads ? omp_get_max_threads() : 1);
   auto frame = [&](int stage) {
+    governor.begin_frame();
+    const double wall_start = progress.elapsed_s();
+    const std::int64_t steps_start = sim->step_count();
     sim->advance_to(Real(k) / scene.frame_rate_hz);
+    governor.end_frame(progress.elapsed_s() - wall_start, sim->step_count() - steps_start);
     // newly uncapped seam pairs hold more energy: an input, not a divergence
     if (seams && seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m) > 0) sim->rebase_energy();
     // stitched pairs that have closed up: welded, so no stiff spring holds them
@@ -209,6 +218,11 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   manifest.set_status("complete");
   manifest.write(cache / "manifest.json");
   progress.finish(k, sim->state().t_s, sim->step_count());
+  // (on stderr, not in the manifest: it depends on the machine's load, the caches do not)
+  if (!options.quiet && governor.most() > 1)
+    std::fprintf(stderr, "simulate %s: %lld frames on %d threads, %lld on one (the faster count, measured)\n",
+                 scene.name.c_str(), static_cast<long long>(governor.frames_on(governor.most())), governor.most(),
+                 static_cast<long long>(governor.frames_on(1)));
   if (sim->solver_over_cap_steps() > 0)
     std::fprintf(stderr,
                  "warning: %s: %lld of %lld steps needed more than cg_max_iterations = %d CG iterations (each "

@@ -10,6 +10,9 @@ namespace drape {
 struct SimulateOptions {
   bool quiet = false;        ///< no progress lines
   std::string output_dir;    ///< overrides the scene's output folder when not empty
+  /// each frame on 1 thread or on omp_get_max_threads(), whichever recent frames ran
+  /// faster on (ThreadGovernor; the caches are the same bits either way); false: the most
+  bool adapt_threads = true;
 };
 
 /// Exit statuses of the drape command.

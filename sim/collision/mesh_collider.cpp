@@ -30,7 +30,9 @@ Index MeshCollider::resolve(const ClothModel& model, const Matrix3X& x_prev, Mat
   Index count = 0, skips = 0;
   // each particle reads only its own positions and writes only its own: any thread count
   // gives the same result; dynamic chunks because particles near the body cost the most
-#pragma omp parallel for num_threads(static_cast<int>(scratch_.size())) schedule(dynamic, 64) reduction(+ : count, skips)
+  // as many threads as the caller allows now (omp_set_num_threads), at most the scratch's
+  const int threads = std::min(static_cast<int>(scratch_.size()), omp_get_max_threads());
+#pragma omp parallel for num_threads(threads) schedule(dynamic, 64) reduction(+ : count, skips)
   for (Index p = 0; p < model.num_particles; ++p) {
     if (model.pinned[static_cast<std::size_t>(p)]) continue;
     MeshGrid::Scratch* scratch = &scratch_[static_cast<std::size_t>(omp_get_thread_num())];

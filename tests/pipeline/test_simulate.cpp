@@ -128,7 +128,9 @@ TEST(Simulate, SameSceneTwiceGivesByteIdenticalCaches) {
   EXPECT_EQ(files, 13);  // 12 frames and the manifest
 }
 
-// the mesh contact loop runs on OpenMP's threads: one thread and two give the same bytes
+// the mesh contact loop and the solves run on OpenMP's threads: one thread and two give
+// the same bytes (two: each frame on one or two, as the thread governor measures), for
+// leapfrog on the dress form and for implicit Euler with the multigrid on a sphere
 TEST(Simulate, MeshContactGivesTheSameCachesOnOneAndTwoThreads) {
   test::TempDir dir;
   std::string text = replace_once(small_scene_text(), "center_m = [0.0, 1.0, 0.0]",
@@ -136,21 +138,38 @@ TEST(Simulate, MeshContactGivesTheSameCachesOnOneAndTwoThreads) {
   text = replace_once(text, "corners = [\"top_left\", \"top_right\"]", "corners = []");
   text += "\n[[colliders]]\ntype = \"dress_form\"\ntriangles = 4000\nfriction = 0.4\noffset_m = 0.003\n";
   test::write_scene(dir.path(), "form", text);
-  for (const char* threads : {"1", "2"}) {
-    ::setenv("OMP_NUM_THREADS", threads, 1);
-    const test::CommandResult r = test::run_drape(std::string("simulate form/scene.toml -q -o run_") + threads, dir.path());
-    ASSERT_EQ(r.exit_code, 0) << r.output;
+  // 48 x 48 particles falling onto a sphere, the multigrid's hierarchy on 2 chunks
+  std::string amg = replace_once(small_scene_text(), "center_m = [0.0, 1.0, 0.0]",
+                                 "center_m = [0.0, 0.45, 0.0]\nrotation_deg = [-90.0, 0.0, 0.0]");
+  amg = replace_once(replace_once(amg, "particles_weft = 6", "particles_weft = 48"), "particles_warp = 5", "particles_warp = 48");
+  amg = replace_once(amg, "corners = [\"top_left\", \"top_right\"]", "corners = []");
+  amg = replace_once(replace_once(amg, "\"leapfrog\"", "\"implicit_euler\""), "step_s = 2.0e-4",
+                     "step_s = 0.004\ncg_preconditioner = \"amg\"");
+  amg += "\n[[colliders]]\ntype = \"sphere\"\ncenter_m = [0.0, 0.0, 0.0]\nradius_m = 0.3\nfriction = 0.4\n";
+  test::write_scene(dir.path(), "amg", amg);
+  for (const char* scene : {"form", "amg"}) {
+    for (const char* threads : {"1", "2"}) {
+      ::setenv("OMP_NUM_THREADS", threads, 1);
+      const test::CommandResult r =
+          test::run_drape(std::string("simulate ") + scene + "/scene.toml -q -o run_" + scene + threads, dir.path());
+      ASSERT_EQ(r.exit_code, 0) << r.output;
+    }
+    ::unsetenv("OMP_NUM_THREADS");
+    const fs::path one = dir.path() / (std::string("run_") + scene + "1") / "cache";
+    const nlohmann::json m = read_manifest(one / "manifest.json");
+    EXPECT_GT(m["frames"].back()["contacts"].get<int>(), 0) << scene;  // the sheet lies on the body
+    if (std::string(scene) == "amg") {
+      EXPECT_EQ(m["components"]["solver"]["preconditioner_used"], "amg");
+    }
+    int files = 0;
+    for (const auto& e : fs::directory_iterator(one)) {
+      EXPECT_EQ(test::read_text(e.path()),
+                test::read_text(dir.path() / (std::string("run_") + scene + "2") / "cache" / e.path().filename()))
+          << scene << " " << e.path().filename();
+      ++files;
+    }
+    EXPECT_EQ(files, 7) << scene;  // 6 frames and the manifest
   }
-  ::unsetenv("OMP_NUM_THREADS");
-  const nlohmann::json m = read_manifest(dir.path() / "run_1" / "cache" / "manifest.json");
-  EXPECT_GT(m["frames"].back()["contacts"].get<int>(), 0);  // the sheet lies on the form
-  int files = 0;
-  for (const auto& e : fs::directory_iterator(dir.path() / "run_1" / "cache")) {
-    EXPECT_EQ(test::read_text(e.path()), test::read_text(dir.path() / "run_2" / "cache" / e.path().filename()))
-        << e.path().filename();
-    ++files;
-  }
-  EXPECT_EQ(files, 7);  // 6 frames and the manifest
 }
 
 TEST(Simulate, DivergenceStopsWithStepTimeAndStableStepAndKeepsFrames) {
