@@ -207,9 +207,15 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
                           {"memory_bytes", cg.amg().memory_bytes()},
                           {"builds", cg.amg_builds()},
                           {"refreshes", cg.amg_refreshes()}};
+    if (cg.switched_after() > 0) amg["from_solve"] = cg.switched_after() + 1;
     nlohmann::json components = manifest.json()["components"];
     components["solver"]["amg"] = amg;
     manifest.set("components", components);
+    if (!options.quiet && cg.switched_after() > 0)
+      std::fprintf(stderr,
+                   "simulate %s: SSOR needed more than cg_max_iterations in too many solves; the multigrid took over "
+                   "from solve %lld on\n",
+                   scene.name.c_str(), static_cast<long long>(cg.switched_after() + 1));
     if (!options.quiet)
       std::fprintf(stderr, "simulate %s: multigrid of %d levels (%s rows), %.1f MB, refreshed %lld times\n",
                    scene.name.c_str(), cg.amg().levels(), rows.dump().c_str(), cg.amg().memory_bytes() / 1e6,

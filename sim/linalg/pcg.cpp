@@ -74,7 +74,7 @@ void PcgSolver::resize(Index n, Index chunks_wanted) {
     chunk_start_[static_cast<std::size_t>(c)] = static_cast<Index>((static_cast<long long>(n) * c) / count);
   partial_.assign(4 * static_cast<std::size_t>(count), 0);
   chunk_coupled_.assign(static_cast<std::size_t>(count), 0);
-  kind_ = resolve(requested_, n);
+  kind_ = switched_after_ > 0 ? Preconditioner::amg : resolve(requested_, n);
   // a new pattern: the hierarchy is built again by the next solve
   amg_.reset(amg_options_);
   filtered_ = BlockCsr();
@@ -188,7 +188,17 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
     out.converged = true;
     return out;
   }
-  if (kind_ == Preconditioner::ssor) return solve_eisenstat(a, x, std::sqrt(total(1)), b_norm, tol, max_it);
+  if (kind_ == Preconditioner::ssor) {
+    const CgResult r = solve_eisenstat(a, x, std::sqrt(total(1)), b_norm, tol, max_it);
+    // automatic: over to the multigrid where SSOR keeps needing more than the soft cap
+    ++solves_;
+    over_cap_ += r.iterations > soft_cap_ ? 1 : 0;
+    if (requested_ == Preconditioner::automatic && over_cap_ >= kSwitchSolves && kSwitchShare * over_cap_ >= solves_) {
+      kind_ = Preconditioner::amg;
+      switched_after_ = solves_;
+    }
+    return r;
+  }
   if (kind_ == Preconditioner::amg) prepare_amg(a);
   return solve_preconditioned(a, x, b_norm, tol, max_it);
 }

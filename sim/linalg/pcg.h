@@ -45,7 +45,10 @@ struct CgResult {
 /// solve took more than twice the iterations of the one after the last refresh.
 ///
 /// Automatic: AMG for systems of at least kAmgRows rows, SSOR below (where SSOR's
-/// cheaper iterations still win: docs/solvers.md).
+/// cheaper iterations still win: docs/solvers.md); and AMG from the next solve on once
+/// kSwitchSolves SSOR solves, and at least 1 in kSwitchShare of them, needed more than
+/// the soft cap (set_soft_cap(); a long step or a stiff fabric, where SSOR's iterations
+/// grow and the multigrid's do not).
 enum class Preconditioner { block_jacobi, ssor, amg, automatic };
 
 /// Solves A x = b for symmetric positive definite A (3n x 3n in 3 x 3 blocks), starting
@@ -56,12 +59,14 @@ class PcgSolver {
   static constexpr Index kMinChunkRows = 512;
   /// Preconditioner::automatic takes AMG from this many rows on
   static constexpr Index kAmgRows = 20000;
+  static constexpr int kSwitchSolves = 8, kSwitchShare = 20;
 
   /// Buffers for n block rows, cut into `chunks` chunks (fewer where n is small).
   void resize(Index n, Index chunks = 1);
   void set_preconditioner(Preconditioner p, Real omega = 1.0, int amg_refresh = 1) {
     requested_ = p;
     kind_ = resolve(p, static_cast<Index>(r_.cols()));
+    solves_ = over_cap_ = switched_after_ = 0;
     omega_ = omega;
     amg_refresh_ = std::max(1, amg_refresh);
   }
@@ -70,6 +75,12 @@ class PcgSolver {
   static Preconditioner resolve(Preconditioner p, Index rows) {
     return p != Preconditioner::automatic ? p : rows >= kAmgRows ? Preconditioner::amg : Preconditioner::ssor;
   }
+  /// The iterations a solve should need (cg_max_iterations): Preconditioner::automatic
+  /// counts the SSOR solves past it.
+  void set_soft_cap(int iterations) { soft_cap_ = iterations; }
+  /// The solve (counted from 1 since set_preconditioner()) after which automatic went
+  /// over to the multigrid, 0 when it did not.
+  std::int64_t switched_after() const { return switched_after_; }
   /// The multigrid's settings (takes effect at the next build: resize()).
   void set_amg_options(const AmgOptions& options) { amg_options_ = options; }
   /// The multigrid hierarchy (Preconditioner::amg; not ready() before the first solve).
@@ -129,6 +140,8 @@ class PcgSolver {
   const std::vector<Real>* value_ = nullptr;
   const Matrix3X* position_ = nullptr;
   Preconditioner kind_ = Preconditioner::block_jacobi, requested_ = Preconditioner::block_jacobi;
+  int soft_cap_ = 1 << 30;
+  std::int64_t solves_ = 0, over_cap_ = 0, switched_after_ = 0;
   Real omega_ = 1.0;
   AmgOptions amg_options_;
   SmoothedAggregation amg_;

@@ -217,6 +217,20 @@ TEST(Simulate, ASolvePastItsCapIsCountedAndOnePastTheHardCapStopsTheRun) {
     EXPECT_GT(f["cg_iterations_max"].get<int>(), 8);
   }
   EXPECT_GT(over, 0);
+  // "auto" on a small system starts on SSOR and takes the multigrid once 8 solves, and
+  // at least 1 in 20, needed more than the cap (here every one: SSOR takes 15-20 iterations
+  // a step to 1e-6, more than 6, within 24)
+  test::write_scene(dir.path(), "switch",
+                    replace_once(replace_once(implicit, "cg_preconditioner = \"block_jacobi\"", "cg_preconditioner = \"auto\""),
+                                 "step_s = 0.01", "step_s = 0.01\ncg_tolerance = 1e-6\ncg_max_iterations = 6"));
+  r = test::run_drape("simulate switch/scene.toml", dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("the multigrid took over from solve 9 on"), std::string::npos) << r.output;
+  m = read_manifest(dir.path() / "output/switch/cache/manifest.json");
+  EXPECT_EQ(m["components"]["solver"]["amg"]["from_solve"], 9);
+  over = 0;
+  for (const auto& f : m["frames"]) over += f["cg_over_cap_steps"].get<std::int64_t>();
+  EXPECT_EQ(over, 8);  // the multigrid's solves (one level: a direct solve) are all within 6
   // 1e-14 cannot be met in 4 x 1 iterations: the first step stops the run
   test::write_scene(dir.path(), "capped", replace_once(implicit, "step_s = 0.01", "step_s = 0.01\ncg_tolerance = 1e-14\ncg_max_iterations = 1"));
   r = test::run_drape("simulate capped/scene.toml -q", dir.path());
