@@ -30,10 +30,10 @@ namespace drape {
 namespace {
 
 // the sheet over a sphere and a floor with every force and strain limiting
-Simulator dropped_sheet(const std::string& integrator) {
+Simulator dropped_sheet(const std::string& integrator, const IntegratorOptions& options = {}, Index side = 0) {
   SheetSpec s;
-  s.count_u = 12;
-  s.count_v = 10;
+  s.count_u = side > 0 ? side : 12;
+  s.count_v = side > 0 ? side : 10;
   s.center_m = Vec3(0, 0.6, 0);
   s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
   ClothBuilder b;
@@ -47,7 +47,7 @@ Simulator dropped_sheet(const std::string& integrator) {
   std::vector<std::unique_ptr<Collider>> colliders;
   colliders.push_back(std::make_unique<SphereCollider>(Vec3(0, 0.3, 0), 0.25, 0.002, 0.3));
   colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
-  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator(integrator),
+  Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator(integrator, options),
                 1e-4, DivergenceLimits{});
   sim.set_strain_limit(0.05, 4);
   return sim;
@@ -70,6 +70,21 @@ TEST(StepLoop, EveryIntegratorStepsWithoutAllocating) {
     sim.advance_to(0.02);  // adaptive methods included: their own steps to the frame time
     EXPECT_EQ(g_allocations.load() - before, 0) << name;
   }
+}
+
+// the multigrid: built in the first solve, then refreshed every third solve (the finest
+// level's smoother alone between) without allocating, on a 30 x 30 sheet (900 rows:
+// three levels), until it lies on the sphere (contact held inside the solve)
+TEST(StepLoop, TheMultigridStepsWithoutAllocating) {
+  IntegratorOptions o;
+  o.cg_preconditioner = Preconditioner::amg;
+  o.cg_amg_refresh = 3;
+  Simulator sim = dropped_sheet("implicit_euler", o, 30);
+  sim.advance(5);  // warm-up: the hierarchy is built
+  const long before = g_allocations.load();
+  sim.advance(1100);  // 0.11 s: the sheet reaches the sphere at about 0.1 s
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(sim.contacts_last_step(), 0);
 }
 
 TEST(StepLoop, MeshContactStepsWithoutAllocating) {
