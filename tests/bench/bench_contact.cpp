@@ -104,7 +104,7 @@ void BM_LargeContact(benchmark::State& state) {
   }
   contact_step(state, form, model, x_prev, x_next, Matrix3X::Zero(3, x_prev.cols()));
 }
-BENCHMARK(BM_LargeContact)->Arg(10)->Arg(40)->Arg(0)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_LargeContact)->Arg(10)->Arg(20)->Arg(30)->Arg(40)->Arg(60)->Arg(0)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace drape
