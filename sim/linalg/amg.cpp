@@ -17,7 +17,6 @@ constexpr Index kDenseLimitRows = 1000;
 // power iterations for rho(D^-1 A): from a fixed start when the hierarchy is built, from
 // the last vector when it is refreshed
 constexpr int kPowerIterations = 10, kRefreshPowerIterations = 3;
-constexpr Index kMaxChunks = 4096;
 // the most block rows an aggregate may gather (its QR runs in fixed-size storage)
 constexpr Index kMaxAggregateRows = 32;
 
@@ -64,6 +63,7 @@ void SmoothedAggregation::lay_out(Level& level, const BlockCsr& a, Index chunks)
   }
   level.smoother.assign(u(n), kernels::DiagonalFactor{});
   level.inv_diag.assign(u(n), kernels::DiagonalFactor{});
+  level.partial.assign(2 * u(tasks(level.chunk_start)), 0);
   level.l1.setZero(3, n);
   level.x.setZero(3, n);
   level.b.setZero(3, n);
@@ -232,8 +232,6 @@ void SmoothedAggregation::tentative(Level& level, Level& next) {
 void SmoothedAggregation::build_transfer(Level& level, const BlockCsr& a, Index nc) {
   const Index n = level.n;
   const std::vector<Index>& agg = level.aggregate;
-  const Index aggregates = static_cast<Index>(level.coarse_start.size()) - 1;
-  (void)aggregates;
   const auto agg_of_row = [&](Index i) { return agg[u(level.node_of[u(i)])]; };
   // T's blocks per row: its aggregate's rows
   level.tent.assign(2 * u(n), Mat3::Zero());
@@ -322,8 +320,8 @@ Real SmoothedAggregation::spectral_radius(Level& level, const BlockCsr& a, int i
     for (Index i = 0; i < n; ++i)
       for (int c = 0; c < 3; ++c) x(c, i) = 1 + Real((7 * i + 3 * c) % 11) / 11;
   }
-  Real num[kMaxChunks], den[kMaxChunks];
-  DRAPE_CHECK(count <= kMaxChunks);
+  std::vector<Real>& num = level.partial;  // #2 chunks: x.Ax, then x.Dx, per chunk
+  Real* den = num.data() + count;
   Real rho = 1;
   for (int it = 0; it < iterations; ++it) {
 #pragma omp parallel for schedule(static) if (count > 1)
@@ -591,24 +589,6 @@ void SmoothedAggregation::cycle(std::size_t k, const BlockCsr& finest) {
   for (Index c = 0; c < count; ++c)
     kernels::sweep_residual(a, level.lower_begin.data(), level.l1.data(), level.x.data(), level.t.data(), first(c),
                             last(c));
-  const auto residual = [&]() {
-#pragma omp parallel for schedule(static) if (count > 1)
-    for (Index c = 0; c < count; ++c) {
-      kernels::multiply_rows(a, level.x.data(), level.t.data(), first(c), last(c));
-      level.t.middleCols(first(c), last(c) - first(c)) =
-          level.b.middleCols(first(c), last(c) - first(c)) - level.t.middleCols(first(c), last(c) - first(c));
-    }
-  };
-  const int sweeps = std::max(1, options_.sweeps);
-  for (int s = 1; s < sweeps; ++s) {
-#pragma omp parallel for schedule(static) if (count > 1)
-    for (Index c = 0; c < count; ++c) {
-      kernels::ssor_forward(a, level.lower_begin.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
-                            last(c));
-      level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
-    }
-    residual();
-  }
   if (!coarsest) {
     // the coarse correction: b_c = R t, x += P x_c
     Level& next = levels_[k + 1];
@@ -629,14 +609,11 @@ void SmoothedAggregation::cycle(std::size_t k, const BlockCsr& finest) {
     }
   }
   // x += (D + U)^-1 t (the backward sweep: the cycle is symmetric)
-  for (int s = 0; s < sweeps; ++s) {
-    if (s > 0) residual();
 #pragma omp parallel for schedule(static) if (count > 1)
-    for (Index c = 0; c < count; ++c) {
-      kernels::upper_solve(a, level.upper_end.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
-                           last(c));
-      level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
-    }
+  for (Index c = 0; c < count; ++c) {
+    kernels::upper_solve(a, level.upper_end.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
+                         last(c));
+    level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
   }
 }
 

@@ -44,9 +44,6 @@ struct AmgOptions {
   /// the near-null space: the three translations and, where positions are given, the
   /// three rotations of each aggregate (false: translations only)
   bool rotations = false;
-  /// Gauss-Seidel sweeps before and after the coarse correction (2 cut the iterations by a
-  /// third on the draped sheets and cost as much time as they saved)
-  int sweeps = 1;
 };
 
 /// The hierarchy for one matrix pattern. setup() aggregates and lays out every level from
@@ -134,6 +131,7 @@ class SmoothedAggregation {
     std::vector<Index> r_slot_of_p;     // #blocks of P: its slot in R
     Real omega = 0;                     // P's smoothing weight
     Matrix3X power;                     // 3 x n: the power iteration's last vector
+    std::vector<Real> partial;          // #2 chunks: the power iteration's sums
     Matrix3X x, b, t;                   // 3 x n: the cycle's solution, right side, scratch
   };
 

@@ -127,6 +127,17 @@ void PcgSolver::precondition(Index first, Index last) {
   for (Index i = first; i < last; ++i) z_.col(i).noalias() = inv_diag_[static_cast<std::size_t>(i)] * r_.col(i);
 }
 
+Index PcgSolver::hold(Matrix3X& x, Index first, Index last) const {
+  Index count = 0;
+  for (Index i = first; i < last; ++i)
+    if (held(i)) {
+      const Vec3 n = normal_->col(i);
+      x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - n.dot(x.col(i))) * n;
+      ++count;
+    }
+  return count;
+}
+
 void PcgSolver::filter(Matrix3X& v, Index first, Index last) const {
   if (normal_ == nullptr) return;
   for (Index i = first; i < last; ++i)
@@ -147,13 +158,7 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
   // for an SPD A) and the slots inside each chunk
 #pragma omp parallel for schedule(static) if (threads)
   for (Index c = 0; c < chunk_count; ++c) {
-    part(c, 3) = 0;
-    for (Index i = first(c); i < last(c); ++i)
-      if (held(i)) {
-        const Vec3 n = normal_->col(i);
-        x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - n.dot(x.col(i))) * n;
-        part(c, 3) += 1;
-      }
+    part(c, 3) = Real(hold(x, first(c), last(c)));
     chunk_coupled_[static_cast<std::size_t>(c)] = factor(a, first(c), last(c));
   }
   // r = S (b - A x); |S b|^2 and |r|^2
@@ -267,7 +272,7 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
   Real rz = precondition_all(0);
   p_ = z_;
   CgResult out;
-  out.relative_residual = std::sqrt(dot_cols(r_, r_, 0, r_.cols())) / b_norm;
+  out.relative_residual = std::sqrt(total(1)) / b_norm;  // |r|^2 summed by solve()
   while (out.iterations < max_it) {
     // q = S A p, p . q
 #pragma omp parallel for schedule(static) if (threads)
@@ -302,12 +307,7 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
       p_.middleCols(f, n) = z_.middleCols(f, n) + beta * p_.middleCols(f, n);
     }
   }
-  // the held components again exactly (the steps keep them only to round-off)
-  for (Index i = 0; i < x.cols(); ++i)
-    if (held(i)) {
-      const Vec3 nn = normal_->col(i);
-      x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - nn.dot(x.col(i))) * nn;
-    }
+  hold(x, 0, static_cast<Index>(x.cols()));  // exactly again: the steps keep them to round-off
   if (multigrid) {
     if (iterations_after_refresh_ < 0) iterations_after_refresh_ = out.iterations;
     last_iterations_ = out.iterations;
@@ -421,12 +421,7 @@ CgResult PcgSolver::solve_eisenstat(const BlockCsr& a, Matrix3X& x, Real r0, Rea
     const Index f = first(c), n = last(c) - f;
     kernels::upper_solve(a, upper_end_.data(), factor_.data(), d_.data(), t_.data(), f, f + n);
     x.middleCols(f, n) += t_.middleCols(f, n);
-    // the held components again exactly (the steps keep them only to round-off)
-    for (Index i = f; i < f + n; ++i)
-      if (held(i)) {
-        const Vec3 nn = normal_->col(i);
-        x.col(i) += ((*value_)[static_cast<std::size_t>(i)] - nn.dot(x.col(i))) * nn;
-      }
+    hold(x, f, f + n);  // the held components exactly again (the steps keep them to round-off)
   }
   return out;
 }

@@ -134,6 +134,8 @@ class PcgSolver {
   std::vector<std::uint8_t> chunk_coupled_;  // #chunks: a block couples it to another
   // v = S v over the rows [first, last)
   void filter(Matrix3X& v, Index first, Index last) const;
+  // x's held components set to their values over the rows [first, last); how many rows
+  Index hold(Matrix3X& x, Index first, Index last) const;
   bool held(Index i) const { return normal_ != nullptr && normal_->col(i).squaredNorm() > 0; }
 
   const Matrix3X* normal_ = nullptr;
