@@ -242,6 +242,8 @@ int main(int argc, char** argv) {
       ->check(CLI::PositiveNumber);
   std::vector<std::string> study_methods;
   std::vector<int> study_resolutions;
+  std::vector<std::string> study_steps;
+  double study_settle_speed = 0.01;
   double study_duration = 0;
   int study_levels = 3;
   CLI::App* study = app.add_subcommand(
@@ -257,6 +259,13 @@ int main(int argc, char** argv) {
                      "Particles along the weft for the resolution sweep, comma-separated (default: half, once "
                      "and twice the scene's)")
       ->delimiter(',');
+  study->add_option("--steps-s", study_steps,
+                    "The large-step sweep instead: the implicit methods at these steps, s, comma-separated; a "
+                    "fraction is allowed (e.g. 1/960,1/240,1/60,1/24); writes steps.md, steps.csv, "
+                    "steps_error.png, steps_time.png")
+      ->delimiter(',');
+  study->add_option("--settle-speed-m-s", study_settle_speed,
+                    "The large-step sweep: settled once no particle moves faster than this, m/s (default 0.01)");
   drape::DressFormSpec form;
   std::string form_out;
   CLI::App* mannequin = app.add_subcommand(
@@ -397,6 +406,12 @@ int main(int argc, char** argv) {
       for (int r : study_resolutions) o.resolutions.push_back(r);
       o.quiet = quiet;
       o.output_dir = output_dir;
+      o.settle_speed_m_s = study_settle_speed;
+      if (!study_steps.empty()) {
+        for (const std::string& t : study_steps) o.steps_s.push_back(drape::parse_step_s(t, "--steps-s"));
+        drape::run_step_study(scene, o);
+        return drape::kExitOk;
+      }
       drape::run_study(scene, o);
       return drape::kExitOk;
     }

@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <stdexcept>
 #include <string>
 
@@ -53,7 +54,7 @@ Index Simulator::resolve_contacts() {
 
 // what follows every accepted step: strain limit, contact (only when the scene has
 // colliders), the NaN check
-void Simulator::after_step(const StepResult& r) {
+void Simulator::count_step(const StepResult& r) {
   ++steps_;
   solver_iterations_ += r.solver_iterations;
   solver_iterations_total_ += r.solver_iterations;
@@ -61,17 +62,22 @@ void Simulator::after_step(const StepResult& r) {
   solver_over_cap_ += r.solver_over_cap ? 1 : 0;
   solver_over_cap_total_ += r.solver_over_cap ? 1 : 0;
   if (!r.solver_converged) {
-    char what[256];
+    char what[320];
     std::snprintf(what, sizeof what,
                   "the linear solve stopped at its hard cap of %d conjugate-gradient iterations with a relative "
-                  "residual of %.3g, above cg_tolerance",
-                  r.solver_iterations, r.solver_residual);
+                  "residual of %.3g, above cg_tolerance%s",
+                  r.solver_iterations, r.solver_residual,
+                  halved_ > 0 ? (", with the step halved " + std::to_string(halved_) + " times").c_str() : "");
     throw SolverError(what, steps_, state_.t_s, h_);
   }
+}
+
+void Simulator::finish_step(bool keep_before_contact) {
   if (strain_limit_ > 0)
     strain_corrections_ += limit_strain(model_, strain_limit_, strain_iterations_, h_, state_.x_m,
                                         state_.v_m_per_s);
   if (!colliders_.empty()) {
+    if (keep_before_contact) x_stepped_m_ = state_.x_m;
     const auto start = std::chrono::steady_clock::now();
     contacts_ = resolve_contacts();
     contact_time_s_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -79,16 +85,95 @@ void Simulator::after_step(const StepResult& r) {
   // the strain limit and the contact response move particles one by one: welded members
   // back together (they agree already unless one of those moved one alone)
   if (!ws_.welds.empty()) ws_.welds.snap(model_.mass_kg, state_.x_m, state_.v_m_per_s);
+}
+
+void Simulator::check_finite() const {
   if (!all_finite(state_))
     throw DivergenceError("a position or velocity is NaN or infinite", steps_, state_.t_s, h_,
                           h_safe_);
 }
 
+// what follows every accepted step: strain limit, contact (only when the scene has
+// colliders), the NaN check
+void Simulator::after_step(const StepResult& r) {
+  count_step(r);
+  finish_step(false);
+  check_finite();
+}
+
 void Simulator::advance(std::int64_t steps) {
   for (std::int64_t s = 0; s < steps; ++s) {
+    if (retry_strain_ > 0) {
+      checked_step(h_, retry_halvings_);
+      continue;
+    }
     if (!colliders_.empty()) ws_.x_prev_m = state_.x_m;
     after_step(integrator_->step(model_, forces_, state_, h_, ws_));
   }
+}
+
+Real Simulator::worst_strain() const {
+  const LinkSet* s = model_.find_links("stretch");
+  if (s == nullptr) return 0;
+  const Matrix3X& x = state_.x_m;
+  Real worst = 0;
+  for (Index k = 0; k < s->size(); ++k)
+    worst = std::max(worst, ((x.col(s->j[k]) - x.col(s->i[k])).norm() - s->rest_length_m[k]) / s->rest_length_m[k]);
+  return worst;
+}
+
+void Simulator::checked_step(Real h, int halvings) {
+  if (!colliders_.empty()) ws_.x_prev_m = state_.x_m;
+  const Real t0 = state_.t_s, start_strain = halvings > 0 ? worst_strain() : 0;
+  if (halvings > 0) {  // the start, to undo the step (same sizes after the first: no allocation)
+    x_saved_m_ = state_.x_m;
+    v_saved_m_s_ = state_.v_m_per_s;
+    contacts_saved_ = ws_.contacts;
+  }
+  const Real keep = h_;
+  h_ = h;
+  const StepResult r = integrator_->step(model_, forces_, state_, h, ws_);
+  bool undo = false;
+  if (halvings > 0) {
+    const Real end_strain = worst_strain();
+    undo = !r.solver_converged || !all_finite(state_) ||
+           (end_strain > retry_strain_ && end_strain - start_strain > kRetryGrowth * retry_strain_);
+  }
+  if (!undo) {
+    finish_step(halvings > 0);
+    // the contact response moved a particle by more than retry_push_m_: it went that deep
+    // into a body in one step, which a shorter step resolves inside the solve
+    if (halvings > 0 && !colliders_.empty())
+      undo = (state_.x_m - x_stepped_m_).colwise().squaredNorm().maxCoeff() > retry_push_m_ * retry_push_m_;
+  }
+  h_ = keep;
+  if (undo) {
+    state_.x_m = x_saved_m_;
+    state_.v_m_per_s = v_saved_m_s_;
+    state_.t_s = t0;
+    ws_.contacts = contacts_saved_;
+    ws_.accel_prev_valid = false;  // no history across the undone step
+    ++rejected_;
+    checked_step(h / 2, halvings - 1);
+    checked_step(h / 2, halvings - 1);
+    return;
+  }
+  h_ = h;
+  halved_ = retry_halvings_ - halvings;
+  count_step(r);
+  check_finite();
+  h_ = keep;
+  halved_ = 0;
+}
+
+void Simulator::set_step_retry(Real strain, int halvings) {
+  DRAPE_CHECK(strain >= 0 && halvings >= 0);
+  retry_strain_ = strain;
+  retry_halvings_ = halvings;
+  // half the shortest stretch link
+  retry_push_m_ = std::numeric_limits<Real>::infinity();
+  if (const LinkSet* s = model_.find_links("stretch"))
+    for (Index k = 0; k < s->size(); ++k) retry_push_m_ = std::min(retry_push_m_, kRetryPush * s->rest_length_m[k]);
 }
 
 void Simulator::advance_to(Real t_end) {

@@ -79,6 +79,19 @@ class Simulator {
   /// The welded groups (empty: none).
   const Welds& welds() const { return ws_.welds; }
 
+  /// Step retry for the fixed-step methods: a step whose solve missed its tolerance at
+  /// the hard cap, or that leaves a stretch link strained by more than `strain` and the
+  /// worst strain grown by more than kRetryGrowth x `strain` in the step (an impact, not
+  /// a slow sag), is undone and taken as two half steps, each checked the same way, at
+  /// most `halvings` times deep (a step of step_s / 2^halvings is kept whatever it
+  /// strains). A step whose contact response pushes a particle
+  /// farther than kRetryPush of the shortest stretch link (it went that deep into a body)
+  /// is retried the same way. Retried steps are counted (rejected_steps()).
+  /// strain = 0 turns it off (the default).
+  void set_step_retry(Real strain, int halvings);
+  static constexpr Real kRetryPush = 0.5;
+  static constexpr Real kRetryGrowth = 0.5;
+
   /// Turns on strain limiting (limit_strain) after every step: stretch links are kept
   /// within max_strain (e.g. 0.05 for 5 %), with `iterations` sweeps.
   void set_strain_limit(Real max_strain, int iterations);
@@ -100,7 +113,8 @@ class Simulator {
   /// 0 when none is (explicit Euler).
   Real stable_step_s() const { return h_stable_; }
   std::int64_t step_count() const { return steps_; }
-  /// Steps an adaptive integrator rejected (and retried), in all.
+  /// Steps an adaptive integrator rejected (and retried), in all; for a fixed-step
+  /// method, the steps undone and retried as two halves (set_step_retry).
   std::int64_t rejected_steps() const { return rejected_; }
   Index contacts_last_step() const { return contacts_; }
   /// Wall time spent in contact search and response since the start, s (not part of
@@ -113,7 +127,15 @@ class Simulator {
 
  private:
   Index resolve_contacts();
-  void after_step(const StepResult& r);
+  void after_step(const StepResult& r);  // count_step, finish_step, check_finite
+  void count_step(const StepResult& r);  // the counters; throws SolverError if unconverged
+  // strain limit, contacts, welds; keep_before_contact: x_stepped_m_ = x before contact
+  void finish_step(bool keep_before_contact);
+  void check_finite() const;             // throws DivergenceError on NaN or infinity
+  // one fixed step of h, undone and retried as two halves while `halvings` remain
+  // (set_step_retry)
+  void checked_step(Real h, int halvings);
+  Real worst_strain() const;  // the largest stretch-link strain now
 
   ClothModel model_;
   ForceSet forces_;
@@ -132,6 +154,13 @@ class Simulator {
   Index contacts_ = 0;
   Real strain_limit_ = 0;
   int strain_iterations_ = 0;
+  Real retry_strain_ = 0;
+  int retry_halvings_ = 0;
+  int halved_ = 0;                    // the halvings of the step being counted
+  Real retry_push_m_ = 0;              // a contact push this long undoes the step
+  Matrix3X x_saved_m_, v_saved_m_s_;  // 3 x N: a checked step's start, to undo it
+  Contacts contacts_saved_;           // and the contacts its solve held
+  Matrix3X x_stepped_m_;              // 3 x N: its end before the contact response
   std::int64_t strain_corrections_ = 0;
   // solver counts since the last measurement, and in all
   std::int64_t solver_iterations_ = 0, solver_iterations_total_ = 0, solver_over_cap_ = 0, solver_over_cap_total_ = 0;

@@ -35,6 +35,9 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
                       {"colliders", colliders},
                       {"pinned_particles", pins},
                       {"strain_limit", scene.strain_limit > 0 ? nlohmann::json(scene.strain_limit) : nlohmann::json()}};
+  // fixed steps retried as halves (Simulator::set_step_retry)
+  if (scene.retry_strain() > 0 && !sim.integrator().adaptive())
+    j_["components"]["step_retry"] = {{"strain", scene.retry_strain()}, {"halvings", scene.step_retry_halvings}};
   // where the colliders' friction acts: in the contact response after the step, on the
   // velocity and the step's travel (explicit methods), or inside the solve on the
   // resting particles (implicit methods; Collider::set_friction_travel)

@@ -237,6 +237,12 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
                  scene.path.c_str(), static_cast<long long>(sim->solver_over_cap_steps()),
                  static_cast<long long>(sim->step_count()), scene.cg_max_iterations,
                  kCgHardCapFactor * scene.cg_max_iterations);
+  if (!options.quiet && !sim->integrator().adaptive() && sim->rejected_steps() > 0)
+    std::fprintf(stderr,
+                 "simulate %s: %lld steps retried as two halves (a link strained past step_retry_strain = %g, a "
+                 "particle pushed half a link deep into a body, or a solve past its hard cap; manifest "
+                 "rejected_steps)\n",
+                 scene.name.c_str(), static_cast<long long>(sim->rejected_steps()), scene.retry_strain());
   if (!options.quiet && !sim->colliders().empty())
     std::fprintf(stderr, "simulate %s: contact search and response %.2f s of %.2f s (%.0f %%)\n", scene.name.c_str(),
                  sim->contact_time_s(), progress.elapsed_s(),

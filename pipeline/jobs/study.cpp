@@ -60,7 +60,7 @@ Real predicted_stable_step(Real rate, const std::string& method) {
 }
 
 // runs the scene variant to t_end, one frame at a time, timing only the stepping
-Outcome run_once(const SceneDesc& s, Real t_end, const std::string& sweep) {
+Outcome run_once(const SceneDesc& s, Real t_end, const std::string& sweep, Real settle_speed_m_s = 0.01) {
   Outcome o;
   o.row.sweep = sweep;
   o.row.method = s.integrator;
@@ -76,7 +76,14 @@ Outcome run_once(const SceneDesc& s, Real t_end, const std::string& sweep) {
     const auto frames = std::max<std::int64_t>(1, std::llround(t_end * s.frame_rate_hz));
     for (std::int64_t f = 1; f <= frames; ++f) {
       sim->advance_to(std::min(t_end, Real(f) / s.frame_rate_hz));
-      sim->measure_and_check();
+      const FrameMetrics m = sim->measure_and_check();
+      o.row.worst_stretch_pct = std::max(o.row.worst_stretch_pct, m.stretch.max_pct);
+      o.row.final_speed_m_s = m.max_speed_m_s;
+      o.row.inside_body = m.inside_body;
+      if (m.max_speed_m_s > settle_speed_m_s)
+        o.row.settle_s = -1;
+      else if (o.row.settle_s < 0)
+        o.row.settle_s = m.t_s;
     }
   } catch (const DivergenceError& e) {
     o.row.diverged = true;
@@ -186,6 +193,30 @@ const std::array<std::uint8_t, 3> kColours[] = {{200, 40, 40}, {30, 90, 200}, {4
                                                 {140, 60, 170}, {20, 160, 170}, {120, 120, 120}, {230, 90, 160},
                                                 {90, 60, 20}, {0, 0, 0}};
 
+// a log-log chart of one line per method through the rows of `sweep` that did not
+// diverge and have positive x and y
+template <typename X, typename Y>
+render::Chart method_chart(const std::string& title, const std::string& x_label, const std::string& y_label,
+                           const std::vector<std::string>& methods, const std::vector<StudyRun>& rows,
+                           const std::string& sweep, X&& x_of, Y&& y_of) {
+  render::Chart c;
+  c.title = title;
+  c.x_label = x_label;
+  c.y_label = y_label;
+  c.log_x = c.log_y = true;
+  std::size_t colour = 0;
+  for (const std::string& m : methods) {
+    render::Series series{m, {}, {}, kColours[colour++ % std::size(kColours)]};
+    for (const StudyRun& r : rows)
+      if (r.sweep == sweep && r.method == m && !r.diverged && x_of(r) > 0 && y_of(r) > 0) {
+        series.x.push_back(x_of(r));
+        series.y.push_back(y_of(r));
+      }
+    if (!series.x.empty()) c.series.push_back(series);
+  }
+  return c;
+}
+
 void write_png(const fs::path& path, const render::Chart& c) {
   const std::vector<std::uint8_t> png = render::encode_png(render::draw_chart(c));
   write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
@@ -283,21 +314,10 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
   write_file_atomic(dir / "study.md", markdown(scene, t_end, rows, step_ref.row, res_ref.row));
   write_file_atomic(dir / "study.csv", csv(rows));
   {
-    render::Chart c;
-    c.title = scene.name + ": final-frame RMS error against wall time";
-    c.x_label = "wall time, s";
-    c.y_label = "RMS position error, mm";
-    c.log_x = c.log_y = true;
-    size_t colour = 0;
-    for (const std::string& m : methods) {
-      render::Series s{m, {}, {}, kColours[colour++ % std::size(kColours)]};
-      for (const StudyRun& r : rows)
-        if (r.sweep == "step" && r.method == m && !r.diverged && r.rms_mm > 0 && r.wall_s > 0) {
-          s.x.push_back(r.wall_s);
-          s.y.push_back(r.rms_mm);
-        }
-      if (!s.x.empty()) c.series.push_back(s);
-    }
+    const render::Chart c =
+        method_chart(scene.name + ": final-frame RMS error against wall time", "wall time, s", "RMS position error, mm",
+                     methods, rows, "step", [](const StudyRun& r) { return r.wall_s; },
+                     [](const StudyRun& r) { return r.rms_mm; });
     if (!c.series.empty()) write_png(dir / "error_vs_time.png", c);
   }
   {
@@ -342,6 +362,139 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
     }
   }
   if (!opt.quiet) std::fprintf(stderr, "study %s: %zu runs -> %s\n", scene.name.c_str(), rows.size(), dir.c_str());
+  return rows;
+}
+
+}  // namespace drape
+
+namespace drape {
+
+Real parse_step_s(const std::string& text, const std::string& option) {
+  auto number = [&](const std::string& t) {
+    std::size_t used = 0;
+    double v = 0;
+    try {
+      v = std::stod(t, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != t.size() || !std::isfinite(v) || v <= 0)
+      throw std::invalid_argument(option + ": expected a step in s, a positive number or a fraction such as 1/240, got '" +
+                                  text + "'");
+    return v;
+  };
+  const std::size_t slash = text.find('/');
+  if (slash == std::string::npos) return number(text);
+  return number(text.substr(0, slash)) / number(text.substr(slash + 1));
+}
+
+std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions& opt) {
+  const std::vector<std::string> known = integrator_names();
+  const std::vector<std::string> methods =
+      opt.methods.empty() ? std::vector<std::string>{"implicit_euler", "bdf2"} : opt.methods;
+  for (const std::string& m : methods) {
+    if (std::find(known.begin(), known.end(), m) == known.end())
+      throw std::invalid_argument("--methods: unknown integrator '" + m + "'");
+    if (std::isfinite(make_integrator(m)->stability_limit()) || make_integrator(m)->adaptive())
+      throw std::invalid_argument("--methods: " + m +
+                                  " is stable only below its step bound; --steps-s sweeps the methods stable at any "
+                                  "step (implicit_euler, bdf2, implicit_midpoint)");
+  }
+  if (opt.steps_s.empty()) throw std::invalid_argument("--steps-s: expected at least one step (s)");
+  const Real frame_s = 1 / scene.frame_rate_hz;
+  for (Real h : opt.steps_s)
+    if (!(h > 0) || h > frame_s * (1 + 1e-5))
+      throw std::invalid_argument("--steps-s: expected steps in s of at most one frame (" + fmt("%.6g", frame_s) +
+                                  " s), got " + fmt("%.6g", h));
+  if (opt.duration_s < 0) throw std::invalid_argument("--duration-s: expected a positive time (s)");
+  if (!(opt.settle_speed_m_s > 0)) throw std::invalid_argument("--settle-speed-m-s: expected a positive speed (m/s)");
+  const Real t_end = opt.duration_s > 0 ? opt.duration_s : scene.duration_s;
+  std::vector<Real> steps = opt.steps_s;
+  std::sort(steps.begin(), steps.end());
+  steps.erase(std::unique(steps.begin(), steps.end()), steps.end());
+
+  auto variant = [&](const std::string& m, Real h, Real cg_tolerance) {
+    SceneDesc s = scene;
+    s.integrator = m;
+    s.step_auto = false;
+    s.step_s = std::min(h, frame_s);
+    s.cg_tolerance = cg_tolerance;
+    return s;
+  };
+  const std::int64_t total = static_cast<std::int64_t>(methods.size() * steps.size()) + 1;
+  Progress progress("study " + scene.name + " (steps)", total, opt.quiet, 1.0, false, "run");
+  std::int64_t done = 0;
+  // the reference: BDF2 (second order) at half the smallest step, 100 x tighter
+  const Real ref_step = 0.5 * steps.front();
+  Outcome ref = run_once(variant("bdf2", ref_step, scene.cg_tolerance / 100), t_end, "reference",
+                         opt.settle_speed_m_s);
+  ref.row.step_s = variant("bdf2", ref_step, 0).effective_step_s();
+  progress.update(++done, 0, 0);
+  if (ref.row.diverged) throw DivergenceError("the reference run diverged: " + ref.row.error, 0, 0, 0, 0);
+  std::vector<StudyRun> rows{ref.row};
+  for (const std::string& m : methods)
+    for (Real h : steps) {
+      const SceneDesc s = variant(m, h, scene.cg_tolerance);
+      Outcome o = run_once(s, t_end, "steps", opt.settle_speed_m_s);
+      o.row.step_s = s.effective_step_s();
+      compare(o, ref);
+      rows.push_back(o.row);
+      progress.update(++done, 0, 0);
+    }
+  progress.end_line();
+
+  // the files
+  const fs::path dir = fs::path(output_dir_for(scene, {opt.quiet, opt.output_dir})) / "study";
+  fs::create_directories(dir);
+  std::string md = "# Large steps: " + scene.name + "\n\n" + scene.path + ", " + fmt("%.3g", t_end) +
+                   " s simulated per run, cg_tolerance " + fmt("%.3g", scene.cg_tolerance) +
+                   ". Errors are the final shape's distance to the reference: bdf2 at " + fmt("%.4g", ref.row.step_s) +
+                   " s with cg_tolerance " + fmt("%.3g", scene.cg_tolerance / 100) + " (" + fmt("%.1f", ref.row.wall_s) +
+                   " s of wall time). Settled: from the first frame after which no particle moves faster than " +
+                   fmt("%.3g", opt.settle_speed_m_s) +
+                   " m/s. Retried: steps undone and taken as two halves (step_retry_strain). Wall time is the "
+                   "stepping alone.\n\n";
+  md += "| method | step, s | 1 / step | wall, s | steps | retried | CG iterations per step | RMS error, mm | max error, "
+        "mm | final max stretch, % | worst stretch, % | settled at, s | final max speed, m/s | inside body |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const StudyRun& r : rows) {
+    md += "| " + r.method + (r.sweep == "reference" ? " (reference)" : "") + " | " + fmt("%.4g", r.step_s) + " | " +
+          fmt("%.0f", 1 / r.step_s) + " | " + fmt("%.2f", r.wall_s) + " | " + std::to_string(r.steps) + " | " +
+          std::to_string(r.rejected) + " | " +
+          fmt("%.1f", double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps))) + " | ";
+    if (r.diverged) {
+      md += "diverged | | | | | | |\n";
+      continue;
+    }
+    md += (r.sweep == "reference" ? std::string("-") : fmt("%.3g", r.rms_mm)) + " | " +
+          (r.sweep == "reference" ? std::string("-") : fmt("%.3g", r.max_mm)) + " | " + fmt("%.2f", r.max_stretch_pct) +
+          " | " + fmt("%.2f", r.worst_stretch_pct) + " | " +
+          (r.settle_s >= 0 ? fmt("%.2f", r.settle_s) : std::string("not settled")) + " | " +
+          fmt("%.3g", r.final_speed_m_s) + " | " + (r.inside_body >= 0 ? std::to_string(r.inside_body) : "-") + " |\n";
+  }
+  write_file_atomic(dir / "steps.md", md);
+  std::string out =
+      "sweep,method,step_s,diverged,wall_s,steps,retried_steps,cg_iterations,rms_error_mm,max_error_mm,"
+      "max_stretch_pct,worst_stretch_pct,settle_s,final_speed_m_s,inside_body\n";
+  char buf[512];
+  for (const StudyRun& r : rows) {
+    std::snprintf(buf, sizeof buf, "%s,%s,%.9g,%d,%.6f,%lld,%lld,%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld\n",
+                  r.sweep.c_str(), r.method.c_str(), r.step_s, int(r.diverged), r.wall_s,
+                  static_cast<long long>(r.steps), static_cast<long long>(r.rejected),
+                  static_cast<long long>(r.cg_iterations), r.rms_mm, r.max_mm, r.max_stretch_pct, r.worst_stretch_pct,
+                  r.settle_s, r.final_speed_m_s, static_cast<long long>(r.inside_body));
+    out += buf;
+  }
+  write_file_atomic(dir / "steps.csv", out);
+  const auto step = [](const StudyRun& r) { return r.step_s; };
+  const render::Chart error =
+      method_chart(scene.name + ": final-shape max distance to the reference", "step, s", "max error, mm", methods,
+                   rows, "steps", step, [](const StudyRun& r) { return r.max_mm; });
+  if (!error.series.empty()) write_png(dir / "steps_error.png", error);
+  const render::Chart time = method_chart(scene.name + ": wall time against the step", "step, s", "wall time, s",
+                                          methods, rows, "steps", step, [](const StudyRun& r) { return r.wall_s; });
+  if (!time.series.empty()) write_png(dir / "steps_time.png", time);
+  if (!opt.quiet) std::fprintf(stderr, "study %s: %zu runs -> %s\n", scene.name.c_str(), rows.size(), (dir / "steps.md").c_str());
   return rows;
 }
 

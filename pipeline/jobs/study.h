@@ -19,6 +19,12 @@ struct StudyOptions {
                                      ///< (empty: half, once and twice the scene's)
   bool quiet = false;
   std::string output_dir;            ///< overrides the scene's output folder when not empty
+  /// Not empty: the large-step sweep instead (run_step_study): each method stable at any
+  /// step at each of these steps, s
+  std::vector<Real> steps_s;
+  /// the large-step sweep: a run has settled from the first frame after which no particle
+  /// moves faster than this, m/s
+  Real settle_speed_m_s = 0.01;
 };
 
 /// One run: a method at a step (or, for adaptive methods, a tolerance) and a resolution,
@@ -39,6 +45,11 @@ struct StudyRun {
   Real stretch_diff_pct = 0;     ///< |max stretch - the reference's|, percentage points
   Real energy_J = 0;             ///< final kinetic + potential energy, J
   Real energy_error_J = 0;       ///< |energy - the reference's|, J
+  // the large-step sweep's measures, over every frame of the run
+  Real worst_stretch_pct = 0;    ///< the largest max stretch of any frame, %
+  Real settle_s = -1;            ///< the time it settled from (StudyOptions::settle_speed_m_s); -1: never
+  Real final_speed_m_s = 0;      ///< the fastest particle at the end, m/s
+  Index inside_body = -1;        ///< particles inside a mesh body at the end (-1: none in the scene)
 };
 
 /// Runs the step sweep (every method over `levels` steps from 0.9 x its stable step, or
@@ -51,5 +62,21 @@ struct StudyRun {
 /// the runs. Throws std::invalid_argument for bad options (naming the option), and
 /// DivergenceError when a reference run diverges.
 std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& options);
+
+/// The large-step sweep (`drape study SCENE --steps-s ...`): each method stable at any
+/// step (`options.methods`, default implicit_euler and bdf2) over the whole scene (or
+/// `duration_s`) at each of `options.steps_s`, against a reference of BDF2 at half the
+/// smallest step with a 100 x tighter cg_tolerance. Per run: wall time, steps (and steps
+/// retried as halves), CG iterations, the final shape's distance to the reference (RMS and
+/// max, mm), the final and the worst stretch, when it settled, particles inside a body.
+/// Writes `<output>/study/steps.md`, `steps.csv`, `steps_error.png` and `steps_time.png`
+/// atomically; returns the runs (the reference first, sweep "reference"). Throws
+/// std::invalid_argument for a method with a stability limit or a step longer than a
+/// frame, DivergenceError when the reference diverges.
+std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions& options);
+
+/// A step in s as a command line writes it: a number ("0.004") or a fraction ("1/240").
+/// Throws std::invalid_argument naming `option` for anything else or a step <= 0.
+Real parse_step_s(const std::string& text, const std::string& option);
 
 }  // namespace drape

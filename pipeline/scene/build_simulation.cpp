@@ -271,6 +271,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   auto sim = std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
                                          make_integrator(scene.integrator, options), timing.effective_step_s(), limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
+  if (scene.retry_strain() > 0) sim->set_step_retry(scene.retry_strain(), scene.step_retry_halvings);
   // a garment's first stage slides the panels over the bodies with their friction scaled
   // (off by default); run_simulate() restores it for the drape
   if (assembling)

@@ -607,6 +607,8 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.frame_rate_hz = r.number("frame_rate_hz", 24.0, Range::positive, "frames per second");
   if (s.step_auto) s.step_s = 1 / s.frame_rate_hz;  // an upper bound until the model is built
   s.max_strain = r.number("max_strain", 1.0, Range::positive, "strain, 1 = 100 %");
+  s.step_retry_strain = r.number("step_retry_strain", -1.0, Range::non_negative, "strain, 0.1 = 10 %; 0: off");
+  s.step_retry_halvings = static_cast<int>(r.integer("step_retry_halvings", 4, 0, 10));
   s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
   s.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
   s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
@@ -843,11 +845,16 @@ std::int64_t SceneDesc::frame_count() const {
 
 std::int64_t SceneDesc::steps_per_frame() const {
   const Real frame_s = 1 / frame_rate_hz;
-  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(frame_s / step_s - 1e-9)));
+  return std::max<std::int64_t>(1, static_cast<std::int64_t>(std::ceil(frame_s / step_s - 1e-5)));
 }
 
 Real SceneDesc::effective_step_s() const {
   return 1 / (frame_rate_hz * Real(steps_per_frame()));
+}
+
+Real SceneDesc::retry_strain() const {
+  if (step_retry_strain >= 0) return step_retry_strain;
+  return implicit_method(integrator) ? kImplicitRetryStrain : 0;
 }
 
 bool welds_seams(const SceneDesc& scene) {

@@ -137,6 +137,14 @@ struct SceneDesc {
   Real duration_s = 4;
   Real frame_rate_hz = 24;
   Real max_strain = 1.0;      ///< divergence limit on stretch-link strain (1 = 100 %)
+  /// a step straining a stretch link beyond this (or pushed this deep into a body) is
+  /// retried as two halves (Simulator::set_step_retry); < 0: the method's default
+  /// (kImplicitRetryStrain for the implicit methods, off for the others)
+  Real step_retry_strain = -1;
+  int step_retry_halvings = 4;  ///< at most this many halvings of a retried step
+  /// The strain step_retry_strain resolves to for this scene's integrator (0: off).
+  Real retry_strain() const;
+  static constexpr Real kImplicitRetryStrain = 0.1;
   Real tolerance_m = 1e-6;    ///< adaptive integrators: local position error per step, m
   Real cg_tolerance = 1e-3;   ///< implicit integrators: CG relative residual (dimensionless)
   int cg_max_iterations = 200;  ///< implicit integrators: CG iteration cap

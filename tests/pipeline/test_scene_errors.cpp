@@ -233,6 +233,26 @@ TEST(SceneErrors, SimulationErrors) {
     e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_amg_refresh = ") + bad));
     EXPECT_EQ(e.key, "simulation.cg_amg_refresh") << bad;
   }
+  // the step retry: 10 % for the implicit methods by default, off for the others; 0 turns it
+  // off; a strain >= 0 and 0-10 halvings
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).retry_strain(), 0);  // leapfrog
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "\"leapfrog\"", "\"bdf2\""), kPath).retry_strain(), 0.1);
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "\"leapfrog\"", "\"implicit_euler\"\nstep_retry_strain = 0"),
+                             kPath)
+                .retry_strain(),
+            0);
+  EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nstep_retry_strain = 0.05"), kPath)
+                .retry_strain(),
+            0.05);
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).step_retry_halvings, 4);
+  for (const char* bad : {"-0.1", "\"often\"", "nan"}) {
+    e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\nstep_retry_strain = ") + bad));
+    EXPECT_EQ(e.key, "simulation.step_retry_strain") << bad;
+  }
+  for (const char* bad : {"-1", "11", "1.5", "\"deep\""}) {
+    e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\nstep_retry_halvings = ") + bad));
+    EXPECT_EQ(e.key, "simulation.step_retry_halvings") << bad;
+  }
   // SSOR's relaxation factor: 0 < omega < 2 (SSOR is positive definite only there)
   for (const char* bad : {"0.0", "-1.0", "2.0", "2.5"}) {
     e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_ssor_omega = ") + bad));

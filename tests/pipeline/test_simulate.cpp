@@ -231,13 +231,25 @@ TEST(Simulate, ASolvePastItsCapIsCountedAndOnePastTheHardCapStopsTheRun) {
   over = 0;
   for (const auto& f : m["frames"]) over += f["cg_over_cap_steps"].get<std::int64_t>();
   EXPECT_EQ(over, 8);  // the multigrid's solves (one level: a direct solve) are all within 6
-  // 1e-14 cannot be met in 4 x 1 iterations: the first step stops the run
+  // 1e-14 cannot be met in 4 x 1 iterations: the first step is retried as halves down to
+  // 1/16 of it (step_retry_halvings = 4), whose solve fails too and stops the run
   test::write_scene(dir.path(), "capped", replace_once(implicit, "step_s = 0.01", "step_s = 0.01\ncg_tolerance = 1e-14\ncg_max_iterations = 1"));
   r = test::run_drape("simulate capped/scene.toml -q", dir.path());
   EXPECT_EQ(r.exit_code, 3) << r.output;
-  EXPECT_NE(r.output.find("simulation stopped at step 1 (t = 0.00833333 s, step 0.00833 s)"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("simulation stopped at step 1 (t = 0.000520833 s, step 0.000521 s)"), std::string::npos)
+      << r.output;
   EXPECT_NE(r.output.find("hard cap of 4 conjugate-gradient iterations"), std::string::npos) << r.output;
-  EXPECT_NE(r.output.find("step_s = 0.00417 s"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("with the step halved 4 times"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("step_s = 0.00026 s"), std::string::npos) << r.output;
+  // with the retry off, the first full step stops it
+  test::write_scene(dir.path(), "capped_once",
+                    replace_once(implicit, "step_s = 0.01",
+                                 "step_s = 0.01\ncg_tolerance = 1e-14\ncg_max_iterations = 1\nstep_retry_strain = 0"));
+  r = test::run_drape("simulate capped_once/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 3) << r.output;
+  EXPECT_NE(r.output.find("simulation stopped at step 1 (t = 0.00833333 s, step 0.00833 s)"), std::string::npos)
+      << r.output;
+  EXPECT_EQ(r.output.find("halved"), std::string::npos) << r.output;
   m = read_manifest(dir.path() / "output/capped/cache/manifest.json");
   EXPECT_EQ(m["status"], "solver_failed");
   EXPECT_NE(m["error"].get<std::string>().find("hard cap"), std::string::npos);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "sim/build/cloth_builder.h"
+#include "sim/core/diagnostics.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"
@@ -14,17 +15,18 @@ namespace {
 
 const Vec3 kG(0, -9.81, 0);
 
-// a flat 0.6 m square sheet of 16 x 16 particles centred at `center`
-std::unique_ptr<Simulator> flat_sheet(const Vec3& center,
-                                      std::vector<std::unique_ptr<Collider>> colliders) {
+// a flat 0.6 m square sheet of count x count particles centred at `center`
+std::unique_ptr<Simulator> flat_sheet(const Vec3& center, std::vector<std::unique_ptr<Collider>> colliders,
+                                      const std::string& integrator = "leapfrog", Real step_s = 1e-4,
+                                      Index count = 16, const Fabric& fabric = Fabric{0.15, 800, 800, 80, 1e-5, 1e-5, 0.005}) {
   SheetSpec s;
   s.width_m = 0.6;
   s.height_m = 0.6;
-  s.count_u = 16;
-  s.count_v = 16;
+  s.count_u = count;
+  s.count_v = count;
   s.center_m = center;
   s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
-  s.fabric = Fabric{0.15, 800, 800, 80, 1e-5, 1e-5, 0.005};
+  s.fabric = fabric;
   ClothBuilder b;
   b.add_sheet(s);
   ClothModel m = b.finalize();
@@ -32,7 +34,7 @@ std::unique_ptr<Simulator> flat_sheet(const Vec3& center,
   add_spring_forces(m, forces);
   forces.add(std::make_unique<GravityForce>(kG));
   return std::make_unique<Simulator>(std::move(m), std::move(forces), std::move(colliders),
-                                     make_integrator("leapfrog"), 1e-4, DivergenceLimits{});
+                                     make_integrator(integrator), step_s, DivergenceLimits{});
 }
 
 TEST(Contact, SheetOnPlaneNeverGoesBelowIt) {
@@ -75,6 +77,49 @@ TEST(Contact, SheetDroppedOnSphereEndsOutsideIt) {
   EXPECT_GT(x.row(1).maxCoeff(), center.y() + r);
   // and hangs over it: the corners have dropped below the sphere's top
   EXPECT_LT(x.row(1).minCoeff(), center.y() + r - 0.1);
+}
+
+// A frame-sized implicit step (1/24 s) onto the sphere: the impact steps strain the links
+// far past 10 % when taken whole (the once-linearised step turns each link through a large
+// angle, and particles that went deep into the sphere are pushed out after the step);
+// retried as halves (Simulator::set_step_retry), no accepted step strains a link past the
+// threshold unless it is the shortest allowed, and the sheet ends resting on the sphere.
+TEST(Contact, FrameSizedImplicitStepsRetryTheImpactAsHalves) {
+  const Vec3 center(0, 0.5, 0);
+  const Real r = 0.2, offset = 0.003, h = 1.0 / 24;
+  auto make = [&](Real retry) {
+    std::vector<std::unique_ptr<Collider>> c;
+    c.push_back(std::make_unique<SphereCollider>(center, r, offset, 0.4));
+    // cotton-like: 5,500 N/m
+    auto sim = flat_sheet(center + Vec3(0, r + 0.25, 0), std::move(c), "implicit_euler", h, 25,
+                          Fabric{0.125, 5500, 5500, 20, 1e-5, 1e-5, 0.005});
+    if (retry > 0) sim->set_step_retry(retry, 4);
+    return sim;
+  };
+  // taken whole
+  Real worst_whole = 0;
+  auto whole = make(0);
+  for (int n = 0; n < 48; ++n) {
+    whole->advance(1);
+    worst_whole = std::max(worst_whole, measure_stretch(whole->model(), whole->state().x_m).max_pct);
+  }
+  EXPECT_GT(worst_whole, 20.0);
+  // retried
+  auto sim = make(0.1);
+  Real worst = 0;
+  for (int n = 0; n < 48; ++n) {
+    sim->advance(1);
+    worst = std::max(worst, measure_stretch(sim->model(), sim->state().x_m).max_pct);
+  }
+  EXPECT_GT(sim->rejected_steps(), 0);
+  EXPECT_LT(sim->rejected_steps(), 30);  // the impact only
+  EXPECT_LT(worst, 10.0 + 1e-9);
+  EXPECT_NEAR(sim->state().t_s, 2.0, 1e-9);
+  const Matrix3X& x = sim->state().x_m;
+  const Real closest = (x.colwise() - center).colwise().norm().minCoeff();
+  EXPECT_GE(closest, r);
+  EXPECT_NEAR(closest, r + offset, 1e-3);
+  EXPECT_LT(x.row(1).minCoeff(), center.y() + r - 0.1);  // hanging over it
 }
 
 // one free particle of 1 g at x

@@ -30,7 +30,8 @@ namespace drape {
 namespace {
 
 // the sheet over a sphere and a floor with every force and strain limiting
-Simulator dropped_sheet(const std::string& integrator, const IntegratorOptions& options = {}, Index side = 0) {
+Simulator dropped_sheet(const std::string& integrator, const IntegratorOptions& options = {}, Index side = 0,
+                        Real step_s = 1e-4) {
   SheetSpec s;
   s.count_u = side > 0 ? side : 12;
   s.count_v = side > 0 ? side : 10;
@@ -48,7 +49,7 @@ Simulator dropped_sheet(const std::string& integrator, const IntegratorOptions& 
   colliders.push_back(std::make_unique<SphereCollider>(Vec3(0, 0.3, 0), 0.25, 0.002, 0.3));
   colliders.push_back(std::make_unique<PlaneCollider>(Vec3::Zero(), Vec3::UnitY(), 0.002, 0.5));
   Simulator sim(std::move(m), std::move(forces), std::move(colliders), make_integrator(integrator, options),
-                1e-4, DivergenceLimits{});
+                step_s, DivergenceLimits{});
   sim.set_strain_limit(0.05, 4);
   return sim;
 }
@@ -85,6 +86,22 @@ TEST(StepLoop, TheMultigridStepsWithoutAllocating) {
   sim.advance(1100);  // 0.11 s: the sheet reaches the sphere at about 0.1 s
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(sim.contacts_last_step(), 0);
+}
+
+// steps undone and retried as halves (Simulator::set_step_retry): a threshold of 0.01 %
+// strain retries nearly every step of 1/100 s down to a quarter of it, on the sphere
+TEST(StepLoop, RetriedStepsDoNotAllocate) {
+  for (const std::string name : {"implicit_euler", "bdf2"}) {
+    Simulator sim = dropped_sheet(name, {}, 0, 0.01);
+    sim.set_step_retry(1e-4, 2);
+    sim.advance(2);  // warm-up: the first undo sizes the saved state
+    const std::int64_t retried = sim.rejected_steps();
+    const long before = g_allocations.load();
+    sim.advance(40);  // 0.42 s: onto the sphere
+    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+    EXPECT_GT(sim.rejected_steps() - retried, 20) << name;
+    EXPECT_GT(sim.contacts_last_step(), 0) << name;
+  }
 }
 
 TEST(StepLoop, MeshContactStepsWithoutAllocating) {
