@@ -124,6 +124,7 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
 
   std::string scene_path, output_dir, camera, size, still_out, dt;
+  bool partial = false;
   bool quiet = false, force = false;
   int jobs = 0;
   long long frame = 0;
@@ -156,6 +157,9 @@ int main(int argc, char** argv) {
       "encode", "Encode <output>/frames/*.png into <output>/<scene>.mp4 (H.264, yuv420p, BT.709)");
   add_scene(encode);
   add_output(encode);
+  for (CLI::App* sub : {render, encode})
+    sub->add_flag("--partial", partial,
+                  "Also a cache whose simulation did not complete (diverged, stopped or killed): its frames so far");
   CLI::App* run = app.add_subcommand(
       "run", "Simulate, render and encode; a stage whose outputs are current is skipped");
   add_scene(run);
@@ -370,16 +374,17 @@ int main(int argc, char** argv) {
       if (dt == "auto") {
         scene.step_auto = true;
         scene.step_s = 1 / scene.frame_rate_hz;
-      } else if (end != dt.c_str() && *end == 0 && h > 0 && h <= 1 / scene.frame_rate_hz) {
+      } else if (end != dt.c_str() && *end == 0 && h >= drape::kMinStep_s && h <= 1 / scene.frame_rate_hz * (1 + 1e-5)) {
         scene.step_auto = false;
-        scene.step_s = h;
+        scene.step_s = std::min(h, 1 / scene.frame_rate_hz);
       } else {
-        std::fprintf(stderr, "error: --dt: expected 'auto' or a step in s up to one frame (%g s), got '%s'\n",
-                     1 / scene.frame_rate_hz, dt.c_str());
+        std::fprintf(stderr, "error: --dt: expected 'auto' or a step in s from %g s up to one frame (%g s), got '%s'\n",
+                     drape::kMinStep_s, 1 / scene.frame_rate_hz, dt.c_str());
         return drape::kExitInput;
       }
+      scene.add_override("--dt", dt);  // part of the cache key
     }
-    const drape::StageOptions stage{quiet, output_dir, jobs};
+    const drape::StageOptions stage{quiet, output_dir, jobs, partial};
     if (check->parsed()) return check_scene(scene);
     if (simulate->parsed()) return drape::run_simulate(scene, {quiet, output_dir});
     if (render->parsed()) return drape::run_render(scene, stage);

@@ -11,7 +11,8 @@ namespace drape {
 Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   const ClothModel& m = sim.model();
   j_["format"] = "drape-cache-1";
-  j_["scene"] = {{"path", scene.path}, {"name", scene.name}, {"hash", scene.hash}};
+  // the cache key: every input file's hash, the overrides and the build (SceneDesc::hash)
+  j_["scene"] = {{"path", scene.path}, {"name", scene.name}, {"hash", scene.hash}, {"key", key_json(scene)}};
   j_["integrator"] = sim.integrator().name();
   j_["step_s"] = sim.step_s();
   j_["requested_step_s"] = scene.step_auto ? nlohmann::json("auto") : nlohmann::json(scene.step_s);

@@ -38,6 +38,8 @@ CacheInfo load_cache(const fs::path& cache_dir) {
   c.dir = cache_dir;
   try {
     c.scene_hash = m.at("scene").at("hash").get<std::string>();
+    c.key = m.at("scene").value("key", nlohmann::json::object());
+    c.files_hash = c.key.value("files_hash", std::string());
     c.status = m.at("status").get<std::string>();
     c.particles = m.at("particles").get<Index>();
     c.triangles = m.at("triangles").get<Index>();
@@ -120,9 +122,19 @@ void clear_frames(const fs::path& dir) {
 int run_render(const SceneDesc& scene, const StageOptions& options) {
   const fs::path out = output_dir_for(scene, {options.quiet, options.output_dir});
   const CacheInfo cache = load_cache(out / "cache");
-  if (cache.scene_hash != scene.hash)
-    throw std::runtime_error((out / "cache").string() + ": the cache was simulated from another version of " +
-                             scene.path + " (run `drape simulate` again)");
+  if (cache.status != "complete" && !options.partial)
+    throw std::runtime_error((out / "cache").string() + ": the simulation did not complete (status \"" + cache.status +
+                             "\"" + (cache.status == "running" ? ": it was stopped, or is still running" : "") +
+                             "); it holds " + std::to_string(cache.files.size()) +
+                             " frames. Run `drape simulate` again, or render those frames with --partial");
+  // the picture draws the bodies from their files: they must be the ones simulated
+  if (cache.files_hash != scene.files_hash) {
+    std::string what;
+    for (const std::string& c : key_changes(scene, cache.key))
+      if (c.rfind("--", 0) != 0) what += (what.empty() ? "" : "; ") + c;
+    throw std::runtime_error((out / "cache").string() + ": the cache was simulated from other inputs than " +
+                             scene.path + " has now (" + what + "); run `drape simulate` again");
+  }
   const fs::path frames = out / "frames";
   clear_frames(frames);
   const auto total = static_cast<std::int64_t>(cache.files.size());
@@ -167,7 +179,7 @@ int run_render(const SceneDesc& scene, const StageOptions& options) {
     throw std::runtime_error("render failed after " + std::to_string(done) + " of " + std::to_string(total) +
                              " frames; the PNGs written are whole, the stage is not complete");
   // the stamp that says these frames belong to this scene and size
-  nlohmann::json stamp = {{"scene_hash", scene.hash}, {"frames", total},
+  nlohmann::json stamp = {{"cache_hash", cache.scene_hash}, {"frames", total}, {"complete", cache.status == "complete"},
                           {"width_px", scene.render.width_px}, {"height_px", scene.render.height_px}};
   write_file_atomic(frames / "render.json", stamp.dump(1) + "\n");
   progress.end_line();
@@ -291,6 +303,9 @@ int run_encode(const SceneDesc& scene, const StageOptions& options) {
     throw std::runtime_error(stamp_path.string() + ": no complete render here (run `drape render` first)");
   const nlohmann::json stamp = read_manifest(stamp_path);
   const std::int64_t total = stamp.at("frames").get<std::int64_t>();
+  if (!stamp.value("complete", false) && !options.partial)
+    throw std::runtime_error(stamp_path.string() + ": these " + std::to_string(total) +
+                             " frames are of a simulation that did not complete; encode them with --partial");
   const fs::path mp4 = out / (scene.name + ".mp4");
   const fs::path tmp = mp4.string() + "." + std::to_string(::getpid()) + ".tmp";
   Progress progress("encode " + scene.name, total, options.quiet, 1.0, false);

@@ -18,12 +18,17 @@ struct StageOptions {
   bool quiet = false;        ///< no progress lines
   std::string output_dir;    ///< overrides the scene's output folder when not empty
   int jobs = 0;              ///< render processes; 0 = one per core
+  /// render and encode a cache whose simulation did not complete (diverged, stopped,
+  /// killed): its frames so far; without it such a cache is an error
+  bool partial = false;
 };
 
 /// What a cache folder holds, from its manifest.
 struct CacheInfo {
   std::filesystem::path dir;
-  std::string scene_hash;
+  std::string scene_hash;   ///< the key it was simulated under (SceneDesc::hash)
+  std::string files_hash;   ///< the same without the command-line overrides (SceneDesc::files_hash)
+  nlohmann::json key;       ///< the key's parts (key_json), for saying what changed
   std::string status;
   Index particles = 0;
   Index triangles = 0;

@@ -9,17 +9,28 @@ namespace drape {
 
 namespace fs = std::filesystem;
 
-bool cache_is_current(const SceneDesc& scene, const std::string& output_dir) {
+bool cache_is_current(const SceneDesc& scene, const std::string& output_dir, std::string* why) {
+  auto stale = [&](const std::string& reason) {
+    if (why) *why = reason;
+    return false;
+  };
   try {
     const CacheInfo c = load_cache(fs::path(output_dir) / "cache");
-    if (c.scene_hash != scene.hash || c.status != "complete") return false;
+    if (c.status != "complete") return stale("the last simulation did not complete (status \"" + c.status + "\")");
+    if (c.scene_hash != scene.hash) {
+      std::string what;
+      for (const std::string& change : key_changes(scene, c.key)) what += (what.empty() ? "" : "; ") + change;
+      return stale(what.empty() ? std::string("its inputs changed") : what);
+    }
     // a garment's assembly adds a number of frames known only once it has run
-    if (!scene.garment && static_cast<std::int64_t>(c.files.size()) != scene.frame_count()) return false;
+    if (!scene.garment && static_cast<std::int64_t>(c.files.size()) != scene.frame_count())
+      return stale("it holds " + std::to_string(c.files.size()) + " frames, the scene makes " +
+                   std::to_string(scene.frame_count()));
     for (const std::string& f : c.files)
-      if (!fs::exists(c.dir / f)) return false;
+      if (!fs::exists(c.dir / f)) return stale((c.dir / f).string() + " is missing");
     return true;
-  } catch (const std::exception&) {
-    return false;
+  } catch (const std::exception& e) {
+    return stale(e.what());
   }
 }
 
@@ -29,7 +40,8 @@ bool frames_are_current(const SceneDesc& scene, const std::string& output_dir) {
     if (!fs::exists(frames / "render.json") || !fs::exists(manifest)) return false;
     const nlohmann::json stamp = read_manifest(frames / "render.json");
     const auto cached = static_cast<std::int64_t>(read_manifest(manifest).at("frames").size());
-    if (stamp.at("scene_hash") != scene.hash || stamp.at("width_px") != scene.render.width_px ||
+    if (stamp.value("cache_hash", std::string()) != scene.hash || !stamp.value("complete", false) ||
+        stamp.at("width_px") != scene.render.width_px ||
         stamp.at("height_px") != scene.render.height_px || stamp.at("frames") != cached)
       return false;
     const auto cache_time = fs::last_write_time(manifest);
@@ -57,9 +69,12 @@ int run_all(const SceneDesc& scene, const StageOptions& o, bool force) {
   };
   // each stage redoes everything after it
   bool redo = force;
-  if (!redo && cache_is_current(scene, out)) {
+  std::string why;
+  if (!redo && cache_is_current(scene, out, &why)) {
     skip("simulate");
   } else {
+    if (!redo && !o.quiet && fs::exists(fs::path(out) / "cache" / "manifest.json"))
+      std::fprintf(stderr, "simulate %s: again: %s\n", scene.name.c_str(), why.c_str());
     redo = true;
     const int status = run_simulate(scene, {o.quiet, o.output_dir});
     if (status != kExitOk) return status;

@@ -66,7 +66,8 @@ Outcome run_once(const SceneDesc& s, Real t_end, const std::string& sweep, Real 
   o.row.method = s.integrator;
   o.row.particles_u = s.sheet.count_u;
   o.row.particles_v = s.sheet.count_v;
-  o.row.step_s = s.step_s;
+  // the step taken (a whole number per frame), not the one asked for; adaptive: the first
+  o.row.step_s = make_integrator(s.integrator)->adaptive() ? s.step_s : s.effective_step_s();
   o.row.tolerance_m = make_integrator(s.integrator)->adaptive() ? s.tolerance_m : 0;
   auto sim = build_simulation(s);
   o.row.stable_step_s = std::isfinite(sim->integrator().stability_limit()) ? sim->stable_step_s()
@@ -176,13 +177,14 @@ std::string markdown(const SceneDesc& scene, Real t_end, const std::vector<Study
 std::string csv(const std::vector<StudyRun>& rows) {
   std::string out =
       "sweep,method,particles_u,particles_v,step_s,tolerance_m,stable_step_s,diverged,wall_s,steps,rejected_steps,"
-      "cg_iterations,rms_error_mm,max_error_mm,max_stretch_pct,stretch_diff_pct,energy_J,energy_error_J\n";
+      "cg_iterations_per_step,rms_error_mm,max_error_mm,max_stretch_pct,stretch_diff_pct,energy_J,energy_error_J\n";
   char buf[512];
   for (const StudyRun& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%s,%d,%d,%.9g,%.3g,%.9g,%d,%.6f,%lld,%lld,%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
+    std::snprintf(buf, sizeof buf, "%s,%s,%d,%d,%.9g,%.3g,%.9g,%d,%.6f,%lld,%lld,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n",
                   r.sweep.c_str(), r.method.c_str(), int(r.particles_u), int(r.particles_v), r.step_s, r.tolerance_m,
                   r.stable_step_s, int(r.diverged), r.wall_s, static_cast<long long>(r.steps),
-                  static_cast<long long>(r.rejected), static_cast<long long>(r.cg_iterations), r.rms_mm, r.max_mm,
+                  static_cast<long long>(r.rejected),
+                  double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps)), r.rms_mm, r.max_mm,
                   r.max_stretch_pct, r.stretch_diff_pct, r.energy_J, r.energy_error_J);
     out += buf;
   }
@@ -428,7 +430,6 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
   const Real ref_step = 0.5 * steps.front();
   Outcome ref = run_once(variant("bdf2", ref_step, scene.cg_tolerance / 100), t_end, "reference",
                          opt.settle_speed_m_s);
-  ref.row.step_s = variant("bdf2", ref_step, 0).effective_step_s();
   progress.update(++done, 0, 0);
   if (ref.row.diverged) throw DivergenceError("the reference run diverged: " + ref.row.error, 0, 0, 0, 0);
   std::vector<StudyRun> rows{ref.row};
@@ -436,7 +437,6 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
     for (Real h : steps) {
       const SceneDesc s = variant(m, h, scene.cg_tolerance);
       Outcome o = run_once(s, t_end, "steps", opt.settle_speed_m_s);
-      o.row.step_s = s.effective_step_s();
       compare(o, ref);
       rows.push_back(o.row);
       progress.update(++done, 0, 0);
@@ -474,14 +474,14 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
   }
   write_file_atomic(dir / "steps.md", md);
   std::string out =
-      "sweep,method,step_s,diverged,wall_s,steps,retried_steps,cg_iterations,rms_error_mm,max_error_mm,"
+      "sweep,method,step_s,diverged,wall_s,steps,retried_steps,cg_iterations_per_step,rms_error_mm,max_error_mm,"
       "max_stretch_pct,worst_stretch_pct,settle_s,final_speed_m_s,inside_body\n";
   char buf[512];
   for (const StudyRun& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%s,%.9g,%d,%.6f,%lld,%lld,%lld,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld\n",
+    std::snprintf(buf, sizeof buf, "%s,%s,%.9g,%d,%.6f,%lld,%lld,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld\n",
                   r.sweep.c_str(), r.method.c_str(), r.step_s, int(r.diverged), r.wall_s,
                   static_cast<long long>(r.steps), static_cast<long long>(r.rejected),
-                  static_cast<long long>(r.cg_iterations), r.rms_mm, r.max_mm, r.max_stretch_pct, r.worst_stretch_pct,
+                  double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps)), r.rms_mm, r.max_mm, r.max_stretch_pct, r.worst_stretch_pct,
                   r.settle_s, r.final_speed_m_s, static_cast<long long>(r.inside_body));
     out += buf;
   }

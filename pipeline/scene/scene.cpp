@@ -91,6 +91,7 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
       r.fail("outline_file", r.find("outline_file"), "give either outline_file or points_m (with curves), not both");
     fs::path p(*file);
     if (p.is_relative()) p = fs::path(r.file()).parent_path() / p;
+    d.outline_file = p.string();
     const std::optional<std::string> units = r.string("outline_units");
     if (!units) r.fail("outline_units", nullptr, "missing required key; expected the outline file's unit: \"m\", \"cm\" or \"mm\"");
     Real unit = 1;
@@ -602,6 +603,8 @@ void read_simulation(TableReader& r, SceneDesc& s) {
     s.step_auto = true;
   } else {
     s.step_s = r.number("step_s", std::nullopt, Range::positive, "s, or \"auto\"");
+    if (s.step_s < kMinStep_s)
+      r.fail("step_s", r.find("step_s"), "expected a step of at least " + fmt(kMinStep_s) + " s, got " + fmt(s.step_s));
   }
   s.duration_s = r.number("duration_s", std::nullopt, Range::positive, "s");
   s.frame_rate_hz = r.number("frame_rate_hz", 24.0, Range::positive, "frames per second");
@@ -622,6 +625,9 @@ void read_simulation(TableReader& r, SceneDesc& s) {
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),
            "expected SSOR's relaxation factor below 2 (0 < omega < 2), got " + fmt(s.cg_ssor_omega));
   const Real frames = s.duration_s * s.frame_rate_hz;
+  if (frames > kMaxFrames)
+    r.fail("duration_s", r.find("duration_s"),
+           "expected at most " + fmt(kMaxFrames) + " frames (duration_s * frame_rate_hz), got " + fmt(frames));
   if (frames < 0.5 || std::abs(frames - std::round(frames)) > 1e-6 * std::max(Real(1), frames))
     r.fail("duration_s", r.find("duration_s"),
            "expected a whole number (>= 1) of frames at " + fmt(s.frame_rate_hz) +
@@ -748,7 +754,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   SceneDesc s;
   s.path = path;
   s.name = scene_name(path);
-  s.hash = "fnv1a64:" + fnv1a64_hex(text);
+  s.inputs.push_back({"scene", path, "fnv1a64:" + fnv1a64_hex(text)});
   TableReader top(root, "", path);
   // the cloth first (pins need its resolution), or a garment's pattern
   if (const toml::table* g = top.table("garment", false)) {
@@ -768,7 +774,11 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   {
     TableReader r(*top.table("fabric", true), "fabric", path);
     std::optional<Fabric> preset;
-    if (const std::optional<std::string> name = r.string("preset")) preset = load_preset(r, *name, path);
+    if (const std::optional<std::string> name = r.string("preset")) {
+      preset = load_preset(r, *name, path);
+      const std::string file = fabric_preset_file(path, *name);
+      s.inputs.push_back({"fabric preset", file, file_hash(file)});
+    }
     read_fabric(r, s.sheet.fabric, s, preset ? &*preset : nullptr);
   }
   if (const toml::table* t = top.table("pins", false)) {
@@ -822,9 +832,108 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     r.finish();
   }
   top.finish();
-  // a garment's cache depends on its pattern too
-  if (s.garment) s.hash = "fnv1a64:" + fnv1a64_hex(text + "\n" + s.garment->pattern_text);
+  // the cache key: every file the results depend on
+  if (s.garment) {
+    s.inputs.push_back({"pattern", s.garment->pattern_file, "fnv1a64:" + fnv1a64_hex(s.garment->pattern_text)});
+    for (const PanelDesc& p : s.garment->panels)
+      if (!p.outline_file.empty()) s.inputs.push_back({"outline", p.outline_file, file_hash(p.outline_file)});
+  }
+  for (const ColliderDesc& c : s.colliders) {
+    if (c.sequence.empty() && !c.file.empty()) s.inputs.push_back({"body mesh", c.file, file_hash(c.file)});
+    for (const auto& [t, file] : c.sequence) s.inputs.push_back({"body mesh", file, file_hash(file)});
+  }
+  s.rekey();
   return s;
+}
+
+const std::string& build_id() {
+  static const std::string id = [] {
+    const std::string h = file_hash("/proc/self/exe");
+    return h == "missing" ? std::string("unknown") : h;
+  }();
+  return id;
+}
+
+std::string file_hash(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return "missing";
+  std::uint64_t h = 0xcbf29ce484222325ull;
+  char buf[1 << 16];
+  while (in) {
+    in.read(buf, sizeof buf);
+    const std::streamsize n = in.gcount();
+    for (std::streamsize i = 0; i < n; ++i) {
+      h ^= static_cast<unsigned char>(buf[i]);
+      h *= 0x100000001b3ull;
+    }
+  }
+  if (in.bad()) return "missing";
+  char out[32];
+  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
+  return out;
+}
+
+void SceneDesc::rekey() {
+  std::string key = "build " + build_id() + "\n";
+  for (const SceneInput& i : inputs) key += i.role + " " + i.hash + "\n";
+  files_hash = "fnv1a64:" + fnv1a64_hex(key);
+  for (const auto& [flag, value] : overrides) key += flag + " " + value + "\n";
+  hash = "fnv1a64:" + fnv1a64_hex(key);
+}
+
+void SceneDesc::add_override(const std::string& flag, const std::string& value) {
+  overrides.emplace_back(flag, value);
+  rekey();
+}
+
+nlohmann::json key_json(const SceneDesc& scene) {
+  nlohmann::json inputs = nlohmann::json::array();
+  for (const SceneInput& i : scene.inputs) inputs.push_back({{"role", i.role}, {"path", i.path}, {"hash", i.hash}});
+  nlohmann::json overrides = nlohmann::json::object();
+  for (const auto& [flag, value] : scene.overrides) overrides[flag] = value;
+  return {{"hash", scene.hash},
+          {"files_hash", scene.files_hash},
+          {"build", build_id()},
+          {"inputs", inputs},
+          {"overrides", overrides}};
+}
+
+std::vector<std::string> key_changes(const SceneDesc& scene, const nlohmann::json& recorded) {
+  std::vector<std::string> out;
+  const nlohmann::json now = key_json(scene);
+  if (!recorded.is_object() || !recorded.contains("inputs") || !recorded.contains("build")) {
+    out.push_back("the result records no complete key (an older drape wrote it)");
+    return out;
+  }
+  if (recorded.value("build", std::string()) != now["build"].get<std::string>()) out.push_back("drape was rebuilt");
+  const nlohmann::json& before = recorded["inputs"];
+  auto find = [](const nlohmann::json& list, const std::string& role, const std::string& path) -> const nlohmann::json* {
+    if (!list.is_array()) return nullptr;
+    for (const nlohmann::json& i : list)
+      if (i.value("role", std::string()) == role && i.value("path", std::string()) == path) return &i;
+    return nullptr;
+  };
+  for (const nlohmann::json& i : now["inputs"]) {
+    const std::string role = i["role"], path = i["path"];
+    const nlohmann::json* b = find(before, role, path);
+    if (b == nullptr)
+      out.push_back(role + " " + path + " is new");
+    else if (b->value("hash", std::string()) != i["hash"].get<std::string>())
+      out.push_back(role + " " + path + " changed");
+  }
+  if (before.is_array())
+    for (const nlohmann::json& b : before)
+      if (find(now["inputs"], b.value("role", std::string()), b.value("path", std::string())) == nullptr)
+        out.push_back(b.value("role", std::string()) + " " + b.value("path", std::string()) + " is no longer used");
+  const nlohmann::json was = recorded.value("overrides", nlohmann::json::object());
+  for (const auto& [flag, value] : now["overrides"].items())
+    if (!was.contains(flag) || was[flag] != value)
+      out.push_back(flag + " " + value.get<std::string>() + " (was " +
+                    (was.contains(flag) ? was[flag].get<std::string>() : std::string("not given")) + ")");
+  for (const auto& [flag, value] : was.items())
+    if (!now["overrides"].contains(flag)) out.push_back(flag + " no longer given (was " + value.get<std::string>() + ")");
+  if (out.empty() && recorded.value("hash", std::string()) != scene.hash) out.push_back("the key changed");
+  return out;
 }
 
 SceneDesc parse_scene_file(const std::string& path) {

@@ -1,6 +1,8 @@
 // SceneDesc: everything a scene file says, validated; parse_scene_file() reads one.
 #pragma once
 
+#include <nlohmann/json.hpp>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -60,6 +62,7 @@ struct RenderDesc {
 /// One panel of a garment's pattern, as its pattern file gives it.
 struct PanelDesc {
   Outline outline;                  ///< validated, counter-clockwise, curves flattened
+  std::string outline_file;         ///< the DXF or SVG its outline came from (resolved; empty: points_m)
   std::optional<Corners> corners;   ///< 4-boundary corners (outline points); none: automatic
   Real grain_deg = 0;               ///< the grain line's (warp's) angle to the pattern's y axis, degrees
   PanelPlacement placement;
@@ -118,11 +121,31 @@ struct SceneDesc;
 /// settling welded). False for a scene without a garment.
 bool welds_seams(const SceneDesc& scene);
 
+/// One file a scene's results depend on, with the hash of its bytes.
+struct SceneInput {
+  std::string role;  ///< "scene", "pattern", "outline", "fabric preset", "body mesh"
+  std::string path;  ///< as resolved
+  std::string hash;  ///< "fnv1a64:<16 hex digits>" of its bytes ("missing" when unreadable)
+};
+
 /// A parsed and validated scene. Keys, units and defaults: scenes/README.md.
 struct SceneDesc {
   std::string path;           ///< the scene file as given
   std::string name;           ///< the scene's folder name
-  std::string hash;           ///< "fnv1a64:<16 hex digits>" of the file's bytes (and a garment's pattern file's)
+  /// The cache key, "fnv1a64:<16 hex digits>": a hash over drape's build (build_id()),
+  /// every input file's bytes (`inputs`) and every command-line override (`overrides`).
+  /// Every stage's result records it and is reused only while it is the same.
+  std::string hash;
+  /// The same over the build and the input files alone (no overrides): what a picture of
+  /// a cache must agree with (the render stage draws the bodies from their files)
+  std::string files_hash;
+  std::vector<SceneInput> inputs;  ///< every file the results depend on, the scene first
+  /// command-line settings that replace the file's (e.g. {"--dt", "5e-05"}), in order
+  std::vector<std::pair<std::string, std::string>> overrides;
+  /// Records an override and recomputes `hash` (the caller changes the field itself).
+  void add_override(const std::string& flag, const std::string& value);
+  /// Recomputes `hash` from the build, `inputs` and `overrides`.
+  void rekey();
   SheetSpec sheet;            ///< the cloth, its fabric and its pins (a garment: only the fabric)
   std::optional<GarmentDesc> garment;  ///< [garment]: panels from a pattern instead of the sheet
   Vec3 rotation_deg = Vec3::Zero();
@@ -168,6 +191,29 @@ struct SceneDesc {
   /// The step actually taken, 1 / (frame_rate_hz * steps_per_frame()), s.
   Real effective_step_s() const;
 };
+
+/// The shortest step drape takes, s: anything shorter is a mistake in the input (a
+/// frame of 1/24 s would need 4e7 steps).
+constexpr Real kMinStep_s = 1e-9;
+/// The most frames one run writes (a day of 24 fps is 2.1e6: a longer clip is a typo).
+constexpr Real kMaxFrames = 1e6;
+
+/// What identifies this build of drape in cache keys: the hash of the running
+/// executable's bytes (any rebuild that changes the code changes it), computed once.
+const std::string& build_id();
+
+/// The fnv1a64 hash of a file's bytes as "fnv1a64:<hex>", or "missing" when it cannot be
+/// read.
+std::string file_hash(const std::string& path);
+
+/// For each recorded input and override whose hash or value differs between a result's
+/// recorded key (`inputs` and `overrides` as a manifest holds them) and `scene`, a phrase
+/// saying what changed ("body mesh ../body.obj changed", "--dt 5e-05 (was none)",
+/// "drape was rebuilt"); empty when nothing did.
+std::vector<std::string> key_changes(const SceneDesc& scene, const nlohmann::json& recorded);
+/// The key as a manifest records it: {"hash", "files_hash", "build", "inputs": [{role,
+/// path, hash}], "overrides": {flag: value}}.
+nlohmann::json key_json(const SceneDesc& scene);
 
 /// Reads and validates a scene file. Throws SceneError naming the file, the line (when
 /// known), the key and what was expected, for a missing file, TOML syntax errors,

@@ -1,6 +1,7 @@
 // The render, encode, still and run stages through the drape command.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <fstream>
 
 #include "pipeline/cache/manifest.h"
@@ -170,6 +171,132 @@ TEST_F(RenderStage, RunSkipsCurrentStagesAndRedoesChangedOnes) {
   r = run_drape("run look/scene.toml --force", dir.path());
   EXPECT_EQ(r.output.find("up to date"), std::string::npos) << r.output;
   EXPECT_TRUE(fs::exists(out() / "look.mp4"));
+}
+
+// The cache key: every input a result depends on. Each kind of input changed in turn
+// makes `drape run` simulate again and say why; the same inputs again skip it.
+TEST(CacheKey, RunRedoesTheSimulationWhenAnyInputChangesAndSaysWhich) {
+  test::TempDir dir;
+  const std::string cube =
+      "v 0 0 0\nv 0.1 0 0\nv 0 0.1 0\nv 0.1 0.1 0\nv 0 0 0.1\nv 0.1 0 0.1\nv 0 0.1 0.1\nv 0.1 0.1 0.1\n"
+      "f 1 3 2\nf 2 3 4\nf 5 6 7\nf 6 8 7\nf 1 2 5\nf 2 6 5\nf 3 7 4\nf 4 7 8\nf 1 5 3\nf 3 5 7\nf 2 4 6\nf 4 8 6\n";
+  std::ofstream(dir.path() / "cube.obj") << cube;
+  fs::create_directories(dir.path() / "fabrics");
+  const std::string fabric = "[fabric]\ndensity_kg_m2 = 0.15\ntensile_N_per_m = 1000.0\nshear_N_per_m = 100.0\n"
+                             "bending_N_m = 1.0e-5\n";
+  std::ofstream(dir.path() / "fabrics" / "plain.toml") << fabric;
+  std::string text = test::replace_once(test::small_scene_text(),
+                                        "density_kg_m2 = 0.15\ntensile_weft_N_per_m = 1000.0\ntensile_warp_N_per_m = "
+                                        "1200.0\nshear_N_per_m = 100.0\nbending_N_m = 1.0e-5\n",
+                                        "preset = \"plain\"\n");
+  text = test::replace_once(text, "duration_s = 0.25", "duration_s = 0.125");
+  text += "\n[[colliders]]\ntype = \"mesh\"\nfile = \"../cube.obj\"\nunits = \"m\"\n"
+          "\n[render]\nwidth_px = 64\nheight_px = 48\n";
+  test::write_scene(dir.path(), "key", text);
+  auto run = [&](const std::string& extra = "") {
+    const test::CommandResult r = run_drape("run key/scene.toml -j 1" + extra, dir.path());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    return r.output;
+  };
+  auto redone = [](const std::string& out) { return out.find("simulate key: up to date") == std::string::npos; };
+  std::string out = run();
+  ASSERT_TRUE(redone(out)) << out;
+  out = run();
+  EXPECT_FALSE(redone(out)) << out;
+  // the manifest lists every input with its hash, and the build
+  const nlohmann::json m = read_manifest(dir.path() / "output/key/cache/manifest.json");
+  const nlohmann::json& key = m["scene"]["key"];
+  std::vector<std::string> roles;
+  for (const auto& i : key["inputs"]) roles.push_back(i["role"]);
+  EXPECT_EQ(roles, (std::vector<std::string>{"scene", "fabric preset", "body mesh"}));
+  EXPECT_EQ(key["build"].get<std::string>().rfind("fnv1a64:", 0), 0u);
+  EXPECT_EQ(key["hash"], m["scene"]["hash"]);
+  // the body mesh
+  std::ofstream(dir.path() / "cube.obj") << cube << "# moved nothing, but the bytes differ\n";
+  out = run();
+  EXPECT_TRUE(redone(out)) << out;
+  EXPECT_NE(out.find("simulate key: again: body mesh key/../cube.obj changed"), std::string::npos) << out;
+  EXPECT_FALSE(redone(run()));
+  // the fabric preset
+  std::ofstream(dir.path() / "fabrics" / "plain.toml") << test::replace_once(fabric, "1000.0", "1100.0");
+  out = run();
+  EXPECT_NE(out.find("again: fabric preset"), std::string::npos) << out;
+  EXPECT_NE(out.find("plain.toml changed"), std::string::npos) << out;
+  EXPECT_FALSE(redone(run()));
+  // the step given on the command line, in both directions
+  out = run(" --dt 1e-4");
+  EXPECT_NE(out.find("again: --dt 1e-4 (was not given)"), std::string::npos) << out;
+  EXPECT_FALSE(redone(run(" --dt 1e-4")));
+  out = run();
+  EXPECT_NE(out.find("again: --dt no longer given (was 1e-4)"), std::string::npos) << out;
+  // the scene file itself
+  test::write_scene(dir.path(), "key", text + "# a comment\n");
+  out = run();
+  EXPECT_NE(out.find("again: scene key/scene.toml changed"), std::string::npos) << out;
+}
+
+// A garment's pattern file and a panel's outline file are inputs too.
+TEST(CacheKey, ThePatternAndItsOutlineFilesAreInTheKey) {
+  test::TempDir dir;
+  const fs::path d = dir.path() / "skirt";
+  fs::create_directories(d);
+  fs::copy(fs::path(DRAPE_SOURCE_DIR) / "scenes" / "fabrics", dir.path() / "fabrics");
+  const fs::path src = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_a_line";
+  std::ofstream(d / "scene.toml") << test::read_text(src / "scene.toml");
+  const std::string dxf =
+      "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n4\n70\n1\n10\n0\n20\n0\n10\n800\n20\n0\n10\n585\n20\n550\n"
+      "10\n215\n20\n550\n0\nENDSEC\n0\nEOF\n";
+  std::ofstream(d / "front.dxf") << dxf;
+  std::ofstream(d / "pattern.toml") << test::replace_once(
+      test::read_text(src / "pattern.toml"), "points_m = [[0.0, 0.0], [0.80, 0.0], [0.585, 0.55], [0.215, 0.55]]",
+      "outline_file = \"front.dxf\"\noutline_units = \"mm\"");
+  const SceneDesc a = parse_scene_file((d / "scene.toml").string());
+  std::vector<std::string> roles;
+  for (const SceneInput& i : a.inputs) roles.push_back(i.role);
+  EXPECT_NE(std::find(roles.begin(), roles.end(), "pattern"), roles.end());
+  EXPECT_NE(std::find(roles.begin(), roles.end(), "outline"), roles.end());
+  EXPECT_NE(std::find(roles.begin(), roles.end(), "fabric preset"), roles.end());
+  EXPECT_EQ(parse_scene_file((d / "scene.toml").string()).hash, a.hash);  // the same bytes, the same key
+  std::ofstream(d / "front.dxf") << test::replace_once(dxf, "10\n215\n", "10\n216\n");
+  const SceneDesc b = parse_scene_file((d / "scene.toml").string());
+  EXPECT_NE(b.hash, a.hash);
+  const std::vector<std::string> changes = key_changes(b, key_json(a));
+  ASSERT_EQ(changes.size(), 1u);
+  EXPECT_NE(changes[0].find("outline"), std::string::npos) << changes[0];
+  EXPECT_NE(changes[0].find("front.dxf changed"), std::string::npos) << changes[0];
+  // an override is in the key; the files' hash, which a picture of the cache must match, is not
+  SceneDesc c = b;
+  c.add_override("--dt", "0.001");
+  EXPECT_NE(c.hash, b.hash);
+  EXPECT_EQ(c.files_hash, b.files_hash);
+}
+
+// A cache whose simulation did not complete is not rendered or encoded without --partial.
+TEST(CacheKey, AnIncompleteCacheIsRenderedOnlyWhenAskedFor) {
+  test::TempDir dir;
+  // explicit Euler diverges and keeps the frames written so far
+  test::write_scene(dir.path(), "bad",
+                    replace_once(replace_once(scene_text(), "\"leapfrog\"", "\"explicit_euler\""), "duration_s = 0.25",
+                                 "duration_s = 2.0"));
+  test::CommandResult r = run_drape("simulate bad/scene.toml -q", dir.path());
+  ASSERT_EQ(r.exit_code, 3) << r.output;
+  const nlohmann::json m = read_manifest(dir.path() / "output/bad/cache/manifest.json");
+  ASSERT_EQ(m["status"], "diverged");
+  ASSERT_FALSE(m["frames"].empty());
+  r = run_drape("render bad/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("the simulation did not complete (status \"diverged\")"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--partial"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "output/bad/frames/0001.png"));
+  r = run_drape("render bad/scene.toml -q --partial", dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_TRUE(fs::exists(dir.path() / "output/bad/frames/0001.png"));
+  r = run_drape("encode bad/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 1) << r.output;
+  EXPECT_NE(r.output.find("did not complete; encode them with --partial"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "output/bad/bad.mp4"));
+  EXPECT_EQ(run_drape("encode bad/scene.toml -q --partial", dir.path()).exit_code, 0);
+  EXPECT_TRUE(fs::exists(dir.path() / "output/bad/bad.mp4"));
 }
 
 // runs of red-dominant and blue-dominant pixels along row y (other pixels ignored)

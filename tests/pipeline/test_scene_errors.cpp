@@ -53,6 +53,16 @@ TEST(SceneErrors, UnknownKeyIsNamedWithItsLineAndTheKnownKeys) {
   expect_mentions(e, {":" + std::to_string(e.line) + ": cloth.hieght_m: unknown key", "width_m", "particles_warp"});
 }
 
+TEST(SceneErrors, TheKnownKeysAreListedOnceEach) {
+  // step_s is looked up twice (a string "auto" or a number): it is listed once
+  const SceneError e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nstpe_s = 1.0"));
+  EXPECT_EQ(e.key, "simulation.stpe_s");
+  const std::string m = e.what();
+  const std::size_t first = m.find("step_s");
+  ASSERT_NE(first, std::string::npos) << m;
+  EXPECT_EQ(m.find("step_s,", first + 1), std::string::npos) << m;
+}
+
 TEST(SceneErrors, UnknownTableIsNamed) {
   const SceneError e = parse_error(small_scene_text() + "\n[wind]\nspeed_m_s = 3.0\n");
   EXPECT_EQ(e.key, "wind");
@@ -233,6 +243,13 @@ TEST(SceneErrors, SimulationErrors) {
     e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_amg_refresh = ") + bad));
     EXPECT_EQ(e.key, "simulation.cg_amg_refresh") << bad;
   }
+  // a step under 1e-9 s and a clip of more than 1e6 frames are mistakes, not requests
+  e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 1e-300"));
+  EXPECT_EQ(e.key, "simulation.step_s");
+  expect_mentions(e, {"at least 1e-09 s", "1e-300"});
+  e = parse_error(replace_once(small_scene_text(), "duration_s = 0.25", "duration_s = 1e12"));
+  EXPECT_EQ(e.key, "simulation.duration_s");
+  expect_mentions(e, {"at most 1e+06 frames"});
   // the step retry: 10 % for the implicit methods by default, off for the others; 0 turns it
   // off; a strain >= 0 and 0-10 halvings
   EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).retry_strain(), 0);  // leapfrog

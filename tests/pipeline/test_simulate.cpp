@@ -256,6 +256,18 @@ TEST(Simulate, ASolvePastItsCapIsCountedAndOnePastTheHardCapStopsTheRun) {
   EXPECT_TRUE(m["frames"].empty());
 }
 
+TEST(Simulate, AStepOnTheCommandLineOutsideItsRangeIsABadInput) {
+  test::TempDir dir;
+  test::write_scene(dir.path(), "dt", small_scene_text());
+  for (const char* bad : {"1e-300", "0", "-1e-4", "0.05", "fast", "1e-4s"}) {
+    const test::CommandResult r = test::run_drape(std::string("simulate dt/scene.toml -q --dt ") + bad, dir.path());
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--dt: expected 'auto' or a step in s from 1e-09 s up to one frame"), std::string::npos)
+        << r.output;
+  }
+  EXPECT_FALSE(fs::exists(dir.path() / "output/dt/cache/manifest.json"));
+}
+
 TEST(Simulate, AutomaticStepIsNineTenthsOfTheStableBound) {
   test::TempDir dir;
   test::write_scene(dir.path(), "auto", replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = \"auto\""));

@@ -39,6 +39,7 @@ TEST(Study, SweepsWriteTheirFilesAndShowEachMethodsOrder) {
   EXPECT_LT(find("rk4", 0).rms_mm, find("leapfrog", 0).rms_mm);
   // implicit Euler at 1/60 s: stable, and far less accurate than either
   EXPECT_FALSE(find("implicit_euler", 0).diverged);
+  EXPECT_NEAR(find("implicit_euler", 0).step_s, 1.0 / 72, 1e-12);  // the step taken: 1/60 s asked, 3 a frame
   EXPECT_GT(find("implicit_euler", 0).rms_mm, 10 * find("leapfrog", 0).rms_mm);
   EXPECT_GT(find("implicit_euler", 0).cg_iterations, 0);
   EXPECT_TRUE(find("explicit_euler", 0).diverged);
