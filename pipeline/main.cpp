@@ -16,6 +16,7 @@
 #include "pipeline/jobs/drape_test.h"
 #include "pipeline/jobs/stretch_study.h"
 #include "pipeline/jobs/study.h"
+#include "pipeline/io/atomic_file.h"
 #include "pipeline/cache/obj_cache.h"
 #include "pipeline/io/mesh_export.h"
 #include "pipeline/jobs/render.h"
@@ -117,6 +118,7 @@ bool parse_size(const std::string& text, int& w, int& h) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  drape::install_signal_cleanup();  // SIGINT/SIGTERM leave no temporary file
   CLI::App app{"drape: sews, drapes and renders garments from their cutting patterns.\n"
                "Exit status: 0 success, 1 I/O, render or internal failure, 2 bad input, 3 the "
                "simulation diverged (frames written so far are kept), 4 a garment's seams did not close in its assembly time."};

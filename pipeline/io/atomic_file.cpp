@@ -1,9 +1,13 @@
 #include "pipeline/io/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/prctl.h>
 #include <unistd.h>
 
+#include <signal.h>
+
 #include <cerrno>
+#include <csignal>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -16,7 +20,36 @@ namespace {
 [[noreturn]] void fail(const std::filesystem::path& path, const std::string& what, int err) {
   throw std::runtime_error(path.string() + ": " + what + ": " + std::strerror(err));
 }
+
+// the pending temporary, for the signal handler (a fixed buffer: nothing to allocate there)
+char g_pending[4096] = {0};
+volatile std::sig_atomic_t g_has_pending = 0;
+
+void on_signal(int sig) {
+  if (g_has_pending) ::unlink(g_pending);
+  ::signal(sig, SIG_DFL);
+  ::raise(sig);
+}
 }  // namespace
+
+void set_pending_temporary(const std::filesystem::path& tmp) {
+  g_has_pending = 0;
+  const std::string s = tmp.string();
+  if (s.size() >= sizeof g_pending) return;  // too long to keep: the next run sweeps it
+  std::memcpy(g_pending, s.c_str(), s.size() + 1);
+  g_has_pending = 1;
+}
+
+void clear_pending_temporary() { g_has_pending = 0; }
+
+void install_signal_cleanup() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  sa.sa_flags = 0;
+  ::sigaction(SIGINT, &sa, nullptr);
+  ::sigaction(SIGTERM, &sa, nullptr);
+}
 
 std::string read_file(const std::filesystem::path& path) {
   std::ifstream in(path, std::ios::binary);
@@ -29,6 +62,10 @@ std::string read_file(const std::filesystem::path& path) {
 void write_file_atomic(const std::filesystem::path& path, std::string_view bytes) {
   const std::filesystem::path tmp =
       path.string() + "." + std::to_string(static_cast<long>(::getpid())) + ".tmp";
+  set_pending_temporary(tmp);
+  struct Clear {
+    ~Clear() { clear_pending_temporary(); }
+  } clear;
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
   if (fd < 0) fail(tmp, "cannot create", errno);
   // write everything, then make it durable before the rename publishes it
@@ -54,6 +91,11 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view bytes
     ::unlink(tmp.c_str());
     fail(path, "rename failed", err);
   }
+}
+
+void die_with_parent(long parent) {
+  ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+  if (static_cast<long>(::getppid()) != parent) ::_exit(1);  // it died before the line above
 }
 
 int remove_stale_temporaries(const std::filesystem::path& dir) {

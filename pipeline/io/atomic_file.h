@@ -16,6 +16,19 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view bytes
 /// be opened.
 std::string read_file(const std::filesystem::path& path);
 
+/// The temporary file this process is writing now, removed by the SIGINT/SIGTERM handler
+/// of install_signal_cleanup() (one at a time; write_file_atomic() sets and clears it).
+void set_pending_temporary(const std::filesystem::path& tmp);
+void clear_pending_temporary();
+/// On SIGINT and SIGTERM: remove the pending temporary, then die of the signal as
+/// before. A killed run leaves no `*.tmp` behind (SIGKILL cannot be caught: the next
+/// run's remove_stale_temporaries() sweeps those).
+void install_signal_cleanup();
+
+/// In a forked worker: SIGTERM when the parent process `parent` dies (so a killed parent
+/// leaves no worker writing), and exit at once if it already has.
+void die_with_parent(long parent);
+
 /// Removes leftover `*.tmp` files (from killed runs) in `dir`; returns how many.
 int remove_stale_temporaries(const std::filesystem::path& dir);
 

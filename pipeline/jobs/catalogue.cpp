@@ -346,12 +346,14 @@ int run_catalogue(const fs::path& manifest, const CatalogueOptions& o) {
   int finished = 0, failed = 0;
   std::fflush(stdout);
   std::fflush(stderr);
+  const long parent = static_cast<long>(::getpid());
   while (next < todo.size() || !running.empty()) {
     while (next < todo.size() && static_cast<int>(running.size()) < workers) {
       const CatalogueJob* job = todo[next++];
       const pid_t pid = ::fork();
       if (pid < 0) throw std::runtime_error("catalogue: cannot start a job process");
       if (pid == 0) {
+        die_with_parent(parent);
         // the worker: one job, its error in error.txt; llvmpipe on one thread when the
         // workers already fill the cores
         if (workers > 1) {

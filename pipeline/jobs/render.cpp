@@ -147,10 +147,12 @@ int run_render(const SceneDesc& scene, const StageOptions& options) {
   std::fflush(stdout);
   std::fflush(stderr);
   std::vector<pid_t> children;
+  const long parent = static_cast<long>(::getpid());
   for (int w = 0; w < jobs; ++w) {
     const pid_t pid = ::fork();
     if (pid < 0) throw std::runtime_error("cannot start a render process");
     if (pid == 0) {
+      die_with_parent(parent);
       ::close(pipe_fd[0]);
       // one raster thread per process when the processes already fill the cores
       // (output is bit-identical for any thread count)
@@ -271,6 +273,7 @@ int run_turntable(const SceneDesc& scene, const TurntableOptions& o) {
   render::Renderer renderer(p.settings);
   const fs::path tmp = o.out_path + "." + std::to_string(::getpid()) + ".tmp";
   Progress progress("turntable " + scene.name, o.frames, o.still.quiet, 1.0, false);
+  set_pending_temporary(tmp);  // SIGINT/SIGTERM remove it
   try {
     render::Mp4Writer writer(tmp.string(), p.settings.width, p.settings.height, o.fps, scene.render.video_crf);
     const float aspect = float(p.settings.width) / float(p.settings.height);
@@ -283,7 +286,9 @@ int run_turntable(const SceneDesc& scene, const TurntableOptions& o) {
     }
     writer.finish();
     fs::rename(tmp, o.out_path);
+    clear_pending_temporary();
   } catch (...) {
+    clear_pending_temporary();
     std::error_code ec;
     fs::remove(tmp, ec);
     throw;
@@ -309,6 +314,7 @@ int run_encode(const SceneDesc& scene, const StageOptions& options) {
   const fs::path mp4 = out / (scene.name + ".mp4");
   const fs::path tmp = mp4.string() + "." + std::to_string(::getpid()) + ".tmp";
   Progress progress("encode " + scene.name, total, options.quiet, 1.0, false);
+  set_pending_temporary(tmp);  // SIGINT/SIGTERM remove it
   try {
     std::unique_ptr<render::Mp4Writer> writer;
     for (std::int64_t k = 1; k <= total; ++k) {
@@ -325,7 +331,9 @@ int run_encode(const SceneDesc& scene, const StageOptions& options) {
     writer->finish();
     writer.reset();
     fs::rename(tmp, mp4);
+    clear_pending_temporary();
   } catch (...) {
+    clear_pending_temporary();
     std::error_code ec;
     fs::remove(tmp, ec);
     throw;

@@ -4,6 +4,9 @@
 #include <algorithm>
 #include <fstream>
 
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include "pipeline/cache/manifest.h"
 #include "render/image/image.h"
 #include "pipeline/jobs/compare.h"
@@ -297,6 +300,54 @@ TEST(CacheKey, AnIncompleteCacheIsRenderedOnlyWhenAskedFor) {
   EXPECT_FALSE(fs::exists(dir.path() / "output/bad/bad.mp4"));
   EXPECT_EQ(run_drape("encode bad/scene.toml -q --partial", dir.path()).exit_code, 0);
   EXPECT_TRUE(fs::exists(dir.path() / "output/bad/bad.mp4"));
+}
+
+// files in `dir` whose name starts with `prefix`
+int count_files(const fs::path& dir, const std::string& prefix, const std::string& suffix = "") {
+  int n = 0;
+  std::error_code ec;
+  for (const auto& e : fs::directory_iterator(dir, ec)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0 && name.size() >= suffix.size() &&
+        name.compare(name.size() - suffix.size(), suffix.size(), suffix) == 0)
+      ++n;
+  }
+  return n;
+}
+
+// SIGTERM in the middle of writing an MP4 (a turntable writes its temporary file for the
+// whole clip, so the signal is sure to find one) leaves neither the clip nor its
+// temporary file.
+TEST_F(RenderStage, SigtermLeavesNoTemporaryFile) {
+  const std::string cmd = "cd '" + dir.path().string() + "' && timeout -s TERM 1 '" DRAPE_EXE
+                          "' turntable look/scene.toml --frames 2000 --size 320x240 -q -o spin.mp4 2>&1";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  EXPECT_EQ(WEXITSTATUS(status), 124);  // timeout's: the command was killed by the signal
+  EXPECT_EQ(count_files(dir.path(), "spin.mp4"), 0);
+}
+
+// kill -9 of the render parent: its worker processes die with it (PR_SET_PDEATHSIG), so
+// no PNG appears after it is gone (without it each worker finished the frame it had,
+// 0.1-0.2 s later, and died of SIGPIPE reporting it).
+TEST_F(RenderStage, RenderWorkersDieWithTheirParent) {
+  test::write_scene(dir.path(), "long",
+                    replace_once(replace_once(scene_text(), "duration_s = 0.25", "duration_s = 4.0"),
+                                 "width_px = 160\nheight_px = 90", "width_px = 640\nheight_px = 360"));
+  ASSERT_EQ(run_drape("simulate long/scene.toml -q", dir.path()).exit_code, 0);
+  // the parent alone is killed (timeout would signal the whole process group)
+  const std::string cmd = "cd '" + dir.path().string() + "' && { '" DRAPE_EXE
+                          "' render long/scene.toml -q -j 2 > /dev/null 2>&1 & p=$!; sleep 1.5; kill -9 $p; wait $p; }";
+  const int status = std::system(cmd.c_str());
+  ASSERT_TRUE(WIFEXITED(status));
+  ASSERT_EQ(WEXITSTATUS(status), 137) << "the render finished within 1.5 s: make it longer";
+  const fs::path frames = dir.path() / "output/long/frames";
+  ::usleep(20000);  // the signal reaches the workers
+  const int after = count_files(frames, "", ".png");
+  ::usleep(1500000);
+  EXPECT_EQ(count_files(frames, "", ".png"), after);
+  EXPECT_LT(after, 96);
+  EXPECT_FALSE(fs::exists(frames / "render.json"));
 }
 
 // runs of red-dominant and blue-dominant pixels along row y (other pixels ignored)
