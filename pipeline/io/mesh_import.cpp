@@ -4,6 +4,9 @@
 #include <assimp/scene.h>
 
 #include <assimp/Importer.hpp>
+
+#include <cctype>
+#include <fstream>
 #include <stdexcept>
 #include <vector>
 
@@ -42,7 +45,43 @@ void collect(const aiScene* scene, const aiNode* node, const aiMatrix4x4& above,
 
 }  // namespace
 
+namespace {
+// assimp's PLY reader loops for ever on a header without end_header or with a line it
+// does not know: check the header first (ASCII keywords, at most 64 kB)
+void check_ply_header(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return;  // assimp says why
+  std::string line;
+  std::size_t read = 0;
+  int n = 0;
+  while (std::getline(in, line)) {
+    read += line.size() + 1;
+    ++n;
+    if (!line.empty() && line.back() == '\r') line.pop_back();
+    const std::string word = line.substr(0, line.find(' '));
+    if (n == 1) {
+      if (line != "ply") throw std::runtime_error(path + ": not a PLY file (its first line is not 'ply')");
+      continue;
+    }
+    if (word == "end_header") return;
+    if (word != "format" && word != "comment" && word != "obj_info" && word != "element" && word != "property")
+      throw std::runtime_error(path + ": PLY header line " + std::to_string(n) + " is not a header line: '" +
+                               line.substr(0, 60) + "'");
+    if (read > (64u << 10)) break;
+  }
+  throw std::runtime_error(path + ": the PLY header has no end_header line (within its first 64 kB)");
+}
+
+bool has_extension(const std::string& path, const std::string& ext) {
+  if (path.size() < ext.size()) return false;
+  for (std::size_t i = 0; i < ext.size(); ++i)
+    if (std::tolower(static_cast<unsigned char>(path[path.size() - ext.size() + i])) != ext[i]) return false;
+  return true;
+}
+}  // namespace
+
 ImportedBody import_body(const std::string& path, const BodyPlacement& place) {
+  if (has_extension(path, ".ply")) check_ply_header(path);
   Assimp::Importer importer;
   // polygons as triangles; no normals or UVs needed
   const aiScene* scene = importer.ReadFile(path, aiProcess_Triangulate | aiProcess_SortByPType);
@@ -55,7 +94,14 @@ ImportedBody import_body(const std::string& path, const BodyPlacement& place) {
   collect(scene, scene->mRootNode, aiMatrix4x4(), true, vertices, faces);
   const Eigen::Matrix<Real, 3, 3> r = rotation_from_degrees(place.rotation_deg);
   const Real s = place.unit_m * place.scale;
-  for (Vec3& v : vertices) v = r * (s * v) + place.translation_m;
+  for (std::size_t k = 0; k < vertices.size(); ++k) {
+    if (!vertices[k].allFinite())
+      throw std::runtime_error(path + ": vertex " + std::to_string(k + 1) + " is not a finite point (NaN or infinity)");
+    vertices[k] = r * (s * vertices[k]) + place.translation_m;
+    if (!vertices[k].allFinite())
+      throw std::runtime_error(path + ": vertex " + std::to_string(k + 1) +
+                               " is not finite once placed (the scene's scale, rotation or translation is too large)");
+  }
   if (faces.empty()) throw std::runtime_error(path + ": the file holds no triangles");
   ImportedBody out;
   out.mesh.vertices_m.resize(3, static_cast<Index>(vertices.size()));

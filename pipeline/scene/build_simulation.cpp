@@ -231,13 +231,29 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
       colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
     } else {
       MeshRepair rep;
-      TriangleMesh mesh = collider_mesh(c, &rep);
+      // an unreadable body is bad input: the scene file, the line and the key that name it
+      auto bad_body = [&](const std::exception& e) {
+        return SceneError(scene.path, c.file_line,
+                          "colliders[" + std::to_string(c.index) + "]." + (c.sequence.empty() ? "file" : "sequence"),
+                          e.what());
+      };
+      TriangleMesh mesh;
+      try {
+        mesh = collider_mesh(c, &rep);
+      } catch (const std::runtime_error& e) {
+        throw bad_body(e);
+      }
       if (rep.merged_vertices + rep.dropped_degenerate + rep.open_edges + rep.nonmanifold_edges + rep.flipped_faces > 0 ||
           rep.turned_outward)
         std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
       const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(mesh);
       if (!c.sequence.empty()) {
-        std::vector<BodyFrame> frames = collider_mesh_sequence(c, mesh);
+        std::vector<BodyFrame> frames;
+        try {
+          frames = collider_mesh_sequence(c, mesh);
+        } catch (const std::runtime_error& e) {
+          throw bad_body(e);
+        }
         colliders.push_back(std::make_unique<DeformingMeshCollider>(std::move(mesh.faces), std::move(frames), cells,
                                                                     c.offset_m, c.friction));
       } else if (c.keyframes.empty())

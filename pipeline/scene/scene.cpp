@@ -125,9 +125,18 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
       c.fail("controls_m", nullptr, "give either controls_m (two control points of a cubic Bezier, m) or bulge (an arc)");
     if (!controls.empty()) {
       if (controls.size() != 2) c.fail("controls_m", c.find("controls_m"), "expected two control points");
-      flatten_cubic(p0, controls[0], controls[1], p1, tolerance_m, pts);
+      try {
+        flatten_cubic(p0, controls[0], controls[1], p1, tolerance_m, pts);
+      } catch (const std::runtime_error& e) {
+        c.fail("controls_m", c.find("controls_m"), "panel '" + o.panel + "': " + e.what());
+      }
     } else {
-      flatten_arc(p0, p1, c.number("bulge", std::nullopt, Range::any, "tan of a quarter of the arc's angle"), tolerance_m, pts);
+      const Real bulge = c.number("bulge", std::nullopt, Range::any, "tan of a quarter of the arc's angle");
+      try {
+        flatten_arc(p0, p1, bulge, tolerance_m, pts);
+      } catch (const std::runtime_error& e) {
+        c.fail("bulge", c.find("bulge"), "panel '" + o.panel + "': " + e.what());
+      }
     }
     inner[size_t(after)].assign(pts.begin() + 1, pts.end() - 1);
   });
@@ -243,6 +252,9 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   g.spacing_m = r.number("spacing_m", g.spacing_m, Range::positive, "m");
   g.smoothing = static_cast<int>(r.integer("smoothing", 0, 0, 1000));
   g.flatten_tolerance_m = r.number("flatten_tolerance_m", g.flatten_tolerance_m, Range::positive, "m");
+  if (g.flatten_tolerance_m < 1e-6)
+    r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
+           "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
   g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
   r.finish();
   // the pattern file
@@ -264,6 +276,26 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
         t.fail("name", t.find("name"), "panel '" + g.panels.back().outline.panel + "' is named twice");
   });
   if (g.panels.empty()) top.fail("panels", nullptr, "expected at least one [[panels]] table");
+  // a bound on the particles the grids will have (the box of each outline, or a square of
+  // a quarter of its perimeter, over the spacing squared): a 10 km panel or a spacing of
+  // 1e-7 m is refused here rather than by running out of memory
+  Real particles = 0;
+  for (const PanelDesc& pd : g.panels) {
+    Eigen::AlignedBox<Real, 2> box;
+    Real perimeter = 0;
+    const auto& pts = pd.outline.points;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      box.extend(pts[k]);
+      perimeter += (pts[(k + 1) % pts.size()] - pts[k]).norm();
+    }
+    const Vec2 size = box.sizes();
+    particles += std::max(size.x() * size.y(), perimeter * perimeter / 16) / (g.spacing_m * g.spacing_m) +
+                 perimeter / g.spacing_m;
+  }
+  if (!(particles <= kMaxGarmentParticles))
+    r.fail("spacing_m", r.find("spacing_m"),
+           "the panels would have about " + fmt(particles) + " particles at a spacing of " + fmt(g.spacing_m) +
+               " m (at most " + fmt(kMaxGarmentParticles) + "): a larger spacing, or panels of garment size");
   std::vector<std::vector<Real>> lengths;
   read_table_array(top, "seams", "seams", [&](TableReader& t, size_t) {
     SeamSpec seam;
@@ -471,6 +503,8 @@ void read_forces(TableReader& r, SceneDesc& s) {
 }
 
 // one [[colliders]] entry; its type decides which keys it takes
+int line_of(const toml::node* n) { return n != nullptr ? static_cast<int>(n->source().begin.line) : 0; }
+
 ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::string& scene_path) {
   ColliderDesc c;
   const std::optional<std::string> type = r.string("type");
@@ -515,11 +549,13 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
         c.sequence.emplace_back(time, resolve("sequence", *f->value<std::string>(), f));
       }
       c.file = c.sequence.front().second;
+      c.file_line = line_of(r.find("sequence"));
     } else {
       const std::optional<std::string> file = r.string("file");
       if (!file)
         r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF), or a sequence of them");
       c.file = resolve("file", *file, r.find("file"));
+      c.file_line = line_of(r.find("file"));
     }
     const std::optional<std::string> unit = r.string("units");
     if (!unit) r.fail("units", nullptr, "missing required key; expected the file's unit: \"m\", \"cm\" or \"mm\"");
@@ -812,6 +848,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     for (size_t k = 0; k < a->size(); ++k) {
       TableReader r(*(*a)[k].as_table(), "colliders[" + std::to_string(k) + "]", path);
       s.colliders.push_back(read_collider(r, s.sheet.fabric, path));
+      s.colliders.back().index = static_cast<int>(k);
     }
   }
   {

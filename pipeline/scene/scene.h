@@ -37,6 +37,8 @@ struct ColliderDesc {
   /// type "mesh": a deforming body, (t_s, file) frames of one topology, files resolved
   /// against the scene's folder (empty: a rigid body in `file`; else `file` is the first)
   std::vector<std::pair<Real, std::string>> sequence;
+  int index = 0;      ///< its place in [[colliders]], for messages
+  int file_line = 0;  ///< the scene line of `file` (or `sequence`), for messages
 };
 
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].
@@ -197,6 +199,8 @@ struct SceneDesc {
 constexpr Real kMinStep_s = 1e-9;
 /// The most frames one run writes (a day of 24 fps is 2.1e6: a longer clip is a typo).
 constexpr Real kMaxFrames = 1e6;
+/// The most particles a garment's grids may have (about 2 GB of state and matrix).
+constexpr Real kMaxGarmentParticles = 2e6;
 
 /// What identifies this build of drape in cache keys: the hash of the running
 /// executable's bytes (any rebuild that changes the code changes it), computed once.

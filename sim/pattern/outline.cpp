@@ -2,6 +2,8 @@
 #include "sim/core/det_math.h"
 
 #include <algorithm>
+#include <stdexcept>
+#include <string>
 #include <cmath>
 #include <set>
 
@@ -111,7 +113,10 @@ bool validate_outline(Outline& o) {
   return false;
 }
 
-void flatten_cubic(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2& p3, Real tol, std::vector<Vec2>& out) {
+namespace {
+// depth: halvings so far; at kMaxCurvePieces' depth (2^14 pieces) the curve is refused
+void flatten_cubic_at(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2& p3, Real tol, int depth,
+                      std::vector<Vec2>& out) {
   // flat when both controls lie within the tolerance of the chord
   const Vec2 d = p3 - p0;
   const Real len = d.norm();
@@ -121,11 +126,20 @@ void flatten_cubic(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2& p
     out.push_back(p3);
     return;
   }
+  if (!std::isfinite(e1) || !std::isfinite(e2) || (1 << depth) >= kMaxCurvePieces)
+    throw std::runtime_error("a cubic curve needs more than " + std::to_string(kMaxCurvePieces) +
+                             " pieces to stay within the flattening tolerance of " + std::to_string(tol) +
+                             " m: a larger tolerance, or control points nearer the curve");
   // de Casteljau at t = 1/2
   const Vec2 a = (p0 + c1) / 2, b = (c1 + c2) / 2, c = (c2 + p3) / 2;
   const Vec2 ab = (a + b) / 2, bc = (b + c) / 2, m = (ab + bc) / 2;
-  flatten_cubic(p0, a, ab, m, tol, out);
-  flatten_cubic(m, bc, c, p3, tol, out);
+  flatten_cubic_at(p0, a, ab, m, tol, depth + 1, out);
+  flatten_cubic_at(m, bc, c, p3, tol, depth + 1, out);
+}
+}  // namespace
+
+void flatten_cubic(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2& p3, Real tol, std::vector<Vec2>& out) {
+  flatten_cubic_at(p0, c1, c2, p3, tol, 0, out);
 }
 
 void flatten_arc(const Vec2& p0, const Vec2& p1, Real bulge, Real tol, std::vector<Vec2>& out) {
@@ -144,7 +158,13 @@ void flatten_arc(const Vec2& p0, const Vec2& p1, Real bulge, Real tol, std::vect
   const Vec2 centre = mid + (bulge > 0 ? 1 : -1) * h * normal;
   // pieces whose sagitta r (1 - cos(phi/2)) stays within the tolerance
   const Real phi_max = 2 * det::acos(std::clamp(1 - tol / radius, Real(-1), Real(1)));
-  const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(theta) / std::max(phi_max, Real(1e-6)))));
+  const Real wanted = std::ceil(std::abs(theta) / std::max(phi_max, Real(1e-6)));
+  if (!std::isfinite(radius) || !(wanted <= kMaxCurvePieces))
+    throw std::runtime_error("an arc of bulge " + std::to_string(bulge) + " needs more than " +
+                             std::to_string(kMaxCurvePieces) + " pieces to stay within the flattening tolerance of " +
+                             std::to_string(tol) + " m (its radius is " + std::to_string(radius) +
+                             " m): a bulge nearer 0..1 (a half circle), or a larger tolerance");
+  const int pieces = std::max(1, static_cast<int>(wanted));
   const Real a0 = det::atan2(p0.y() - centre.y(), p0.x() - centre.x());
   for (int k = 1; k < pieces; ++k) {
     const Real a = a0 + theta * Real(k) / Real(pieces);

@@ -67,6 +67,12 @@ void flatten_cubic(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2& p
 /// flattened to tolerance_m (the sagitta of each piece).
 void flatten_arc(const Vec2& p0, const Vec2& p1, Real bulge, Real tolerance_m, std::vector<Vec2>& out);
 
+/// The most pieces one curve may be flattened into; flatten_cubic() and flatten_arc()
+/// throw std::runtime_error when the tolerance would need more (a tolerance far below
+/// the curve's size, or an arc of near-infinite radius: bulge 1e300), rather than run
+/// without bound.
+constexpr int kMaxCurvePieces = 16384;
+
 /// A polyline resampled to n >= 2 points at equal arc-length steps, ends kept.
 std::vector<Vec2> resample_by_arc_length(const std::vector<Vec2>& polyline, Index n);
 

@@ -73,6 +73,9 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
       // the cache's OBJ groups: one name, one panel or seam
       {{{"name = \"right_side_seam\"", "name = \"left_side_seam\""}}, "seam 'left_side_seam' is named twice"},
       {{{"name = \"right_side_seam\"", "name = \"back\""}}, "seam 'back' has a panel's name; expected a name of its own"},
+      // curves that would flatten into unbounded pieces (these ran for ever or ran out of memory)
+      {{{"{ after = 2, controls_m = [[0.50, 0.46], [0.465, 0.53]] }", "{ after = 2, bulge = 1e300 }"}},
+       "curves[0].bulge: panel 'front': an arc of bulge"},
   };
   for (const Case& c : cases) {
     const fs::path scene = skirt_copy(dir.path(), {}, c.edits);
@@ -85,6 +88,16 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
   const std::string h1 = parse_scene_file(skirt_copy(dir.path(), {}, {{"grain_deg = 0.0", "grain_deg = 5.0"}}).string()).hash;
   EXPECT_NE(h0, h1);
   // scene-level mistakes
+  // a spacing that would make tens of millions of particles is refused before any grid
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"spacing_m = 0.02", "spacing_m = 1e-7"}}))
+                .find("garment.spacing_m: the panels would have about"),
+            std::string::npos);
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"spacing_m = 0.02", "spacing_m = 1e-4"}})).find("at most 2e+06"),
+            std::string::npos);
+  EXPECT_EQ(scene_error(skirt_copy(dir.path(), {{"spacing_m = 0.02", "spacing_m = 0.002"}})), "(no error)");
+  EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"spacing_m = 0.02", "spacing_m = 0.02\nflatten_tolerance_m = 1e-300"}}))
+                .find("garment.flatten_tolerance_m: expected a tolerance of at least 1e-06 m"),
+            std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"delaunay\""}})).find("garment.mesh"), std::string::npos);
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"pattern = \"pattern.toml\"", "pattern = \"missing.toml\""}})).find("no such file"),
             std::string::npos);

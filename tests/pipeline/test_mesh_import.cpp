@@ -8,6 +8,7 @@
 #include <assimp/postprocess.h>
 #include <assimp/scene.h>
 
+#include <algorithm>
 #include <fstream>
 #include <iterator>
 
@@ -186,12 +187,17 @@ TEST(MeshImport, TheSameCubeFromFbx) {
 
 TEST(MeshImport, BadFilesNameThemselves) {
   test::TempDir dir;
-  // (assimp 5.2.5's PLY reader never returns on a header with an unknown line: not tested)
   write(dir.path() / "truncated.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0\n");
   write(dir.path() / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\nend_header\n1\n");
   write(dir.path() / "points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
   write(dir.path() / "text.obj", "hello world\nthis is not obj\n");
-  for (const char* f : {"truncated.stl", "empty.ply", "points.obj", "text.obj", "missing.stl"}) {
+  // assimp 5.2.5's PLY reader never returns on these two headers: checked before it reads
+  write(dir.path() / "no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\nproperty float x\n");
+  write(dir.path() / "odd_line.ply", "ply\nformat ascii 1.0\nwhat is this\nend_header\n");
+  write(dir.path() / "nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+  write(dir.path() / "inf.obj", "v 0 0 0\nv 1 0 0\nv 0 inf 0\nf 1 2 3\n");
+  for (const char* f : {"truncated.stl", "empty.ply", "points.obj", "text.obj", "missing.stl", "no_end.ply",
+                        "odd_line.ply", "nan.obj", "inf.obj"}) {
     try {
       import_body((dir.path() / f).string(), {});
       FAIL() << f;
@@ -200,6 +206,44 @@ TEST(MeshImport, BadFilesNameThemselves) {
     }
   }
   EXPECT_THROW(unit_in_metres("inch"), std::invalid_argument);
+}
+
+// Through a scene: every unreadable body is bad input (exit 2), the message names the
+// scene file, the line and the key that named the body, then the body file and what is
+// wrong with it; nothing is written.
+TEST(MeshImport, AnUnreadableBodyIsABadInputNamingTheSceneLineAndKey) {
+  test::TempDir dir;
+  const std::vector<std::pair<std::string, std::string>> bodies = {
+      {"empty.obj", ""},
+      {"bad_index.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"},
+      {"nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n"},
+      {"flat.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n"},
+      {"no_end.ply", "ply\nformat ascii 1.0\nelement vertex 3\n"},
+      {"truncated.stl", "solid x\n facet normal 0 0 1\n  outer loop\n   vertex 0 0\n"},
+      {"missing.obj", ""}};
+  for (const auto& [file, text] : bodies) {
+    if (file != "missing.obj") write(dir.path() / file, text);
+    const std::string scene = test::small_scene_text() + "\n[[colliders]]\ntype = \"sphere\"\ncenter_m = [0.0, 0.0, 0.0]\nradius_m = 0.1\n" +
+                              "\n[[colliders]]\ntype = \"mesh\"\nfile = \"../" + file + "\"\nunits = \"m\"\n";
+    test::write_scene(dir.path(), "body", scene);
+    const int line = 1 + static_cast<int>(std::count(scene.begin(), scene.begin() + scene.find("file = \"../"), '\n'));
+    const test::CommandResult r = test::run_drape("simulate body/scene.toml -q", dir.path());
+    EXPECT_EQ(r.exit_code, 2) << file << ": " << r.output;
+    EXPECT_NE(r.output.find("body/scene.toml:" + std::to_string(line) + ": colliders[1].file: "), std::string::npos)
+        << file << ": " << r.output;
+    EXPECT_NE(r.output.find(file), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(dir.path() / "output/body/cache/manifest.json")) << file;
+  }
+  // a mesh sequence whose second frame has another topology: the sequence key
+  write(dir.path() / "a.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+  write(dir.path() / "b.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 3 2\n");
+  test::write_scene(dir.path(), "seq",
+                    test::small_scene_text() + "\n[[colliders]]\ntype = \"mesh\"\nunits = \"m\"\nsequence = "
+                                               "[{t_s = 0.0, file = \"../a.obj\"}, {t_s = 0.1, file = \"../b.obj\"}]\n");
+  const test::CommandResult r = test::run_drape("simulate seq/scene.toml -q", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("colliders[0].sequence: "), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("one topology"), std::string::npos) << r.output;
 }
 
 TEST(MeshImport, ASceneWithAMeshBodyDrapesOnIt) {

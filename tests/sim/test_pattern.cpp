@@ -115,6 +115,24 @@ TEST(Outline, CurvesFlattenWithinTheirTolerance) {
   EXPECT_LT((r[3] - Vec2(1, 0.5)).norm(), 1e-15);
 }
 
+// A curve that would need more than kMaxCurvePieces pieces is refused at once, not
+// flattened for ever: an arc of near-infinite radius (bulge 1e300), a tolerance far below
+// the curve's size. At the limit a curve still flattens.
+TEST(Outline, CurvesThatWouldFlattenWithoutBoundAreRefused) {
+  std::vector<Vec2> pts{{0, 0}};
+  EXPECT_THROW(flatten_arc(Vec2(0, 0), Vec2(1, 0), 1e300, 1e-3, pts), std::runtime_error);
+  EXPECT_THROW(flatten_arc(Vec2(0, 0), Vec2(1, 0), 1.0, 1e-30, pts), std::runtime_error);
+  EXPECT_THROW(flatten_cubic(Vec2(0, 0), Vec2(0.3, 0.5), Vec2(0.7, 0.5), Vec2(1, 0), 1e-30, pts), std::runtime_error);
+  pts.assign(1, Vec2(0, 0));
+  flatten_arc(Vec2(0, 0), Vec2(1, 0), 1.0, 1e-6, pts);  // a half circle at a micrometre
+  EXPECT_GT(pts.size(), 100u);
+  EXPECT_LE(static_cast<int>(pts.size()), kMaxCurvePieces + 1);
+  pts.assign(1, Vec2(0, 0));
+  flatten_cubic(Vec2(0, 0), Vec2(0.3, 0.5), Vec2(0.7, 0.5), Vec2(1, 0), 1e-6, pts);
+  EXPECT_LE(static_cast<int>(pts.size()), kMaxCurvePieces + 1);
+  EXPECT_EQ(pts.back(), Vec2(1, 0));
+}
+
 TEST(CoonsGrid, ReproducesTheFourBoundariesAndTheRequestedCounts) {
   // a panel with a curved (flattened Bezier) hem and slanted sides
   std::vector<Vec2> pts{{0, 0}};
