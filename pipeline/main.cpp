@@ -1,4 +1,5 @@
 // The drape command: one subcommand per pipeline stage, and `run` for all of them.
+#include <algorithm>
 #include <cstdio>
 #include <cmath>
 #include <cstdlib>
@@ -112,7 +113,8 @@ int guarded(Command&& command, int other = drape::kExitFailure) {
 // "1920x1080" -> width, height; false when malformed
 bool parse_size(const std::string& text, int& w, int& h) {
   char x = 0, extra = 0;
-  return std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X');
+  return std::sscanf(text.c_str(), "%d%c%d%c", &w, &x, &h, &extra) == 3 && (x == 'x' || x == 'X') && w >= 1 &&
+         w <= 4096 && h >= 1 && h <= 4096;
 }
 
 }  // namespace
@@ -340,6 +342,17 @@ int main(int argc, char** argv) {
   catalogue->add_flag("--index-only", cat.index_only, "Only write index.html and index.json from the finished jobs");
   catalogue->add_flag("-q,--quiet", cat.quiet, "No progress lines on stderr");
 
+  // a first word that is no subcommand: say which word and what would be
+  if (argc > 1 && argv[1][0] != '-') {
+    std::vector<std::string> names;
+    for (const CLI::App* sub : app.get_subcommands({})) names.push_back(sub->get_name());
+    if (std::find(names.begin(), names.end(), argv[1]) == names.end()) {
+      std::string list;
+      for (const std::string& n : names) list += (list.empty() ? "" : ", ") + n;
+      std::fprintf(stderr, "error: unknown subcommand '%s'; expected one of: %s\n", argv[1], list.c_str());
+      return drape::kExitInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -441,7 +454,8 @@ int main(int argc, char** argv) {
       o.out_path = still_out;
       o.output_dir = output_dir;
       if (!size.empty() && !parse_size(size, o.width, o.height)) {
-        std::fprintf(stderr, "error: --size: expected WxH such as 1920x1080, got '%s'\n", size.c_str());
+        std::fprintf(stderr, "error: --size: expected WxH such as 1920x1080, each side 1 to 4096 pixels, got '%s'\n",
+                     size.c_str());
         return drape::kExitInput;
       }
       if (turntable->parsed()) {

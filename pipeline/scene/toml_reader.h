@@ -113,9 +113,14 @@ class TableReader {
       if (!e.is_number()) fail(key, &e, "expected " + what + ", got " + type_name(e) + " inside");
       out[static_cast<Index>(c)] = number_of(e);
       if (!std::isfinite(out[static_cast<Index>(c)])) fail(key, &e, "expected finite numbers");
+      // positions within 1,000 km, angles within 1e6 degrees, accelerations within 1e6 m/s^2:
+      // anything larger is a typo, and turns into infinities or lost precision downstream
+      if (std::abs(out[static_cast<Index>(c)]) > kMaxVectorComponent)
+        fail(key, &e, "expected numbers of magnitude at most 1e6 (" + std::string(unit) + "), got " + fmt(out[static_cast<Index>(c)]));
     }
     return out;
   }
+  static constexpr Real kMaxVectorComponent = 1e6;
 
   bool boolean(const std::string& key, bool fallback) {
     const toml::node* n = find(key);

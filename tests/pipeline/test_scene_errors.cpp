@@ -288,6 +288,38 @@ TEST(SceneErrors, SimulationErrors) {
 }
 
 // the command: a bad scene exits 2 with the message and writes nothing
+// Vectors of absurd size (a rotation of 1e300 degrees, a centre at 1e308 m) are bad input
+// naming the key, not NaN rest positions caught later as a divergence
+TEST(SceneErrors, AbsurdlyLargeVectorsAreRefused) {
+  const std::string text = replace_once(small_scene_text(), "center_m = [0.0, 1.0, 0.0]", "center_m = [0.0, 1.0, 0.0]\nrotation_deg = [1e300, 0.0, 0.0]");
+  SceneError e = parse_error(text);
+  EXPECT_EQ(e.key, "cloth.rotation_deg");
+  expect_mentions(e, {"magnitude at most 1e6", "1e+300"});
+  e = parse_error(replace_once(small_scene_text(), "center_m = [0.0, 1.0, 0.0]", "center_m = [0.0, 1e308, 0.0]"));
+  EXPECT_EQ(e.key, "cloth.center_m");
+  e = parse_error(replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]", "gravity_m_s2 = [0.0, -1e9, 0.0]"));
+  EXPECT_EQ(e.key, "forces.gravity_m_s2");
+  EXPECT_NO_THROW(parse_scene_text(replace_once(small_scene_text(), "center_m = [0.0, 1.0, 0.0]", "center_m = [0.0, 1000.0, 0.0]"), kPath));
+}
+
+// The command line: an unknown subcommand is named with the known ones; a picture size
+// outside 1..4096 on either side is refused (it was read as "the scene's size")
+TEST(SceneErrors, TheCommandLineNamesTheWordItDidNotKnow) {
+  test::TempDir dir;
+  test::CommandResult r = test::run_drape("frobnicate scene.toml", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("unknown subcommand 'frobnicate'; expected one of: simulate, render"), std::string::npos)
+      << r.output;
+  test::write_scene(dir.path(), "small", small_scene_text());
+  for (const char* bad : {"0x0", "64x-64", "0x64", "5000x10", "64x4097", "x", "100x", "64 x 64"}) {
+    r = test::run_drape(std::string("still small/scene.toml -o s.png --size '") + bad + "'", dir.path());
+    EXPECT_EQ(r.exit_code, 2) << bad << ": " << r.output;
+    EXPECT_NE(r.output.find("--size: expected WxH such as 1920x1080, each side 1 to 4096 pixels"), std::string::npos)
+        << bad << ": " << r.output;
+  }
+  EXPECT_FALSE(std::filesystem::exists(dir.path() / "s.png"));
+}
+
 TEST(SceneErrors, CommandExitsTwoAndWritesNothing) {
   test::TempDir dir;
   const auto scene = test::write_scene(dir.path(), "broken",
