@@ -20,6 +20,7 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   j_["steps_per_frame"] = std::llround(1 / (scene.frame_rate_hz * sim.step_s()));
   j_["frame_rate_hz"] = scene.frame_rate_hz;
   j_["duration_s"] = scene.duration_s;
+  // the frames the run writes; a garment's assembly adds its own once they are known
   j_["frame_count"] = scene.frame_count();
   j_["particles"] = m.num_particles;
   j_["triangles"] = m.triangles.cols();

@@ -182,6 +182,8 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
       a["pairs"] = seams->pairs().size();
       a["friction_scale"] = garment->assembly_friction_scale;
       manifest.set("assembly", a);
+      // the frames the run writes: the assembly's, then the drape's
+      manifest.set("frame_count", k + drape_frames);
       if (!options.quiet)
         std::fprintf(stderr, "simulate %s: every seam closed at %.3f s (frame %lld); draping for %.3f s\n", scene.name.c_str(),
                      Real(k) / scene.frame_rate_hz, static_cast<long long>(k), scene.duration_s);

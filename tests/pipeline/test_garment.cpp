@@ -277,6 +277,7 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
     const int closed_at = r.manifest["assembly"]["assembly_frames"];
     EXPECT_LT(closed_at, 24) << mesh;  // within 1 s of the 2 s allowed
     EXPECT_EQ(static_cast<int>(frames.size()), closed_at + (mesh == "coons" ? 72 : 96));
+    EXPECT_EQ(r.manifest["frame_count"].get<int>(), static_cast<int>(frames.size()));  // the assembly's frames too
     for (const auto& f : frames) {
       EXPECT_EQ(f.at("inside_body"), 0) << mesh << " frame " << f.at("index");
       EXPECT_EQ(f.at("stage"), f.at("index").get<int>() <= closed_at ? 1 : 2);
