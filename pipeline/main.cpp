@@ -215,7 +215,7 @@ int main(int argc, char** argv) {
   turntable->add_flag("-q,--quiet", quiet, "No progress lines on stderr");
   std::string export_format = "dxf", export_out;
   CLI::App* exp = app.add_subcommand(
-      "export", "Write one cached frame for CAD and 3D tools: OBJ, DXF (3DFACE, mm, z up), GLB or FBX (m, y up)");
+      "export", "Write one cached frame for CAD and 3D tools: OBJ, DXF (3DFACE, mm, z up), GLB (m, y up) or ASCII FBX (cm, y up)");
   add_scene(exp);
   exp->add_option("--format", export_format, "obj, dxf, glb or fbx (default dxf)")
       ->check(CLI::IsMember(drape::export_formats()));

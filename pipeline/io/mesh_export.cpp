@@ -64,7 +64,7 @@ std::string dxf(const MeshFrame& f) {
 }
 
 // an aiScene of one mesh per group (assimp frees what it owns in ~aiScene)
-std::unique_ptr<aiScene> ai_scene(const MeshFrame& f) {
+std::unique_ptr<aiScene> ai_scene(const MeshFrame& f, Real unit_per_m = 1) {
   auto scene = std::make_unique<aiScene>();
   const std::vector<Range> rs = ranges(f);
   scene->mMaterials = new aiMaterial*[1];
@@ -99,7 +99,7 @@ std::unique_ptr<aiScene> ai_scene(const MeshFrame& f) {
     }
     for (std::size_t v = 0; v < used.size(); ++v) {
       const Vec3 p = f.positions_m.col(used[v]);
-      m->mVertices[v] = aiVector3D(float(p.x()), float(p.y()), float(p.z()));
+      m->mVertices[v] = aiVector3D(float(unit_per_m * p.x()), float(unit_per_m * p.y()), float(unit_per_m * p.z()));
       if (uv) m->mTextureCoords[0][v] = aiVector3D(float(f.uv_m(0, used[v])), float(f.uv_m(1, used[v])), 0);
     }
     m->mNumFaces = static_cast<unsigned>(rs[g].end - rs[g].first);
@@ -132,9 +132,12 @@ void export_mesh(const MeshFrame& frame, const std::string& format, const std::f
     write_file_atomic(out, dxf(frame));
     return;
   }
+  // glTF: metres (its unit); FBX: ASCII (assimp 5.2's binary FBX does not read back: "block
+  // offset is out of range"), in centimetres, FBX's own unit, which the file's
+  // UnitScaleFactor of 1 declares
   const char* id = format == "glb" ? "glb2" : format == "fbx" ? "fbxa" : nullptr;
   if (id == nullptr) throw std::invalid_argument("unknown export format '" + format + "' (expected obj, dxf, glb or fbx)");
-  const std::unique_ptr<aiScene> scene = ai_scene(frame);
+  const std::unique_ptr<aiScene> scene = ai_scene(frame, format == "fbx" ? 100 : 1);
   Assimp::Exporter exporter;
   const aiExportDataBlob* blob = exporter.ExportToBlob(scene.get(), id);
   if (blob == nullptr) throw std::runtime_error(out.string() + ": cannot export " + format + ": " + exporter.GetErrorString());

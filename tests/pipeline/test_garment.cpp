@@ -240,7 +240,8 @@ SkirtRun run_skirt(const fs::path& dir, const std::string& mesh, const std::stri
 }
 
 // the frame exported as each format reads back (through the body importer) as the same
-// box: OBJ, GLB and FBX in metres, DXF in millimetres with z up
+// box: OBJ and GLB in metres, FBX in centimetres (UnitScaleFactor 1: its unit is the
+// centimetre), DXF in millimetres with z up
 void check_exports(const fs::path& frame_file, const fs::path& dir) {
   const MeshFrame frame = read_obj_frame(frame_file);
   const Vec3 lo = frame.positions_m.rowwise().minCoeff(), hi = frame.positions_m.rowwise().maxCoeff();
@@ -249,6 +250,7 @@ void check_exports(const fs::path& frame_file, const fs::path& dir) {
     export_mesh(frame, format, out);
     BodyPlacement place;
     if (format == "dxf") place.unit_m = 0.001;
+    if (format == "fbx") place.unit_m = 0.01;
     const ImportedBody b = import_body(out.string(), place);
     EXPECT_EQ(b.mesh.num_faces(), frame.triangles.cols()) << format;
     Eigen::AlignedBox<Real, 3> box;
@@ -259,6 +261,9 @@ void check_exports(const fs::path& frame_file, const fs::path& dir) {
     EXPECT_LT((box.min() - want_lo).norm(), 1e-5) << format;  // float storage in GLB and FBX
     EXPECT_LT((box.max() - want_hi).norm(), 1e-5) << format;
   }
+  // FBX: it says its unit is the centimetre (UnitScaleFactor 1), which its coordinates are in
+  const std::string fbx = test::read_text(dir / "skirt.fbx");
+  EXPECT_NE(fbx.find("\"UnitScaleFactor\", \"double\", \"Number\", \"\", 1\n"), std::string::npos);
   // DXF: each panel on its own layer
   const std::string dxf = test::read_text(dir / "skirt.dxf");
   EXPECT_NE(dxf.find("3DFACE\n8\nfront\n"), std::string::npos);
