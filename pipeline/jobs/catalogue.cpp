@@ -192,8 +192,8 @@ CatalogueManifest load_catalogue(const fs::path& path, const std::string& output
     v.camera = t.string("camera").value_or("front");
     if (std::find(cameras.begin(), cameras.end(), v.camera) == cameras.end())
       t.fail("camera", t.find("camera"), "expected a camera preset from: " + join(cameras) + ", got '" + v.camera + "'");
-    v.width_px = static_cast<int>(t.integer("width_px", 0, 0, 4096));
-    v.height_px = static_cast<int>(t.integer("height_px", 0, 0, 4096));
+    v.width_px = static_cast<int>(t.integer("width_px", 0, 16, 4096));  // absent: the manifest's
+    v.height_px = static_cast<int>(t.integer("height_px", 0, 16, 4096));
     v.studio = t.boolean("studio", true);
     v.hide_body = t.boolean("hide_body", false);
     v.fit_garment = t.boolean("fit_garment", true);

@@ -596,6 +596,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
       if (ts == nullptr || !(ts->is_number()))
         r.fail("keyframes", &e, "expected each keyframe to have t_s, a time in s");
       k.t_s = number_of(*ts);
+      if (!std::isfinite(k.t_s)) r.fail("keyframes", ts, "expected t_s to be a finite time in s, got " + fmt(k.t_s));
       for (const auto& [key, out] : {std::pair<const char*, Vec3*>{"translation_m", &k.translation_m}, {"rotation_deg", &k.rotation_deg}}) {
         const toml::node* v = t.get(key);
         if (v == nullptr) continue;
@@ -605,6 +606,9 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
         for (int i = 0; i < 3; ++i) {
           const toml::node& q = (*va)[static_cast<std::size_t>(i)];
           (*out)[i] = number_of(q);
+          if (!std::isfinite((*out)[i]) || std::abs((*out)[i]) > TableReader::kMaxVectorComponent)
+            r.fail("keyframes", &q, std::string("expected ") + key + " of finite numbers of magnitude at most 1e6, got " +
+                                        fmt((*out)[i]));
         }
       }
       for (const auto& [key, value] : t)

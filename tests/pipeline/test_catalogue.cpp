@@ -154,6 +154,10 @@ TEST(Catalogue, ManifestErrorsNameTheFileAndTheKey) {
        "camera = \"top\"\n",
        "views[0].camera"},
       {"[[garments]]\nname = \"a\"\nscene = \"sheet/scene.toml\"\n[[fabrics]]\nname = \"f\"\n", "lists no [[views]]"},
+      // a view's size within the documented 16..4096 (1 was accepted)
+      {"[[garments]]\nname = \"a\"\nscene = \"sheet/scene.toml\"\n[[fabrics]]\nname = \"f\"\n[[views]]\nname = \"v\"\n"
+       "width_px = 1\n",
+       "views[0].width_px: expected an integer from 16 to 4096, got 1"},
   };
   for (const auto& [text, want] : cases) {
     test::TempDir dir;

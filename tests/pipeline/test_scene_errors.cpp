@@ -300,6 +300,15 @@ TEST(SceneErrors, AbsurdlyLargeVectorsAreRefused) {
   e = parse_error(replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]", "gravity_m_s2 = [0.0, -1e9, 0.0]"));
   EXPECT_EQ(e.key, "forces.gravity_m_s2");
   EXPECT_NO_THROW(parse_scene_text(replace_once(small_scene_text(), "center_m = [0.0, 1.0, 0.0]", "center_m = [0.0, 1000.0, 0.0]"), kPath));
+  // a body's keyframes: finite, within 1e6 (NaN and inf were accepted, and the body left
+  // the contact while inside_body still read 0)
+  const std::string body = small_scene_text() + "\n[[colliders]]\ntype = \"dress_form\"\nkeyframes = [";
+  for (const char* bad : {"{t_s = 0.0, translation_m = [nan, 0.0, 0.0]}", "{t_s = 0.0, rotation_deg = [0.0, inf, 0.0]}",
+                          "{t_s = nan, translation_m = [0.0, 0.0, 0.0]}", "{t_s = 0.0, translation_m = [0.0, 1e300, 0.0]}"}) {
+    e = parse_error(body + bad + "]\n");
+    EXPECT_EQ(e.key, "colliders[0].keyframes") << bad;
+    expect_mentions(e, {"finite"});
+  }
 }
 
 // The command line: an unknown subcommand is named with the known ones; a picture size
