@@ -980,8 +980,12 @@ std::vector<std::string> key_changes(const SceneDesc& scene, const nlohmann::jso
 SceneDesc parse_scene_file(const std::string& path) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  if (!fs::is_regular_file(path, ec))
-    throw SceneError(path, 0, "", fs::exists(path, ec) ? "not a regular file" : "file not found");
+  const fs::file_status st = fs::status(path, ec);
+  // a symbolic-link loop or a folder without permission is not "not found": say what it is
+  if (ec && ec != std::errc::no_such_file_or_directory)
+    throw SceneError(path, 0, "", "cannot be read: " + ec.message());
+  if (!fs::is_regular_file(st))
+    throw SceneError(path, 0, "", fs::exists(st) ? "not a regular file" : "file not found");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path, 0, "", "cannot be opened for reading");
   std::ostringstream text;

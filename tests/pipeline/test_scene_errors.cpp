@@ -329,6 +329,26 @@ TEST(SceneErrors, TheCommandLineNamesTheWordItDidNotKnow) {
   EXPECT_FALSE(std::filesystem::exists(dir.path() / "s.png"));
 }
 
+// A symbolic-link loop is named as one, not as a missing file
+TEST(SceneErrors, ASymlinkLoopIsNamedAsOne) {
+  test::TempDir dir;
+  std::filesystem::create_symlink(dir.path() / "b.toml", dir.path() / "a.toml");
+  std::filesystem::create_symlink(dir.path() / "a.toml", dir.path() / "b.toml");
+  try {
+    parse_scene_file((dir.path() / "a.toml").string());
+    FAIL() << "a symlink loop was read";
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("cannot be read: Too many levels of symbolic links"), std::string::npos)
+        << e.what();
+  }
+  try {
+    parse_scene_file((dir.path() / "none.toml").string());
+    FAIL();
+  } catch (const SceneError& e) {
+    EXPECT_NE(std::string(e.what()).find("file not found"), std::string::npos) << e.what();
+  }
+}
+
 TEST(SceneErrors, CommandExitsTwoAndWritesNothing) {
   test::TempDir dir;
   const auto scene = test::write_scene(dir.path(), "broken",
