@@ -354,8 +354,8 @@ TEST(Garment, TheStraightSkirtClosesItsSeamsAndDrapesStill) {
 // diagonal blocks only, the 3 cm uniform skirt (light clipped boundary nodes on the
 // seams) diverged within 0.21 s, and the 3 cm Coons skirt reached 18 % stretch. With
 // them (measured, 3 s of drape, stitched): peak / end stretch 4.3 / 1.3 % and 0.2 cm/s at
-// the end (uniform), 1.7 / 0.8 % and 0.2 cm/s (Coons); welded (the default since session
-// 9) the same within 0.05 %, and still 70 % (diverged) and 16.7 % with the diagonal
+// the end (uniform), 1.7 / 0.8 % and 0.2 cm/s (Coons); welded (the default under the
+// implicit methods) the same within 0.05 %, and still 70 % (diverged) and 16.7 % with the diagonal
 // blocks (checked); the bounds leave room for round-off
 TEST(Garment, TheCoarseSkirtsCloseAndDrapeUnderImplicitEulerWithTheSeamsInTheMatrix) {
   test::TempDir dir;

@@ -99,7 +99,7 @@ TEST(StepLoop, RetriedStepsDoNotAllocate) {
     const long before = g_allocations.load();
     sim.advance(40);  // 0.42 s: onto the sphere
     EXPECT_EQ(g_allocations.load() - before, 0) << name;
-    EXPECT_GT(sim.rejected_steps() - retried, 20) << name;
+    EXPECT_GT(sim.rejected_steps() - retried, 20) << name;  // measured: 64 (implicit Euler), 45 (BDF2)
     EXPECT_GT(sim.contacts_last_step(), 0) << name;
   }
 }
