@@ -90,22 +90,11 @@ TEST(OutlineImport, AnSvgPathReadsAsDrawnWithYUp) {
 
 TEST(OutlineImport, APatternPanelFromADxfFileMeshesLikeItsPoints) {
   test::TempDir dir;
-  const fs::path d = dir.path() / "skirt";
-  fs::create_directories(d);
-  fs::copy(fs::path(DRAPE_SOURCE_DIR) / "scenes" / "fabrics", dir.path() / "fabrics");
-  const fs::path src = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_a_line";
-  std::ofstream(d / "scene.toml") << test::read_text(src / "scene.toml");
-  const std::string pattern = test::read_text(src / "pattern.toml");
-  std::ofstream(d / "pattern.toml") << pattern;
   // the front trapezoid as a DXF in millimetres
-  write(d / "front.dxf",
-        "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n4\n70\n1\n10\n0\n20\n0\n10\n800\n20\n0\n10\n585\n20\n550\n"
-        "10\n215\n20\n550\n0\nENDSEC\n0\nEOF\n");
-  const std::string with_file = test::replace_once(
-      pattern, "points_m = [[0.0, 0.0], [0.80, 0.0], [0.585, 0.55], [0.215, 0.55]]",
-      "outline_file = \"front.dxf\"\noutline_units = \"mm\"");
+  const fs::path d = test::a_line_skirt_with_dxf_front(dir.path());
+  const std::string with_file = test::replace_once(test::read_text(d / "pattern.toml"), test::kALineFrontPoints, test::kALineFrontFile);
   std::ofstream(d / "pattern_dxf.toml") << with_file;
-  std::ofstream(d / "scene_dxf.toml") << test::replace_once(test::read_text(src / "scene.toml"), "pattern = \"pattern.toml\"", "pattern = \"pattern_dxf.toml\"");
+  std::ofstream(d / "scene_dxf.toml") << test::replace_once(test::read_text(d / "scene.toml"), "pattern = \"pattern.toml\"", "pattern = \"pattern_dxf.toml\"");
   const SceneDesc a = parse_scene_file((d / "scene.toml").string()), b = parse_scene_file((d / "scene_dxf.toml").string());
   const std::vector<PanelGrid> ga = garment_grids(a), gb = garment_grids(b);
   ASSERT_EQ(ga[0].uv_m.cols(), gb[0].uv_m.cols());

@@ -241,18 +241,10 @@ TEST(CacheKey, RunRedoesTheSimulationWhenAnyInputChangesAndSaysWhich) {
 // A garment's pattern file and a panel's outline file are inputs too.
 TEST(CacheKey, ThePatternAndItsOutlineFilesAreInTheKey) {
   test::TempDir dir;
-  const fs::path d = dir.path() / "skirt";
-  fs::create_directories(d);
-  fs::copy(fs::path(DRAPE_SOURCE_DIR) / "scenes" / "fabrics", dir.path() / "fabrics");
-  const fs::path src = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_a_line";
-  std::ofstream(d / "scene.toml") << test::read_text(src / "scene.toml");
-  const std::string dxf =
-      "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n4\n70\n1\n10\n0\n20\n0\n10\n800\n20\n0\n10\n585\n20\n550\n"
-      "10\n215\n20\n550\n0\nENDSEC\n0\nEOF\n";
-  std::ofstream(d / "front.dxf") << dxf;
-  std::ofstream(d / "pattern.toml") << test::replace_once(
-      test::read_text(src / "pattern.toml"), "points_m = [[0.0, 0.0], [0.80, 0.0], [0.585, 0.55], [0.215, 0.55]]",
-      "outline_file = \"front.dxf\"\noutline_units = \"mm\"");
+  const fs::path d = test::a_line_skirt_with_dxf_front(dir.path());
+  const std::string pattern = test::read_text(d / "pattern.toml");
+  std::ofstream(d / "pattern.toml") << test::replace_once(pattern, test::kALineFrontPoints, test::kALineFrontFile);
+  const std::string dxf = test::read_text(d / "front.dxf");
   const SceneDesc a = parse_scene_file((d / "scene.toml").string());
   std::vector<std::string> roles;
   for (const SceneInput& i : a.inputs) roles.push_back(i.role);

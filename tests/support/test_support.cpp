@@ -84,6 +84,20 @@ frame_rate_hz = 24.0
 )";
 }
 
+fs::path a_line_skirt_with_dxf_front(const fs::path& dir) {
+  const fs::path d = dir / "skirt";
+  fs::create_directories(d);
+  if (!fs::exists(dir / "fabrics")) fs::copy(fs::path(DRAPE_SOURCE_DIR) / "scenes" / "fabrics", dir / "fabrics");
+  const fs::path src = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_a_line";
+  std::ofstream(d / "scene.toml") << read_text(src / "scene.toml");
+  std::ofstream(d / "pattern.toml") << read_text(src / "pattern.toml");
+  // the front trapezoid of the pattern, 800 x 550 mm
+  std::ofstream(d / "front.dxf")
+      << "0\nSECTION\n2\nENTITIES\n0\nLWPOLYLINE\n8\n0\n90\n4\n70\n1\n10\n0\n20\n0\n10\n800\n20\n0\n10\n585\n20\n550\n"
+         "10\n215\n20\n550\n0\nENDSEC\n0\nEOF\n";
+  return d;
+}
+
 std::string replace_once(const std::string& text, const std::string& from, const std::string& to) {
   const size_t at = text.find(from);
   EXPECT_NE(at, std::string::npos) << "'" << from << "' not in the scene text";
