@@ -26,6 +26,7 @@
 #include "sim/mesh/dress_form.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
+#include "render/image/image.h"
 
 namespace {
 
@@ -152,6 +153,17 @@ int main(int argc, char** argv) {
                                 "overrides the scene's simulation.step_s");
   };
   add_dt(simulate);
+  bool resume = false;
+  double checkpoint_s = 1.0;
+  simulate->add_flag("--resume", resume,
+                     "Continue an interrupted run of the same inputs from its checkpoint, with the same results as "
+                     "a run that was not interrupted (from the start where there is none)");
+  auto add_checkpoint = [&](CLI::App* sub) {
+    sub->add_option("--checkpoint-s", checkpoint_s,
+                    "Wall time between checkpoints, s (default 1; 0: after every frame; -1: none)")
+        ->check(CLI::Range(-1.0, 1e6));
+  };
+  add_checkpoint(simulate);
   CLI::App* render = app.add_subcommand(
       "render", "Render the cache to <output>/frames/NNNN.png at the scene's [render] size");
   add_scene(render);
@@ -170,7 +182,10 @@ int main(int argc, char** argv) {
   add_output(run);
   add_jobs(run);
   add_dt(run);
-  run->add_flag("-f,--force", force, "Redo every stage even when its outputs are current");
+  run->add_flag("-f,--force", force,
+                "Redo every stage even when its outputs are current (from the start: an interrupted simulation is not "
+                "resumed); the earlier results stay until the new ones are complete");
+  add_checkpoint(run);
   // the options of a catalogue picture: frame, camera, size, look, data map
   drape::StillOptions still_opt;
   std::vector<double> still_color;
@@ -278,11 +293,14 @@ int main(int argc, char** argv) {
   std::string form_out;
   CLI::App* mannequin = app.add_subcommand(
       "mannequin", "Write the parametric dress form for body measurements as an OBJ file (metres)");
-  mannequin->add_option("--height-m", form.height_m, "Stature, m (default 1.68)");
-  mannequin->add_option("--bust-m", form.bust_m, "Bust girth, m (default 0.88)");
-  mannequin->add_option("--waist-m", form.waist_m, "Waist girth, m (default 0.70)");
-  mannequin->add_option("--hip-m", form.hip_m, "Hip girth, m (default 0.96)");
-  mannequin->add_option("--triangles", form.triangles, "About this many triangles (default 15000)");
+  // (the ranges make_dress_form() checks, here so that the message names the flag)
+  mannequin->add_option("--height-m", form.height_m, "Stature, m, 0.5 to 2.5 (default 1.68)")->check(CLI::Range(0.5, 2.5));
+  mannequin->add_option("--bust-m", form.bust_m, "Bust girth, m, 0.3 to 2.5 (default 0.88)")->check(CLI::Range(0.3, 2.5));
+  mannequin->add_option("--waist-m", form.waist_m, "Waist girth, m, 0.3 to 2.5, under bust and hip (default 0.70)")
+      ->check(CLI::Range(0.3, 2.5));
+  mannequin->add_option("--hip-m", form.hip_m, "Hip girth, m, 0.3 to 2.5 (default 0.96)")->check(CLI::Range(0.3, 2.5));
+  mannequin->add_option("--triangles", form.triangles, "About this many triangles, at least 1000 (default 15000)")
+      ->check(CLI::Range(1000, 4000000));
   mannequin->add_option("-o,--out", form_out, "OBJ file to write")->required();
   CLI::App* check = app.add_subcommand("check", "Validate a scene file and print what it would build; writes nothing");
   add_scene(check);
@@ -294,14 +312,18 @@ int main(int argc, char** argv) {
   compare->add_option("actual", compare_a, "The new image (or folder of frames)")->required();
   compare->add_option("expected", compare_b, "The reference image (or folder of frames)")->required();
   compare->add_option("--tolerance", cmp.thresholds.channel_tolerance,
-                      "Per-channel difference a pixel may have and still count as equal, 0..255 (default 2)");
+                      "Per-channel difference a pixel may have and still count as equal, 0..255 (default 2)")
+      ->check(CLI::Range(0, 255));
   compare->add_option("--max-fraction", cmp.thresholds.max_fraction_over,
-                      "Largest fraction of pixels over the tolerance, 0..1 (default 1e-4)");
+                      "Largest fraction of pixels over the tolerance, 0..1 (default 1e-4)")
+      ->check(CLI::Range(0.0, 1.0));
   compare->add_option("--min-psnr-db", cmp.thresholds.min_psnr_db, "Smallest PSNR over R, G, B, dB (default 70)");
   compare->add_option("--min-ssim", cmp.thresholds.min_window_ssim,
-                      "Smallest SSIM of any luma window, -1..1 (default 0.95)");
+                      "Smallest SSIM of any luma window, -1..1 (default 0.95)")
+      ->check(CLI::Range(-1.0, 1.0));
   compare->add_option("--max-diff", cmp.thresholds.max_channel_diff,
-                      "Largest difference of any channel of any pixel, 0..255 (default 16)");
+                      "Largest difference of any channel of any pixel, 0..255 (default 16)")
+      ->check(CLI::Range(0, 255));
   compare->add_option("--ssim-window", cmp.thresholds.ssim_window_px, "SSIM window edge, px (default 8)");
   compare->add_option("--diff", cmp.diff_path, "Files: write an amplified false-colour difference PNG here");
   compare->add_option("--strip", cmp.strip_path, "Files: write expected | actual | difference side by side here");
@@ -399,9 +421,17 @@ int main(int argc, char** argv) {
       }
       scene.add_override("--dt", dt);  // part of the cache key
     }
-    const drape::StageOptions stage{quiet, output_dir, jobs, partial};
+    drape::StageOptions stage{quiet, output_dir, jobs, partial};
+    stage.checkpoint_s = checkpoint_s;
     if (check->parsed()) return check_scene(scene);
-    if (simulate->parsed()) return drape::run_simulate(scene, {quiet, output_dir});
+    if (simulate->parsed()) {
+      drape::SimulateOptions o;
+      o.quiet = quiet;
+      o.output_dir = output_dir;
+      o.resume = resume;
+      o.checkpoint_s = checkpoint_s;
+      return drape::run_simulate(scene, o);
+    }
     if (render->parsed()) return drape::run_render(scene, stage);
     if (encode->parsed()) return drape::run_encode(scene, stage);
     if (stretch->parsed()) {
@@ -453,6 +483,14 @@ int main(int argc, char** argv) {
       o.camera = camera;
       o.out_path = still_out;
       o.output_dir = output_dir;
+      if (!o.look.texture_file.empty()) {
+        try {
+          drape::render::read_image_file(o.look.texture_file);  // a bad image is bad input, named by its flag
+        } catch (const std::exception& e) {
+          std::fprintf(stderr, "error: --texture: %s\n", e.what());
+          return drape::kExitInput;
+        }
+      }
       if (!size.empty() && !parse_size(size, o.width, o.height)) {
         std::fprintf(stderr, "error: --size: expected WxH such as 1920x1080, each side 1 to 4096 pixels, got '%s'\n",
                      size.c_str());

@@ -223,6 +223,40 @@ Index Simulator::weld(const std::vector<std::pair<Index, Index>>& pairs) {
   return joined;
 }
 
+void Simulator::archive_state(StateArchive& a) {
+  Index n = model_.num_particles;
+  a.io("particles", n);
+  if (n != model_.num_particles)
+    throw std::runtime_error("checkpoint: it holds " + std::to_string(n) + " particles, the model has " +
+                             std::to_string(model_.num_particles));
+  a.io("t_s", state_.t_s);
+  a.io("x_m", state_.x_m);
+  a.io("v_m_s", state_.v_m_per_s);
+  if (state_.x_m.cols() != n || state_.v_m_per_s.cols() != n) throw std::runtime_error("checkpoint: a state of another size");
+  a.io("energy0_J", energy0_J_);
+  a.io("steps", steps_);
+  a.io("rejected_steps", rejected_);
+  a.io("h_next_s", h_next_);
+  a.io("contacts_last_step", contacts_);
+  a.io("strain_corrections", strain_corrections_);
+  a.io("solver_iterations", solver_iterations_);
+  a.io("solver_iterations_total", solver_iterations_total_);
+  a.io("solver_over_cap", solver_over_cap_);
+  a.io("solver_over_cap_total", solver_over_cap_total_);
+  a.io("solver_iterations_max", solver_iterations_max_);
+  a.io("steps_at_last_measure", steps_at_last_measure_);
+  a.io("contact_in", ws_.contacts.in_contact);
+  a.io("contact_normal", ws_.contacts.normal);
+  a.io("contact_surface_velocity_m_s", ws_.contacts.surface_velocity_m_s);
+  a.io("contact_friction", ws_.contacts.friction);
+  ws_.welds.archive_state(a);
+  a.io("accel_prev_m_s2", ws_.accel_prev_m_s2);
+  a.io("accel_prev_valid", ws_.accel_prev_valid);
+  integrator_->archive_state(a, model_, ws_);
+  forces_.archive_state(a);
+  for (auto& c : colliders_) c->archive_state(a);
+}
+
 void Simulator::rebase_energy() {
   energy0_J_ = kinetic_energy(model_, state_.v_m_per_s) + forces_.potential_energy(model_, state_.x_m);
 }

@@ -106,6 +106,13 @@ class Simulator {
   ForceSet& mutable_forces() { return forces_; }
   /// Takes the present total energy as the divergence check's reference.
   void rebase_energy();
+  /// Writes (a writer) or sets (a reader) everything the coming steps depend on that the
+  /// construction does not fix: the state, the counts, the contacts and welds, the
+  /// integrator's history and solver, the forces' and colliders' changing parameters. A
+  /// simulator built the same way and read from what another wrote steps on with the same
+  /// bits as the writer would have. A reader throws std::runtime_error where the bytes are
+  /// not for a simulator of this build and model (the state is then not to be used).
+  void archive_state(StateArchive& a);
   const Integrator& integrator() const { return *integrator_; }
   const std::vector<std::unique_ptr<Collider>>& colliders() const { return colliders_; }
   Real step_s() const { return h_; }

@@ -26,6 +26,8 @@ class Manifest {
   /// Writes the manifest atomically.
   void write(const std::filesystem::path& path) const;
   const nlohmann::json& json() const { return j_; }
+  /// Takes `j` as the whole manifest (a resumed run's, as its checkpoint kept it).
+  void replace(nlohmann::json j) { j_ = std::move(j); }
   /// Sets a key of the last frame added (a garment's stage and seam gaps).
   void annotate_frame(const std::string& key, const nlohmann::json& value) { j_["frames"].back()[key] = value; }
   /// Sets a top-level key.

@@ -1,6 +1,7 @@
 #include "pipeline/io/atomic_file.h"
 
 #include <fcntl.h>
+#include <sys/file.h>
 #include <sys/prctl.h>
 #include <unistd.h>
 
@@ -96,6 +97,35 @@ void write_file_atomic(const std::filesystem::path& path, std::string_view bytes
 void die_with_parent(long parent) {
   ::prctl(PR_SET_PDEATHSIG, SIGTERM);
   if (static_cast<long>(::getppid()) != parent) ::_exit(1);  // it died before the line above
+}
+
+DirectoryLock::DirectoryLock(const std::filesystem::path& dir) {
+  std::filesystem::create_directories(dir);
+  const std::filesystem::path file = dir / ".lock";
+  fd_ = ::open(file.c_str(), O_RDWR | O_CREAT | O_CLOEXEC, 0644);
+  if (fd_ < 0) fail(file, "cannot open the lock file", errno);
+  if (::flock(fd_, LOCK_EX | LOCK_NB) != 0) {
+    const int err = errno;
+    ::close(fd_);
+    fd_ = -1;
+    if (err == EWOULDBLOCK)
+      throw std::runtime_error(dir.string() + ": another drape process is writing this folder now (it holds " +
+                               file.string() + "); wait for it, or stop it first");
+    fail(file, "cannot lock", err);
+  }
+}
+
+DirectoryLock::~DirectoryLock() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+bool directory_locked(const std::filesystem::path& dir) {
+  const std::filesystem::path file = dir / ".lock";
+  const int fd = ::open(file.c_str(), O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  const bool held = ::flock(fd, LOCK_SH | LOCK_NB) != 0 && errno == EWOULDBLOCK;
+  ::close(fd);
+  return held;
 }
 
 int remove_stale_temporaries(const std::filesystem::path& dir) {

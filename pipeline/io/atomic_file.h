@@ -29,6 +29,25 @@ void install_signal_cleanup();
 /// leaves no worker writing), and exit at once if it already has.
 void die_with_parent(long parent);
 
+/// An advisory lock (flock) on `<dir>/.lock`, held while a process writes the folder (the
+/// simulate stage an output folder's cache). The system drops it when the process ends, however it ends,
+/// so a folder whose lock nobody holds is not being written (directory_locked()).
+class DirectoryLock {
+ public:
+  /// Takes the lock, creating the folder and the lock file as needed. Throws
+  /// std::runtime_error naming the folder when another process holds it.
+  explicit DirectoryLock(const std::filesystem::path& dir);
+  ~DirectoryLock();
+  DirectoryLock(const DirectoryLock&) = delete;
+  DirectoryLock& operator=(const DirectoryLock&) = delete;
+
+ private:
+  int fd_ = -1;
+};
+
+/// Whether another process holds the DirectoryLock on `dir` now.
+bool directory_locked(const std::filesystem::path& dir);
+
 /// Removes leftover `*.tmp` files (from killed runs) in `dir`; returns how many.
 int remove_stale_temporaries(const std::filesystem::path& dir);
 

@@ -33,7 +33,9 @@ void Progress::update(std::int64_t done, double t_s, std::int64_t steps) {
   if (std::chrono::duration<double>(now - last_).count() < interval_s_) return;
   last_ = now;
   const double el = elapsed_s();
-  const double eta = done > 0 ? el * double(total_ - done) / double(done) : 0.0;
+  const std::int64_t here = done - base_done_;
+  const double eta = here > 0 ? el * double(total_ - done) / double(here) : 0.0;
+  steps -= base_steps_;
   if (simulated_)
     std::fprintf(stderr, "%s%s: frame %lld/%lld  t = %.3f s  %.0f steps/s  ETA %.1f s%s",
                  tty_ ? "\r" : "", stage_.c_str(), static_cast<long long>(done),
@@ -42,7 +44,7 @@ void Progress::update(std::int64_t done, double t_s, std::int64_t steps) {
   else
     std::fprintf(stderr, "%s%s: %s %lld/%lld  %.2f %ss/s  ETA %.1f s%s", tty_ ? "\r" : "", stage_.c_str(),
                  unit_.c_str(), static_cast<long long>(done), static_cast<long long>(total_),
-                 el > 0 ? double(done) / el : 0.0, unit_.c_str(), eta, tty_ ? "   " : "\n");
+                 el > 0 ? double(here) / el : 0.0, unit_.c_str(), eta, tty_ ? "   " : "\n");
   std::fflush(stderr);
   printed_ = true;
 }
@@ -56,9 +58,11 @@ void Progress::finish(std::int64_t done, double t_s, std::int64_t steps) {
   if (quiet_) return;
   const double el = elapsed_s();
   end_line();
-  std::fprintf(stderr, "%s: %lld frames, %.3f s simulated, %lld steps in %.2f s (%.1f frames/s, %.0f steps/s)\n",
+  const double here = double(done - base_done_), steps_here = double(steps - base_steps_);
+  std::fprintf(stderr, "%s: %lld frames, %.3f s simulated, %lld steps in %.2f s (%.1f frames/s, %.0f steps/s)%s\n",
                stage_.c_str(), static_cast<long long>(done), t_s, static_cast<long long>(steps), el,
-               el > 0 ? double(done) / el : 0.0, el > 0 ? double(steps) / el : 0.0);
+               el > 0 ? here / el : 0.0, el > 0 ? steps_here / el : 0.0,
+               base_done_ > 0 ? (" (resumed after frame " + std::to_string(base_done_) + ")").c_str() : "");
 }
 
 }  // namespace drape

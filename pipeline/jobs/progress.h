@@ -22,6 +22,12 @@ class Progress {
   /// Ends the line and prints the stage's one-line summary.
   void finish(std::int64_t done, double t_s, std::int64_t steps);
   double elapsed_s() const;
+  /// A stage resumed after `done` frames and `steps` steps of an earlier run: rates and
+  /// the ETA count only what this run does.
+  void resume_from(std::int64_t done, std::int64_t steps) {
+    base_done_ = done;
+    base_steps_ = steps;
+  }
   /// Ends a progress line rewritten in place, before another line is printed.
   void end_line();
 
@@ -33,6 +39,7 @@ class Progress {
   std::chrono::steady_clock::time_point start_, last_;
   bool printed_ = false;
   std::string unit_ = "frame";
+  std::int64_t base_done_ = 0, base_steps_ = 0;
 };
 
 }  // namespace drape

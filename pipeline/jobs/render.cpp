@@ -41,6 +41,8 @@ CacheInfo load_cache(const fs::path& cache_dir) {
     c.key = m.at("scene").value("key", nlohmann::json::object());
     c.files_hash = c.key.value("files_hash", std::string());
     c.status = m.at("status").get<std::string>();
+    // "running" with nobody writing: the run was killed
+    if (c.status == "running" && !directory_locked(cache_dir.parent_path())) c.status = "interrupted";
     c.particles = m.at("particles").get<Index>();
     c.triangles = m.at("triangles").get<Index>();
     for (const auto& f : m.at("frames")) {
@@ -52,13 +54,16 @@ CacheInfo load_cache(const fs::path& cache_dir) {
   } catch (const nlohmann::json::exception& e) {
     throw std::runtime_error(mpath.string() + ": not a drape cache manifest: " + e.what());
   }
+  // the manifest is written before its frame: in a cache still being written (or killed
+  // between the two) the last frame listed may not be there yet
+  if (c.status != "complete" && !c.files.empty() && !fs::exists(cache_dir / c.files.back())) c.files.pop_back();
   if (c.files.empty()) throw std::runtime_error(mpath.string() + ": the cache has no frames");
   return c;
 }
 
 MeshFrame load_frame_checked(const CacheInfo& cache, std::int64_t k) {
   if (k < 1 || k > static_cast<std::int64_t>(cache.files.size()))
-    throw std::invalid_argument("frame " + std::to_string(k) + " is not in the cache (frames 1.." +
+    throw std::invalid_argument("--frame: frame " + std::to_string(k) + " is not in the cache (frames 1.." +
                                 std::to_string(cache.files.size()) + ")");
   const fs::path path = cache.dir / cache.files[static_cast<size_t>(k - 1)];
   if (!fs::exists(path)) throw std::runtime_error(path.string() + ": cache frame is missing");
@@ -124,7 +129,7 @@ int run_render(const SceneDesc& scene, const StageOptions& options) {
   const CacheInfo cache = load_cache(out / "cache");
   if (cache.status != "complete" && !options.partial)
     throw std::runtime_error((out / "cache").string() + ": the simulation did not complete (status \"" + cache.status +
-                             "\"" + (cache.status == "running" ? ": it was stopped, or is still running" : "") +
+                             "\"" + (cache.status == "running" ? ": it is still running" : cache.status == "interrupted" ? ": it was stopped; `drape simulate --resume` continues it" : "") +
                              "); it holds " + std::to_string(cache.files.size()) +
                              " frames. Run `drape simulate` again, or render those frames with --partial");
   // the picture draws the bodies from their files: they must be the ones simulated

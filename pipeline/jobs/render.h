@@ -21,6 +21,8 @@ struct StageOptions {
   /// render and encode a cache whose simulation did not complete (diverged, stopped,
   /// killed): its frames so far; without it such a cache is an error
   bool partial = false;
+  /// the simulate stage's wall time between checkpoints, s (SimulateOptions::checkpoint_s)
+  double checkpoint_s = 1.0;
 };
 
 /// What a cache folder holds, from its manifest.

@@ -76,7 +76,12 @@ int run_all(const SceneDesc& scene, const StageOptions& o, bool force) {
     if (!redo && !o.quiet && fs::exists(fs::path(out) / "cache" / "manifest.json"))
       std::fprintf(stderr, "simulate %s: again: %s\n", scene.name.c_str(), why.c_str());
     redo = true;
-    const int status = run_simulate(scene, {o.quiet, o.output_dir});
+    SimulateOptions so;
+    so.quiet = o.quiet;
+    so.output_dir = o.output_dir;
+    so.resume = !force;  // an interrupted run of the same inputs goes on from its checkpoint
+    so.checkpoint_s = o.checkpoint_s;
+    const int status = run_simulate(scene, so);
     if (status != kExitOk) return status;
   }
   if (!redo && frames_are_current(scene, out)) {

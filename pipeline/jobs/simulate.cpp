@@ -33,16 +33,85 @@ std::string frame_file_name(std::int64_t k) {
   return buf;
 }
 
-// empties the cache folder of an earlier run's frames, manifest and temporaries
+// empties the cache folder of an earlier run's frames, manifest, checkpoint and temporaries
 void clear_cache(const fs::path& cache) {
   fs::create_directories(cache);
   for (const auto& e : fs::directory_iterator(cache)) {
     const std::string n = e.path().filename().string();
     const bool frame = n.rfind("frame_", 0) == 0 && e.path().extension() == ".obj";
-    if (frame || n == "manifest.json") fs::remove(e.path());
+    if (frame || n == "manifest.json" || n == kCheckpointFile) fs::remove(e.path());
   }
   remove_stale_temporaries(cache);
 }
+
+// whether `cache` holds a complete simulation (which a new one must not delete before it
+// is itself complete)
+bool holds_complete_cache(const fs::path& cache) {
+  try {
+    return fs::exists(cache / "manifest.json") && read_manifest(cache / "manifest.json").value("status", "") == "complete";
+  } catch (const std::exception&) {
+    return false;
+  }
+}
+
+// A checkpoint: the pipeline's place in the run (frame, stage, the manifest and timings
+// so far) around the simulator's state (Simulator::archive_state), all through one
+// archive so that a reader reads what the writer wrote.
+struct RunPoint {
+  std::string scene_hash;
+  std::int64_t frame = 0;
+  std::int64_t drape_from = -1;  // the frame the drape stage began after (-1: still assembling)
+  std::string manifest, timings;
+};
+
+void archive_run(StateArchive& a, RunPoint& p, Simulator& sim) {
+  std::string magic = "drape-checkpoint-1";
+  a.io("format", magic);
+  if (magic != "drape-checkpoint-1") throw std::runtime_error("checkpoint: not a drape checkpoint");
+  a.io("scene_hash", p.scene_hash);
+  a.io("frame", p.frame);
+  a.io("drape_from", p.drape_from);
+  a.io("manifest", p.manifest);
+  a.io("timings", p.timings);
+  sim.archive_state(a);
+  if (a.loading() && !a.finished()) throw std::runtime_error("checkpoint: bytes left over after the state");
+}
+
+// Reads `dir`'s checkpoint into `sim` when it is for this scene's key and the cache it
+// belongs to did not end; false with the reason otherwise (sim is then not to be used).
+bool read_checkpoint(const fs::path& dir, const SceneDesc& scene, Simulator& sim, RunPoint& p, std::string& why) {
+  const fs::path file = dir / kCheckpointFile;
+  if (!fs::exists(file)) {
+    why = "no checkpoint in " + dir.string();
+    return false;
+  }
+  try {
+    const std::string status = read_manifest(dir / "manifest.json").value("status", "");
+    if (status != "running" && status != "interrupted") {
+      why = (dir / "manifest.json").string() + " says \"" + status + "\"";
+      return false;
+    }
+    // the key first: a checkpoint of other inputs may not even fit this model
+    StateArchive head = StateArchive::reader(read_file(file));
+    std::string magic;
+    head.io("format", magic);
+    head.io("scene_hash", p.scene_hash);
+    if (p.scene_hash != scene.hash) {
+      why = "the checkpoint is for other inputs or another build of drape";
+      return false;
+    }
+    StateArchive a = StateArchive::reader(read_file(file));
+    archive_run(a, p, sim);
+    return true;
+  } catch (const std::exception& e) {
+    why = std::string("the checkpoint cannot be used: ") + e.what();
+    return false;
+  }
+}
+
+}  // namespace
+
+namespace {
 
 std::string fmt_seconds(Real x) {
   char b[32];
@@ -54,8 +123,42 @@ std::string fmt_seconds(Real x) {
 
 int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   std::unique_ptr<Simulator> sim = build_simulation(scene);
-  const fs::path cache = fs::path(output_dir_for(scene, options)) / "cache";
-  clear_cache(cache);
+  const fs::path out = output_dir_for(scene, options);
+  const fs::path target = out / "cache";
+  // a new run beside a complete earlier one writes into cache.next and takes the earlier
+  // one's place only when it is complete itself
+  const fs::path staging = out / "cache.next";
+  // one run at a time writes this folder's cache (and reads its checkpoint)
+  DirectoryLock lock(out);
+  // the folder swap below, when a run died between its two renames
+  if (!fs::exists(target) && fs::exists(out / "cache.old")) fs::rename(out / "cache.old", target);
+  fs::remove_all(out / "cache.old");
+  RunPoint point;
+  fs::path cache;
+  std::string why_not;
+  if (options.resume) {
+    for (const fs::path& dir : {staging, target}) {
+      if (!fs::exists(dir / kCheckpointFile)) continue;
+      if (read_checkpoint(dir, scene, *sim, point, why_not)) {
+        cache = dir;
+        break;
+      }
+      sim = build_simulation(scene);  // a failed read may have left part of a state
+    }
+    if (cache.empty() && !options.quiet && !why_not.empty())
+      std::fprintf(stderr, "simulate %s: not resumed (%s): from the start\n", scene.name.c_str(), why_not.c_str());
+  }
+  const bool resumed = !cache.empty();
+  if (!resumed) cache = holds_complete_cache(target) ? staging : target;
+  if (resumed) {
+    // frames past the checkpoint are written again, with the same bytes
+    remove_stale_temporaries(cache);
+    if (!options.quiet)
+      std::fprintf(stderr, "simulate %s: resumed from the checkpoint at frame %lld (t = %.4g s) in %s\n",
+                   scene.name.c_str(), static_cast<long long>(point.frame), sim->state().t_s, cache.c_str());
+  } else {
+    clear_cache(cache);
+  }
   if (!options.quiet && sim->step_s() > sim->stable_step_s())
     std::fprintf(stderr,
                  sim->stable_step_s() > 0
@@ -66,6 +169,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
                  sim->step_s(), sim->stable_step_s(), sim->integrator().name().c_str());
 
   Manifest manifest(scene, *sim);
+  if (resumed) manifest.replace(nlohmann::json::parse(point.manifest));
   MeshFrame mesh;
   mesh.uv_m = sim->model().rest_uv_m;
   mesh.triangles = sim->model().triangles;
@@ -85,12 +189,33 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   const std::int64_t assembly_frames =
       garment && seams ? std::max<std::int64_t>(1, std::llround(std::ceil(garment->max_assembly_s * scene.frame_rate_hz))) : 0;
   Progress progress("simulate " + scene.name, assembly_frames + drape_frames, options.quiet);
-  std::int64_t k = 0;
+  std::int64_t k = resumed ? point.frame : 0;
+  // the frame the drape stage began after (-1: the assembly is still running)
+  std::int64_t drape_from = resumed ? point.drape_from : -1;
+  if (resumed) progress.resume_from(k, sim->step_count());
   // wall-clock times per frame go to their own file beside the cache, which stays
   // byte-identical from run to run
-  std::string timings = "frame,t_s,wall_s,contact_wall_s\n";
+  std::string timings = resumed ? point.timings : "frame,t_s,wall_s,contact_wall_s\n";
   double wall_before = 0;
-  // steps to frame k, checks it, writes it, records it
+  // checkpoints: after a frame, once options.checkpoint_s of wall time has passed since
+  // the last (every frame when frames take longer)
+  double checkpoint_at = 0;
+  bool checkpoints = options.checkpoint_s >= 0;
+  const auto checkpoint = [&]() {
+    if (!checkpoints || progress.elapsed_s() < checkpoint_at + options.checkpoint_s) return;
+    RunPoint p{scene.hash, k, drape_from, manifest.json().dump(), timings};
+    StateArchive a = StateArchive::writer();
+    try {
+      archive_run(a, p, *sim);
+    } catch (const std::runtime_error& e) {
+      checkpoints = false;  // this run cannot be resumed: say so once, and go on
+      if (!options.quiet) std::fprintf(stderr, "simulate %s: %s\n", scene.name.c_str(), e.what());
+      return;
+    }
+    write_file_atomic(cache / kCheckpointFile, a.bytes());
+    checkpoint_at = progress.elapsed_s();
+  };
+  // steps to frame k, checks it, records it, writes it
   // the thread count per frame, by measurement (the results do not depend on it)
   ThreadGovernor governor(options.adapt_threads ? omp_get_max_threads() : 1);
   auto frame = [&](int stage) {
@@ -119,7 +244,6 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
     mesh.positions_m = sim->state().x_m;
     mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);
     const std::string file = frame_file_name(k);
-    write_obj_frame(cache / file, mesh, "drape cache " + scene.name + " frame " + std::to_string(k));
     manifest.add_frame(k, file, m, mesh.positions_m);
     std::vector<Real> gaps;
     if (garment) {
@@ -133,21 +257,33 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
         if (weld) manifest.annotate_frame("welded_pairs", seams->welded());
       }
     }
+    // the manifest first: it never trails the frames on disk (a reader of a cache that is
+    // not complete takes a listed frame that is not there yet as not written)
     manifest.write(cache / "manifest.json");
+    write_obj_frame(cache / file, mesh, "drape cache " + scene.name + " frame " + std::to_string(k));
     char row[128];
     std::snprintf(row, sizeof row, "%lld,%.9g,%.6f,%.6f\n", static_cast<long long>(k), m.t_s,
                   progress.elapsed_s() - wall_before, std::max(0.0, m.contact_wall_s));
     wall_before = progress.elapsed_s();
     timings += row;
-    write_file_atomic(cache.parent_path() / "timings.csv", timings);
+    write_file_atomic(out / "timings.csv", timings);
     progress.update(k, sim->state().t_s, sim->step_count());
     return gaps;
   };
+  // an ending other than completion, said in the manifest; the frames so far are kept
+  const auto stop = [&](const std::string& status, const std::string& what, std::int64_t kept) {
+    manifest.set_status(status, what);
+    manifest.write(cache / "manifest.json");
+    fs::remove(cache / kCheckpointFile);
+    std::fprintf(stderr, "%s: %s\n%lld frames written so far are kept in %s\n", scene.path.c_str(), what.c_str(),
+                 static_cast<long long>(kept), cache.c_str());
+  };
   try {
-    if (assembly_frames > 0) {
+    if (assembly_frames > 0 && drape_from < 0) {
       // stage 1: the seams pull the panels together, until every pair is stitched
       std::vector<Real> gaps;
-      bool closed = false;
+      if (k > 0) gaps = seams->seam_gaps_m(sim->state().x_m);
+      bool closed = k > 0 && seams->stitched() == seams->pairs().size();
       while (!closed) {
         if (k == assembly_frames) {
           std::string open;
@@ -160,15 +296,13 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
           const std::string what = "assembly: seams still open after " + fmt_seconds(garment->max_assembly_s) + " s: " + open +
                                    " (tolerance " + fmt_seconds(1000 * garment->gap_tolerance_m) +
                                    " mm; raise [assembly] max_time_s or pull_N_per_m, or place the panels closer)";
-          manifest.set_status("assembly_failed", what);
-          manifest.write(cache / "manifest.json");
-          std::fprintf(stderr, "%s: %s\n%lld frames written so far are kept in %s\n", scene.path.c_str(), what.c_str(),
-                       static_cast<long long>(k), cache.c_str());
+          stop("assembly_failed", what, k);
           return kExitAssemblyFailed;
         }
         ++k;
         gaps = frame(1);
         closed = seams->stitched() == seams->pairs().size();
+        if (!closed) checkpoint();
       }
       // stage 2: the drape, under the scene's gravity and drag, seams held as stitches
       if (GravityForce* g = sim->mutable_forces().find<GravityForce>()) g->set_acceleration(*scene.gravity_m_s2);
@@ -187,17 +321,25 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
       if (!options.quiet)
         std::fprintf(stderr, "simulate %s: every seam closed at %.3f s (frame %lld); draping for %.3f s\n", scene.name.c_str(),
                      Real(k) / scene.frame_rate_hz, static_cast<long long>(k), scene.duration_s);
+      drape_from = k;
     }
-    for (std::int64_t j = 1; j <= drape_frames; ++j) {
+    if (drape_from < 0) drape_from = 0;
+    for (std::int64_t j = k - drape_from + 1; j <= drape_frames; ++j) {
       ++k;
       frame(2);
+      if (j < drape_frames) checkpoint();
     }
   } catch (const DivergenceError& e) {
-    manifest.set_status(dynamic_cast<const SolverError*>(&e) != nullptr ? "solver_failed" : "diverged", e.what());
-    manifest.write(cache / "manifest.json");
-    std::fprintf(stderr, "%s: %s\n%lld frames written so far are kept in %s\n",
-                 scene.path.c_str(), e.what(), static_cast<long long>(k - 1), cache.c_str());
+    stop(dynamic_cast<const SolverError*>(&e) != nullptr ? "solver_failed" : "diverged", e.what(), k - 1);
     return kExitDiverged;
+  } catch (const std::exception& e) {
+    // a full disk, a file that cannot be written: the run can go on from its checkpoint
+    try {
+      manifest.set_status("interrupted", e.what());
+      manifest.write(cache / "manifest.json");
+    } catch (const std::exception&) {
+    }
+    throw;
   }
   // the multigrid as it was built (its levels' rows, cost and memory)
   const auto* implicit = dynamic_cast<const LinearlyImplicit*>(&sim->integrator());
@@ -225,6 +367,13 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   }
   manifest.set_status("complete");
   manifest.write(cache / "manifest.json");
+  fs::remove(cache / kCheckpointFile);
+  if (cache != target) {
+    // the new result takes the earlier one's place (cache.old only between the renames)
+    fs::rename(target, out / "cache.old");
+    fs::rename(cache, target);
+    fs::remove_all(out / "cache.old");
+  }
   progress.finish(k, sim->state().t_s, sim->step_count());
   // (on stderr, not in the manifest: it depends on the machine's load, the caches do not)
   if (!options.quiet && governor.most() > 1)

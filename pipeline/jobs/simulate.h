@@ -13,15 +13,29 @@ struct SimulateOptions {
   /// each frame on 1 thread or on omp_get_max_threads(), whichever recent frames ran
   /// faster on (ThreadGovernor; the caches are the same bits either way); false: the most
   bool adapt_threads = true;
+  /// continue an interrupted run of the same inputs from its checkpoint (when there is
+  /// none, or it is for other inputs, start from the beginning and say why)
+  bool resume = false;
+  /// wall time between checkpoints, s: one after the first frame that ends this long after
+  /// the last (so every frame when frames take longer); 0: after every frame; negative: none
+  double checkpoint_s = 1.0;
 };
+
+/// The checkpoint file in a cache folder while a run is on (removed when it ends).
+inline constexpr const char* kCheckpointFile = "checkpoint.bin";
 
 /// Exit statuses of the drape command.
 enum ExitCode : int { kExitOk = 0, kExitFailure = 1, kExitInput = 2, kExitDiverged = 3, kExitAssemblyFailed = 4 };
 
 /// Simulates `scene` and writes `<output>/cache/frame_NNNN.obj` (frames 1..F at
 /// t = k / frame_rate_hz) and `<output>/cache/manifest.json`, each atomically; the
-/// manifest is rewritten after every frame, so it always describes the frames on disk.
-/// Previous frames in the cache folder are removed first. Returns kExitOk, or
+/// manifest is rewritten before every frame, so it lists every frame on disk (and at most
+/// one more, being written). Every options.checkpoint_s the full state goes to
+/// `checkpoint.bin` beside them, from which options.resume continues a run that was
+/// killed, with the same bytes as a run that was not. Previous frames in the cache folder
+/// are removed first; where it holds a complete cache, the new run writes into
+/// `<output>/cache.next` and takes its place only once complete. The folder is locked
+/// while the run writes it (DirectoryLock). Returns kExitOk, or
 /// kExitDiverged after writing the frames done so far and a manifest with status
 /// "diverged"; throws std::runtime_error on I/O failure. A garment runs in two stages
 /// (the seams pulled closed with the assembly's gravity and drag, then the drape), both

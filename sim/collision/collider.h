@@ -6,6 +6,7 @@
 
 #include "sim/core/cloth_model.h"
 #include "sim/core/contacts.h"
+#include "sim/core/state_archive.h"
 
 namespace drape {
 
@@ -61,6 +62,13 @@ class Collider {
   /// stage slides its panels over the body with [assembly] friction_scale).
   virtual void set_friction_scale(Real scale) { friction_scale_ = scale; }
   Real friction_scale() const { return friction_scale_; }
+  /// Writes or reads what changes during a run (the friction scale of a stage, caches a
+  /// later step's result depends on).
+  virtual void archive_state(StateArchive& a) {
+    Real scale = friction_scale_;
+    a.io("friction_scale", scale);
+    if (a.loading()) set_friction_scale(scale);
+  }
 
  protected:
   /// moved_m as respond_to_contact() takes it: the step's travel, or none when off

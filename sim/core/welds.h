@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/core/state_archive.h"
 #include "sim/core/types.h"
 
 namespace drape {
@@ -38,6 +39,14 @@ class Welds {
   bool empty() const { return members_.empty(); }
   /// Changes with every finish() that changed a group (0: never welded).
   std::uint64_t version() const { return version_; }
+  /// Writes or reads the groups (a checkpoint).
+  void archive_state(StateArchive& a) {
+    a.io("weld_parent", parent_);
+    a.io("weld_start", start_);
+    a.io("weld_members", members_);
+    a.io("weld_changed", changed_);
+    a.io("weld_version", version_);
+  }
 
   /// Each group's members to its mass-weighted mean position and velocity (momentum
   /// kept; the kinetic energy of their relative motion is lost, as in a perfectly

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "sim/core/cloth_model.h"
+#include "sim/core/state_archive.h"
 #include "sim/linalg/system_matrix.h"
 
 namespace drape {
@@ -26,6 +27,9 @@ class Force {
   virtual Real potential_energy(const ClothModel& model, const Matrix3X& x) const = 0;
   virtual void add_jacobian(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                             Real alpha, Real beta, SystemMatrix& a) const = 0;
+  /// Writes or reads what changes during a run (a stage's parameters, a seam's state):
+  /// everything the next steps depend on that the force's construction does not fix.
+  virtual void archive_state(StateArchive&) {}
 };
 
 /// The forces of one simulation, summed in the order they were added (which fixes
@@ -52,6 +56,11 @@ class ForceSet {
     Real e = 0;
     for (const auto& force : forces_) e += force->potential_energy(model, x);
     return e;
+  }
+
+  /// Every force's archive_state(), in order.
+  void archive_state(StateArchive& a) {
+    for (auto& force : forces_) force->archive_state(a);
   }
 
   std::vector<std::string> names() const {

@@ -12,6 +12,7 @@ class GravityForce final : public Force {
   std::string name() const override { return "gravity"; }
   void set_acceleration(const Vec3& g_m_s2) { g_ = g_m_s2; }
   const Vec3& acceleration() const { return g_; }
+  void archive_state(StateArchive& a) override { a.io("gravity_m_s2", g_); }
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;
   Real potential_energy(const ClothModel& model, const Matrix3X& x) const override;

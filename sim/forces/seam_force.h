@@ -84,6 +84,11 @@ class SeamForce final : public Force {
   Index stitched() const;
   /// Pairs welded (mark_welded()).
   Index welded() const;
+  void archive_state(StateArchive& a) override {
+    a.io("seam_stitched", stitched_);
+    a.io("seam_uncapped", uncapped_);
+    a.io("seam_welded", welded_);
+  }
 
  private:
   Vec3 gap(const Matrix3X& x, Index k) const {

@@ -1,6 +1,7 @@
 #include "sim/integrators/implicit.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace drape {
 
@@ -119,6 +120,40 @@ void LinearlyImplicit::build_rows(const ClothModel& model, const Welds& welds) {
   reduced_position_.setZero(3, rows);
   cg_.resize(rows, options_.cg_chunks);
   cg_.set_constraints(&reduced_normal_, &reduced_value_);
+}
+
+void LinearlyImplicit::archive_state(StateArchive& a, const ClothModel& model, const Workspace& ws) {
+  // a method that has not stepped yet has nothing to carry
+  std::uint8_t prepared = a.loading() ? 0 : (prepared_for(model) ? 1 : 0);
+  a.io("implicit_prepared", prepared);
+  if (prepared == 0) return;
+  if (a.loading() && !prepared_for(model)) prepare(model);
+  a.io("implicit_unknown", unknown_);
+  a.io("implicit_v_last", v_last_);
+  a.io("implicit_hold_normal", hold_normal_);
+  a.io("implicit_hold_value", hold_value_);
+  a.io("implicit_let_go", let_go_);
+  a.io("implicit_normal_force_N", normal_force_N_);
+  a.io("implicit_friction_N_s_m", friction_N_s_m_);
+  a.io("implicit_slide_dir", slide_dir_);
+  a.io("implicit_slide_speed_m_s", slide_speed_m_s_);
+  // the solve's rows follow from the model and the welds: laid out again for a reader
+  // where they were for the present welds (else the next step lays them out, as it would
+  // have in the writer, resetting the solver)
+  std::uint64_t rows_for = rows_for_;
+  a.io("implicit_rows_for", rows_for);
+  if (a.loading()) {
+    rows_for_ = ~std::uint64_t(0);
+    if (rows_for != ~std::uint64_t(0) && rows_for == ws.welds.version()) build_rows(model, ws.welds);
+  }
+  cg_.archive_state(a);
+}
+
+void Bdf2::archive_state(StateArchive& a, const ClothModel& model, const Workspace& ws) {
+  LinearlyImplicit::archive_state(a, model, ws);
+  a.io("bdf2_x_prev", x_prev_);
+  a.io("bdf2_v_prev", v_prev_);
+  a.io("bdf2_h_prev", h_prev_);
 }
 
 bool LinearlyImplicit::prepared_for(const ClothModel& model) const {

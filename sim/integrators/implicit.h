@@ -31,6 +31,7 @@ class LinearlyImplicit : public Integrator {
   bool ordered_by_height() const { return ordered_; }
   /// The linear solver (its preconditioner as resolved, the multigrid hierarchy).
   const PcgSolver& solver() const { return cg_; }
+  void archive_state(StateArchive& a, const ClothModel& model, const Workspace& ws) override;
 
  protected:
   /// Fills A at (x, v); pinned rows and columns become the identity.
@@ -166,6 +167,7 @@ class Bdf2 final : public LinearlyImplicit {
   void prepare(const ClothModel& model) override;
   StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state, Real h_s,
                   Workspace& ws) override;
+  void archive_state(StateArchive& a, const ClothModel& model, const Workspace& ws) override;
 
  private:
   Matrix3X x_prev_, v_prev_;  // 3 x N, the state one step back

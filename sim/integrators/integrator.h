@@ -58,6 +58,12 @@ class Integrator {
   /// (Collider::set_friction_travel).
   virtual bool holds_contacts() const { return false; }
   virtual void prepare(const ClothModel&) {}
+  /// Writes or reads what the method carries from one step to the next (a multistep
+  /// method's history, an adaptive one's mode, an implicit one's warm start, contact
+  /// holds and solver), for a checkpoint. A reader is given a method prepared for the same
+  /// model, with `ws` already read (its welds lay out the solve's rows); it throws
+  /// std::runtime_error where the bytes do not fit.
+  virtual void archive_state(StateArchive&, const ClothModel&, const Workspace&) {}
   virtual StepResult step(const ClothModel& model, const ForceSet& forces, ClothState& state,
                           Real h_s, Workspace& ws) = 0;
 };

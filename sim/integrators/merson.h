@@ -69,6 +69,16 @@ class MersonStiff final : public Integrator {
   Real last_stiffness_estimate() const { return last_stiffness_; }
   std::int64_t merson_steps() const { return merson_steps_; }
   std::int64_t chebyshev_steps() const { return cheb_steps_; }
+  void archive_state(StateArchive& a, const ClothModel&, const Workspace&) override {
+    a.io("merson_chebyshev_weights", cheb_);
+    a.io("merson_chebyshev_interval", cheb_interval_);
+    a.io("merson_chebyshev_a2", cheb_a2_);
+    a.io("merson_chebyshev", chebyshev_);
+    a.io("merson_stability_bound_steps", stability_bound_steps_);
+    a.io("merson_last_stiffness", last_stiffness_);
+    a.io("merson_steps", merson_steps_);
+    a.io("merson_chebyshev_steps", cheb_steps_);
+  }
 
  private:
   static constexpr Real kSafety = 0.9;

@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+#include <string>
 
 #include <Eigen/QR>
 
@@ -483,7 +485,7 @@ void SmoothedAggregation::setup(const BlockCsr& a, Index chunks, const Matrix3X*
     const std::size_t k = levels_.size() - 1;
     Level& level = levels_[k];
     const BlockCsr& ak = op(k, a);
-    std::vector<Index> agg = aggregate(level, ak);
+    std::vector<Index> agg = restoring() && k < restore_aggregate_.size() ? restore_aggregate_[k] : aggregate(level, ak);
     const Index aggregates = agg.empty() ? 0 : *std::max_element(agg.begin(), agg.end()) + 1;
     // the aggregates' members and rows on the next level: 2 (translations and rotations)
     // where it has 2 rows or more, else 1
@@ -544,6 +546,39 @@ void SmoothedAggregation::setup(const BlockCsr& a, Index chunks, const Matrix3X*
     coarse_rhs_.setZero(3 * nc);
   }
   factor_coarsest(op(levels_.size() - 1, a));
+  if (restoring()) {
+    if (static_cast<int>(levels_.size()) != restore_levels_)
+      throw std::runtime_error("checkpoint: the multigrid's aggregates give " + std::to_string(levels_.size()) +
+                               " levels, the checkpoint had " + std::to_string(restore_levels_));
+    for (std::size_t k = 0; k < levels_.size(); ++k) levels_[k].power = restore_power_[k];
+    restore_levels_ = 0;
+    restore_aggregate_.clear();
+    restore_power_.clear();
+  }
+}
+
+void SmoothedAggregation::archive_state(StateArchive& a) {
+  std::int64_t levels = a.loading() ? 0 : static_cast<std::int64_t>(levels_.size());
+  a.io("amg_levels", levels);
+  if (!a.loading()) {
+    for (std::size_t k = 0; k < levels_.size(); ++k) {
+      std::vector<Index> agg = k + 1 < levels_.size() ? levels_[k].aggregate : std::vector<Index>();
+      a.io("amg_aggregate", agg);
+      a.io("amg_power", levels_[k].power);
+    }
+    return;
+  }
+  if (levels < 0 || levels > 64) throw std::runtime_error("checkpoint: a damaged multigrid level count");
+  levels_.clear();
+  rows_ = blocks_ = -1;
+  restore_levels_ = static_cast<int>(levels);
+  restore_aggregate_.assign(static_cast<std::size_t>(levels), {});
+  restore_power_.assign(static_cast<std::size_t>(levels), Matrix3X());
+  for (std::size_t k = 0; k < static_cast<std::size_t>(levels); ++k) {
+    a.io("amg_aggregate", restore_aggregate_[k]);
+    a.io("amg_power", restore_power_[k]);
+  }
+  restore_aggregate_.resize(restore_levels_ > 0 ? static_cast<std::size_t>(restore_levels_ - 1) : 0);
 }
 
 void SmoothedAggregation::refresh_finest(const BlockCsr& a) {
@@ -632,7 +667,8 @@ Real SmoothedAggregation::operator_complexity(const BlockCsr& a) const {
 
 std::size_t SmoothedAggregation::memory_bytes() const {
   std::size_t bytes = 0;
-  const auto vec = [](const auto& v) { return v.capacity() * sizeof(v[0]); };
+  // (sizes, not capacities: the same for a hierarchy laid out again from a checkpoint)
+  const auto vec = [](const auto& v) { return v.size() * sizeof(v[0]); };
   for (const Level& l : levels_) {
     bytes += vec(l.chunk_start) + vec(l.lower_begin) + vec(l.upper_end) + vec(l.smoother) + vec(l.inv_diag) +
              vec(l.aggregate) + vec(l.p_slot_of_a) + vec(l.own_slot) + vec(l.r_slot_of_p);

@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "sim/core/state_archive.h"
 #include "sim/linalg/block_csr.h"
 #include "sim/linalg/block_kernels.h"
 
@@ -77,7 +78,17 @@ class SmoothedAggregation {
     options_ = options;
     levels_.clear();
     rows_ = blocks_ = -1;
+    restore_levels_ = 0;
   }
+
+  /// A checkpoint of the hierarchy: each level's aggregates and its power iteration's last
+  /// vector, from which setup() and one refresh() give the numbers the hierarchy would
+  /// have after its next refresh(), bit for bit (with a refresh every solve, all that
+  /// carries from one solve to the next). A reader drops the hierarchy (not ready()) and
+  /// keeps them for the next setup(), which lays the levels out from these aggregates
+  /// instead of aggregating again (restoring() until then).
+  void archive_state(StateArchive& a);
+  bool restoring() const { return restore_levels_ > 0; }
 
   /// Builds the hierarchy for `a` (SPD) cut into `chunks` row chunks for threads; the
   /// rows where held_normal (3 x n, may be null) has a unit column are filtered;
@@ -153,6 +164,10 @@ class SmoothedAggregation {
 
   AmgOptions options_;
   Index rows_ = -1, blocks_ = -1;
+  // a checkpoint's levels (archive_state()), for the next setup()
+  int restore_levels_ = 0;
+  std::vector<std::vector<Index>> restore_aggregate_;
+  std::vector<Matrix3X> restore_power_;
   std::vector<Level> levels_;
   std::vector<std::vector<Index>> position_;  // #chunks x widest row count: SpGEMM scatter
   Eigen::MatrixXd coarse_dense_;               // 3 nc x 3 nc

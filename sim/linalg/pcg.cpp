@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace drape {
 
@@ -54,6 +55,22 @@ Real step_and_dot(Real alpha, const Matrix3X& p, const Matrix3X& q, const Matrix
 }
 
 }  // namespace
+
+void PcgSolver::archive_state(StateArchive& a) {
+  if (!a.loading() && amg_.ready() && amg_refresh_ > 1)
+    throw std::runtime_error(
+        "no checkpoint: with cg_amg_refresh > 1 the multigrid's lagged levels are state a checkpoint does not carry");
+  a.io("cg_preconditioner", kind_);
+  a.io("cg_solves", solves_);
+  a.io("cg_over_cap", over_cap_);
+  a.io("cg_switched_after", switched_after_);
+  a.io("cg_solves_since_refresh", solves_since_refresh_);
+  a.io("cg_iterations_after_refresh", iterations_after_refresh_);
+  a.io("cg_last_iterations", last_iterations_);
+  a.io("cg_amg_builds", amg_builds_);
+  a.io("cg_amg_refreshes", amg_refreshes_);
+  amg_.archive_state(a);
+}
 
 void PcgSolver::resize(Index n, Index chunks_wanted) {
   r_.setZero(3, n);
@@ -234,10 +251,19 @@ void PcgSolver::prepare_amg(const BlockCsr& a) {
     }
   const bool slower = iterations_after_refresh_ > 0 && last_iterations_ > 2 * std::max(iterations_after_refresh_, 5);
   if (!amg_.built_for(filtered_)) {
-    amg_.reset(amg_options_);
+    // a checkpoint's hierarchy is laid out again from its aggregates; this solve then goes
+    // on as in the run that wrote it, whose hierarchy was built
+    const bool restored = amg_.restoring();
+    if (!restored) amg_.reset(amg_options_);
     amg_.setup(filtered_, chunk_count, normal_, position_);
-    ++amg_builds_;
-  } else if (++solves_since_refresh_ >= amg_refresh_ || slower) {
+    if (!restored) {
+      ++amg_builds_;
+      solves_since_refresh_ = 0;
+      iterations_after_refresh_ = -1;
+      return;
+    }
+  }
+  if (++solves_since_refresh_ >= amg_refresh_ || slower) {
     amg_.refresh(filtered_, normal_, position_);
     ++amg_refreshes_;
   } else {

@@ -90,6 +90,12 @@ class PcgSolver {
   std::int64_t amg_refreshes() const { return amg_refreshes_; }
   CgResult solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Real tolerance,
                  int max_iterations);
+  /// Writes or reads what carries from one solve to the next (the preconditioner as
+  /// switched, the counts, the multigrid's SmoothedAggregation::archive_state()); a
+  /// reader is given a solver resize()d for the same rows. Throws std::runtime_error when
+  /// writing a multigrid refreshed less often than every solve (its lagged levels are not
+  /// carried).
+  void archive_state(StateArchive& a);
   /// Constraints for the next solves (Baraff & Witkin 1998, section 5.3: the "modified"
   /// conjugate gradients): where normal.col(i) is a unit vector (not zero), the component
   /// n . x_i is held at value[i] and the solve finds the rest, minimising over the others

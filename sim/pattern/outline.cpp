@@ -5,11 +5,18 @@
 #include <stdexcept>
 #include <string>
 #include <cmath>
+#include <cstdio>
 #include <set>
 
 namespace drape {
 
 namespace {
+// a number for a message, to 6 significant digits
+std::string short_number(Real x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%g", x);
+  return b;
+}
 
 Real cross2(const Vec2& a, const Vec2& b) { return a.x() * b.y() - a.y() * b.x(); }
 
@@ -128,7 +135,7 @@ void flatten_cubic_at(const Vec2& p0, const Vec2& c1, const Vec2& c2, const Vec2
   }
   if (!std::isfinite(e1) || !std::isfinite(e2) || (1 << depth) >= kMaxCurvePieces)
     throw std::runtime_error("a cubic curve needs more than " + std::to_string(kMaxCurvePieces) +
-                             " pieces to stay within the flattening tolerance of " + std::to_string(tol) +
+                             " pieces to stay within the flattening tolerance of " + short_number(tol) +
                              " m: a larger tolerance, or control points nearer the curve");
   // de Casteljau at t = 1/2
   const Vec2 a = (p0 + c1) / 2, b = (c1 + c2) / 2, c = (c2 + p3) / 2;
@@ -160,9 +167,9 @@ void flatten_arc(const Vec2& p0, const Vec2& p1, Real bulge, Real tol, std::vect
   const Real phi_max = 2 * det::acos(std::clamp(1 - tol / radius, Real(-1), Real(1)));
   const Real wanted = std::ceil(std::abs(theta) / std::max(phi_max, Real(1e-6)));
   if (!std::isfinite(radius) || !(wanted <= kMaxCurvePieces))
-    throw std::runtime_error("an arc of bulge " + std::to_string(bulge) + " needs more than " +
+    throw std::runtime_error("an arc of bulge " + short_number(bulge) + " needs more than " +
                              std::to_string(kMaxCurvePieces) + " pieces to stay within the flattening tolerance of " +
-                             std::to_string(tol) + " m (its radius is " + std::to_string(radius) +
+                             short_number(tol) + " m (its radius is " + short_number(radius) +
                              " m): a bulge nearer 0..1 (a half circle), or a larger tolerance");
   const int pieces = std::max(1, static_cast<int>(wanted));
   const Real a0 = det::atan2(p0.y() - centre.y(), p0.x() - centre.x());
