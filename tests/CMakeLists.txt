@@ -48,6 +48,7 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_golden.cpp
     pipeline/test_mesh_import.cpp
     pipeline/test_obj_cache.cpp
+    pipeline/test_resume.cpp
     pipeline/test_outline_import.cpp
     pipeline/test_render_stage.cpp
     pipeline/test_scene_errors.cpp
@@ -55,6 +56,10 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_stretch_study.cpp
     pipeline/test_study.cpp
     pipeline/test_thread_governor.cpp)
+  # the bad-input corpus (tests/corpus/bad_inputs.toml), read with toml++: one test per case
+  drape_test(corpus_tests pipeline/test_bad_input_corpus.cpp)
+  find_package(tomlplusplus REQUIRED)
+  target_link_libraries(corpus_tests PRIVATE tomlplusplus::tomlplusplus)
   # the FBX import test writes its file with assimp's exporter
   find_package(assimp REQUIRED)
   target_link_libraries(pipeline_tests PRIVATE assimp::assimp)

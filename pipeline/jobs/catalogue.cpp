@@ -175,9 +175,11 @@ CatalogueManifest load_catalogue(const fs::path& path, const std::string& output
     m.fabrics.push_back(f);
   });
   names.clear();
-  read_table_array(r, "sizes", "sizes", [&](TableReader& t, size_t) {
+  read_table_array(r, "sizes", "sizes", [&](TableReader& t, size_t k) {
     CatalogueSize s;
     s.name = unique_name(t, names, "size");
+    s.key = "sizes[" + std::to_string(k) + "]";
+    s.line = t.line();
     for (const auto& [key, slot] : {std::pair{"height_m", &s.height_m}, {"bust_m", &s.bust_m}, {"waist_m", &s.waist_m},
                                     {"hip_m", &s.hip_m}})
       if (t.find(key) != nullptr) *slot = t.number(key, std::nullopt, Range::positive, "m");
@@ -220,7 +222,16 @@ std::vector<CatalogueJob> catalogue_jobs(const CatalogueManifest& m) {
           << v.fit_garment << "," << v.map << "," << v.map_max;
   std::vector<CatalogueJob> out;
   for (const CatalogueGarment& g : m.garments) {
-    const std::string scene_hash = parse_scene_file(g.scene).hash;
+    const SceneDesc scene = parse_scene_file(g.scene);
+    const std::string scene_hash = scene.hash;
+    // a size that changes the dress form needs one in the garment's scene
+    const bool has_form = std::any_of(scene.colliders.begin(), scene.colliders.end(),
+                                      [](const ColliderDesc& c) { return c.type == "dress_form"; });
+    for (const CatalogueSize& s : m.sizes)
+      if ((s.height_m || s.bust_m || s.waist_m || s.hip_m) && !has_form)
+        throw SceneError(m.path.string(), s.line, s.key,
+                         "size '" + s.name + "' changes the dress form, but garment '" + g.name + "' (" + g.scene +
+                             ") has no dress_form collider to resize");
     for (const CatalogueFabric& f : m.fabrics)
       for (const CatalogueSize& s : m.sizes) {
         CatalogueJob j;
@@ -266,13 +277,18 @@ SceneDesc job_scene(const CatalogueJob& job) {
 bool run_catalogue_job(const CatalogueManifest& m, const CatalogueJob& job, bool quiet) {
   const fs::path dir = job_dir(m, job);
   if (job_done(m, job)) return false;
-  // a half-finished job is redone from the start
+  // a half-finished job's simulation goes on from its checkpoint (the same inputs), its
+  // pictures are drawn again
   fs::create_directories(dir);
   fs::remove(dir / "done.json");
   fs::remove(dir / "error.txt");
   const SceneDesc scene = job_scene(job);
   Progress clock("job " + job.id, 1, true, 1.0, false);
-  const int status = run_simulate(scene, {quiet, dir.string()});
+  SimulateOptions so;
+  so.quiet = quiet;
+  so.output_dir = dir.string();
+  so.resume = true;
+  const int status = run_simulate(scene, so);
   if (status != kExitOk)
     throw std::runtime_error("the simulation of " + job.garment->scene + " stopped (exit status " + std::to_string(status) +
                              "; see " + (dir / "cache" / "manifest.json").string() + ")");

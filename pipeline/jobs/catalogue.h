@@ -28,6 +28,8 @@ struct CatalogueFabric {
 struct CatalogueSize {
   std::string name;
   std::optional<Real> height_m, bust_m, waist_m, hip_m;  ///< dress-form measurements that change, m
+  std::string key;  ///< where the manifest gives it ("sizes[0]") and its line (0: the default size)
+  int line = 0;
 };
 
 struct CatalogueView {

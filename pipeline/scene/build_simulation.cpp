@@ -87,8 +87,9 @@ PanelPlacement placement_around(const SceneDesc& scene, const PanelDesc& panel) 
   for (const ColliderDesc& c : scene.colliders)
     if (c.type == "dress_form" && form == nullptr) form = &c;
   if (form == nullptr)
-    throw std::invalid_argument(scene.garment->pattern_file + ": panel '" + panel.outline.panel +
-                                "': placement \"around\" a body part needs a dress_form collider in the scene");
+    throw SceneError(scene.garment->pattern_file, a.line, a.key,
+                     "panel '" + panel.outline.panel + "': placement \"around\" a body part needs a dress_form collider in " +
+                         scene.path);
   const DressFormLevels lv = dress_form_levels(form->dress_form);
   const std::map<std::string, Real> level{{"legs", lv.legs},   {"hip", lv.hip},           {"waist", lv.waist},
                                           {"bust", lv.bust},   {"shoulder", lv.shoulder}, {"neck", lv.neck_base}};

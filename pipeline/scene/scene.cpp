@@ -36,6 +36,9 @@ void read_cloth(TableReader& r, SceneDesc& s) {
   sh.name = r.string("name").value_or("sheet");
   sh.width_m = r.number("width_m", std::nullopt, Range::positive, "m");
   sh.height_m = r.number("height_m", std::nullopt, Range::positive, "m");
+  for (const char* key : {"width_m", "height_m"})
+    if ((std::string(key) == "width_m" ? sh.width_m : sh.height_m) > TableReader::kMaxVectorComponent)
+      r.fail(key, r.find(key), "expected a size of at most " + fmt(TableReader::kMaxVectorComponent) + " m");
   sh.count_u = static_cast<Index>(r.integer("particles_weft", std::nullopt, 2, 4096));
   sh.count_v = static_cast<Index>(r.integer("particles_warp", std::nullopt, 2, 4096));
   sh.center_m = r.vec3("center_m", "m").value_or(Vec3::Zero());
@@ -111,6 +114,14 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     given = read_points(r, "points_m", true);
     inner.assign(given.size(), {});
   }
+  for (std::size_t i = 0; i < given.size(); ++i)
+    if (!given[i].allFinite() || given[i].cwiseAbs().maxCoeff() > TableReader::kMaxVectorComponent) {
+      char at[96];
+      std::snprintf(at, sizeof at, "point %zu is (%g, %g) m", i, given[i].x(), given[i].y());
+      r.fail(points_key, r.find(points_key),
+             "panel '" + o.panel + "': " + (d.outline_file.empty() ? "" : d.outline_file + ": ") + at +
+                 "; expected finite coordinates within " + fmt(TableReader::kMaxVectorComponent) + " m");
+    }
   const Index n = static_cast<Index>(given.size());
   if (n < 3)
     r.fail(points_key, r.find(points_key), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
@@ -153,6 +164,8 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   read_table_array(r, "edges", r.key_name("edges"), [&](TableReader& e, size_t) {
     const std::optional<std::string> en = e.string("name");
     if (!en) e.fail("name", nullptr, "missing required key; expected the edge's name");
+    for (const auto& other : o.edges)
+      if (other.name == *en) e.fail("name", e.find("name"), "panel '" + o.panel + "': edge '" + *en + "' is named twice");
     o.edges.push_back({*en, point(e, "from"), point(e, "to")});
   });
   if (const toml::node* c = r.find("corners")) {
@@ -172,7 +185,7 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   try {
     clockwise = validate_outline(o);
   } catch (const PatternError& e) {
-    r.fail(points_key, r.find(points_key), e.what());
+    r.fail(points_key, r.find(points_key), (d.outline_file.empty() ? "" : d.outline_file + ": ") + e.what());
   }
   if (clockwise && d.corners) {
     const Index m = o.size();
@@ -198,10 +211,12 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     a.part = pr.string("part").value_or("");
     const std::vector<std::string> parts{"legs", "hip", "waist", "bust", "shoulder", "neck"};
     if (std::find(parts.begin(), parts.end(), a.part) == parts.end())
-      pr.fail("part", pr.find("part"), "expected a dress-form level: " + join(parts));
+      pr.fail("part", pr.find("part"), "expected a dress-form level: " + join(parts) + "; got \"" + a.part + "\"");
     a.pattern_y_m = pr.number("pattern_y_m", 0.0, Range::any, "m, the pattern's y placed at the part's height");
     a.clearance_m = pr.number("clearance_m", a.clearance_m, Range::non_negative, "m over the body's radius there");
     a.centre_deg = pr.number("centre_deg", 0.0, Range::any, "degrees from +z towards +x, where the panel's middle goes");
+    a.key = r.key_name("placement");
+    a.line = static_cast<int>(pt->source().begin.line);
     d.around = a;
   } else {
     pr.fail("type", pr.find("type"), "expected \"flat\", \"cylinder\" or \"around\"");
@@ -321,6 +336,15 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
         len.push_back(polyline_length(panel->outline.edge_points(panel->outline.edge(sd.edge))));
       } catch (const PatternError& e) {
         t.fail(key, t.find(key), "seam '" + seam.name + "': " + e.what());
+      }
+      // the range by arc length must lie on the edge
+      const Real to = sd.to_m < 0 ? len.back() : sd.to_m;
+      if (!(sd.from_m < to) || to > len.back() * (1 + 1e-9) + 1e-12) {
+        const char* which = sd.to_m >= 0 && to > len.back() * (1 + 1e-9) + 1e-12 ? "to_m" : "from_m";
+        side.fail(which, side.find(which),
+                  "seam '" + seam.name + "': the range " + fmt(sd.from_m) + " to " + fmt(to) +
+                      " m is not within panel '" + sd.panel + "', edge '" + sd.edge + "' (0 to " + fmt(len.back()) +
+                      " m), from_m below to_m");
       }
       (std::string(key) == "a" ? seam.a : seam.b) = sd;
     }
@@ -654,6 +678,10 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.step_retry_halvings = static_cast<int>(r.integer("step_retry_halvings", 4, 0, 10));
   s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
   s.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
+  if (s.cg_tolerance >= 1)
+    r.fail("cg_tolerance", r.find("cg_tolerance"),
+           "expected a relative residual below 1 (at 1 or more a solve stops before its first iteration), got " +
+               fmt(s.cg_tolerance));
   s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
   s.cg_preconditioner = r.choice("cg_preconditioner", {"auto", "amg", "ssor", "block_jacobi"});
   s.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));

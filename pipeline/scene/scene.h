@@ -76,6 +76,8 @@ struct PanelDesc {
     Real pattern_y_m = 0;    ///< the pattern's y that goes to the part's height, m
     Real clearance_m = 0.02; ///< the cylinder's radius over the body's at that height, m
     Real centre_deg = 0;     ///< where the panel's middle goes, degrees from +z towards +x
+    std::string key;         ///< where it was given: the key ("panels[0].placement") and line
+    int line = 0;
   };
   std::optional<Around> around;
 };

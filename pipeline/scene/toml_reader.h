@@ -54,6 +54,9 @@ class TableReader {
   TableReader(const toml::table& table, std::string prefix, const std::string& file)
       : table_(table), prefix_(std::move(prefix)), file_(file) {}
 
+  /// The line the table starts on.
+  int line() const { return static_cast<int>(table_.source().begin.line); }
+
   std::string key_name(const std::string& key) const {
     return prefix_.empty() ? key : prefix_ + "." + key;
   }

@@ -175,7 +175,14 @@ TEST(Garment, PanelsPlacedAroundABodyPartWrapTheFormAtThatLevel) {
             std::string::npos);
   SceneDesc no_form = s;
   no_form.colliders.clear();
-  EXPECT_THROW(build_simulation(no_form), std::invalid_argument);
+  try {
+    build_simulation(no_form);
+    ADD_FAILURE() << "built without a dress form";
+  } catch (const SceneError& e) {  // named at the placement's line in the pattern file
+    EXPECT_EQ(e.key, "panels[0].placement");
+    EXPECT_GT(e.line, 0);
+    EXPECT_NE(std::string(e.what()).find("needs a dress_form collider"), std::string::npos) << e.what();
+  }
 }
 
 // The top's 4-boundary grid turns cells under the neckline and the armholes far from the

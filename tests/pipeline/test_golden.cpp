@@ -230,7 +230,7 @@ TEST(CompareCommand, ExitStatusSaysAlikeDifferentOrBadInput) {
   EXPECT_NE(r.output.find("different sizes"), std::string::npos) << r.output;
   r = test::run_drape("compare \"" + a + "\" \"" + b + "\" --max-fraction 3", s.dir.path());
   EXPECT_EQ(r.exit_code, 2) << r.output;
-  EXPECT_NE(r.output.find("max fraction over"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("--max-fraction: Value 3 not in range"), std::string::npos) << r.output;
 }
 
 TEST(CompareCommand, FoldersAreComparedByNameWorstFirst) {
