@@ -11,6 +11,7 @@ add_library(drape_pipeline
   draw/data_map.cpp
   draw/draw_scene.cpp
   jobs/catalogue.cpp
+  jobs/catalogue_manifest.cpp
   jobs/compare.cpp
   jobs/golden.cpp
   jobs/render.cpp

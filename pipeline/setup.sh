@@ -16,6 +16,7 @@ packages=(
   libstb-dev                             # fabric texture images (stb_image: PNG, JPEG, ...)
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev  # MP4 (H.264 via libx264)
   libgtest-dev libbenchmark-dev          # tests and benchmarks
+  clang-14 libclang-rt-14-dev            # the readers' fuzz harnesses (libFuzzer, ASan, UBSan)
 )
 
 if [ "${DRAPE_SKIP_APT:-0}" = 1 ]; then

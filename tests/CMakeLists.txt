@@ -60,6 +60,20 @@ if(DRAPE_BUILD_TESTS)
   drape_test(corpus_tests pipeline/test_bad_input_corpus.cpp)
   find_package(tomlplusplus REQUIRED)
   target_link_libraries(corpus_tests PRIVATE tomlplusplus::tomlplusplus)
+  # the readers' fuzz harnesses (tests/fuzz), built by clang in a tree of their own and run
+  # for 10 s each from the committed seeds (a minute in all; docs/fuzzing.md for long runs)
+  find_program(DRAPE_CLANGXX NAMES clang++-14 clang++)
+  if(DRAPE_CLANGXX)
+    add_test(NAME Fuzz.EachReaderForTenSecondsFindsNothing
+             COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz 10)
+    set_tests_properties(Fuzz.EachReaderForTenSecondsFindsNothing PROPERTIES TIMEOUT 1200
+                         ENVIRONMENT "CXX_FUZZ=${DRAPE_CLANGXX}")
+  else()
+    message(WARNING "clang++ not found: the fuzz test fails until clang-14 and libclang-rt-14-dev are installed "
+                    "(pipeline/setup.sh)")
+    add_test(NAME Fuzz.EachReaderForTenSecondsFindsNothing
+             COMMAND sh -c "echo 'clang++ is missing: run pipeline/setup.sh (clang-14, libclang-rt-14-dev)'; exit 1")
+  endif()
   # the FBX import test writes its file with assimp's exporter
   find_package(assimp REQUIRED)
   target_link_libraries(pipeline_tests PRIVATE assimp::assimp)

@@ -131,8 +131,6 @@ std::vector<double> distance_values(const SceneDesc& scene, const MeshFrame& fra
 
 }  // namespace
 
-std::vector<std::string> map_kind_names() { return {"stretch", "stretch_weft", "stretch_warp", "distance"}; }
-
 MapKind map_kind(const std::string& name) {
   const std::vector<std::string> names = map_kind_names();
   for (size_t i = 0; i < names.size(); ++i)

@@ -16,7 +16,7 @@ namespace drape {
 enum class MapKind { stretch, stretch_weft, stretch_warp, distance };
 
 /// "stretch", "stretch_weft", "stretch_warp", "distance".
-std::vector<std::string> map_kind_names();
+inline std::vector<std::string> map_kind_names() { return {"stretch", "stretch_weft", "stretch_warp", "distance"}; }
 
 /// The kind of a name from map_kind_names(); throws std::invalid_argument otherwise.
 MapKind map_kind(const std::string& name);

@@ -14,13 +14,6 @@
 
 namespace drape {
 
-Real unit_in_metres(const std::string& unit) {
-  if (unit == "m") return 1;
-  if (unit == "cm") return 0.01;
-  if (unit == "mm") return 0.001;
-  throw std::invalid_argument("expected \"m\", \"cm\" or \"mm\", got \"" + unit + "\"");
-}
-
 namespace {
 
 // the meshes under `node`, with the transforms from (not including) the root down

@@ -2,6 +2,7 @@
 // metres, placed by the scene, repaired for contact.
 #pragma once
 
+#include <stdexcept>
 #include <string>
 
 #include "sim/collision/triangle_mesh.h"
@@ -31,6 +32,11 @@ struct ImportedBody {
 ImportedBody import_body(const std::string& path, const BodyPlacement& placement);
 
 /// Metres per unit for "m", "cm", "mm"; throws std::invalid_argument otherwise.
-Real unit_in_metres(const std::string& unit);
+inline Real unit_in_metres(const std::string& unit) {
+  if (unit == "m") return 1;
+  if (unit == "cm") return 0.01;
+  if (unit == "mm") return 0.001;
+  throw std::invalid_argument("expected \"m\", \"cm\" or \"mm\", got \"" + unit + "\"");
+}
 
 }  // namespace drape

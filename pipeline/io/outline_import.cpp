@@ -37,9 +37,12 @@ ImportedOutline read_dxf(const std::string& path, Real unit, Real tol, const std
   std::vector<std::pair<int, std::string>> pairs;
   std::string code, value;
   while (std::getline(in, code) && std::getline(in, value)) {
+    // (the trimmed text outlives the parse: strtol's end points into it)
+    const std::string number = trim(code);
     char* end = nullptr;
-    const long c = std::strtol(trim(code).c_str(), &end, 10);
-    if (end == nullptr || *end != '\0') fail(path, "not a DXF file (a group code is not a number)");
+    const long c = std::strtol(number.c_str(), &end, 10);
+    if (number.empty() || end != number.c_str() + number.size() || c < -5 || c > 1071)
+      fail(path, "not a DXF file (a group code is not a number from -5 to 1071: '" + number.substr(0, 40) + "')");
     pairs.emplace_back(static_cast<int>(c), trim(value));
   }
   struct Vertex {
@@ -157,6 +160,8 @@ ImportedOutline read_svg(const std::string& path, Real unit, Real tol, const std
     } else if (cmd == 0) {
       fail(path, "path data does not start with a command");
     }
+    if (!started && std::toupper(static_cast<unsigned char>(cmd)) != 'M')
+      fail(path, std::string("path data must start with a moveto (M or m), not '") + cmd + "'");
     const bool rel = std::islower(static_cast<unsigned char>(cmd));
     const Vec2 base = rel ? cur : Vec2::Zero();
     switch (std::toupper(static_cast<unsigned char>(cmd))) {

@@ -201,8 +201,10 @@ TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
   }
   EXPECT_GT(off, 0);
   // the uniform grid stays on the grain everywhere
+  // (the simulator held by a name: a range-for over a temporary's member outlives it)
   scene.garment->mesh = "uniform";
-  for (const PanelRange& p : build_simulation(scene)->model().panels) EXPECT_EQ(p.cells_off_grain, 0) << p.name;
+  const auto uniform = build_simulation(scene);
+  for (const PanelRange& p : uniform->model().panels) EXPECT_EQ(p.cells_off_grain, 0) << p.name;
 }
 
 TEST(Garment, SeamSidesOfDifferentLengthsAreReported) {

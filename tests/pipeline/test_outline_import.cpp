@@ -112,5 +112,25 @@ TEST(OutlineImport, APatternPanelFromADxfFileMeshesLikeItsPoints) {
   }
 }
 
+// What the fuzz harnesses found (tests/fuzz): a DXF group code that is empty or out of the
+// standard's range, and SVG path data that draws before its first moveto, are errors
+// naming the file (they were read through a dangling pointer and an empty list).
+TEST(OutlineImport, FuzzFindsAreErrorsNamingTheFile) {
+  test::TempDir dir;
+  const fs::path empty_code = dir.path() / "empty_code.dxf", huge_code = dir.path() / "huge_code.dxf";
+  write(empty_code, std::string(kLwpolyline).replace(0, 1, ""));  // the first group code line is empty
+  write(huge_code, std::string("99999\nX\n") + kLwpolyline);
+  for (const fs::path& p : {empty_code, huge_code}) {
+    const std::string e = error_of(p);
+    EXPECT_NE(e.find(p.string()), std::string::npos) << e;
+    EXPECT_NE(e.find("a group code is not a number from -5 to 1071"), std::string::npos) << e;
+  }
+  const fs::path svg = dir.path() / "draw_first.svg";
+  write(svg, "<svg xmlns=\"http://www.w3.org/2000/svg\"><path d=\"t 0 0 L 0 620 Z\"/></svg>");
+  const std::string e = error_of(svg);
+  EXPECT_NE(e.find(svg.string()), std::string::npos) << e;
+  EXPECT_NE(e.find("path data must start with a moveto (M or m), not 't'"), std::string::npos) << e;
+}
+
 }  // namespace
 }  // namespace drape
