@@ -66,7 +66,8 @@ if(DRAPE_BUILD_TESTS)
   if(DRAPE_CLANGXX)
     add_test(NAME Fuzz.EachReaderForTenSecondsFindsNothing
              COMMAND bash ${PROJECT_SOURCE_DIR}/tests/fuzz/run.sh ${CMAKE_BINARY_DIR}/fuzz 10)
-    set_tests_properties(Fuzz.EachReaderForTenSecondsFindsNothing PROPERTIES TIMEOUT 1200
+    # (a high cost: ctest -j starts it first, its build beside the other tests)
+    set_tests_properties(Fuzz.EachReaderForTenSecondsFindsNothing PROPERTIES TIMEOUT 1200 COST 10000
                          ENVIRONMENT "CXX_FUZZ=${DRAPE_CLANGXX}")
   else()
     message(WARNING "clang++ not found: the fuzz test fails until clang-14 and libclang-rt-14-dev are installed "
