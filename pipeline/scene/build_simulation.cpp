@@ -247,7 +247,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
       if (rep.merged_vertices + rep.dropped_degenerate + rep.open_edges + rep.nonmanifold_edges + rep.flipped_faces > 0 ||
           rep.turned_outward)
         std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
-      const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshGrid::automatic_cells(mesh);
+      const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshCollider::automatic_cells(mesh, c.offset_m);
       if (!c.sequence.empty()) {
         std::vector<BodyFrame> frames;
         try {

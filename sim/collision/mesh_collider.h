@@ -27,8 +27,18 @@ namespace drape {
 /// as a full query, without the search. Moving the body's vertices forgets every bound.
 class MeshCollider final : public Collider {
  public:
-  /// cells: per axis (MeshGrid::automatic_cells for the automatic choice).
+  /// cells: per axis (automatic_cells() for the automatic choice).
   MeshCollider(TriangleMesh mesh, std::array<Index, 3> cells, Real thickness_m, Real friction);
+  /// The contact grid's cells for this mesh and thickness: about a mean edge each, and at
+  /// least as wide as half a clearance query's box (kClearanceReach near bands of
+  /// (1 + Contacts::kNearFraction) thickness), so that a query walks at most about 3 cells
+  /// an axis. On the 100,000-triangle dress form (mean edge 6 mm) with a 3 mm thickness,
+  /// 40,000 particles near it: 76 ms a pass against 118-134 ms for cells of one edge and
+  /// 78 ms for the best fixed count tried, 40 an axis (BM_LargeContact, docs/benchmarks.md);
+  /// on 15,000 triangles the edge rule already gives wider cells and nothing changes.
+  static std::array<Index, 3> automatic_cells(const TriangleMesh& mesh, Real thickness_m) {
+    return MeshGrid::automatic_cells(mesh, kClearanceReach * (1 + Contacts::kNearFraction) * thickness_m);
+  }
   std::string name() const override { return "mesh"; }
   /// Particles are independent: the loop runs on OpenMP's threads (OMP_NUM_THREADS), each
   /// with its own query marks, and gives the same result for any thread count.

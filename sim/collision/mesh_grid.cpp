@@ -55,7 +55,7 @@ MeshGrid::MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real ma
   own_.stamp.assign(static_cast<std::size_t>(nf), 0);
 }
 
-std::array<Index, 3> MeshGrid::automatic_cells(const TriangleMesh& mesh) {
+std::array<Index, 3> MeshGrid::automatic_cells(const TriangleMesh& mesh, Real min_cell_m) {
   Eigen::AlignedBox<Real, 3> box;
   Real edges = 0;
   for (Index f = 0; f < mesh.num_faces(); ++f)
@@ -63,7 +63,7 @@ std::array<Index, 3> MeshGrid::automatic_cells(const TriangleMesh& mesh) {
       box.extend(mesh.vertices_m.col(mesh.faces(k, f)));
       edges += (mesh.vertices_m.col(mesh.faces(k, f)) - mesh.vertices_m.col(mesh.faces((k + 1) % 3, f))).norm();
     }
-  const Real mean_edge = edges / std::max<Real>(1, 3 * Real(mesh.num_faces()));
+  const Real mean_edge = std::max(min_cell_m, edges / std::max<Real>(1, 3 * Real(mesh.num_faces())));
   std::array<Index, 3> n{};
   for (int a = 0; a < 3; ++a)
     n[static_cast<std::size_t>(a)] = std::clamp<Index>(static_cast<Index>(box.sizes()[a] / mean_edge), 1, 128);

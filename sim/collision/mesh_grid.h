@@ -29,10 +29,12 @@ class MeshGrid {
   MeshGrid(const TriangleMesh& mesh, std::array<Index, 3> cells, Real margin_m,
            const std::vector<Matrix3X>& sweep = {});
 
-  /// Cells per axis for this mesh: about one mean edge length per cell, 1 to 128 (two
-  /// per cell was measured 1.1-1.7x slower in running drapes, where every particle
-  /// near the body is queried each step).
-  static std::array<Index, 3> automatic_cells(const TriangleMesh& mesh);
+  /// Cells per axis for this mesh: about one mean edge length per cell, but no cell
+  /// narrower than min_cell_m, 1 to 128 per axis (two edges per cell was measured 1.1-1.7x
+  /// slower in running drapes, where every particle near the body is queried each step;
+  /// cells much narrower than a query's box make each query walk many cells:
+  /// MeshCollider::automatic_cells).
+  static std::array<Index, 3> automatic_cells(const TriangleMesh& mesh, Real min_cell_m = 0);
 
   /// What a query marks: the query that last tested each face. A query run without one
   /// uses the grid's own (so it is not thread-safe); threads querying at once pass their

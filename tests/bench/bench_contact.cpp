@@ -41,7 +41,7 @@ Drape& drape() {
 void contact_step(benchmark::State& state, const TriangleMesh& mesh, const ClothModel& model, const Matrix3X& x_prev,
                   const Matrix3X& x_next, const Matrix3X& v0) {
   const Index n = static_cast<Index>(state.range(0));
-  const std::array<Index, 3> cells = n > 0 ? std::array<Index, 3>{n, n, n} : MeshGrid::automatic_cells(mesh);
+  const std::array<Index, 3> cells = n > 0 ? std::array<Index, 3>{n, n, n} : MeshCollider::automatic_cells(mesh, 0.003);
   MeshCollider c(mesh, cells, 0.003, 0.4);
   c.set_brute_force(n < 0);
   Matrix3X x = x_next, v = v0;
@@ -56,6 +56,8 @@ void contact_step(benchmark::State& state, const TriangleMesh& mesh, const Cloth
   }
   state.counters["contacts"] = double(contacts);
   state.counters["cells_per_axis"] = double(cells[0]);
+  state.counters["cells_y"] = double(cells[1]);
+  state.counters["cells_z"] = double(cells[2]);
   state.counters["triangles"] = double(mesh.num_faces());
   state.counters["particles"] = double(x.cols());
 }

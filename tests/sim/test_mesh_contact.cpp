@@ -295,6 +295,21 @@ TEST(MeshContact, FrictionOnATiltedFaceHoldsWithoutCreepAndSlidesAsCoulombSays) 
   }
 }
 
+// The contact grid's automatic cells: a mean edge each, but none narrower than half a
+// clearance query's box, 3 x 1.1 x the thickness (for a fine mesh and a thick offset the
+// second decides). A 0.3 m ball of 200 x 300 quads: mean edge about 6.5 mm.
+TEST(MeshContact, AutomaticCellsAreAMeanEdgeButNotNarrowerThanAQueryNeeds) {
+  const TriangleMesh ball = sphere_mesh(Vec3(0, 0.3, 0), 0.3, 200, 300);
+  const std::array<Index, 3> by_edge = MeshGrid::automatic_cells(ball);
+  EXPECT_EQ(MeshCollider::automatic_cells(ball, 0.0005), by_edge);  // 1.65 mm: the edge decides
+  const std::array<Index, 3> wide = MeshCollider::automatic_cells(ball, 0.005);  // 16.5 mm cells
+  for (int a = 0; a < 3; ++a) {
+    EXPECT_GT(by_edge[static_cast<std::size_t>(a)], 70) << a;  // 0.6 m / 6.5 mm = 92
+    // 0.6 m (plus the rounding of the poles) over 16.5 mm: 36
+    EXPECT_EQ(wide[static_cast<std::size_t>(a)], static_cast<Index>(0.6 / (3 * 1.1 * 0.005))) << a;
+  }
+}
+
 TEST(MeshContact, ASheetDrapedOnASphereMeshNeverEndsInsideIt) {
   TriangleMesh ball = sphere_mesh(Vec3(0, 0.3, 0), 0.3, 40, 60);
   const std::array<Index, 3> cells = MeshGrid::automatic_cells(ball);
