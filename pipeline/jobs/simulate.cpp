@@ -92,7 +92,8 @@ bool read_checkpoint(const fs::path& dir, const SceneDesc& scene, Simulator& sim
       return false;
     }
     // the key first: a checkpoint of other inputs may not even fit this model
-    StateArchive head = StateArchive::reader(read_file(file));
+    const std::string bytes = read_file(file);
+    StateArchive head = StateArchive::reader(bytes);
     std::string magic;
     head.io("format", magic);
     head.io("scene_hash", p.scene_hash);
@@ -100,7 +101,7 @@ bool read_checkpoint(const fs::path& dir, const SceneDesc& scene, Simulator& sim
       why = "the checkpoint is for other inputs or another build of drape";
       return false;
     }
-    StateArchive a = StateArchive::reader(read_file(file));
+    StateArchive a = StateArchive::reader(bytes);
     archive_run(a, p, sim);
     return true;
   } catch (const std::exception& e) {
