@@ -6,7 +6,6 @@ set -euo pipefail
 packages=(
   build-essential cmake pkg-config       # compiler and build
   libeigen3-dev                          # sim/: linear algebra
-  libsuitesparse-dev libopenblas0-pthread  # sim/: sparse Cholesky (CHOLMOD) on an optimised BLAS
   libtomlplusplus-dev                    # scene files (TOML)
   libcli11-dev                           # command line
   nlohmann-json3-dev                     # manifest.json

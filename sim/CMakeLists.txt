@@ -1,5 +1,5 @@
-# drape_sim: the particle cloth model; depends on Eigen, OpenMP and CHOLMOD only (no GL, no
-# file formats). OpenMP runs the mesh contact loop and the solver's sweeps across particles.
+# drape_sim: the particle cloth model; depends on Eigen and OpenMP only (no GL, no file
+# formats). OpenMP runs the mesh contact loop across particles.
 add_library(drape_sim
   build/cloth_builder.cpp
   collision/analytic_colliders.cpp
@@ -27,7 +27,6 @@ add_library(drape_sim
   linalg/block_csr.cpp
   linalg/amg.cpp
   linalg/block_kernels.cpp
-  linalg/cholesky.cpp
   linalg/pcg.cpp
   linalg/system_matrix.cpp
   mesh/dress_form.cpp
@@ -39,8 +38,4 @@ add_library(drape_sim
 )
 target_include_directories(drape_sim PUBLIC ${PROJECT_SOURCE_DIR})
 find_package(OpenMP REQUIRED)
-# SuiteSparse's CHOLMOD (Debian libsuitesparse-dev ships no CMake package for it)
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
-target_include_directories(drape_sim PRIVATE ${CHOLMOD_INCLUDE_DIR})
-target_link_libraries(drape_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX ${CHOLMOD_LIBRARY})
+target_link_libraries(drape_sim PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX)

@@ -60,13 +60,11 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
                              {"chunks", scene.cg_chunks}};
     // what "auto" chose for this model's rows
     const Preconditioner used = implicit->solver().preconditioner();
-    solver["preconditioner_used"] = used == Preconditioner::amg        ? "amg"
-                                    : used == Preconditioner::ssor     ? "ssor"
-                                    : used == Preconditioner::cholesky ? "cholesky"
-                                                                       : "block_jacobi";
+    solver["preconditioner_used"] = used == Preconditioner::amg    ? "amg"
+                                    : used == Preconditioner::ssor ? "ssor"
+                                                                   : "block_jacobi";
     if (used == Preconditioner::ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
     if (used == Preconditioner::amg) solver["amg_refresh"] = scene.cg_amg_refresh;
-    if (used == Preconditioner::cholesky) solver["refactor_iterations"] = scene.cg_refactor_iterations;
     if (scene.garment && !scene.garment->seams.empty())
       solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
     solver["row_order"] = implicit->ordered_by_height() ? "height" : "model";

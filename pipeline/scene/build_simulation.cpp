@@ -72,11 +72,9 @@ IntegratorOptions integrator_options(const SceneDesc& scene, const ClothModel& m
   o.cg_max_iterations = scene.cg_max_iterations;
   o.cg_preconditioner = scene.cg_preconditioner == "auto"   ? Preconditioner::automatic
                          : scene.cg_preconditioner == "amg"  ? Preconditioner::amg
-                         : scene.cg_preconditioner == "cholesky" ? Preconditioner::cholesky
                          : scene.cg_preconditioner == "ssor" ? Preconditioner::ssor
                                                              : Preconditioner::block_jacobi;
   o.cg_amg_refresh = scene.cg_amg_refresh;
-  o.cg_refactor_iterations = scene.cg_refactor_iterations;
   o.cg_chunks = scene.cg_chunks;
   o.cg_order_by_height = scene.cg_order_by_height;
   o.cg_ssor_omega = scene.cg_ssor_omega;

@@ -683,9 +683,8 @@ void read_simulation(TableReader& r, SceneDesc& s) {
            "expected a relative residual below 1 (at 1 or more a solve stops before its first iteration), got " +
                fmt(s.cg_tolerance));
   s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
-  s.cg_preconditioner = r.choice("cg_preconditioner", {"auto", "amg", "cholesky", "ssor", "block_jacobi"});
+  s.cg_preconditioner = r.choice("cg_preconditioner", {"auto", "amg", "ssor", "block_jacobi"});
   s.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));
-  s.cg_refactor_iterations = static_cast<int>(r.integer("cg_refactor_iterations", 8, 0, 100000));
   s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
   s.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
   s.bending = r.choice("bending", {"auto", "implicit", "explicit"});

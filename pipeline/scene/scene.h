@@ -177,7 +177,6 @@ struct SceneDesc {
   int cg_max_iterations = 200;  ///< implicit integrators: CG iteration cap
   std::string cg_preconditioner = "auto";  ///< implicit integrators: "auto", "amg", "ssor" or "block_jacobi"
   int cg_amg_refresh = 1;     ///< implicit integrators, "amg": the hierarchy refreshed every N solves
-  int cg_refactor_iterations = 8;  ///< implicit integrators, "cholesky": a factor reused while solves need at most N iterations
   int cg_chunks = 2;          ///< implicit integrators: row chunks of the solve (threads)
   bool cg_order_by_height = true;  ///< cg_row_order = "auto" (true) or "model"
   /// implicit integrators: the bending in the matrix ("implicit"), explicit ("explicit"),

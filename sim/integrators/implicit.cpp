@@ -21,7 +21,6 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   cg_.resize(n, options_.cg_chunks);
   cg_.set_preconditioner(options_.cg_preconditioner, options_.cg_ssor_omega, options_.cg_amg_refresh);
   cg_.set_soft_cap(options_.cg_max_iterations);
-  cg_.set_refactor_iterations(options_.cg_refactor_iterations);
   rhs_.setZero(3, n);
   unknown_.setZero(3, n);
   zero_v_.setZero(3, n);

@@ -86,9 +86,6 @@ struct IntegratorOptions {
   Preconditioner cg_preconditioner = Preconditioner::automatic;
   /// implicit methods, AMG: the hierarchy's numbers refreshed every this many solves
   int cg_amg_refresh = 1;
-  /// implicit methods, Cholesky: a factor is reused while the solves need at most this
-  /// many iterations (0: a factorisation every solve)
-  int cg_refactor_iterations = 8;
   /// SSOR relaxation factor, 0 < omega < 2 (1: symmetric Gauss-Seidel, measured best on
   /// the draped garments; 1.3-1.6 on a free-swinging sheet: README, linear algebra)
   Real cg_ssor_omega = 1.0;

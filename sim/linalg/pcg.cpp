@@ -70,12 +70,6 @@ void PcgSolver::archive_state(StateArchive& a) {
   a.io("cg_amg_builds", amg_builds_);
   a.io("cg_amg_refreshes", amg_refreshes_);
   amg_.archive_state(a);
-  a.io("cg_refactor_next", refactor_next_);
-  a.io("cg_cholesky_factors", cholesky_factors_);
-  a.io("cg_cholesky_failures", cholesky_failures_);
-  a.io("cg_factored_values", factored_values_);
-  // the factor is computed again from these values by the next solve
-  if (a.loading()) cholesky_.reset();
 }
 
 void PcgSolver::resize(Index n, Index chunks_wanted) {
@@ -103,11 +97,6 @@ void PcgSolver::resize(Index n, Index chunks_wanted) {
   filtered_ = BlockCsr();
   solves_since_refresh_ = iterations_after_refresh_ = last_iterations_ = 0;
   amg_builds_ = amg_refreshes_ = 0;
-  cholesky_.reset();
-  factored_values_.clear();
-  refactor_next_ = true;
-  cholesky_usable_ = false;
-  cholesky_factors_ = cholesky_failures_ = 0;
 }
 
 Real PcgSolver::total(int k) const {
@@ -233,33 +222,10 @@ CgResult PcgSolver::solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Rea
     return r;
   }
   if (kind_ == Preconditioner::amg) prepare_amg(a);
-  if (kind_ == Preconditioner::cholesky) cholesky_usable_ = prepare_cholesky(a);
-  const CgResult r = solve_preconditioned(a, x, b_norm, tol, max_it);
-  if (kind_ == Preconditioner::cholesky) refactor_next_ = !cholesky_usable_ || r.iterations > refactor_iterations_;
-  return r;
+  return solve_preconditioned(a, x, b_norm, tol, max_it);
 }
 
-bool PcgSolver::prepare_cholesky(const BlockCsr& a) {
-  const bool pattern = cholesky_.analyzed_for(a);
-  if (!pattern && !refactor_next_ && !factored_values_.empty() &&
-      factored_values_.size() == 9 * static_cast<std::size_t>(a.nonzero_blocks())) {
-    // read from a checkpoint: the factor of the matrix it was computed from
-    filtered_ = a;
-    for (Index s = 0; s < a.nonzero_blocks(); ++s)
-      filtered_.block(s) = Eigen::Map<const Mat3>(factored_values_.data() + 9 * static_cast<std::size_t>(s));
-  } else if (pattern && !refactor_next_ && cholesky_.factored()) {
-    return true;
-  } else {
-    filter_matrix(a);
-    factored_values_.assign(filtered_.values(), filtered_.values() + 9 * static_cast<std::size_t>(a.nonzero_blocks()));
-  }
-  ++cholesky_factors_;
-  if (cholesky_.factorize(filtered_)) return true;
-  ++cholesky_failures_;
-  return false;
-}
-
-void PcgSolver::filter_matrix(const BlockCsr& a) {
+void PcgSolver::prepare_amg(const BlockCsr& a) {
   if (filtered_.rows() != a.rows() || filtered_.nonzero_blocks() != a.nonzero_blocks()) filtered_ = a;
   const Index chunk_count = chunks();
   const bool threads = chunk_count > 1;
@@ -279,15 +245,10 @@ void PcgSolver::filter_matrix(const BlockCsr& a) {
           const Vec3 nj = normal_->col(j);
           block = block * (Mat3::Identity() - nj * nj.transpose());
         }
-        if (hi && j == i) block += (kind_ == Preconditioner::cholesky ? ni.dot(a.block(s) * ni) : Real(1)) * ni * ni.transpose();
+        if (hi && j == i) block += ni * ni.transpose();
         filtered_.block(s) = block;
       }
     }
-}
-
-void PcgSolver::prepare_amg(const BlockCsr& a) {
-  filter_matrix(a);
-  const Index chunk_count = chunks();
   const bool slower = iterations_after_refresh_ > 0 && last_iterations_ > 2 * std::max(iterations_after_refresh_, 5);
   if (!amg_.built_for(filtered_)) {
     // a checkpoint's hierarchy is laid out again from its aggregates; this solve then goes
@@ -323,14 +284,12 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
   const auto last = [&](Index c) { return chunk_start_[static_cast<std::size_t>(c) + 1]; };
   const auto part = [&](Index c, int k) -> Real& { return partial_[4 * static_cast<std::size_t>(c) + static_cast<std::size_t>(k)]; };
   const bool multigrid = kind_ == Preconditioner::amg;
-  const bool factor = kind_ == Preconditioner::cholesky && cholesky_usable_;
   // z = S P r; r . z summed into column k
   const auto precondition_all = [&](int k) {
     if (multigrid) amg_.apply(filtered_, r_, z_);
-    if (factor) cholesky_.solve(r_, z_);
 #pragma omp parallel for schedule(static) if (threads)
     for (Index c = 0; c < chunk_count; ++c) {
-      if (!multigrid && !factor) precondition(first(c), last(c));
+      if (!multigrid) precondition(first(c), last(c));
       filter(z_, first(c), last(c));
       part(c, k) = dot_cols(r_, z_, first(c), last(c));
     }

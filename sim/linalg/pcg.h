@@ -10,7 +10,6 @@
 #include "sim/linalg/block_csr.h"
 #include "sim/linalg/amg.h"
 #include "sim/linalg/block_kernels.h"
-#include "sim/linalg/cholesky.h"
 
 namespace drape {
 
@@ -45,20 +44,12 @@ struct CgResult {
 /// `amg_refresh` solves (the finest level's smoother every solve), and at once when a
 /// solve took more than twice the iterations of the one after the last refresh.
 ///
-/// Cholesky: the sparse Cholesky factor of the filtered matrix S A S + (I - S)
-/// (SparseCholesky, CHOLMOD), applied as the preconditioner: exact for the matrix it was
-/// computed from (the solve converges in one iteration), and reused over the next solves
-/// while they need at most `refactor_iterations` iterations; a solve that needed more has
-/// the next one factor again (so 0 factors every solve: a direct solve). A factor that
-/// fails (a matrix not positive definite) leaves that solve to block Jacobi and the next
-/// one factors again.
-///
 /// Automatic: AMG for systems of at least kAmgRows rows, SSOR below (where SSOR's
 /// cheaper iterations still win: docs/solvers.md); and AMG from the next solve on once
 /// kSwitchSolves SSOR solves, and at least 1 in kSwitchShare of them, needed more than
 /// the soft cap (set_soft_cap(); a long step or a stiff fabric, where SSOR's iterations
 /// grow and the multigrid's do not).
-enum class Preconditioner { block_jacobi, ssor, amg, cholesky, automatic };
+enum class Preconditioner { block_jacobi, ssor, amg, automatic };
 
 /// Solves A x = b for symmetric positive definite A (3n x 3n in 3 x 3 blocks), starting
 /// from the x it is given, until |b - A x| <= tolerance |b| or max_iterations. The
@@ -92,14 +83,6 @@ class PcgSolver {
   std::int64_t switched_after() const { return switched_after_; }
   /// The multigrid's settings (takes effect at the next build: resize()).
   void set_amg_options(const AmgOptions& options) { amg_options_ = options; }
-  /// Preconditioner::cholesky: the iterations a solve may need before the next one
-  /// factors again (0: every solve factors).
-  void set_refactor_iterations(int iterations) { refactor_iterations_ = std::max(0, iterations); }
-  /// The factor (Preconditioner::cholesky; not factored() before the first solve).
-  const SparseCholesky& cholesky() const { return cholesky_; }
-  /// Factorisations since resize(), and those that failed (not positive definite).
-  std::int64_t cholesky_factors() const { return cholesky_factors_; }
-  std::int64_t cholesky_failures() const { return cholesky_failures_; }
   /// The multigrid hierarchy (Preconditioner::amg; not ready() before the first solve).
   const SmoothedAggregation& amg() const { return amg_; }
   /// Times the hierarchy was built and refreshed since resize().
@@ -138,13 +121,8 @@ class PcgSolver {
   Real total(int k) const;
   // block Jacobi's and the multigrid's solve from the residual r_ of x
   CgResult solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_norm, Real tolerance, int max_iterations);
-  // filtered_ = S a S + (I - S)
-  void filter_matrix(const BlockCsr& a);
-  // filtered_, the hierarchy built or refreshed for it
+  // filtered_ = S a S + (I - S), the hierarchy built or refreshed for it
   void prepare_amg(const BlockCsr& a);
-  // the factor computed again where the last solve needed more than refactor_iterations_
-  // (filtered_ then, and its values kept in factored_values_); whether it is usable
-  bool prepare_cholesky(const BlockCsr& a);
   // the SSOR solve by Eisenstat's trick, from the residual r_ of x (|r_| = r0)
   CgResult solve_eisenstat(const BlockCsr& a, Matrix3X& x, Real r0, Real b_norm, Real tolerance,
                            int max_iterations);
@@ -178,13 +156,6 @@ class PcgSolver {
   BlockCsr filtered_;
   int amg_refresh_ = 1, solves_since_refresh_ = 0, iterations_after_refresh_ = 0, last_iterations_ = 0;
   std::int64_t amg_builds_ = 0, amg_refreshes_ = 0;
-  SparseCholesky cholesky_;
-  // the filtered matrix's values the factor was computed from (a checkpoint carries
-  // them, and the factor is computed again from them when it is read)
-  std::vector<Real> factored_values_;
-  int refactor_iterations_ = 8;
-  bool refactor_next_ = true, cholesky_usable_ = false;
-  std::int64_t cholesky_factors_ = 0, cholesky_failures_ = 0;
 };
 
 }  // namespace drape

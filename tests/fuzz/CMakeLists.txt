@@ -13,8 +13,6 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
-find_path(CHOLMOD_INCLUDE_DIR cholmod.h PATH_SUFFIXES suitesparse REQUIRED)
-find_library(CHOLMOD_LIBRARY cholmod REQUIRED)
 
 set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
 file(GLOB_RECURSE SIM_SOURCES "${ROOT}/sim/*.cpp")
@@ -26,10 +24,10 @@ add_library(drape_readers STATIC
   ${ROOT}/pipeline/io/outline_import.cpp
   ${ROOT}/pipeline/jobs/catalogue_manifest.cpp
   ${ROOT}/pipeline/scene/scene.cpp)
-target_include_directories(drape_readers PUBLIC ${ROOT} PRIVATE ${CHOLMOD_INCLUDE_DIR})
+target_include_directories(drape_readers PUBLIC ${ROOT})
 target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double ${CHOLMOD_LIBRARY})
+                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double)
 
 foreach(target scene pattern dxf svg obj_cache catalogue)
   add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_support.h)
