@@ -38,7 +38,7 @@ Simulator::Simulator(ClothModel model, ForceSet forces,
   ws_.resize(model_.num_particles);
   integrator_->prepare(model_);
   // the explicit methods' friction is the colliders' response alone: it shortens the
-  // step's travel too, or a particle it holds creeps by a_t h^2 a step (README, contact)
+  // step's travel too, or a particle it holds creeps by a_t h^2 a step (docs/model.md, "The model as built")
   for (const auto& c : colliders_) c->set_friction_travel(!integrator_->holds_contacts());
   rebase_energy();
 }

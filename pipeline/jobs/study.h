@@ -1,5 +1,5 @@
 // `drape study SCENE`: the speed-accuracy trade of every integrator on one scene, as
-// Markdown, CSV and PNG plots (issue 5, "The study").
+// Markdown, CSV and PNG plots (docs/integrators.md, "The study").
 #pragma once
 
 #include <string>

@@ -216,7 +216,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
     }
     // The seam pairs in the implicit methods' matrix pattern (exact blocks, tested against
     // finite differences), unless the scene asks for their diagonal blocks only: measured
-    // (README, garments), the diagonal-only seams diverge on the 3 cm uniform
+    // (docs/garments.md), the diagonal-only seams diverge on the 3 cm uniform
     // skirt under implicit Euler at 2 ms and stretch the 2 cm skirt to 7.4 %, against
     // 1.6 % coupled; at 1 cm they hold and cost 2.5x fewer CG iterations
     if (g.seam_jacobian_full) seam_couplings(pairs, model.coupled);

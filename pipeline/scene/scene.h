@@ -103,7 +103,7 @@ struct GarmentDesc {
   Real assembly_air_drag_N_s_per_m3 = 10;  ///< air drag during stage 1 (N.s/m^3)
   /// the bodies' friction during stage 1, times their own (0: the panels slide over the
   /// body while the seams close; with it the straight skirt's front waist edge snagged
-  /// on the form and turned over, README, garments)
+  /// on the form and turned over, docs/garments.md)
   Real assembly_friction_scale = 0;
   Real pull_N_per_m = 2;             ///< the seams' pulling force per metre of seam, N/m
   std::optional<Real> stitch_stiffness_N_per_m;  ///< per pair, N/m; none: the fabric's stretch link at the spacing
@@ -120,7 +120,7 @@ struct GarmentDesc {
 
 struct SceneDesc;
 /// Whether a garment scene welds its closed seam pairs: seam_join "weld", or "auto" under
-/// an implicit method (where the stitches' stiff blocks cost the solve: README, garments;
+/// an implicit method (where the stitches' stiff blocks cost the solve: docs/garments.md;
 /// under the explicit ones welding gains nothing and the 3 cm skirts slipped more after
 /// settling welded). False for a scene without a garment.
 bool welds_seams(const SceneDesc& scene);

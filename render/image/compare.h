@@ -12,7 +12,7 @@
 namespace drape::render {
 
 /// What counts as "the same picture". The defaults follow the measurements in
-/// shared/docs/PLATFORM_NOTES.md: a re-render on another CPU changed 0.004 % of pixels
+/// docs/rendering.md, "Visual regression": a re-render on another CPU changed 0.004 % of pixels
 /// by 1 LSB (96 dB); a 1.25 % albedo drift gave 59 dB; mean SSIM hid a visible 0.2
 /// degree rotation (0.9993), so SSIM is judged by its worst window.
 struct CompareThresholds {

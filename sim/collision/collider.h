@@ -10,7 +10,7 @@
 
 namespace drape {
 
-/// Contact response at one particle (SEED_NOTES section 4, "response"): move it by
+/// Contact response at one particle (docs/model.md, section 4, "response"): move it by
 /// `push_m` along the unit outward normal n, remove the inward normal velocity, and
 /// apply Coulomb friction: the tangential speed drops by mu times the removed normal
 /// speed, never below zero (static friction when it would). The friction acts over the

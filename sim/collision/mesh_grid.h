@@ -1,4 +1,4 @@
-// MeshGrid: the seed's contact search (SEED_NOTES section 4): the body's bounding box,
+// MeshGrid: the seed's contact search (docs/model.md, section 4): the body's bounding box,
 // each triangle's bounding box, and a uniform grid over the body whose cells list the
 // triangles overlapping them, as flat CSR arrays; and the brute-force search it is
 // tested against.

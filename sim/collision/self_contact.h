@@ -1,4 +1,4 @@
-// SelfContact: the cloth kept from passing through itself (issue 6, "cloth self-contact"):
+// SelfContact: the cloth kept from passing through itself (docs/contact.md):
 // particle-triangle proximity between non-neighbouring parts of the cloth, found with a
 // spatial hash, resolved after each step like a collider.
 #pragma once

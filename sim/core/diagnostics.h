@@ -9,7 +9,7 @@
 
 namespace drape {
 
-/// Stretch of the stretch links (SEED_NOTES section 6: growth of particle distances over
+/// Stretch of the stretch links (docs/model.md, section 6: growth of particle distances over
 /// the rest state), in percent. Compressed links count as 0 stretch.
 struct StretchMetrics {
   Real max_pct = 0;       ///< largest strain of any stretch link, %
@@ -52,12 +52,12 @@ Real bending_rate_bound(const ClothModel& model);
 /// limit 2, the margin step_s = "auto" leaves on the links. The bound is Gershgorin's at
 /// rest, tight on a free flat grid; folds stiffen a hinge beyond it, particles held on a
 /// body cannot move across it (the 1 cm skirt, at 1.74 of the bound at 2 ms, ran stable
-/// explicit at 3 ms and 6 ms too: README, garments).
+/// explicit at 3 ms and 6 ms too: docs/garments.md).
 constexpr Real kExplicitBendingLimit = 1.8;
 bool explicit_bending_stable(const ClothModel& model, Real h_s);
 
 /// Upper bound on the highest angular frequency of the linearised link network
-/// (Gershgorin, PHYSICS_NOTES "Integrators"): omega_max^2 <= max_i (2/m_i) sum_j k_ij,
+/// (Gershgorin, docs/model.md, "Facts the code relies on"): omega_max^2 <= max_i (2/m_i) sum_j k_ij,
 /// with the dashpots' rate gamma_max = max_i (2/m_i) sum_j c_ij. The returned step,
 /// 2 / (omega_max + gamma_max) in s, keeps leapfrog (stable for omega h < 2) stable.
 /// Infinite when no free particle has links.

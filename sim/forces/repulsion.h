@@ -1,5 +1,5 @@
 // Repulsion: a minimum distance between particles of the cloth that are not neighbours
-// (SEED_NOTES section 1), found with a spatial hash; the hook for self-collision.
+// (docs/model.md, section 1), found with a spatial hash; the hook for self-collision.
 #pragma once
 
 #include <vector>

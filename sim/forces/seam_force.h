@@ -1,4 +1,4 @@
-// SeamForce: seams pulling panel edges together (SEED_NOTES section 5), then holding
+// SeamForce: seams pulling panel edges together (docs/model.md, section 5), then holding
 // them as stitches.
 #pragma once
 

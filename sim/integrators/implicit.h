@@ -1,6 +1,6 @@
 // Linearly implicit methods: implicit Euler in Baraff & Witkin's form and the linearly
-// implicit midpoint rule, each one sparse solve per step (SEED_NOTES section 3;
-// PHYSICS_NOTES "Integrators").
+// implicit midpoint rule, each one sparse solve per step (docs/model.md, section 3;
+// docs/model.md, "Facts the code relies on").
 #pragma once
 
 #include <limits>
@@ -136,8 +136,7 @@ class ImplicitEuler final : public LinearlyImplicit {
 /// any step, and without numerical damping (|amplification| = 1 on the undamped
 /// oscillator), which is what implicit Euler lacks. The same matrix and one solve per
 /// step, as cheap as implicit Euler. Its weakness: stiff modes it cannot resolve keep
-/// ringing instead of dying out, so the fabric's own damping must take them (README,
-/// "Integrators"). (Linearising at the predicted midpoint x0 + h v0 / 2 instead fails at
+/// ringing instead of dying out, so the fabric's own damping must take them (docs/integrators.md). (Linearising at the predicted midpoint x0 + h v0 / 2 instead fails at
 /// large steps: the prediction can cross a pinned neighbour and flip a spring.)
 class ImplicitMidpoint final : public LinearlyImplicit {
  public:

@@ -1,5 +1,5 @@
 // Integrator interface: advances a ClothState by one step of the equations of motion
-// M x'' = F(x, x', t) (SEED_NOTES section 3).
+// M x'' = F(x, x', t) (docs/model.md, section 3).
 #pragma once
 
 #include <memory>
@@ -87,7 +87,7 @@ struct IntegratorOptions {
   /// implicit methods, AMG: the hierarchy's numbers refreshed every this many solves
   int cg_amg_refresh = 1;
   /// SSOR relaxation factor, 0 < omega < 2 (1: symmetric Gauss-Seidel, measured best on
-  /// the draped garments; 1.3-1.6 on a free-swinging sheet: README, linear algebra)
+  /// the draped garments; 1.3-1.6 on a free-swinging sheet: scenes/README.md, cg_ssor_omega)
   Real cg_ssor_omega = 1.0;
   /// implicit methods: row chunks of the solve, each on its own thread, SSOR sweeping each
   /// chunk alone (PcgSolver); the same results on any thread count

@@ -1,4 +1,4 @@
-// Leapfrog ("scheme with stepping-over", SEED_NOTES section 3) in drift-kick-drift form.
+// Leapfrog ("scheme with stepping-over", docs/model.md, section 3) in drift-kick-drift form.
 #pragma once
 
 #include "sim/integrators/integrator.h"

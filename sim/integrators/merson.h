@@ -1,5 +1,5 @@
-// Runge-Kutta-Merson with its embedded error estimate and step control (SEED_NOTES
-// section 3; PHYSICS_NOTES "Integrators").
+// Runge-Kutta-Merson with its embedded error estimate and step control (docs/model.md,
+// section 3; docs/model.md, "Facts the code relies on").
 #pragma once
 
 #include "sim/integrators/integrator.h"
@@ -14,7 +14,7 @@ namespace drape {
 /// position part's length (m). Classic control: a step whose error exceeds the
 /// tolerance is rejected (state unchanged) and retried at half the step; a step under
 /// tolerance / 64 is accepted and the next one doubled. Fourth order; stable for omega h
-/// up to about 3.46 on the undamped oscillator (PHYSICS_NOTES).
+/// up to about 3.46 on the undamped oscillator (docs/model.md).
 class Merson final : public Integrator {
  public:
   /// tolerance_m: the largest accepted local position error per step, m (infinite:
@@ -36,7 +36,7 @@ class Merson final : public Integrator {
 void merson_stages(const ClothModel& model, const ForceSet& forces, const ClothState& state, Real h,
                    Workspace& ws);
 
-/// Merson's method with stability control (E. A. Novikov's approach, PHYSICS_NOTES
+/// Merson's method with stability control (E. A. Novikov's approach, docs/model.md
 /// "Integrators"). Each step also estimates v = h rho(J), the step times the largest
 /// rate of the problem, from the stages it has anyway: k3 - k2 ~ (hJ)^2 k1 / 18, so
 /// v = sqrt(18 |k3 - k2| / |k1|) (no extra force evaluation). The next step is Merson's

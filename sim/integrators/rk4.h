@@ -6,7 +6,7 @@
 namespace drape {
 
 /// Four force evaluations per step; stable for omega h <= 2 sqrt(2) on the undamped
-/// oscillator (PHYSICS_NOTES), where it damps slightly.
+/// oscillator (docs/model.md), where it damps slightly.
 class Rk4 final : public Integrator {
  public:
   std::string name() const override { return "rk4"; }

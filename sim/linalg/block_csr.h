@@ -1,6 +1,6 @@
 // BlockCsr: a sparse matrix of 3 x 3 blocks in compressed sparse row form, with its
 // pattern fixed once and its values refilled without allocation (the matrix of the
-// implicit integrators, SEED_NOTES section 3).
+// implicit integrators, docs/model.md, section 3).
 #pragma once
 
 #include <utility>

@@ -26,7 +26,7 @@ struct GridHinge {
 /// The links of a count_u x count_v grid whose particle (u, v) has index
 /// first + u + count_u * v. Each undirected link appears once, so an interior particle
 /// has 4 stretch (u +-1, v +-1), 4 shear (diagonals) and 4 bend (u +-2, v +-2) partners
-/// (Provot 1995; SEED_NOTES section 1); edge particles have fewer. Links and hinges
+/// (Provot 1995; docs/model.md, section 1); edge particles have fewer. Links and hinges
 /// running along an edge get weight 1/2: they carry a strip half as wide.
 struct GridLinks {
   std::vector<GridLink> stretch;

@@ -1,6 +1,6 @@
 // Panel grids: a cutting pattern's outline meshed into a structured grid of particles,
 // either the thesis' 4-boundary (Coons) grid or a uniform grid clipped to the outline
-// (SEED_NOTES section 2).
+// (docs/model.md, section 2).
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Seams between panel edges: which particles meet which (SEED_NOTES section 5).
+// Seams between panel edges: which particles meet which (docs/model.md, section 5).
 #pragma once
 
 #include <string>

@@ -1,7 +1,7 @@
 // The straight skirt of scenes/skirt_straight sewn and draped on the dress form: wall
 // time of stage 1 (the seams pulled closed) and stage 2 (the drape) at 2 and 1 cm node
 // spacing, with leapfrog (the scenes' default) and with implicit Euler at 2 ms, over
-// the scene's 2 s of drape (and 4 s at 1 cm: issue 7's target); counters give particles, steps and simulated time. One
+// the scene's 2 s of drape (and 4 s at 1 cm: the 10 s target of docs/garments.md); counters give particles, steps and simulated time. One
 // iteration each (a run takes 10 s to minutes).
 #include <benchmark/benchmark.h>
 
@@ -55,7 +55,7 @@ void BM_Skirt(benchmark::State& state, const std::string& integrator, Real spaci
 BENCHMARK_CAPTURE(BM_Skirt, leapfrog_2cm, std::string("leapfrog"), 0.02, 4e-5)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_Skirt, implicit_euler_2cm, std::string("implicit_euler"), 0.02, 2e-3)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_Skirt, implicit_euler_1cm, std::string("implicit_euler"), 0.01, 2e-3)->Iterations(1)->Unit(benchmark::kSecond);
-// issue 7's target: 1 cm, 4 s of drape (run it with OMP_NUM_THREADS=2: the target is on
+// the 10 s target: 1 cm, 4 s of drape (run it with OMP_NUM_THREADS=2: the target is on
 // this 2-core machine)
 BENCHMARK_CAPTURE(BM_Skirt, implicit_euler_1cm_4s, std::string("implicit_euler"), 0.01, 2e-3, 4.0)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK_CAPTURE(BM_Skirt, leapfrog_1cm, std::string("leapfrog"), 0.01, 1.6e-5)->Iterations(1)->Unit(benchmark::kSecond);

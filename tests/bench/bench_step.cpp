@@ -64,7 +64,7 @@ void step_method(benchmark::State& state, const std::string& method) {
   SceneDesc s = bundled("hanging_sheet", n);
   s.integrator = method;
   // the falling sheet's own best SSOR factor (the default, 1.0, suits the garments):
-  // README, linear algebra
+  // docs/solvers.md
   s.cg_ssor_omega = 1.6;
   Real bound = 0;
   {

@@ -116,7 +116,7 @@ TEST(Compare, ATwoTenthsDegreeRotationIsCaught) {
   const CompareResult r = compare_images(b, a, {});
   std::printf("0.2 degree roll: %s\n", r.summary().c_str());
   EXPECT_FALSE(r.pass()) << r.summary();
-  // mean SSIM alone would have let it through (PLATFORM_NOTES: 0.9993 for a visible rotation)
+  // mean SSIM alone would have let it through (docs/rendering.md: 0.9993 for a visible rotation)
   EXPECT_GT(r.mean_ssim, 0.99) << r.summary();
 }
 

@@ -25,7 +25,7 @@ namespace {
 const Real kG = 9.81;
 
 TEST(FabricUnits, KesAndCantileverConversions) {
-  // 500 gf/cm = 490.33 N/m; EMT 5 % -> 9806.65 N/m (PHYSICS_NOTES: 9.8 kN/m)
+  // 500 gf/cm = 490.33 N/m; EMT 5 % -> 9806.65 N/m (docs/model.md: 9.8 kN/m)
   EXPECT_NEAR(units::tensile_from_kes_emt(5.0), 9806.65, 1e-6);
   // 1 gf/(cm.deg) = 0.980665 N/m per degree = 56.19 N/m per radian
   EXPECT_NEAR(units::shear_from_kes_g(1.0), 0.980665 * 180 / M_PI, 1e-9);
@@ -47,7 +47,7 @@ TEST(FabricMapping, SquareGridConstantsAndSpacingIndependence) {
   f.bending_warp_N_m = 3e-5;
   for (Real h : {0.04, 0.01, 0.0025}) {
     const GridConstants k = map_to_grid(f, h, h);
-    // PHYSICS_NOTES: k_shear = G, k_axial = Y - k_shear (plus G^2 / Y_other, about 2 N/m
+    // docs/model.md: k_shear = G, k_axial = Y - k_shear (plus G^2 / Y_other, about 2 N/m
     // here, from calibrating to free contraction), k_hinge = B; none depends on h
     EXPECT_NEAR(k.shear_N_per_m, 80, 1e-9);
     EXPECT_NEAR(k.stretch_u_N_per_m, 5000 - 80 + 80.0 * 80 / 3000, 0.05);

@@ -108,7 +108,7 @@ TEST(StabilityEdges, AdaptiveMethodsStartedAtTwiceTheStepControlIt) {
       EXPECT_GT(sim.rejected_steps(), 0) << method << ", " << c.what;
       // The stiff variant's stabilised first-order formula widens the negative real
       // interval only; 10^4 x cotton with cotton's damping has its stiff modes near the
-      // imaginary axis, where that formula gains energy (PHYSICS_NOTES, Novikov's
+      // imaginary axis, where that formula gains energy (docs/model.md, Novikov's
       // caveat). There it ends within a whisker of the energy limit: exactly 2 x the
       // predicted step was caught diverging (0.386 J against 0.369 J) while 2 x (1 +- 1e-9)
       // ran through. What must hold: a divergence is caught (diverges() returns rather
