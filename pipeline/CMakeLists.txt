@@ -7,6 +7,7 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(assimp REQUIRED)
 
 add_library(drape_pipeline
+  cache/cache_reader.cpp
   cache/manifest.cpp
   draw/data_map.cpp
   draw/draw_scene.cpp
@@ -17,7 +18,7 @@ add_library(drape_pipeline
   jobs/render.cpp
   jobs/run.cpp
   jobs/stretch_study.cpp
-  jobs/drape_test.cpp
+  jobs/cusick.cpp
   jobs/study.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
@@ -27,6 +28,7 @@ add_library(drape_pipeline
   jobs/progress.cpp
   jobs/simulate.cpp
   jobs/thread_governor.cpp
+  scene/bodies.cpp
   scene/build_simulation.cpp
   scene/scene.cpp
 )
@@ -35,7 +37,13 @@ target_link_libraries(drape_pipeline
   PUBLIC drape_sim drape_render nlohmann_json::nlohmann_json
   PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double assimp::assimp)
 
-add_executable(drape main.cpp)
+add_executable(drape main.cpp
+  cli/catalogue_command.cpp
+  cli/picture_commands.cpp
+  cli/regression_commands.cpp
+  cli/stage_commands.cpp
+  cli/study_commands.cpp
+  cli/subcommand.cpp)
 target_compile_definitions(drape PRIVATE DRAPE_VERSION="${PROJECT_VERSION}")
 target_link_libraries(drape PRIVATE drape_pipeline CLI11::CLI11)
 # the executable sits at the top of the build tree: build/drape

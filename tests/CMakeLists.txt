@@ -43,7 +43,8 @@ if(DRAPE_BUILD_TESTS)
   drape_test(pipeline_tests
     pipeline/test_catalogue.cpp
     pipeline/test_data_map.cpp
-    pipeline/test_drape_test.cpp
+    pipeline/test_architecture.cpp
+    pipeline/test_cusick.cpp
     pipeline/test_garment.cpp
     pipeline/test_golden.cpp
     pipeline/test_mesh_import.cpp

@@ -8,7 +8,7 @@
 #include <Eigen/Dense>
 
 #include "pipeline/draw/draw_scene.h"
-#include "pipeline/scene/build_simulation.h"
+#include "pipeline/scene/bodies.h"
 #include "render/image/annotate.h"
 #include "sim/collision/geometry.h"
 #include "sim/collision/mesh_grid.h"

@@ -2,7 +2,7 @@
 
 #include <cmath>
 
-#include "pipeline/scene/build_simulation.h"
+#include "pipeline/scene/bodies.h"
 #include "sim/core/det_math.h"
 
 namespace drape {

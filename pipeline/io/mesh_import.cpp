@@ -10,7 +10,7 @@
 #include <stdexcept>
 #include <vector>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 
 namespace drape {
 

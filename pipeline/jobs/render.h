@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/cache/cache_reader.h"
 #include "pipeline/cache/obj_cache.h"
 #include "pipeline/draw/draw_scene.h"
 #include "pipeline/scene/scene.h"
@@ -24,27 +25,6 @@ struct StageOptions {
   /// the simulate stage's wall time between checkpoints, s (SimulateOptions::checkpoint_s)
   double checkpoint_s = 1.0;
 };
-
-/// What a cache folder holds, from its manifest.
-struct CacheInfo {
-  std::filesystem::path dir;
-  std::string scene_hash;   ///< the key it was simulated under (SceneDesc::hash)
-  std::string files_hash;   ///< the same without the command-line overrides (SceneDesc::files_hash)
-  nlohmann::json key;       ///< the key's parts (key_json), for saying what changed
-  std::string status;
-  Index particles = 0;
-  Index triangles = 0;
-  std::vector<std::string> files;  ///< frame files in order (frame k is files[k-1])
-  render::Box bounds;              ///< the cloth's box over every frame, m
-};
-
-/// Reads `<output>/cache/manifest.json`. Throws std::runtime_error naming the file when
-/// it is missing or malformed, or lists no frames.
-CacheInfo load_cache(const std::filesystem::path& cache_dir);
-
-/// Reads frame k (1-based) and checks it is whole: the manifest's vertex and triangle
-/// counts, finite coordinates. Throws std::runtime_error naming the file otherwise.
-MeshFrame load_frame_checked(const CacheInfo& cache, std::int64_t k);
 
 /// Renders every cached frame to `<output>/frames/NNNN.png` (frame k -> k) at the
 /// scene's [render] size, in `jobs` processes, each with its own OSMesa context; each PNG

@@ -14,7 +14,7 @@
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
 #include "render/image/plot.h"
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 
 namespace drape {
 

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/scene/bodies.h"
 #include "pipeline/scene/scene.h"
 #include "sim/simulator.h"
 
@@ -15,15 +16,6 @@ namespace drape {
 /// divergence limit is the scene's whole energy budget: M |g| times the diagonal of the
 /// box holding the cloth and colliders, plus 1 J.
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene);
-
-/// The triangle mesh of a "mesh" (imported, repaired: what the repair did in *repair) or
-/// "dress_form" collider.
-TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair = nullptr);
-
-/// The frames of a deforming "mesh" collider (its `sequence`), each imported, placed and
-/// repaired like the first; `first` is collider_mesh(c). Throws std::runtime_error naming
-/// a file whose mesh (after repair) does not have the first one's vertices and faces.
-std::vector<BodyFrame> collider_mesh_sequence(const ColliderDesc& c, const TriangleMesh& first);
 
 /// A garment scene's panels meshed as [garment] asks (the Coons grid or the uniform
 /// grid). Throws std::invalid_argument naming the pattern file and the panel when an

@@ -12,7 +12,7 @@
 #include "pipeline/io/mesh_import.h"
 #include "sim/collision/moving_body.h"
 #include "sim/mesh/dress_form.h"
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/pattern/seam.h"
 
 namespace drape {

@@ -5,7 +5,7 @@
 #include <string>
 
 #include "render/image/image.h"
-#include "render/scene/draw_list.h"
+#include "render/image/vec3f.h"
 
 namespace drape::render {
 

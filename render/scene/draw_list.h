@@ -9,10 +9,9 @@
 #include <vector>
 
 #include "render/image/image.h"
+#include "render/image/vec3f.h"
 
 namespace drape::render {
-
-using Vec3f = Eigen::Vector3f;
 
 /// Surface appearance. Colours are linear RGB in [0, 1].
 struct Material {

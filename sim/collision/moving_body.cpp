@@ -4,7 +4,7 @@
 #include <limits>
 #include <stdexcept>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/core/rotation.h"
 #include "sim/core/det_math.h"
 
 namespace drape {

@@ -15,7 +15,7 @@
 
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/scene.h"
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/spring_force.h"
 #include "sim/integrators/implicit.h"

@@ -3,7 +3,7 @@
 
 #include <map>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/mesh/grid.h"
 
 namespace drape {

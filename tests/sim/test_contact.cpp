@@ -3,7 +3,7 @@
 
 #include <cmath>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/core/diagnostics.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"

@@ -10,7 +10,7 @@
 #include <random>
 #include <vector>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/fabric/fabric.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/bend_force.h"

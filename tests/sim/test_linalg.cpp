@@ -10,7 +10,7 @@
 #include <cstring>
 #include <random>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/bend_force.h"
 #include "sim/forces/gravity.h"

@@ -4,7 +4,7 @@
 
 #include <random>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/collision/mesh_collider.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <new>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/collision/mesh_collider.h"
 #include "sim/mesh/dress_form.h"
 #include "sim/forces/air_drag.h"

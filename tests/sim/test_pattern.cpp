@@ -4,7 +4,7 @@
 
 #include <cmath>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/forces/seam_force.h"
 #include "sim/forces/spring_force.h"
 #include "sim/pattern/panel_grid.h"

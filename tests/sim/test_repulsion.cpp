@@ -5,7 +5,7 @@
 #include <random>
 #include <set>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/forces/repulsion.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"

@@ -5,7 +5,7 @@
 
 #include <cmath>
 
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/spring_force.h"
 #include "sim/simulator.h"

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "sim/core/cloth_model.h"
+#include "sim/core/rotation.h"
 #include "sim/fabric/fabric.h"
 #include "sim/pattern/panel_grid.h"
 
@@ -82,9 +83,5 @@ class ClothBuilder {
  private:
   std::vector<PanelSpec> panels_;
 };
-
-/// Rotation matrix from angles in degrees about x, then y, then z (fixed axes):
-/// R = Rz(rz) Ry(ry) Rx(rx).
-Eigen::Matrix<Real, 3, 3> rotation_from_degrees(const Vec3& angles_deg);
 
 }  // namespace drape

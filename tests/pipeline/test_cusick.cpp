@@ -6,7 +6,7 @@
 #include <filesystem>
 
 #include "pipeline/io/atomic_file.h"
-#include "pipeline/jobs/drape_test.h"
+#include "pipeline/jobs/cusick.h"
 #include "pipeline/scene/scene_error.h"
 #include "tests/support/test_support.h"
 
@@ -78,21 +78,21 @@ TEST(DrapeTest, BadInputsAreErrors) {
            fs::copy_options::recursive);
   fs::copy(std::string(DRAPE_SOURCE_DIR) + "/scenes/fabrics", dir.path() / "scenes/fabrics");
   const SceneDesc scene = parse_scene_file((dir.path() / "scenes/drape_tester/scene.toml").string());
-  DrapeTestOptions o;
+  CusickOptions o;
   o.quiet = true;
   o.output_dir = (dir.path() / "out").string();
   o.fabrics = {};
-  EXPECT_THROW(run_drape_test(scene, o), std::invalid_argument);
+  EXPECT_THROW(run_cusick(scene, o), std::invalid_argument);
   o.fabrics = {"silk", "chiffon"};  // found missing before silk runs
   try {
-    run_drape_test(scene, o);
+    run_cusick(scene, o);
     FAIL() << "an unknown preset ran";
   } catch (const SceneError& e) {
     EXPECT_NE(std::string(e.what()).find("fabrics/chiffon.toml"), std::string::npos) << e.what();
   }
   o.fabrics = {"silk"};
   o.support_radius_m = 0.2;  // wider than the 30 cm specimen
-  EXPECT_THROW(run_drape_test(scene, o), std::invalid_argument);
+  EXPECT_THROW(run_cusick(scene, o), std::invalid_argument);
   EXPECT_FALSE(fs::exists(dir.path() / "out/drape_test/table.md"));
 }
 
@@ -112,13 +112,13 @@ TEST(DrapeTest, TheSoftKnitDrapesLowerThanTheStiffShirtingOnTheBundledTester) {
   text = test::replace_once(text, "duration_s = 4.0", "duration_s = 2.0");
   write_file_atomic(file, text);
   const SceneDesc scene = parse_scene_file(file.string());
-  DrapeTestOptions o;
+  CusickOptions o;
   o.quiet = true;
   o.output_dir = (dir.path() / "out").string();
   o.fabrics = {"jersey_knit", "cotton_shirting"};
-  const std::vector<DrapeTestRow> rows = run_drape_test(scene, o);
+  const std::vector<CusickRow> rows = run_cusick(scene, o);
   ASSERT_EQ(rows.size(), 2u);
-  for (const DrapeTestRow& r : rows) {
+  for (const CusickRow& r : rows) {
     EXPECT_GT(r.drape_coefficient, 0) << r.fabric;
     EXPECT_LT(r.drape_coefficient, 1) << r.fabric;
     // the 6 cm overhang fell over the disc's edge: a third of it at least (measured 5-6 cm)

@@ -1,4 +1,4 @@
-#include "sim/build/cloth_builder.h"
+#include "sim/builder/cloth_builder.h"
 
 #include <cmath>
 #include <stdexcept>
@@ -239,18 +239,6 @@ ClothModel ClothBuilder::finalize() const {
   for (Index p = 0; p < n; ++p)
     m.inv_mass_per_kg[p] = m.pinned[static_cast<size_t>(p)] ? 0 : 1 / m.mass_kg[p];
   return m;
-}
-
-Eigen::Matrix<Real, 3, 3> rotation_from_degrees(const Vec3& angles_deg) {
-  // Rz Ry Rx, each from deterministic sines and cosines (Eigen's AngleAxis uses libm's)
-  const Vec3 r = angles_deg * (M_PI / 180.0);
-  Real s[3], c[3];
-  for (int i = 0; i < 3; ++i) det::sincos(r[i], s[i], c[i]);
-  Eigen::Matrix<Real, 3, 3> rx, ry, rz;
-  rx << 1, 0, 0, 0, c[0], -s[0], 0, s[0], c[0];
-  ry << c[1], 0, s[1], 0, 1, 0, -s[1], 0, c[1];
-  rz << c[2], -s[2], 0, s[2], c[2], 0, 0, 0, 1;
-  return rz * ry * rx;
 }
 
 }  // namespace drape

@@ -1,4 +1,4 @@
-#include "pipeline/jobs/drape_test.h"
+#include "pipeline/jobs/cusick.h"
 
 #include <algorithm>
 #include <cmath>
@@ -118,7 +118,7 @@ namespace {
 
 const int kTile = 320;  // pixels per specimen in shadows.png
 
-std::string table_markdown(const SceneDesc& scene, const DrapeTestOptions& o, const std::vector<DrapeTestRow>& rows,
+std::string table_markdown(const SceneDesc& scene, const CusickOptions& o, const std::vector<CusickRow>& rows,
                            Real specimen_area) {
   std::string out = "# Drape test: " + scene.name + "\n\n";
   char buf[512];
@@ -132,7 +132,7 @@ std::string table_markdown(const SceneDesc& scene, const DrapeTestOptions& o, co
   out += "| fabric | bending length weft / warp, cm | drape coefficient | nodes | drop, cm | max speed at end, cm/s | "
          "max stretch, % |\n";
   out += "|---|---|---|---|---|---|---|\n";
-  for (const DrapeTestRow& r : rows) {
+  for (const CusickRow& r : rows) {
     std::snprintf(buf, sizeof buf, "| %s | %.2f / %.2f | %.3f | %d | %.1f | %.2f | %.2f |\n", r.fabric.c_str(),
                   r.bending_length_weft_cm, r.bending_length_warp_cm, r.drape_coefficient, r.nodes,
                   100 * r.lowest_drop_m, 100 * r.max_speed_m_s, r.max_stretch_pct);
@@ -141,12 +141,12 @@ std::string table_markdown(const SceneDesc& scene, const DrapeTestOptions& o, co
   return out;
 }
 
-std::string table_csv(const std::vector<DrapeTestRow>& rows) {
+std::string table_csv(const std::vector<CusickRow>& rows) {
   std::string out =
       "fabric,bending_length_weft_cm,bending_length_warp_cm,drape_coefficient,nodes,drop_m,max_speed_m_s,"
       "max_stretch_pct\n";
   char buf[256];
-  for (const DrapeTestRow& r : rows) {
+  for (const CusickRow& r : rows) {
     std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%.6g\n", r.fabric.c_str(), r.bending_length_weft_cm,
                   r.bending_length_warp_cm, r.drape_coefficient, r.nodes, r.lowest_drop_m, r.max_speed_m_s,
                   r.max_stretch_pct);
@@ -156,7 +156,7 @@ std::string table_csv(const std::vector<DrapeTestRow>& rows) {
 }
 
 // one tile: the shadow in grey on white, the support's outline in red, labelled below
-void draw_tile(render::Image& img, int x0, const Shadow& s, Real support_radius, const DrapeTestRow& row) {
+void draw_tile(render::Image& img, int x0, const Shadow& s, Real support_radius, const CusickRow& row) {
   const int side = kTile - 20;
   for (int py = 0; py < side; ++py)
     for (int px = 0; px < side; ++px) {
@@ -183,7 +183,7 @@ void draw_tile(render::Image& img, int x0, const Shadow& s, Real support_radius,
 
 }  // namespace
 
-std::vector<DrapeTestRow> run_drape_test(const SceneDesc& scene, const DrapeTestOptions& o) {
+std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o) {
   if (o.fabrics.empty()) throw std::invalid_argument("--fabrics: expected at least one preset name");
   if (!(o.support_radius_m > 0)) throw std::invalid_argument("--support-radius-m: expected a positive radius (m)");
   if (!(o.min_prominence_m > 0)) throw std::invalid_argument("--min-node-m: expected a positive height (m)");
@@ -197,7 +197,7 @@ std::vector<DrapeTestRow> run_drape_test(const SceneDesc& scene, const DrapeTest
     return file;
   };
   for (const std::string& name : o.fabrics) preset_file(name);
-  std::vector<DrapeTestRow> rows;
+  std::vector<CusickRow> rows;
   std::vector<Shadow> shadows;
   Real specimen_area = 0;
   Progress progress("drape-test " + scene.name, static_cast<std::int64_t>(o.fabrics.size()), o.quiet, 1.0, false, "run");
@@ -219,7 +219,7 @@ std::vector<DrapeTestRow> run_drape_test(const SceneDesc& scene, const DrapeTest
     sim->advance_to(s.duration_s);
     const FrameMetrics fm = sim->measure_and_check();
     Shadow sh = shadow_of(sim->state().x_m, m.triangles, cx, cz, 1.05 * reach, 5e-4);
-    DrapeTestRow row;
+    CusickRow row;
     row.fabric = name;
     const Fabric& f = s.sheet.fabric;
     row.bending_length_weft_cm = units::bending_length_from_bending(f.bending_weft_N_m, f.density_kg_m2);

@@ -1,4 +1,4 @@
-// `drape drape-test`: a Cusick drape test (BS 5058 / ISO 9073-9) of fabric presets. A
+// `drape cusick` (alias `drape-test`): a Cusick drape test (BS 5058 / ISO 9073-9) of fabric presets. A
 // circular specimen lies centred on a support disc and falls into folds; seen from
 // above, its shadow gives the drape coefficient DC = (A_shadow - A_disc) /
 // (A_specimen - A_disc) (1: stiff, stays flat; 0: hangs straight down) and the number
@@ -40,7 +40,7 @@ int count_nodes(const Shadow& shadow, Real min_prominence_m);
 /// unless specimen > disc > 0.
 Real drape_coefficient(Real shadow_area_m2, Real disc_area_m2, Real specimen_area_m2);
 
-struct DrapeTestOptions {
+struct CusickOptions {
   std::vector<std::string> fabrics;  ///< preset names (scenes/fabrics/<name>.toml beside the scene)
   Real support_radius_m = 0.09;      ///< the support disc's radius (Cusick: 18 cm across)
   Real min_prominence_m = 0.005;     ///< a node stands at least this far out
@@ -49,7 +49,7 @@ struct DrapeTestOptions {
 };
 
 /// One preset's result, measured on the scene's last state.
-struct DrapeTestRow {
+struct CusickRow {
   std::string fabric;
   Real bending_length_weft_cm = 0, bending_length_warp_cm = 0;  ///< (B / w g)^(1/3)
   Real drape_coefficient = 0;
@@ -67,6 +67,6 @@ struct DrapeTestRow {
 /// rows. Throws SceneError for a preset that cannot be read, std::invalid_argument for
 /// an empty list or a support larger than the specimen, DivergenceError when a run
 /// diverges.
-std::vector<DrapeTestRow> run_drape_test(const SceneDesc& scene, const DrapeTestOptions& options);
+std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& options);
 
 }  // namespace drape

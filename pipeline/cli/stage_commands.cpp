@@ -1,0 +1,157 @@
+#include <cmath>
+#include <cstdio>
+#include <memory>
+
+#include "pipeline/cli/subcommand.h"
+#include "pipeline/jobs/render.h"
+#include "pipeline/jobs/run.h"
+#include "pipeline/scene/build_simulation.h"
+#include "sim/collision/mesh_collider.h"
+#include "sim/forces/seam_force.h"
+
+namespace drape::cli {
+namespace {
+
+// prints what a scene builds without simulating it
+int check_scene(const SceneDesc& scene) {
+  const auto sim = build_simulation(scene);
+  const ClothModel& m = sim->model();
+  std::printf("%s: scene '%s' is valid\n", scene.path.c_str(), scene.name.c_str());
+  std::printf("  particles %d, triangles %lld, total mass %.4g kg\n", m.num_particles,
+              static_cast<long long>(m.triangles.cols()), m.mass_kg.sum());
+  for (const LinkSet& s : m.links) std::printf("  %s links %d\n", s.family.c_str(), s.size());
+  std::printf("  bend hinges %d\n", m.hinges.size());
+  if (scene.garment) {
+    // a garment: each panel's grid, each seam's pairs
+    std::printf("  garment %s, %s grid at %.3g m\n", scene.garment->pattern_file.c_str(), scene.garment->mesh.c_str(),
+                scene.garment->spacing_m);
+    for (const PanelRange& p : m.panels) {
+      Index nodes = 0;
+      for (Index q : p.node) nodes += q >= 0 ? 1 : 0;
+      std::printf("    panel %s: %d particles on a %d x %d lattice", p.name.c_str(), nodes, p.count_u, p.count_v);
+      if (p.cells_off_grain > 0)
+        std::printf(", %d cells fitted nearer the grain (up to %.1f degrees)", p.cells_off_grain,
+                    p.worst_grain_error_rad * 180 / M_PI);
+      std::printf("\n");
+    }
+    if (const auto* seams = sim->forces().find<SeamForce>()) {
+      std::vector<int> pairs(static_cast<std::size_t>(seams->pairs().num_seams()), 0);
+      for (Index s : seams->pairs().seam) ++pairs[static_cast<std::size_t>(s)];
+      for (std::size_t s = 0; s < pairs.size(); ++s)
+        std::printf("    seam %s: %d pairs\n", seams->pairs().seam_names[s].c_str(), pairs[s]);
+    }
+  }
+  std::printf("  forces:");
+  for (const std::string& f : sim->forces().names()) std::printf(" %s", f.c_str());
+  std::printf("\n  colliders:");
+  for (const auto& c : sim->colliders()) {
+    std::printf(" %s", c->name().c_str());
+    if (const auto* m = dynamic_cast<const MeshCollider*>(c.get()))
+      std::printf(" (%d triangles, grid %dx%dx%d)", int(m->mesh().num_faces()), int(m->grid().cells()[0]),
+                  int(m->grid().cells()[1]), int(m->grid().cells()[2]));
+  }
+  std::printf("%s\n", sim->colliders().empty() ? " none" : "");
+  std::printf("  integrator %s, step %.4g s (stable bound %.4g s), %lld steps per frame, %lld frames\n",
+              sim->integrator().name().c_str(), sim->step_s(), sim->stable_step_s(),
+              std::llround(1 / (scene.frame_rate_hz * sim->step_s())),
+              static_cast<long long>(scene.frame_count()));
+  // each method's largest stable step on these links, next to the chosen step
+  const Real rate = stiffness_rate_bound(m);
+  std::printf("  largest stable steps (Gershgorin bound):");
+  for (const std::string& name : integrator_names()) {
+    const Real limit = make_integrator(name)->stability_limit();
+    if (!std::isfinite(limit)) std::printf(" %s any;", name.c_str());
+    else if (limit > 0 && rate > 0) std::printf(" %s %.3g s;", name.c_str(), limit / rate);
+    else std::printf(" %s none;", name.c_str());
+  }
+  std::printf(" chosen %.3g s\n", sim->step_s());
+  std::printf("  render %dx%d, %dx MSAA, camera %s\n", scene.render.width_px, scene.render.height_px,
+              scene.render.msaa, scene.render.camera_position_m ? "explicit" : scene.render.camera.c_str());
+  std::printf("  output %s\n", scene.output_dir.c_str());
+  return kExitOk;
+}
+
+// the options of the stage subcommands
+struct StageArgs {
+  SceneArgs scene;
+  int jobs = 0;
+  bool partial = false, force = false, resume = false;
+  double checkpoint_s = 1.0;
+  StageOptions stage() const {
+    StageOptions o{scene.quiet, scene.output_dir, jobs, partial};
+    o.checkpoint_s = checkpoint_s;
+    return o;
+  }
+};
+
+void add_jobs(CLI::App& sub, StageArgs& a) {
+  sub.add_option("-j,--jobs", a.jobs, "Render processes (default: one per core)")->check(CLI::Range(0, 256));
+}
+void add_checkpoint(CLI::App& sub, StageArgs& a) {
+  sub.add_option("--checkpoint-s", a.checkpoint_s, "Wall time between checkpoints, s (default 1; 0: after every frame; -1: none)")
+      ->check(CLI::Range(-1.0, 1e6));
+}
+void add_partial(CLI::App& sub, StageArgs& a) {
+  sub.add_flag("--partial", a.partial,
+               "Also a cache whose simulation did not complete (diverged, stopped or killed): its frames so far");
+}
+
+}  // namespace
+
+std::vector<Subcommand> stage_commands() {
+  std::vector<Subcommand> c;
+  c.push_back({"simulate", "Simulate a scene: <output>/cache/frame_NNNN.obj and manifest.json", [](CLI::App& sub) {
+                 auto a = std::make_shared<StageArgs>();
+                 add_scene(sub, a->scene);
+                 add_output(sub, a->scene);
+                 add_dt(sub, a->scene);
+                 sub.add_flag("--resume", a->resume,
+                              "Continue an interrupted run of the same inputs from its checkpoint, with the same results "
+                              "as a run that was not interrupted (from the start where there is none)");
+                 add_checkpoint(sub, *a);
+                 return Runner([a] {
+                   SimulateOptions o;
+                   o.quiet = a->scene.quiet;
+                   o.output_dir = a->scene.output_dir;
+                   o.resume = a->resume;
+                   o.checkpoint_s = a->checkpoint_s;
+                   return run_simulate(load_scene(a->scene), o);
+                 });
+               }});
+  c.push_back({"render", "Render the cache to <output>/frames/NNNN.png at the scene's [render] size", [](CLI::App& sub) {
+                 auto a = std::make_shared<StageArgs>();
+                 add_scene(sub, a->scene);
+                 add_output(sub, a->scene);
+                 add_jobs(sub, *a);
+                 add_partial(sub, *a);
+                 return Runner([a] { return run_render(load_scene(a->scene), a->stage()); });
+               }});
+  c.push_back({"encode", "Encode <output>/frames/*.png into <output>/<scene>.mp4 (H.264, yuv420p, BT.709)",
+               [](CLI::App& sub) {
+                 auto a = std::make_shared<StageArgs>();
+                 add_scene(sub, a->scene);
+                 add_output(sub, a->scene);
+                 add_partial(sub, *a);
+                 return Runner([a] { return run_encode(load_scene(a->scene), a->stage()); });
+               }});
+  c.push_back({"run", "Simulate, render and encode; a stage whose outputs are current is skipped", [](CLI::App& sub) {
+                 auto a = std::make_shared<StageArgs>();
+                 add_scene(sub, a->scene);
+                 add_output(sub, a->scene);
+                 add_jobs(sub, *a);
+                 add_dt(sub, a->scene);
+                 sub.add_flag("-f,--force", a->force,
+                              "Redo every stage even when its outputs are current (from the start: an interrupted "
+                              "simulation is not resumed); the earlier results stay until the new ones are complete");
+                 add_checkpoint(sub, *a);
+                 return Runner([a] { return run_all(load_scene(a->scene), a->stage(), a->force); });
+               }});
+  c.push_back({"check", "Validate a scene file and print what it would build; writes nothing", [](CLI::App& sub) {
+                 auto a = std::make_shared<SceneArgs>();
+                 add_scene(sub, *a);
+                 return Runner([a] { return check_scene(load_scene(*a)); });
+               }});
+  return c;
+}
+
+}  // namespace drape::cli
