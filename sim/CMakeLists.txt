@@ -1,6 +1,7 @@
 # drape_sim: the particle cloth model; depends on Eigen and OpenMP only (no GL, no file
 # formats). OpenMP runs the mesh contact loop across particles.
 add_library(drape_sim
+  assembly/assembly.cpp
   builder/cloth_builder.cpp
   collision/analytic_colliders.cpp
   collision/mesh_collider.cpp

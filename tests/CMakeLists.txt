@@ -23,6 +23,7 @@ if(DRAPE_BUILD_TESTS)
   endfunction()
 
   drape_test(sim_tests
+    sim/test_assembly.cpp
     sim/test_cloth_builder.cpp
     sim/test_contact.cpp
     sim/test_det_math.cpp

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <filesystem>
+#include <optional>
 
 #include <omp.h>
 
@@ -12,8 +13,7 @@
 #include "pipeline/jobs/progress.h"
 #include "pipeline/jobs/thread_governor.h"
 #include "pipeline/scene/build_simulation.h"
-#include "sim/forces/air_drag.h"
-#include "sim/forces/gravity.h"
+#include "sim/assembly/assembly.h"
 #include "sim/forces/seam_force.h"
 #include "sim/integrators/implicit.h"
 
@@ -183,9 +183,20 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
         }
   // each seam as a group of two polylines, its sides
   for (const ClothModel::SeamLine& s : sim->model().seam_lines) mesh.lines.push_back({s.name, {s.side_a, s.side_b}});
-  SeamForce* seams = sim->mutable_forces().find<SeamForce>();
   const GarmentDesc* garment = scene.garment ? &*scene.garment : nullptr;
   const bool weld = welds_seams(scene);
+  // a garment with seams: its two stages (sim/assembly)
+  std::optional<Assembly> assembly;
+  if (garment && sim->forces().find<SeamForce>() != nullptr) {
+    AssemblySettings a;
+    a.gap_tolerance_m = garment->gap_tolerance_m;
+    a.weld = weld;
+    a.weld_gap_m = garment->weld_gap_m;
+    a.gravity_m_s2 = scene.gravity_m_s2.value_or(Vec3::Zero());
+    a.air_drag_N_s_per_m3 = scene.air_drag_N_s_per_m3.value_or(0);
+    assembly.emplace(*sim, a);
+  }
+  const SeamForce* seams = assembly ? &assembly->seams() : nullptr;
   const std::int64_t drape_frames = scene.frame_count();
   const std::int64_t assembly_frames =
       garment && seams ? std::max<std::int64_t>(1, std::llround(std::ceil(garment->max_assembly_s * scene.frame_rate_hz))) : 0;
@@ -225,32 +236,17 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
     const std::int64_t steps_start = sim->step_count();
     sim->advance_to(Real(k) / scene.frame_rate_hz);
     governor.end_frame(progress.elapsed_s() - wall_start, sim->step_count() - steps_start);
-    // newly uncapped seam pairs hold more energy: an input, not a divergence
-    if (seams && seams->close_pairs(sim->state().x_m, garment->gap_tolerance_m) > 0) sim->rebase_energy();
-    // stitched pairs that have closed up: welded, so no stiff spring holds them
-    if (seams && weld) {
-      std::vector<std::pair<Index, Index>> pairs = seams->weldable_pairs(sim->state().x_m, garment->weld_gap_m);
-      const auto& pinned = sim->model().pinned;
-      pairs.erase(std::remove_if(pairs.begin(), pairs.end(),
-                                 [&](const auto& w) {
-                                   return pinned[static_cast<std::size_t>(w.first)] || pinned[static_cast<std::size_t>(w.second)];
-                                 }),
-                  pairs.end());
-      if (sim->weld(pairs) > 0) {
-        seams->mark_welded(sim->welds());
-        sim->rebase_energy();
-      }
-    }
+    // pairs that closed stitched, closed stitches welded (the energy re-based)
+    if (assembly) assembly->after_frame();
     const FrameMetrics m = sim->measure_and_check();
     mesh.positions_m = sim->state().x_m;
     mesh.normals = vertex_normals(mesh.positions_m, mesh.triangles);
     const std::string file = frame_file_name(k);
     manifest.add_frame(k, file, m, mesh.positions_m);
-    std::vector<Real> gaps;
     if (garment) {
       manifest.annotate_frame("stage", stage);
       if (seams) {
-        gaps = seams->seam_gaps_m(sim->state().x_m);
+        const std::vector<Real> gaps = seams->seam_gaps_m(sim->state().x_m);
         nlohmann::json g = nlohmann::json::object();
         for (std::size_t s = 0; s < gaps.size(); ++s) g[seams->pairs().seam_names[s]] = gaps[s];
         manifest.annotate_frame("seam_gaps_m", g);
@@ -269,7 +265,6 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
     timings += row;
     write_file_atomic(out / "timings.csv", timings);
     progress.update(k, sim->state().t_s, sim->step_count());
-    return gaps;
   };
   // an ending other than completion, said in the manifest; the frames so far are kept
   const auto stop = [&](const std::string& status, const std::string& what, std::int64_t kept) {
@@ -282,34 +277,23 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
   try {
     if (assembly_frames > 0 && drape_from < 0) {
       // stage 1: the seams pull the panels together, until every pair is stitched
-      std::vector<Real> gaps;
-      if (k > 0) gaps = seams->seam_gaps_m(sim->state().x_m);
-      bool closed = k > 0 && seams->stitched() == seams->pairs().size();
+      bool closed = k > 0 && assembly->closed();
       while (!closed) {
         if (k == assembly_frames) {
-          std::string open;
-          for (std::size_t s = 0; s < gaps.size(); ++s)
-            if (gaps[s] > garment->gap_tolerance_m) {
-              char g[64];
-              std::snprintf(g, sizeof g, " (gap %.1f mm)", 1000 * gaps[s]);
-              open += (open.empty() ? "" : ", ") + seams->pairs().seam_names[s] + g;
-            }
-          const std::string what = "assembly: seams still open after " + fmt_seconds(garment->max_assembly_s) + " s: " + open +
+          const std::string what = "assembly: seams still open after " + fmt_seconds(garment->max_assembly_s) + " s: " +
+                                   assembly->open_seams() +
                                    " (tolerance " + fmt_seconds(1000 * garment->gap_tolerance_m) +
                                    " mm; raise [assembly] max_time_s or pull_N_per_m, or place the panels closer)";
           stop("assembly_failed", what, k);
           return kExitAssemblyFailed;
         }
         ++k;
-        gaps = frame(1);
-        closed = seams->stitched() == seams->pairs().size();
+        frame(1);
+        closed = assembly->closed();
         if (!closed) checkpoint();
       }
       // stage 2: the drape, under the scene's gravity and drag, seams held as stitches
-      if (GravityForce* g = sim->mutable_forces().find<GravityForce>()) g->set_acceleration(*scene.gravity_m_s2);
-      if (AirDragForce* d = sim->mutable_forces().find<AirDragForce>()) d->set_coefficient(scene.air_drag_N_s_per_m3.value_or(0));
-      for (const auto& c : sim->colliders()) c->set_friction_scale(1);
-      sim->rebase_energy();
+      assembly->begin_drape();
       nlohmann::json a;
       a["assembly_frames"] = k;
       a["closed_at_s"] = Real(k) / scene.frame_rate_hz;

@@ -13,6 +13,7 @@ class AirDragForce final : public Force {
   explicit AirDragForce(Real c_N_s_per_m3) : c_(c_N_s_per_m3) {}
   std::string name() const override { return "air_drag"; }
   void set_coefficient(Real c_N_s_per_m3) { c_ = c_N_s_per_m3; }
+  Real coefficient() const { return c_; }
   void archive_state(StateArchive& a) override { a.io("air_drag_N_s_per_m3", c_); }
   void add_force(const ClothModel& model, const Matrix3X& x, const Matrix3X& v,
                  Matrix3X& f) const override;

@@ -61,7 +61,7 @@ int layer(const std::string& folder) {
   static const std::map<std::string, int> layers = {
       {"sim/core", 1},        {"sim/fabric", 2},      {"sim/linalg", 2},       {"sim/forces", 3},
       {"sim/constraints", 3}, {"sim/pattern", 3},     {"sim/builder", 4},      {"sim/collision", 5},
-      {"sim/mesh", 5},        {"sim/integrators", 6}, {"sim", 7},
+      {"sim/mesh", 5},        {"sim/integrators", 6}, {"sim", 7},     {"sim/assembly", 8},
       {"render/image", 1},    {"render/scene", 2},    {"render/video", 2},     {"render/gl", 3}};
   const auto it = layers.find(folder);
   return it == layers.end() ? -1 : it->second;

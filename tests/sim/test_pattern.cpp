@@ -10,9 +10,12 @@
 #include "sim/pattern/panel_grid.h"
 #include "sim/pattern/seam.h"
 #include "sim/simulator.h"
+#include "tests/support/sim_models.h"
 
 namespace drape {
 namespace {
+using test::TwoPanels;
+using test::two_panels;
 
 Outline polygon(const std::string& name, std::vector<Vec2> points, std::vector<OutlineEdge> edges = {}) {
   Outline o;
@@ -299,39 +302,6 @@ TEST(Panels, MassIsDensityTimesAreaAndAPlacedPanelIsAtRest) {
   EXPECT_NEAR(x1.x(), 0, 1e-15);  // 60 degrees of arc later: the front
   EXPECT_NEAR(x1.z(), 0.25, 1e-15);
   EXPECT_NEAR(x1.y(), 0.6, 1e-15);
-}
-
-// two 20 x 30 cm panels side by side with a 10 cm gap, seamed along their facing sides
-struct TwoPanels {
-  ClothModel model;
-  std::vector<PanelGrid> grids;
-  SeamPairs pairs;
-};
-
-TwoPanels two_panels(Index nodes_left, Index nodes_right, Real gap) {
-  TwoPanels out;
-  ClothBuilder b;
-  for (int k = 0; k < 2; ++k) {
-    PanelSpec p;
-    p.name = k == 0 ? "left" : "right";
-    const Outline r = [&] {
-      Outline o = polygon(p.name, {{0, 0}, {0.2, 0}, {0.2, 0.3}, {0, 0.3}},
-                          {{"bottom", 0, 1}, {"right", 1, 2}, {"top", 2, 3}, {"left", 3, 0}});
-      validate_outline(o);
-      return o;
-    }();
-    const Index nv = k == 0 ? nodes_left : nodes_right;
-    p.grid = coons_grid(r, {0, 1, 2, 3}, {0, 9, nv});
-    p.placement.origin_m = Vec3(k == 0 ? -0.2 - gap / 2 : gap / 2, 0, 0);
-    out.grids.push_back(p.grid);
-    b.add_panel(p);
-  }
-  out.model = b.finalize();
-  const SeamSideNodes a = seam_side("side", out.model.panels[0], out.grids[0], {"left", "right", 0, -1, false});
-  const SeamSideNodes c = seam_side("side", out.model.panels[1], out.grids[1], {"right", "left", 0, -1, true});
-  out.pairs.seam_names = {"side"};
-  pair_seam(0, a, c, 5.0, 50.0, 0.01, 1e-4, 0.02, out.pairs);
-  return out;
 }
 
 // where pair k's other side is at rest

@@ -1,0 +1,54 @@
+// Assembly: a garment's two stages (docs/model.md, section 5) over one Simulator. Stage 1:
+// the seams pull the panels together, with gravity and air drag as the garment's assembly
+// asks (off by default) and the bodies' friction scaled down (the Simulator is built that
+// way: pipeline/scene/build_simulation.cpp). After every frame's steps, in both stages,
+// pairs that have closed become stitches and, where the garment welds its seams, stitched
+// pairs that have closed up are welded into one particle (each change re-bases the
+// energy the divergence check watches: an input, not a divergence). Once every pair is
+// stitched, stage 2: the scene's gravity and drag, full friction, the energy re-based.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "sim/forces/seam_force.h"
+#include "sim/simulator.h"
+
+namespace drape {
+
+struct AssemblySettings {
+  Real gap_tolerance_m = 0.002;  ///< a pair closer than this is stitched, m
+  bool weld = false;             ///< weld stitched pairs that have closed up
+  Real weld_gap_m = 0;           ///< the largest gap a pair is welded at, m
+  Vec3 gravity_m_s2 = Vec3::Zero();  ///< stage 2's gravity (when the model has a gravity force)
+  Real air_drag_N_s_per_m3 = 0;      ///< stage 2's air drag (when the model has a drag force)
+};
+
+class Assembly {
+ public:
+  /// `sim` must hold a SeamForce and outlive the Assembly; throws std::invalid_argument
+  /// when it has none.
+  Assembly(Simulator& sim, const AssemblySettings& settings);
+
+  /// After a frame's steps: stitches the pairs that have closed and welds what may be
+  /// welded. Returns closed().
+  bool after_frame();
+  /// Every pair stitched: stage 1 is over.
+  bool closed() const;
+  /// The largest gap of each seam (in SeamPairs::seam_names order), m.
+  std::vector<Real> gaps_m() const;
+  /// The seams whose gap is over the tolerance, as "name (gap 12.3 mm), ..." ("" when none).
+  std::string open_seams() const;
+  /// Stage 2: the scene's gravity and drag, the bodies' full friction, the energy re-based.
+  void begin_drape();
+
+  const SeamForce& seams() const { return *seams_; }
+  const AssemblySettings& settings() const { return settings_; }
+
+ private:
+  Simulator& sim_;
+  SeamForce* seams_;
+  AssemblySettings settings_;
+};
+
+}  // namespace drape

@@ -1,0 +1,96 @@
+// The two-stage assembly (sim/assembly) on a model built in memory: two flat panels 10 cm
+// apart, their facing sides seamed.
+#include <gtest/gtest.h>
+
+#include <stdexcept>
+
+#include "sim/assembly/assembly.h"
+#include "sim/forces/air_drag.h"
+#include "sim/forces/gravity.h"
+#include "sim/forces/spring_force.h"
+#include "sim/integrators/integrator.h"
+#include "tests/support/sim_models.h"
+
+namespace drape {
+namespace {
+
+Simulator seamed_panels(bool with_fields) {
+  test::TwoPanels t = test::two_panels(16, 16, 0.1);
+  ForceSet forces;
+  add_spring_forces(t.model, forces);
+  forces.add(std::make_unique<SeamForce>(t.pairs));
+  if (with_fields) {  // stage 1's fields: no gravity, a little drag
+    forces.add(std::make_unique<GravityForce>(Vec3::Zero()));
+    forces.add(std::make_unique<AirDragForce>(0.05));
+  }
+  return Simulator(std::move(t.model), std::move(forces), {}, make_integrator("leapfrog"), 1e-4, DivergenceLimits{});
+}
+
+// frames of 10 ms until the assembly closes or `most` frames have passed; the frames taken
+int assemble(Simulator& sim, Assembly& assembly, int most) {
+  int frames = 0;
+  while (frames < most) {
+    ++frames;
+    sim.advance_to(0.01 * frames);
+    if (assembly.after_frame()) break;
+  }
+  return frames;
+}
+
+TEST(Assembly, TheSeamsCloseAndTheDrapeGetsTheScenesFields) {
+  Simulator sim = seamed_panels(true);
+  AssemblySettings s;
+  s.gap_tolerance_m = 1e-3;
+  s.gravity_m_s2 = Vec3(0, -9.81, 0);
+  s.air_drag_N_s_per_m3 = 0.3;
+  Assembly assembly(sim, s);
+  EXPECT_FALSE(assembly.closed());
+  // before any step the whole 10 cm gap is open, and the message says so
+  EXPECT_NEAR(assembly.gaps_m()[0], 0.1, 1e-12);
+  EXPECT_EQ(assembly.open_seams(), "side (gap 100.0 mm)");
+  const int frames = assemble(sim, assembly, 300);
+  ASSERT_TRUE(assembly.closed()) << "after " << frames << " frames: " << assembly.open_seams();
+  EXPECT_EQ(assembly.seams().stitched(), 16);
+  EXPECT_LT(assembly.gaps_m()[0], 1e-3);
+  EXPECT_EQ(assembly.open_seams(), "");
+  // stage 2: the scene's gravity and drag
+  assembly.begin_drape();
+  const auto* g = sim.forces().find<GravityForce>();
+  ASSERT_NE(g, nullptr);
+  EXPECT_EQ(g->acceleration(), Vec3(0, -9.81, 0));
+  EXPECT_EQ(sim.forces().find<AirDragForce>()->coefficient(), 0.3);
+  // and the sewn panels fall together under it, the seam held: the centre of mass drops,
+  // by less than free fall (g t^2 / 2 = 0.196 m in 0.2 s) for the drag
+  const Real y0 = sim.state().x_m.row(1).mean();
+  sim.advance_to(0.01 * frames + 0.2);
+  assembly.after_frame();
+  const Real drop = y0 - sim.state().x_m.row(1).mean();
+  EXPECT_GT(drop, 0.1);
+  EXPECT_LT(drop, 0.5 * 9.81 * 0.2 * 0.2);
+  EXPECT_LT(assembly.gaps_m()[0], 2e-3);
+}
+
+TEST(Assembly, WeldingJoinsTheClosedPairsIntoOneParticleEach) {
+  Simulator sim = seamed_panels(false);
+  AssemblySettings s;
+  s.gap_tolerance_m = 1e-3;
+  s.weld = true;
+  s.weld_gap_m = 1e-3;
+  Assembly assembly(sim, s);
+  assemble(sim, assembly, 300);
+  ASSERT_TRUE(assembly.closed());
+  // every pair meets a node of the other side (equal counts): all 16 welded
+  EXPECT_EQ(assembly.seams().welded(), 16);
+  EXPECT_EQ(sim.welds().groups(), 16);
+}
+
+TEST(Assembly, AModelWithoutSeamsIsRefused) {
+  test::TwoPanels t = test::two_panels(8, 8, 0.1);
+  ForceSet forces;
+  add_spring_forces(t.model, forces);
+  Simulator sim(std::move(t.model), std::move(forces), {}, make_integrator("leapfrog"), 1e-4, DivergenceLimits{});
+  EXPECT_THROW(Assembly(sim, AssemblySettings{}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace drape
