@@ -30,7 +30,10 @@ add_library(drape_pipeline
   jobs/thread_governor.cpp
   scene/bodies.cpp
   scene/build_simulation.cpp
+  scene/fabric_file.cpp
+  scene/pattern_file.cpp
   scene/scene.cpp
+  scene/scene_key.cpp
 )
 target_include_directories(drape_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drape_pipeline

@@ -100,15 +100,15 @@ std::vector<double> distance_values(const SceneDesc& scene, const MeshFrame& fra
   const Index n = frame.positions_m.cols();
   std::vector<double> best(static_cast<size_t>(n), std::numeric_limits<double>::infinity());
   bool only_planes = true;
-  for (const ColliderDesc& c : scene.colliders) only_planes &= c.type == "plane";
+  for (const ColliderDesc& c : scene.colliders) only_planes &= c.type == ColliderType::plane;
   if (scene.colliders.empty()) throw std::invalid_argument("distance map: the scene has no body or collider");
   const double cap_m = cap_mm / 1000;
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == "sphere") {
+    if (c.type == ColliderType::sphere) {
       for (Index p = 0; p < n; ++p)
         best[static_cast<size_t>(p)] = std::min(best[static_cast<size_t>(p)],
                                                 std::abs((Vec3(frame.positions_m.col(p)) - c.center_m).norm() - c.radius_m));
-    } else if (c.type == "plane") {
+    } else if (c.type == ColliderType::plane) {
       if (!only_planes) continue;
       for (Index p = 0; p < n; ++p)
         best[static_cast<size_t>(p)] = std::min(

@@ -103,11 +103,11 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   std::vector<TriangleMesh> bodies;
   std::vector<const ColliderDesc*> body_desc;
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == "sphere") {
+    if (c.type == ColliderType::sphere) {
       framed.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
       framed.extend((c.center_m + Vec3::Constant(c.radius_m)).cast<float>());
     }
-    if (c.type == "mesh" || c.type == "dress_form") {
+    if (c.is_body()) {
       bodies.push_back(collider_mesh(c));
       body_desc.push_back(&c);
       for (Index v = 0; v < bodies.back().vertices_m.cols(); ++v) framed.extend(bodies.back().vertices_m.col(v).cast<float>());
@@ -122,8 +122,8 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   // colliders; a plane is drawn as a large square, the floor when it faces up
   bool has_plane = false;
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == "sphere") d.meshes.push_back(sphere_mesh(c.center_m, c.radius_m, kBodyMaterial));
-    if (c.type == "plane") {
+    if (c.type == ColliderType::sphere) d.meshes.push_back(sphere_mesh(c.center_m, c.radius_m, kBodyMaterial));
+    if (c.type == ColliderType::plane) {
       d.meshes.push_back(plane_mesh(c.point_m, c.normal, 100 * size, kGroundMaterial));
       has_plane = true;
     }

@@ -131,7 +131,7 @@ std::vector<CatalogueJob> catalogue_jobs(const CatalogueManifest& m) {
     const std::string scene_hash = scene.hash;
     // a size that changes the dress form needs one in the garment's scene
     const bool has_form = std::any_of(scene.colliders.begin(), scene.colliders.end(),
-                                      [](const ColliderDesc& c) { return c.type == "dress_form"; });
+                                      [](const ColliderDesc& c) { return c.type == ColliderType::dress_form; });
     for (const CatalogueSize& s : m.sizes)
       if ((s.height_m || s.bust_m || s.waist_m || s.hip_m) && !has_form)
         throw SceneError(m.path.string(), s.line, s.key,
@@ -167,7 +167,7 @@ SceneDesc job_scene(const CatalogueJob& job) {
   const bool resizes = z.height_m || z.bust_m || z.waist_m || z.hip_m;
   bool has_form = false;
   for (ColliderDesc& c : s.colliders) {
-    if (c.type != "dress_form") continue;
+    if (c.type != ColliderType::dress_form) continue;
     has_form = true;
     if (z.height_m) c.dress_form.height_m = *z.height_m;
     if (z.bust_m) c.dress_form.bust_m = *z.bust_m;

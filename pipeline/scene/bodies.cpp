@@ -9,7 +9,7 @@
 namespace drape {
 
 TriangleMesh collider_mesh(const ColliderDesc& c, MeshRepair* repair) {
-  if (c.type == "dress_form") {
+  if (c.type == ColliderType::dress_form) {
     if (repair) *repair = MeshRepair{};
     return make_dress_form(c.dress_form);
   }

@@ -25,7 +25,7 @@ Real energy_budget_J(const SceneDesc& scene, const ClothModel& model) {
   Eigen::AlignedBox<Real, 3> box;
   for (Index p = 0; p < model.num_particles; ++p) box.extend(model.rest_position_m.col(p));
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == "sphere") {
+    if (c.type == ColliderType::sphere) {
       box.extend(c.center_m + Vec3::Constant(c.radius_m));
       box.extend(c.center_m - Vec3::Constant(c.radius_m));
     } else {
@@ -60,7 +60,7 @@ PanelPlacement placement_around(const SceneDesc& scene, const PanelDesc& panel) 
   const PanelDesc::Around& a = *panel.around;
   const ColliderDesc* form = nullptr;
   for (const ColliderDesc& c : scene.colliders)
-    if (c.type == "dress_form" && form == nullptr) form = &c;
+    if (c.type == ColliderType::dress_form && form == nullptr) form = &c;
   if (form == nullptr)
     throw SceneError(scene.garment->pattern_file, a.line, a.key,
                      "panel '" + panel.outline.panel + "': placement \"around\" a body part needs a dress_form collider in " +
@@ -201,9 +201,9 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   // colliders, in the order the scene lists them
   std::vector<std::unique_ptr<Collider>> colliders;
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == "sphere") {
+    if (c.type == ColliderType::sphere) {
       colliders.push_back(std::make_unique<SphereCollider>(c.center_m, c.radius_m, c.offset_m, c.friction));
-    } else if (c.type == "plane") {
+    } else if (c.type == ColliderType::plane) {
       colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
     } else {
       MeshRepair rep;

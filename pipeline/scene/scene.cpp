@@ -10,6 +10,7 @@
 
 #include <toml++/toml.h>
 
+#include "pipeline/scene/scene_readers.h"
 #include "pipeline/scene/toml_reader.h"
 
 #include "render/scene/draw_list.h"
@@ -47,430 +48,6 @@ void read_cloth(TableReader& r, SceneDesc& s) {
   if (std::abs(sh.grain_angle_deg) > 90)
     r.fail("grain_angle_deg", r.find("grain_angle_deg"), "expected an angle from -90 to 90 degrees");
   sh.rotation = rotation_from_degrees(s.rotation_deg);
-  r.finish();
-}
-
-// an array of [x, y] points, m
-std::vector<Vec2> read_points(TableReader& r, const std::string& key, bool required) {
-  const toml::node* n = r.find(key);
-  std::vector<Vec2> out;
-  if (n == nullptr) {
-    if (required) r.fail(key, nullptr, "missing required key; expected an array of [x, y] points (m)");
-    return out;
-  }
-  const toml::array* a = n->as_array();
-  if (a == nullptr) r.fail(key, n, "expected an array of [x, y] points (m), got " + type_name(*n));
-  for (const toml::node& e : *a) {
-    const toml::array* q = e.as_array();
-    if (q == nullptr || q->size() != 2 || !(*q)[0].is_number() || !(*q)[1].is_number())
-      r.fail(key, &e, "expected each point to be [x, y], two numbers (m)");
-    Vec2 p;
-    for (int c = 0; c < 2; ++c) {
-      const toml::node& v = (*q)[size_t(c)];
-      p[c] = number_of(v);
-    }
-    if (!p.allFinite()) r.fail(key, &e, "expected finite numbers");
-    out.push_back(p);
-  }
-  return out;
-}
-
-// [[panels]] of a pattern file: outline (with curves flattened), named edges, corners,
-// grain, placement and pinned edges
-PanelDesc read_panel(TableReader& r, Real tolerance_m) {
-  PanelDesc d;
-  Outline& o = d.outline;
-  const std::optional<std::string> name = r.string("name");
-  if (!name || name->empty()) r.fail("name", r.find("name"), "expected the panel's name, a non-empty string");
-  o.panel = *name;
-  // the outline: points (and curves) here, or a DXF or SVG file
-  std::vector<Vec2> given;
-  std::vector<std::vector<Vec2>> inner;
-  const char* points_key = "points_m";
-  if (const std::optional<std::string> file = r.string("outline_file")) {
-    namespace fs = std::filesystem;
-    points_key = "outline_file";
-    if (r.find("points_m") != nullptr || r.find("curves") != nullptr)
-      r.fail("outline_file", r.find("outline_file"), "give either outline_file or points_m (with curves), not both");
-    fs::path p(*file);
-    if (p.is_relative()) p = fs::path(r.file()).parent_path() / p;
-    d.outline_file = p.string();
-    const std::optional<std::string> units = r.string("outline_units");
-    if (!units) r.fail("outline_units", nullptr, "missing required key; expected the outline file's unit: \"m\", \"cm\" or \"mm\"");
-    Real unit = 1;
-    try {
-      unit = unit_in_metres(*units);
-    } catch (const std::invalid_argument& e) {
-      r.fail("outline_units", r.find("outline_units"), e.what());
-    }
-    try {
-      ImportedOutline imported = import_outline(p.string(), unit, tolerance_m, r.string("outline_layer").value_or(""));
-      given = std::move(imported.points);
-      inner = std::move(imported.inner);
-    } catch (const std::runtime_error& e) {
-      r.fail("outline_file", r.find("outline_file"), "panel '" + o.panel + "': " + e.what());
-    }
-  } else {
-    given = read_points(r, "points_m", true);
-    inner.assign(given.size(), {});
-  }
-  for (std::size_t i = 0; i < given.size(); ++i)
-    if (!given[i].allFinite() || given[i].cwiseAbs().maxCoeff() > TableReader::kMaxVectorComponent) {
-      char at[96];
-      std::snprintf(at, sizeof at, "point %zu is (%g, %g) m", i, given[i].x(), given[i].y());
-      r.fail(points_key, r.find(points_key),
-             "panel '" + o.panel + "': " + (d.outline_file.empty() ? "" : d.outline_file + ": ") + at +
-                 "; expected finite coordinates within " + fmt(TableReader::kMaxVectorComponent) + " m");
-    }
-  const Index n = static_cast<Index>(given.size());
-  if (n < 3)
-    r.fail(points_key, r.find(points_key), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
-  // curves on sides: {after = i, controls_m = [[x, y], [x, y]]} (cubic) or {after = i, bulge = b} (arc)
-  read_table_array(r, "curves", r.key_name("curves"), [&](TableReader& c, size_t) {
-    const Index after = static_cast<Index>(c.integer("after", std::nullopt, 0, std::max<Index>(0, n - 1)));
-    const Vec2 p0 = given[size_t(after)], p1 = given[size_t((after + 1) % n)];
-    std::vector<Vec2> pts{p0};
-    const std::vector<Vec2> controls = read_points(c, "controls_m", false);
-    const bool has_bulge = c.find("bulge") != nullptr;
-    if (controls.empty() == !has_bulge)
-      c.fail("controls_m", nullptr, "give either controls_m (two control points of a cubic Bezier, m) or bulge (an arc)");
-    if (!controls.empty()) {
-      if (controls.size() != 2) c.fail("controls_m", c.find("controls_m"), "expected two control points");
-      try {
-        flatten_cubic(p0, controls[0], controls[1], p1, tolerance_m, pts);
-      } catch (const std::runtime_error& e) {
-        c.fail("controls_m", c.find("controls_m"), "panel '" + o.panel + "': " + e.what());
-      }
-    } else {
-      const Real bulge = c.number("bulge", std::nullopt, Range::any, "tan of a quarter of the arc's angle");
-      try {
-        flatten_arc(p0, p1, bulge, tolerance_m, pts);
-      } catch (const std::runtime_error& e) {
-        c.fail("bulge", c.find("bulge"), "panel '" + o.panel + "': " + e.what());
-      }
-    }
-    inner[size_t(after)].assign(pts.begin() + 1, pts.end() - 1);
-  });
-  std::vector<Index> index_of(given.size());
-  for (std::size_t i = 0; i < given.size(); ++i) {
-    index_of[i] = static_cast<Index>(o.points.size());
-    o.points.push_back(given[i]);
-    o.points.insert(o.points.end(), inner[i].begin(), inner[i].end());
-  }
-  auto point = [&](TableReader& t, const std::string& key) {
-    const Index i = static_cast<Index>(t.integer(key, std::nullopt, 0, std::max<Index>(0, n - 1)));
-    return index_of[size_t(i)];
-  };
-  read_table_array(r, "edges", r.key_name("edges"), [&](TableReader& e, size_t) {
-    const std::optional<std::string> en = e.string("name");
-    if (!en) e.fail("name", nullptr, "missing required key; expected the edge's name");
-    for (const auto& other : o.edges)
-      if (other.name == *en) e.fail("name", e.find("name"), "panel '" + o.panel + "': edge '" + *en + "' is named twice");
-    o.edges.push_back({*en, point(e, "from"), point(e, "to")});
-  });
-  if (const toml::node* c = r.find("corners")) {
-    const toml::array* a = c->as_array();
-    if (a == nullptr || a->size() != 4)
-      r.fail("corners", c, "expected 4 point indices: bottom-left, bottom-right, top-right, top-left");
-    Corners k{};
-    for (size_t q = 0; q < 4; ++q) {
-      const toml::node& v = (*a)[q];
-      if (!v.is_integer() || *v.value<std::int64_t>() < 0 || *v.value<std::int64_t>() >= n)
-        r.fail("corners", &v, "expected point indices from 0 to " + std::to_string(n - 1));
-      k[q] = index_of[size_t(*v.value<std::int64_t>())];
-    }
-    d.corners = k;
-  }
-  bool clockwise = false;
-  try {
-    clockwise = validate_outline(o);
-  } catch (const PatternError& e) {
-    r.fail(points_key, r.find(points_key), (d.outline_file.empty() ? "" : d.outline_file + ": ") + e.what());
-  }
-  if (clockwise && d.corners) {
-    const Index m = o.size();
-    for (Index& c : *d.corners) c = (m - c) % m;
-  }
-  d.grain_deg = r.number("grain_deg", 0.0, Range::any, "degrees, the grain line's angle to the pattern's y axis");
-  if (std::abs(d.grain_deg) > 90) r.fail("grain_deg", r.find("grain_deg"), "expected an angle from -90 to 90 degrees");
-  // placement
-  const toml::table* pt = r.table("placement", true);
-  TableReader pr(*pt, r.key_name("placement"), r.file());
-  const std::optional<std::string> type = pr.string("type");
-  if (type == std::optional<std::string>("flat")) {
-    d.placement.kind = PanelPlacement::Kind::flat;
-    d.placement.origin_m = pr.vec3("position_m", "m, where the pattern's origin goes").value_or(Vec3::Zero());
-    d.placement.rotation = rotation_from_degrees(pr.vec3("rotation_deg", "degrees about x, y, z").value_or(Vec3::Zero()));
-  } else if (type == std::optional<std::string>("cylinder")) {
-    d.placement.kind = PanelPlacement::Kind::cylinder;
-    d.placement.origin_m = pr.vec3("axis_m", "m, a point of the vertical axis at the pattern's y = 0").value_or(Vec3::Zero());
-    d.placement.radius_m = pr.number("radius_m", std::nullopt, Range::positive, "m");
-    d.placement.angle_deg = pr.number("angle_deg", 0.0, Range::any, "degrees from +z towards +x, where the pattern's x = 0 goes");
-  } else if (type == std::optional<std::string>("around")) {
-    PanelDesc::Around a;
-    a.part = pr.string("part").value_or("");
-    const std::vector<std::string> parts{"legs", "hip", "waist", "bust", "shoulder", "neck"};
-    if (std::find(parts.begin(), parts.end(), a.part) == parts.end())
-      pr.fail("part", pr.find("part"), "expected a dress-form level: " + join(parts) + "; got \"" + a.part + "\"");
-    a.pattern_y_m = pr.number("pattern_y_m", 0.0, Range::any, "m, the pattern's y placed at the part's height");
-    a.clearance_m = pr.number("clearance_m", a.clearance_m, Range::non_negative, "m over the body's radius there");
-    a.centre_deg = pr.number("centre_deg", 0.0, Range::any, "degrees from +z towards +x, where the panel's middle goes");
-    a.key = r.key_name("placement");
-    a.line = static_cast<int>(pt->source().begin.line);
-    d.around = a;
-  } else {
-    pr.fail("type", pr.find("type"), "expected \"flat\", \"cylinder\" or \"around\"");
-  }
-  pr.finish();
-  if (const toml::node* pe = r.find("pin_edges")) {
-    const toml::array* a = pe->as_array();
-    if (a == nullptr) r.fail("pin_edges", pe, "expected an array of edge names");
-    for (const toml::node& e : *a) {
-      if (!e.is_string()) r.fail("pin_edges", &e, "expected edge names (strings)");
-      const std::string en = *e.value<std::string>();
-      try {
-        o.edge(en);
-      } catch (const PatternError& err) {
-        r.fail("pin_edges", &e, err.what());
-      }
-      d.pin_edges.push_back(en);
-    }
-  }
-  return d;
-}
-
-SeamSide read_seam_side(TableReader& r) {
-  SeamSide side;
-  const std::optional<std::string> panel = r.string("panel"), edge = r.string("edge");
-  if (!panel || !edge) r.fail(panel ? "edge" : "panel", nullptr, "missing required key; a seam side needs panel and edge");
-  side.panel = *panel;
-  side.edge = *edge;
-  side.from_m = r.number("from_m", 0.0, Range::non_negative, "m along the edge");
-  side.to_m = r.find("to_m") ? r.number("to_m", std::nullopt, Range::positive, "m along the edge") : -1;
-  side.reversed = r.boolean("reversed", false);
-  return side;
-}
-
-// [garment]: the pattern file (panels and seams) and how panels are meshed
-void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
-  namespace fs = std::filesystem;
-  GarmentDesc g;
-  const std::optional<std::string> file = r.string("pattern");
-  if (!file) r.fail("pattern", nullptr, "missing required key; expected the pattern file (TOML with [[panels]] and [[seams]])");
-  fs::path p(*file);
-  if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
-  if (!fs::is_regular_file(p)) r.fail("pattern", r.find("pattern"), "no such file: " + p.string());
-  g.pattern_file = p.string();
-  g.mesh = r.string("mesh").value_or("coons");
-  if (g.mesh != "coons" && g.mesh != "uniform")
-    r.fail("mesh", r.find("mesh"), "expected \"coons\" (the 4-boundary grid) or \"uniform\", got \"" + g.mesh + "\"");
-  g.spacing_m = r.number("spacing_m", g.spacing_m, Range::positive, "m");
-  g.smoothing = static_cast<int>(r.integer("smoothing", 0, 0, 1000));
-  g.flatten_tolerance_m = r.number("flatten_tolerance_m", g.flatten_tolerance_m, Range::positive, "m");
-  if (g.flatten_tolerance_m < 1e-6)
-    r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
-           "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
-  g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
-  r.finish();
-  // the pattern file
-  std::ifstream in(p, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  toml::table root;
-  try {
-    root = toml::parse(text.str(), g.pattern_file);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(g.pattern_file, static_cast<int>(e.source().begin.line), "", "TOML syntax error: " + std::string(e.description()));
-  }
-  g.pattern_text = text.str();
-  TableReader top(root, "", g.pattern_file);
-  read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {
-    g.panels.push_back(read_panel(t, g.flatten_tolerance_m));
-    for (std::size_t q = 0; q + 1 < g.panels.size(); ++q)
-      if (g.panels[q].outline.panel == g.panels.back().outline.panel)
-        t.fail("name", t.find("name"), "panel '" + g.panels.back().outline.panel + "' is named twice");
-  });
-  if (g.panels.empty()) top.fail("panels", nullptr, "expected at least one [[panels]] table");
-  // a bound on the particles the grids will have (the box of each outline, or a square of
-  // a quarter of its perimeter, over the spacing squared): a 10 km panel or a spacing of
-  // 1e-7 m is refused here rather than by running out of memory
-  Real particles = 0;
-  for (const PanelDesc& pd : g.panels) {
-    Eigen::AlignedBox<Real, 2> box;
-    Real perimeter = 0;
-    const auto& pts = pd.outline.points;
-    for (std::size_t k = 0; k < pts.size(); ++k) {
-      box.extend(pts[k]);
-      perimeter += (pts[(k + 1) % pts.size()] - pts[k]).norm();
-    }
-    const Vec2 size = box.sizes();
-    particles += std::max(size.x() * size.y(), perimeter * perimeter / 16) / (g.spacing_m * g.spacing_m) +
-                 perimeter / g.spacing_m;
-  }
-  if (!(particles <= kMaxGarmentParticles))
-    r.fail("spacing_m", r.find("spacing_m"),
-           "the panels would have about " + fmt(particles) + " particles at a spacing of " + fmt(g.spacing_m) +
-               " m (at most " + fmt(kMaxGarmentParticles) + "): a larger spacing, or panels of garment size");
-  std::vector<std::vector<Real>> lengths;
-  read_table_array(top, "seams", "seams", [&](TableReader& t, size_t) {
-    SeamSpec seam;
-    const std::optional<std::string> name = t.string("name");
-    if (!name) t.fail("name", nullptr, "missing required key; expected the seam's name");
-    seam.name = *name;
-    // the cache's OBJ names each panel and each seam as a group: one name, one thing
-    for (const SeamSpec& other : g.seams)
-      if (other.name == seam.name) t.fail("name", t.find("name"), "seam '" + seam.name + "' is named twice");
-    for (const PanelDesc& pd : g.panels)
-      if (pd.outline.panel == seam.name)
-        t.fail("name", t.find("name"), "seam '" + seam.name + "' has a panel's name; expected a name of its own");
-    std::vector<Real> len;
-    for (const char* key : {"a", "b"}) {
-      TableReader side(*t.table(key, true), t.key_name(key), t.file());
-      SeamSide sd = read_seam_side(side);
-      side.finish();
-      const PanelDesc* panel = nullptr;
-      for (const PanelDesc& pd : g.panels)
-        if (pd.outline.panel == sd.panel) panel = &pd;
-      if (panel == nullptr) t.fail(key, t.find(key), "seam '" + seam.name + "': no panel named '" + sd.panel + "'");
-      try {
-        len.push_back(polyline_length(panel->outline.edge_points(panel->outline.edge(sd.edge))));
-      } catch (const PatternError& e) {
-        t.fail(key, t.find(key), "seam '" + seam.name + "': " + e.what());
-      }
-      // the range by arc length must lie on the edge
-      const Real to = sd.to_m < 0 ? len.back() : sd.to_m;
-      if (!(sd.from_m < to) || to > len.back() * (1 + 1e-9) + 1e-12) {
-        const char* which = sd.to_m >= 0 && to > len.back() * (1 + 1e-9) + 1e-12 ? "to_m" : "from_m";
-        side.fail(which, side.find(which),
-                  "seam '" + seam.name + "': the range " + fmt(sd.from_m) + " to " + fmt(to) +
-                      " m is not within panel '" + sd.panel + "', edge '" + sd.edge + "' (0 to " + fmt(len.back()) +
-                      " m), from_m below to_m");
-      }
-      (std::string(key) == "a" ? seam.a : seam.b) = sd;
-    }
-    g.seams.push_back(seam);
-    lengths.push_back(len);
-  });
-  try {
-    check_single_layer(g.seams, lengths);
-  } catch (const PatternError& e) {
-    top.fail("seams", top.find("seams"), e.what());
-  }
-  top.finish();
-  s.garment = std::move(g);
-}
-
-// [assembly]: the two stages of a garment
-void read_assembly(TableReader& r, GarmentDesc& g) {
-  g.gap_tolerance_m = r.number("gap_tolerance_m", g.gap_tolerance_m, Range::positive, "m");
-  g.max_assembly_s = r.number("max_time_s", g.max_assembly_s, Range::positive, "s");
-  g.assembly_gravity_scale = r.number("gravity_scale", g.assembly_gravity_scale, Range::non_negative, "times the scene's gravity");
-  g.assembly_air_drag_N_s_per_m3 = r.number("air_drag_N_s_per_m3", g.assembly_air_drag_N_s_per_m3, Range::non_negative, "N.s/m^3");
-  g.assembly_friction_scale = r.number("friction_scale", g.assembly_friction_scale, Range::non_negative, "times the bodies' friction");
-  g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
-  if (r.find("stitch_stiffness_N_per_m"))
-    g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");
-  g.seam_jacobian_full = r.choice("seam_jacobian", {"full", "diagonal"}) == "full";
-  g.seam_join = r.choice("seam_join", {"auto", "weld", "stitch"});
-  g.weld_gap_m = r.number("weld_gap_m", g.weld_gap_m, Range::positive, "m");
-  if (g.weld_gap_m > g.gap_tolerance_m)
-    r.fail("weld_gap_m", r.find("weld_gap_m"),
-           "expected at most gap_tolerance_m (" + std::to_string(g.gap_tolerance_m) + " m): a pair is welded only once stitched");
-  r.finish();
-}
-
-// one measured quantity that may be given in any of several units
-struct Alternative {
-  const char* key;
-  const char* unit;
-  Real (*to_si)(Real);
-};
-
-Real identity(Real x) { return x; }
-
-// exactly one of the alternatives (or none, when a fallback exists), converted to SI
-Real one_of(TableReader& r, const std::vector<Alternative>& alts, std::optional<Real> fallback,
-            Range range) {
-  std::vector<std::string> names;
-  const Alternative* given = nullptr;
-  for (const Alternative& a : alts) {
-    names.push_back(a.key);
-    if (r.find(a.key) == nullptr) continue;
-    if (given != nullptr)
-      r.fail(a.key, r.find(a.key), std::string("give only one of: ") + join(names) + " (" + given->key + " is given too)");
-    given = &a;
-  }
-  if (given == nullptr) {
-    if (fallback) return *fallback;
-    std::string all;
-    for (const Alternative& a : alts) all += (all.empty() ? "" : ", ") + std::string(a.key) + " (" + a.unit + ")";
-    r.fail(alts.front().key, nullptr, "missing; expected one of: " + all);
-  }
-  return given->to_si(r.number(given->key, std::nullopt, range, given->unit));
-}
-
-// [fabric]: measured properties (sim/fabric/README.md), each in one of its units; with a
-// base (a preset), every quantity is optional and falls back to the base's
-void read_fabric(TableReader& r, Fabric& f, SceneDesc& s, const Fabric* base) {
-  auto from = [&](Real Fabric::*field) { return base ? std::optional<Real>(base->*field) : std::nullopt; };
-  f.density_kg_m2 = one_of(r, {{"density_kg_m2", "kg/m^2", identity},
-                               {"density_g_m2", "g/m^2", units::density_from_g_m2}},
-                           from(&Fabric::density_kg_m2), Range::positive);
-  // tensile: per direction, or one value for a balanced fabric
-  const std::optional<Real> both = r.find("tensile_N_per_m")
-      ? std::optional<Real>(r.number("tensile_N_per_m", std::nullopt, Range::positive, "N/m"))
-      : std::nullopt;
-  f.tensile_weft_N_per_m = one_of(r, {{"tensile_weft_N_per_m", "N/m", identity},
-                                      {"kes_emt_weft_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
-                                  both ? both : from(&Fabric::tensile_weft_N_per_m), Range::positive);
-  f.tensile_warp_N_per_m = one_of(r, {{"tensile_warp_N_per_m", "N/m", identity},
-                                      {"kes_emt_warp_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
-                                  both ? both : from(&Fabric::tensile_warp_N_per_m), Range::positive);
-  // shear: measured directly, or from the tensile stiffness on the 45-degree bias
-  std::optional<Real> shear_fallback = from(&Fabric::shear_N_per_m);
-  if (r.find("tensile_bias_N_per_m") != nullptr) {
-    if (r.find("shear_N_per_m") || r.find("kes_shear_gf_cm_deg"))
-      r.fail("tensile_bias_N_per_m", r.find("tensile_bias_N_per_m"),
-             "give only one of: shear_N_per_m, kes_shear_gf_cm_deg, tensile_bias_N_per_m");
-    const Real bias = r.number("tensile_bias_N_per_m", std::nullopt, Range::positive, "N/m");
-    try {
-      shear_fallback = shear_from_bias(f.tensile_weft_N_per_m, f.tensile_warp_N_per_m, bias);
-    } catch (const std::invalid_argument& e) {
-      r.fail("tensile_bias_N_per_m", r.find("tensile_bias_N_per_m"), e.what());
-    }
-  }
-  f.shear_N_per_m = one_of(r, {{"shear_N_per_m", "N/m per radian", identity},
-                               {"kes_shear_gf_cm_deg", "gf/(cm.deg)", units::shear_from_kes_g}},
-                           shear_fallback, Range::non_negative);
-  const Real density = f.density_kg_m2;
-  auto bending = [&](const char* si, const char* kes, const char* length, std::optional<Real> fallback) {
-    const bool by_length = r.find(length) != nullptr;
-    const Real value = one_of(r, {{si, "N.m", identity},
-                                  {kes, "gf.cm^2/cm", units::bending_from_kes_b},
-                                  {length, "cm, cantilever bending length", identity}},
-                              fallback, Range::non_negative);
-    return by_length ? units::bending_from_bending_length(value, density) : value;
-  };
-  const std::optional<Real> bend_both = r.find("bending_N_m")
-      ? std::optional<Real>(r.number("bending_N_m", std::nullopt, Range::non_negative, "N.m"))
-      : std::nullopt;
-  f.bending_weft_N_m = bending("bending_weft_N_m", "kes_bending_weft_gf_cm2_cm", "bending_length_weft_cm",
-                               bend_both ? bend_both : from(&Fabric::bending_weft_N_m));
-  f.bending_warp_N_m = bending("bending_warp_N_m", "kes_bending_warp_gf_cm2_cm", "bending_length_warp_cm",
-                               bend_both ? bend_both : from(&Fabric::bending_warp_N_m));
-  f.damping_N_s_per_m = r.number("damping_N_s_per_m", base ? base->damping_N_s_per_m : 0.0, Range::non_negative, "N.s/m");
-  f.friction = r.number("friction", base ? base->friction : 0.0, Range::non_negative, "Coulomb coefficient, dimensionless");
-  f.thickness_m = r.number("thickness_m", base ? base->thickness_m : 0.0, Range::non_negative, "m");
-  if (r.find("strain_limit") != nullptr) {
-    s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
-    s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
-  }
-  // the grid must be able to represent it (shear far stiffer than tension cannot be)
-  try {
-    map_to_grid(f, 1, 1);
-  } catch (const std::invalid_argument& e) {
-    r.fail("shear_N_per_m", r.find("shear_N_per_m"), e.what());
-  }
   r.finish();
 }
 
@@ -531,19 +108,22 @@ int line_of(const toml::node* n) { return n != nullptr ? static_cast<int>(n->sou
 
 ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::string& scene_path) {
   ColliderDesc c;
-  const std::optional<std::string> type = r.string("type");
-  if (!type) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\"");
-  c.type = *type;
-  if (c.type == "sphere") {
+  if (r.find("type") == nullptr) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\"");
+  const std::string type = r.choice("type", {"sphere", "plane", "mesh", "dress_form"});
+  c.type = type == "sphere" ? ColliderType::sphere
+           : type == "plane" ? ColliderType::plane
+           : type == "mesh"  ? ColliderType::mesh
+                             : ColliderType::dress_form;
+  if (c.type == ColliderType::sphere) {
     const std::optional<Vec3> center = r.vec3("center_m", "m");
     if (!center) r.fail("center_m", nullptr, "missing required key; expected an array of 3 numbers (m)");
     c.center_m = *center;
     c.radius_m = r.number("radius_m", std::nullopt, Range::positive, "m");
-  } else if (c.type == "plane") {
+  } else if (c.type == ColliderType::plane) {
     c.point_m = r.vec3("point_m", "m").value_or(Vec3::Zero());
     c.normal = r.vec3("normal", "direction, any length").value_or(Vec3::UnitY());
     if (c.normal.norm() == 0) r.fail("normal", r.find("normal"), "expected a non-zero vector");
-  } else if (c.type == "mesh") {
+  } else if (c.type == ColliderType::mesh) {
     namespace fs = std::filesystem;
     auto resolve = [&](const std::string& key, const std::string& file, const toml::node* at) {
       fs::path p(file);
@@ -591,7 +171,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     c.placement.scale = r.number("scale", 1.0, Range::positive, "dimensionless");
     c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
     c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
-  } else if (c.type == "dress_form") {
+  } else if (c.type == ColliderType::dress_form) {
     DressFormSpec& d = c.dress_form;
     d.height_m = r.number("height_m", d.height_m, Range::positive, "m, the stature");
     d.bust_m = r.number("bust_m", d.bust_m, Range::positive, "m, the bust girth");
@@ -604,10 +184,8 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     } catch (const std::invalid_argument& e) {
       r.fail("bust_m", r.find("bust_m"), e.what());
     }
-  } else {
-    r.fail("type", r.find("type"), "expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\", got \"" + c.type + "\"");
   }
-  if (const toml::node* n = r.find("keyframes"); n != nullptr && (c.type == "mesh" || c.type == "dress_form")) {
+  if (const toml::node* n = r.find("keyframes"); n != nullptr && c.is_body()) {
     if (!c.sequence.empty())
       r.fail("keyframes", n, "a mesh sequence moves by its frames; place it with rotation_deg and translation_m, not keyframes");
     const toml::array* a = n->as_array();
@@ -643,7 +221,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
       c.keyframes.push_back(k);
     }
   }
-  if ((c.type == "mesh" || c.type == "dress_form") && r.find("cells") != nullptr &&
+  if (c.is_body() && r.find("cells") != nullptr &&
       !(r.find("cells")->is_string() && *r.find("cells")->value<std::string>() == "auto")) {
     const Index k = static_cast<Index>(r.integer("cells", std::nullopt, 1, 256));
     c.cells = {k, k, k};
@@ -746,37 +324,6 @@ void read_render(TableReader& r, RenderDesc& d) {
   r.finish();
 }
 
-// a fabric file: one [fabric] table; quantities it leaves out come from `base` (none:
-// the file must give every required one)
-Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base = nullptr) {
-  const std::string shown = file.lexically_normal().string();
-  std::ifstream in(file, std::ios::binary);
-  std::ostringstream text;
-  text << in.rdbuf();
-  toml::table root;
-  try {
-    root = toml::parse(text.str(), shown);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(shown, static_cast<int>(e.source().begin.line), "", "TOML syntax error: " + std::string(e.description()));
-  }
-  TableReader top(root, "", shown);
-  TableReader r(*top.table("fabric", true), "fabric", shown);
-  Fabric f;
-  SceneDesc ignored;
-  read_fabric(r, f, ignored, base);
-  top.finish();
-  return f;
-}
-
-// scenes/fabrics/<name>.toml beside the scene's folder, read as a [fabric] table
-Fabric load_preset(TableReader& scene_reader, const std::string& name, const std::string& scene_path) {
-  std::string looked_for;
-  const std::string file = fabric_preset_file(scene_path, name, &looked_for);
-  if (file.empty())
-    scene_reader.fail("preset", scene_reader.find("preset"), "no fabric preset '" + name + "' (looked for " + looked_for + ")");
-  return read_fabric_file(file);
-}
-
 std::string scene_name(const std::string& path) {
   namespace fs = std::filesystem;
   fs::path dir = fs::path(path).parent_path();
@@ -787,38 +334,8 @@ std::string scene_name(const std::string& path) {
 
 }  // namespace
 
-std::string fabric_preset_file(const std::string& scene_path, const std::string& name, std::string* looked_for) {
-  namespace fs = std::filesystem;
-  const fs::path file = fs::path(scene_path).parent_path() / ".." / "fabrics" / (name + ".toml");
-  if (looked_for) *looked_for = file.lexically_normal().string();
-  if (name.empty() || name.find('/') != std::string::npos || !fs::is_regular_file(file)) return "";
-  return file.string();
-}
-
-Fabric load_fabric_file(const std::string& path, const Fabric* base) {
-  if (!std::filesystem::is_regular_file(path)) throw SceneError(path, 0, "", "no such fabric file");
-  return read_fabric_file(path, base);
-}
-
-std::string fnv1a64_hex(const std::string& bytes) {
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  for (unsigned char c : bytes) {
-    h ^= c;
-    h *= 0x100000001b3ull;
-  }
-  char buf[17];
-  std::snprintf(buf, sizeof buf, "%016llx", static_cast<unsigned long long>(h));
-  return buf;
-}
-
 SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
-  toml::table root;
-  try {
-    root = toml::parse(text, path);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(path, static_cast<int>(e.source().begin.line), "",
-                     "TOML syntax error: " + std::string(e.description()));
-  }
+  const toml::table root = parse_toml_text(text, path);
   SceneDesc s;
   s.path = path;
   s.name = scene_name(path);
@@ -829,10 +346,10 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     if (top.find("cloth") != nullptr) top.fail("cloth", top.find("cloth"), "a scene has either [cloth] (a sheet) or [garment], not both");
     if (top.find("pins") != nullptr) top.fail("pins", top.find("pins"), "a garment pins edges with pin_edges in its pattern file");
     TableReader r(*g, "garment", path);
-    read_garment(r, s, path);
+    scene_input::read_garment(r, s, path);
     if (const toml::table* a = top.table("assembly", false)) {
       TableReader ar(*a, "assembly", path);
-      read_assembly(ar, *s.garment);
+      scene_input::read_assembly(ar, *s.garment);
     }
   } else {
     if (top.find("assembly") != nullptr) top.fail("assembly", top.find("assembly"), "[assembly] belongs to a [garment]");
@@ -843,11 +360,17 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     TableReader r(*top.table("fabric", true), "fabric", path);
     std::optional<Fabric> preset;
     if (const std::optional<std::string> name = r.string("preset")) {
-      preset = load_preset(r, *name, path);
+      preset = scene_input::load_preset(r, *name, path);
       const std::string file = fabric_preset_file(path, *name);
       s.inputs.push_back({"fabric preset", file, file_hash(file)});
     }
-    read_fabric(r, s.sheet.fabric, s, preset ? &*preset : nullptr);
+    s.sheet.fabric = scene_input::read_fabric(r, preset ? &*preset : nullptr);
+    // the scene's own key of its [fabric]: the strain limit is the simulation's, not the fabric's
+    if (r.find("strain_limit") != nullptr) {
+      s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
+      s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
+    }
+    r.finish();
   }
   if (const toml::table* t = top.table("pins", false)) {
     TableReader r(*t, "pins", path);
@@ -913,96 +436,6 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   }
   s.rekey();
   return s;
-}
-
-const std::string& build_id() {
-  static const std::string id = [] {
-    const std::string h = file_hash("/proc/self/exe");
-    return h == "missing" ? std::string("unknown") : h;
-  }();
-  return id;
-}
-
-std::string file_hash(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) return "missing";
-  std::uint64_t h = 0xcbf29ce484222325ull;
-  char buf[1 << 16];
-  while (in) {
-    in.read(buf, sizeof buf);
-    const std::streamsize n = in.gcount();
-    for (std::streamsize i = 0; i < n; ++i) {
-      h ^= static_cast<unsigned char>(buf[i]);
-      h *= 0x100000001b3ull;
-    }
-  }
-  if (in.bad()) return "missing";
-  char out[32];
-  std::snprintf(out, sizeof out, "fnv1a64:%016llx", static_cast<unsigned long long>(h));
-  return out;
-}
-
-void SceneDesc::rekey() {
-  std::string key = "build " + build_id() + "\n";
-  for (const SceneInput& i : inputs) key += i.role + " " + i.hash + "\n";
-  files_hash = "fnv1a64:" + fnv1a64_hex(key);
-  for (const auto& [flag, value] : overrides) key += flag + " " + value + "\n";
-  hash = "fnv1a64:" + fnv1a64_hex(key);
-}
-
-void SceneDesc::add_override(const std::string& flag, const std::string& value) {
-  overrides.emplace_back(flag, value);
-  rekey();
-}
-
-nlohmann::json key_json(const SceneDesc& scene) {
-  nlohmann::json inputs = nlohmann::json::array();
-  for (const SceneInput& i : scene.inputs) inputs.push_back({{"role", i.role}, {"path", i.path}, {"hash", i.hash}});
-  nlohmann::json overrides = nlohmann::json::object();
-  for (const auto& [flag, value] : scene.overrides) overrides[flag] = value;
-  return {{"hash", scene.hash},
-          {"files_hash", scene.files_hash},
-          {"build", build_id()},
-          {"inputs", inputs},
-          {"overrides", overrides}};
-}
-
-std::vector<std::string> key_changes(const SceneDesc& scene, const nlohmann::json& recorded) {
-  std::vector<std::string> out;
-  const nlohmann::json now = key_json(scene);
-  if (!recorded.is_object() || !recorded.contains("inputs") || !recorded.contains("build")) {
-    out.push_back("the result records no complete key (an older drape wrote it)");
-    return out;
-  }
-  if (recorded.value("build", std::string()) != now["build"].get<std::string>()) out.push_back("drape was rebuilt");
-  const nlohmann::json& before = recorded["inputs"];
-  auto find = [](const nlohmann::json& list, const std::string& role, const std::string& path) -> const nlohmann::json* {
-    if (!list.is_array()) return nullptr;
-    for (const nlohmann::json& i : list)
-      if (i.value("role", std::string()) == role && i.value("path", std::string()) == path) return &i;
-    return nullptr;
-  };
-  for (const nlohmann::json& i : now["inputs"]) {
-    const std::string role = i["role"], path = i["path"];
-    const nlohmann::json* b = find(before, role, path);
-    if (b == nullptr)
-      out.push_back(role + " " + path + " is new");
-    else if (b->value("hash", std::string()) != i["hash"].get<std::string>())
-      out.push_back(role + " " + path + " changed");
-  }
-  if (before.is_array())
-    for (const nlohmann::json& b : before)
-      if (find(now["inputs"], b.value("role", std::string()), b.value("path", std::string())) == nullptr)
-        out.push_back(b.value("role", std::string()) + " " + b.value("path", std::string()) + " is no longer used");
-  const nlohmann::json was = recorded.value("overrides", nlohmann::json::object());
-  for (const auto& [flag, value] : now["overrides"].items())
-    if (!was.contains(flag) || was[flag] != value)
-      out.push_back(flag + " " + value.get<std::string>() + " (was " +
-                    (was.contains(flag) ? was[flag].get<std::string>() : std::string("not given")) + ")");
-  for (const auto& [flag, value] : was.items())
-    if (!now["overrides"].contains(flag)) out.push_back(flag + " no longer given (was " + value.get<std::string>() + ")");
-  if (out.empty() && recorded.value("hash", std::string()) != scene.hash) out.push_back("the key changed");
-  return out;
 }
 
 SceneDesc parse_scene_file(const std::string& path) {

@@ -17,10 +17,15 @@
 
 namespace drape {
 
-/// A collider as the scene describes it. type "sphere" uses center_m and radius_m;
-/// type "plane" uses point_m and normal.
+/// The kinds of collider a scene names (`type = "sphere"` ...), parsed once.
+enum class ColliderType { sphere, plane, mesh, dress_form };
+
+/// A collider as the scene describes it. A sphere uses center_m and radius_m; a plane
+/// point_m and normal.
 struct ColliderDesc {
-  std::string type;
+  ColliderType type = ColliderType::sphere;
+  /// a triangle-mesh body: an imported mesh or the dress form
+  bool is_body() const { return type == ColliderType::mesh || type == ColliderType::dress_form; }
   Vec3 center_m = Vec3::Zero();
   Real radius_m = 0;
   Vec3 point_m = Vec3::Zero();

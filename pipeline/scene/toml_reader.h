@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
+#include <fstream>
 #include <optional>
 #include <sstream>
 #include <string>
@@ -236,15 +237,29 @@ inline void read_table_array(TableReader& r, const std::string& key, const std::
   }
 }
 
+// the TOML text of file `shown` parsed; a syntax error is a SceneError naming the file
+// and the line
+inline toml::table parse_toml_text(const std::string& text, const std::string& shown) {
+  try {
+    return toml::parse(text, shown);
+  } catch (const toml::parse_error& e) {
+    throw SceneError(shown, static_cast<int>(e.source().begin.line), "", "TOML syntax error: " + std::string(e.description()));
+  }
+}
+
+// the bytes of a file ("" when it cannot be read)
+inline std::string file_text(const std::filesystem::path& file) {
+  std::ifstream in(file, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
+
 // a whole TOML file; a missing file or a syntax error is a SceneError naming the file
 // (and the line), `what` saying what the file should have been
 inline toml::table parse_toml_file(const std::string& file, const std::string& what) {
   if (!std::filesystem::is_regular_file(file)) throw SceneError(file, 0, "", "no such " + what);
-  try {
-    return toml::parse_file(file);
-  } catch (const toml::parse_error& e) {
-    throw SceneError(file, static_cast<int>(e.source().begin.line), "", std::string(e.description()));
-  }
+  return parse_toml_text(file_text(file), file);
 }
 
 }  // namespace drape::toml_input

@@ -23,7 +23,10 @@ add_library(drape_readers STATIC
   ${ROOT}/pipeline/io/atomic_file.cpp
   ${ROOT}/pipeline/io/outline_import.cpp
   ${ROOT}/pipeline/jobs/catalogue_manifest.cpp
-  ${ROOT}/pipeline/scene/scene.cpp)
+  ${ROOT}/pipeline/scene/fabric_file.cpp
+  ${ROOT}/pipeline/scene/pattern_file.cpp
+  ${ROOT}/pipeline/scene/scene.cpp
+  ${ROOT}/pipeline/scene/scene_key.cpp)
 target_include_directories(drape_readers PUBLIC ${ROOT})
 target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus

@@ -191,7 +191,7 @@ namespace {
 TEST(BundledScenes, DressFormDrapeKeepsTheClothOutsideTheForm) {
   SceneDesc s = parse_scene_file(scene_path("dress_form"));
   ASSERT_EQ(s.colliders.size(), 1u);
-  EXPECT_EQ(s.colliders[0].type, "dress_form");
+  EXPECT_EQ(s.colliders[0].type, ColliderType::dress_form);
   const DressFormSpec& d = s.colliders[0].dress_form;
   const TriangleMesh form = make_dress_form(d);
   EXPECT_NEAR(Real(form.num_faces()), 15000, 1500);

@@ -1,0 +1,146 @@
+// The fabric readers: a scene's [fabric] table and the fabric files (presets) it names.
+#include <filesystem>
+
+#include "pipeline/scene/scene_readers.h"
+#include "sim/fabric/fabric.h"
+
+namespace drape {
+
+namespace scene_input {
+namespace {
+
+using namespace toml_input;
+
+// one measured quantity that may be given in any of several units
+struct Alternative {
+  const char* key;
+  const char* unit;
+  Real (*to_si)(Real);
+};
+
+Real identity(Real x) { return x; }
+
+// exactly one of the alternatives (or none, when a fallback exists), converted to SI
+Real one_of(TableReader& r, const std::vector<Alternative>& alts, std::optional<Real> fallback,
+            Range range) {
+  std::vector<std::string> names;
+  const Alternative* given = nullptr;
+  for (const Alternative& a : alts) {
+    names.push_back(a.key);
+    if (r.find(a.key) == nullptr) continue;
+    if (given != nullptr)
+      r.fail(a.key, r.find(a.key), std::string("give only one of: ") + join(names) + " (" + given->key + " is given too)");
+    given = &a;
+  }
+  if (given == nullptr) {
+    if (fallback) return *fallback;
+    std::string all;
+    for (const Alternative& a : alts) all += (all.empty() ? "" : ", ") + std::string(a.key) + " (" + a.unit + ")";
+    r.fail(alts.front().key, nullptr, "missing; expected one of: " + all);
+  }
+  return given->to_si(r.number(given->key, std::nullopt, range, given->unit));
+}
+
+}  // namespace
+
+// [fabric]: measured properties (sim/fabric/README.md), each in one of its units; with a
+// base (a preset), every quantity is optional and falls back to the base's. The table is
+// left open: the caller reads its own keys of it and finishes it.
+Fabric read_fabric(TableReader& r, const Fabric* base) {
+  Fabric f;
+  auto from = [&](Real Fabric::*field) { return base ? std::optional<Real>(base->*field) : std::nullopt; };
+  f.density_kg_m2 = one_of(r, {{"density_kg_m2", "kg/m^2", identity},
+                               {"density_g_m2", "g/m^2", units::density_from_g_m2}},
+                           from(&Fabric::density_kg_m2), Range::positive);
+  // tensile: per direction, or one value for a balanced fabric
+  const std::optional<Real> both = r.find("tensile_N_per_m")
+      ? std::optional<Real>(r.number("tensile_N_per_m", std::nullopt, Range::positive, "N/m"))
+      : std::nullopt;
+  f.tensile_weft_N_per_m = one_of(r, {{"tensile_weft_N_per_m", "N/m", identity},
+                                      {"kes_emt_weft_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
+                                  both ? both : from(&Fabric::tensile_weft_N_per_m), Range::positive);
+  f.tensile_warp_N_per_m = one_of(r, {{"tensile_warp_N_per_m", "N/m", identity},
+                                      {"kes_emt_warp_pct", "% extension at 500 gf/cm", units::tensile_from_kes_emt}},
+                                  both ? both : from(&Fabric::tensile_warp_N_per_m), Range::positive);
+  // shear: measured directly, or from the tensile stiffness on the 45-degree bias
+  std::optional<Real> shear_fallback = from(&Fabric::shear_N_per_m);
+  if (r.find("tensile_bias_N_per_m") != nullptr) {
+    if (r.find("shear_N_per_m") || r.find("kes_shear_gf_cm_deg"))
+      r.fail("tensile_bias_N_per_m", r.find("tensile_bias_N_per_m"),
+             "give only one of: shear_N_per_m, kes_shear_gf_cm_deg, tensile_bias_N_per_m");
+    const Real bias = r.number("tensile_bias_N_per_m", std::nullopt, Range::positive, "N/m");
+    try {
+      shear_fallback = shear_from_bias(f.tensile_weft_N_per_m, f.tensile_warp_N_per_m, bias);
+    } catch (const std::invalid_argument& e) {
+      r.fail("tensile_bias_N_per_m", r.find("tensile_bias_N_per_m"), e.what());
+    }
+  }
+  f.shear_N_per_m = one_of(r, {{"shear_N_per_m", "N/m per radian", identity},
+                               {"kes_shear_gf_cm_deg", "gf/(cm.deg)", units::shear_from_kes_g}},
+                           shear_fallback, Range::non_negative);
+  const Real density = f.density_kg_m2;
+  auto bending = [&](const char* si, const char* kes, const char* length, std::optional<Real> fallback) {
+    const bool by_length = r.find(length) != nullptr;
+    const Real value = one_of(r, {{si, "N.m", identity},
+                                  {kes, "gf.cm^2/cm", units::bending_from_kes_b},
+                                  {length, "cm, cantilever bending length", identity}},
+                              fallback, Range::non_negative);
+    return by_length ? units::bending_from_bending_length(value, density) : value;
+  };
+  const std::optional<Real> bend_both = r.find("bending_N_m")
+      ? std::optional<Real>(r.number("bending_N_m", std::nullopt, Range::non_negative, "N.m"))
+      : std::nullopt;
+  f.bending_weft_N_m = bending("bending_weft_N_m", "kes_bending_weft_gf_cm2_cm", "bending_length_weft_cm",
+                               bend_both ? bend_both : from(&Fabric::bending_weft_N_m));
+  f.bending_warp_N_m = bending("bending_warp_N_m", "kes_bending_warp_gf_cm2_cm", "bending_length_warp_cm",
+                               bend_both ? bend_both : from(&Fabric::bending_warp_N_m));
+  f.damping_N_s_per_m = r.number("damping_N_s_per_m", base ? base->damping_N_s_per_m : 0.0, Range::non_negative, "N.s/m");
+  f.friction = r.number("friction", base ? base->friction : 0.0, Range::non_negative, "Coulomb coefficient, dimensionless");
+  f.thickness_m = r.number("thickness_m", base ? base->thickness_m : 0.0, Range::non_negative, "m");
+  // the grid must be able to represent it (shear far stiffer than tension cannot be)
+  try {
+    map_to_grid(f, 1, 1);
+  } catch (const std::invalid_argument& e) {
+    r.fail("shear_N_per_m", r.find("shear_N_per_m"), e.what());
+  }
+  return f;
+}
+
+// a fabric file: one [fabric] table; quantities it leaves out come from `base` (none:
+// the file must give every required one)
+Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base) {
+  const std::string shown = file.lexically_normal().string();
+  const toml::table root = parse_toml_text(file_text(file), shown);
+  TableReader top(root, "", shown);
+  TableReader r(*top.table("fabric", true), "fabric", shown);
+  Fabric f = read_fabric(r, base);
+  r.finish();
+  top.finish();
+  return f;
+}
+
+// scenes/fabrics/<name>.toml beside the scene's folder, read as a [fabric] table
+Fabric load_preset(TableReader& scene_reader, const std::string& name, const std::string& scene_path) {
+  std::string looked_for;
+  const std::string file = fabric_preset_file(scene_path, name, &looked_for);
+  if (file.empty())
+    scene_reader.fail("preset", scene_reader.find("preset"), "no fabric preset '" + name + "' (looked for " + looked_for + ")");
+  return read_fabric_file(file);
+}
+
+}  // namespace scene_input
+
+std::string fabric_preset_file(const std::string& scene_path, const std::string& name, std::string* looked_for) {
+  namespace fs = std::filesystem;
+  const fs::path file = fs::path(scene_path).parent_path() / ".." / "fabrics" / (name + ".toml");
+  if (looked_for) *looked_for = file.lexically_normal().string();
+  if (name.empty() || name.find('/') != std::string::npos || !fs::is_regular_file(file)) return "";
+  return file.string();
+}
+
+Fabric load_fabric_file(const std::string& path, const Fabric* base) {
+  if (!std::filesystem::is_regular_file(path)) throw SceneError(path, 0, "", "no such fabric file");
+  return scene_input::read_fabric_file(path, base);
+}
+
+}  // namespace drape

@@ -1,0 +1,340 @@
+// The garment readers: a scene's [garment] and [assembly] tables and the pattern file
+// [garment] names (its panels' outlines, their placement, the seams).
+#include <cmath>
+#include <filesystem>
+
+#include "pipeline/io/outline_import.h"
+#include "pipeline/scene/scene_readers.h"
+#include "sim/pattern/outline.h"
+
+namespace drape {
+namespace scene_input {
+namespace {
+
+using namespace toml_input;
+
+// an array of [x, y] points, m
+std::vector<Vec2> read_points(TableReader& r, const std::string& key, bool required) {
+  const toml::node* n = r.find(key);
+  std::vector<Vec2> out;
+  if (n == nullptr) {
+    if (required) r.fail(key, nullptr, "missing required key; expected an array of [x, y] points (m)");
+    return out;
+  }
+  const toml::array* a = n->as_array();
+  if (a == nullptr) r.fail(key, n, "expected an array of [x, y] points (m), got " + type_name(*n));
+  for (const toml::node& e : *a) {
+    const toml::array* q = e.as_array();
+    if (q == nullptr || q->size() != 2 || !(*q)[0].is_number() || !(*q)[1].is_number())
+      r.fail(key, &e, "expected each point to be [x, y], two numbers (m)");
+    Vec2 p;
+    for (int c = 0; c < 2; ++c) {
+      const toml::node& v = (*q)[size_t(c)];
+      p[c] = number_of(v);
+    }
+    if (!p.allFinite()) r.fail(key, &e, "expected finite numbers");
+    out.push_back(p);
+  }
+  return out;
+}
+
+// [[panels]] of a pattern file: outline (with curves flattened), named edges, corners,
+// grain, placement and pinned edges
+PanelDesc read_panel(TableReader& r, Real tolerance_m) {
+  PanelDesc d;
+  Outline& o = d.outline;
+  const std::optional<std::string> name = r.string("name");
+  if (!name || name->empty()) r.fail("name", r.find("name"), "expected the panel's name, a non-empty string");
+  o.panel = *name;
+  // the outline: points (and curves) here, or a DXF or SVG file
+  std::vector<Vec2> given;
+  std::vector<std::vector<Vec2>> inner;
+  const char* points_key = "points_m";
+  if (const std::optional<std::string> file = r.string("outline_file")) {
+    namespace fs = std::filesystem;
+    points_key = "outline_file";
+    if (r.find("points_m") != nullptr || r.find("curves") != nullptr)
+      r.fail("outline_file", r.find("outline_file"), "give either outline_file or points_m (with curves), not both");
+    fs::path p(*file);
+    if (p.is_relative()) p = fs::path(r.file()).parent_path() / p;
+    d.outline_file = p.string();
+    const std::optional<std::string> units = r.string("outline_units");
+    if (!units) r.fail("outline_units", nullptr, "missing required key; expected the outline file's unit: \"m\", \"cm\" or \"mm\"");
+    Real unit = 1;
+    try {
+      unit = unit_in_metres(*units);
+    } catch (const std::invalid_argument& e) {
+      r.fail("outline_units", r.find("outline_units"), e.what());
+    }
+    try {
+      ImportedOutline imported = import_outline(p.string(), unit, tolerance_m, r.string("outline_layer").value_or(""));
+      given = std::move(imported.points);
+      inner = std::move(imported.inner);
+    } catch (const std::runtime_error& e) {
+      r.fail("outline_file", r.find("outline_file"), "panel '" + o.panel + "': " + e.what());
+    }
+  } else {
+    given = read_points(r, "points_m", true);
+    inner.assign(given.size(), {});
+  }
+  for (std::size_t i = 0; i < given.size(); ++i)
+    if (!given[i].allFinite() || given[i].cwiseAbs().maxCoeff() > TableReader::kMaxVectorComponent) {
+      char at[96];
+      std::snprintf(at, sizeof at, "point %zu is (%g, %g) m", i, given[i].x(), given[i].y());
+      r.fail(points_key, r.find(points_key),
+             "panel '" + o.panel + "': " + (d.outline_file.empty() ? "" : d.outline_file + ": ") + at +
+                 "; expected finite coordinates within " + fmt(TableReader::kMaxVectorComponent) + " m");
+    }
+  const Index n = static_cast<Index>(given.size());
+  if (n < 3)
+    r.fail(points_key, r.find(points_key), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
+  // curves on sides: {after = i, controls_m = [[x, y], [x, y]]} (cubic) or {after = i, bulge = b} (arc)
+  read_table_array(r, "curves", r.key_name("curves"), [&](TableReader& c, size_t) {
+    const Index after = static_cast<Index>(c.integer("after", std::nullopt, 0, std::max<Index>(0, n - 1)));
+    const Vec2 p0 = given[size_t(after)], p1 = given[size_t((after + 1) % n)];
+    std::vector<Vec2> pts{p0};
+    const std::vector<Vec2> controls = read_points(c, "controls_m", false);
+    const bool has_bulge = c.find("bulge") != nullptr;
+    if (controls.empty() == !has_bulge)
+      c.fail("controls_m", nullptr, "give either controls_m (two control points of a cubic Bezier, m) or bulge (an arc)");
+    if (!controls.empty()) {
+      if (controls.size() != 2) c.fail("controls_m", c.find("controls_m"), "expected two control points");
+      try {
+        flatten_cubic(p0, controls[0], controls[1], p1, tolerance_m, pts);
+      } catch (const std::runtime_error& e) {
+        c.fail("controls_m", c.find("controls_m"), "panel '" + o.panel + "': " + e.what());
+      }
+    } else {
+      const Real bulge = c.number("bulge", std::nullopt, Range::any, "tan of a quarter of the arc's angle");
+      try {
+        flatten_arc(p0, p1, bulge, tolerance_m, pts);
+      } catch (const std::runtime_error& e) {
+        c.fail("bulge", c.find("bulge"), "panel '" + o.panel + "': " + e.what());
+      }
+    }
+    inner[size_t(after)].assign(pts.begin() + 1, pts.end() - 1);
+  });
+  std::vector<Index> index_of(given.size());
+  for (std::size_t i = 0; i < given.size(); ++i) {
+    index_of[i] = static_cast<Index>(o.points.size());
+    o.points.push_back(given[i]);
+    o.points.insert(o.points.end(), inner[i].begin(), inner[i].end());
+  }
+  auto point = [&](TableReader& t, const std::string& key) {
+    const Index i = static_cast<Index>(t.integer(key, std::nullopt, 0, std::max<Index>(0, n - 1)));
+    return index_of[size_t(i)];
+  };
+  read_table_array(r, "edges", r.key_name("edges"), [&](TableReader& e, size_t) {
+    const std::optional<std::string> en = e.string("name");
+    if (!en) e.fail("name", nullptr, "missing required key; expected the edge's name");
+    for (const auto& other : o.edges)
+      if (other.name == *en) e.fail("name", e.find("name"), "panel '" + o.panel + "': edge '" + *en + "' is named twice");
+    o.edges.push_back({*en, point(e, "from"), point(e, "to")});
+  });
+  if (const toml::node* c = r.find("corners")) {
+    const toml::array* a = c->as_array();
+    if (a == nullptr || a->size() != 4)
+      r.fail("corners", c, "expected 4 point indices: bottom-left, bottom-right, top-right, top-left");
+    Corners k{};
+    for (size_t q = 0; q < 4; ++q) {
+      const toml::node& v = (*a)[q];
+      if (!v.is_integer() || *v.value<std::int64_t>() < 0 || *v.value<std::int64_t>() >= n)
+        r.fail("corners", &v, "expected point indices from 0 to " + std::to_string(n - 1));
+      k[q] = index_of[size_t(*v.value<std::int64_t>())];
+    }
+    d.corners = k;
+  }
+  bool clockwise = false;
+  try {
+    clockwise = validate_outline(o);
+  } catch (const PatternError& e) {
+    r.fail(points_key, r.find(points_key), (d.outline_file.empty() ? "" : d.outline_file + ": ") + e.what());
+  }
+  if (clockwise && d.corners) {
+    const Index m = o.size();
+    for (Index& c : *d.corners) c = (m - c) % m;
+  }
+  d.grain_deg = r.number("grain_deg", 0.0, Range::any, "degrees, the grain line's angle to the pattern's y axis");
+  if (std::abs(d.grain_deg) > 90) r.fail("grain_deg", r.find("grain_deg"), "expected an angle from -90 to 90 degrees");
+  // placement
+  const toml::table* pt = r.table("placement", true);
+  TableReader pr(*pt, r.key_name("placement"), r.file());
+  const std::optional<std::string> type = pr.string("type");
+  if (type == std::optional<std::string>("flat")) {
+    d.placement.kind = PanelPlacement::Kind::flat;
+    d.placement.origin_m = pr.vec3("position_m", "m, where the pattern's origin goes").value_or(Vec3::Zero());
+    d.placement.rotation = rotation_from_degrees(pr.vec3("rotation_deg", "degrees about x, y, z").value_or(Vec3::Zero()));
+  } else if (type == std::optional<std::string>("cylinder")) {
+    d.placement.kind = PanelPlacement::Kind::cylinder;
+    d.placement.origin_m = pr.vec3("axis_m", "m, a point of the vertical axis at the pattern's y = 0").value_or(Vec3::Zero());
+    d.placement.radius_m = pr.number("radius_m", std::nullopt, Range::positive, "m");
+    d.placement.angle_deg = pr.number("angle_deg", 0.0, Range::any, "degrees from +z towards +x, where the pattern's x = 0 goes");
+  } else if (type == std::optional<std::string>("around")) {
+    PanelDesc::Around a;
+    a.part = pr.string("part").value_or("");
+    const std::vector<std::string> parts{"legs", "hip", "waist", "bust", "shoulder", "neck"};
+    if (std::find(parts.begin(), parts.end(), a.part) == parts.end())
+      pr.fail("part", pr.find("part"), "expected a dress-form level: " + join(parts) + "; got \"" + a.part + "\"");
+    a.pattern_y_m = pr.number("pattern_y_m", 0.0, Range::any, "m, the pattern's y placed at the part's height");
+    a.clearance_m = pr.number("clearance_m", a.clearance_m, Range::non_negative, "m over the body's radius there");
+    a.centre_deg = pr.number("centre_deg", 0.0, Range::any, "degrees from +z towards +x, where the panel's middle goes");
+    a.key = r.key_name("placement");
+    a.line = static_cast<int>(pt->source().begin.line);
+    d.around = a;
+  } else {
+    pr.fail("type", pr.find("type"), "expected \"flat\", \"cylinder\" or \"around\"");
+  }
+  pr.finish();
+  if (const toml::node* pe = r.find("pin_edges")) {
+    const toml::array* a = pe->as_array();
+    if (a == nullptr) r.fail("pin_edges", pe, "expected an array of edge names");
+    for (const toml::node& e : *a) {
+      if (!e.is_string()) r.fail("pin_edges", &e, "expected edge names (strings)");
+      const std::string en = *e.value<std::string>();
+      try {
+        o.edge(en);
+      } catch (const PatternError& err) {
+        r.fail("pin_edges", &e, err.what());
+      }
+      d.pin_edges.push_back(en);
+    }
+  }
+  return d;
+}
+
+SeamSide read_seam_side(TableReader& r) {
+  SeamSide side;
+  const std::optional<std::string> panel = r.string("panel"), edge = r.string("edge");
+  if (!panel || !edge) r.fail(panel ? "edge" : "panel", nullptr, "missing required key; a seam side needs panel and edge");
+  side.panel = *panel;
+  side.edge = *edge;
+  side.from_m = r.number("from_m", 0.0, Range::non_negative, "m along the edge");
+  side.to_m = r.find("to_m") ? r.number("to_m", std::nullopt, Range::positive, "m along the edge") : -1;
+  side.reversed = r.boolean("reversed", false);
+  return side;
+}
+
+}  // namespace
+
+// [garment]: the pattern file (panels and seams) and how panels are meshed
+void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
+  namespace fs = std::filesystem;
+  GarmentDesc g;
+  const std::optional<std::string> file = r.string("pattern");
+  if (!file) r.fail("pattern", nullptr, "missing required key; expected the pattern file (TOML with [[panels]] and [[seams]])");
+  fs::path p(*file);
+  if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
+  if (!fs::is_regular_file(p)) r.fail("pattern", r.find("pattern"), "no such file: " + p.string());
+  g.pattern_file = p.string();
+  g.mesh = r.string("mesh").value_or("coons");
+  if (g.mesh != "coons" && g.mesh != "uniform")
+    r.fail("mesh", r.find("mesh"), "expected \"coons\" (the 4-boundary grid) or \"uniform\", got \"" + g.mesh + "\"");
+  g.spacing_m = r.number("spacing_m", g.spacing_m, Range::positive, "m");
+  g.smoothing = static_cast<int>(r.integer("smoothing", 0, 0, 1000));
+  g.flatten_tolerance_m = r.number("flatten_tolerance_m", g.flatten_tolerance_m, Range::positive, "m");
+  if (g.flatten_tolerance_m < 1e-6)
+    r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
+           "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
+  g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
+  r.finish();
+  // the pattern file
+  g.pattern_text = file_text(p);
+  const toml::table root = parse_toml_text(g.pattern_text, g.pattern_file);
+  TableReader top(root, "", g.pattern_file);
+  read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {
+    g.panels.push_back(read_panel(t, g.flatten_tolerance_m));
+    for (std::size_t q = 0; q + 1 < g.panels.size(); ++q)
+      if (g.panels[q].outline.panel == g.panels.back().outline.panel)
+        t.fail("name", t.find("name"), "panel '" + g.panels.back().outline.panel + "' is named twice");
+  });
+  if (g.panels.empty()) top.fail("panels", nullptr, "expected at least one [[panels]] table");
+  // a bound on the particles the grids will have (the box of each outline, or a square of
+  // a quarter of its perimeter, over the spacing squared): a 10 km panel or a spacing of
+  // 1e-7 m is refused here rather than by running out of memory
+  Real particles = 0;
+  for (const PanelDesc& pd : g.panels) {
+    Eigen::AlignedBox<Real, 2> box;
+    Real perimeter = 0;
+    const auto& pts = pd.outline.points;
+    for (std::size_t k = 0; k < pts.size(); ++k) {
+      box.extend(pts[k]);
+      perimeter += (pts[(k + 1) % pts.size()] - pts[k]).norm();
+    }
+    const Vec2 size = box.sizes();
+    particles += std::max(size.x() * size.y(), perimeter * perimeter / 16) / (g.spacing_m * g.spacing_m) +
+                 perimeter / g.spacing_m;
+  }
+  if (!(particles <= kMaxGarmentParticles))
+    r.fail("spacing_m", r.find("spacing_m"),
+           "the panels would have about " + fmt(particles) + " particles at a spacing of " + fmt(g.spacing_m) +
+               " m (at most " + fmt(kMaxGarmentParticles) + "): a larger spacing, or panels of garment size");
+  std::vector<std::vector<Real>> lengths;
+  read_table_array(top, "seams", "seams", [&](TableReader& t, size_t) {
+    SeamSpec seam;
+    const std::optional<std::string> name = t.string("name");
+    if (!name) t.fail("name", nullptr, "missing required key; expected the seam's name");
+    seam.name = *name;
+    // the cache's OBJ names each panel and each seam as a group: one name, one thing
+    for (const SeamSpec& other : g.seams)
+      if (other.name == seam.name) t.fail("name", t.find("name"), "seam '" + seam.name + "' is named twice");
+    for (const PanelDesc& pd : g.panels)
+      if (pd.outline.panel == seam.name)
+        t.fail("name", t.find("name"), "seam '" + seam.name + "' has a panel's name; expected a name of its own");
+    std::vector<Real> len;
+    for (const char* key : {"a", "b"}) {
+      TableReader side(*t.table(key, true), t.key_name(key), t.file());
+      SeamSide sd = read_seam_side(side);
+      side.finish();
+      const PanelDesc* panel = nullptr;
+      for (const PanelDesc& pd : g.panels)
+        if (pd.outline.panel == sd.panel) panel = &pd;
+      if (panel == nullptr) t.fail(key, t.find(key), "seam '" + seam.name + "': no panel named '" + sd.panel + "'");
+      try {
+        len.push_back(polyline_length(panel->outline.edge_points(panel->outline.edge(sd.edge))));
+      } catch (const PatternError& e) {
+        t.fail(key, t.find(key), "seam '" + seam.name + "': " + e.what());
+      }
+      // the range by arc length must lie on the edge
+      const Real to = sd.to_m < 0 ? len.back() : sd.to_m;
+      if (!(sd.from_m < to) || to > len.back() * (1 + 1e-9) + 1e-12) {
+        const char* which = sd.to_m >= 0 && to > len.back() * (1 + 1e-9) + 1e-12 ? "to_m" : "from_m";
+        side.fail(which, side.find(which),
+                  "seam '" + seam.name + "': the range " + fmt(sd.from_m) + " to " + fmt(to) +
+                      " m is not within panel '" + sd.panel + "', edge '" + sd.edge + "' (0 to " + fmt(len.back()) +
+                      " m), from_m below to_m");
+      }
+      (std::string(key) == "a" ? seam.a : seam.b) = sd;
+    }
+    g.seams.push_back(seam);
+    lengths.push_back(len);
+  });
+  try {
+    check_single_layer(g.seams, lengths);
+  } catch (const PatternError& e) {
+    top.fail("seams", top.find("seams"), e.what());
+  }
+  top.finish();
+  s.garment = std::move(g);
+}
+
+// [assembly]: the two stages of a garment
+void read_assembly(TableReader& r, GarmentDesc& g) {
+  g.gap_tolerance_m = r.number("gap_tolerance_m", g.gap_tolerance_m, Range::positive, "m");
+  g.max_assembly_s = r.number("max_time_s", g.max_assembly_s, Range::positive, "s");
+  g.assembly_gravity_scale = r.number("gravity_scale", g.assembly_gravity_scale, Range::non_negative, "times the scene's gravity");
+  g.assembly_air_drag_N_s_per_m3 = r.number("air_drag_N_s_per_m3", g.assembly_air_drag_N_s_per_m3, Range::non_negative, "N.s/m^3");
+  g.assembly_friction_scale = r.number("friction_scale", g.assembly_friction_scale, Range::non_negative, "times the bodies' friction");
+  g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
+  if (r.find("stitch_stiffness_N_per_m"))
+    g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");
+  g.seam_jacobian_full = r.choice("seam_jacobian", {"full", "diagonal"}) == "full";
+  g.seam_join = r.choice("seam_join", {"auto", "weld", "stitch"});
+  g.weld_gap_m = r.number("weld_gap_m", g.weld_gap_m, Range::positive, "m");
+  if (g.weld_gap_m > g.gap_tolerance_m)
+    r.fail("weld_gap_m", r.find("weld_gap_m"),
+           "expected at most gap_tolerance_m (" + std::to_string(g.gap_tolerance_m) + " m): a pair is welded only once stitched");
+  r.finish();
+}
+
+}  // namespace scene_input
+}  // namespace drape

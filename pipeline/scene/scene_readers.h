@@ -1,0 +1,27 @@
+// The section readers of scene files that live in their own units (pattern_file.cpp:
+// garments; fabric_file.cpp: fabrics), for scene.cpp. Private to drape_pipeline.
+#pragma once
+
+#include <filesystem>
+#include <string>
+
+#include "pipeline/scene/scene.h"
+#include "pipeline/scene/toml_reader.h"
+
+namespace drape::scene_input {
+
+/// [garment] of the scene at scene_path and the pattern file it names, into s.garment.
+void read_garment(toml_input::TableReader& r, SceneDesc& s, const std::string& scene_path);
+/// [assembly]: the garment's first stage.
+void read_assembly(toml_input::TableReader& r, GarmentDesc& g);
+/// A [fabric] table's measured properties; with a base (a preset) every quantity falls
+/// back to the base's. Leaves the table open (the caller reads its own keys, then finishes).
+Fabric read_fabric(toml_input::TableReader& r, const Fabric* base);
+/// A fabric file: one [fabric] table; what it leaves out comes from base (none: the
+/// file must give every required quantity).
+Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base = nullptr);
+/// The preset `name` (scenes/fabrics/<name>.toml beside the scene's folder); a missing
+/// one is an error at the scene's `preset` key.
+Fabric load_preset(toml_input::TableReader& scene_reader, const std::string& name, const std::string& scene_path);
+
+}  // namespace drape::scene_input
