@@ -54,17 +54,15 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   // the implicit methods' linear solve, as it was set up (nothing for the explicit ones)
   if (const auto* implicit = dynamic_cast<const LinearlyImplicit*>(&sim.integrator())) {
     nlohmann::json solver = {{"method", "conjugate_gradients"},
-                             {"tolerance", scene.cg_tolerance},
-                             {"max_iterations", scene.cg_max_iterations},
-                             {"preconditioner", scene.cg_preconditioner},
-                             {"chunks", scene.cg_chunks}};
+                             {"tolerance", scene.solver.cg_tolerance},
+                             {"max_iterations", scene.solver.cg_max_iterations},
+                             {"preconditioner", preconditioner_name(scene.solver.cg_preconditioner)},
+                             {"chunks", scene.solver.cg_chunks}};
     // what "auto" chose for this model's rows
     const Preconditioner used = implicit->solver().preconditioner();
-    solver["preconditioner_used"] = used == Preconditioner::amg    ? "amg"
-                                    : used == Preconditioner::ssor ? "ssor"
-                                                                   : "block_jacobi";
-    if (used == Preconditioner::ssor) solver["ssor_omega"] = scene.cg_ssor_omega;
-    if (used == Preconditioner::amg) solver["amg_refresh"] = scene.cg_amg_refresh;
+    solver["preconditioner_used"] = preconditioner_name(used);
+    if (used == Preconditioner::ssor) solver["ssor_omega"] = scene.solver.cg_ssor_omega;
+    if (used == Preconditioner::amg) solver["amg_refresh"] = scene.solver.cg_amg_refresh;
     if (scene.garment && !scene.garment->seams.empty())
       solver["seam_jacobian"] = scene.garment->seam_jacobian_full ? "full" : "diagonal";
     solver["row_order"] = implicit->ordered_by_height() ? "height" : "model";

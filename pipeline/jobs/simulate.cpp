@@ -371,8 +371,8 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
                  "converged within %d; manifest cg_over_cap_steps): a shorter step or cg_preconditioner = \"amg\" "
                  "converges sooner\n",
                  scene.path.c_str(), static_cast<long long>(sim->solver_over_cap_steps()),
-                 static_cast<long long>(sim->step_count()), scene.cg_max_iterations,
-                 kCgHardCapFactor * scene.cg_max_iterations);
+                 static_cast<long long>(sim->step_count()), scene.solver.cg_max_iterations,
+                 kCgHardCapFactor * scene.solver.cg_max_iterations);
   if (!options.quiet && !sim->integrator().adaptive() && sim->rejected_steps() > 0)
     std::fprintf(stderr,
                  "simulate %s: %lld steps retried as two halves (a link strained past step_retry_strain = %g, a "

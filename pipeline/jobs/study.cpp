@@ -68,7 +68,7 @@ Outcome run_once(const SceneDesc& s, Real t_end, const std::string& sweep, Real 
   o.row.particles_v = s.sheet.count_v;
   // the step taken (a whole number per frame), not the one asked for; adaptive: the first
   o.row.step_s = make_integrator(s.integrator)->adaptive() ? s.step_s : s.effective_step_s();
-  o.row.tolerance_m = make_integrator(s.integrator)->adaptive() ? s.tolerance_m : 0;
+  o.row.tolerance_m = make_integrator(s.integrator)->adaptive() ? s.solver.tolerance_m : 0;
   auto sim = build_simulation(s);
   o.row.stable_step_s = std::isfinite(sim->integrator().stability_limit()) ? sim->stable_step_s()
                                                                            : std::numeric_limits<Real>::infinity();
@@ -277,7 +277,7 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
     s.integrator = m;
     s.step_auto = false;
     s.step_s = std::min(h, 1 / s.frame_rate_hz);
-    s.tolerance_m = tol > 0 ? tol : s.tolerance_m;
+    s.solver.tolerance_m = tol > 0 ? tol : s.solver.tolerance_m;
     return s;
   };
 
@@ -420,7 +420,7 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
     s.integrator = m;
     s.step_auto = false;
     s.step_s = std::min(h, frame_s);
-    s.cg_tolerance = cg_tolerance;
+    s.solver.cg_tolerance = cg_tolerance;
     return s;
   };
   const std::int64_t total = static_cast<std::int64_t>(methods.size() * steps.size()) + 1;
@@ -428,14 +428,14 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
   std::int64_t done = 0;
   // the reference: BDF2 (second order) at half the smallest step, 100 x tighter
   const Real ref_step = 0.5 * steps.front();
-  Outcome ref = run_once(variant("bdf2", ref_step, scene.cg_tolerance / 100), t_end, "reference",
+  Outcome ref = run_once(variant("bdf2", ref_step, scene.solver.cg_tolerance / 100), t_end, "reference",
                          opt.settle_speed_m_s);
   progress.update(++done, 0, 0);
   if (ref.row.diverged) throw DivergenceError("the reference run diverged: " + ref.row.error, 0, 0, 0, 0);
   std::vector<StudyRun> rows{ref.row};
   for (const std::string& m : methods)
     for (Real h : steps) {
-      const SceneDesc s = variant(m, h, scene.cg_tolerance);
+      const SceneDesc s = variant(m, h, scene.solver.cg_tolerance);
       Outcome o = run_once(s, t_end, "steps", opt.settle_speed_m_s);
       compare(o, ref);
       rows.push_back(o.row);
@@ -447,9 +447,9 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
   const fs::path dir = fs::path(output_dir_for(scene, {opt.quiet, opt.output_dir})) / "study";
   fs::create_directories(dir);
   std::string md = "# Large steps: " + scene.name + "\n\n" + scene.path + ", " + fmt("%.3g", t_end) +
-                   " s simulated per run, cg_tolerance " + fmt("%.3g", scene.cg_tolerance) +
+                   " s simulated per run, cg_tolerance " + fmt("%.3g", scene.solver.cg_tolerance) +
                    ". Errors are the final shape's distance to the reference: bdf2 at " + fmt("%.4g", ref.row.step_s) +
-                   " s with cg_tolerance " + fmt("%.3g", scene.cg_tolerance / 100) + " (" + fmt("%.1f", ref.row.wall_s) +
+                   " s with cg_tolerance " + fmt("%.3g", scene.solver.cg_tolerance / 100) + " (" + fmt("%.1f", ref.row.wall_s) +
                    " s of wall time). Settled: from the first frame after which no particle moves faster than " +
                    fmt("%.3g", opt.settle_speed_m_s) +
                    " m/s. Retried: steps undone and taken as two halves (step_retry_strain). Wall time is the "

@@ -40,19 +40,8 @@ Real energy_budget_J(const SceneDesc& scene, const ClothModel& model) {
 
 // h_s: the step the run takes; the model: for the bending's bound
 IntegratorOptions integrator_options(const SceneDesc& scene, const ClothModel& model, Real h_s) {
-  IntegratorOptions o;
+  IntegratorOptions o = scene.solver;
   o.implicit_bending = scene.bending == "implicit" || (scene.bending == "auto" && !explicit_bending_stable(model, h_s));
-  o.tolerance_m = scene.tolerance_m;
-  o.cg_tolerance = scene.cg_tolerance;
-  o.cg_max_iterations = scene.cg_max_iterations;
-  o.cg_preconditioner = scene.cg_preconditioner == "auto"   ? Preconditioner::automatic
-                         : scene.cg_preconditioner == "amg"  ? Preconditioner::amg
-                         : scene.cg_preconditioner == "ssor" ? Preconditioner::ssor
-                                                             : Preconditioner::block_jacobi;
-  o.cg_amg_refresh = scene.cg_amg_refresh;
-  o.cg_chunks = scene.cg_chunks;
-  o.cg_order_by_height = scene.cg_order_by_height;
-  o.cg_ssor_omega = scene.cg_ssor_omega;
   return o;
 }
 

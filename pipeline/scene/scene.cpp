@@ -254,22 +254,26 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.max_strain = r.number("max_strain", 1.0, Range::positive, "strain, 1 = 100 %");
   s.step_retry_strain = r.number("step_retry_strain", -1.0, Range::non_negative, "strain, 0.1 = 10 %; 0: off");
   s.step_retry_halvings = static_cast<int>(r.integer("step_retry_halvings", 4, 0, 10));
-  s.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
-  s.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
-  if (s.cg_tolerance >= 1)
+  s.solver.tolerance_m = r.number("tolerance_m", 1e-6, Range::positive, "m, local position error per step (merson)");
+  s.solver.cg_tolerance = r.number("cg_tolerance", 1e-3, Range::positive, "a relative residual (implicit methods)");
+  if (s.solver.cg_tolerance >= 1)
     r.fail("cg_tolerance", r.find("cg_tolerance"),
            "expected a relative residual below 1 (at 1 or more a solve stops before its first iteration), got " +
-               fmt(s.cg_tolerance));
-  s.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
-  s.cg_preconditioner = r.choice("cg_preconditioner", {"auto", "amg", "ssor", "block_jacobi"});
-  s.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));
-  s.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
-  s.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
+               fmt(s.solver.cg_tolerance));
+  s.solver.cg_max_iterations = static_cast<int>(r.integer("cg_max_iterations", 200, 1, 100000));
+  const std::string preconditioner = r.choice("cg_preconditioner", {"auto", "amg", "ssor", "block_jacobi"});
+  s.solver.cg_preconditioner = preconditioner == "auto"  ? Preconditioner::automatic
+                               : preconditioner == "amg" ? Preconditioner::amg
+                               : preconditioner == "ssor" ? Preconditioner::ssor
+                                                          : Preconditioner::block_jacobi;
+  s.solver.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));
+  s.solver.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
+  s.solver.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
   s.bending = r.choice("bending", {"auto", "implicit", "explicit"});
-  s.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
-  if (!(s.cg_ssor_omega < 2))
+  s.solver.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
+  if (!(s.solver.cg_ssor_omega < 2))
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),
-           "expected SSOR's relaxation factor below 2 (0 < omega < 2), got " + fmt(s.cg_ssor_omega));
+           "expected SSOR's relaxation factor below 2 (0 < omega < 2), got " + fmt(s.solver.cg_ssor_omega));
   const Real frames = s.duration_s * s.frame_rate_hz;
   if (frames > kMaxFrames)
     r.fail("duration_s", r.find("duration_s"),

@@ -13,6 +13,7 @@
 #include "sim/collision/moving_body.h"
 #include "sim/mesh/dress_form.h"
 #include "sim/builder/cloth_builder.h"
+#include "sim/integrators/integrator.h"
 #include "sim/pattern/seam.h"
 
 namespace drape {
@@ -177,17 +178,14 @@ struct SceneDesc {
   /// The strain step_retry_strain resolves to for this scene's integrator (0: off).
   Real retry_strain() const;
   static constexpr Real kImplicitRetryStrain = 0.1;
-  Real tolerance_m = 1e-6;    ///< adaptive integrators: local position error per step, m
-  Real cg_tolerance = 1e-3;   ///< implicit integrators: CG relative residual (dimensionless)
-  int cg_max_iterations = 200;  ///< implicit integrators: CG iteration cap
-  std::string cg_preconditioner = "auto";  ///< implicit integrators: "auto", "amg", "ssor" or "block_jacobi"
-  int cg_amg_refresh = 1;     ///< implicit integrators, "amg": the hierarchy refreshed every N solves
-  int cg_chunks = 2;          ///< implicit integrators: row chunks of the solve (threads)
-  bool cg_order_by_height = true;  ///< cg_row_order = "auto" (true) or "model"
+  /// [simulation]'s solver keys as the integrator takes them: tolerance_m (adaptive
+  /// methods), the cg_* keys (implicit methods; cg_row_order = "auto" is
+  /// cg_order_by_height). implicit_bending is decided per model and step from `bending`
+  /// (integrator_options()).
+  IntegratorOptions solver;
   /// implicit integrators: the bending in the matrix ("implicit"), explicit ("explicit"),
   /// or explicit where the step is within its bound ("auto": explicit_bending_stable())
   std::string bending = "auto";
-  Real cg_ssor_omega = 1.0;   ///< implicit integrators: SSOR's relaxation factor (dimensionless)
   Real strain_limit = 0;      ///< Provot strain limit on stretch links (0 = off)
   int strain_limit_iterations = 4;
   std::string output_dir;     ///< where results go: output/<name> unless the scene says

@@ -51,6 +51,12 @@ struct CgResult {
 /// grow and the multigrid's do not).
 enum class Preconditioner { block_jacobi, ssor, amg, automatic };
 
+/// The scene's name of a preconditioner (cg_preconditioner): "block_jacobi", "ssor",
+/// "amg" or "auto".
+inline const char* preconditioner_name(Preconditioner p) {
+  return p == Preconditioner::ssor ? "ssor" : p == Preconditioner::amg ? "amg" : p == Preconditioner::automatic ? "auto" : "block_jacobi";
+}
+
 /// Solves A x = b for symmetric positive definite A (3n x 3n in 3 x 3 blocks), starting
 /// from the x it is given, until |b - A x| <= tolerance |b| or max_iterations. The
 /// buffers are sized by resize(n); solve() allocates nothing.

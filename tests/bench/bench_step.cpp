@@ -65,7 +65,7 @@ void step_method(benchmark::State& state, const std::string& method) {
   s.integrator = method;
   // the falling sheet's own best SSOR factor (the default, 1.0, suits the garments):
   // docs/solvers.md
-  s.cg_ssor_omega = 1.6;
+  s.solver.cg_ssor_omega = 1.6;
   Real bound = 0;
   {
     const auto probe = build_simulation(s);

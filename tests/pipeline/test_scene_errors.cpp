@@ -217,13 +217,13 @@ TEST(SceneErrors, SimulationErrors) {
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_chunks = 1.5"));
   EXPECT_EQ(e.key, "simulation.cg_chunks");
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_chunks = 8"), kPath)
-                .cg_chunks,
+                .solver.cg_chunks,
             8);
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_row_order = \"random\""));
   EXPECT_EQ(e.key, "simulation.cg_row_order");
   expect_mentions(e, {"\"auto\" or \"model\"", "random"});
   EXPECT_FALSE(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_row_order = \"model\""), kPath)
-                   .cg_order_by_height);
+                   .solver.cg_order_by_height);
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"semi\""));
   EXPECT_EQ(e.key, "simulation.bending");
   expect_mentions(e, {"\"auto\", \"implicit\" or \"explicit\"", "semi"});
@@ -231,14 +231,14 @@ TEST(SceneErrors, SimulationErrors) {
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"explicit\""), kPath).bending,
             "explicit");
   // the preconditioner: "auto" by default; the multigrid's refresh interval a positive count
-  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).cg_preconditioner, "auto");
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).solver.cg_preconditioner, Preconditioner::automatic);
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_preconditioner = \"amg\""), kPath)
-                .cg_preconditioner,
-            "amg");
+                .solver.cg_preconditioner,
+            Preconditioner::amg);
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_preconditioner = \"multigrid\""));
   EXPECT_EQ(e.key, "simulation.cg_preconditioner");
   expect_mentions(e, {"\"auto\", \"amg\", \"ssor\" or \"block_jacobi\"", "multigrid"});
-  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).cg_amg_refresh, 1);
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).solver.cg_amg_refresh, 1);
   for (const char* bad : {"0", "-3", "1.5", "\"often\""}) {
     e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", std::string("step_s = 2.0e-4\ncg_amg_refresh = ") + bad));
     EXPECT_EQ(e.key, "simulation.cg_amg_refresh") << bad;
@@ -278,9 +278,9 @@ TEST(SceneErrors, SimulationErrors) {
   }
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_ssor_omega = \"fast\""));
   EXPECT_EQ(e.key, "simulation.cg_ssor_omega");
-  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).cg_ssor_omega, 1.0);
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).solver.cg_ssor_omega, 1.0);
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_ssor_omega = 1.6"), kPath)
-                .cg_ssor_omega,
+                .solver.cg_ssor_omega,
             1.6);
   e = parse_error(replace_once(small_scene_text(), "gravity_m_s2 = [0.0, -9.81, 0.0]", "gravity_m_s2 = [0.0, -9.81]"));
   EXPECT_EQ(e.key, "forces.gravity_m_s2");
