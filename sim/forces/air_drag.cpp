@@ -10,7 +10,7 @@ void AirDragForce::add_force(const ClothModel& model, const Matrix3X&, const Mat
 void AirDragForce::add_jacobian(const ClothModel& model, const Matrix3X&, const Matrix3X&, Real,
                                 Real beta, SystemMatrix& a) const {
   for (Index p = 0; p < model.num_particles; ++p)
-    a.a.block(a.a.diag(p)).diagonal().array() += beta * c_ * model.area_m2[p];
+    a.matrix.block(a.matrix.diag(p)).diagonal().array() += beta * c_ * model.area_m2[p];
 }
 
 }  // namespace drape

@@ -66,7 +66,7 @@ void BendForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const M
       const Index* slots = a.hinge_slots.data() + 9 * k;
       for (int p = 0; p < 3; ++p)
         for (int q = 0; q < 3; ++q)
-          a.a.block(slots[3 * p + q]) += alpha * hinge_block(h.stiffness_N_m[k], qaa, qab, qbb, p, q);
+          a.matrix.block(slots[3 * p + q]) += alpha * hinge_block(h.stiffness_N_m[k], qaa, qab, qbb, p, q);
     }
     return;
   }
@@ -83,7 +83,7 @@ void BendForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const M
   for (Index slot = 0; slot < g.targets(); ++slot)
     for (Index e = begin[slot]; e < begin[slot + 1]; ++e) {
       const Index c = entry[e], k = c / 9, pq = c % 9;
-      a.a.block(slot) +=
+      a.matrix.block(slot) +=
           alpha * hinge_block(h.stiffness_N_m[k], q3[3 * k], q3[3 * k + 1], q3[3 * k + 2], int(pq / 3), int(pq % 3));
     }
 }

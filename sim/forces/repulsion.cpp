@@ -31,8 +31,8 @@ void RepulsionForce::add_jacobian(const ClothModel& model, const Matrix3X& x, co
     if (dist <= 0) return;
     const Vec3 n = (x.col(j) - x.col(i)) / dist;
     const Mat3 b = (alpha * k_) * n * n.transpose();
-    a.a.block(a.a.diag(i)) += b;
-    a.a.block(a.a.diag(j)) += b;
+    a.matrix.block(a.matrix.diag(i)) += b;
+    a.matrix.block(a.matrix.diag(j)) += b;
   });
 }
 

@@ -95,11 +95,11 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X& x, const Matrix3
     const Real* cc = count == 3 ? coef : coef2;
     bool full = true;
     for (int i = 0; i < count && full; ++i)
-      for (int j = 0; j < count && full; ++j) full = a.a.find(idx[i], idx[j]) >= 0;
+      for (int j = 0; j < count && full; ++j) full = a.matrix.find(idx[i], idx[j]) >= 0;
     for (int i = 0; i < count; ++i)
       for (int j = 0; j < count; ++j) {
         if (!full && i != j) continue;
-        a.a.block(a.a.find(idx[i], idx[j])).diagonal().array() += c * cc[i] * cc[j];
+        a.matrix.block(a.matrix.find(idx[i], idx[j])).diagonal().array() += c * cc[i] * cc[j];
       }
     // the thread across a stitched seam: the hinge's positive semidefinite blocks (none
     // where the bending acts explicitly)
@@ -109,8 +109,8 @@ void SeamForce::add_jacobian(const ClothModel&, const Matrix3X& x, const Matrix3
       hinge_stiffness(x.col(h[0]), x.col(h[1]), x.col(h[2]), p_.bend_N_m[s], blocks);
       for (int i = 0; i < 3; ++i)
         for (int j = 0; j < 3; ++j) {
-          const Index slot = a.a.find(h[i], h[j]);
-          if (slot >= 0) a.a.block(slot) += alpha * blocks[i][j];
+          const Index slot = a.matrix.find(h[i], h[j]);
+          if (slot >= 0) a.matrix.block(slot) += alpha * blocks[i][j];
         }
     }
   }

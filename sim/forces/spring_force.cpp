@@ -94,8 +94,8 @@ void SpringForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const
   for (Index slot = 0; slot < g.targets(); ++slot)
     for (Index e = begin[slot]; e < begin[slot + 1]; ++e) {
       const Index c = entry[e], role = c & 3;
-      if (role == 1 || role == 2) a.a.block(slot) -= block[static_cast<size_t>(c >> 2)];
-      else a.a.block(slot) += block[static_cast<size_t>(c >> 2)];
+      if (role == 1 || role == 2) a.matrix.block(slot) -= block[static_cast<size_t>(c >> 2)];
+      else a.matrix.block(slot) += block[static_cast<size_t>(c >> 2)];
     }
 }
 

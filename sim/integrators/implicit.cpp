@@ -41,7 +41,7 @@ void LinearlyImplicit::prepare(const ClothModel& model) {
   rows_for_ = ~std::uint64_t(0);  // the first step builds the rows
   // the blocks that couple a pinned particle to another
   pinned_blocks_.clear();
-  const BlockCsr& a = system_.a;
+  const BlockCsr& a = system_.matrix;
   for (Index i = 0; i < n; ++i)
     for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s)
       if (a.col(s) != i && (model.pinned[static_cast<std::size_t>(i)] || model.pinned[static_cast<std::size_t>(a.col(s))]))
@@ -92,7 +92,7 @@ void LinearlyImplicit::build_rows(const ClothModel& model, const Welds& welds) {
     for (Index k = row_start_[static_cast<std::size_t>(r)]; k < row_start_[static_cast<std::size_t>(r) + 1]; ++k)
       row_of_[static_cast<std::size_t>(row_particle_[static_cast<std::size_t>(k)])] = r;
   // the reduced pattern, and each reduced slot's sources in system_.a (in slot order)
-  const BlockCsr& a = system_.a;
+  const BlockCsr& a = system_.matrix;
   std::vector<std::pair<Index, Index>> pairs;
   for (Index i = 0; i < n; ++i)
     for (Index s = a.row_start(i); s < a.row_start(i + 1); ++s) {
@@ -163,7 +163,7 @@ bool LinearlyImplicit::prepared_for(const ClothModel& model) const {
 
 void LinearlyImplicit::assemble(const ClothModel& model, const ForceSet& forces, const Matrix3X& x,
                                 const Matrix3X& v, Real alpha, Real beta) {
-  BlockCsr& a = system_.a;
+  BlockCsr& a = system_.matrix;
   a.set_zero();
   for (Index p = 0; p < model.num_particles; ++p) a.block(a.diag(p)).diagonal().setConstant(model.mass_kg[p]);
   forces.add_jacobians(model, x, v, alpha, beta, system_);
@@ -232,7 +232,7 @@ void LinearlyImplicit::release_contacts(const ClothModel& model, Real duration_s
     Real impulse = 0;
     const Index q = row_start_.empty() ? -1 : row_of_[u];
     if (q < 0 || row_start_[static_cast<std::size_t>(q) + 1] - row_start_[static_cast<std::size_t>(q)] == 1) {
-      impulse = n.dot(system_.a.multiply_row(unknown_, p) - Vec3(rhs_.col(p)));
+      impulse = n.dot(system_.matrix.multiply_row(unknown_, p) - Vec3(rhs_.col(p)));
     } else {
       // a welded group: the members' forces on one another cancel in the sum of their
       // rows, which leaves the surfaces' push, shared among the members held
@@ -240,7 +240,7 @@ void LinearlyImplicit::release_contacts(const ClothModel& model, Real duration_s
       int held = 0;
       for (Index k = row_start_[static_cast<std::size_t>(q)]; k < row_start_[static_cast<std::size_t>(q) + 1]; ++k) {
         const Index m = row_particle_[static_cast<std::size_t>(k)];
-        sum += system_.a.multiply_row(unknown_, m) - Vec3(rhs_.col(m));
+        sum += system_.matrix.multiply_row(unknown_, m) - Vec3(rhs_.col(m));
         held += hold_normal_.col(m).squaredNorm() > 0 ? 1 : 0;
       }
       impulse = n.dot(sum) / held;
@@ -258,8 +258,8 @@ void LinearlyImplicit::warm_start(const Matrix3X& v, const Matrix3X* last) {
   unknown_ = v;
   if (last == nullptr) return;
   change_ = v - *last;
-  system_.a.multiply(v, a_v_);
-  system_.a.multiply(change_, a_change_);
+  system_.matrix.multiply(v, a_v_);
+  system_.matrix.multiply(change_, a_change_);
   const Real num = change_.cwiseProduct(rhs_ - a_v_).sum(), den = change_.cwiseProduct(a_change_).sum();
   if (!(den > 0)) return;
   unknown_ += std::clamp(num / den, Real(0), Real(1)) * change_;
@@ -269,15 +269,15 @@ void LinearlyImplicit::solve(StepResult& result, const Matrix3X& x_m) {
   CgResult r;
   if (row_start_.empty()) {
     cg_.set_positions(&x_m);
-    r = cg_.solve(system_.a, rhs_, unknown_, options_.cg_tolerance, kCgHardCapFactor * options_.cg_max_iterations);
+    r = cg_.solve(system_.matrix, rhs_, unknown_, options_.cg_tolerance, kCgHardCapFactor * options_.cg_max_iterations);
   } else {
     const Index rows = static_cast<Index>(row_start_.size()) - 1, blocks = reduced_a_.nonzero_blocks();
 #pragma omp parallel for schedule(static)
     for (Index t = 0; t < blocks; ++t) {
       const std::size_t k0 = static_cast<std::size_t>(slot_start_[static_cast<std::size_t>(t)]);
       const std::size_t k1 = static_cast<std::size_t>(slot_start_[static_cast<std::size_t>(t) + 1]);
-      reduced_a_.block(t) = system_.a.block(slot_source_[k0]);
-      for (std::size_t k = k0 + 1; k < k1; ++k) reduced_a_.block(t) += system_.a.block(slot_source_[k]);
+      reduced_a_.block(t) = system_.matrix.block(slot_source_[k0]);
+      for (std::size_t k = k0 + 1; k < k1; ++k) reduced_a_.block(t) += system_.matrix.block(slot_source_[k]);
     }
     for (Index q = 0; q < rows; ++q) {
       const Index k0 = row_start_[static_cast<std::size_t>(q)], k1 = row_start_[static_cast<std::size_t>(q) + 1];
@@ -347,7 +347,7 @@ StepResult ImplicitMidpoint::step(const ClothModel& model, const ForceSet& force
   forces.compute(model, x, zero_v_, ws.force_N);
   hold_contacts(model, ws, v, v, h);
   assemble(model, forces, x, v, h * h / 4, h / 2);
-  system_.a.multiply(v, ws.v_pred_m_s);
+  system_.matrix.multiply(v, ws.v_pred_m_s);
   for (Index p = 0; p < model.num_particles; ++p)
     rhs_.col(p) = model.pinned[static_cast<std::size_t>(p)]
                       ? Vec3::Zero()

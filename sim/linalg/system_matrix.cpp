@@ -15,15 +15,15 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
   pairs.insert(pairs.end(), model.coupled.begin(), model.coupled.end());
   SystemMatrix out;
   out.hinges_in_matrix = hinges;
-  out.a = BlockCsr(model.num_particles, pairs);
+  out.matrix = BlockCsr(model.num_particles, pairs);
   for (const LinkSet& s : model.links) {
     std::vector<Index> slots;
     slots.reserve(4 * static_cast<std::size_t>(s.size()));
     for (Index k = 0; k < s.size(); ++k) {
       const Index i = s.i[k], j = s.j[k];
-      slots.insert(slots.end(), {out.a.find(i, i), out.a.find(i, j), out.a.find(j, i), out.a.find(j, j)});
+      slots.insert(slots.end(), {out.matrix.find(i, i), out.matrix.find(i, j), out.matrix.find(j, i), out.matrix.find(j, j)});
     }
-    out.link_gather.push_back(Gather::build(slots, out.a.nonzero_blocks()));
+    out.link_gather.push_back(Gather::build(slots, out.matrix.nonzero_blocks()));
     if (out.link_block.size() < static_cast<std::size_t>(s.size()))
       out.link_block.assign(static_cast<std::size_t>(s.size()), Mat3::Zero());
     out.link_slots.push_back(std::move(slots));
@@ -33,9 +33,9 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
   for (Index k = 0; k < h.size(); ++k) {
     const Index p[3] = {h.a[k], h.m[k], h.b[k]};
     for (Index r = 0; r < 3; ++r)
-      for (Index c = 0; c < 3; ++c) out.hinge_slots.push_back(out.a.find(p[r], p[c]));
+      for (Index c = 0; c < 3; ++c) out.hinge_slots.push_back(out.matrix.find(p[r], p[c]));
   }
-  out.hinge_gather = Gather::build(out.hinge_slots, out.a.nonzero_blocks());
+  out.hinge_gather = Gather::build(out.hinge_slots, out.matrix.nonzero_blocks());
   out.hinge_product.assign(3 * static_cast<std::size_t>(h.size()), Mat3::Zero());
   return out;
 }

@@ -13,7 +13,8 @@ namespace drape {
 /// The pattern holds the diagonal, every link (i, j), every hinge's three pairs
 /// (a, m), (m, b), (a, b), and the model's other coupled pairs.
 struct SystemMatrix {
-  BlockCsr a;
+  /// the step's matrix A (M - beta df/dv - alpha df/dx for implicit Euler)
+  BlockCsr matrix;
   /// Per model.links entry, 4 slots per link k: (i,i), (i,j), (j,i), (j,j).
   std::vector<std::vector<Index>> link_slots;
   /// 9 slots per hinge: block (p, q) for p, q in (a, m, b), at 9k + 3p + q.
@@ -36,10 +37,10 @@ struct SystemMatrix {
   /// Adds the block pattern of a two-particle interaction: +b at (i,i) and (j,j), -b at
   /// (i,j) and (j,i), with slots as in link_slots.
   void add_pair(const Index* slots, const Mat3& b) {
-    a.block(slots[0]) += b;
-    a.block(slots[1]) -= b;
-    a.block(slots[2]) -= b;
-    a.block(slots[3]) += b;
+    matrix.block(slots[0]) += b;
+    matrix.block(slots[1]) -= b;
+    matrix.block(slots[2]) -= b;
+    matrix.block(slots[3]) += b;
   }
 };
 

@@ -49,7 +49,7 @@ struct SheetSystem {
     x = model.rest_position_m;
     for (Index c = 0; c < x.size(); ++c) x.data()[c] += noise(rng);
     sys = SystemMatrix::for_model(model);
-    for (Index p = 0; p < model.num_particles; ++p) sys.a.block(sys.a.diag(p)).diagonal().setConstant(model.mass_kg[p]);
+    for (Index p = 0; p < model.num_particles; ++p) sys.matrix.block(sys.matrix.diag(p)).diagonal().setConstant(model.mass_kg[p]);
     const Real h = 1.0 / 240;
     forces.add_jacobians(model, x, Matrix3X::Zero(3, model.num_particles), h * h, h, sys);
     b = Matrix3X::Random(3, model.num_particles);
@@ -61,20 +61,20 @@ struct SheetSystem {
 void BM_Solve(benchmark::State& state) {
   SheetSystem f(static_cast<Index>(state.range(1)));
   PcgSolver cg;
-  cg.resize(f.sys.a.rows(), 2);
+  cg.resize(f.sys.matrix.rows(), 2);
   cg.set_preconditioner(preconditioner(state.range(0)));
   cg.set_positions(&f.x);
-  Matrix3X y = Matrix3X::Zero(3, f.sys.a.rows());
-  cg.solve(f.sys.a, f.b, y, 1e-3, 5000);
+  Matrix3X y = Matrix3X::Zero(3, f.sys.matrix.rows());
+  cg.solve(f.sys.matrix, f.b, y, 1e-3, 5000);
   CgResult r;
   for (auto _ : state) {
     y.setZero();
-    r = cg.solve(f.sys.a, f.b, y, 1e-3, 5000);
+    r = cg.solve(f.sys.matrix, f.b, y, 1e-3, 5000);
     benchmark::DoNotOptimize(y.data());
   }
   state.SetLabel(preconditioner_name(state.range(0)));
   state.counters["iterations"] = r.iterations;
-  state.counters["rows"] = double(f.sys.a.rows());
+  state.counters["rows"] = double(f.sys.matrix.rows());
   if (cg.amg().ready()) {
     state.counters["levels"] = cg.amg().levels();
     state.counters["hierarchy_MB"] = double(cg.amg().memory_bytes()) / 1e6;

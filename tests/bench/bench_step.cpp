@@ -117,13 +117,13 @@ struct SpmvFixture {
     const ClothModel& m = sim->model();
     sys = SystemMatrix::for_model(m);
     const Real h = 1.0 / 240;
-    for (Index p = 0; p < m.num_particles; ++p) sys.a.block(sys.a.diag(p)).diagonal().setConstant(m.mass_kg[p]);
+    for (Index p = 0; p < m.num_particles; ++p) sys.matrix.block(sys.matrix.diag(p)).diagonal().setConstant(m.mass_kg[p]);
     sim->forces().add_jacobians(m, m.rest_position_m, Matrix3X::Zero(3, m.num_particles), h * h, h, sys);
     std::vector<Eigen::Triplet<Real>> t;
-    for (Index i = 0; i < sys.a.rows(); ++i)
-      for (Index k = sys.a.row_start(i); k < sys.a.row_start(i + 1); ++k)
+    for (Index i = 0; i < sys.matrix.rows(); ++i)
+      for (Index k = sys.matrix.row_start(i); k < sys.matrix.row_start(i + 1); ++k)
         for (int r = 0; r < 3; ++r)
-          for (int c = 0; c < 3; ++c) t.emplace_back(3 * i + r, 3 * sys.a.col(k) + c, sys.a.block(k)(r, c));
+          for (int c = 0; c < 3; ++c) t.emplace_back(3 * i + r, 3 * sys.matrix.col(k) + c, sys.matrix.block(k)(r, c));
     eigen.resize(3 * m.num_particles, 3 * m.num_particles);
     eigen.setFromTriplets(t.begin(), t.end());
     x = Matrix3X::Random(3, m.num_particles);
@@ -134,7 +134,7 @@ struct SpmvFixture {
 void BM_SpmvBlockCsr(benchmark::State& state) {
   SpmvFixture f;
   for (auto _ : state) {
-    f.sys.a.multiply(f.x, f.y);
+    f.sys.matrix.multiply(f.x, f.y);
     benchmark::DoNotOptimize(f.y.data());
   }
 }
@@ -157,19 +157,19 @@ BENCHMARK(BM_SpmvEigenSparse)->Unit(benchmark::kMicrosecond);
 void BM_PcgSsor50(benchmark::State& state) {
   SpmvFixture f(static_cast<Index>(state.range(1)));
   PcgSolver cg;
-  cg.resize(f.sys.a.rows(), static_cast<Index>(state.range(0)));
+  cg.resize(f.sys.matrix.rows(), static_cast<Index>(state.range(0)));
   cg.set_preconditioner(Preconditioner::ssor);
   const Matrix3X b = f.x;
   int iterations = 0;
   for (auto _ : state) {
     f.y.setZero();
-    iterations = cg.solve(f.sys.a, b, f.y, 0.0, 50).iterations;
+    iterations = cg.solve(f.sys.matrix, b, f.y, 0.0, 50).iterations;
     benchmark::DoNotOptimize(f.y.data());
   }
   state.counters["iterations"] = iterations;
   // seconds per row and iteration
   state.counters["per_row_iteration"] = benchmark::Counter(
-      50.0 * double(f.sys.a.rows()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
+      50.0 * double(f.sys.matrix.rows()), benchmark::Counter::kIsIterationInvariantRate | benchmark::Counter::kInvert);
 }
 BENCHMARK(BM_PcgSsor50)->Args({1, 100})->Args({2, 100})->Args({1, 40})->Unit(benchmark::kMicrosecond);
 

@@ -156,8 +156,8 @@ TEST(SpringForce, ThreadedForcesAndJacobiansAreTheSerialBits) {
     SystemMatrix a = SystemMatrix::for_model(m);
     forces.add_jacobians(m, x, v, 1e-4, 1e-2, a);
     std::vector<Real> values;
-    for (Index k = 0; k < a.a.nonzero_blocks(); ++k)
-      for (int e = 0; e < 9; ++e) values.push_back(a.a.block_data(k)[e]);
+    for (Index k = 0; k < a.matrix.nonzero_blocks(); ++k)
+      for (int e = 0; e < 9; ++e) values.push_back(a.matrix.block_data(k)[e]);
     jac.push_back(values);
   }
   omp_set_num_threads(saved);

@@ -59,7 +59,7 @@ Dense assembled(const ClothModel& m, const ForceSet& forces, const Matrix3X& x, 
                 Real alpha, Real beta) {
   SystemMatrix sys = SystemMatrix::for_model(m);
   forces.add_jacobians(m, x, v, alpha, beta, sys);
-  return sys.a.to_dense();
+  return sys.matrix.to_dense();
 }
 
 Real min_eigenvalue(const Dense& a) {
@@ -70,12 +70,12 @@ TEST(BlockCsr, PatternOfThe12NeighbourSheetAndProductAgainstDense) {
   const ClothModel m = sheet(5, 5);
   const SystemMatrix sys = SystemMatrix::for_model(m);
   // the middle particle (2, 2) meets its 8 ring neighbours, 4 bend neighbours and itself
-  EXPECT_EQ(sys.a.row_start(13) - sys.a.row_start(12), 13);
+  EXPECT_EQ(sys.matrix.row_start(13) - sys.matrix.row_start(12), 13);
   // the corner (0, 0): itself, 3 ring neighbours, 2 bend neighbours
-  EXPECT_EQ(sys.a.row_start(1) - sys.a.row_start(0), 6);
-  EXPECT_EQ(sys.a.find(0, 2), sys.a.row_start(0) + 2);  // columns 0, 1, 2, 5, 6, 10
-  EXPECT_EQ(sys.a.find(0, 3), -1);
-  BlockCsr a = sys.a;
+  EXPECT_EQ(sys.matrix.row_start(1) - sys.matrix.row_start(0), 6);
+  EXPECT_EQ(sys.matrix.find(0, 2), sys.matrix.row_start(0) + 2);  // columns 0, 1, 2, 5, 6, 10
+  EXPECT_EQ(sys.matrix.find(0, 3), -1);
+  BlockCsr a = sys.matrix;
   std::mt19937 rng(7);
   std::uniform_real_distribution<Real> u(-1, 1);
   for (Index s = 0; s < a.nonzero_blocks(); ++s)
@@ -224,7 +224,7 @@ SystemMatrix implicit_matrix(const ClothModel& m, Real h, unsigned seed) {
   Matrix3X x = m.rest_position_m;
   for (Index c = 0; c < x.size(); ++c) x.data()[c] += noise(rng);
   SystemMatrix sys = SystemMatrix::for_model(m);
-  for (Index p = 0; p < m.num_particles; ++p) sys.a.block(sys.a.diag(p)).diagonal().setConstant(m.mass_kg[p]);
+  for (Index p = 0; p < m.num_particles; ++p) sys.matrix.block(sys.matrix.diag(p)).diagonal().setConstant(m.mass_kg[p]);
   forces.add_jacobians(m, x, Matrix3X::Zero(3, m.num_particles), h * h, h, sys);
   return sys;
 }
@@ -233,7 +233,7 @@ TEST(Pcg, AgreesWithADenseSolveOnSmallSystems) {
   for (unsigned seed : {1u, 2u, 3u, 4u}) {
     const ClothModel m = sheet(6, 5);
     const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, seed);
-    const Dense a = sys.a.to_dense();
+    const Dense a = sys.matrix.to_dense();
     const Matrix3X b = Matrix3X::Random(3, m.num_particles);
     const VectorX expect = a.llt().solve(Eigen::Map<const VectorX>(b.data(), b.size()));
     PcgSolver cg;
@@ -242,7 +242,7 @@ TEST(Pcg, AgreesWithADenseSolveOnSmallSystems) {
     const Real omega[] = {1.0, 1.0, 1.6, 1.9};
     cg.set_preconditioner(seed == 1 ? Preconditioner::block_jacobi : Preconditioner::ssor, omega[seed - 1]);
     Matrix3X x = Matrix3X::Zero(3, m.num_particles);
-    const CgResult r = cg.solve(sys.a, b, x, 1e-12, 1000);
+    const CgResult r = cg.solve(sys.matrix, b, x, 1e-12, 1000);
     EXPECT_TRUE(r.converged);
     EXPECT_LE(r.iterations, 3 * m.num_particles);  // CG's exact-arithmetic bound
     EXPECT_LT((Eigen::Map<const VectorX>(x.data(), x.size()) - expect).norm(), 1e-9 * expect.norm());
@@ -256,10 +256,10 @@ TEST(Pcg, ReportsTheTrueResidualOnARandomRightHandSide) {
   cg.resize(m.num_particles);
   const Matrix3X b = Matrix3X::Random(3, m.num_particles);
   Matrix3X x = Matrix3X::Zero(3, m.num_particles);
-  const CgResult r = cg.solve(sys.a, b, x, 1e-6, 3000);
+  const CgResult r = cg.solve(sys.matrix, b, x, 1e-6, 3000);
   EXPECT_TRUE(r.converged) << r.iterations << " iterations, residual " << r.relative_residual;
   Matrix3X ax(3, m.num_particles);
-  sys.a.multiply(x, ax);
+  sys.matrix.multiply(x, ax);
   EXPECT_NEAR((b - ax).norm() / b.norm(), r.relative_residual, 1e-9);
   EXPECT_LE(r.relative_residual, 1e-6);
 }
@@ -299,9 +299,9 @@ TEST(Pcg, ChunkedSsorAgreesWithADirectSolveAndDoesNotDependOnTheThreads) {
   const Index n = m.num_particles;
   std::vector<Eigen::Triplet<Real>> entries;
   for (Index i = 0; i < n; ++i)
-    for (Index s = sys.a.row_start(i); s < sys.a.row_start(i + 1); ++s)
+    for (Index s = sys.matrix.row_start(i); s < sys.matrix.row_start(i + 1); ++s)
       for (int r = 0; r < 3; ++r)
-        for (int c = 0; c < 3; ++c) entries.emplace_back(3 * i + r, 3 * sys.a.col(s) + c, sys.a.block(s)(r, c));
+        for (int c = 0; c < 3; ++c) entries.emplace_back(3 * i + r, 3 * sys.matrix.col(s) + c, sys.matrix.block(s)(r, c));
   Eigen::SparseMatrix<Real> sparse(3 * n, 3 * n);
   sparse.setFromTriplets(entries.begin(), entries.end());
   const Matrix3X b = Matrix3X::Random(3, n);
@@ -316,7 +316,7 @@ TEST(Pcg, ChunkedSsorAgreesWithADirectSolveAndDoesNotDependOnTheThreads) {
     EXPECT_EQ(cg.chunks(), 4);
     cg.set_preconditioner(Preconditioner::ssor, 1.6);
     x[t] = Matrix3X::Zero(3, n);
-    r[t] = cg.solve(sys.a, b, x[t], 1e-10, 2000);
+    r[t] = cg.solve(sys.matrix, b, x[t], 1e-10, 2000);
     EXPECT_TRUE(r[t].converged) << r[t].iterations << " iterations, residual " << r[t].relative_residual;
   }
   omp_set_num_threads(1);
@@ -360,7 +360,7 @@ TEST(Pcg, EisenstatSsorMakesThePlainSsorIteratesWithHeldRows) {
       s.block<3, 3>(3 * i, 3 * i) -= nn;
       held_part.block<3, 3>(3 * i, 3 * i) = nn;
     }
-  const Dense a = sys.a.to_dense();
+  const Dense a = sys.matrix.to_dense();
   const Dense at = s * a * s + held_part;
   VectorX x0 = VectorX::Zero(3 * n);
   for (Index i = 0; i < n; ++i) x0.segment<3>(3 * i) = h.value[static_cast<std::size_t>(i)] * h.normal.col(i);
@@ -395,7 +395,7 @@ TEST(Pcg, EisenstatSsorMakesThePlainSsorIteratesWithHeldRows) {
       cg.set_constraints(&h.normal, &h.value);
       for (int k = 1; k <= 8; ++k) {
         Matrix3X got = Matrix3X::Zero(3, n);
-        const CgResult res = cg.solve(sys.a, b, got, 0.0, k);
+        const CgResult res = cg.solve(sys.matrix, b, got, 0.0, k);
         EXPECT_EQ(res.iterations, k);
         const VectorX gv = Eigen::Map<const VectorX>(got.data(), got.size());
         EXPECT_LT((gv - expect[static_cast<std::size_t>(k - 1)]).norm(), 1e-10 * expect[0].norm())
@@ -428,7 +428,7 @@ TEST(Pcg, ChunkedEisenstatSsorWithHeldRowsConvergesAndDoesNotDependOnTheThreads)
     cg.set_preconditioner(Preconditioner::ssor);
     cg.set_constraints(&h.normal, &h.value);
     x[t] = Matrix3X::Zero(3, n);
-    r[t] = cg.solve(sys.a, b, x[t], 1e-10, 2000);
+    r[t] = cg.solve(sys.matrix, b, x[t], 1e-10, 2000);
     EXPECT_TRUE(r[t].converged) << r[t].iterations << " iterations, residual " << r[t].relative_residual;
   }
   omp_set_num_threads(1);
@@ -442,7 +442,7 @@ TEST(Pcg, ChunkedEisenstatSsorWithHeldRowsConvergesAndDoesNotDependOnTheThreads)
   EXPECT_LT((x[0] - x[2]).norm(), 1e-8 * x[0].norm());
   // the held components, and the true filtered residual
   Matrix3X ax(3, n);
-  sys.a.multiply(x[0], ax);
+  sys.matrix.multiply(x[0], ax);
   Matrix3X res = b - ax, sb = b;
   for (Index i = 0; i < n; ++i)
     if (h.normal.col(i).squaredNorm() > 0) {
@@ -465,10 +465,10 @@ TEST(BlockCsr, VectorisedProductMatchesThePortableOne) {
   Matrix3X y[2] = {Matrix3X::Zero(3, m.num_particles), Matrix3X::Zero(3, m.num_particles)};
   for (int k = 0; k < 2; ++k) {
     kernels::allow_vectorised(k == 0);
-    sys.a.multiply(x, y[k]);
+    sys.matrix.multiply(x, y[k]);
   }
   kernels::allow_vectorised(true);
-  const Dense a = sys.a.to_dense();
+  const Dense a = sys.matrix.to_dense();
   const VectorX expect = a * Eigen::Map<const VectorX>(x.data(), x.size());
   for (int k = 0; k < 2; ++k)
     EXPECT_LT((Eigen::Map<const VectorX>(y[k].data(), y[k].size()) - expect).norm(), 1e-13 * expect.norm());
@@ -480,11 +480,11 @@ TEST(Pcg, ZeroRightHandSideAndTheIterationCap) {
   PcgSolver cg;
   cg.resize(m.num_particles);
   Matrix3X x = Matrix3X::Ones(3, m.num_particles);
-  CgResult r = cg.solve(sys.a, Matrix3X::Zero(3, m.num_particles), x, 1e-8, 100);
+  CgResult r = cg.solve(sys.matrix, Matrix3X::Zero(3, m.num_particles), x, 1e-8, 100);
   EXPECT_TRUE(r.converged);
   EXPECT_EQ(x.norm(), 0);
   x.setZero();
-  r = cg.solve(sys.a, Matrix3X::Ones(3, m.num_particles), x, 1e-14, 2);
+  r = cg.solve(sys.matrix, Matrix3X::Ones(3, m.num_particles), x, 1e-14, 2);
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.iterations, 2);
   EXPECT_GT(r.relative_residual, 1e-14);
@@ -528,10 +528,10 @@ TEST(Amg, AgreesWithADenseSolve) {
       const ClothModel m = sheet(n, n, 0.01 * n);
       const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 7);
       const Matrix3X b = Matrix3X::Random(3, m.num_particles);
-      const VectorX expect = sys.a.to_dense().llt().solve(Eigen::Map<const VectorX>(b.data(), b.size()));
+      const VectorX expect = sys.matrix.to_dense().llt().solve(Eigen::Map<const VectorX>(b.data(), b.size()));
       AmgOptions o;
       o.rotations = rotations;
-      const AmgRun run = amg_solve(sys.a, b, m.rest_position_m, 1e-12, nullptr, o);
+      const AmgRun run = amg_solve(sys.matrix, b, m.rest_position_m, 1e-12, nullptr, o);
       EXPECT_TRUE(run.result.converged) << n << " " << run.result.iterations;
       EXPECT_EQ(run.levels, n == 6 ? 1 : 3) << n;
       EXPECT_LT((Eigen::Map<const VectorX>(run.x.data(), run.x.size()) - expect).norm(), 1e-9 * expect.norm()) << n;
@@ -549,14 +549,14 @@ TEST(Amg, HeldRowsGiveTheConstrainedSolution) {
   const Index n = m.num_particles;
   const Held held = held_rows(n, 5);
   const Matrix3X b = Matrix3X::Random(3, n);
-  const AmgRun run = amg_solve(sys.a, b, m.rest_position_m, 1e-11, &held);
+  const AmgRun run = amg_solve(sys.matrix, b, m.rest_position_m, 1e-11, &held);
   ASSERT_TRUE(run.result.converged);
   PcgSolver ssor;
   ssor.resize(n);
   ssor.set_preconditioner(Preconditioner::ssor);
   ssor.set_constraints(&held.normal, &held.value);
   Matrix3X y = Matrix3X::Zero(3, n);
-  ASSERT_TRUE(ssor.solve(sys.a, b, y, 1e-11, 5000).converged);
+  ASSERT_TRUE(ssor.solve(sys.matrix, b, y, 1e-11, 5000).converged);
   EXPECT_LT((run.x - y).norm(), 1e-8 * y.norm());
   for (Index i = 0; i < n; ++i)
     if (held.normal.col(i).squaredNorm() > 0) {
@@ -575,7 +575,7 @@ TEST(Amg, IterationsDoNotGrowWithTheResolution) {
       const ClothModel m = sheet(n, n, 0.01 * n);
       const SystemMatrix sys = implicit_matrix(m, h, 3);
       const Matrix3X b = Matrix3X::Random(3, m.num_particles);
-      const AmgRun run = amg_solve(sys.a, b, m.rest_position_m, 1e-6);
+      const AmgRun run = amg_solve(sys.matrix, b, m.rest_position_m, 1e-6);
       const bool compare = n == 20 || n == 80;
       EXPECT_TRUE(run.result.converged);
       EXPECT_LT(run.complexity, 1.5);  // measured 1.27-1.38: each level about a sixth of the last
@@ -585,7 +585,7 @@ TEST(Amg, IterationsDoNotGrowWithTheResolution) {
       ssor.resize(m.num_particles, 2);
       ssor.set_preconditioner(Preconditioner::ssor);
       Matrix3X y = Matrix3X::Zero(3, m.num_particles);
-      const CgResult q = compare ? ssor.solve(sys.a, b, y, 1e-6, 5000) : CgResult{};
+      const CgResult q = compare ? ssor.solve(sys.matrix, b, y, 1e-6, 5000) : CgResult{};
       if (compare) (n == 20 ? ssor_first : ssor_last) = q.iterations;
       std::printf("h = %.4g s, %d x %d: AMG %d iterations (%d levels, operator complexity %.2f), SSOR %d\n", h, n, n,
                   run.result.iterations, run.levels, run.complexity, q.iterations);
@@ -605,7 +605,7 @@ TEST(Amg, SameBitsOnOneAndTwoThreads) {
   AmgRun run[2];
   for (int t = 0; t < 2; ++t) {
     omp_set_num_threads(t + 1);
-    run[t] = amg_solve(sys.a, b, m.rest_position_m, 1e-8, &held, AmgOptions{}, 4);
+    run[t] = amg_solve(sys.matrix, b, m.rest_position_m, 1e-8, &held, AmgOptions{}, 4);
   }
   omp_set_num_threads(1);
   ASSERT_TRUE(run[0].result.converged);
@@ -630,33 +630,33 @@ TEST(Amg, RefreshKeepsTheAggregatesAndTheCycleSymmetric) {
   for (SystemMatrix* sys : {&one, &two})
     for (Index p = 0; p < m.num_particles; ++p)
       if (m.pinned[static_cast<std::size_t>(p)]) {
-        for (Index k = sys->a.row_start(p); k < sys->a.row_start(p + 1); ++k) {
-          sys->a.block(k).setZero();
-          sys->a.block(sys->a.find(sys->a.col(k), p)).setZero();
+        for (Index k = sys->matrix.row_start(p); k < sys->matrix.row_start(p + 1); ++k) {
+          sys->matrix.block(k).setZero();
+          sys->matrix.block(sys->matrix.find(sys->matrix.col(k), p)).setZero();
         }
-        sys->a.block(sys->a.diag(p)).setIdentity();
+        sys->matrix.block(sys->matrix.diag(p)).setIdentity();
       }
   SmoothedAggregation fresh, again, refreshed;
-  fresh.setup(two.a, 2, nullptr, nullptr);
-  again.setup(two.a, 2, nullptr, nullptr);
-  again.refresh(two.a, nullptr, nullptr);
-  refreshed.setup(one.a, 2, nullptr, nullptr);
-  refreshed.refresh(two.a, nullptr, nullptr);
+  fresh.setup(two.matrix, 2, nullptr, nullptr);
+  again.setup(two.matrix, 2, nullptr, nullptr);
+  again.refresh(two.matrix, nullptr, nullptr);
+  refreshed.setup(one.matrix, 2, nullptr, nullptr);
+  refreshed.refresh(two.matrix, nullptr, nullptr);
   EXPECT_GE(fresh.levels(), 3);
   for (int k = 1; k < fresh.levels(); ++k) EXPECT_LT(fresh.rows(k), fresh.rows(k - 1) / 4) << k;  // 6-9 particles
   // P, R = P^T and A P alone hold more blocks than half the finest matrix (P: about 5 a
   // row against A's 9): the count includes them
-  EXPECT_GT(fresh.memory_bytes(), static_cast<std::size_t>(two.a.nonzero_blocks()) * 9 * sizeof(Real) / 2);
+  EXPECT_GT(fresh.memory_bytes(), static_cast<std::size_t>(two.matrix.nonzero_blocks()) * 9 * sizeof(Real) / 2);
   const Index n = m.num_particles;
   const Matrix3X r1 = Matrix3X::Random(3, n), r2 = Matrix3X::Random(3, n);
   Matrix3X z[2], w;
-  fresh.apply(two.a, r1, z[0]);
-  again.apply(two.a, r1, z[1]);
+  fresh.apply(two.matrix, r1, z[0]);
+  again.apply(two.matrix, r1, z[1]);
   EXPECT_LT((z[0] - z[1]).norm(), 1e-2 * z[0].norm());
   // the V-cycle is symmetric positive definite: r1 . B r2 = r2 . B r1, r . B r > 0
   for (SmoothedAggregation* h : {&fresh, &refreshed}) {
-    h->apply(two.a, r1, z[0]);
-    h->apply(two.a, r2, w);
+    h->apply(two.matrix, r1, z[0]);
+    h->apply(two.matrix, r2, w);
     EXPECT_NEAR(r1.cwiseProduct(w).sum(), r2.cwiseProduct(z[0]).sum(), 1e-10 * r1.cwiseProduct(z[0]).sum());
     EXPECT_GT(r1.cwiseProduct(z[0]).sum(), 0);
   }
