@@ -41,7 +41,8 @@ Real energy_budget_J(const SceneDesc& scene, const ClothModel& model) {
 // h_s: the step the run takes; the model: for the bending's bound
 IntegratorOptions integrator_options(const SceneDesc& scene, const ClothModel& model, Real h_s) {
   IntegratorOptions o = scene.solver;
-  o.implicit_bending = scene.bending == "implicit" || (scene.bending == "auto" && !explicit_bending_stable(model, h_s));
+  o.implicit_bending = scene.bending == SceneDesc::Bending::implicit ||
+                       (scene.bending == SceneDesc::Bending::automatic && !explicit_bending_stable(model, h_s));
   return o;
 }
 

@@ -269,7 +269,10 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.solver.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));
   s.solver.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
   s.solver.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
-  s.bending = r.choice("bending", {"auto", "implicit", "explicit"});
+  const std::string bending = r.choice("bending", {"auto", "implicit", "explicit"});
+  s.bending = bending == "implicit"   ? SceneDesc::Bending::implicit
+              : bending == "explicit" ? SceneDesc::Bending::explicit_
+                                      : SceneDesc::Bending::automatic;
   s.solver.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
   if (!(s.solver.cg_ssor_omega < 2))
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),

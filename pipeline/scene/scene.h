@@ -183,9 +183,11 @@ struct SceneDesc {
   /// cg_order_by_height). implicit_bending is decided per model and step from `bending`
   /// (integrator_options()).
   IntegratorOptions solver;
-  /// implicit integrators: the bending in the matrix ("implicit"), explicit ("explicit"),
-  /// or explicit where the step is within its bound ("auto": explicit_bending_stable())
-  std::string bending = "auto";
+  /// implicit integrators (`bending`): the bending in the matrix ("implicit"), explicit
+  /// ("explicit"), or explicit where the step is within its bound ("auto":
+  /// explicit_bending_stable())
+  enum class Bending { automatic, implicit, explicit_ };
+  Bending bending = Bending::automatic;
   Real strain_limit = 0;      ///< Provot strain limit on stretch links (0 = off)
   int strain_limit_iterations = 4;
   std::string output_dir;     ///< where results go: output/<name> unless the scene says

@@ -227,9 +227,9 @@ TEST(SceneErrors, SimulationErrors) {
   e = parse_error(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"semi\""));
   EXPECT_EQ(e.key, "simulation.bending");
   expect_mentions(e, {"\"auto\", \"implicit\" or \"explicit\"", "semi"});
-  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).bending, "auto");
+  EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).bending, SceneDesc::Bending::automatic);
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\nbending = \"explicit\""), kPath).bending,
-            "explicit");
+            SceneDesc::Bending::explicit_);
   // the preconditioner: "auto" by default; the multigrid's refresh interval a positive count
   EXPECT_EQ(parse_scene_text(small_scene_text(), kPath).solver.cg_preconditioner, Preconditioner::automatic);
   EXPECT_EQ(parse_scene_text(replace_once(small_scene_text(), "step_s = 2.0e-4", "step_s = 2.0e-4\ncg_preconditioner = \"amg\""), kPath)
