@@ -246,7 +246,7 @@ int run_simulate(const SceneDesc& scene, const SimulateOptions& options) {
     if (garment) {
       manifest.annotate_frame("stage", stage);
       if (seams) {
-        const std::vector<Real> gaps = seams->seam_gaps_m(sim->state().x_m);
+        const std::vector<Real> gaps = assembly->gaps_m();
         nlohmann::json g = nlohmann::json::object();
         for (std::size_t s = 0; s < gaps.size(); ++s) g[seams->pairs().seam_names[s]] = gaps[s];
         manifest.annotate_frame("seam_gaps_m", g);

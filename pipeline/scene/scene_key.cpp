@@ -1,8 +1,6 @@
 // The cache key: the hash over every input a result depends on, and what changed.
-#include <filesystem>
+#include <cstdio>
 #include <fstream>
-#include <sstream>
-#include <unistd.h>
 
 #include "pipeline/scene/scene.h"
 

@@ -91,7 +91,7 @@ void LinearlyImplicit::build_rows(const ClothModel& model, const Welds& welds) {
   for (Index r = 0; r < rows; ++r)
     for (Index k = row_start_[static_cast<std::size_t>(r)]; k < row_start_[static_cast<std::size_t>(r) + 1]; ++k)
       row_of_[static_cast<std::size_t>(row_particle_[static_cast<std::size_t>(k)])] = r;
-  // the reduced pattern, and each reduced slot's sources in system_.a (in slot order)
+  // the reduced pattern, and each reduced slot's sources in system_.matrix (in slot order)
   const BlockCsr& a = system_.matrix;
   std::vector<std::pair<Index, Index>> pairs;
   for (Index i = 0; i < n; ++i)

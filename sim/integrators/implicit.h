@@ -89,7 +89,7 @@ class LinearlyImplicit : public Integrator {
   //   rows are ordered by height, so that each chunk is a band across every panel with
   //   the seams inside it rather than a panel with every seam cut.
   // Row r holds the particles row_particle_[row_start_[r] .. row_start_[r + 1]); reduced
-  // slot t sums system_.a's slots slot_source_[slot_start_[t] .. slot_start_[t + 1]).
+  // slot t sums system_.matrix's slots slot_source_[slot_start_[t] .. slot_start_[t + 1]).
   void build_rows(const ClothModel& model, const Welds& welds);
   std::uint64_t rows_for_ = ~std::uint64_t(0);  // the welds' version the rows are for
   std::vector<Index> row_start_, row_particle_, row_of_;

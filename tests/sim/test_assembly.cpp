@@ -2,6 +2,7 @@
 // apart, their facing sides seamed.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <stdexcept>
 
 #include "sim/assembly/assembly.h"
@@ -59,15 +60,20 @@ TEST(Assembly, TheSeamsCloseAndTheDrapeGetsTheScenesFields) {
   ASSERT_NE(g, nullptr);
   EXPECT_EQ(g->acceleration(), Vec3(0, -9.81, 0));
   EXPECT_EQ(sim.forces().find<AirDragForce>()->coefficient(), 0.3);
-  // and the sewn panels fall together under it, the seam held: the centre of mass drops,
-  // by less than free fall (g t^2 / 2 = 0.196 m in 0.2 s) for the drag
-  const Real y0 = sim.state().x_m.row(1).mean();
-  sim.advance_to(0.01 * frames + 0.2);
+  // and the sewn panels fall together under it. Drag on each particle is c A v and its
+  // mass w A (w = 0.15 kg/m^2), while the links and stitches cancel in the sum, so the
+  // centre of mass, at rest when the drape begins (no external force in stage 1 but the
+  // drag), falls as dv/dt = -g - k v with k = c / w = 2 /s: by (g / k) (t - (1 - e^-kt) / k)
+  // = 0.1725 m in t = 0.2 s (free fall: 0.196 m)
+  const auto centre_y = [&] {
+    return sim.state().x_m.row(1).dot(sim.model().mass_kg) / sim.model().mass_kg.sum();
+  };
+  const Real y0 = centre_y(), k = 0.3 / 0.15, t = 0.2;
+  sim.advance_to(0.01 * frames + t);
   assembly.after_frame();
-  const Real drop = y0 - sim.state().x_m.row(1).mean();
-  EXPECT_GT(drop, 0.1);
-  EXPECT_LT(drop, 0.5 * 9.81 * 0.2 * 0.2);
-  EXPECT_LT(assembly.gaps_m()[0], 2e-3);
+  EXPECT_NEAR(y0 - centre_y(), 9.81 / k * (t - (1 - std::exp(-k * t)) / k), 1e-4);
+  // the stitches hold the seam within their tolerance as it falls
+  EXPECT_LT(assembly.gaps_m()[0], s.gap_tolerance_m);
 }
 
 TEST(Assembly, WeldingJoinsTheClosedPairsIntoOneParticleEach) {
