@@ -23,7 +23,7 @@ int check_scene(const SceneDesc& scene) {
   std::printf("  bend hinges %d\n", m.hinges.size());
   if (scene.garment) {
     // a garment: each panel's grid, each seam's pairs
-    std::printf("  garment %s, %s grid at %.3g m\n", scene.garment->pattern_file.c_str(), scene.garment->mesh.c_str(),
+    std::printf("  garment %s, %s grid at %.3g m\n", scene.garment->pattern_file.c_str(), mesh_name(scene.garment->mesh),
                 scene.garment->spacing_m);
     for (const PanelRange& p : m.panels) {
       Index nodes = 0;

@@ -102,7 +102,8 @@ std::string attribute(const std::string& tag, const std::string& name) {
   return "";
 }
 
-ImportedOutline read_svg(const std::string& path, Real unit, Real tol, const std::string& id) {
+// the d attribute of the file's first <path> (with `id` when not empty) that has one
+std::string svg_path_data(const std::string& path, const std::string& id) {
   const std::string text = read_all(path);
   std::string d;
   for (std::size_t at = text.find("<path"); at != std::string::npos; at = text.find("<path", at + 1)) {
@@ -114,131 +115,150 @@ ImportedOutline read_svg(const std::string& path, Real unit, Real tol, const std
     if (!d.empty()) break;
   }
   if (d.empty()) fail(path, id.empty() ? "no <path> with a d attribute" : "no <path> with id '" + id + "'");
-  // tokens: commands and numbers
-  std::size_t i = 0;
-  auto skip = [&] {
-    while (i < d.size() && (std::isspace(static_cast<unsigned char>(d[i])) || d[i] == ',')) ++i;
-  };
-  auto number = [&]() -> Real {
+  return d;
+}
+
+// An SVG path's data read as one closed outline: its commands and numbers in order, each
+// segment's end a corner, each curve's flattened points the inner points of its side.
+class SvgOutline {
+ public:
+  SvgOutline(const std::string& path, const std::string& d, Real unit, Real tol)
+      : path_(path), d_(d), unit_(unit), tol_(tol) {}
+
+  ImportedOutline read() {
+    char cmd = 0, last_cmd = 0;
+    while (true) {
+      skip();
+      if (i_ >= d_.size()) break;
+      if (std::isalpha(static_cast<unsigned char>(d_[i_]))) {
+        cmd = d_[i_++];
+      } else if (cmd == 0) {
+        fail(path_, "path data does not start with a command");
+      }
+      if (!started_ && std::toupper(static_cast<unsigned char>(cmd)) != 'M')
+        fail(path_, std::string("path data must start with a moveto (M or m), not '") + cmd + "'");
+      command(cmd, last_cmd);
+      last_cmd = cmd;
+      if (closed_) {
+        skip();
+        if (i_ < d_.size()) fail(path_, "the path goes on after Z; a panel outline is one closed path");
+        break;
+      }
+    }
+    if (!closed_) fail(path_, "the path is open (no Z); a panel outline must be closed");
+    // a last segment back onto the start adds a repeated corner: drop it (its curve, if
+    // any, stays on the side before)
+    if (out_.points.size() > 1 && (out_.points.back() - out_.points.front()).norm() < 1e-12 * std::max<Real>(1, unit_)) {
+      out_.points.pop_back();
+      std::vector<Vec2> tail = out_.inner.back();
+      out_.inner.pop_back();
+      out_.inner.back().insert(out_.inner.back().end(), tail.begin(), tail.end());
+    }
+    return std::move(out_);
+  }
+
+ private:
+  void skip() {
+    while (i_ < d_.size() && (std::isspace(static_cast<unsigned char>(d_[i_])) || d_[i_] == ',')) ++i_;
+  }
+  Real number() {
     skip();
-    const char* start = d.c_str() + i;
+    const char* start = d_.c_str() + i_;
     char* end = nullptr;
     const Real x = std::strtod(start, &end);
-    if (end == start) fail(path, "path data: expected a number at offset " + std::to_string(i));
-    i += static_cast<std::size_t>(end - start);
+    if (end == start) fail(path_, "path data: expected a number at offset " + std::to_string(i_));
+    i_ += static_cast<std::size_t>(end - start);
     return x;
-  };
-  auto point = [&] {  // x then y (argument order is unspecified in C++)
+  }
+  Vec2 point() {  // x then y (argument order is unspecified in C++)
     const Real x = number();
     const Real y = number();
     return Vec2(x, y);
-  };
+  }
   // SVG's y points down: turn it up, so the outline reads as drawn
-  auto out_pt = [&](const Vec2& p) { return Vec2(unit * p.x(), -unit * p.y()); };
-  ImportedOutline out;
-  Vec2 cur = Vec2::Zero(), start = Vec2::Zero(), last_control = Vec2::Zero();
-  char last_cmd = 0;
-  bool closed = false, started = false;
-  auto corner = [&](const Vec2& p) {  // a segment ends at a new corner point
-    out.points.push_back(out_pt(p));
-    out.inner.emplace_back();
-  };
-  auto curve_to = [&](const Vec2& c1, const Vec2& c2, const Vec2& p) {
-    std::vector<Vec2> pts{out_pt(cur)};
-    flatten_cubic(out_pt(cur), out_pt(c1), out_pt(c2), out_pt(p), tol, pts);
-    out.inner.back().insert(out.inner.back().end(), pts.begin() + 1, pts.end() - 1);
-    last_control = c2;
-    cur = p;
+  Vec2 out_pt(const Vec2& p) const { return Vec2(unit_ * p.x(), -unit_ * p.y()); }
+  void corner(const Vec2& p) {  // a segment ends at a new corner point
+    out_.points.push_back(out_pt(p));
+    out_.inner.emplace_back();
+  }
+  void curve_to(const Vec2& c1, const Vec2& c2, const Vec2& p) {
+    std::vector<Vec2> pts{out_pt(cur_)};
+    flatten_cubic(out_pt(cur_), out_pt(c1), out_pt(c2), out_pt(p), tol_, pts);
+    out_.inner.back().insert(out_.inner.back().end(), pts.begin() + 1, pts.end() - 1);
+    last_control_ = c2;
+    cur_ = p;
     corner(p);
-  };
-  char cmd = 0;
-  while (true) {
-    skip();
-    if (i >= d.size()) break;
-    if (std::isalpha(static_cast<unsigned char>(d[i]))) {
-      cmd = d[i++];
-    } else if (cmd == 0) {
-      fail(path, "path data does not start with a command");
-    }
-    if (!started && std::toupper(static_cast<unsigned char>(cmd)) != 'M')
-      fail(path, std::string("path data must start with a moveto (M or m), not '") + cmd + "'");
+  }
+  static bool is(char cmd, char a, char b) {
+    const int c = std::toupper(static_cast<unsigned char>(cmd));
+    return c == a || c == b;
+  }
+
+  // one command's arguments (cmd is changed from a moveto to a lineto for the pairs after it)
+  void command(char& cmd, char last_cmd) {
     const bool rel = std::islower(static_cast<unsigned char>(cmd));
-    const Vec2 base = rel ? cur : Vec2::Zero();
+    const Vec2 base = rel ? cur_ : Vec2::Zero();
     switch (std::toupper(static_cast<unsigned char>(cmd))) {
-      case 'M': {
-        if (started) fail(path, "the path has more than one subpath; a panel outline is one closed path");
-        cur = start = base + point();
-        started = true;
-        corner(cur);
+      case 'M':
+        if (started_) fail(path_, "the path has more than one subpath; a panel outline is one closed path");
+        cur_ = start_ = base + point();
+        started_ = true;
+        corner(cur_);
         cmd = rel ? 'l' : 'L';  // further pairs are line-tos
         break;
-      }
-      case 'L': {
-        cur = base + point();
-        corner(cur);
+      case 'L':
+        cur_ = base + point();
+        corner(cur_);
         break;
-      }
-      case 'H': {
-        cur = Vec2((rel ? cur.x() : 0) + number(), cur.y());
-        corner(cur);
+      case 'H':
+        cur_ = Vec2((rel ? cur_.x() : 0) + number(), cur_.y());
+        corner(cur_);
         break;
-      }
-      case 'V': {
-        cur = Vec2(cur.x(), (rel ? cur.y() : 0) + number());
-        corner(cur);
+      case 'V':
+        cur_ = Vec2(cur_.x(), (rel ? cur_.y() : 0) + number());
+        corner(cur_);
         break;
-      }
       case 'C': {
         const Vec2 c1 = base + point(), c2 = base + point(), p = base + point();
         curve_to(c1, c2, p);
         break;
       }
       case 'S': {
-        const bool smooth = std::toupper(static_cast<unsigned char>(last_cmd)) == 'C' || std::toupper(static_cast<unsigned char>(last_cmd)) == 'S';
-        const Vec2 c1 = smooth ? Vec2(2 * cur - last_control) : cur;
+        const Vec2 c1 = is(last_cmd, 'C', 'S') ? Vec2(2 * cur_ - last_control_) : cur_;
         const Vec2 c2 = base + point(), p = base + point();
         curve_to(c1, c2, p);
         break;
       }
-      case 'Q': {  // a quadratic as the cubic it equals
-        const Vec2 q = base + point(), p = base + point();
-        curve_to(cur + 2.0 / 3 * (q - cur), p + 2.0 / 3 * (q - p), p);
-        last_control = q;
-        break;
-      }
-      case 'T': {
-        const bool smooth = std::toupper(static_cast<unsigned char>(last_cmd)) == 'Q' || std::toupper(static_cast<unsigned char>(last_cmd)) == 'T';
-        const Vec2 q = smooth ? Vec2(2 * cur - last_control) : cur;
+      case 'Q':
+      case 'T': {  // a quadratic as the cubic it equals
+        const bool smooth_t = std::toupper(static_cast<unsigned char>(cmd)) == 'T';
+        const Vec2 q = !smooth_t ? Vec2(base + point()) : is(last_cmd, 'Q', 'T') ? Vec2(2 * cur_ - last_control_) : cur_;
         const Vec2 p = base + point();
-        curve_to(cur + 2.0 / 3 * (q - cur), p + 2.0 / 3 * (q - p), p);
-        last_control = q;
+        curve_to(cur_ + 2.0 / 3 * (q - cur_), p + 2.0 / 3 * (q - p), p);
+        last_control_ = q;
         break;
       }
-      case 'Z': {
-        closed = true;
-        cur = start;
+      case 'Z':
+        closed_ = true;
+        cur_ = start_;
         break;
-      }
       default:
-        fail(path, std::string("path command '") + cmd + "' is not supported (use M, L, H, V, C, S, Q, T, Z)");
-    }
-    last_cmd = cmd;
-    if (closed) {
-      skip();
-      if (i < d.size()) fail(path, "the path goes on after Z; a panel outline is one closed path");
-      break;
+        fail(path_, std::string("path command '") + cmd + "' is not supported (use M, L, H, V, C, S, Q, T, Z)");
     }
   }
-  if (!closed) fail(path, "the path is open (no Z); a panel outline must be closed");
-  // a last segment back onto the start adds a repeated corner: drop it (its curve, if
-  // any, stays on the side before)
-  if (out.points.size() > 1 && (out.points.back() - out.points.front()).norm() < 1e-12 * std::max<Real>(1, unit)) {
-    out.points.pop_back();
-    std::vector<Vec2> tail = out.inner.back();
-    out.inner.pop_back();
-    out.inner.back().insert(out.inner.back().end(), tail.begin(), tail.end());
-  }
-  return out;
+
+  const std::string& path_;
+  const std::string& d_;
+  const Real unit_, tol_;
+  std::size_t i_ = 0;
+  ImportedOutline out_;
+  Vec2 cur_ = Vec2::Zero(), start_ = Vec2::Zero(), last_control_ = Vec2::Zero();
+  bool closed_ = false, started_ = false;
+};
+
+ImportedOutline read_svg(const std::string& path, Real unit, Real tol, const std::string& id) {
+  const std::string d = svg_path_data(path, id);
+  return SvgOutline(path, d, unit, tol).read();
 }
 
 }  // namespace

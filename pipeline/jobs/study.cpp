@@ -224,39 +224,25 @@ void write_png(const fs::path& path, const render::Chart& c) {
   write_file_atomic(path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
 }
 
-}  // namespace
+// the step sweep's runs: each method at opt.levels steps, halving from 0.9 of its stable step
+// (at most a frame; methods stable at any step from 1/60 s), adaptive ones at tolerances a
+// tenth apart; smallest_explicit: the smallest step of a method with a stable bound
+struct Plan {
+  std::string method;
+  Real step_s, tolerance_m;
+};
 
-std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt) {
-  const std::vector<std::string> known = integrator_names();
-  const std::vector<std::string> methods = opt.methods.empty() ? known : opt.methods;
-  for (const std::string& m : methods)
-    if (std::find(known.begin(), known.end(), m) == known.end())
-      throw std::invalid_argument("--methods: unknown integrator '" + m + "'");
-  if (opt.levels < 1 || opt.levels > 8) throw std::invalid_argument("--levels: expected 1 to 8 step sizes per method");
-  if (opt.duration_s < 0) throw std::invalid_argument("--duration-s: expected a positive time (s)");
-  const Real t_end = opt.duration_s > 0 ? opt.duration_s : std::min<Real>(scene.duration_s, 0.25);
-  std::vector<Index> res = opt.resolutions;
-  const Index n = scene.sheet.count_u;
-  if (res.empty()) res = {std::max<Index>(3, (n - 1) / 2 + 1), n, 2 * (n - 1) + 1};
-  for (Index r : res)
-    if (r < 3 || r > 1000) throw std::invalid_argument("--resolutions: expected 3 to 1000 particles along the weft");
-  std::sort(res.begin(), res.end());
-  res.erase(std::unique(res.begin(), res.end()), res.end());
-
-  // the step sweep's runs: (method, step, tolerance)
-  struct Plan {
-    std::string method;
-    Real step_s, tolerance_m;
-  };
+std::vector<Plan> step_plan(const SceneDesc& scene, const std::vector<std::string>& methods, int levels,
+                            Real& smallest_explicit) {
   std::vector<Plan> plan;
   const Real rate = links_rate(scene);
   const Real lf_step = 0.9 * predicted_step_s_or(predicted_stable_step(rate, "leapfrog"), 1.0 / 240);
-  Real smallest_explicit = lf_step;
+  smallest_explicit = lf_step;
   for (const std::string& m : methods) {
     const auto integ = make_integrator(m);
     const Real stable = predicted_stable_step(rate, m);
     Real tolerance = 1e-4;  // adaptive methods: a tenth per level (by multiplication, not libm's pow)
-    for (int k = 0; k < opt.levels; ++k, tolerance *= 0.1) {
+    for (int k = 0; k < levels; ++k, tolerance *= 0.1) {
       const Real scale = std::ldexp(1.0, -k);
       if (integ->adaptive()) {
         plan.push_back({m, std::min(0.9 * stable, 1 / scene.frame_rate_hz), tolerance});
@@ -269,52 +255,13 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
       }
     }
   }
-  const std::int64_t total = static_cast<std::int64_t>(plan.size() + res.size()) + 2;
-  Progress progress("study " + scene.name, total, opt.quiet, 1.0, false, "run");
-  std::int64_t done = 0;
-  auto variant = [&](const SceneDesc& base, const std::string& m, Real h, Real tol) {
-    SceneDesc s = base;
-    s.integrator = m;
-    s.step_auto = false;
-    s.step_s = std::min(h, 1 / s.frame_rate_hz);
-    s.solver.tolerance_m = tol > 0 ? tol : s.solver.tolerance_m;
-    return s;
-  };
+  return plan;
+}
 
-  // reference: RK4 at half the smallest explicit step
-  Outcome step_ref = run_once(variant(scene, "rk4", 0.5 * smallest_explicit, 0), t_end, "reference");
-  progress.update(++done, 0, 0);
-  if (step_ref.row.diverged) throw DivergenceError("the reference run diverged: " + step_ref.row.error, 0, 0, 0, 0);
-  std::vector<StudyRun> rows;
-  for (const Plan& p : plan) {
-    Outcome o = run_once(variant(scene, p.method, p.step_s, p.tolerance_m), t_end, "step");
-    compare(o, step_ref);
-    rows.push_back(o.row);
-    progress.update(++done, 0, 0);
-  }
-  // resolution sweep: leapfrog at 0.9 x its stable step; reference the finest at half
-  const SceneDesc finest = at_resolution(scene, res.back());
-  const Real finest_step = 0.9 * predicted_step_s_or(predicted_stable_step(links_rate(finest), "leapfrog"), 1.0 / 240);
-  Outcome res_ref = run_once(variant(finest, "leapfrog", 0.5 * finest_step, 0), t_end, "reference");
-  progress.update(++done, 0, 0);
-  if (res_ref.row.diverged) throw DivergenceError("the reference run diverged: " + res_ref.row.error, 0, 0, 0, 0);
-  for (Index r : res) {
-    const SceneDesc s = at_resolution(scene, r);
-    const Real stable = predicted_stable_step(links_rate(s), "leapfrog");
-    const Real h = 0.9 * predicted_step_s_or(stable, 1.0 / 240);
-    Outcome o = run_once(variant(s, "leapfrog", h, 0), t_end, "resolution");
-    o.row.stable_step_s = stable;
-    compare(o, res_ref);
-    rows.push_back(o.row);
-    progress.update(++done, 0, 0);
-  }
-  progress.end_line();
-
-  // the files
-  const fs::path dir = fs::path(output_dir_for(scene, {opt.quiet, opt.output_dir})) / "study";
-  fs::create_directories(dir);
-  write_file_atomic(dir / "study.md", markdown(scene, t_end, rows, step_ref.row, res_ref.row));
-  write_file_atomic(dir / "study.csv", csv(rows));
+// the study's pictures: error against wall time, the stable step against resolution, the
+// resolution sweep's error
+void write_study_charts(const fs::path& dir, const SceneDesc& scene, const std::vector<std::string>& methods,
+                        const std::vector<StudyRun>& rows, const std::vector<Index>& res) {
   {
     const render::Chart c =
         method_chart(scene.name + ": final-frame RMS error against wall time", "wall time, s", "RMS position error, mm",
@@ -363,6 +310,148 @@ std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt)
       write_png(dir / "resolution_error.png", c);
     }
   }
+}
+
+// the large-step study's table (rows[0] the reference)
+std::string steps_markdown(const SceneDesc& scene, const StudyOptions& opt, Real t_end, const std::vector<StudyRun>& rows) {
+  const StudyRun& ref = rows.front();
+  std::string md = "# Large steps: " + scene.name + "\n\n" + scene.path + ", " + fmt("%.3g", t_end) +
+                   " s simulated per run, cg_tolerance " + fmt("%.3g", scene.solver.cg_tolerance) +
+                   ". Errors are the final shape's distance to the reference: bdf2 at " + fmt("%.4g", ref.step_s) +
+                   " s with cg_tolerance " + fmt("%.3g", scene.solver.cg_tolerance / 100) + " (" + fmt("%.1f", ref.wall_s) +
+                   " s of wall time). Settled: from the first frame after which no particle moves faster than " +
+                   fmt("%.3g", opt.settle_speed_m_s) +
+                   " m/s. Retried: steps undone and taken as two halves (step_retry_strain). Wall time is the "
+                   "stepping alone.\n\n";
+  md += "| method | step, s | 1 / step | wall, s | steps | retried | CG iterations per step | RMS error, mm | max error, "
+        "mm | final max stretch, % | worst stretch, % | settled at, s | final max speed, m/s | inside body |\n";
+  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const StudyRun& r : rows) {
+    md += "| " + r.method + (r.sweep == "reference" ? " (reference)" : "") + " | " + fmt("%.4g", r.step_s) + " | " +
+          fmt("%.0f", 1 / r.step_s) + " | " + fmt("%.2f", r.wall_s) + " | " + std::to_string(r.steps) + " | " +
+          std::to_string(r.rejected) + " | " +
+          fmt("%.1f", double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps))) + " | ";
+    if (r.diverged) {
+      md += "diverged | | | | | | |\n";
+      continue;
+    }
+    md += (r.sweep == "reference" ? std::string("-") : fmt("%.3g", r.rms_mm)) + " | " +
+          (r.sweep == "reference" ? std::string("-") : fmt("%.3g", r.max_mm)) + " | " + fmt("%.2f", r.max_stretch_pct) +
+          " | " + fmt("%.2f", r.worst_stretch_pct) + " | " +
+          (r.settle_s >= 0 ? fmt("%.2f", r.settle_s) : std::string("not settled")) + " | " +
+          fmt("%.3g", r.final_speed_m_s) + " | " + (r.inside_body >= 0 ? std::to_string(r.inside_body) : "-") + " |\n";
+  }
+  return md;
+}
+
+std::string steps_csv(const std::vector<StudyRun>& rows) {
+  std::string out =
+      "sweep,method,step_s,diverged,wall_s,steps,retried_steps,cg_iterations_per_step,rms_error_mm,max_error_mm,"
+      "max_stretch_pct,worst_stretch_pct,settle_s,final_speed_m_s,inside_body\n";
+  char buf[512];
+  for (const StudyRun& r : rows) {
+    std::snprintf(buf, sizeof buf, "%s,%s,%.9g,%d,%.6f,%lld,%lld,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld\n",
+                  r.sweep.c_str(), r.method.c_str(), r.step_s, int(r.diverged), r.wall_s,
+                  static_cast<long long>(r.steps), static_cast<long long>(r.rejected),
+                  double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps)), r.rms_mm, r.max_mm, r.max_stretch_pct, r.worst_stretch_pct,
+                  r.settle_s, r.final_speed_m_s, static_cast<long long>(r.inside_body));
+    out += buf;
+  }
+  return out;
+}
+
+// the large-step study's methods (those stable at any step), its options checked
+std::vector<std::string> step_study_methods(const SceneDesc& scene, const StudyOptions& opt) {
+  const std::vector<std::string> known = integrator_names();
+  const std::vector<std::string> methods =
+      opt.methods.empty() ? std::vector<std::string>{"implicit_euler", "bdf2"} : opt.methods;
+  for (const std::string& m : methods) {
+    if (std::find(known.begin(), known.end(), m) == known.end())
+      throw std::invalid_argument("--methods: unknown integrator '" + m + "'");
+    if (std::isfinite(make_integrator(m)->stability_limit()) || make_integrator(m)->adaptive())
+      throw std::invalid_argument("--methods: " + m +
+                                  " is stable only below its step bound; --steps-s sweeps the methods stable at any "
+                                  "step (implicit_euler, bdf2, implicit_midpoint)");
+  }
+  if (opt.steps_s.empty()) throw std::invalid_argument("--steps-s: expected at least one step (s)");
+  const Real frame_s = 1 / scene.frame_rate_hz;
+  for (Real h : opt.steps_s)
+    if (!(h > 0) || h > frame_s * (1 + 1e-5))
+      throw std::invalid_argument("--steps-s: expected steps in s of at most one frame (" + fmt("%.6g", frame_s) +
+                                  " s), got " + fmt("%.6g", h));
+  if (opt.duration_s < 0) throw std::invalid_argument("--duration-s: expected a positive time (s)");
+  if (!(opt.settle_speed_m_s > 0)) throw std::invalid_argument("--settle-speed-m-s: expected a positive speed (m/s)");
+  return methods;
+}
+
+}  // namespace
+
+std::vector<StudyRun> run_study(const SceneDesc& scene, const StudyOptions& opt) {
+  const std::vector<std::string> known = integrator_names();
+  const std::vector<std::string> methods = opt.methods.empty() ? known : opt.methods;
+  for (const std::string& m : methods)
+    if (std::find(known.begin(), known.end(), m) == known.end())
+      throw std::invalid_argument("--methods: unknown integrator '" + m + "'");
+  if (opt.levels < 1 || opt.levels > 8) throw std::invalid_argument("--levels: expected 1 to 8 step sizes per method");
+  if (opt.duration_s < 0) throw std::invalid_argument("--duration-s: expected a positive time (s)");
+  const Real t_end = opt.duration_s > 0 ? opt.duration_s : std::min<Real>(scene.duration_s, 0.25);
+  std::vector<Index> res = opt.resolutions;
+  const Index n = scene.sheet.count_u;
+  if (res.empty()) res = {std::max<Index>(3, (n - 1) / 2 + 1), n, 2 * (n - 1) + 1};
+  for (Index r : res)
+    if (r < 3 || r > 1000) throw std::invalid_argument("--resolutions: expected 3 to 1000 particles along the weft");
+  std::sort(res.begin(), res.end());
+  res.erase(std::unique(res.begin(), res.end()), res.end());
+
+  Real smallest_explicit = 0;
+  const std::vector<Plan> plan = step_plan(scene, methods, opt.levels, smallest_explicit);
+  const std::int64_t total = static_cast<std::int64_t>(plan.size() + res.size()) + 2;
+  Progress progress("study " + scene.name, total, opt.quiet, 1.0, false, "run");
+  std::int64_t done = 0;
+  auto variant = [&](const SceneDesc& base, const std::string& m, Real h, Real tol) {
+    SceneDesc s = base;
+    s.integrator = m;
+    s.step_auto = false;
+    s.step_s = std::min(h, 1 / s.frame_rate_hz);
+    s.solver.tolerance_m = tol > 0 ? tol : s.solver.tolerance_m;
+    return s;
+  };
+
+  // reference: RK4 at half the smallest explicit step
+  Outcome step_ref = run_once(variant(scene, "rk4", 0.5 * smallest_explicit, 0), t_end, "reference");
+  progress.update(++done, 0, 0);
+  if (step_ref.row.diverged) throw DivergenceError("the reference run diverged: " + step_ref.row.error, 0, 0, 0, 0);
+  std::vector<StudyRun> rows;
+  for (const Plan& p : plan) {
+    Outcome o = run_once(variant(scene, p.method, p.step_s, p.tolerance_m), t_end, "step");
+    compare(o, step_ref);
+    rows.push_back(o.row);
+    progress.update(++done, 0, 0);
+  }
+  // resolution sweep: leapfrog at 0.9 x its stable step; reference the finest at half
+  const SceneDesc finest = at_resolution(scene, res.back());
+  const Real finest_step = 0.9 * predicted_step_s_or(predicted_stable_step(links_rate(finest), "leapfrog"), 1.0 / 240);
+  Outcome res_ref = run_once(variant(finest, "leapfrog", 0.5 * finest_step, 0), t_end, "reference");
+  progress.update(++done, 0, 0);
+  if (res_ref.row.diverged) throw DivergenceError("the reference run diverged: " + res_ref.row.error, 0, 0, 0, 0);
+  for (Index r : res) {
+    const SceneDesc s = at_resolution(scene, r);
+    const Real stable = predicted_stable_step(links_rate(s), "leapfrog");
+    const Real h = 0.9 * predicted_step_s_or(stable, 1.0 / 240);
+    Outcome o = run_once(variant(s, "leapfrog", h, 0), t_end, "resolution");
+    o.row.stable_step_s = stable;
+    compare(o, res_ref);
+    rows.push_back(o.row);
+    progress.update(++done, 0, 0);
+  }
+  progress.end_line();
+
+  // the files
+  const fs::path dir = fs::path(output_dir_for(scene, {opt.quiet, opt.output_dir})) / "study";
+  fs::create_directories(dir);
+  write_file_atomic(dir / "study.md", markdown(scene, t_end, rows, step_ref.row, res_ref.row));
+  write_file_atomic(dir / "study.csv", csv(rows));
+  write_study_charts(dir, scene, methods, rows, res);
   if (!opt.quiet) std::fprintf(stderr, "study %s: %zu runs -> %s\n", scene.name.c_str(), rows.size(), dir.c_str());
   return rows;
 }
@@ -391,25 +480,8 @@ Real parse_step_s(const std::string& text, const std::string& option) {
 }
 
 std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions& opt) {
-  const std::vector<std::string> known = integrator_names();
-  const std::vector<std::string> methods =
-      opt.methods.empty() ? std::vector<std::string>{"implicit_euler", "bdf2"} : opt.methods;
-  for (const std::string& m : methods) {
-    if (std::find(known.begin(), known.end(), m) == known.end())
-      throw std::invalid_argument("--methods: unknown integrator '" + m + "'");
-    if (std::isfinite(make_integrator(m)->stability_limit()) || make_integrator(m)->adaptive())
-      throw std::invalid_argument("--methods: " + m +
-                                  " is stable only below its step bound; --steps-s sweeps the methods stable at any "
-                                  "step (implicit_euler, bdf2, implicit_midpoint)");
-  }
-  if (opt.steps_s.empty()) throw std::invalid_argument("--steps-s: expected at least one step (s)");
+  const std::vector<std::string> methods = step_study_methods(scene, opt);
   const Real frame_s = 1 / scene.frame_rate_hz;
-  for (Real h : opt.steps_s)
-    if (!(h > 0) || h > frame_s * (1 + 1e-5))
-      throw std::invalid_argument("--steps-s: expected steps in s of at most one frame (" + fmt("%.6g", frame_s) +
-                                  " s), got " + fmt("%.6g", h));
-  if (opt.duration_s < 0) throw std::invalid_argument("--duration-s: expected a positive time (s)");
-  if (!(opt.settle_speed_m_s > 0)) throw std::invalid_argument("--settle-speed-m-s: expected a positive speed (m/s)");
   const Real t_end = opt.duration_s > 0 ? opt.duration_s : scene.duration_s;
   std::vector<Real> steps = opt.steps_s;
   std::sort(steps.begin(), steps.end());
@@ -446,46 +518,8 @@ std::vector<StudyRun> run_step_study(const SceneDesc& scene, const StudyOptions&
   // the files
   const fs::path dir = fs::path(output_dir_for(scene, {opt.quiet, opt.output_dir})) / "study";
   fs::create_directories(dir);
-  std::string md = "# Large steps: " + scene.name + "\n\n" + scene.path + ", " + fmt("%.3g", t_end) +
-                   " s simulated per run, cg_tolerance " + fmt("%.3g", scene.solver.cg_tolerance) +
-                   ". Errors are the final shape's distance to the reference: bdf2 at " + fmt("%.4g", ref.row.step_s) +
-                   " s with cg_tolerance " + fmt("%.3g", scene.solver.cg_tolerance / 100) + " (" + fmt("%.1f", ref.row.wall_s) +
-                   " s of wall time). Settled: from the first frame after which no particle moves faster than " +
-                   fmt("%.3g", opt.settle_speed_m_s) +
-                   " m/s. Retried: steps undone and taken as two halves (step_retry_strain). Wall time is the "
-                   "stepping alone.\n\n";
-  md += "| method | step, s | 1 / step | wall, s | steps | retried | CG iterations per step | RMS error, mm | max error, "
-        "mm | final max stretch, % | worst stretch, % | settled at, s | final max speed, m/s | inside body |\n";
-  md += "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
-  for (const StudyRun& r : rows) {
-    md += "| " + r.method + (r.sweep == "reference" ? " (reference)" : "") + " | " + fmt("%.4g", r.step_s) + " | " +
-          fmt("%.0f", 1 / r.step_s) + " | " + fmt("%.2f", r.wall_s) + " | " + std::to_string(r.steps) + " | " +
-          std::to_string(r.rejected) + " | " +
-          fmt("%.1f", double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps))) + " | ";
-    if (r.diverged) {
-      md += "diverged | | | | | | |\n";
-      continue;
-    }
-    md += (r.sweep == "reference" ? std::string("-") : fmt("%.3g", r.rms_mm)) + " | " +
-          (r.sweep == "reference" ? std::string("-") : fmt("%.3g", r.max_mm)) + " | " + fmt("%.2f", r.max_stretch_pct) +
-          " | " + fmt("%.2f", r.worst_stretch_pct) + " | " +
-          (r.settle_s >= 0 ? fmt("%.2f", r.settle_s) : std::string("not settled")) + " | " +
-          fmt("%.3g", r.final_speed_m_s) + " | " + (r.inside_body >= 0 ? std::to_string(r.inside_body) : "-") + " |\n";
-  }
-  write_file_atomic(dir / "steps.md", md);
-  std::string out =
-      "sweep,method,step_s,diverged,wall_s,steps,retried_steps,cg_iterations_per_step,rms_error_mm,max_error_mm,"
-      "max_stretch_pct,worst_stretch_pct,settle_s,final_speed_m_s,inside_body\n";
-  char buf[512];
-  for (const StudyRun& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%s,%.9g,%d,%.6f,%lld,%lld,%.6g,%.9g,%.9g,%.9g,%.9g,%.9g,%.9g,%lld\n",
-                  r.sweep.c_str(), r.method.c_str(), r.step_s, int(r.diverged), r.wall_s,
-                  static_cast<long long>(r.steps), static_cast<long long>(r.rejected),
-                  double(r.cg_iterations) / double(std::max<std::int64_t>(1, r.steps)), r.rms_mm, r.max_mm, r.max_stretch_pct, r.worst_stretch_pct,
-                  r.settle_s, r.final_speed_m_s, static_cast<long long>(r.inside_body));
-    out += buf;
-  }
-  write_file_atomic(dir / "steps.csv", out);
+  write_file_atomic(dir / "steps.md", steps_markdown(scene, opt, t_end, rows));
+  write_file_atomic(dir / "steps.csv", steps_csv(rows));
   const auto step = [](const StudyRun& r) { return r.step_s; };
   const render::Chart error =
       method_chart(scene.name + ": final-shape max distance to the reference", "step, s", "max error, mm", methods,

@@ -72,13 +72,27 @@ PanelPlacement placement_around(const SceneDesc& scene, const PanelDesc& panel) 
   return p;
 }
 
+AssemblySettings assembly_settings(const SceneDesc& scene) {
+  const GarmentDesc& g = *scene.garment;
+  AssemblySettings a;
+  a.gap_tolerance_m = g.gap_tolerance_m;
+  a.weld = welds_seams(scene);
+  a.weld_gap_m = g.weld_gap_m;
+  a.gravity_m_s2 = scene.gravity_m_s2.value_or(Vec3::Zero());
+  a.air_drag_N_s_per_m3 = scene.air_drag_N_s_per_m3.value_or(0);
+  a.stage1_gravity_scale = g.assembly_gravity_scale;
+  a.stage1_air_drag_N_s_per_m3 = g.assembly_air_drag_N_s_per_m3;
+  a.stage1_friction_scale = g.assembly_friction_scale;
+  return a;
+}
+
 std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
   const GarmentDesc& g = *scene.garment;
   std::vector<PanelGrid> grids;
   for (const PanelDesc& p : g.panels) {
     const Real grain = p.grain_deg * M_PI / 180;
     try {
-      if (g.mesh == "uniform")
+      if (g.mesh == GarmentDesc::Mesh::uniform)
         grids.push_back(uniform_grid(p.outline, g.spacing_m, grain));
       else
         grids.push_back(coons_grid(p.outline, p.corners ? *p.corners : automatic_corners(p.outline, grain),
@@ -90,9 +104,11 @@ std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
   return grids;
 }
 
-std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
+namespace {
+
+// the cloth: a garment's panels meshed, placed and joined into one model, or the scene's sheet
+ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
   ClothBuilder builder;
-  std::vector<PanelGrid> grids;
   if (scene.garment) {
     grids = garment_grids(scene);
     for (std::size_t k = 0; k < grids.size(); ++k) {
@@ -126,114 +142,126 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
                    "fabric's stiffness at their angle; they take the nearest angle that fits (up to %.1f degrees off)\n",
                    scene.garment ? scene.garment->pattern_file.c_str() : scene.path.c_str(), p.name.c_str(),
                    static_cast<long long>(p.cells_off_grain), p.worst_grain_error_rad * 180 / M_PI);
+  return model;
+}
 
-  // forces: one spring force per link family present, then the external fields
+// a garment's seams: each side's nodes, paired (sides of different lengths by fraction, the
+// longer eased in, with a warning); their lines go into the model for the caches
+SeamPairs pair_seams(const SceneDesc& scene, ClothModel& model, const std::vector<PanelGrid>& grids) {
+  const GarmentDesc& g = *scene.garment;
+  const Real stiffness = g.stitch_stiffness_N_per_m ? *g.stitch_stiffness_N_per_m
+                                                    : map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m).stretch_u_N_per_m;
+  SeamPairs pairs;
+  // the seam bends like a hinge of the cloth at this spacing (the mean of weft and warp)
+  const GridConstants bend = map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m);
+  auto panel_index = [&](const std::string& name) {
+    for (std::size_t k = 0; k < g.panels.size(); ++k)
+      if (g.panels[k].outline.panel == name) return k;
+    throw std::invalid_argument(g.pattern_file + ": no panel named '" + name + "'");
+  };
+  for (std::size_t s = 0; s < g.seams.size(); ++s) {
+    const SeamSpec& seam = g.seams[s];
+    pairs.seam_names.push_back(seam.name);
+    try {
+      const std::size_t ia = panel_index(seam.a.panel), ib = panel_index(seam.b.panel);
+      const SeamSideNodes a = seam_side(seam.name, model.panels[ia], grids[ia], seam.a);
+      const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
+      model.seam_lines.push_back({seam.name, a.particles, b.particles});
+      const Real diff = std::abs(a.length_m - b.length_m);
+      if (diff > std::max(g.gap_tolerance_m, 0.005 * std::max(a.length_m, b.length_m)))
+        std::fprintf(stderr,
+                     "warning: %s: seam '%s': sides of %.1f mm (panel '%s', edge '%s', %zu nodes) and %.1f mm (panel "
+                     "'%s', edge '%s', %zu nodes) differ by %.1f mm; paired by arc-length fraction, the longer eased in\n",
+                     g.pattern_file.c_str(), seam.name.c_str(), 1000 * a.length_m, seam.a.panel.c_str(), seam.a.edge.c_str(),
+                     a.particles.size(), 1000 * b.length_m, seam.b.panel.c_str(), seam.b.edge.c_str(), b.particles.size(),
+                     1000 * diff);
+      pair_seam(static_cast<Index>(s), a, b, g.pull_N_per_m, stiffness, scene.sheet.fabric.damping_N_s_per_m,
+                (bend.bend_u_N_m + bend.bend_v_N_m) / 2, g.spacing_m, pairs);
+    } catch (const PatternError& e) {
+      throw std::invalid_argument(g.pattern_file + ": " + e.what());
+    }
+  }
+  // The seam pairs in the implicit methods' matrix pattern (exact blocks, tested against
+  // finite differences), unless the scene asks for their diagonal blocks only: measured
+  // (docs/garments.md), the diagonal-only seams diverge on the 3 cm uniform
+  // skirt under implicit Euler at 2 ms and stretch the 2 cm skirt to 7.4 %, against
+  // 1.6 % coupled; at 1 cm they hold and cost 2.5x fewer CG iterations
+  if (g.seam_jacobian_full) seam_couplings(pairs, model.coupled);
+  return pairs;
+}
+
+// the forces: one spring force per link family present, then the external fields, then a
+// garment's seams
+ForceSet build_forces(const SceneDesc& scene, ClothModel& model, const std::vector<PanelGrid>& grids) {
   ForceSet forces;
   add_spring_forces(model, forces);
-  // a garment with seams starts in its first stage (the seams closing); one without seams
-  // (a single panel laid out, as in a drape test) has no first stage and starts draping
+  // a garment with seams has a first stage (the seams closing: sim/assembly, which sets
+  // its gravity, drag and friction) and needs a drag force for it; one without seams (a
+  // single panel laid out, as in a drape test) has no first stage
   const bool assembling = scene.garment && !scene.garment->seams.empty();
-  if (scene.gravity_m_s2) {
-    // a garment's first stage runs with gravity scaled (off by default)
-    const Real scale = assembling ? scene.garment->assembly_gravity_scale : 1.0;
-    forces.add(std::make_unique<GravityForce>(scale * *scene.gravity_m_s2));
-  }
+  if (scene.gravity_m_s2) forces.add(std::make_unique<GravityForce>(*scene.gravity_m_s2));
   if (scene.repulsion)
     forces.add(std::make_unique<RepulsionForce>(model, scene.repulsion->first, scene.repulsion->second));
-  if (assembling)  // the first stage's drag, the scene's (or none) in the second
-    forces.add(std::make_unique<AirDragForce>(scene.garment->assembly_air_drag_N_s_per_m3));
-  else if (scene.air_drag_N_s_per_m3)
-    forces.add(std::make_unique<AirDragForce>(*scene.air_drag_N_s_per_m3));
+  if (assembling || scene.air_drag_N_s_per_m3)
+    forces.add(std::make_unique<AirDragForce>(scene.air_drag_N_s_per_m3.value_or(0)));
   if (scene.garment) {
-    const GarmentDesc& g = *scene.garment;
-    const Real stiffness = g.stitch_stiffness_N_per_m ? *g.stitch_stiffness_N_per_m
-                                                      : map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m).stretch_u_N_per_m;
-    SeamPairs pairs;
-    // the seam bends like a hinge of the cloth at this spacing (the mean of weft and warp)
-    const GridConstants bend = map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m);
-    auto panel_index = [&](const std::string& name) {
-      for (std::size_t k = 0; k < g.panels.size(); ++k)
-        if (g.panels[k].outline.panel == name) return k;
-      throw std::invalid_argument(g.pattern_file + ": no panel named '" + name + "'");
-    };
-    for (std::size_t s = 0; s < g.seams.size(); ++s) {
-      const SeamSpec& seam = g.seams[s];
-      pairs.seam_names.push_back(seam.name);
-      try {
-        const std::size_t ia = panel_index(seam.a.panel), ib = panel_index(seam.b.panel);
-        const SeamSideNodes a = seam_side(seam.name, model.panels[ia], grids[ia], seam.a);
-        const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
-        model.seam_lines.push_back({seam.name, a.particles, b.particles});
-        // sides of different lengths are paired by fraction: the longer one is eased in
-        const Real diff = std::abs(a.length_m - b.length_m);
-        if (diff > std::max(g.gap_tolerance_m, 0.005 * std::max(a.length_m, b.length_m)))
-          std::fprintf(stderr,
-                       "warning: %s: seam '%s': sides of %.1f mm (panel '%s', edge '%s', %zu nodes) and %.1f mm (panel "
-                       "'%s', edge '%s', %zu nodes) differ by %.1f mm; paired by arc-length fraction, the longer eased in\n",
-                       g.pattern_file.c_str(), seam.name.c_str(), 1000 * a.length_m, seam.a.panel.c_str(), seam.a.edge.c_str(),
-                       a.particles.size(), 1000 * b.length_m, seam.b.panel.c_str(), seam.b.edge.c_str(), b.particles.size(),
-                       1000 * diff);
-        pair_seam(static_cast<Index>(s), a, b, g.pull_N_per_m, stiffness, scene.sheet.fabric.damping_N_s_per_m,
-                  (bend.bend_u_N_m + bend.bend_v_N_m) / 2, g.spacing_m, pairs);
-      } catch (const PatternError& e) {
-        throw std::invalid_argument(g.pattern_file + ": " + e.what());
-      }
-    }
-    // The seam pairs in the implicit methods' matrix pattern (exact blocks, tested against
-    // finite differences), unless the scene asks for their diagonal blocks only: measured
-    // (docs/garments.md), the diagonal-only seams diverge on the 3 cm uniform
-    // skirt under implicit Euler at 2 ms and stretch the 2 cm skirt to 7.4 %, against
-    // 1.6 % coupled; at 1 cm they hold and cost 2.5x fewer CG iterations
-    if (g.seam_jacobian_full) seam_couplings(pairs, model.coupled);
+    SeamPairs pairs = pair_seams(scene, model, grids);
     if (pairs.size() > 0) forces.add(std::make_unique<SeamForce>(std::move(pairs)));
   }
+  return forces;
+}
 
-  // colliders, in the order the scene lists them
+// one body of the scene's: a triangle mesh, still, moving by keyframes or deforming by a
+// sequence of frames
+std::unique_ptr<Collider> body_collider(const SceneDesc& scene, const ColliderDesc& c) {
+  MeshRepair rep;
+  // an unreadable body is bad input: the scene file, the line and the key that name it
+  auto bad_body = [&](const std::exception& e) {
+    return SceneError(scene.path, c.file_line,
+                      "colliders[" + std::to_string(c.index) + "]." + (c.sequence.empty() ? "file" : "sequence"), e.what());
+  };
+  TriangleMesh mesh;
+  try {
+    mesh = collider_mesh(c, &rep);
+  } catch (const std::runtime_error& e) {
+    throw bad_body(e);
+  }
+  if (rep.merged_vertices + rep.dropped_degenerate + rep.open_edges + rep.nonmanifold_edges + rep.flipped_faces > 0 ||
+      rep.turned_outward)
+    std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
+  const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshCollider::automatic_cells(mesh, c.offset_m);
+  if (!c.sequence.empty()) {
+    std::vector<BodyFrame> frames;
+    try {
+      frames = collider_mesh_sequence(c, mesh);
+    } catch (const std::runtime_error& e) {
+      throw bad_body(e);
+    }
+    return std::make_unique<DeformingMeshCollider>(std::move(mesh.faces), std::move(frames), cells, c.offset_m, c.friction);
+  }
+  if (c.keyframes.empty()) return std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction);
+  return std::make_unique<MovingMeshCollider>(std::move(mesh), cells, c.offset_m, c.friction, c.keyframes);
+}
+
+// the colliders, in the order the scene lists them; cloth self-contact last, when asked for
+std::vector<std::unique_ptr<Collider>> build_colliders(const SceneDesc& scene, const ClothModel& model) {
   std::vector<std::unique_ptr<Collider>> colliders;
   for (const ColliderDesc& c : scene.colliders) {
-    if (c.type == ColliderType::sphere) {
+    if (c.type == ColliderType::sphere)
       colliders.push_back(std::make_unique<SphereCollider>(c.center_m, c.radius_m, c.offset_m, c.friction));
-    } else if (c.type == ColliderType::plane) {
+    else if (c.type == ColliderType::plane)
       colliders.push_back(std::make_unique<PlaneCollider>(c.point_m, c.normal, c.offset_m, c.friction));
-    } else {
-      MeshRepair rep;
-      // an unreadable body is bad input: the scene file, the line and the key that name it
-      auto bad_body = [&](const std::exception& e) {
-        return SceneError(scene.path, c.file_line,
-                          "colliders[" + std::to_string(c.index) + "]." + (c.sequence.empty() ? "file" : "sequence"),
-                          e.what());
-      };
-      TriangleMesh mesh;
-      try {
-        mesh = collider_mesh(c, &rep);
-      } catch (const std::runtime_error& e) {
-        throw bad_body(e);
-      }
-      if (rep.merged_vertices + rep.dropped_degenerate + rep.open_edges + rep.nonmanifold_edges + rep.flipped_faces > 0 ||
-          rep.turned_outward)
-        std::fprintf(stderr, "warning: %s: %s\n", c.file.c_str(), rep.summary().c_str());
-      const std::array<Index, 3> cells = c.cells[0] > 0 ? c.cells : MeshCollider::automatic_cells(mesh, c.offset_m);
-      if (!c.sequence.empty()) {
-        std::vector<BodyFrame> frames;
-        try {
-          frames = collider_mesh_sequence(c, mesh);
-        } catch (const std::runtime_error& e) {
-          throw bad_body(e);
-        }
-        colliders.push_back(std::make_unique<DeformingMeshCollider>(std::move(mesh.faces), std::move(frames), cells,
-                                                                    c.offset_m, c.friction));
-      } else if (c.keyframes.empty())
-        colliders.push_back(std::make_unique<MeshCollider>(std::move(mesh), cells, c.offset_m, c.friction));
-      else
-        colliders.push_back(std::make_unique<MovingMeshCollider>(std::move(mesh), cells, c.offset_m, c.friction, c.keyframes));
-    }
+    else
+      colliders.push_back(body_collider(scene, c));
   }
-
-  // cloth self-contact last, after the bodies, when the scene asks for it
   if (scene.self_contact)
     colliders.push_back(std::make_unique<SelfContact>(model, scene.self_contact->first, scene.self_contact->second));
+  return colliders;
+}
 
-  // step_s = "auto": 0.9 of the integrator's stable step on these links, at most a frame
+// the step the run takes: the scene's, or for step_s = "auto" 0.9 of the integrator's
+// stable step on these links, at most a frame
+Real run_step_s(const SceneDesc& scene, const ClothModel& model) {
   SceneDesc timing = scene;
   if (scene.step_auto) {
     const Real rate = stiffness_rate_bound(model);
@@ -246,18 +274,25 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
                                   scene.integrator + " is stable at any step: give a number (s), chosen for accuracy");
     if (rate > 0) timing.step_s = std::min(timing.step_s, 0.9 * limit / rate);
   }
+  return timing.effective_step_s();
+}
+
+}  // namespace
+
+std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
+  std::vector<PanelGrid> grids;
+  ClothModel model = build_cloth(scene, grids);
+  ForceSet forces = build_forces(scene, model, grids);
+  std::vector<std::unique_ptr<Collider>> colliders = build_colliders(scene, model);
+  const Real step_s = run_step_s(scene, model);
   DivergenceLimits limits;
   limits.max_strain = scene.max_strain;
   limits.max_energy_growth_J = energy_budget_J(scene, model);
-  const IntegratorOptions options = integrator_options(scene, model, timing.effective_step_s());
+  const IntegratorOptions options = integrator_options(scene, model, step_s);
   auto sim = std::make_unique<Simulator>(std::move(model), std::move(forces), std::move(colliders),
-                                         make_integrator(scene.integrator, options), timing.effective_step_s(), limits);
+                                         make_integrator(scene.integrator, options), step_s, limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   if (scene.retry_strain() > 0) sim->set_step_retry(scene.retry_strain(), scene.step_retry_halvings);
-  // a garment's first stage slides the panels over the bodies with their friction scaled
-  // (off by default); run_simulate() restores it for the drape
-  if (assembling)
-    for (const auto& c : sim->colliders()) c->set_friction_scale(scene.garment->assembly_friction_scale);
   return sim;
 }
 

@@ -7,15 +7,23 @@
 
 #include "pipeline/scene/bodies.h"
 #include "pipeline/scene/scene.h"
+#include "sim/assembly/assembly.h"
 #include "sim/simulator.h"
 
 namespace drape {
 
 /// Builds the model, the forces (springs of each existing link family; gravity and air
-/// drag only when the scene has them), the colliders and the integrator. The energy
+/// drag only when the scene has them, as the scene gives them, and for a garment with
+/// seams an air drag force, of 0 when the scene has none, that its first stage sets:
+/// Assembly, with assembly_settings()), the colliders and the integrator. The energy
 /// divergence limit is the scene's whole energy budget: M |g| times the diagonal of the
 /// box holding the cloth and colliders, plus 1 J.
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene);
+
+/// A garment scene's two stages as its [assembly] and the scene's fields give them: stage
+/// 1's gravity scale, drag and friction scale, the stitch and weld gaps, stage 2's gravity
+/// and drag.
+AssemblySettings assembly_settings(const SceneDesc& scene);
 
 /// A garment scene's panels meshed as [garment] asks (the Coons grid or the uniform
 /// grid). Throws std::invalid_argument naming the pattern file and the panel when an

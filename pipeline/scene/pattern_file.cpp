@@ -38,21 +38,20 @@ std::vector<Vec2> read_points(TableReader& r, const std::string& key, bool requi
   return out;
 }
 
-// [[panels]] of a pattern file: outline (with curves flattened), named edges, corners,
-// grain, placement and pinned edges
-PanelDesc read_panel(TableReader& r, Real tolerance_m) {
-  PanelDesc d;
-  Outline& o = d.outline;
-  const std::optional<std::string> name = r.string("name");
-  if (!name || name->empty()) r.fail("name", r.find("name"), "expected the panel's name, a non-empty string");
-  o.panel = *name;
-  // the outline: points (and curves) here, or a DXF or SVG file
-  std::vector<Vec2> given;
+// a panel's outline corners as given (points_m, or an outline_file read with its unit), and
+// for each the points its side's curve adds (none, until read_curves); the key that gave them
+struct GivenOutline {
+  std::vector<Vec2> points;
   std::vector<std::vector<Vec2>> inner;
-  const char* points_key = "points_m";
+  const char* key = "points_m";
+};
+
+GivenOutline read_given_outline(TableReader& r, PanelDesc& d, Real tolerance_m) {
+  GivenOutline g;
+  const Outline& o = d.outline;
   if (const std::optional<std::string> file = r.string("outline_file")) {
     namespace fs = std::filesystem;
-    points_key = "outline_file";
+    g.key = "outline_file";
     if (r.find("points_m") != nullptr || r.find("curves") != nullptr)
       r.fail("outline_file", r.find("outline_file"), "give either outline_file or points_m (with curves), not both");
     fs::path p(*file);
@@ -68,30 +67,36 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     }
     try {
       ImportedOutline imported = import_outline(p.string(), unit, tolerance_m, r.string("outline_layer").value_or(""));
-      given = std::move(imported.points);
-      inner = std::move(imported.inner);
+      g.points = std::move(imported.points);
+      g.inner = std::move(imported.inner);
     } catch (const std::runtime_error& e) {
       r.fail("outline_file", r.find("outline_file"), "panel '" + o.panel + "': " + e.what());
     }
   } else {
-    given = read_points(r, "points_m", true);
-    inner.assign(given.size(), {});
+    g.points = read_points(r, "points_m", true);
+    g.inner.assign(g.points.size(), {});
   }
-  for (std::size_t i = 0; i < given.size(); ++i)
-    if (!given[i].allFinite() || given[i].cwiseAbs().maxCoeff() > TableReader::kMaxVectorComponent) {
+  for (std::size_t i = 0; i < g.points.size(); ++i)
+    if (!g.points[i].allFinite() || g.points[i].cwiseAbs().maxCoeff() > TableReader::kMaxVectorComponent) {
       char at[96];
-      std::snprintf(at, sizeof at, "point %zu is (%g, %g) m", i, given[i].x(), given[i].y());
-      r.fail(points_key, r.find(points_key),
+      std::snprintf(at, sizeof at, "point %zu is (%g, %g) m", i, g.points[i].x(), g.points[i].y());
+      r.fail(g.key, r.find(g.key),
              "panel '" + o.panel + "': " + (d.outline_file.empty() ? "" : d.outline_file + ": ") + at +
                  "; expected finite coordinates within " + fmt(TableReader::kMaxVectorComponent) + " m");
     }
-  const Index n = static_cast<Index>(given.size());
-  if (n < 3)
-    r.fail(points_key, r.find(points_key), "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(n));
-  // curves on sides: {after = i, controls_m = [[x, y], [x, y]]} (cubic) or {after = i, bulge = b} (arc)
+  if (g.points.size() < 3)
+    r.fail(g.key, r.find(g.key),
+           "panel '" + o.panel + "': an outline needs at least 3 points, got " + std::to_string(g.points.size()));
+  return g;
+}
+
+// curves on sides: {after = i, controls_m = [[x, y], [x, y]]} (cubic) or {after = i, bulge = b}
+// (arc), flattened into the points their side adds
+void read_curves(TableReader& r, const std::string& panel, Real tolerance_m, GivenOutline& g) {
+  const Index n = static_cast<Index>(g.points.size());
   read_table_array(r, "curves", r.key_name("curves"), [&](TableReader& c, size_t) {
     const Index after = static_cast<Index>(c.integer("after", std::nullopt, 0, std::max<Index>(0, n - 1)));
-    const Vec2 p0 = given[size_t(after)], p1 = given[size_t((after + 1) % n)];
+    const Vec2 p0 = g.points[size_t(after)], p1 = g.points[size_t((after + 1) % n)];
     std::vector<Vec2> pts{p0};
     const std::vector<Vec2> controls = read_points(c, "controls_m", false);
     const bool has_bulge = c.find("bulge") != nullptr;
@@ -102,24 +107,25 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
       try {
         flatten_cubic(p0, controls[0], controls[1], p1, tolerance_m, pts);
       } catch (const std::runtime_error& e) {
-        c.fail("controls_m", c.find("controls_m"), "panel '" + o.panel + "': " + e.what());
+        c.fail("controls_m", c.find("controls_m"), "panel '" + panel + "': " + e.what());
       }
     } else {
       const Real bulge = c.number("bulge", std::nullopt, Range::any, "tan of a quarter of the arc's angle");
       try {
         flatten_arc(p0, p1, bulge, tolerance_m, pts);
       } catch (const std::runtime_error& e) {
-        c.fail("bulge", c.find("bulge"), "panel '" + o.panel + "': " + e.what());
+        c.fail("bulge", c.find("bulge"), "panel '" + panel + "': " + e.what());
       }
     }
-    inner[size_t(after)].assign(pts.begin() + 1, pts.end() - 1);
+    g.inner[size_t(after)].assign(pts.begin() + 1, pts.end() - 1);
   });
-  std::vector<Index> index_of(given.size());
-  for (std::size_t i = 0; i < given.size(); ++i) {
-    index_of[i] = static_cast<Index>(o.points.size());
-    o.points.push_back(given[i]);
-    o.points.insert(o.points.end(), inner[i].begin(), inner[i].end());
-  }
+}
+
+// the named edges and the four corners, by the given points' indices (index_of: a given
+// point's index in the flattened outline)
+void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Index>& index_of) {
+  Outline& o = d.outline;
+  const Index n = static_cast<Index>(index_of.size());
   auto point = [&](TableReader& t, const std::string& key) {
     const Index i = static_cast<Index>(t.integer(key, std::nullopt, 0, std::max<Index>(0, n - 1)));
     return index_of[size_t(i)];
@@ -144,19 +150,10 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     }
     d.corners = k;
   }
-  bool clockwise = false;
-  try {
-    clockwise = validate_outline(o);
-  } catch (const PatternError& e) {
-    r.fail(points_key, r.find(points_key), (d.outline_file.empty() ? "" : d.outline_file + ": ") + e.what());
-  }
-  if (clockwise && d.corners) {
-    const Index m = o.size();
-    for (Index& c : *d.corners) c = (m - c) % m;
-  }
-  d.grain_deg = r.number("grain_deg", 0.0, Range::any, "degrees, the grain line's angle to the pattern's y axis");
-  if (std::abs(d.grain_deg) > 90) r.fail("grain_deg", r.find("grain_deg"), "expected an angle from -90 to 90 degrees");
-  // placement
+}
+
+// [panels.placement]: flat, on a cylinder, or around a body part of the dress form
+void read_placement(TableReader& r, PanelDesc& d) {
   const toml::table* pt = r.table("placement", true);
   TableReader pr(*pt, r.key_name("placement"), r.file());
   const std::optional<std::string> type = pr.string("type");
@@ -185,20 +182,57 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     pr.fail("type", pr.find("type"), "expected \"flat\", \"cylinder\" or \"around\"");
   }
   pr.finish();
-  if (const toml::node* pe = r.find("pin_edges")) {
-    const toml::array* a = pe->as_array();
-    if (a == nullptr) r.fail("pin_edges", pe, "expected an array of edge names");
-    for (const toml::node& e : *a) {
-      if (!e.is_string()) r.fail("pin_edges", &e, "expected edge names (strings)");
-      const std::string en = *e.value<std::string>();
-      try {
-        o.edge(en);
-      } catch (const PatternError& err) {
-        r.fail("pin_edges", &e, err.what());
-      }
-      d.pin_edges.push_back(en);
+}
+
+// pin_edges: the panel's edges held in place
+void read_pin_edges(TableReader& r, PanelDesc& d) {
+  const toml::node* pe = r.find("pin_edges");
+  if (pe == nullptr) return;
+  const toml::array* a = pe->as_array();
+  if (a == nullptr) r.fail("pin_edges", pe, "expected an array of edge names");
+  for (const toml::node& e : *a) {
+    if (!e.is_string()) r.fail("pin_edges", &e, "expected edge names (strings)");
+    const std::string en = *e.value<std::string>();
+    try {
+      d.outline.edge(en);
+    } catch (const PatternError& err) {
+      r.fail("pin_edges", &e, err.what());
     }
+    d.pin_edges.push_back(en);
   }
+}
+
+// [[panels]] of a pattern file: outline (with curves flattened), named edges, corners,
+// grain, placement and pinned edges
+PanelDesc read_panel(TableReader& r, Real tolerance_m) {
+  PanelDesc d;
+  Outline& o = d.outline;
+  const std::optional<std::string> name = r.string("name");
+  if (!name || name->empty()) r.fail("name", r.find("name"), "expected the panel's name, a non-empty string");
+  o.panel = *name;
+  GivenOutline given = read_given_outline(r, d, tolerance_m);
+  read_curves(r, o.panel, tolerance_m, given);
+  std::vector<Index> index_of(given.points.size());
+  for (std::size_t i = 0; i < given.points.size(); ++i) {
+    index_of[i] = static_cast<Index>(o.points.size());
+    o.points.push_back(given.points[i]);
+    o.points.insert(o.points.end(), given.inner[i].begin(), given.inner[i].end());
+  }
+  read_edges_and_corners(r, d, index_of);
+  bool clockwise = false;
+  try {
+    clockwise = validate_outline(o);
+  } catch (const PatternError& e) {
+    r.fail(given.key, r.find(given.key), (d.outline_file.empty() ? "" : d.outline_file + ": ") + e.what());
+  }
+  if (clockwise && d.corners) {
+    const Index m = o.size();
+    for (Index& c : *d.corners) c = (m - c) % m;
+  }
+  d.grain_deg = r.number("grain_deg", 0.0, Range::any, "degrees, the grain line's angle to the pattern's y axis");
+  if (std::abs(d.grain_deg) > 90) r.fail("grain_deg", r.find("grain_deg"), "expected an angle from -90 to 90 degrees");
+  read_placement(r, d);
+  read_pin_edges(r, d);
   return d;
 }
 
@@ -214,43 +248,10 @@ SeamSide read_seam_side(TableReader& r) {
   return side;
 }
 
-}  // namespace
-
-// [garment]: the pattern file (panels and seams) and how panels are meshed
-void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
-  namespace fs = std::filesystem;
-  GarmentDesc g;
-  const std::optional<std::string> file = r.string("pattern");
-  if (!file) r.fail("pattern", nullptr, "missing required key; expected the pattern file (TOML with [[panels]] and [[seams]])");
-  fs::path p(*file);
-  if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
-  if (!fs::is_regular_file(p)) r.fail("pattern", r.find("pattern"), "no such file: " + p.string());
-  g.pattern_file = p.string();
-  g.mesh = r.string("mesh").value_or("coons");
-  if (g.mesh != "coons" && g.mesh != "uniform")
-    r.fail("mesh", r.find("mesh"), "expected \"coons\" (the 4-boundary grid) or \"uniform\", got \"" + g.mesh + "\"");
-  g.spacing_m = r.number("spacing_m", g.spacing_m, Range::positive, "m");
-  g.smoothing = static_cast<int>(r.integer("smoothing", 0, 0, 1000));
-  g.flatten_tolerance_m = r.number("flatten_tolerance_m", g.flatten_tolerance_m, Range::positive, "m");
-  if (g.flatten_tolerance_m < 1e-6)
-    r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
-           "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
-  g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
-  r.finish();
-  // the pattern file
-  g.pattern_text = file_text(p);
-  const toml::table root = parse_toml_text(g.pattern_text, g.pattern_file);
-  TableReader top(root, "", g.pattern_file);
-  read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {
-    g.panels.push_back(read_panel(t, g.flatten_tolerance_m));
-    for (std::size_t q = 0; q + 1 < g.panels.size(); ++q)
-      if (g.panels[q].outline.panel == g.panels.back().outline.panel)
-        t.fail("name", t.find("name"), "panel '" + g.panels.back().outline.panel + "' is named twice");
-  });
-  if (g.panels.empty()) top.fail("panels", nullptr, "expected at least one [[panels]] table");
-  // a bound on the particles the grids will have (the box of each outline, or a square of
-  // a quarter of its perimeter, over the spacing squared): a 10 km panel or a spacing of
-  // 1e-7 m is refused here rather than by running out of memory
+// a bound on the particles the grids will have (the box of each outline, or a square of a
+// quarter of its perimeter, over the spacing squared): a 10 km panel or a spacing of 1e-7 m
+// is refused here rather than by running out of memory
+void check_particle_bound(TableReader& r, const GarmentDesc& g) {
   Real particles = 0;
   for (const PanelDesc& pd : g.panels) {
     Eigen::AlignedBox<Real, 2> box;
@@ -268,6 +269,11 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
     r.fail("spacing_m", r.find("spacing_m"),
            "the panels would have about " + fmt(particles) + " particles at a spacing of " + fmt(g.spacing_m) +
                " m (at most " + fmt(kMaxGarmentParticles) + "): a larger spacing, or panels of garment size");
+}
+
+// [[seams]]: each a name and two sides (a panel's edge, or a range of it by arc length);
+// the sides' lengths, m, for check_single_layer
+std::vector<std::vector<Real>> read_seams(TableReader& top, GarmentDesc& g) {
   std::vector<std::vector<Real>> lengths;
   read_table_array(top, "seams", "seams", [&](TableReader& t, size_t) {
     SeamSpec seam;
@@ -308,6 +314,47 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
     g.seams.push_back(seam);
     lengths.push_back(len);
   });
+  return lengths;
+}
+
+}  // namespace
+
+// [garment]: the pattern file (panels and seams) and how panels are meshed
+void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
+  namespace fs = std::filesystem;
+  GarmentDesc g;
+  const std::optional<std::string> file = r.string("pattern");
+  if (!file) r.fail("pattern", nullptr, "missing required key; expected the pattern file (TOML with [[panels]] and [[seams]])");
+  fs::path p(*file);
+  if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
+  if (!fs::is_regular_file(p)) r.fail("pattern", r.find("pattern"), "no such file: " + p.string());
+  g.pattern_file = p.string();
+  if (const std::optional<std::string> mesh = r.string("mesh")) {
+    if (*mesh != "coons" && *mesh != "uniform")
+      r.fail("mesh", r.find("mesh"), "expected \"coons\" (the 4-boundary grid) or \"uniform\", got \"" + *mesh + "\"");
+    g.mesh = *mesh == "uniform" ? GarmentDesc::Mesh::uniform : GarmentDesc::Mesh::coons;
+  }
+  g.spacing_m = r.number("spacing_m", g.spacing_m, Range::positive, "m");
+  g.smoothing = static_cast<int>(r.integer("smoothing", 0, 0, 1000));
+  g.flatten_tolerance_m = r.number("flatten_tolerance_m", g.flatten_tolerance_m, Range::positive, "m");
+  if (g.flatten_tolerance_m < 1e-6)
+    r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
+           "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
+  g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
+  r.finish();
+  // the pattern file
+  g.pattern_text = file_text(p);
+  const toml::table root = parse_toml_text(g.pattern_text, g.pattern_file);
+  TableReader top(root, "", g.pattern_file);
+  read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {
+    g.panels.push_back(read_panel(t, g.flatten_tolerance_m));
+    for (std::size_t q = 0; q + 1 < g.panels.size(); ++q)
+      if (g.panels[q].outline.panel == g.panels.back().outline.panel)
+        t.fail("name", t.find("name"), "panel '" + g.panels.back().outline.panel + "' is named twice");
+  });
+  if (g.panels.empty()) top.fail("panels", nullptr, "expected at least one [[panels]] table");
+  check_particle_bound(r, g);
+  std::vector<std::vector<Real>> lengths = read_seams(top, g);
   try {
     check_single_layer(g.seams, lengths);
   } catch (const PatternError& e) {
@@ -328,7 +375,9 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   if (r.find("stitch_stiffness_N_per_m"))
     g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");
   g.seam_jacobian_full = r.choice("seam_jacobian", {"full", "diagonal"}) == "full";
-  g.seam_join = r.choice("seam_join", {"auto", "weld", "stitch"});
+  g.seam_join = r.choice<GarmentDesc::SeamJoin>("seam_join", {{"auto", GarmentDesc::SeamJoin::automatic},
+                                                              {"weld", GarmentDesc::SeamJoin::weld},
+                                                              {"stitch", GarmentDesc::SeamJoin::stitch}});
   g.weld_gap_m = r.number("weld_gap_m", g.weld_gap_m, Range::positive, "m");
   if (g.weld_gap_m > g.gap_tolerance_m)
     r.fail("weld_gap_m", r.find("weld_gap_m"),

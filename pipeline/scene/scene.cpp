@@ -106,14 +106,104 @@ void read_forces(TableReader& r, SceneDesc& s) {
 // one [[colliders]] entry; its type decides which keys it takes
 int line_of(const toml::node* n) { return n != nullptr ? static_cast<int>(n->source().begin.line) : 0; }
 
+// a mesh body's file (or a sequence of files, a deforming body) and its placement
+void read_mesh_body(TableReader& r, ColliderDesc& c, const std::string& scene_path) {
+  namespace fs = std::filesystem;
+  auto resolve = [&](const std::string& key, const std::string& file, const toml::node* at) {
+    fs::path p(file);
+    if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
+    if (!fs::is_regular_file(p)) r.fail(key, at, "no such file: " + p.string());
+    return p.string();
+  };
+  if (const toml::node* n = r.find("sequence"); n != nullptr) {
+    // a deforming body: frames {t_s, file} of one topology
+    if (r.find("file") != nullptr)
+      r.fail("file", r.find("file"), "give either file (a rigid body) or sequence (a deforming one), not both");
+    const toml::array* a = n->as_array();
+    if (a == nullptr || !a->is_array_of_tables() || a->empty())
+      r.fail("sequence", n, "expected a non-empty array of tables {t_s, file}");
+    for (const toml::node& e : *a) {
+      const toml::table& t = *e.as_table();
+      const toml::node* ts = t.get("t_s");
+      const toml::node* f = t.get("file");
+      if (ts == nullptr || !ts->is_number() || f == nullptr || !f->is_string())
+        r.fail("sequence", &e, "expected each frame to have t_s (a time in s) and file (a mesh file)");
+      for (const auto& [key, value] : t)
+        if (key.str() != "t_s" && key.str() != "file")
+          r.fail("sequence", &value, "unknown key '" + std::string(key.str()) + "' in a frame (expected t_s, file)");
+      const Real time = number_of(*ts);
+      if (!c.sequence.empty() && !(time > c.sequence.back().first))
+        r.fail("sequence", &e, "expected increasing times t_s");
+      c.sequence.emplace_back(time, resolve("sequence", *f->value<std::string>(), f));
+    }
+    c.file = c.sequence.front().second;
+    c.file_line = line_of(r.find("sequence"));
+  } else {
+    const std::optional<std::string> file = r.string("file");
+    if (!file)
+      r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF), or a sequence of them");
+    c.file = resolve("file", *file, r.find("file"));
+    c.file_line = line_of(r.find("file"));
+  }
+  const std::optional<std::string> unit = r.string("units");
+  if (!unit) r.fail("units", nullptr, "missing required key; expected the file's unit: \"m\", \"cm\" or \"mm\"");
+  try {
+    c.placement.unit_m = unit_in_metres(*unit);
+  } catch (const std::invalid_argument& e) {
+    r.fail("units", r.find("units"), e.what());
+  }
+  c.placement.scale = r.number("scale", 1.0, Range::positive, "dimensionless");
+  c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
+  c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
+}
+
+// a body's keyframes {t_s, translation_m, rotation_deg}, in increasing time
+void read_keyframes(TableReader& r, ColliderDesc& c) {
+  const toml::node* n = r.find("keyframes");
+  if (n == nullptr) return;
+  if (!c.sequence.empty())
+    r.fail("keyframes", n, "a mesh sequence moves by its frames; place it with rotation_deg and translation_m, not keyframes");
+  const toml::array* a = n->as_array();
+  if (a == nullptr || !a->is_array_of_tables() || a->empty())
+    r.fail("keyframes", n, "expected a non-empty array of tables {t_s, translation_m, rotation_deg}");
+  for (const toml::node& e : *a) {
+    const toml::table& t = *e.as_table();
+    BodyKeyframe k;
+    const toml::node* ts = t.get("t_s");
+    if (ts == nullptr || !(ts->is_number()))
+      r.fail("keyframes", &e, "expected each keyframe to have t_s, a time in s");
+    k.t_s = number_of(*ts);
+    if (!std::isfinite(k.t_s)) r.fail("keyframes", ts, "expected t_s to be a finite time in s, got " + fmt(k.t_s));
+    for (const auto& [key, out] : {std::pair<const char*, Vec3*>{"translation_m", &k.translation_m}, {"rotation_deg", &k.rotation_deg}}) {
+      const toml::node* v = t.get(key);
+      if (v == nullptr) continue;
+      const toml::array* va = v->as_array();
+      if (va == nullptr || va->size() != 3 || !(*va)[0].is_number() || !(*va)[1].is_number() || !(*va)[2].is_number())
+        r.fail("keyframes", v, std::string("expected ") + key + " to be an array of 3 numbers");
+      for (int i = 0; i < 3; ++i) {
+        const toml::node& q = (*va)[static_cast<std::size_t>(i)];
+        (*out)[i] = number_of(q);
+        if (!std::isfinite((*out)[i]) || std::abs((*out)[i]) > TableReader::kMaxVectorComponent)
+          r.fail("keyframes", &q, std::string("expected ") + key + " of finite numbers of magnitude at most 1e6, got " +
+                                      fmt((*out)[i]));
+      }
+    }
+    for (const auto& [key, value] : t)
+      if (key.str() != "t_s" && key.str() != "translation_m" && key.str() != "rotation_deg")
+        r.fail("keyframes", &value, "unknown key '" + std::string(key.str()) + "' in a keyframe (expected t_s, translation_m, rotation_deg)");
+    if (!c.keyframes.empty() && !(k.t_s > c.keyframes.back().t_s))
+      r.fail("keyframes", &e, "expected increasing times t_s");
+    c.keyframes.push_back(k);
+  }
+}
+
 ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::string& scene_path) {
   ColliderDesc c;
   if (r.find("type") == nullptr) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\"");
-  const std::string type = r.choice("type", {"sphere", "plane", "mesh", "dress_form"});
-  c.type = type == "sphere" ? ColliderType::sphere
-           : type == "plane" ? ColliderType::plane
-           : type == "mesh"  ? ColliderType::mesh
-                             : ColliderType::dress_form;
+  c.type = r.choice<ColliderType>("type", {{"sphere", ColliderType::sphere},
+                                           {"plane", ColliderType::plane},
+                                           {"mesh", ColliderType::mesh},
+                                           {"dress_form", ColliderType::dress_form}});
   if (c.type == ColliderType::sphere) {
     const std::optional<Vec3> center = r.vec3("center_m", "m");
     if (!center) r.fail("center_m", nullptr, "missing required key; expected an array of 3 numbers (m)");
@@ -124,53 +214,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     c.normal = r.vec3("normal", "direction, any length").value_or(Vec3::UnitY());
     if (c.normal.norm() == 0) r.fail("normal", r.find("normal"), "expected a non-zero vector");
   } else if (c.type == ColliderType::mesh) {
-    namespace fs = std::filesystem;
-    auto resolve = [&](const std::string& key, const std::string& file, const toml::node* at) {
-      fs::path p(file);
-      if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
-      if (!fs::is_regular_file(p)) r.fail(key, at, "no such file: " + p.string());
-      return p.string();
-    };
-    if (const toml::node* n = r.find("sequence"); n != nullptr) {
-      // a deforming body: frames {t_s, file} of one topology
-      if (r.find("file") != nullptr)
-        r.fail("file", r.find("file"), "give either file (a rigid body) or sequence (a deforming one), not both");
-      const toml::array* a = n->as_array();
-      if (a == nullptr || !a->is_array_of_tables() || a->empty())
-        r.fail("sequence", n, "expected a non-empty array of tables {t_s, file}");
-      for (const toml::node& e : *a) {
-        const toml::table& t = *e.as_table();
-        const toml::node* ts = t.get("t_s");
-        const toml::node* f = t.get("file");
-        if (ts == nullptr || !ts->is_number() || f == nullptr || !f->is_string())
-          r.fail("sequence", &e, "expected each frame to have t_s (a time in s) and file (a mesh file)");
-        for (const auto& [key, value] : t)
-          if (key.str() != "t_s" && key.str() != "file")
-            r.fail("sequence", &value, "unknown key '" + std::string(key.str()) + "' in a frame (expected t_s, file)");
-        const Real time = number_of(*ts);
-        if (!c.sequence.empty() && !(time > c.sequence.back().first))
-          r.fail("sequence", &e, "expected increasing times t_s");
-        c.sequence.emplace_back(time, resolve("sequence", *f->value<std::string>(), f));
-      }
-      c.file = c.sequence.front().second;
-      c.file_line = line_of(r.find("sequence"));
-    } else {
-      const std::optional<std::string> file = r.string("file");
-      if (!file)
-        r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF), or a sequence of them");
-      c.file = resolve("file", *file, r.find("file"));
-      c.file_line = line_of(r.find("file"));
-    }
-    const std::optional<std::string> unit = r.string("units");
-    if (!unit) r.fail("units", nullptr, "missing required key; expected the file's unit: \"m\", \"cm\" or \"mm\"");
-    try {
-      c.placement.unit_m = unit_in_metres(*unit);
-    } catch (const std::invalid_argument& e) {
-      r.fail("units", r.find("units"), e.what());
-    }
-    c.placement.scale = r.number("scale", 1.0, Range::positive, "dimensionless");
-    c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
-    c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
+    read_mesh_body(r, c, scene_path);
   } else if (c.type == ColliderType::dress_form) {
     DressFormSpec& d = c.dress_form;
     d.height_m = r.number("height_m", d.height_m, Range::positive, "m, the stature");
@@ -185,42 +229,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
       r.fail("bust_m", r.find("bust_m"), e.what());
     }
   }
-  if (const toml::node* n = r.find("keyframes"); n != nullptr && c.is_body()) {
-    if (!c.sequence.empty())
-      r.fail("keyframes", n, "a mesh sequence moves by its frames; place it with rotation_deg and translation_m, not keyframes");
-    const toml::array* a = n->as_array();
-    if (a == nullptr || !a->is_array_of_tables() || a->empty())
-      r.fail("keyframes", n, "expected a non-empty array of tables {t_s, translation_m, rotation_deg}");
-    for (const toml::node& e : *a) {
-      const toml::table& t = *e.as_table();
-      BodyKeyframe k;
-      const toml::node* ts = t.get("t_s");
-      if (ts == nullptr || !(ts->is_number()))
-        r.fail("keyframes", &e, "expected each keyframe to have t_s, a time in s");
-      k.t_s = number_of(*ts);
-      if (!std::isfinite(k.t_s)) r.fail("keyframes", ts, "expected t_s to be a finite time in s, got " + fmt(k.t_s));
-      for (const auto& [key, out] : {std::pair<const char*, Vec3*>{"translation_m", &k.translation_m}, {"rotation_deg", &k.rotation_deg}}) {
-        const toml::node* v = t.get(key);
-        if (v == nullptr) continue;
-        const toml::array* va = v->as_array();
-        if (va == nullptr || va->size() != 3 || !(*va)[0].is_number() || !(*va)[1].is_number() || !(*va)[2].is_number())
-          r.fail("keyframes", v, std::string("expected ") + key + " to be an array of 3 numbers");
-        for (int i = 0; i < 3; ++i) {
-          const toml::node& q = (*va)[static_cast<std::size_t>(i)];
-          (*out)[i] = number_of(q);
-          if (!std::isfinite((*out)[i]) || std::abs((*out)[i]) > TableReader::kMaxVectorComponent)
-            r.fail("keyframes", &q, std::string("expected ") + key + " of finite numbers of magnitude at most 1e6, got " +
-                                        fmt((*out)[i]));
-        }
-      }
-      for (const auto& [key, value] : t)
-        if (key.str() != "t_s" && key.str() != "translation_m" && key.str() != "rotation_deg")
-          r.fail("keyframes", &value, "unknown key '" + std::string(key.str()) + "' in a keyframe (expected t_s, translation_m, rotation_deg)");
-      if (!c.keyframes.empty() && !(k.t_s > c.keyframes.back().t_s))
-        r.fail("keyframes", &e, "expected increasing times t_s");
-      c.keyframes.push_back(k);
-    }
-  }
+  if (c.is_body()) read_keyframes(r, c);
   if (c.is_body() && r.find("cells") != nullptr &&
       !(r.find("cells")->is_string() && *r.find("cells")->value<std::string>() == "auto")) {
     const Index k = static_cast<Index>(r.integer("cells", std::nullopt, 1, 256));
@@ -269,10 +278,9 @@ void read_simulation(TableReader& r, SceneDesc& s) {
   s.solver.cg_amg_refresh = static_cast<int>(r.integer("cg_amg_refresh", 1, 1, 1000000));
   s.solver.cg_chunks = static_cast<int>(r.integer("cg_chunks", 2, 1, 4096));
   s.solver.cg_order_by_height = r.choice("cg_row_order", {"auto", "model"}) == "auto";
-  const std::string bending = r.choice("bending", {"auto", "implicit", "explicit"});
-  s.bending = bending == "implicit"   ? SceneDesc::Bending::implicit
-              : bending == "explicit" ? SceneDesc::Bending::explicit_
-                                      : SceneDesc::Bending::automatic;
+  s.bending = r.choice<SceneDesc::Bending>("bending", {{"auto", SceneDesc::Bending::automatic},
+                                                      {"implicit", SceneDesc::Bending::implicit},
+                                                      {"explicit", SceneDesc::Bending::explicit_}});
   s.solver.cg_ssor_omega = r.number("cg_ssor_omega", 1.0, Range::positive, "SSOR's relaxation factor, 0 < omega < 2");
   if (!(s.solver.cg_ssor_omega < 2))
     r.fail("cg_ssor_omega", r.find("cg_ssor_omega"),
@@ -339,6 +347,60 @@ std::string scene_name(const std::string& path) {
   return dir.filename().string();
 }
 
+// [fabric]: a preset (its file one of the scene's inputs) with the scene's overrides, and the
+// simulation's strain limit
+void read_scene_fabric(TableReader& top, SceneDesc& s) {
+  const std::string& path = s.path;
+  TableReader r(*top.table("fabric", true), "fabric", path);
+  std::optional<Fabric> preset;
+  if (const std::optional<std::string> name = r.string("preset")) {
+    preset = scene_input::load_preset(r, *name, path);
+    const std::string file = fabric_preset_file(path, *name);
+    s.inputs.push_back({"fabric preset", file, file_hash(file)});
+  }
+  s.sheet.fabric = scene_input::read_fabric(r, preset ? &*preset : nullptr);
+  // the scene's own key of its [fabric]: the strain limit is the simulation's, not the fabric's
+  if (r.find("strain_limit") != nullptr) {
+    s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
+    s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
+  }
+  r.finish();
+}
+
+// [self_contact] and [repulsion], their distances by default the fabric's thickness
+void read_contact_tables(TableReader& top, SceneDesc& s) {
+  const std::string& path = s.path;
+  if (const toml::table* t = top.table("self_contact", false)) {
+    TableReader r(*t, "self_contact", path);
+    const Real thick = s.sheet.fabric.thickness_m;
+    const Real d = r.number("thickness_m", thick > 0 ? std::optional<Real>(thick) : std::nullopt, Range::positive, "m");
+    const int it = static_cast<int>(r.integer("iterations", 2, 1, 20));
+    s.self_contact = std::pair{d, it};
+    r.finish();
+  }
+  if (const toml::table* t = top.table("repulsion", false)) {
+    TableReader r(*t, "repulsion", path);
+    const Real thick = s.sheet.fabric.thickness_m;
+    const Real d = r.number("distance_m", thick > 0 ? std::optional<Real>(thick) : std::nullopt, Range::positive, "m");
+    const Real k = r.number("stiffness_N_per_m", std::nullopt, Range::positive, "N/m");
+    s.repulsion = std::pair{d, k};
+    r.finish();
+  }
+}
+
+// the cache key's files: every file the results depend on besides the scene
+void add_input_files(SceneDesc& s) {
+  if (s.garment) {
+    s.inputs.push_back({"pattern", s.garment->pattern_file, "fnv1a64:" + fnv1a64_hex(s.garment->pattern_text)});
+    for (const PanelDesc& p : s.garment->panels)
+      if (!p.outline_file.empty()) s.inputs.push_back({"outline", p.outline_file, file_hash(p.outline_file)});
+  }
+  for (const ColliderDesc& c : s.colliders) {
+    if (c.sequence.empty() && !c.file.empty()) s.inputs.push_back({"body mesh", c.file, file_hash(c.file)});
+    for (const auto& [t, file] : c.sequence) s.inputs.push_back({"body mesh", file, file_hash(file)});
+  }
+}
+
 }  // namespace
 
 SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
@@ -363,22 +425,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     TableReader r(*top.table("cloth", true), "cloth", path);
     read_cloth(r, s);
   }
-  {
-    TableReader r(*top.table("fabric", true), "fabric", path);
-    std::optional<Fabric> preset;
-    if (const std::optional<std::string> name = r.string("preset")) {
-      preset = scene_input::load_preset(r, *name, path);
-      const std::string file = fabric_preset_file(path, *name);
-      s.inputs.push_back({"fabric preset", file, file_hash(file)});
-    }
-    s.sheet.fabric = scene_input::read_fabric(r, preset ? &*preset : nullptr);
-    // the scene's own key of its [fabric]: the strain limit is the simulation's, not the fabric's
-    if (r.find("strain_limit") != nullptr) {
-      s.strain_limit = r.number("strain_limit", std::nullopt, Range::positive, "strain, 0.05 = 5 %");
-      s.strain_limit_iterations = static_cast<int>(r.integer("strain_limit_iterations", 4, 1, 100));
-    }
-    r.finish();
-  }
+  read_scene_fabric(top, s);
   if (const toml::table* t = top.table("pins", false)) {
     TableReader r(*t, "pins", path);
     read_pins(r, s.sheet);
@@ -387,22 +434,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     TableReader r(*t, "forces", path);
     read_forces(r, s);
   }
-  if (const toml::table* t = top.table("self_contact", false)) {
-    TableReader r(*t, "self_contact", path);
-    const Real thick = s.sheet.fabric.thickness_m;
-    const Real d = r.number("thickness_m", thick > 0 ? std::optional<Real>(thick) : std::nullopt, Range::positive, "m");
-    const int it = static_cast<int>(r.integer("iterations", 2, 1, 20));
-    s.self_contact = std::pair{d, it};
-    r.finish();
-  }
-  if (const toml::table* t = top.table("repulsion", false)) {
-    TableReader r(*t, "repulsion", path);
-    const Real thick = s.sheet.fabric.thickness_m;
-    const Real d = r.number("distance_m", thick > 0 ? std::optional<Real>(thick) : std::nullopt, Range::positive, "m");
-    const Real k = r.number("stiffness_N_per_m", std::nullopt, Range::positive, "N/m");
-    s.repulsion = std::pair{d, k};
-    r.finish();
-  }
+  read_contact_tables(top, s);
   if (const toml::node* n = top.find("colliders")) {
     const toml::array* a = n->as_array();
     if (a == nullptr || !a->is_array_of_tables())
@@ -431,16 +463,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     r.finish();
   }
   top.finish();
-  // the cache key: every file the results depend on
-  if (s.garment) {
-    s.inputs.push_back({"pattern", s.garment->pattern_file, "fnv1a64:" + fnv1a64_hex(s.garment->pattern_text)});
-    for (const PanelDesc& p : s.garment->panels)
-      if (!p.outline_file.empty()) s.inputs.push_back({"outline", p.outline_file, file_hash(p.outline_file)});
-  }
-  for (const ColliderDesc& c : s.colliders) {
-    if (c.sequence.empty() && !c.file.empty()) s.inputs.push_back({"body mesh", c.file, file_hash(c.file)});
-    for (const auto& [t, file] : c.sequence) s.inputs.push_back({"body mesh", file, file_hash(file)});
-  }
+  add_input_files(s);
   s.rekey();
   return s;
 }
@@ -481,8 +504,11 @@ Real SceneDesc::retry_strain() const {
 
 bool welds_seams(const SceneDesc& scene) {
   if (!scene.garment) return false;
-  const std::string& join = scene.garment->seam_join;
-  return join == "weld" || (join == "auto" && implicit_method(scene.integrator));
+  const GarmentDesc::SeamJoin join = scene.garment->seam_join;
+  return join == GarmentDesc::SeamJoin::weld ||
+         (join == GarmentDesc::SeamJoin::automatic && implicit_method(scene.integrator));
 }
+
+const char* mesh_name(GarmentDesc::Mesh mesh) { return mesh == GarmentDesc::Mesh::uniform ? "uniform" : "coons"; }
 
 }  // namespace drape

@@ -95,7 +95,8 @@ struct GarmentDesc {
   std::string pattern_text;          ///< the pattern file's bytes (part of the scene's hash)
   std::vector<PanelDesc> panels;
   std::vector<SeamSpec> seams;
-  std::string mesh = "coons";        ///< "coons" (4-boundary) or "uniform"
+  enum class Mesh { coons, uniform };
+  Mesh mesh = Mesh::coons;           ///< mesh = "coons" (the 4-boundary grid) or "uniform"
   Real spacing_m = 0.01;             ///< node spacing, m
   int smoothing = 0;                 ///< Laplacian sweeps of a Coons grid's interior
   Real flatten_tolerance_m = 0.001;  ///< curves flattened to within this, m
@@ -120,9 +121,13 @@ struct GarmentDesc {
   /// (its two particles move as one, Simulator::weld()); "stitch": every pair stays a
   /// stitch spring; "auto" (default): "weld" under the implicit methods, "stitch" under
   /// the explicit ones (welds_seams())
-  std::string seam_join = "auto";
+  enum class SeamJoin { automatic, weld, stitch };
+  SeamJoin seam_join = SeamJoin::automatic;
   Real weld_gap_m = 2e-4;            ///< a stitched pair is welded within this gap, m
 };
+
+/// "coons" or "uniform", as the scene file names it.
+const char* mesh_name(GarmentDesc::Mesh mesh);
 
 struct SceneDesc;
 /// Whether a garment scene welds its closed seam pairs: seam_join "weld", or "auto" under

@@ -159,6 +159,17 @@ class TableReader {
     fail(key, find(key), "expected " + list + ", got \"" + s + "\"");
   }
 
+  // one of the allowed names, as its value; the first is the default when the key is absent
+  template <class E>
+  E choice(const std::string& key, const std::vector<std::pair<std::string, E>>& allowed) {
+    std::vector<std::string> names;
+    for (const auto& a : allowed) names.push_back(a.first);
+    const std::string s = choice(key, names);
+    for (const auto& a : allowed)
+      if (a.first == s) return a.second;
+    return allowed.front().second;
+  }
+
   // each element of a string array, checked against the allowed values
   std::vector<std::string> choices(const std::string& key, const std::vector<std::string>& allowed) {
     std::vector<std::string> out;

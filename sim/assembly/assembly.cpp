@@ -12,6 +12,15 @@ namespace drape {
 Assembly::Assembly(Simulator& sim, const AssemblySettings& settings)
     : sim_(sim), seams_(sim.mutable_forces().find<SeamForce>()), settings_(settings) {
   if (seams_ == nullptr) throw std::invalid_argument("assembly: the model has no seams to close");
+  set_stage(settings_.stage1_gravity_scale * settings_.gravity_m_s2, settings_.stage1_air_drag_N_s_per_m3,
+            settings_.stage1_friction_scale);
+}
+
+void Assembly::set_stage(const Vec3& gravity_m_s2, Real air_drag_N_s_per_m3, Real friction_scale) {
+  if (GravityForce* g = sim_.mutable_forces().find<GravityForce>()) g->set_acceleration(gravity_m_s2);
+  if (AirDragForce* d = sim_.mutable_forces().find<AirDragForce>()) d->set_coefficient(air_drag_N_s_per_m3);
+  for (const auto& c : sim_.colliders()) c->set_friction_scale(friction_scale);
+  sim_.rebase_energy();
 }
 
 bool Assembly::after_frame() {
@@ -50,11 +59,6 @@ std::string Assembly::open_seams() const {
   return open;
 }
 
-void Assembly::begin_drape() {
-  if (GravityForce* g = sim_.mutable_forces().find<GravityForce>()) g->set_acceleration(settings_.gravity_m_s2);
-  if (AirDragForce* d = sim_.mutable_forces().find<AirDragForce>()) d->set_coefficient(settings_.air_drag_N_s_per_m3);
-  for (const auto& c : sim_.colliders()) c->set_friction_scale(1);
-  sim_.rebase_energy();
-}
+void Assembly::begin_drape() { set_stage(settings_.gravity_m_s2, settings_.air_drag_N_s_per_m3, 1); }
 
 }  // namespace drape

@@ -1,7 +1,8 @@
-// Assembly: a garment's two stages (docs/model.md, section 5) over one Simulator. Stage 1:
-// the seams pull the panels together, with gravity and air drag as the garment's assembly
-// asks (off by default) and the bodies' friction scaled down (the Simulator is built that
-// way: pipeline/scene/build_simulation.cpp). After every frame's steps, in both stages,
+// Assembly: a garment's two stages (docs/model.md, section 5) over one Simulator built with
+// the scene's forces (its gravity and air drag; an air drag force of 0 when the scene has
+// none, for stage 1). Stage 1, set up by the constructor: the seams pull the panels
+// together, with gravity scaled (off by default), the assembly's own air drag and the
+// bodies' friction scaled down (off by default). After every frame's steps, in both stages,
 // pairs that have closed become stitches and, where the garment welds its seams, stitched
 // pairs that have closed up are welded into one particle (each change re-bases the
 // energy the divergence check watches: an input, not a divergence). Once every pair is
@@ -22,12 +23,17 @@ struct AssemblySettings {
   Real weld_gap_m = 0;           ///< the largest gap a pair is welded at, m
   Vec3 gravity_m_s2 = Vec3::Zero();  ///< stage 2's gravity (when the model has a gravity force)
   Real air_drag_N_s_per_m3 = 0;      ///< stage 2's air drag (when the model has a drag force)
+  Real stage1_gravity_scale = 0;     ///< stage 1's gravity, times gravity_m_s2
+  Real stage1_air_drag_N_s_per_m3 = 10;  ///< stage 1's air drag (when the model has a drag force)
+  Real stage1_friction_scale = 0;    ///< the bodies' friction during stage 1, times their own
 };
 
 class Assembly {
  public:
-  /// `sim` must hold a SeamForce and outlive the Assembly; throws std::invalid_argument
-  /// when it has none.
+  /// Sets `sim` up for stage 1 (gravity, drag and friction as the settings' stage1_*, the
+  /// energy re-based). `sim` must hold a SeamForce and outlive the Assembly; throws
+  /// std::invalid_argument when it has none. A run resumed from a checkpoint reads the
+  /// Simulator's state after this, which brings back the stage it was in.
   Assembly(Simulator& sim, const AssemblySettings& settings);
 
   /// After a frame's steps: stitches the pairs that have closed and welds what may be
@@ -46,6 +52,9 @@ class Assembly {
   const AssemblySettings& settings() const { return settings_; }
 
  private:
+  // gravity, drag and the bodies' friction scale for a stage, the energy re-based
+  void set_stage(const Vec3& gravity_m_s2, Real air_drag_N_s_per_m3, Real friction_scale);
+
   Simulator& sim_;
   SeamForce* seams_;
   AssemblySettings settings_;

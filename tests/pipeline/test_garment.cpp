@@ -189,7 +189,7 @@ TEST(Garment, PanelsPlacedAroundABodyPartWrapTheFormAtThatLevel) {
 // grain: they take the nearest angle whose link constants fit, and the panel says how many
 TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
   SceneDesc scene = parse_scene_file(std::string(DRAPE_SOURCE_DIR) + "/scenes/top_sleeveless/scene.toml");
-  scene.garment->mesh = "coons";
+  scene.garment->mesh = GarmentDesc::Mesh::coons;
   EXPECT_THROW(build_simulation(scene), std::invalid_argument);  // by default: an error naming the cell
   scene.garment->off_grain_nearest = true;
   const auto sim = build_simulation(scene);
@@ -202,7 +202,7 @@ TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
   EXPECT_GT(off, 0);
   // the uniform grid stays on the grain everywhere
   // (the simulator held by a name: a range-for over a temporary's member outlives it)
-  scene.garment->mesh = "uniform";
+  scene.garment->mesh = GarmentDesc::Mesh::uniform;
   const auto uniform = build_simulation(scene);
   for (const PanelRange& p : uniform->model().panels) EXPECT_EQ(p.cells_off_grain, 0) << p.name;
 }

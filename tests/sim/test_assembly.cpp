@@ -20,9 +20,9 @@ Simulator seamed_panels(bool with_fields) {
   ForceSet forces;
   add_spring_forces(t.model, forces);
   forces.add(std::make_unique<SeamForce>(t.pairs));
-  if (with_fields) {  // stage 1's fields: no gravity, a little drag
-    forces.add(std::make_unique<GravityForce>(Vec3::Zero()));
-    forces.add(std::make_unique<AirDragForce>(0.05));
+  if (with_fields) {  // the scene's fields, which the Assembly turns into stage 1's
+    forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+    forces.add(std::make_unique<AirDragForce>(0.3));
   }
   return Simulator(std::move(t.model), std::move(forces), {}, make_integrator("leapfrog"), 1e-4, DivergenceLimits{});
 }
@@ -44,7 +44,11 @@ TEST(Assembly, TheSeamsCloseAndTheDrapeGetsTheScenesFields) {
   s.gap_tolerance_m = 1e-3;
   s.gravity_m_s2 = Vec3(0, -9.81, 0);
   s.air_drag_N_s_per_m3 = 0.3;
+  s.stage1_air_drag_N_s_per_m3 = 0.05;
   Assembly assembly(sim, s);
+  // stage 1: no gravity (stage1_gravity_scale 0), the assembly's drag
+  EXPECT_EQ(sim.forces().find<GravityForce>()->acceleration(), Vec3::Zero());
+  EXPECT_EQ(sim.forces().find<AirDragForce>()->coefficient(), 0.05);
   EXPECT_FALSE(assembly.closed());
   // before any step the whole 10 cm gap is open, and the message says so
   EXPECT_NEAR(assembly.gaps_m()[0], 0.1, 1e-12);
