@@ -254,10 +254,9 @@ void set_vec3(GLuint prog, const char* name, const Vec3f& v) {
 
 }  // namespace
 
-Image Renderer::render(const DrawList& list) {
-  context_->make_current();
-  const RenderSettings& s = settings_;
-  Gl& g = *gl_;
+namespace {
+
+void check_list(const DrawList& list) {
   for (const Mesh& m : list.meshes)
     if (m.material < 0 || m.material >= static_cast<int>(list.materials.size()))
       throw std::invalid_argument("mesh material index out of range");
@@ -265,15 +264,20 @@ Image Renderer::render(const DrawList& list) {
   for (const Material& mat : list.materials)
     if (mat.texture >= static_cast<int>(list.textures.size()) || !(mat.texture_tile_m > 0))
       throw std::invalid_argument("material texture index out of range or tile size not positive");
-  std::vector<GpuMesh> gpu(list.meshes.size());
-  for (size_t i = 0; i < list.meshes.size(); ++i) upload(list.meshes[i], gpu[i]);
-  // textures: sRGB (sampled in linear light), repeated, mipmapped
-  struct GpuTextures {
-    std::vector<GLuint> ids;
-    ~GpuTextures() {
-      if (!ids.empty()) glDeleteTextures(static_cast<GLsizei>(ids.size()), ids.data());
-    }
-  } tex;
+}
+
+// one picture's textures: sRGB (sampled in linear light), repeated, mipmapped
+struct GpuTextures {
+  std::vector<GLuint> ids;
+  GpuTextures() = default;
+  GpuTextures(const GpuTextures&) = delete;
+  GpuTextures& operator=(const GpuTextures&) = delete;
+  ~GpuTextures() {
+    if (!ids.empty()) glDeleteTextures(static_cast<GLsizei>(ids.size()), ids.data());
+  }
+};
+
+void upload_textures(const DrawList& list, GpuTextures& tex) {
   tex.ids.resize(list.textures.size());
   if (!tex.ids.empty()) glGenTextures(static_cast<GLsizei>(tex.ids.size()), tex.ids.data());
   for (size_t i = 0; i < list.textures.size(); ++i) {
@@ -289,12 +293,12 @@ Image Renderer::render(const DrawList& list) {
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_REPEAT);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_REPEAT);
   }
-  const std::vector<GLuint>& textures = tex.ids;
+}
 
-  // the camera, with clip planes fitted to the scene's bounding sphere
+// the camera's view-projection, with clip planes fitted to the scene's bounding sphere
+Mat4 camera_view_proj(const DrawList& list, const RenderSettings& s, const Box& all) {
   const Camera& cam = list.camera;
   const float aspect = float(s.width) / float(s.height);
-  const Box all = bounds(list);
   const Vec3f center = all.empty() ? cam.target : Vec3f(0.5f * (all.min + all.max));
   const float radius = all.empty() ? 1.0f : std::max(0.01f, 0.5f * (all.max - all.min).norm());
   const float dist = (center - cam.position).norm();
@@ -303,78 +307,60 @@ Image Renderer::render(const DrawList& list) {
   const Mat4 proj = cam.orthographic
                         ? ortho(cam.ortho_half_height_m * aspect, cam.ortho_half_height_m, near_m, far_m)
                         : perspective(cam.fov_y_deg, aspect, near_m, far_m);
-  const Mat4 view_proj = proj * look_at(cam.position, cam.target, cam.up);
+  return proj * look_at(cam.position, cam.target, cam.up);
+}
 
-  // shadow pass from the one shadow-casting light
-  int shadow_light = -1;
-  Mat4 light_vp = Mat4::Identity();
-  const Box casters = bounds(list, true);
-  for (size_t i = 0; i < list.lights.size(); ++i)
-    if (list.lights[i].casts_shadow && s.shadows && !casters.empty() && shadow_light < 0) shadow_light = int(i);
-  glEnable(GL_DEPTH_TEST);
-  glDepthFunc(GL_LESS);
-  glDisable(GL_CULL_FACE);
-  // what the shadow map depends on; the same as last time (a turntable, views of one
-  // frame): the map is kept, its depth pass skipped
-  std::uint64_t key = 0;
-  if (shadow_light >= 0) {
-    std::uint64_t h = 1469598103934665603ull;
-    auto mix = [&](const void* data, size_t bytes) {
-      const auto* b = static_cast<const unsigned char*>(data);
-      size_t i = 0;
-      for (; i + 8 <= bytes; i += 8) {
-        std::uint64_t w;
-        std::memcpy(&w, b + i, 8);
-        h = (h ^ w) * 1099511628211ull;
-        h ^= h >> 29;
-      }
-      for (; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
-    };
-    const Light& l = list.lights[static_cast<size_t>(shadow_light)];
-    mix(l.direction.data(), sizeof(float) * 3);
-    mix(all.min.data(), sizeof(float) * 3);
-    mix(all.max.data(), sizeof(float) * 3);
-    mix(&s.shadow_map_px, sizeof s.shadow_map_px);
-    for (const Mesh& m : list.meshes) {
-      if (!m.casts_shadow) continue;
-      mix(m.positions.data(), m.positions.size() * sizeof(float));
-      mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
+// what the shadow map depends on (the light, the boxes, the map's size, every caster's
+// vertices and indices), hashed
+std::uint64_t shadow_inputs_key(const DrawList& list, const Light& l, const Box& all, int shadow_map_px) {
+  std::uint64_t h = 1469598103934665603ull;
+  auto mix = [&](const void* data, size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    size_t i = 0;
+    for (; i + 8 <= bytes; i += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, b + i, 8);
+      h = (h ^ w) * 1099511628211ull;
+      h ^= h >> 29;
     }
-    key = h;
+    for (; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  };
+  mix(l.direction.data(), sizeof(float) * 3);
+  mix(all.min.data(), sizeof(float) * 3);
+  mix(all.max.data(), sizeof(float) * 3);
+  mix(&shadow_map_px, sizeof shadow_map_px);
+  for (const Mesh& m : list.meshes) {
+    if (!m.casts_shadow) continue;
+    mix(m.positions.data(), m.positions.size() * sizeof(float));
+    mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
   }
-  const bool reuse = shadow_light >= 0 && g.shadow_valid && key == g.shadow_key;
-  if (reuse) light_vp = g.shadow_vp;
-  if (shadow_light >= 0 && !reuse) {
-    light_vp = light_view_proj(list.lights[static_cast<size_t>(shadow_light)], casters, all);
-    g.shadow_vp = light_vp;
-    g.shadow_key = key;
-    g.shadow_valid = true;
-    glBindFramebuffer(GL_FRAMEBUFFER, g.shadow_fbo);
-    glViewport(0, 0, s.shadow_map_px, s.shadow_map_px);
-    glClear(GL_DEPTH_BUFFER_BIT);
-    glEnable(GL_POLYGON_OFFSET_FILL);
-    glPolygonOffset(1.5f, 2.0f);
-    glUseProgram(g.shadow_prog);
-    glUniformMatrix4fv(glGetUniformLocation(g.shadow_prog, "u_light_vp"), 1, GL_FALSE, light_vp.data());
-    for (size_t i = 0; i < gpu.size(); ++i) {
-      if (!list.meshes[i].casts_shadow) continue;
-      glBindVertexArray(gpu[i].vao);
-      glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
-    }
-    glDisable(GL_POLYGON_OFFSET_FILL);
-  }
+  return h;
+}
 
-  // lit pass into the multisampled sRGB target (linear in the shader, encoded on write)
-  glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
-  glEnable(GL_FRAMEBUFFER_SRGB);
-  glViewport(0, 0, s.width, s.height);
-  glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const GLuint p = g.lit_prog;
-  glUseProgram(p);
+// the casters' depth from the light into the shadow map's framebuffer
+void draw_shadow_map(const DrawList& list, const std::vector<GpuMesh>& gpu, GLuint fbo, GLuint prog, int px,
+                     const Mat4& light_vp) {
+  glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+  glViewport(0, 0, px, px);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_POLYGON_OFFSET_FILL);
+  glPolygonOffset(1.5f, 2.0f);
+  glUseProgram(prog);
+  glUniformMatrix4fv(glGetUniformLocation(prog, "u_light_vp"), 1, GL_FALSE, light_vp.data());
+  for (size_t i = 0; i < gpu.size(); ++i) {
+    if (!list.meshes[i].casts_shadow) continue;
+    glBindVertexArray(gpu[i].vao);
+    glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
+  }
+  glDisable(GL_POLYGON_OFFSET_FILL);
+}
+
+// the lit pass's per-frame uniforms: camera, ambient, lights, the shadow map
+void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& view_proj,
+                        const Mat4& light_vp, int shadow_light, GLuint shadow_tex) {
   glUniformMatrix4fv(glGetUniformLocation(p, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glUniformMatrix4fv(glGetUniformLocation(p, "u_light_vp"), 1, GL_FALSE, light_vp.data());
-  set_vec3(p, "u_cam_pos", cam.position);
+  set_vec3(p, "u_cam_pos", list.camera.position);
   set_vec3(p, "u_ambient", list.ambient_linear);
   glUniform1i(glGetUniformLocation(p, "u_num_lights"), static_cast<GLint>(list.lights.size()));
   for (size_t i = 0; i < list.lights.size(); ++i) {
@@ -385,8 +371,12 @@ Image Renderer::render(const DrawList& list) {
   glUniform1i(glGetUniformLocation(p, "u_shadow_light"), shadow_light);
   glUniform1f(glGetUniformLocation(p, "u_shadow_texel"), 1.0f / float(s.shadow_map_px));
   glActiveTexture(GL_TEXTURE0);
-  glBindTexture(GL_TEXTURE_2D, g.shadow_tex);
+  glBindTexture(GL_TEXTURE_2D, shadow_tex);
   glUniform1i(glGetUniformLocation(p, "u_shadow_map"), 0);
+}
+
+// each mesh with its material's uniforms
+void draw_lit_meshes(GLuint p, const DrawList& list, const std::vector<GpuMesh>& gpu, const std::vector<GLuint>& textures) {
   for (size_t i = 0; i < gpu.size(); ++i) {
     const Mesh& m = list.meshes[i];
     const Material& mat = list.materials[static_cast<size_t>(m.material)];
@@ -409,15 +399,10 @@ Image Renderer::render(const DrawList& list) {
     glBindVertexArray(gpu[i].vao);
     glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
   }
+}
 
-  // resolve the samples (averaged in linear light) into the single-sample target
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.out_fbo);
-  glBlitFramebuffer(0, 0, s.width, s.height, 0, 0, s.width, s.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
-  glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
-  glDisable(GL_FRAMEBUFFER_SRGB);
-
-  // read back, bottom row first in GL: flip to top row first
+// the bound framebuffer's pixels, bottom row first in GL: flipped to top row first
+Image read_back(const RenderSettings& s) {
   Image img;
   img.width = s.width;
   img.height = s.height;
@@ -428,6 +413,63 @@ Image Renderer::render(const DrawList& list) {
   const size_t stride = static_cast<size_t>(s.width) * 4;
   for (int y = 0; y < s.height; ++y)
     std::memcpy(&img.rgba[static_cast<size_t>(y) * stride], &gl_rows[static_cast<size_t>(s.height - 1 - y) * stride], stride);
+  return img;
+}
+
+}  // namespace
+
+Image Renderer::render(const DrawList& list) {
+  context_->make_current();
+  const RenderSettings& s = settings_;
+  Gl& g = *gl_;
+  check_list(list);
+  std::vector<GpuMesh> gpu(list.meshes.size());
+  for (size_t i = 0; i < list.meshes.size(); ++i) upload(list.meshes[i], gpu[i]);
+  GpuTextures textures;
+  upload_textures(list, textures);
+  const Box all = bounds(list);
+  const Mat4 view_proj = camera_view_proj(list, s, all);
+
+  // shadow pass from the one shadow-casting light
+  int shadow_light = -1;
+  Mat4 light_vp = Mat4::Identity();
+  const Box casters = bounds(list, true);
+  for (size_t i = 0; i < list.lights.size(); ++i)
+    if (list.lights[i].casts_shadow && s.shadows && !casters.empty() && shadow_light < 0) shadow_light = int(i);
+  glEnable(GL_DEPTH_TEST);
+  glDepthFunc(GL_LESS);
+  glDisable(GL_CULL_FACE);
+  // the same inputs as last time (a turntable, views of one frame): the map is kept, its
+  // depth pass skipped
+  const std::uint64_t key =
+      shadow_light >= 0 ? shadow_inputs_key(list, list.lights[static_cast<size_t>(shadow_light)], all, s.shadow_map_px) : 0;
+  const bool reuse = shadow_light >= 0 && g.shadow_valid && key == g.shadow_key;
+  if (reuse) light_vp = g.shadow_vp;
+  if (shadow_light >= 0 && !reuse) {
+    light_vp = light_view_proj(list.lights[static_cast<size_t>(shadow_light)], casters, all);
+    g.shadow_vp = light_vp;
+    g.shadow_key = key;
+    g.shadow_valid = true;
+    draw_shadow_map(list, gpu, g.shadow_fbo, g.shadow_prog, s.shadow_map_px, light_vp);
+  }
+
+  // lit pass into the multisampled sRGB target (linear in the shader, encoded on write)
+  glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
+  glEnable(GL_FRAMEBUFFER_SRGB);
+  glViewport(0, 0, s.width, s.height);
+  glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
+  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+  glUseProgram(g.lit_prog);
+  set_frame_uniforms(g.lit_prog, list, s, view_proj, light_vp, shadow_light, g.shadow_tex);
+  draw_lit_meshes(g.lit_prog, list, gpu, textures.ids);
+
+  // resolve the samples (averaged in linear light) into the single-sample target
+  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);
+  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.out_fbo);
+  glBlitFramebuffer(0, 0, s.width, s.height, 0, 0, s.width, s.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
+  glDisable(GL_FRAMEBUFFER_SRGB);
+  Image img = read_back(s);
   glBindVertexArray(0);
   check_gl("render");
   return img;

@@ -93,6 +93,120 @@ class CellConstants {
   GridConstants k_;
 };
 
+// a link appended to a family
+void add_link(const ClothModel& m, LinkSet& set, Index a, Index b, Real k, Real damping, std::uint8_t axis) {
+  set.i.push_back(a);
+  set.j.push_back(b);
+  set.rest_length_m.push_back((m.rest_uv_m.col(b) - m.rest_uv_m.col(a)).norm());
+  set.stiffness_N_per_m.push_back(k);
+  set.damping_N_s_per_m.push_back(damping);
+  set.axis.push_back(axis);
+}
+
+// A panel's cells: each one's constants at its own grain angle (kc, by cell), a quarter of
+// its area to each corner, its two shear links and its two triangles
+std::vector<GridConstants> add_cells(ClothModel& m, const PanelSpec& s, const PanelRange& range, CellConstants& cells,
+                                     std::vector<Eigen::Matrix<Index, 3, 1>>& tris) {
+  const PanelGrid& g = s.grid;
+  const Index nu = g.count_u, nv = g.count_v;
+  auto id = [&](Index i, Index j) { return range.at(i, j); };
+  auto uv = [&](Index i, Index j) { return Vec2(g.uv_m.col(g.lattice(i, j))); };
+  std::vector<GridConstants> kc(static_cast<size_t>(std::max<Index>(0, (nu - 1) * (nv - 1))));
+  const Real c = s.fabric.damping_N_s_per_m;
+  LinkSet& shear = m.links[1];
+  for (Index j = 0; j + 1 < nv; ++j)
+    for (Index i = 0; i + 1 < nu; ++i) {
+      if (!g.cell_present(i, j)) continue;
+      const Vec2 p00 = uv(i, j), p10 = uv(i + 1, j), p11 = uv(i + 1, j + 1), p01 = uv(i, j + 1);
+      const GridConstants& k = [&]() -> const GridConstants& {
+        try {
+          return cells.at(p00, p10, p11, p01);
+        } catch (const std::invalid_argument& e) {
+          throw std::invalid_argument("panel '" + s.name + "', cell (" + std::to_string(i) + ", " + std::to_string(j) +
+                                      "): " + e.what() +
+                                      " (off_grain_cells = \"nearest\" in [garment] fits such cells at the nearest "
+                                      "angle that works)");
+        }
+      }();
+      kc[size_t(i + (nu - 1) * j)] = k;
+      const Real area = (cross2(p10 - p00, p11 - p00) + cross2(p11 - p00, p01 - p00)) / 2;
+      for (Index q : {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)}) m.area_m2[q] += area / 4;
+      if (k.shear_N_per_m > 0 || k.shear_minus_N_per_m > 0) {
+        add_link(m, shear, id(i, j), id(i + 1, j + 1), k.shear_N_per_m, c, 2);
+        add_link(m, shear, id(i + 1, j), id(i, j + 1), k.shear_minus_N_per_m, c, 3);
+      }
+      tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
+      tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+    }
+  return kc;
+}
+
+// A panel's stretch links along the lattice's rows and columns, each with its share of the
+// cells beside it, and the bend hinge at each link's far end, to the next node on
+void add_stretch_and_hinges(ClothModel& m, const PanelSpec& s, const PanelRange& range,
+                            const std::vector<GridConstants>& kc) {
+  const PanelGrid& g = s.grid;
+  const Index nu = g.count_u, nv = g.count_v;
+  const Real c = s.fabric.damping_N_s_per_m;
+  LinkSet& stretch = m.links[0];
+  auto id = [&](Index i, Index j) { return range.at(i, j); };
+  auto cell = [&](Index i, Index j) -> const GridConstants* {
+    return g.cell_present(i, j) ? &kc[size_t(i + (nu - 1) * j)] : nullptr;
+  };
+  // a stretch link's share of the cells beside it: (weight, constant, hinge constant)
+  struct Share {
+    Real weight = 0, k = 0, bend = 0;
+  };
+  auto u_link = [&](Index i, Index j) {  // (i, j) - (i + 1, j)
+    Share sh;
+    for (const GridConstants* k : {cell(i, j - 1), cell(i, j)})
+      if (k) sh.weight += 0.5, sh.k += 0.5 * k->stretch_u_N_per_m, sh.bend += 0.5 * k->bend_u_N_m;
+    return sh;
+  };
+  auto v_link = [&](Index i, Index j) {  // (i, j) - (i, j + 1)
+    Share sh;
+    for (const GridConstants* k : {cell(i - 1, j), cell(i, j)})
+      if (k) sh.weight += 0.5, sh.k += 0.5 * k->stretch_v_N_per_m, sh.bend += 0.5 * k->bend_v_N_m;
+    return sh;
+  };
+  for (Index j = 0; j < nv; ++j)
+    for (Index i = 0; i < nu; ++i) {
+      if (id(i, j) < 0) continue;
+      for (int axis = 0; axis < 2; ++axis) {
+        const Index i1 = axis == 0 ? i + 1 : i, j1 = axis == 0 ? j : j + 1;
+        if (id(i1, j1) < 0) continue;
+        const Share sh = axis == 0 ? u_link(i, j) : v_link(i, j);
+        if (sh.weight == 0) continue;  // two nodes with no cell between them
+        add_link(m, stretch, id(i, j), id(i1, j1), sh.k, sh.weight * c, std::uint8_t(axis));
+        const Index i2 = axis == 0 ? i + 2 : i, j2 = axis == 0 ? j : j + 2;
+        if (id(i2, j2) < 0) continue;
+        const Share next_sh = axis == 0 ? u_link(i1, j1) : v_link(i1, j1);
+        if (next_sh.weight == 0) continue;
+        const Real kb = (sh.bend + next_sh.bend) / 2;
+        if (kb <= 0) continue;
+        const Index a = id(i, j), mid = id(i1, j1), b = id(i2, j2);
+        m.hinges.a.push_back(a);
+        m.hinges.m.push_back(mid);
+        m.hinges.b.push_back(b);
+        m.hinges.stiffness_N_m.push_back(kb);
+        m.hinges.rest_length_m.push_back((m.rest_uv_m.col(mid) - m.rest_uv_m.col(a)).norm() +
+                                         (m.rest_uv_m.col(b) - m.rest_uv_m.col(mid)).norm());
+        m.hinges.axis.push_back(std::uint8_t(axis));
+      }
+    }
+}
+
+// a hinge whose middle and one end are pinned is the root of a clamped thread: the clamp
+// holds the slope on one side only, so the central difference of the slopes sees half the
+// root curvature; the ghost-point (mirrored) clamp doubles its stiffness
+void clamp_pinned_hinges(ClothModel& m) {
+  for (Index k = 0; k < m.hinges.size(); ++k) {
+    const bool pa = m.pinned[size_t(m.hinges.a[k])], pm = m.pinned[size_t(m.hinges.m[k])],
+               pb = m.pinned[size_t(m.hinges.b[k])];
+    if (pm && pa != pb) m.hinges.stiffness_N_m[k] *= 2;
+  }
+}
+
 }  // namespace
 
 ClothModel ClothBuilder::finalize() const {
@@ -107,7 +221,6 @@ ClothModel ClothBuilder::finalize() const {
   m.rest_uv_m.setZero(2, n);
   m.links = {LinkSet{"stretch", {}, {}, {}, {}, {}, {}},
              LinkSet{"shear", {}, {}, {}, {}, {}, {}}};
-  LinkSet &stretch = m.links[0], &shear = m.links[1];
   std::vector<Eigen::Matrix<Index, 3, 1>> tris;
   Index first = 0;
   for (const PanelSpec& s : panels_) {
@@ -122,94 +235,9 @@ ClothModel ClothBuilder::finalize() const {
         m.rest_position_m.col(next) = s.placement.place(g.uv_m.col(k));
         ++next;
       }
-    auto id = [&](Index i, Index j) { return range.at(i, j); };
-    auto uv = [&](Index i, Index j) { return Vec2(g.uv_m.col(g.lattice(i, j))); };
-    // per cell: area to the corners, constants, shear links, triangles
     CellConstants cells(s.fabric, s.grain_angle_deg * M_PI / 180, s.off_grain_nearest);
-    std::vector<GridConstants> kc(static_cast<size_t>(std::max<Index>(0, (nu - 1) * (nv - 1))));
-    const Real c = s.fabric.damping_N_s_per_m;
-    for (Index j = 0; j + 1 < nv; ++j)
-      for (Index i = 0; i + 1 < nu; ++i) {
-        if (!g.cell_present(i, j)) continue;
-        const Vec2 p00 = uv(i, j), p10 = uv(i + 1, j), p11 = uv(i + 1, j + 1), p01 = uv(i, j + 1);
-        const GridConstants& k = [&]() -> const GridConstants& {
-          try {
-            return cells.at(p00, p10, p11, p01);
-          } catch (const std::invalid_argument& e) {
-            throw std::invalid_argument("panel '" + s.name + "', cell (" + std::to_string(i) + ", " + std::to_string(j) +
-                                        "): " + e.what() +
-                                        " (off_grain_cells = \"nearest\" in [garment] fits such cells at the nearest "
-                                        "angle that works)");
-          }
-        }();
-        kc[size_t(i + (nu - 1) * j)] = k;
-        const Real area = (cross2(p10 - p00, p11 - p00) + cross2(p11 - p00, p01 - p00)) / 2;
-        for (Index q : {id(i, j), id(i + 1, j), id(i + 1, j + 1), id(i, j + 1)}) m.area_m2[q] += area / 4;
-        auto link = [&](LinkSet& set, Index a, Index b, Real kk, Real damping, std::uint8_t axis) {
-          set.i.push_back(a);
-          set.j.push_back(b);
-          set.rest_length_m.push_back((m.rest_uv_m.col(b) - m.rest_uv_m.col(a)).norm());
-          set.stiffness_N_per_m.push_back(kk);
-          set.damping_N_s_per_m.push_back(damping);
-          set.axis.push_back(axis);
-        };
-        if (k.shear_N_per_m > 0 || k.shear_minus_N_per_m > 0) {
-          link(shear, id(i, j), id(i + 1, j + 1), k.shear_N_per_m, c, 2);
-          link(shear, id(i + 1, j), id(i, j + 1), k.shear_minus_N_per_m, c, 3);
-        }
-        tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
-        tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
-      }
-    auto cell = [&](Index i, Index j) -> const GridConstants* {
-      return g.cell_present(i, j) ? &kc[size_t(i + (nu - 1) * j)] : nullptr;
-    };
-    // a stretch link's share of the cells beside it: (weight, constant, hinge constant)
-    struct Share {
-      Real weight = 0, k = 0, bend = 0;
-    };
-    auto u_link = [&](Index i, Index j) {  // (i, j) - (i + 1, j)
-      Share sh;
-      for (const GridConstants* k : {cell(i, j - 1), cell(i, j)})
-        if (k) sh.weight += 0.5, sh.k += 0.5 * k->stretch_u_N_per_m, sh.bend += 0.5 * k->bend_u_N_m;
-      return sh;
-    };
-    auto v_link = [&](Index i, Index j) {  // (i, j) - (i, j + 1)
-      Share sh;
-      for (const GridConstants* k : {cell(i - 1, j), cell(i, j)})
-        if (k) sh.weight += 0.5, sh.k += 0.5 * k->stretch_v_N_per_m, sh.bend += 0.5 * k->bend_v_N_m;
-      return sh;
-    };
-    for (Index j = 0; j < nv; ++j)
-      for (Index i = 0; i < nu; ++i) {
-        if (id(i, j) < 0) continue;
-        for (int axis = 0; axis < 2; ++axis) {
-          const Index i1 = axis == 0 ? i + 1 : i, j1 = axis == 0 ? j : j + 1;
-          if (id(i1, j1) < 0) continue;
-          const Share sh = axis == 0 ? u_link(i, j) : v_link(i, j);
-          if (sh.weight == 0) continue;  // two nodes with no cell between them
-          stretch.i.push_back(id(i, j));
-          stretch.j.push_back(id(i1, j1));
-          stretch.rest_length_m.push_back((m.rest_uv_m.col(id(i1, j1)) - m.rest_uv_m.col(id(i, j))).norm());
-          stretch.stiffness_N_per_m.push_back(sh.k);
-          stretch.damping_N_s_per_m.push_back(sh.weight * c);
-          stretch.axis.push_back(std::uint8_t(axis));
-          // the hinge at the far end of this link, to the next node on
-          const Index i2 = axis == 0 ? i + 2 : i, j2 = axis == 0 ? j : j + 2;
-          if (id(i2, j2) < 0) continue;
-          const Share next_sh = axis == 0 ? u_link(i1, j1) : v_link(i1, j1);
-          if (next_sh.weight == 0) continue;
-          const Real kb = (sh.bend + next_sh.bend) / 2;
-          if (kb <= 0) continue;
-          const Index a = id(i, j), mid = id(i1, j1), b = id(i2, j2);
-          m.hinges.a.push_back(a);
-          m.hinges.m.push_back(mid);
-          m.hinges.b.push_back(b);
-          m.hinges.stiffness_N_m.push_back(kb);
-          m.hinges.rest_length_m.push_back((m.rest_uv_m.col(mid) - m.rest_uv_m.col(a)).norm() +
-                                           (m.rest_uv_m.col(b) - m.rest_uv_m.col(mid)).norm());
-          m.hinges.axis.push_back(std::uint8_t(axis));
-        }
-      }
+    const std::vector<GridConstants> kc = add_cells(m, s, range, cells, tris);
+    add_stretch_and_hinges(m, s, range, kc);
     for (Index p = first; p < next; ++p) m.mass_kg[p] = s.fabric.density_kg_m2 * m.area_m2[p];
     for (Index k : s.pins) {
       DRAPE_CHECK(k >= 0 && k < nu * nv && range.node[size_t(k)] >= 0);
@@ -227,14 +255,7 @@ ClothModel ClothBuilder::finalize() const {
   m.links = std::move(kept);
   m.triangles.resize(3, static_cast<Index>(tris.size()));
   for (std::size_t t = 0; t < tris.size(); ++t) m.triangles.col(static_cast<Index>(t)) = tris[t];
-  // a hinge whose middle and one end are pinned is the root of a clamped thread: the
-  // clamp holds the slope on one side only, so the central difference of the slopes
-  // sees half the root curvature; the ghost-point (mirrored) clamp doubles its stiffness
-  for (Index k = 0; k < m.hinges.size(); ++k) {
-    const bool pa = m.pinned[size_t(m.hinges.a[k])], pm = m.pinned[size_t(m.hinges.m[k])],
-               pb = m.pinned[size_t(m.hinges.b[k])];
-    if (pm && pa != pb) m.hinges.stiffness_N_m[k] *= 2;
-  }
+  clamp_pinned_hinges(m);
   m.inv_mass_per_kg.setZero(n);
   for (Index p = 0; p < n; ++p)
     m.inv_mass_per_kg[p] = m.pinned[static_cast<size_t>(p)] ? 0 : 1 / m.mass_kg[p];

@@ -29,40 +29,46 @@ Vec3 face_normal(const TriangleMesh& m, Index f) {
   return l > 0 ? Vec3(n / l) : Vec3::Zero();
 }
 
-MeshRepair repair_mesh(TriangleMesh& m, Real merge_m) {
-  MeshRepair rep;
+namespace {
+
+// each vertex's representative: the first earlier vertex within merge_m (a hash on a grid of
+// cell merge_m, the 27 cells around searched), or itself
+std::vector<Index> merge_vertices(const TriangleMesh& m, Real merge_m, MeshRepair& rep) {
   const Index nv = static_cast<Index>(m.vertices_m.cols());
-  // merge vertices: hash on a grid of cell merge_m, compare with the 27 cells around
   std::vector<Index> remap(static_cast<std::size_t>(nv));
   std::iota(remap.begin(), remap.end(), 0);
-  if (merge_m > 0) {
-    std::unordered_map<long long, std::vector<Index>> cells;
-    auto key = [](long long x, long long y, long long z) { return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL); };
-    for (Index i = 0; i < nv; ++i) {
-      const Vec3 p = m.vertices_m.col(i);
-      const long long cx = std::llround(std::floor(p.x() / merge_m)), cy = std::llround(std::floor(p.y() / merge_m)),
-                      cz = std::llround(std::floor(p.z() / merge_m));
-      Index found = -1;
-      for (long long dx = -1; dx <= 1 && found < 0; ++dx)
-        for (long long dy = -1; dy <= 1 && found < 0; ++dy)
-          for (long long dz = -1; dz <= 1 && found < 0; ++dz) {
-            const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
-            if (it == cells.end()) continue;
-            for (Index j : it->second)
-              if ((m.vertices_m.col(j) - p).norm() <= merge_m) {
-                found = j;
-                break;
-              }
-          }
-      if (found >= 0) {
-        remap[static_cast<std::size_t>(i)] = found;
-        ++rep.merged_vertices;
-      } else {
-        cells[key(cx, cy, cz)].push_back(i);
-      }
+  if (!(merge_m > 0)) return remap;
+  std::unordered_map<long long, std::vector<Index>> cells;
+  auto key = [](long long x, long long y, long long z) { return (x * 73856093LL) ^ (y * 19349663LL) ^ (z * 83492791LL); };
+  for (Index i = 0; i < nv; ++i) {
+    const Vec3 p = m.vertices_m.col(i);
+    const long long cx = std::llround(std::floor(p.x() / merge_m)), cy = std::llround(std::floor(p.y() / merge_m)),
+                    cz = std::llround(std::floor(p.z() / merge_m));
+    Index found = -1;
+    for (long long dx = -1; dx <= 1 && found < 0; ++dx)
+      for (long long dy = -1; dy <= 1 && found < 0; ++dy)
+        for (long long dz = -1; dz <= 1 && found < 0; ++dz) {
+          const auto it = cells.find(key(cx + dx, cy + dy, cz + dz));
+          if (it == cells.end()) continue;
+          for (Index j : it->second)
+            if ((m.vertices_m.col(j) - p).norm() <= merge_m) {
+              found = j;
+              break;
+            }
+        }
+    if (found >= 0) {
+      remap[static_cast<std::size_t>(i)] = found;
+      ++rep.merged_vertices;
+    } else {
+      cells[key(cx, cy, cz)].push_back(i);
     }
   }
-  // drop degenerate faces
+  return remap;
+}
+
+// the faces on the merged vertices, less those that are degenerate (two corners one vertex,
+// or an area under merge_m^2, or not finite)
+void drop_degenerate_faces(TriangleMesh& m, const std::vector<Index>& remap, Real merge_m, MeshRepair& rep) {
   std::vector<Eigen::Matrix<Index, 3, 1>> kept;
   kept.reserve(static_cast<std::size_t>(m.faces.cols()));
   for (Index f = 0; f < m.faces.cols(); ++f) {
@@ -78,29 +84,21 @@ MeshRepair repair_mesh(TriangleMesh& m, Real merge_m) {
   }
   m.faces.resize(3, static_cast<Index>(kept.size()));
   for (std::size_t f = 0; f < kept.size(); ++f) m.faces.col(static_cast<Index>(f)) = kept[f];
+}
+
+using EdgeFaces = std::map<std::pair<Index, Index>, std::vector<Index>>;
+
+// consistent winding: neighbours across a manifold edge traverse it in opposite directions
+// (a breadth-first walk over each connected patch from its first face); each face's patch
+std::vector<int> orient_patches(TriangleMesh& m, EdgeFaces& edge_faces, int& patches, MeshRepair& rep) {
   const Index nf = m.num_faces();
-
-  // edges -> faces
-  std::map<std::pair<Index, Index>, std::vector<Index>> edge_faces;
-  for (Index f = 0; f < nf; ++f)
-    for (int k = 0; k < 3; ++k) {
-      const Index a = m.faces(k, f), b = m.faces((k + 1) % 3, f);
-      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
-    }
-  for (const auto& [e, fs] : edge_faces) {
-    if (fs.size() == 1) ++rep.open_edges;
-    if (fs.size() > 2) ++rep.nonmanifold_edges;
-  }
-  rep.closed = rep.open_edges == 0 && rep.nonmanifold_edges == 0 && nf > 0;
-
-  // consistent winding: neighbours across a manifold edge traverse it in opposite directions
   auto has_directed = [&](Index f, Index a, Index b) {
     for (int k = 0; k < 3; ++k)
       if (m.faces(k, f) == a && m.faces((k + 1) % 3, f) == b) return true;
     return false;
   };
   std::vector<int> patch(static_cast<std::size_t>(nf), -1);
-  int patches = 0;
+  patches = 0;
   for (Index seed = 0; seed < nf; ++seed) {
     if (patch[static_cast<std::size_t>(seed)] >= 0) continue;
     std::queue<Index> todo;
@@ -126,6 +124,29 @@ MeshRepair repair_mesh(TriangleMesh& m, Real merge_m) {
     }
     ++patches;
   }
+  return patch;
+}
+
+}  // namespace
+
+MeshRepair repair_mesh(TriangleMesh& m, Real merge_m) {
+  MeshRepair rep;
+  drop_degenerate_faces(m, merge_vertices(m, merge_m, rep), merge_m, rep);
+  const Index nf = m.num_faces();
+  // edges -> faces
+  EdgeFaces edge_faces;
+  for (Index f = 0; f < nf; ++f)
+    for (int k = 0; k < 3; ++k) {
+      const Index a = m.faces(k, f), b = m.faces((k + 1) % 3, f);
+      edge_faces[{std::min(a, b), std::max(a, b)}].push_back(f);
+    }
+  for (const auto& [e, fs] : edge_faces) {
+    if (fs.size() == 1) ++rep.open_edges;
+    if (fs.size() > 2) ++rep.nonmanifold_edges;
+  }
+  rep.closed = rep.open_edges == 0 && rep.nonmanifold_edges == 0 && nf > 0;
+  int patches = 0;
+  const std::vector<int> patch = orient_patches(m, edge_faces, patches, rep);
   // outward: a closed patch with negative signed volume is turned
   if (rep.closed) {
     std::vector<Real> volume(static_cast<std::size_t>(patches), 0);
