@@ -32,6 +32,7 @@ add_library(drape_pipeline
   scene/build_simulation.cpp
   scene/fabric_file.cpp
   scene/pattern_file.cpp
+  scene/garmentcode_file.cpp
   scene/scene.cpp
   scene/scene_key.cpp
 )
@@ -42,6 +43,7 @@ target_link_libraries(drape_pipeline
 
 add_executable(drape main.cpp
   cli/catalogue_command.cpp
+  cli/pattern_command.cpp
   cli/picture_commands.cpp
   cli/regression_commands.cpp
   cli/stage_commands.cpp

@@ -47,6 +47,7 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_architecture.cpp
     pipeline/test_cusick.cpp
     pipeline/test_garment.cpp
+    pipeline/test_garmentcode.cpp
     pipeline/test_golden.cpp
     pipeline/test_mesh_import.cpp
     pipeline/test_obj_cache.cpp

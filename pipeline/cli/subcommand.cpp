@@ -12,7 +12,8 @@ namespace drape::cli {
 
 std::vector<Subcommand> subcommands() {
   std::vector<Subcommand> all;
-  for (auto family : {stage_commands, picture_commands, study_commands, regression_commands, catalogue_commands})
+  for (auto family : {stage_commands, picture_commands, study_commands, regression_commands, catalogue_commands,
+                       pattern_commands})
     for (Subcommand& c : family()) all.push_back(std::move(c));
   return all;
 }

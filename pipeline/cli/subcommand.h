@@ -41,6 +41,7 @@ std::vector<Subcommand> picture_commands();     // still, turntable, export, man
 std::vector<Subcommand> study_commands();       // stretch-study, cusick, study
 std::vector<Subcommand> regression_commands();  // compare, goldens, bless
 std::vector<Subcommand> catalogue_commands();   // catalogue
+std::vector<Subcommand> pattern_commands();     // pattern convert
 
 /// Runs a command, turning its exceptions into an "error:" line on stderr and an exit
 /// status: a divergence or a failed solve 3, bad input 2, anything else `other`.

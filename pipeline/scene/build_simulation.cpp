@@ -168,7 +168,7 @@ SeamPairs pair_seams(const SceneDesc& scene, ClothModel& model, const std::vecto
       const SeamSideNodes b = seam_side(seam.name, model.panels[ib], grids[ib], seam.b);
       model.seam_lines.push_back({seam.name, a.particles, b.particles});
       const Real diff = std::abs(a.length_m - b.length_m);
-      if (diff > std::max(g.gap_tolerance_m, 0.005 * std::max(a.length_m, b.length_m)))
+      if (!seam.gathered && diff > std::max(g.gap_tolerance_m, 0.005 * std::max(a.length_m, b.length_m)))
         std::fprintf(stderr,
                      "warning: %s: seam '%s': sides of %.1f mm (panel '%s', edge '%s', %zu nodes) and %.1f mm (panel "
                      "'%s', edge '%s', %zu nodes) differ by %.1f mm; paired by arc-length fraction, the longer eased in\n",

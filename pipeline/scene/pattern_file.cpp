@@ -160,7 +160,8 @@ void read_placement(TableReader& r, PanelDesc& d) {
   if (type == std::optional<std::string>("flat")) {
     d.placement.kind = PanelPlacement::Kind::flat;
     d.placement.origin_m = pr.vec3("position_m", "m, where the pattern's origin goes").value_or(Vec3::Zero());
-    d.placement.rotation = rotation_from_degrees(pr.vec3("rotation_deg", "degrees about x, y, z").value_or(Vec3::Zero()));
+    d.rotation_deg = pr.vec3("rotation_deg", "degrees about x, y, z").value_or(Vec3::Zero());
+    d.placement.rotation = rotation_from_degrees(d.rotation_deg);
   } else if (type == std::optional<std::string>("cylinder")) {
     d.placement.kind = PanelPlacement::Kind::cylinder;
     d.placement.origin_m = pr.vec3("axis_m", "m, a point of the vertical axis at the pattern's y = 0").value_or(Vec3::Zero());
@@ -219,6 +220,8 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     o.points.insert(o.points.end(), given.inner[i].begin(), given.inner[i].end());
   }
   read_edges_and_corners(r, d, index_of);
+  d.outer_by_winding = r.choice("outer_side", {"+z", "winding"}) == "winding";
+  d.mirrored = d.outer_by_winding && mirror_if_clockwise(o);
   bool clockwise = false;
   try {
     clockwise = validate_outline(o);
@@ -232,6 +235,13 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   d.grain_deg = r.number("grain_deg", 0.0, Range::any, "degrees, the grain line's angle to the pattern's y axis");
   if (std::abs(d.grain_deg) > 90) r.fail("grain_deg", r.find("grain_deg"), "expected an angle from -90 to 90 degrees");
   read_placement(r, d);
+  if (d.mirrored) {
+    if (d.placement.kind != PanelPlacement::Kind::flat || d.around)
+      r.fail("outer_side", r.find("outer_side"),
+             "panel '" + o.panel + "': a clockwise outline with outer_side = \"winding\" needs a flat placement (its "
+             "outer side is -z); give the outline counter-clockwise to wrap it on a cylinder");
+    turn_over(d);
+  }
   read_pin_edges(r, d);
   return d;
 }
@@ -286,6 +296,7 @@ std::vector<std::vector<Real>> read_seams(TableReader& top, GarmentDesc& g) {
     for (const PanelDesc& pd : g.panels)
       if (pd.outline.panel == seam.name)
         t.fail("name", t.find("name"), "seam '" + seam.name + "' has a panel's name; expected a name of its own");
+    seam.gathered = t.boolean("gather", false);
     std::vector<Real> len;
     for (const char* key : {"a", "b"}) {
       TableReader side(*t.table(key, true), t.key_name(key), t.file());
@@ -319,6 +330,18 @@ std::vector<std::vector<Real>> read_seams(TableReader& top, GarmentDesc& g) {
 
 }  // namespace
 
+bool mirror_if_clockwise(Outline& outline) {
+  if (!(outline.signed_area_m2() < 0)) return false;
+  for (Vec2& p : outline.points) p.x() = -p.x();
+  return true;
+}
+
+void turn_over(PanelDesc& panel) {
+  panel.placement.rotation.col(0) = -panel.placement.rotation.col(0);
+  panel.placement.rotation.col(2) = -panel.placement.rotation.col(2);
+  panel.grain_deg = -panel.grain_deg;
+}
+
 // [garment]: the pattern file (panels and seams) and how panels are meshed
 void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   namespace fs = std::filesystem;
@@ -344,6 +367,12 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   r.finish();
   // the pattern file
   g.pattern_text = file_text(p);
+  if (is_garmentcode_json(g.pattern_text)) {
+    read_garmentcode(g.pattern_text, g);
+    check_particle_bound(r, g);
+    s.garment = std::move(g);
+    return;
+  }
   const toml::table root = parse_toml_text(g.pattern_text, g.pattern_file);
   TableReader top(root, "", g.pattern_file);
   read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {

@@ -75,6 +75,15 @@ struct PanelDesc {
   Real grain_deg = 0;               ///< the grain line's (warp's) angle to the pattern's y axis, degrees
   PanelPlacement placement;
   std::vector<std::string> pin_edges;  ///< edges whose particles are pinned where placed
+  /// outer_side = "winding": the outline's winding tells its outer side (counter-clockwise:
+  /// +z, clockwise: -z, as GarmentCode writes back panels); a clockwise outline is then
+  /// mirrored (x -> -x, its points' order kept, so its edges walk as written) and its flat
+  /// placement turned over about the pattern's y axis, so that it lands where given with
+  /// its outer side on the -z side. false (outer_side = "+z", the default): the outer side
+  /// is +z, and a clockwise outline is reversed (its edges then walk the other way).
+  bool outer_by_winding = false;
+  bool mirrored = false;            ///< outer_by_winding and clockwise: mirrored as above
+  Vec3 rotation_deg = Vec3::Zero(); ///< a flat placement's rotation as given, degrees about x, y, z
   /// placement type "around": a cylinder around the dress form at a named level, fixed
   /// when the simulation is built (`placement` holds the result then)
   struct Around {

@@ -12,6 +12,20 @@ namespace drape::scene_input {
 
 /// [garment] of the scene at scene_path and the pattern file it names, into s.garment.
 void read_garment(toml_input::TableReader& r, SceneDesc& s, const std::string& scene_path);
+/// A clockwise outline mirrored (x -> -x, the points' order kept) to run counter-clockwise,
+/// for outer_side = "winding"; false (nothing done) when it runs counter-clockwise.
+bool mirror_if_clockwise(Outline& outline);
+/// A mirrored panel's flat placement turned over about the pattern's y axis (the
+/// rotation's x and z columns negated) and its grain angle mirrored, so that the mirrored
+/// outline lands where the written one would, outer side -z.
+void turn_over(PanelDesc& panel);
+/// Whether a pattern file's text is GarmentCode's JSON (its first character that is not
+/// white space is '{'), not drape's TOML.
+bool is_garmentcode_json(const std::string& text);
+/// A GarmentCode pattern (its panels and stitches; pipeline/scene/garmentcode_file.cpp)
+/// into g.panels and g.seams, curves flattened to g.flatten_tolerance_m. Throws
+/// SceneError naming g.pattern_file, the line and the panel, edge or stitch.
+void read_garmentcode(const std::string& text, GarmentDesc& g);
 /// [assembly]: the garment's first stage.
 void read_assembly(toml_input::TableReader& r, GarmentDesc& g);
 /// A [fabric] table's measured properties; with a base (a preset) every quantity falls

@@ -22,6 +22,9 @@ struct SeamSide {
 struct SeamSpec {
   std::string name;
   SeamSide a, b;
+  /// sides of different lengths on purpose (a gather or an ease, the longer side eased
+  /// in): not warned about
+  bool gathered = false;
 };
 
 /// The particles along one side, in the seam's direction: particle indices and each

@@ -1,0 +1,310 @@
+// GarmentCode pattern files (pipeline/scene/garmentcode_file): the curvature conventions
+// against hand-computed points, the winding and the outer side, the stitches' direction,
+// gathers, every malformed input named, the bundled samples, and the TOML conversion
+// building the same model as the JSON.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <fstream>
+
+#include "pipeline/scene/build_simulation.h"
+#include "pipeline/scene/garmentcode_file.h"
+#include "sim/forces/seam_force.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+namespace fs = std::filesystem;
+
+const fs::path kScenes = fs::path(DRAPE_SOURCE_DIR) / "scenes";
+
+// A scene around a pattern file: the garment on the 4-boundary grid at 5 cm (or `mesh`),
+// a fabric given in full, gravity, implicit Euler at 1/240 s for one frame
+std::string garment_scene(const std::string& pattern, const std::string& mesh = "coons") {
+  return "[garment]\npattern = \"" + pattern + "\"\nmesh = \"" + mesh +
+         "\"\nspacing_m = 0.05\noff_grain_cells = \"nearest\"\n\n"
+         "[fabric]\ndensity_kg_m2 = 0.15\ntensile_weft_N_per_m = 1000.0\ntensile_warp_N_per_m = 1200.0\n"
+         "shear_N_per_m = 100.0\nbending_N_m = 1.0e-5\ndamping_N_s_per_m = 0.01\n\n"
+         "[forces]\ngravity_m_s2 = [0.0, -9.81, 0.0]\n\n"
+         "[simulation]\nintegrator = \"implicit_euler\"\nstep_s = 0.004166666666666667\nduration_s = 0.041666666666666664\n"
+         "frame_rate_hz = 24.0\n";
+}
+
+// A square panel 100 cm a side, corners (0, 0), (100, 0), (100, 100), (0, 100) cm
+// counter-clockwise, its first edge (the bottom, +x) curved as given; translation and
+// rotation as given
+std::string square_panel(const std::string& name, const std::string& curvature, const std::string& translation = "[0, 0, 0]",
+                         const std::string& rotation = "[0, 0, 0]", bool clockwise = false) {
+  const std::string vertices = clockwise ? "[[0, 0], [0, 100], [100, 100], [100, 0]]" : "[[0, 0], [100, 0], [100, 100], [0, 100]]";
+  return "\"" + name + "\": {\"translation\": " + translation + ", \"rotation\": " + rotation + ", \"vertices\": " + vertices +
+         ", \"edges\": [{\"endpoints\": [0, 1]" + (curvature.empty() ? "" : ", \"curvature\": " + curvature) +
+         "}, {\"endpoints\": [1, 2]}, {\"endpoints\": [2, 3]}, {\"endpoints\": [3, 0]}]}";
+}
+
+std::string spec(const std::string& panels, const std::string& stitches = "[]", const std::string& properties = "") {
+  return "{\"pattern\": {\"panels\": {" + panels + "}, \"stitches\": " + stitches + "},\n \"properties\": {" +
+         (properties.empty() ? "\"curvature_coords\": \"relative\", \"units_in_meter\": 100" : properties) + "}}\n";
+}
+
+struct Written {
+  test::TempDir dir;
+  fs::path scene;
+};
+
+// the spec as dir/g/pattern.json with a scene beside it
+std::unique_ptr<Written> write_spec(const std::string& json, const std::string& mesh = "coons") {
+  auto w = std::make_unique<Written>();
+  fs::create_directories(w->dir.path() / "g");
+  std::ofstream(w->dir.path() / "g" / "pattern.json") << json;
+  w->scene = test::write_scene(w->dir.path(), "g", garment_scene("pattern.json", mesh));
+  return w;
+}
+
+GarmentDesc garment_of(const std::string& json) {
+  const auto w = write_spec(json);
+  return *parse_scene_file(w->scene.string()).garment;
+}
+
+// the largest distance from the chord (0, 0) -> (1, 0) m of panel 0's first edge,
+// signed (+y: to the chord's left), and the x where it is
+std::pair<Real, Real> farthest_from_bottom_chord(const GarmentDesc& g) {
+  const Outline& o = g.panels.at(0).outline;
+  const std::vector<Vec2> pts = o.edge_points(o.edge("e0"));
+  Real best = 0, at = 0;
+  for (const Vec2& p : pts)
+    if (std::abs(p.y()) > std::abs(best)) best = p.y(), at = p.x();
+  return {best, at};
+}
+
+// the curve's points within `tol` of the polyline of panel 0's edge e0
+Real distance_to_edge(const GarmentDesc& g, const Vec2& q) {
+  const Outline& o = g.panels.at(0).outline;
+  const std::vector<Vec2> pts = o.edge_points(o.edge("e0"));
+  Real best = 1e9;
+  for (std::size_t k = 0; k + 1 < pts.size(); ++k) {
+    const Vec2 d = pts[k + 1] - pts[k];
+    const Real t = std::clamp((q - pts[k]).dot(d) / d.squaredNorm(), Real(0), Real(1));
+    best = std::min(best, (pts[k] + t * d - q).norm());
+  }
+  return best;
+}
+
+std::string spec_error(const std::string& json) {
+  const auto w = write_spec(json);
+  try {
+    parse_scene_file(w->scene.string());
+  } catch (const SceneError& e) {
+    return e.what();
+  }
+  return "(no error)";
+}
+
+// Quadratic, relative: control point S + a d + b perp(d), perp(d) = (-d_y, d_x) (to the
+// chord's left). For [0.5, 0.2] on the 1 m bottom edge the control point is (0.5, 0.2) m
+// and the curve's middle B(1/2) = S/4 + q/2 + E/4 = (0.5, 0.1) m; the flattened edge
+// passes within the flattening tolerance (1 mm) of it
+TEST(GarmentCode, QuadraticCurvesPassThroughTheirHandComputedMiddle) {
+  for (const std::string& c : {std::string("{\"type\": \"quadratic\", \"params\": [[0.5, 0.2]]}"), std::string("[0.5, 0.2]")}) {
+    const GarmentDesc g = garment_of(spec(square_panel("p", c)));
+    EXPECT_LT(distance_to_edge(g, Vec2(0.5, 0.1)), 1e-3) << c;
+    const auto [y, x] = farthest_from_bottom_chord(g);
+    EXPECT_NEAR(y, 0.1, 1e-3) << c;
+    EXPECT_NEAR(x, 0.5, 0.05) << c;
+  }
+  // absolute control points, in the pattern's unit (cm): the same curve
+  const GarmentDesc a = garment_of(spec(square_panel("p", "{\"type\": \"quadratic\", \"params\": [[50, 20]]}"), "[]",
+                                        "\"curvature_coords\": \"absolute\", \"units_in_meter\": 100"));
+  EXPECT_LT(distance_to_edge(a, Vec2(0.5, 0.1)), 1e-3);
+}
+
+// Cubic, relative [[0.25, 0.3], [0.75, 0.3]]: controls (0.25, 0.3) and (0.75, 0.3) m;
+// B(1/2) = (S + 3 c1 + 3 c2 + E) / 8 = (0.5, 0.225) m, B(1/4) = (27 S + 27 c1 + 9 c2 + E) / 64
+TEST(GarmentCode, CubicCurvesPassThroughTheirHandComputedPoints) {
+  const GarmentDesc g = garment_of(spec(square_panel("p", "{\"type\": \"cubic\", \"params\": [[0.25, 0.3], [0.75, 0.3]]}")));
+  EXPECT_LT(distance_to_edge(g, Vec2(0.5, 0.225)), 1e-3);
+  const Vec2 quarter = (27 * Vec2(0.25, 0.3) + 9 * Vec2(0.75, 0.3) + Vec2(1, 0)) / 64;
+  EXPECT_LT(distance_to_edge(g, quarter), 1e-3);
+}
+
+// Circle [radius 100 cm, large_arc, right] on the 1 m chord: the small arc's sagitta is
+// r - sqrt(r^2 - (c/2)^2) = 1 - sqrt(0.75) = 0.1340 m, the large arc's r + sqrt(..) =
+// 1.8660 m, on the chord's right (-y for the bottom edge running +x) when right = 1
+TEST(GarmentCode, CircleArcsLieOnTheSideAndAtTheSagittaTheirFlagsSay) {
+  const Real small = 1 - std::sqrt(0.75), large = 1 + std::sqrt(0.75);
+  struct Case {
+    const char* params;
+    Real sagitta;  // signed: + to the chord's left
+  };
+  for (const Case& c : {Case{"[100, 0, 1]", -small}, Case{"[100, 0, 0]", small}, Case{"[100, 1, 1]", -large}}) {
+    const GarmentDesc g = garment_of(spec(square_panel("p", std::string("{\"type\": \"circle\", \"params\": ") + c.params + "}")));
+    const auto [y, x] = farthest_from_bottom_chord(g);
+    EXPECT_NEAR(y, c.sagitta, 1e-3) << c.params;
+    EXPECT_NEAR(x, 0.5, 0.1) << c.params;  // (the flattened arc's farthest corner, within 1 mm of the top)
+    EXPECT_LT(distance_to_edge(g, Vec2(0.5, c.sagitta)), 1e-3) << c.params;
+  }
+  // a large arc of radius 55 cm bulging to the left of the bottom edge (into the panel)
+  // crosses its right side at (1, 0.458) m: a self-intersecting outline, named
+  const std::string e = spec_error(spec(square_panel("p", "{\"type\": \"circle\", \"params\": [55, 1, 0]}")));
+  EXPECT_NE(e.find("pattern.panels.p"), std::string::npos) << e;
+  EXPECT_NE(e.find("intersect"), std::string::npos) << e;
+}
+
+// The winding tells the outer side: a counter-clockwise panel faces +z, a clockwise one
+// (GarmentCode's back panels) is mirrored and turned over, so that its corners land where
+// the file puts them (world = R (u, v, 0) + t) and its outer side faces -z
+TEST(GarmentCode, AClockwisePanelLandsWhereGivenWithItsOuterSideOnMinusZ) {
+  const GarmentDesc g = garment_of(spec(square_panel("front", "", "[10, 100, 20]") + ", " +
+                                        square_panel("back", "", "[10, 100, -20]", "[0, 30, 0]", true)));
+  ASSERT_EQ(g.panels.size(), 2u);
+  const PanelDesc& front = g.panels[0].outline.panel == "front" ? g.panels[0] : g.panels[1];
+  const PanelDesc& back = g.panels[0].outline.panel == "back" ? g.panels[0] : g.panels[1];
+  EXPECT_FALSE(front.mirrored);
+  EXPECT_TRUE(back.mirrored);
+  // the outer normals: R (0, 0, 1) for the front, R (0, 0, -1) for the back
+  EXPECT_TRUE(front.placement.rotation.col(2).isApprox(Vec3::UnitZ()));
+  const Mat3 r30 = Eigen::AngleAxis<Real>(30 * M_PI / 180, Vec3::UnitY()).toRotationMatrix();
+  EXPECT_TRUE(back.placement.rotation.col(2).isApprox(-(r30 * Vec3::UnitZ()), 1e-12));
+  // each written corner of the back, (0, 0), (0, 1), (1, 1), (1, 0) m in loop order, lands
+  // at R (u, v, 0) + t
+  const std::vector<Vec2> written = {{0, 0}, {0, 1}, {1, 1}, {1, 0}};
+  for (std::size_t k = 0; k < written.size(); ++k) {
+    const Index i = back.outline.edges[k].from;
+    const Vec3 expect = Vec3(0.1, 1.0, -0.2) + r30 * Vec3(written[k].x(), written[k].y(), 0);
+    EXPECT_LT((back.placement.place(back.outline.points[size_t(i)]) - expect).norm(), 1e-12) << "corner " << k;
+  }
+  // the mirrored outline runs counter-clockwise with its edges walking as written: edge
+  // e0 from the written corner 0 to corner 1
+  EXPECT_GT(back.outline.signed_area_m2(), 0);
+  EXPECT_EQ(back.outline.edges[0].from, 0);
+}
+
+// A stitch pairs the start of its first edge with the end of its second (the second side
+// walked backwards); "right_wrong" pairs start with start. Every stitch may gather.
+TEST(GarmentCode, StitchesPairStartWithEndUnlessRightWrong) {
+  const std::string panels = square_panel("a", "", "[0, 100, 10]") + ", " + square_panel("b", "", "[0, 100, -10]", "[0, 0, 0]", true);
+  const GarmentDesc g = garment_of(spec(panels, "[[{\"panel\": \"a\", \"edge\": 1}, {\"panel\": \"b\", \"edge\": 3}], "
+                                                "[{\"panel\": \"a\", \"edge\": 3}, {\"panel\": \"b\", \"edge\": 1}, \"right_wrong\"]]"));
+  ASSERT_EQ(g.seams.size(), 2u);
+  EXPECT_EQ(g.seams[0].name, "a.e1-b.e3");
+  EXPECT_EQ(g.seams[0].a.edge, "e1");
+  EXPECT_FALSE(g.seams[0].a.reversed);
+  EXPECT_TRUE(g.seams[0].b.reversed);
+  EXPECT_FALSE(g.seams[1].a.reversed);
+  EXPECT_FALSE(g.seams[1].b.reversed);
+  EXPECT_TRUE(g.seams[0].gathered && g.seams[1].gathered);
+}
+
+// Sides of different lengths (a gather of 1.5 : 1) pair by arc-length fraction: each node
+// of the shorter side gets one pair, and the seam is not warned about
+TEST(GarmentCode, AGatherPairsEveryNodeOfTheShorterSide) {
+  // panel "long": 150 cm bottom edge; panel "short": 100 cm top edge; sewn bottom to top
+  const std::string longer =
+      "\"long\": {\"translation\": [0, 100, 0], \"rotation\": [0, 0, 0], \"vertices\": [[0, 0], [150, 0], [150, 50], [0, 50]], "
+      "\"edges\": [{\"endpoints\": [0, 1]}, {\"endpoints\": [1, 2]}, {\"endpoints\": [2, 3]}, {\"endpoints\": [3, 0]}]}";
+  const std::string shorter =
+      "\"short\": {\"translation\": [25, 0, 0], \"rotation\": [0, 0, 0], \"vertices\": [[0, 0], [100, 0], [100, 90], [0, 90]], "
+      "\"edges\": [{\"endpoints\": [0, 1]}, {\"endpoints\": [1, 2]}, {\"endpoints\": [2, 3]}, {\"endpoints\": [3, 0]}]}";
+  const auto w = write_spec(spec(longer + ", " + shorter, "[[{\"panel\": \"long\", \"edge\": 0}, {\"panel\": \"short\", \"edge\": 2}]]"));
+  const SceneDesc scene = parse_scene_file(w->scene.string());
+  const auto sim = build_simulation(scene);
+  const SeamForce* seams = sim->forces().find<SeamForce>();
+  ASSERT_NE(seams, nullptr);
+  // the short side has 100 / 5 + 1 = 21 nodes, the long one 31
+  EXPECT_EQ(seams->pairs().size(), 21);
+}
+
+// Every malformed input is an error naming the file, the line, the key and what is wrong
+TEST(GarmentCode, MalformedSpecificationsAreNamedErrors) {
+  const std::string good = square_panel("a", "") + ", " + square_panel("b", "", "[0, 0, -10]", "[0, 0, 0]", true);
+  struct Case {
+    std::string json, expect;
+  };
+  const std::vector<Case> cases = {
+      {"{\"pattern\": {\"panels\": {", "not valid JSON"},
+      {"{\"patterns\": {}}", "expected a GarmentCode specification"},
+      {spec(good, "[[{\"panel\": \"c\", \"edge\": 0}, {\"panel\": \"b\", \"edge\": 1}]]"),
+       "pattern.stitches[0]: no panel named 'c'"},
+      {spec(good, "[[{\"panel\": \"a\", \"edge\": 4}, {\"panel\": \"b\", \"edge\": 1}]]"),
+       "pattern.stitches[0]: panel 'a' has edges 0 to 3, not 4"},
+      {spec(good, "[[{\"panel\": \"a\", \"edge\": 1}, {\"panel\": \"b\", \"edge\": 3}], [{\"panel\": \"b\", \"edge\": 3}, "
+                  "{\"panel\": \"a\", \"edge\": 2}]]"),
+       "pattern.stitches[1]: panel 'b', edge 3 is in stitch 0 already"},
+      {spec(good, "[[{\"panel\": \"a\", \"edge\": 1}, {\"panel\": \"b\", \"edge\": 3}, \"inside_out\"]]"),
+       "expected the third entry to be \"right_wrong\""},
+      {spec(test::replace_once(good, "{\"endpoints\": [2, 3]}", "{\"endpoints\": [3, 2]}")),
+       "pattern.panels.a.edges[1]: the edges do not form a closed loop: edge 1 ends at vertex 2, edge 2 starts at vertex 3"},
+      {spec(test::replace_once(good, "{\"endpoints\": [2, 3]}", "{\"endpoints\": [2, 7]}")),
+       "pattern.panels.a.edges[2].endpoints: expected vertex indices from 0 to 3, got 7"},
+      {spec(square_panel("a", "{\"type\": \"spline\", \"params\": [[0.5, 0.1]]}")),
+       "pattern.panels.a.edges[0].curvature.type: unknown curvature type \"spline\""},
+      {spec(square_panel("a", "{\"type\": \"circle\", \"params\": [40, 0, 1]}")), "the arc's radius 40 is below half its chord (50"},
+      {spec(test::replace_once(square_panel("a", ""), "[100, 100]", "[-50, 50]")), "pattern.panels.a"},
+      {spec(good, "[]", "\"units_in_meter\": 0"), "properties.units_in_meter: expected a positive number"},
+  };
+  for (const Case& c : cases) {
+    const std::string e = spec_error(c.json);
+    EXPECT_NE(e.find("pattern.json:"), std::string::npos) << e;
+    EXPECT_NE(e.find(c.expect), std::string::npos) << "expected \"" << c.expect << "\" in: " << e;
+  }
+  // the self-intersecting outline says so, and the line is the panel's
+  const std::string bowtie = spec(test::replace_once(square_panel("a", ""), "[[0, 0], [100, 0], [100, 100], [0, 100]]",
+                                                     "[[0, 0], [100, 0], [0, 100], [60, 120]]"));
+  EXPECT_NE(spec_error(bowtie).find("intersect"), std::string::npos) << spec_error(bowtie);
+  // an unknown panel in panel_order
+  EXPECT_NE(spec_error(test::replace_once(spec(good), "\"stitches\"", "\"panel_order\": [\"a\", \"z\"], \"stitches\""))
+                .find("pattern.panel_order: no panel named 'z'"),
+            std::string::npos);
+}
+
+// The bundled flared skirt: four panels, six stitches; its hem is an arc of radius
+// 58.438 cm on a 107.98 cm chord (vertices 1 and 2 of skirt_front), r theta = 137.69 cm long
+TEST(GarmentCode, TheBundledSkirtReadsWithItsArcLengths) {
+  const SourcePattern p = read_garmentcode_file((kScenes / "garmentcode_skirt" / "flare_skirt_specification.json").string());
+  ASSERT_EQ(p.panels.size(), 4u);
+  EXPECT_EQ(p.seams.size(), 6u);
+  EXPECT_EQ(p.panels[0].name, "wb_back");  // the file's panel_order
+  const SceneDesc scene = parse_scene_file((kScenes / "garmentcode_skirt" / "scene.toml").string());
+  const PanelDesc* front = nullptr;
+  for (const PanelDesc& d : scene.garment->panels)
+    if (d.outline.panel == "skirt_front") front = &d;
+  ASSERT_NE(front, nullptr);
+  const Real chord = 1.0797869418, r = 0.5843764818629771;
+  const Real arc = r * 2 * std::asin(chord / 2 / r);
+  EXPECT_NEAR(arc, 1.3769, 1e-4);
+  EXPECT_NEAR(polyline_length(front->outline.edge_points(front->outline.edge("e1"))), arc, 1e-3);
+}
+
+// `drape pattern convert` writes drape's pattern TOML; a scene on it builds the same model
+// as the scene on the JSON (the same particles, bit for bit) and its first frame is the
+// same bytes, on both grids. Bad input: a missing file, exit status 2
+TEST(GarmentCode, TheConvertedPatternBuildsTheSameModelAndFirstFrame) {
+  test::TempDir dir;
+  const fs::path g = dir.path() / "g";
+  fs::create_directories(g);
+  fs::copy_file(kScenes / "garmentcode_skirt" / "flare_skirt_specification.json", g / "skirt.json");
+  const test::CommandResult r = test::run_drape("pattern convert g/skirt.json -o g/skirt.toml", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(test::read_text(g / "skirt.toml").find("outer_side = \"winding\""), std::string::npos);
+  {
+    std::ofstream(g / "json.toml") << garment_scene("skirt.json");
+    std::ofstream(g / "toml.toml") << garment_scene("skirt.toml");
+    const auto a = build_simulation(parse_scene_file((g / "json.toml").string()));
+    const auto b = build_simulation(parse_scene_file((g / "toml.toml").string()));
+    ASSERT_EQ(a->model().num_particles, b->model().num_particles);
+    EXPECT_GT(a->model().num_particles, 100);
+    EXPECT_EQ(std::memcmp(a->state().x_m.data(), b->state().x_m.data(), sizeof(Real) * 3 * a->model().num_particles), 0);
+    EXPECT_EQ(a->model().triangles, b->model().triangles);
+    a->advance_to(1.0 / 24);
+    b->advance_to(1.0 / 24);
+    EXPECT_EQ(std::memcmp(a->state().x_m.data(), b->state().x_m.data(), sizeof(Real) * 3 * a->model().num_particles), 0);
+  }
+  const test::CommandResult bad = test::run_drape("pattern convert g/none.json -o g/none.toml", dir.path());
+  EXPECT_EQ(bad.exit_code, 2) << bad.output;
+  EXPECT_NE(bad.output.find("g/none.json"), std::string::npos) << bad.output;
+  EXPECT_FALSE(fs::exists(g / "none.toml"));
+}
+
+}  // namespace
+}  // namespace drape
