@@ -326,6 +326,7 @@ class SimulationRun {
     a["seams"] = seams_->pairs().seam_names;
     a["pairs"] = seams_->pairs().size();
     a["friction_scale"] = garment.assembly_friction_scale;
+    a["pull_scale"] = seams_->pull_scale();  // the pull's scale when the last seam closed
     manifest_->set("assembly", a);
     // the frames the run writes: the assembly's, then the drape's
     manifest_->set("frame_count", k_ + drape_frames_);
@@ -342,6 +343,7 @@ class SimulationRun {
     governor_.begin_frame();
     const double wall_start = progress_->elapsed_s();
     const std::int64_t steps_start = sim_->step_count();
+    if (assembly_ && stage == 1) assembly_->before_frame(sim_->state().t_s);
     sim_->advance_to(Real(k_) / scene_.frame_rate_hz);
     governor_.end_frame(progress_->elapsed_s() - wall_start, sim_->step_count() - steps_start);
     // pairs that closed stitched, closed stitches welded (the energy re-based)

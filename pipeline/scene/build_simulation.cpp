@@ -83,6 +83,8 @@ AssemblySettings assembly_settings(const SceneDesc& scene) {
   a.stage1_gravity_scale = g.assembly_gravity_scale;
   a.stage1_air_drag_N_s_per_m3 = g.assembly_air_drag_N_s_per_m3;
   a.stage1_friction_scale = g.assembly_friction_scale;
+  a.pull_doubling_s = g.pull_doubling_s;
+  a.max_pull_scale = g.max_pull_N_per_m > 0 ? g.max_pull_N_per_m / g.pull_N_per_m : 64;
   return a;
 }
 
@@ -277,6 +279,27 @@ Real run_step_s(const SceneDesc& scene, const ClothModel& model) {
   return timing.effective_step_s();
 }
 
+// a garment panel that starts with particles inside a body (a pattern laid out a little
+// into the body, as GarmentCode's back panels are at the buttocks): the first frames'
+// contact pushes them out, which a clean start would not need
+void warn_panels_inside_bodies(const SceneDesc& scene, const Simulator& sim) {
+  const ClothModel& m = sim.model();
+  for (std::size_t k = 0; k < m.panels.size(); ++k) {
+    const PanelRange& p = m.panels[k];
+    const Index end = k + 1 < m.panels.size() ? m.panels[k + 1].first : m.num_particles;
+    const Matrix3X x = sim.state().x_m.middleCols(p.first, end - p.first);
+    for (std::size_t c = 0; c < sim.colliders().size(); ++c) {
+      const Index inside = sim.colliders()[c]->count_inside(x);
+      if (inside > 0)
+        std::fprintf(stderr,
+                     "warning: %s: panel '%s': %lld of its %lld particles start inside colliders[%zu]; the first frames' "
+                     "contact pushes them out (place the panel clear of the body for a clean start)\n",
+                     scene.garment->pattern_file.c_str(), p.name.c_str(), static_cast<long long>(inside),
+                     static_cast<long long>(end - p.first), c);
+    }
+  }
+}
+
 }  // namespace
 
 std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
@@ -293,6 +316,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
                                          make_integrator(scene.integrator, options), step_s, limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   if (scene.retry_strain() > 0) sim->set_step_retry(scene.retry_strain(), scene.step_retry_halvings);
+  if (scene.garment) warn_panels_inside_bodies(scene, *sim);
   return sim;
 }
 

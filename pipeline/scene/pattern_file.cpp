@@ -401,6 +401,11 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   g.assembly_air_drag_N_s_per_m3 = r.number("air_drag_N_s_per_m3", g.assembly_air_drag_N_s_per_m3, Range::non_negative, "N.s/m^3");
   g.assembly_friction_scale = r.number("friction_scale", g.assembly_friction_scale, Range::non_negative, "times the bodies' friction");
   g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
+  g.pull_doubling_s = r.number("pull_doubling_s", g.pull_doubling_s, Range::non_negative, "s; 0: a constant pull");
+  g.max_pull_N_per_m = r.number("max_pull_N_per_m", 64 * g.pull_N_per_m, Range::positive, "N per m of seam");
+  if (g.max_pull_N_per_m < g.pull_N_per_m)
+    r.fail("max_pull_N_per_m", r.find("max_pull_N_per_m"),
+           "expected at least pull_N_per_m (" + fmt(g.pull_N_per_m) + " N/m): the pull only grows");
   if (r.find("stitch_stiffness_N_per_m"))
     g.stitch_stiffness_N_per_m = r.number("stitch_stiffness_N_per_m", std::nullopt, Range::positive, "N/m per pair");
   g.seam_jacobian_full = r.choice("seam_jacobian", {"full", "diagonal"}) == "full";

@@ -122,6 +122,10 @@ struct GarmentDesc {
   /// on the form and turned over, docs/garments.md)
   Real assembly_friction_scale = 0;
   Real pull_N_per_m = 2;             ///< the seams' pulling force per metre of seam, N/m
+  /// the pull of pairs not yet stitched doubles every pull_doubling_s of stage 1, s (0:
+  /// constant), up to max_pull_N_per_m (N/m): seams that a snug panel holds open close
+  Real pull_doubling_s = 0;
+  Real max_pull_N_per_m = 0;         ///< 0: 64 times pull_N_per_m
   std::optional<Real> stitch_stiffness_N_per_m;  ///< per pair, N/m; none: the fabric's stretch link at the spacing
   /// seam_jacobian = "full" (default): the seams' exact blocks in the implicit methods'
   /// matrix, coupling the paired particles; "diagonal": their diagonal blocks only

@@ -23,6 +23,19 @@ void Assembly::set_stage(const Vec3& gravity_m_s2, Real air_drag_N_s_per_m3, Rea
   sim_.rebase_energy();
 }
 
+void Assembly::before_frame(Real t_s) {
+  if (!(settings_.pull_doubling_s > 0)) return;
+  // 2^n by doubling (exact), n the whole doublings since t = 0
+  Real scale = 1;
+  // (a frame that starts at n periods, to within rounding, has n doublings)
+  const Real period = settings_.pull_doubling_s;
+  for (int k = 1; k * period <= t_s + 1e-9 * period && scale < settings_.max_pull_scale; ++k) scale *= 2;
+  scale = std::min(scale, std::max<Real>(1, settings_.max_pull_scale));
+  if (scale == seams_->pull_scale()) return;
+  seams_->set_pull_scale(scale);
+  sim_.rebase_energy();
+}
+
 bool Assembly::after_frame() {
   const Matrix3X& x = sim_.state().x_m;
   // newly stitched pairs hold more energy (no cap, the thread across the seam)

@@ -26,6 +26,10 @@ struct AssemblySettings {
   Real stage1_gravity_scale = 0;     ///< stage 1's gravity, times gravity_m_s2
   Real stage1_air_drag_N_s_per_m3 = 10;  ///< stage 1's air drag (when the model has a drag force)
   Real stage1_friction_scale = 0;    ///< the bodies' friction during stage 1, times their own
+  /// the pull of the pairs not yet stitched doubles every pull_doubling_s of stage 1 (0:
+  /// a constant pull), up to max_pull_scale times the pull as built
+  Real pull_doubling_s = 0;
+  Real max_pull_scale = 1;
 };
 
 class Assembly {
@@ -36,6 +40,9 @@ class Assembly {
   /// Simulator's state after this, which brings back the stage it was in.
   Assembly(Simulator& sim, const AssemblySettings& settings);
 
+  /// Before a stage-1 frame that starts at t_s: the pull's scale for this frame, 2^n after
+  /// n whole pull_doubling_s (at most max_pull_scale); a change re-bases the energy.
+  void before_frame(Real t_s);
   /// After a frame's steps: stitches the pairs that have closed and welds what may be
   /// welded. Returns closed().
   bool after_frame();

@@ -14,7 +14,7 @@ namespace drape {
 std::string MeshRepair::summary() const {
   char buf[256];
   std::snprintf(buf, sizeof buf,
-                "%d duplicate vertices merged, %d degenerate faces dropped, %d open edges, %d non-manifold "
+                "%d near-duplicate vertices merged, %d degenerate faces dropped, %d open edges, %d non-manifold "
                 "edges, %d faces flipped%s%s",
                 int(merged_vertices), int(dropped_degenerate), int(open_edges), int(nonmanifold_edges),
                 int(flipped_faces), closed ? ", closed" : ", open", turned_outward ? ", turned outward" : "");
@@ -58,7 +58,7 @@ std::vector<Index> merge_vertices(const TriangleMesh& m, Real merge_m, MeshRepai
         }
     if (found >= 0) {
       remap[static_cast<std::size_t>(i)] = found;
-      ++rep.merged_vertices;
+      ++(m.vertices_m.col(found) == p ? rep.shared_vertices : rep.merged_vertices);
     } else {
       cells[key(cx, cy, cz)].push_back(i);
     }

@@ -19,7 +19,10 @@ struct TriangleMesh {
 
 /// What repair_mesh() found and did.
 struct MeshRepair {
-  Index merged_vertices = 0;     ///< vertices within the merge distance of an earlier one
+  /// vertices at exactly an earlier one's point, joined to it: how STL stores every face,
+  /// and how the OBJ importer hands faces over; not a defect
+  Index shared_vertices = 0;
+  Index merged_vertices = 0;     ///< other vertices within the merge distance of an earlier one
   Index dropped_degenerate = 0;  ///< faces of (near) zero area or with a repeated vertex
   Index open_edges = 0;          ///< edges with one face (0: the mesh is closed)
   Index nonmanifold_edges = 0;   ///< edges with more than two faces

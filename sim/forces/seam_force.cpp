@@ -32,7 +32,8 @@ void SeamForce::add_force(const ClothModel&, const Matrix3X& x, const Matrix3X& 
     const Real len = d.norm(), kk = p_.stiffness_N_per_m[s];
     // the pull on a: k d, capped at pull_N until the pair is stitched
     Vec3 pull = kk * d;
-    if (!uncapped_[s] && kk * len > p_.pull_N[s]) pull = (p_.pull_N[s] / len) * d;
+    const Real cap = pull_scale_ * p_.pull_N[s];
+    if (!uncapped_[s] && kk * len > cap) pull = (cap / len) * d;
     const Real w = p_.w[s];
     const Vec3 dv = (1 - w) * v.col(p_.b0[s]) + w * v.col(p_.b1[s]) - v.col(p_.a[s]);
     const Vec3 total = pull + p_.damping_N_s_per_m[s] * dv;
@@ -57,8 +58,9 @@ Real SeamForce::potential_energy(const ClothModel&, const Matrix3X& x) const {
   for (Index k = 0; k < p_.size(); ++k) {
     const std::size_t s = static_cast<std::size_t>(k);
     const Real len = gap(x, k).norm(), kk = p_.stiffness_N_per_m[s];
-    const Real d0 = kk > 0 ? p_.pull_N[s] / kk : 0;
-    e += (uncapped_[s] || len <= d0) ? 0.5 * kk * len * len : p_.pull_N[s] * (len - d0) + 0.5 * kk * d0 * d0;
+    const Real cap = pull_scale_ * p_.pull_N[s];
+    const Real d0 = kk > 0 ? cap / kk : 0;
+    e += (uncapped_[s] || len <= d0) ? 0.5 * kk * len * len : cap * (len - d0) + 0.5 * kk * d0 * d0;
     if (stitched_[s] && p_.a_inward[s] >= 0)
       e += hinge_energy(x.col(p_.a_inward[s]), x.col(p_.a[s]), x.col(p_.b_inward[s]), p_.bend_N_m[s]);
   }

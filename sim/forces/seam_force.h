@@ -84,7 +84,12 @@ class SeamForce final : public Force {
   Index stitched() const;
   /// Pairs welded (mark_welded()).
   Index welded() const;
+  /// Every capped pair's cap times `scale` (1 as built; Assembly grows it while seams stay
+  /// open). A change moves the potential energy (Simulator::rebase_energy()).
+  void set_pull_scale(Real scale) { pull_scale_ = scale; }
+  Real pull_scale() const { return pull_scale_; }
   void archive_state(StateArchive& a) override {
+    a.io("seam_pull_scale", pull_scale_);
     a.io("seam_stitched", stitched_);
     a.io("seam_uncapped", uncapped_);
     a.io("seam_welded", welded_);
@@ -99,6 +104,7 @@ class SeamForce final : public Force {
   // pair s's other side when it is one particle (w within kWeldWeight of 0 or 1), else -1
   Index weld_partner(std::size_t s) const;
   SeamPairs p_;
+  Real pull_scale_ = 1;
   std::vector<std::uint8_t> stitched_;
   std::vector<std::uint8_t> uncapped_;  // stitched, or zipping next to a stitch
   std::vector<std::uint8_t> welded_;    // its two particles one (mark_welded())

@@ -25,6 +25,7 @@ add_library(drape_readers STATIC
   ${ROOT}/pipeline/jobs/catalogue_manifest.cpp
   ${ROOT}/pipeline/scene/fabric_file.cpp
   ${ROOT}/pipeline/scene/pattern_file.cpp
+  ${ROOT}/pipeline/scene/garmentcode_file.cpp
   ${ROOT}/pipeline/scene/scene.cpp
   ${ROOT}/pipeline/scene/scene_key.cpp)
 target_include_directories(drape_readers PUBLIC ${ROOT})
@@ -32,7 +33,7 @@ target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzze
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double)
 
-foreach(target scene pattern dxf svg obj_cache catalogue)
+foreach(target scene pattern garmentcode dxf svg obj_cache catalogue)
   add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_support.h)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

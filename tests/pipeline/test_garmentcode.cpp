@@ -276,6 +276,21 @@ TEST(GarmentCode, TheBundledSkirtReadsWithItsArcLengths) {
   EXPECT_NEAR(polyline_length(front->outline.edge_points(front->outline.edge("e1"))), arc, 1e-3);
 }
 
+// The bundled skirt on the mean body: `drape check` says the back panel starts partly inside
+// the body (GarmentCode lays it 2.25 cm into the buttocks) and the body's repair is only
+// its near-duplicate vertices and non-manifold edges (its faces' shared vertices are not
+// reported)
+TEST(GarmentCode, CheckSaysWhichPanelStartsInsideTheBody) {
+  const test::CommandResult r = test::run_drape("check scenes/garmentcode_skirt/scene.toml", DRAPE_SOURCE_DIR);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("panel 'skirt_back': 53 of its 882 particles start inside colliders[0]"), std::string::npos)
+      << r.output;
+  const std::size_t first = r.output.find("start inside");
+  EXPECT_EQ(r.output.find("start inside", first + 1), std::string::npos) << "only the back panel: " << r.output;
+  EXPECT_NE(r.output.find("mean_all.obj: 72 near-duplicate vertices merged"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("seam wb_front.e0-wb_back.e3: 3 pairs"), std::string::npos) << r.output;
+}
+
 // `drape pattern convert` writes drape's pattern TOML; a scene on it builds the same model
 // as the scene on the JSON (the same particles, bit for bit) and its first frame is the
 // same bytes, on both grids. Bad input: a missing file, exit status 2

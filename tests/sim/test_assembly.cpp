@@ -94,6 +94,53 @@ TEST(Assembly, WeldingJoinsTheClosedPairsIntoOneParticleEach) {
   EXPECT_EQ(sim.welds().groups(), 16);
 }
 
+// The pull of unstitched pairs doubles every pull_doubling_s of stage 1 (2^n after n whole
+// periods, exact), up to max_pull_scale; each change re-bases the energy. On two panels
+// pinned along their far sides the pull as built (a cap of 5 N/m of seam) holds the gap
+// open against the panels' links, stretching them by a little; doubled, by more
+TEST(Assembly, ThePullDoublesWhileSeamsStayOpenUpToItsCap) {
+  AssemblySettings s;
+  s.gap_tolerance_m = 1e-4;
+  s.pull_doubling_s = 0.1;
+  s.max_pull_scale = 8;
+  Simulator sim = seamed_panels(false);
+  Assembly assembly(sim, s);
+  for (const auto& [t, scale] : std::vector<std::pair<Real, Real>>{{0, 1}, {0.05, 1}, {0.1, 2}, {0.25, 4}, {0.3, 8}, {5, 8}}) {
+    assembly.before_frame(t);
+    EXPECT_EQ(assembly.seams().pull_scale(), scale) << "t = " << t;
+  }
+  // the gap with the pull as built and with it doubling, after 1 s, on pinned panels
+  const auto gap_after = [&](Real doubling) {
+    test::TwoPanels t = test::two_panels(16, 16, 0.1);
+    for (const PanelRange& p : t.model.panels)
+      for (Index j = 0; j < p.count_v; ++j) {
+        const Index far = p.at(p.name == "left" ? 0 : p.count_u - 1, j);
+        t.model.pinned[size_t(far)] = 1;
+        t.model.inv_mass_per_kg[far] = 0;
+      }
+    ForceSet forces;
+    add_spring_forces(t.model, forces);
+    forces.add(std::make_unique<SeamForce>(t.pairs));
+    Simulator pinned(std::move(t.model), std::move(forces), {}, make_integrator("implicit_euler"), 1e-3, DivergenceLimits{});
+    AssemblySettings a = s;
+    a.pull_doubling_s = doubling;
+    Assembly held(pinned, a);
+    for (int f = 1; f <= 50; ++f) {
+      held.before_frame(pinned.state().t_s);
+      pinned.advance_to(0.02 * f);
+      held.after_frame();
+    }
+    return held.gaps_m()[0];
+  };
+  // linear elastic panels: the seam closes in proportion to the pull, so a pull doubled
+  // three times (8x by 0.3 s, held to 1 s) closes it 8 times as far as the pull as built
+  const Real constant = 0.1 - gap_after(0);
+  s.max_pull_scale = 8;
+  const Real doubled = 0.1 - gap_after(0.1);
+  EXPECT_GT(constant, 1e-4);
+  EXPECT_NEAR(doubled / constant, 8, 0.4) << constant << " " << doubled;
+}
+
 TEST(Assembly, AModelWithoutSeamsIsRefused) {
   test::TwoPanels t = test::two_panels(8, 8, 0.1);
   ForceSet forces;

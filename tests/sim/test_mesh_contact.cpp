@@ -197,7 +197,10 @@ TEST(MeshRepair, MergesDropsFlipsAndTurnsOutward) {
   soup.vertices_m.col(38) = Vec3(1, 0, 0);  // zero area
   soup.faces.col(12) << 36, 37, 38;
   const MeshRepair r = repair_mesh(soup, 1e-9);
-  EXPECT_EQ(r.merged_vertices, 36 + 3 - 8 - 1);  // 8 corners survive, plus the degenerate face's midpoint
+  // 8 corners survive, plus the degenerate face's midpoint; the others sit at exactly a
+  // corner's point: shared, not merged
+  EXPECT_EQ(r.shared_vertices, 36 + 3 - 8 - 1);
+  EXPECT_EQ(r.merged_vertices, 0);
   EXPECT_EQ(r.dropped_degenerate, 1);
   EXPECT_TRUE(r.closed);
   EXPECT_EQ(r.open_edges, 0);
@@ -207,6 +210,16 @@ TEST(MeshRepair, MergesDropsFlipsAndTurnsOutward) {
   for (Index f = 0; f < soup.num_faces(); ++f)
     volume += soup.vertices_m.col(soup.faces(0, f)).dot(soup.vertices_m.col(soup.faces(1, f)).cross(soup.vertices_m.col(soup.faces(2, f)))) / 6;
   EXPECT_NEAR(volume, 6.0, 1e-12);
+  // a corner written twice 0.5 um apart: merged (a near-duplicate), and said so
+  TriangleMesh near = box;
+  near.vertices_m.conservativeResize(3, near.vertices_m.cols() + 1);
+  near.vertices_m.col(near.vertices_m.cols() - 1) = near.vertices_m.col(near.faces(0, 0)) + Vec3(5e-7, 0, 0);
+  near.faces(0, 0) = static_cast<Index>(near.vertices_m.cols() - 1);
+  const MeshRepair n = repair_mesh(near, 1e-6);
+  EXPECT_EQ(n.merged_vertices, 1);
+  EXPECT_EQ(n.shared_vertices, 0);
+  EXPECT_TRUE(n.closed);
+  EXPECT_NE(n.summary().find("1 near-duplicate vertices merged"), std::string::npos) << n.summary();
   // an open mesh: counted, not closed
   TriangleMesh open = box;
   open.faces.conservativeResize(3, 11);
