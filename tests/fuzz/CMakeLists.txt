@@ -33,9 +33,15 @@ target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzze
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double)
 
-foreach(target scene pattern garmentcode dxf svg obj_cache catalogue)
+foreach(target scene pattern dxf svg obj_cache catalogue)
   add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_support.h)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(fuzz_${target} PRIVATE drape_readers)
 endforeach()
+# the GarmentCode reader: the pattern harness with a pattern.json (read by its content)
+add_executable(fuzz_garmentcode fuzz_pattern.cpp fuzz_support.h)
+target_compile_definitions(fuzz_garmentcode PRIVATE DRAPE_FUZZ_PATTERN_FILE="pattern.json")
+target_compile_options(fuzz_garmentcode PRIVATE -fsanitize=fuzzer)
+target_link_options(fuzz_garmentcode PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(fuzz_garmentcode PRIVATE drape_readers)

@@ -1,10 +1,18 @@
-// The pattern reader on arbitrary bytes: a garment scene whose pattern file is the input.
+// The pattern reader on arbitrary bytes: a garment scene whose pattern file is the input
+// (fuzz_garmentcode: named pattern.json, read as GarmentCode's JSON when it starts with
+// '{', as drape's TOML otherwise).
+#include <string>
+
 #include "pipeline/scene/scene.h"
 #include "tests/fuzz/fuzz_support.h"
 
+#ifndef DRAPE_FUZZ_PATTERN_FILE
+#define DRAPE_FUZZ_PATTERN_FILE "pattern.toml"
+#endif
+
 namespace {
-const char* kScene = R"([garment]
-pattern = "pattern.toml"
+const std::string kScene = std::string(R"([garment]
+pattern = ")") + DRAPE_FUZZ_PATTERN_FILE + R"("
 spacing_m = 0.05
 
 [fabric]
@@ -25,7 +33,7 @@ duration_s = 0.25
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
-  drape::fuzz::write_input(data, size, "pattern.toml");
+  drape::fuzz::write_input(data, size, DRAPE_FUZZ_PATTERN_FILE);
   drape::fuzz::expect_clean([&] { drape::parse_scene_text(kScene, (drape::fuzz::work_dir() / "scene.toml").string()); });
   return 0;
 }
