@@ -141,9 +141,13 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
     if (p.cells_off_grain > 0)
       std::fprintf(stderr,
                    "warning: %s: panel '%s': %lld cells turn too far from the grain for their links to carry the "
-                   "fabric's stiffness at their angle; they take the nearest angle that fits (up to %.1f degrees off)\n",
+                   "fabric's stiffness at their angle; they take the nearest angle that fits (up to %.1f degrees off)%s\n",
                    scene.garment ? scene.garment->pattern_file.c_str() : scene.path.c_str(), p.name.c_str(),
-                   static_cast<long long>(p.cells_off_grain), p.worst_grain_error_rad * 180 / M_PI);
+                   static_cast<long long>(p.cells_off_grain), p.worst_grain_error_rad * 180 / M_PI,
+                   p.cells_squashed > 0 ? (", " + std::to_string(p.cells_squashed) +
+                                           " of them so squashed onto the outline that they are fitted as the square of "
+                                           "their area").c_str()
+                                        : "");
   return model;
 }
 

@@ -68,20 +68,32 @@ class CellConstants {
     const Real angle = grain_ - det::atan2(u.y(), u.x());
     if (!(valid_ && du == du_ && dv == dv_ && angle == angle_)) {
       Real used = angle;
-      if (nearest_)
-        k_ = map_to_grid_nearest(fabric_, du, dv, angle, used);
-      else
+      squashed_ = false;
+      if (!nearest_) {
         k_ = map_to_grid(fabric_, du, dv, angle);
+      } else {
+        try {
+          k_ = map_to_grid_nearest(fabric_, du, dv, angle, used);
+        } catch (const std::invalid_argument&) {
+          // so elongated that no angle fits (a uniform grid's boundary cell squashed onto
+          // the outline): fitted as the square of its area, which fits at every angle
+          const Real side = std::sqrt(du * dv);
+          k_ = map_to_grid_nearest(fabric_, side, side, angle, used);
+          squashed_ = true;
+        }
+      }
       error_ = std::abs(angle - used);
       du_ = du, dv_ = dv, angle_ = angle, valid_ = true;
     }
-    if (error_ > 0) {
+    if (error_ > 0 || squashed_) {
       ++off_grain;
       worst_error = std::max(worst_error, error_);
     }
+    if (squashed_) ++squashed;
     return k_;
   }
-  Index off_grain = 0;   ///< cells fitted at another angle than theirs
+  Index off_grain = 0;   ///< cells fitted at another angle than theirs, or as squares
+  Index squashed = 0;    ///< of those, cells fitted as the square of their area
   Real worst_error = 0;  ///< the largest difference, rad
 
  private:
@@ -90,6 +102,7 @@ class CellConstants {
   bool nearest_;
   bool valid_ = false;
   Real du_ = 0, dv_ = 0, angle_ = 0, error_ = 0;
+  bool squashed_ = false;
   GridConstants k_;
 };
 
@@ -245,6 +258,7 @@ ClothModel ClothBuilder::finalize() const {
     }
     range.cells_off_grain = cells.off_grain;
     range.worst_grain_error_rad = cells.worst_error;
+    range.cells_squashed = cells.squashed;
     m.panels.push_back(std::move(range));
     first = next;
   }

@@ -50,6 +50,9 @@ struct PanelRange {
   /// nearest representable angle (map_to_grid_nearest), and the largest difference, rad.
   Index cells_off_grain = 0;
   Real worst_grain_error_rad = 0;
+  /// Of those, cells so elongated that no angle fits (a uniform grid's boundary cells
+  /// squashed onto the outline), fitted as the square of their area.
+  Index cells_squashed = 0;
   /// The particle at lattice node (a, b), -1 when absent or outside the lattice.
   Index at(Index a, Index b) const {
     if (a < 0 || b < 0 || a >= count_u || b >= count_v) return -1;

@@ -124,15 +124,28 @@ GridConstants map_to_grid_nearest(const Fabric& f, Real du, Real dv, Real angle,
     return map_to_grid(f, du, dv, angle);
   } catch (const std::invalid_argument&) {
   }
-  // the fit exists at 0 (or nowhere): bisect on the fraction of the angle kept
-  GridConstants best = map_to_grid(f, du, dv, 0);
+  // the fit exists at 0 (or nowhere): bisect on the fraction of the angle kept, for the
+  // largest whose axial links keep a quarter of their stiffness on the grain (at the edge
+  // of the fit an axial link has none, and a band of such cells stretches like a
+  // mechanism: GarmentCode's flared skirt reached 24 % there)
+  const GridConstants on_grain = map_to_grid(f, du, dv, 0);
+  const auto fits = [&](Real a, GridConstants& out) {
+    try {
+      out = map_to_grid(f, du, dv, a);
+    } catch (const std::invalid_argument&) {
+      return false;
+    }
+    return out.stretch_u_N_per_m >= kNearestAxialShare * on_grain.stretch_u_N_per_m &&
+           out.stretch_v_N_per_m >= kNearestAxialShare * on_grain.stretch_v_N_per_m;
+  };
+  GridConstants best = on_grain, trial;
   Real lo = 0, hi = 1;
   while ((hi - lo) * std::abs(angle) > 1e-6) {
     const Real mid = 0.5 * (lo + hi);
-    try {
-      best = map_to_grid(f, du, dv, mid * angle);
+    if (fits(mid * angle, trial)) {
+      best = trial;
       lo = mid;
-    } catch (const std::invalid_argument&) {
+    } else {
       hi = mid;
     }
   }

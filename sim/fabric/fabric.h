@@ -49,11 +49,14 @@ GridConstants map_to_grid(const Fabric& fabric, Real du_m, Real dv_m);
 /// approximation). Throws like map_to_grid.
 GridConstants map_to_grid(const Fabric& fabric, Real du_m, Real dv_m, Real grain_angle_rad);
 
-/// map_to_grid at `grain_angle_rad` when the fit exists; otherwise at the representable
-/// angle nearest to it between 0 and it (bisection to 1e-6 rad): a cell turned so far
-/// from the grain that its axial links would need non-positive constants (skewed cells
-/// under a 4-boundary grid's neckline) takes the anisotropy of a cell cut at that angle.
-/// `used_angle_rad` gets the angle fitted. Throws like map_to_grid when even 0 fails.
+/// map_to_grid at `grain_angle_rad` when the fit exists; otherwise at the angle nearest
+/// to it between 0 and it (bisection to 1e-6 rad) whose axial links keep at least
+/// kNearestAxialShare of their stiffness on the grain: a cell turned so far from the grain
+/// that its axial links would need non-positive constants (skewed cells under a
+/// 4-boundary grid's neckline, the narrow cells of a ring sector) takes the anisotropy of
+/// a cell cut at that angle. `used_angle_rad` gets the angle fitted. Throws like
+/// map_to_grid when even 0 fails.
+inline constexpr Real kNearestAxialShare = 0.25;
 GridConstants map_to_grid_nearest(const Fabric& fabric, Real du_m, Real dv_m, Real grain_angle_rad,
                                   Real& used_angle_rad);
 

@@ -196,8 +196,10 @@ TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
   Index off = 0;
   for (const PanelRange& p : sim->model().panels) {
     off += p.cells_off_grain;
-    // measured 30.6 degrees (front) and 14.5 (back) when written; a bound a little above
-    EXPECT_LT(p.worst_grain_error_rad, 35 * M_PI / 180) << p.name;
+    // measured 36.2 degrees (front, 50 cells) and 18.7 (back, 8 cells), each fitted at the
+    // nearest angle that keeps its axial links at a quarter of their on-grain stiffness; a
+    // bound a little above
+    EXPECT_LT(p.worst_grain_error_rad, 40 * M_PI / 180) << p.name;
   }
   EXPECT_GT(off, 0);
   // the uniform grid stays on the grain everywhere

@@ -291,6 +291,28 @@ TEST(GarmentCode, CheckSaysWhichPanelStartsInsideTheBody) {
   EXPECT_NE(r.output.find("seam wb_front.e0-wb_back.e3: 3 pairs"), std::string::npos) << r.output;
 }
 
+// The pencil dress on the uniform grid at 1 cm: boundary cells squashed onto the outline
+// so far that no angle fits are an error by default; with off_grain_cells = "nearest"
+// they are fitted as the square of their area and counted
+TEST(GarmentCode, TheDressesSquashedBoundaryCellsAreFittedAsSquaresWhenAsked) {
+  test::TempDir dir;
+  const fs::path g = dir.path() / "g";
+  fs::create_directories(g);
+  fs::copy_file(kScenes / "garmentcode_dress" / "dress_pencil_specification.json", g / "dress.json");
+  std::string text = test::replace_once(garment_scene("dress.json", "uniform"), "spacing_m = 0.05", "spacing_m = 0.01");
+  std::ofstream(g / "nearest.toml") << text;
+  std::ofstream(g / "error.toml") << test::replace_once(text, "off_grain_cells = \"nearest\"", "off_grain_cells = \"error\"");
+  EXPECT_THROW(build_simulation(parse_scene_file((g / "error.toml").string())), std::invalid_argument);
+  const auto sim = build_simulation(parse_scene_file((g / "nearest.toml").string()));
+  Index squashed = 0;
+  for (const PanelRange& p : sim->model().panels) {
+    squashed += p.cells_squashed;
+    EXPECT_LE(p.cells_squashed, p.cells_off_grain) << p.name;
+  }
+  EXPECT_GT(squashed, 0);
+  EXPECT_EQ(sim->model().panels.size(), 6u);
+}
+
 // `drape pattern convert` writes drape's pattern TOML; a scene on it builds the same model
 // as the scene on the JSON (the same particles, bit for bit) and its first frame is the
 // same bytes, on both grids. Bad input: a missing file, exit status 2

@@ -143,8 +143,10 @@ Real uniaxial_force_per_width(const Fabric& f, bool along_weft, Real strain) {
   return uniaxial_pull(f, along_weft, strain).force_per_width;
 }
 
-// A cell too skewed for its angle to the grain takes the nearest angle whose fit has
-// positive axial links; a cell that fits keeps its own angle and constants.
+// A cell too skewed for its angle to the grain takes the nearest angle whose fit keeps its
+// axial links at a quarter of their stiffness on the grain or more (kNearestAxialShare; at
+// the very edge of the fit an axial link has none); a cell that fits keeps its own angle
+// and constants.
 TEST(FabricMapping, CellsThatCannotFitTheirAngleTakeTheNearestOneThatFits) {
   Fabric f;  // cotton shirting
   f.tensile_weft_N_per_m = f.tensile_warp_N_per_m = 5500;
@@ -163,12 +165,23 @@ TEST(FabricMapping, CellsThatCannotFitTheirAngleTakeTheNearestOneThatFits) {
   Real used = -1;
   const GridConstants k = map_to_grid_nearest(f, du, dv, failing, used);
   EXPECT_LT(used, failing);
-  EXPECT_GT(used, failing - M_PI / 180);  // within the degree step below
-  EXPECT_GT(k.stretch_u_N_per_m, 0);
-  EXPECT_GT(k.stretch_v_N_per_m, 0);
-  // the largest angle that fits, to the bisection's 1e-6 rad
-  EXPECT_NO_THROW(map_to_grid(f, du, dv, used));
-  EXPECT_THROW(map_to_grid(f, du, dv, used + 1e-5), std::invalid_argument);
+  EXPECT_GT(used, 0);
+  const GridConstants on_grain = map_to_grid(f, du, dv, 0);
+  EXPECT_GE(k.stretch_u_N_per_m, kNearestAxialShare * on_grain.stretch_u_N_per_m);
+  EXPECT_GE(k.stretch_v_N_per_m, kNearestAxialShare * on_grain.stretch_v_N_per_m);
+  // the largest such angle, to the bisection's 1e-6 rad: 1e-5 rad further, the fit fails or
+  // an axial link falls under the share
+  const auto short_of_share = [&](Real a) {
+    try {
+      const GridConstants g = map_to_grid(f, du, dv, a);
+      return g.stretch_u_N_per_m < kNearestAxialShare * on_grain.stretch_u_N_per_m ||
+             g.stretch_v_N_per_m < kNearestAxialShare * on_grain.stretch_v_N_per_m;
+    } catch (const std::invalid_argument&) {
+      return true;
+    }
+  };
+  EXPECT_FALSE(short_of_share(used));
+  EXPECT_TRUE(short_of_share(used + 1e-5));
   // a cell that fits: its own angle, the same constants as map_to_grid
   const GridConstants plain = map_to_grid(f, du, dv, 0.1);
   const GridConstants near = map_to_grid_nearest(f, du, dv, 0.1, used);
