@@ -316,6 +316,25 @@ std::string exact(Real x) {
 
 std::string point_toml(const Vec2& p) { return "[" + exact(p.x()) + ", " + exact(p.y()) + "]"; }
 
+// a TOML basic string: quotes, backslashes and control characters escaped
+std::string quoted(const std::string& text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    const unsigned char u = static_cast<unsigned char>(c);
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += c;
+    } else if (u < 0x20 || u == 0x7f) {
+      char b[8];
+      std::snprintf(b, sizeof b, "\\u%04x", u);
+      out += b;
+    } else {
+      out += c;
+    }
+  }
+  return out + "\"";
+}
+
 }  // namespace
 
 std::string garmentcode_edge_name(std::size_t k) { return "e" + std::to_string(k); }
@@ -394,7 +413,7 @@ std::string pattern_toml(const SourcePattern& pattern) {
                     "# Metres; each panel's outer side is told by its winding (outer_side = \"winding\":\n"
                     "# counter-clockwise faces +z, clockwise -z); edge k of a panel is \"e<k>\".\n";
   for (const SourcePanel& p : pattern.panels) {
-    out += "\n[[panels]]\nname = \"" + p.name + "\"\nouter_side = \"winding\"\npoints_m = [";
+    out += "\n[[panels]]\nname = " + quoted(p.name) + "\nouter_side = \"winding\"\npoints_m = [";
     for (std::size_t i = 0; i < p.points_m.size(); ++i) out += (i ? ", " : "") + point_toml(p.points_m[i]);
     out += "]\n";
     if (!p.curves.empty()) {
@@ -411,19 +430,19 @@ std::string pattern_toml(const SourcePattern& pattern) {
     out += "edges = [\n";
     const std::size_t n = p.points_m.size();
     for (std::size_t k = 0; k < n; ++k) {
-      out += "  { name = \"" + garmentcode_edge_name(k) + "\", from = " + std::to_string(k) + ", to = " +
+      out += "  { name = " + quoted(garmentcode_edge_name(k)) + ", from = " + std::to_string(k) + ", to = " +
              std::to_string((k + 1) % n) + " },";
-      out += p.edge_labels[k].empty() ? "\n" : "  # " + p.edge_labels[k] + "\n";
+      out += p.edge_labels[k].empty() ? "\n" : "  # label " + quoted(p.edge_labels[k]) + "\n";
     }
     out += "]\nplacement = { type = \"flat\", position_m = [" + exact(p.translation_m.x()) + ", " +
            exact(p.translation_m.y()) + ", " + exact(p.translation_m.z()) + "], rotation_deg = [" +
            exact(p.rotation_deg.x()) + ", " + exact(p.rotation_deg.y()) + ", " + exact(p.rotation_deg.z()) + "] }\n";
   }
   for (const SeamSpec& s : pattern.seams) {
-    out += "\n[[seams]]\nname = \"" + s.name + "\"\n";
+    out += "\n[[seams]]\nname = " + quoted(s.name) + "\n";
     if (s.gathered) out += "gather = true\n";
     for (const auto* side : {&s.a, &s.b})
-      out += std::string(side == &s.a ? "a" : "b") + " = { panel = \"" + side->panel + "\", edge = \"" + side->edge + "\"" +
+      out += std::string(side == &s.a ? "a" : "b") + " = { panel = " + quoted(side->panel) + ", edge = " + quoted(side->edge) +
              (side->reversed ? ", reversed = true" : "") + " }\n";
   }
   return out;

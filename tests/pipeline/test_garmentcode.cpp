@@ -343,5 +343,27 @@ TEST(GarmentCode, TheConvertedPatternBuildsTheSameModelAndFirstFrame) {
   EXPECT_FALSE(fs::exists(g / "none.toml"));
 }
 
+// Names that TOML must escape (quotes, a backslash, a tab) survive the conversion: the
+// TOML reads back with the same panels and seams
+TEST(GarmentCode, ConvertedNamesAreEscapedForToml) {
+  const std::string odd = "fr\\\"ont\\\\\\t";  // JSON for: fr"ont\<tab>
+  const std::string json = spec(square_panel(odd, "") + ", " + square_panel("back", "", "[0, 0, -10]", "[0, 0, 0]", true),
+                                "[[{\"panel\": \"" + odd + "\", \"edge\": 1}, {\"panel\": \"back\", \"edge\": 3}]]");
+  const SourcePattern p = parse_garmentcode(json, "odd.json");
+  ASSERT_EQ(p.panels.size(), 2u);
+  const std::string name = p.panels[0].name == "back" ? p.panels[1].name : p.panels[0].name;
+  EXPECT_EQ(name, "fr\"ont\\\t");
+  test::TempDir dir;
+  fs::create_directories(dir.path() / "g");
+  std::ofstream(dir.path() / "g" / "p.toml") << pattern_toml(p);
+  const fs::path scene = test::write_scene(dir.path(), "g", garment_scene("p.toml"));
+  const SceneDesc s = parse_scene_file(scene.string());
+  ASSERT_EQ(s.garment->panels.size(), 2u);
+  EXPECT_TRUE(s.garment->panels[0].outline.panel == name || s.garment->panels[1].outline.panel == name);
+  ASSERT_EQ(s.garment->seams.size(), 1u);
+  EXPECT_EQ(s.garment->seams[0].a.panel, name);
+  EXPECT_EQ(s.garment->seams[0].name, p.seams[0].name);
+}
+
 }  // namespace
 }  // namespace drape
