@@ -43,6 +43,8 @@ class Parser {
       root = json::parse(text_);
     } catch (const json::parse_error& e) {
       fail(line_at(e.byte > 0 ? e.byte - 1 : 0), "", std::string("not valid JSON: ") + e.what());
+    } catch (const json::exception& e) {  // a number beyond a double's range, ...
+      fail(0, "", std::string("not valid JSON: ") + e.what());
     }
     if (!root.is_object() || !root.contains("pattern") || !root["pattern"].is_object())
       fail(1, "pattern", "expected a GarmentCode specification: an object with \"pattern\" (its panels and stitches)");
@@ -339,7 +341,13 @@ std::string quoted(const std::string& text) {
 
 std::string garmentcode_edge_name(std::size_t k) { return "e" + std::to_string(k); }
 
-SourcePattern parse_garmentcode(const std::string& text, const std::string& file) { return Parser(text, file).parse(); }
+SourcePattern parse_garmentcode(const std::string& text, const std::string& file) {
+  try {
+    return Parser(text, file).parse();
+  } catch (const nlohmann::json::exception& e) {  // a value of another type than checked for
+    throw SceneError(file, 0, "", std::string("cannot be read as a GarmentCode specification: ") + e.what());
+  }
+}
 
 SourcePattern read_garmentcode_file(const std::string& path) {
   std::error_code ec;

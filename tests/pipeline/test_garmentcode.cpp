@@ -224,6 +224,9 @@ TEST(GarmentCode, MalformedSpecificationsAreNamedErrors) {
   const std::vector<Case> cases = {
       {"{\"pattern\": {\"panels\": {", "not valid JSON"},
       {"{\"patterns\": {}}", "expected a GarmentCode specification"},
+      // a number beyond a double's range (found by fuzz_garmentcode)
+      {test::replace_once(spec(good), "\"translation\": [0, 0, 0]", "\"translation\": [17.896E707, 0, 0]"),
+       "not valid JSON: [json.exception.out_of_range.406] number overflow"},
       {spec(good, "[[{\"panel\": \"c\", \"edge\": 0}, {\"panel\": \"b\", \"edge\": 1}]]"),
        "pattern.stitches[0]: no panel named 'c'"},
       {spec(good, "[[{\"panel\": \"a\", \"edge\": 4}, {\"panel\": \"b\", \"edge\": 1}]]"),
