@@ -402,8 +402,9 @@ void read_assembly(TableReader& r, GarmentDesc& g) {
   g.assembly_friction_scale = r.number("friction_scale", g.assembly_friction_scale, Range::non_negative, "times the bodies' friction");
   g.pull_N_per_m = r.number("pull_N_per_m", g.pull_N_per_m, Range::positive, "N per m of seam");
   g.pull_doubling_s = r.number("pull_doubling_s", g.pull_doubling_s, Range::non_negative, "s; 0: a constant pull");
-  g.max_pull_N_per_m = r.number("max_pull_N_per_m", 64 * g.pull_N_per_m, Range::positive, "N per m of seam");
-  if (g.max_pull_N_per_m < g.pull_N_per_m)
+  if (r.find("max_pull_N_per_m") != nullptr)  // absent: 0, 64 times the pull (assembly_settings)
+    g.max_pull_N_per_m = r.number("max_pull_N_per_m", std::nullopt, Range::positive, "N per m of seam");
+  if (g.max_pull_N_per_m > 0 && g.max_pull_N_per_m < g.pull_N_per_m)
     r.fail("max_pull_N_per_m", r.find("max_pull_N_per_m"),
            "expected at least pull_N_per_m (" + fmt(g.pull_N_per_m) + " N/m): the pull only grows");
   if (r.find("stitch_stiffness_N_per_m"))
