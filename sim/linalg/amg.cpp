@@ -5,6 +5,7 @@
 #include <stdexcept>
 #include <string>
 
+#include <Eigen/Eigenvalues>
 #include <Eigen/QR>
 
 #include "sim/core/check.h"
@@ -21,8 +22,29 @@ constexpr Index kDenseLimitRows = 1000;
 constexpr int kPowerIterations = 10, kRefreshPowerIterations = 3;
 // the most block rows an aggregate may gather (its QR runs in fixed-size storage)
 constexpr Index kMaxAggregateRows = 32;
+// a diagonal block with |det| under this times |block|_F^3 is treated as singular, and
+// its eigenvalues under kSingularEigenvalue times its largest as zero
+constexpr Real kSingularBlock = 1e-12, kSingularEigenvalue = 1e-10;
 
 std::size_t u(Index i) { return static_cast<std::size_t>(i); }
+
+// The inverse of a diagonal block; where the block is singular to round-off, its
+// pseudo-inverse. A coarse row is singular where the held-particle filter emptied its
+// prolongator column wholly or in part (an aggregate of particles resting on the body
+// with about one normal loses its translation along it): the Galerkin operator has
+// nothing in that direction, and the smoother must leave it alone, not divide by zero.
+Mat3 block_inverse(const Mat3& d) {
+  const Real scale = d.squaredNorm();
+  const Real det = d.determinant();
+  if (std::abs(det) > kSingularBlock * scale * std::sqrt(scale)) return d.inverse();
+  const Eigen::SelfAdjointEigenSolver<Mat3> eig(Mat3(0.5 * (d + d.transpose())));
+  const Vec3 lambda = eig.eigenvalues();  // increasing
+  Mat3 inv = Mat3::Zero();
+  for (int k = 0; k < 3; ++k)
+    if (lambda[k] > kSingularEigenvalue * lambda[2])
+      inv.noalias() += (eig.eigenvectors().col(k) / lambda[k]) * eig.eigenvectors().col(k).transpose();
+  return inv;
+}
 
 // the chunk ranges of n rows: `wanted` equal ones, at most one per kMinChunkRows rows
 std::vector<Index> chunk_ranges(Index n, Index wanted) {
@@ -82,9 +104,9 @@ void SmoothedAggregation::factor_smoother(Level& level, const BlockCsr& a) {
       Vec3 l1 = Vec3::Zero();
       for (Index s = a.row_start(i); s < level.lower_begin[u(i)]; ++s) l1 += a.block(s).cwiseAbs().rowwise().sum();
       for (Index s = level.upper_end[u(i)]; s < a.row_start(i + 1); ++s) l1 += a.block(s).cwiseAbs().rowwise().sum();
-      const Mat3 inv = d.inverse();
+      const Mat3 inv = block_inverse(d);
       level.inv_diag[u(i)].set(inv);
-      level.smoother[u(i)].set(l1.isZero() ? inv : Mat3((d + Mat3(l1.asDiagonal())).inverse()));
+      level.smoother[u(i)].set(l1.isZero() ? inv : block_inverse(d + Mat3(l1.asDiagonal())));
       level.l1.col(i) = l1;
     }
 }

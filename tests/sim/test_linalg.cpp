@@ -519,6 +519,17 @@ AmgRun amg_solve(const BlockCsr& a, const Matrix3X& b, const Matrix3X& position_
   return run;
 }
 
+// the SSOR-CG solve of the filtered system (checked against dense SSOR-CG above)
+Matrix3X held_ssor_solution(const BlockCsr& a, const Matrix3X& b, const Held& held, Real tolerance) {
+  PcgSolver ssor;
+  ssor.resize(a.rows());
+  ssor.set_preconditioner(Preconditioner::ssor);
+  ssor.set_constraints(&held.normal, &held.value);
+  Matrix3X y = Matrix3X::Zero(3, a.rows());
+  EXPECT_TRUE(ssor.solve(a, b, y, tolerance, 5000).converged);
+  return y;
+}
+
 // against a dense Cholesky solve: one level (the whole system factored) and several
 // (30 x 30: 900 rows, coarsened to the dense level of at most 96 rows), with and without
 // the rotations in the near-null space
@@ -551,17 +562,33 @@ TEST(Amg, HeldRowsGiveTheConstrainedSolution) {
   const Matrix3X b = Matrix3X::Random(3, n);
   const AmgRun run = amg_solve(sys.matrix, b, m.rest_position_m, 1e-11, &held);
   ASSERT_TRUE(run.result.converged);
-  PcgSolver ssor;
-  ssor.resize(n);
-  ssor.set_preconditioner(Preconditioner::ssor);
-  ssor.set_constraints(&held.normal, &held.value);
-  Matrix3X y = Matrix3X::Zero(3, n);
-  ASSERT_TRUE(ssor.solve(sys.matrix, b, y, 1e-11, 5000).converged);
+  const Matrix3X y = held_ssor_solution(sys.matrix, b, held, 1e-11);
   EXPECT_LT((run.x - y).norm(), 1e-8 * y.norm());
   for (Index i = 0; i < n; ++i)
     if (held.normal.col(i).squaredNorm() > 0) {
       EXPECT_NEAR(held.normal.col(i).dot(run.x.col(i)), held.value[static_cast<std::size_t>(i)], 1e-12 * run.x.norm());
     }
+}
+
+// a sheet lying on a surface: every particle of its lower half held along the normal z.
+// The filter then empties the prolongator's columns for the z translation and the two
+// tilting rotations of each aggregate there, so those coarse rows' diagonal blocks are
+// singular (inverting them gave NaN and a solve that stopped at its first iteration);
+// the cycle must leave them alone and the solve converge to the SSOR solve's answer
+TEST(Amg, AggregatesHeldAlongOneNormalGiveSingularCoarseRowsThatTheCycleSkips) {
+  const ClothModel m = sheet(40, 40, 0.4);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 9);
+  const Index n = m.num_particles;
+  Held held{Matrix3X::Zero(3, n), std::vector<Real>(static_cast<std::size_t>(n), 0)};
+  for (Index i = 0; i < n / 2; ++i) held.normal.col(i) = Vec3::UnitZ();
+  const Matrix3X b = Matrix3X::Random(3, n);
+  const AmgRun run = amg_solve(sys.matrix, b, m.rest_position_m, 1e-10, &held);
+  ASSERT_TRUE(run.result.converged) << run.result.iterations << " " << run.result.relative_residual;
+  EXPECT_GT(run.levels, 1);
+  EXPECT_LE(run.result.iterations, 80);  // measured 63 to 1e-10
+  const Matrix3X y = held_ssor_solution(sys.matrix, b, held, 1e-10);
+  EXPECT_LT((run.x - y).norm(), 1e-7 * y.norm());
+  for (Index i = 0; i < n / 2; ++i) EXPECT_EQ(run.x(2, i), 0);
 }
 
 // the point of the multigrid: sheets of 20 x 20 to 160 x 160 particles (1 cm spacing,
