@@ -62,12 +62,19 @@ void Simulator::count_step(const StepResult& r) {
   solver_over_cap_ += r.solver_over_cap ? 1 : 0;
   solver_over_cap_total_ += r.solver_over_cap ? 1 : 0;
   if (!r.solver_converged) {
-    char what[320];
-    std::snprintf(what, sizeof what,
-                  "the linear solve stopped at its hard cap of %d conjugate-gradient iterations with a relative "
-                  "residual of %.3g, above cg_tolerance%s",
-                  r.solver_iterations, r.solver_residual,
-                  halved_ > 0 ? (", with the step halved " + std::to_string(halved_) + " times").c_str() : "");
+    char what[400];
+    const std::string halved = halved_ > 0 ? ", with the step halved " + std::to_string(halved_) + " times" : "";
+    if (r.solver_broke_down)
+      std::snprintf(what, sizeof what,
+                    "the linear solve broke down after %d conjugate-gradient iterations (the matrix or its "
+                    "preconditioner was not positive definite, or gave a value that is not a number) with a "
+                    "relative residual of %.3g, above cg_tolerance%s",
+                    r.solver_iterations, r.solver_residual, halved.c_str());
+    else
+      std::snprintf(what, sizeof what,
+                    "the linear solve stopped at its hard cap of %d conjugate-gradient iterations with a relative "
+                    "residual of %.3g, above cg_tolerance%s",
+                    r.solver_iterations, r.solver_residual, halved.c_str());
     throw SolverError(what, steps_, state_.t_s, h_);
   }
 }

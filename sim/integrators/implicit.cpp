@@ -308,6 +308,7 @@ void LinearlyImplicit::solve(StepResult& result, const Matrix3X& x_m) {
   result.solver_converged = r.converged;
   result.solver_over_cap = r.iterations > options_.cg_max_iterations;
   result.solver_residual = r.relative_residual;
+  result.solver_broke_down = r.broke_down;
 }
 
 StepResult ImplicitEuler::step(const ClothModel& model, const ForceSet& forces, ClothState& state,

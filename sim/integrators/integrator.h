@@ -25,6 +25,7 @@ struct StepResult {
   /// kCgHardCapFactor times that)
   bool solver_over_cap = false;
   Real solver_residual = 0;  ///< implicit methods: the solve's relative residual at its end
+  bool solver_broke_down = false;  ///< implicit methods: CG stopped on p . A p <= 0 or NaN
 };
 
 /// No capped solve passes silently: an implicit step's solve that has not met

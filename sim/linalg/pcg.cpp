@@ -308,7 +308,10 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
       part(c, 0) = dot_cols(p_, q_, first(c), last(c));
     }
     const Real pq = total(0);
-    if (!(pq > 0)) break;  // not positive definite along p (or NaN): stop with what we have
+    if (!(pq > 0)) {  // not positive definite along p (or NaN): stop with what we have
+      out.broke_down = true;
+      break;
+    }
     const Real alpha = rz / pq;
     // x += alpha p, r -= alpha q, |r|^2
 #pragma omp parallel for schedule(static) if (threads)
@@ -416,7 +419,10 @@ CgResult PcgSolver::solve_eisenstat(const BlockCsr& a, Matrix3X& x, Real r0, Rea
       }
     }
     const Real pq = total(0);
-    if (!(pq > 0)) break;  // not positive definite along p (or NaN): stop with what we have
+    if (!(pq > 0)) {  // not positive definite along p (or NaN): stop with what we have
+      out.broke_down = true;
+      break;
+    }
     const Real alpha = rz / pq;
     // d += alpha p, r^ -= alpha q, z^ -= alpha (D/w) q, r^ . z^
 #pragma omp parallel for schedule(static) if (threads)

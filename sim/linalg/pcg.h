@@ -18,6 +18,9 @@ struct CgResult {
   int iterations = 0;
   Real relative_residual = 0;  ///< |b - A x| / |b| at the end (0 when b = 0)
   bool converged = false;      ///< relative_residual <= the tolerance
+  /// stopped before the cap because p . A p was not positive (or not a number): the
+  /// matrix or the preconditioner is not positive definite along p
+  bool broke_down = false;
 };
 
 /// Preconditioners: block Jacobi, P = D (the 3 x 3 diagonal blocks); block SSOR,

@@ -8,6 +8,7 @@
 #include <Eigen/SparseCholesky>
 #include <omp.h>
 #include <cstring>
+#include <limits>
 #include <random>
 
 #include "sim/builder/cloth_builder.h"
@@ -488,6 +489,28 @@ TEST(Pcg, ZeroRightHandSideAndTheIterationCap) {
   EXPECT_FALSE(r.converged);
   EXPECT_EQ(r.iterations, 2);
   EXPECT_GT(r.relative_residual, 1e-14);
+  EXPECT_FALSE(r.broke_down);
+}
+
+// a matrix that is not positive definite (here negative definite, then with a NaN block):
+// CG stops at once and says it broke down, for every preconditioner
+TEST(Pcg, ANonPositiveOrNanMatrixIsABreakdownNotAConvergedSolve) {
+  const ClothModel m = sheet(10, 10);
+  for (bool nan : {false, true})
+    for (Preconditioner p : {Preconditioner::block_jacobi, Preconditioner::ssor, Preconditioner::amg}) {
+      SystemMatrix sys = implicit_matrix(m, 1.0 / 24, 5);
+      for (Index s = 0; s < sys.matrix.nonzero_blocks(); ++s) sys.matrix.block(s) = -sys.matrix.block(s);
+      if (nan) sys.matrix.block(sys.matrix.diag(7))(1, 1) = std::numeric_limits<Real>::quiet_NaN();
+      PcgSolver cg;
+      cg.resize(m.num_particles);
+      cg.set_preconditioner(p);
+      cg.set_positions(&m.rest_position_m);
+      Matrix3X x = Matrix3X::Zero(3, m.num_particles);
+      const CgResult r = cg.solve(sys.matrix, Matrix3X::Ones(3, m.num_particles), x, 1e-8, 100);
+      EXPECT_FALSE(r.converged) << nan << " " << static_cast<int>(p);
+      EXPECT_TRUE(r.broke_down) << nan << " " << static_cast<int>(p);
+      EXPECT_EQ(r.iterations, 0) << nan << " " << static_cast<int>(p);
+    }
 }
 
 }  // namespace
