@@ -45,6 +45,9 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   // resting particles (implicit methods; Collider::set_friction_travel)
   if (!sim.colliders().empty())
     j_["components"]["friction"] = sim.integrator().holds_contacts() ? "in_solve" : "after_step";
+  // panels moved out of the bodies they were laid out into (build_simulation)
+  for (const PanelRange& p : m.panels)
+    if (p.moved_clear_m > 0) j_["components"]["panels_moved_clear_m"][p.name] = p.moved_clear_m;
   // how a garment's closed seam pairs are joined
   if (scene.garment && !scene.garment->seams.empty()) {
     const bool weld = welds_seams(scene);

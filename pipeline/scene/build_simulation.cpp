@@ -283,24 +283,72 @@ Real run_step_s(const SceneDesc& scene, const ClothModel& model) {
   return timing.effective_step_s();
 }
 
-// a garment panel that starts with particles inside a body (a pattern laid out a little
-// into the body, as GarmentCode's back panels are at the buttocks): the first frames'
-// contact pushes them out, which a clean start would not need
-void warn_panels_inside_bodies(const SceneDesc& scene, const Simulator& sim) {
-  const ClothModel& m = sim.model();
+// A garment panel laid out a little into a body (GarmentCode puts the flared skirt's back
+// panel 2.25 cm into the mean body at the buttocks) would start with particles inside it,
+// which the first frames' contact then pushes out one by one, straining the panel. Such a
+// panel is moved out rigidly along its outer side (a cylinder placement: to a larger
+// radius) by the least distance, to 1 mm, that leaves none of its particles deeper in any
+// body than the body's contact offset, plus that offset; a panel with pinned particles
+// stays where it was placed, with a warning. Returns, per panel, the distance moved.
+constexpr Real kClearStep_m = 0.001, kClearMost_m = 0.25;
+
+Matrix3X panel_positions(const ClothModel& m, const PanelRange& p, Index end, const PanelPlacement& place, Real out_m) {
+  Matrix3X x(3, end - p.first);
+  PanelPlacement moved = place;
+  if (place.kind == PanelPlacement::Kind::cylinder) moved.radius_m += out_m;
+  else moved.origin_m += out_m * place.rotation.col(2);
+  for (Index i = p.first; i < end; ++i) x.col(i - p.first) = moved.place(m.rest_uv_m.col(i));
+  return x;
+}
+
+Index inside_any(const std::vector<std::unique_ptr<Collider>>& colliders, const Matrix3X& x) {
+  Index n = 0;
+  for (const auto& c : colliders) n += std::max<Index>(0, c->count_inside(x));
+  return n;
+}
+
+void clear_panels_of_bodies(const SceneDesc& scene, ClothModel& m, const std::vector<std::unique_ptr<Collider>>& colliders) {
+  const GarmentDesc& g = *scene.garment;
+  Real offset = 0;
+  for (const ColliderDesc& c : scene.colliders) offset = std::max(offset, c.offset_m);
   for (std::size_t k = 0; k < m.panels.size(); ++k) {
-    const PanelRange& p = m.panels[k];
+    PanelRange& p = m.panels[k];
     const Index end = k + 1 < m.panels.size() ? m.panels[k + 1].first : m.num_particles;
-    const Matrix3X x = sim.state().x_m.middleCols(p.first, end - p.first);
-    for (std::size_t c = 0; c < sim.colliders().size(); ++c) {
-      const Index inside = sim.colliders()[c]->count_inside(x);
-      if (inside > 0)
+    const Index inside = inside_any(colliders, m.rest_position_m.middleCols(p.first, end - p.first));
+    if (inside == 0) continue;
+    bool pinned = false;
+    for (Index i = p.first; i < end; ++i) pinned |= m.pinned[static_cast<std::size_t>(i)] != 0;
+    const PanelDesc& d = g.panels[k];
+    const PanelPlacement place = d.around ? placement_around(scene, d) : d.placement;
+    if (!pinned && g.clear_bodies) {
+      // the least whole number of millimetres that clears it: doubled until clear, then halved
+      Index lo = 0, hi = 1;
+      const auto clear = [&](Index mm) { return inside_any(colliders, panel_positions(m, p, end, place, mm * kClearStep_m)) == 0; };
+      while (hi * kClearStep_m <= kClearMost_m && !clear(hi)) lo = hi, hi *= 2;
+      if (hi * kClearStep_m <= kClearMost_m) {
+        while (hi - lo > 1) {
+          const Index mid = (lo + hi) / 2;
+          (clear(mid) ? hi : lo) = mid;
+        }
+        const Real out = hi * kClearStep_m + offset;
+        m.rest_position_m.middleCols(p.first, end - p.first) = panel_positions(m, p, end, place, out);
+        p.moved_clear_m = out;
         std::fprintf(stderr,
-                     "warning: %s: panel '%s': %lld of its %lld particles start inside colliders[%zu]; the first frames' "
-                     "contact pushes them out (place the panel clear of the body for a clean start)\n",
-                     scene.garment->pattern_file.c_str(), p.name.c_str(), static_cast<long long>(inside),
-                     static_cast<long long>(end - p.first), c);
+                     "note: %s: panel '%s': %lld of its %lld particles were laid out inside a body; the panel starts "
+                     "%.1f mm further out along its outer side, clear of it\n",
+                     g.pattern_file.c_str(), p.name.c_str(), static_cast<long long>(inside),
+                     static_cast<long long>(end - p.first), 1000 * out);
+        continue;
+      }
     }
+    std::fprintf(stderr,
+                 "warning: %s: panel '%s': %lld of its %lld particles start inside a body%s; the first frames' contact "
+                 "pushes them out (place the panel clear of the body for a clean start)\n",
+                 g.pattern_file.c_str(), p.name.c_str(), static_cast<long long>(inside),
+                 static_cast<long long>(end - p.first),
+                 pinned ? " (the panel has pinned particles, so it stays where it was placed)"
+                 : !g.clear_bodies ? " ([garment] clear_bodies = false)"
+                                   : " and 25 cm along its outer side does not clear it");
   }
 }
 
@@ -311,6 +359,7 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
   ClothModel model = build_cloth(scene, grids);
   ForceSet forces = build_forces(scene, model, grids);
   std::vector<std::unique_ptr<Collider>> colliders = build_colliders(scene, model);
+  if (scene.garment) clear_panels_of_bodies(scene, model, colliders);
   const Real step_s = run_step_s(scene, model);
   DivergenceLimits limits;
   limits.max_strain = scene.max_strain;
@@ -320,7 +369,6 @@ std::unique_ptr<Simulator> build_simulation(const SceneDesc& scene) {
                                          make_integrator(scene.integrator, options), step_s, limits);
   if (scene.strain_limit > 0) sim->set_strain_limit(scene.strain_limit, scene.strain_limit_iterations);
   if (scene.retry_strain() > 0) sim->set_step_retry(scene.retry_strain(), scene.step_retry_halvings);
-  if (scene.garment) warn_panels_inside_bodies(scene, *sim);
   return sim;
 }
 

@@ -97,6 +97,12 @@ Fabric read_fabric(TableReader& r, const Fabric* base) {
   f.damping_N_s_per_m = r.number("damping_N_s_per_m", base ? base->damping_N_s_per_m : 0.0, Range::non_negative, "N.s/m");
   f.friction = r.number("friction", base ? base->friction : 0.0, Range::non_negative, "Coulomb coefficient, dimensionless");
   f.thickness_m = r.number("thickness_m", base ? base->thickness_m : 0.0, Range::non_negative, "m");
+  f.compression_ratio = r.number("compression_ratio", base ? base->compression_ratio : 1.0, Range::positive,
+                                 "fraction of the tensile stiffness, dimensionless");
+  if (f.compression_ratio > 1)
+    r.fail("compression_ratio", r.find("compression_ratio"),
+           "expected a fraction of the tensile stiffness above 0 and at most 1 (a link is never stiffer shortened "
+           "than stretched), got " + std::to_string(f.compression_ratio));
   // the grid must be able to represent it (shear far stiffer than tension cannot be)
   try {
     map_to_grid(f, 1, 1);

@@ -364,6 +364,7 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
     r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
            "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
   g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
+  g.clear_bodies = r.boolean("clear_bodies", true);
   r.finish();
   // the pattern file
   g.pattern_text = file_text(p);

@@ -112,6 +112,9 @@ struct GarmentDesc {
   /// off_grain_cells = "nearest": cells too far from the grain for their links take the
   /// nearest angle that fits; "error" (default): the build fails naming the cell
   bool off_grain_nearest = false;
+  /// clear_bodies (default true): a panel laid out partly inside a body is moved out along
+  /// its outer side before the first step (build_simulation)
+  bool clear_bodies = true;
   // stage 1
   Real gap_tolerance_m = 0.002;      ///< a seam pair is closed (stitched) within this gap, m
   Real max_assembly_s = 2;           ///< stage 1 fails when seams are still open after this, s

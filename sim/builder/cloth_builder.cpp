@@ -107,13 +107,15 @@ class CellConstants {
 };
 
 // a link appended to a family
-void add_link(const ClothModel& m, LinkSet& set, Index a, Index b, Real k, Real damping, std::uint8_t axis) {
+void add_link(const ClothModel& m, LinkSet& set, Index a, Index b, Real k, Real damping, std::uint8_t axis,
+              Real compression = 1) {
   set.i.push_back(a);
   set.j.push_back(b);
   set.rest_length_m.push_back((m.rest_uv_m.col(b) - m.rest_uv_m.col(a)).norm());
   set.stiffness_N_per_m.push_back(k);
   set.damping_N_s_per_m.push_back(damping);
   set.axis.push_back(axis);
+  set.compression.push_back(compression);
 }
 
 // A panel's cells: each one's constants at its own grain angle (kc, by cell), a quarter of
@@ -190,7 +192,7 @@ void add_stretch_and_hinges(ClothModel& m, const PanelSpec& s, const PanelRange&
         if (id(i1, j1) < 0) continue;
         const Share sh = axis == 0 ? u_link(i, j) : v_link(i, j);
         if (sh.weight == 0) continue;  // two nodes with no cell between them
-        add_link(m, stretch, id(i, j), id(i1, j1), sh.k, sh.weight * c, std::uint8_t(axis));
+        add_link(m, stretch, id(i, j), id(i1, j1), sh.k, sh.weight * c, std::uint8_t(axis), s.fabric.compression_ratio);
         const Index i2 = axis == 0 ? i + 2 : i, j2 = axis == 0 ? j : j + 2;
         if (id(i2, j2) < 0) continue;
         const Share next_sh = axis == 0 ? u_link(i1, j1) : v_link(i1, j1);
@@ -232,8 +234,8 @@ ClothModel ClothBuilder::finalize() const {
   m.pinned.assign(static_cast<size_t>(n), 0);
   m.rest_position_m.setZero(3, n);
   m.rest_uv_m.setZero(2, n);
-  m.links = {LinkSet{"stretch", {}, {}, {}, {}, {}, {}},
-             LinkSet{"shear", {}, {}, {}, {}, {}, {}}};
+  m.links = {LinkSet{"stretch", {}, {}, {}, {}, {}, {}, {}},
+             LinkSet{"shear", {}, {}, {}, {}, {}, {}, {}}};
   std::vector<Eigen::Matrix<Index, 3, 1>> tris;
   Index first = 0;
   for (const PanelSpec& s : panels_) {

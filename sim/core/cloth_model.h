@@ -21,6 +21,9 @@ struct LinkSet {
   /// Direction of each link in the grid: 0 along u, 1 along v, 2 the diagonal (+u, +v),
   /// 3 the diagonal (-u, +v). Used by the stretch metrics.
   std::vector<std::uint8_t> axis;
+  /// per link: its stiffness while shorter than its rest length, as a fraction of
+  /// stiffness_N_per_m (1: a linear spring). Empty: 1 for every link.
+  std::vector<Real> compression;
 
   Index size() const { return static_cast<Index>(i.size()); }
 };
@@ -53,6 +56,9 @@ struct PanelRange {
   /// Of those, cells so elongated that no angle fits (a uniform grid's boundary cells
   /// squashed onto the outline), fitted as the square of their area.
   Index cells_squashed = 0;
+  /// How far the panel was moved out along its outer side before the first step, so that
+  /// it starts clear of the bodies it was laid out into, m (0: where it was placed).
+  Real moved_clear_m = 0;
   /// The particle at lattice node (a, b), -1 when absent or outside the lattice.
   Index at(Index a, Index b) const {
     if (a < 0 || b < 0 || a >= count_u || b >= count_v) return -1;

@@ -84,6 +84,10 @@ void validate_model(const ClothModel& model) {
       fail("particle " + std::to_string(p) + " is free but has mass " + std::to_string(model.mass_kg[p]) +
            " kg (expected a positive mass)");
   for (const LinkSet& s : model.links)
+    if (!s.compression.empty() && static_cast<Index>(s.compression.size()) != s.size())
+      fail(s.family + " links: " + std::to_string(s.compression.size()) + " compression ratios for " +
+           std::to_string(s.size()) + " links");
+  for (const LinkSet& s : model.links)
     for (Index k = 0; k < s.size(); ++k) {
       const std::string name = s.family + " link " + std::to_string(k) + " (particles " +
                                std::to_string(s.i[k]) + ", " + std::to_string(s.j[k]) + ")";
@@ -94,6 +98,9 @@ void validate_model(const ClothModel& model) {
       if (!(s.stiffness_N_per_m[k] >= 0 && std::isfinite(s.stiffness_N_per_m[k])) ||
           !(s.damping_N_s_per_m[k] >= 0 && std::isfinite(s.damping_N_s_per_m[k])))
         fail(name + " has a negative or non-finite stiffness or damping");
+      if (!s.compression.empty() && !(s.compression[static_cast<std::size_t>(k)] > 0 && s.compression[static_cast<std::size_t>(k)] <= 1))
+        fail(name + " has a compression ratio of " + std::to_string(s.compression[static_cast<std::size_t>(k)]) +
+             " (expected above 0 and at most 1)");
     }
   const HingeSet& h = model.hinges;
   for (Index k = 0; k < h.size(); ++k) {

@@ -20,6 +20,12 @@ struct Fabric {
   Real damping_N_s_per_m = 0;       ///< dashpot along each stretch and shear link, N.s/m
   Real friction = 0;                ///< Coulomb coefficient against colliders that give none
   Real thickness_m = 0;             ///< default contact offset and repulsion distance (0: none)
+  /// stiffness of a stretch link shorter than its rest length, as a fraction of its
+  /// tensile stiffness (dimensionless, 0 < r <= 1; 1: as stiff in compression as in
+  /// tension). Woven cloth buckles under almost no in-plane compression, at wavelengths
+  /// below any particle grid's spacing; a grid that resists compression as it resists
+  /// tension makes seams that ease a longer edge into a shorter one stretch the shorter.
+  Real compression_ratio = 1;
 };
 
 /// Spring constants of the grid for one cell of du x dv (m). Interior values: links and

@@ -16,6 +16,9 @@ SpringForce::SpringForce(const ClothModel& model, Index link_set_index, std::str
     target[2 * size_t(k) + 1] = s.j[k];
   }
   by_particle_ = Gather::build(target, model.num_particles);
+  compression_ = s.compression;
+  if (compression_.empty()) compression_.assign(static_cast<std::size_t>(s.size()), 1);
+  DRAPE_CHECK(static_cast<Index>(compression_.size()) == s.size());
   link_force_.setZero(3, s.size());
 }
 
@@ -30,7 +33,7 @@ void SpringForce::add_force(const ClothModel& model, const Matrix3X& x, const Ma
     for (Index k = 0; k < n; ++k) {
       const Index a = s.i[k], b = s.j[k];
       const Vec3 fa = spring_force_on_i(x.col(a), x.col(b), v.col(a), v.col(b), s.rest_length_m[k],
-                                        s.stiffness_N_per_m[k], s.damping_N_s_per_m[k]);
+                                        s.stiffness_N_per_m[k], s.damping_N_s_per_m[k], compression_[static_cast<std::size_t>(k)]);
       f.col(a) += fa;
       f.col(b) -= fa;
     }
@@ -41,7 +44,7 @@ void SpringForce::add_force(const ClothModel& model, const Matrix3X& x, const Ma
 #pragma omp parallel for schedule(static)
   for (Index k = 0; k < n; ++k)
     link_force_.col(k) = spring_force_on_i(x.col(s.i[k]), x.col(s.j[k]), v.col(s.i[k]), v.col(s.j[k]),
-                                           s.rest_length_m[k], s.stiffness_N_per_m[k], s.damping_N_s_per_m[k]);
+                                           s.rest_length_m[k], s.stiffness_N_per_m[k], s.damping_N_s_per_m[k], compression_[static_cast<std::size_t>(k)]);
   const Index* begin = by_particle_.begin.data();
   const Index* entry = by_particle_.entry.data();
 #pragma omp parallel for schedule(static)
@@ -58,7 +61,7 @@ Real SpringForce::potential_energy(const ClothModel& model, const Matrix3X& x) c
   Real e = 0;
   for (Index k = 0; k < s.size(); ++k)
     e += spring_energy(x.col(s.i[k]), x.col(s.j[k]), s.rest_length_m[k],
-                       s.stiffness_N_per_m[k]);
+                       s.stiffness_N_per_m[k], compression_[static_cast<std::size_t>(k)]);
   return e;
 }
 
@@ -74,7 +77,7 @@ void SpringForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const
     Mat3 kb, cb;
     for (Index k = 0; k < n; ++k) {
       spring_jacobian(x.col(s.i[k]), x.col(s.j[k]), s.rest_length_m[k], s.stiffness_N_per_m[k],
-                      s.damping_N_s_per_m[k], kb, cb);
+                      s.damping_N_s_per_m[k], kb, cb, compression_[static_cast<std::size_t>(k)]);
       a.add_pair(slots + 4 * k, alpha * kb + beta * cb);
     }
     return;
@@ -85,7 +88,7 @@ void SpringForce::add_jacobian(const ClothModel& model, const Matrix3X& x, const
   for (Index k = 0; k < n; ++k) {
     Mat3 kb, cb;
     spring_jacobian(x.col(s.i[k]), x.col(s.j[k]), s.rest_length_m[k], s.stiffness_N_per_m[k],
-                    s.damping_N_s_per_m[k], kb, cb);
+                    s.damping_N_s_per_m[k], kb, cb, compression_[static_cast<std::size_t>(k)]);
     block[static_cast<size_t>(k)] = alpha * kb + beta * cb;
   }
   const Index* begin = g.begin.data();

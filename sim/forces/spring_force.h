@@ -6,7 +6,8 @@
 
 namespace drape {
 
-/// Applies spring_force_on_i() to every link of model.links[link_set_index]. Force and
+/// Applies spring_force_on_i() to every link of model.links[link_set_index], each with its
+/// LinkSet::compression. Force and
 /// Jacobian run threaded (sim/core/gather.h) with the serial loop's bits.
 class SpringForce final : public Force {
  public:
@@ -24,6 +25,7 @@ class SpringForce final : public Force {
  private:
   Index set_;
   std::string family_;
+  std::vector<Real> compression_;   ///< per link, LinkSet::compression (1s where it has none)
   Gather by_particle_;              ///< contribution 2k: link k's end i (+f), 2k + 1: its end j (-f)
   mutable Matrix3X link_force_;     ///< per link, the force on its end i (scratch)
 };

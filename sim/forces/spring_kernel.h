@@ -15,12 +15,13 @@ namespace drape {
 // always inlined: the per-link call of the force loops dominated a step when not
 [[gnu::always_inline]] inline Vec3 spring_force_on_i(const Vec3& xi, const Vec3& xj, const Vec3& vi,
                               const Vec3& vj, Real rest_m, Real k_N_per_m,
-                              Real c_N_s_per_m) {
+                              Real c_N_s_per_m, Real compression = 1) {
   const Vec3 d = xj - xi;
   const Real l = d.norm();
   if (l <= Real(0)) return Vec3::Zero();
   const Vec3 n = d / l;
-  const Real tension = k_N_per_m * (l - rest_m) + c_N_s_per_m * n.dot(vj - vi);
+  const Real k = l < rest_m ? k_N_per_m * compression : k_N_per_m;
+  const Real tension = k * (l - rest_m) + c_N_s_per_m * n.dot(vj - vi);
   return tension * n;
 }
 
@@ -31,7 +32,7 @@ namespace drape {
 /// the system indefinite; it is clamped at 0 (Choi & Ko 2002). The dependence of the
 /// dashpot's direction on x is left out (Baraff & Witkin 1998). Zero if l = 0.
 inline void spring_jacobian(const Vec3& xi, const Vec3& xj, Real rest_m, Real k_N_per_m,
-                            Real c_N_s_per_m, Mat3& k_block, Mat3& c_block) {
+                            Real c_N_s_per_m, Mat3& k_block, Mat3& c_block, Real compression = 1) {
   const Vec3 d = xj - xi;
   const Real l = d.norm();
   if (l <= Real(0)) {
@@ -42,14 +43,15 @@ inline void spring_jacobian(const Vec3& xi, const Vec3& xj, Real rest_m, Real k_
   const Vec3 n = d / l;
   const Mat3 nn = n * n.transpose();
   const Real transverse = std::max(Real(0), 1 - rest_m / l);
-  k_block = k_N_per_m * (nn + transverse * (Mat3::Identity() - nn));
+  const Real k = l < rest_m ? k_N_per_m * compression : k_N_per_m;
+  k_block = k * (nn + transverse * (Mat3::Identity() - nn));
   c_block = c_N_s_per_m * nn;
 }
 
 /// Elastic energy k (l - L)^2 / 2 of the same spring, J.
-inline Real spring_energy(const Vec3& xi, const Vec3& xj, Real rest_m, Real k_N_per_m) {
+inline Real spring_energy(const Vec3& xi, const Vec3& xj, Real rest_m, Real k_N_per_m, Real compression = 1) {
   const Real stretch = (xj - xi).norm() - rest_m;
-  return Real(0.5) * k_N_per_m * stretch * stretch;
+  return Real(0.5) * (stretch < 0 ? k_N_per_m * compression : k_N_per_m) * stretch * stretch;
 }
 
 }  // namespace drape

@@ -279,19 +279,69 @@ TEST(GarmentCode, TheBundledSkirtReadsWithItsArcLengths) {
   EXPECT_NEAR(polyline_length(front->outline.edge_points(front->outline.edge("e1"))), arc, 1e-3);
 }
 
-// The bundled skirt on the mean body: `drape check` says the back panel starts partly inside
-// the body (GarmentCode lays it 2.25 cm into the buttocks) and the body's repair is only
-// its near-duplicate vertices and non-manifold edges (its faces' shared vertices are not
-// reported)
-TEST(GarmentCode, CheckSaysWhichPanelStartsInsideTheBody) {
+// The bundled skirt on the mean body: GarmentCode lays the back panel 2.25 cm into the
+// buttocks, so `drape check` says it is moved out (that panel only), and the body's
+// repair is only its near-duplicate vertices and non-manifold edges (its faces' shared
+// vertices are not reported)
+TEST(GarmentCode, CheckSaysWhichPanelStartsInsideTheBodyAndMovesItOut) {
   const test::CommandResult r = test::run_drape("check scenes/garmentcode_skirt/scene.toml", DRAPE_SOURCE_DIR);
   ASSERT_EQ(r.exit_code, 0) << r.output;
-  EXPECT_NE(r.output.find("panel 'skirt_back': 53 of its 882 particles start inside colliders[0]"), std::string::npos)
+  EXPECT_NE(r.output.find("panel 'skirt_back': 53 of its 882 particles were laid out inside a body; the panel starts "),
+            std::string::npos)
       << r.output;
-  const std::size_t first = r.output.find("start inside");
-  EXPECT_EQ(r.output.find("start inside", first + 1), std::string::npos) << "only the back panel: " << r.output;
+  const std::size_t first = r.output.find("laid out inside");
+  EXPECT_EQ(r.output.find("laid out inside", first + 1), std::string::npos) << "only the back panel: " << r.output;
+  EXPECT_EQ(r.output.find("start inside"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("mean_all.obj: 72 near-duplicate vertices merged"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("seam wb_front.e0-wb_back.e3: 3 pairs"), std::string::npos) << r.output;
+}
+
+// A 1 m square panel at z = 0 through a 40 cm cube whose top face is at z = 5 cm, contact
+// offset 2.5 mm: a particle is inside (deeper than the offset) below z = 4.75 cm, so the
+// least whole millimetres that clear it are 48, and the panel moves 48 + 2.5 mm along its
+// outer side, rigidly: counter-clockwise (outer side +z) up; clockwise (outer side -z,
+// the cube then from z = -5 cm up) down. clear_bodies = false keeps it in place, with a
+// warning; clear_bodies of the wrong type is a named error
+TEST(GarmentCode, APanelLaidIntoABodyMovesOutAlongItsOuterSideByTheLeastThatClearsIt) {
+  // the cube [0.3, 0.7] x [0.3, 0.7] x [z0, z0 + 0.4] m, faces outward
+  const auto cube = [](Real z0) {
+    std::string obj;
+    for (int k = 0; k < 8; ++k)
+      obj += "v " + std::to_string(k & 1 ? 0.7 : 0.3) + " " + std::to_string(k & 2 ? 0.7 : 0.3) + " " +
+             std::to_string(k & 4 ? z0 + 0.4 : z0) + "\n";
+    return obj + "f 1 3 4\nf 1 4 2\nf 5 6 8\nf 5 8 7\nf 1 2 6\nf 1 6 5\nf 3 7 8\nf 3 8 4\nf 1 5 7\nf 1 7 3\nf 2 4 8\nf 2 8 6\n";
+  };
+  const std::string body = "\n[[colliders]]\ntype = \"mesh\"\nfile = \"cube.obj\"\nunits = \"m\"\noffset_m = 0.0025\n";
+  for (bool clockwise : {false, true}) {
+    const auto w = write_spec(spec(square_panel("p", "", "[0, 0, 0]", "[0, 0, 0]", clockwise)));
+    const fs::path folder = w->scene.parent_path();
+    std::ofstream(folder / "cube.obj") << cube(clockwise ? -0.05 : -0.35);
+    std::string text = test::read_text(w->scene) + body;
+    std::ofstream(folder / "moved.toml") << text;
+    std::ofstream(folder / "kept.toml")
+        << test::replace_once(text, "off_grain_cells = \"nearest\"", "off_grain_cells = \"nearest\"\nclear_bodies = false");
+    const auto moved = build_simulation(parse_scene_file((folder / "moved.toml").string()));
+    const auto kept = build_simulation(parse_scene_file((folder / "kept.toml").string()));
+    const PanelRange& p = moved->model().panels.at(0);
+    EXPECT_NEAR(p.moved_clear_m, 0.0505, 1e-12) << clockwise;
+    EXPECT_EQ(kept->model().panels.at(0).moved_clear_m, 0);
+    EXPECT_GT(kept->colliders()[0]->count_inside(kept->state().x_m), 0);
+    EXPECT_EQ(moved->colliders()[0]->count_inside(moved->state().x_m), 0);
+    const Matrix3X shift = moved->state().x_m - kept->state().x_m;
+    for (Index i = 0; i < shift.cols(); ++i)
+      EXPECT_LT((shift.col(i) - Vec3(0, 0, clockwise ? -0.0505 : 0.0505)).norm(), 1e-12) << clockwise << " " << i;
+  }
+  const auto w = write_spec(spec(square_panel("p", "")));
+  std::ofstream(w->scene.parent_path() / "cube.obj") << cube(-0.35);
+  std::ofstream(w->scene.parent_path() / "bad.toml")
+      << test::replace_once(test::read_text(w->scene) + body, "off_grain_cells = \"nearest\"", "off_grain_cells = \"nearest\"\nclear_bodies = \"yes\"");
+  try {
+    parse_scene_file((w->scene.parent_path() / "bad.toml").string());
+    ADD_FAILURE() << "clear_bodies = \"yes\" was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key, "garment.clear_bodies") << e.what();
+    EXPECT_EQ(e.line, 6) << e.what();
+  }
 }
 
 // The pencil dress on the uniform grid at 1 cm: boundary cells squashed onto the outline

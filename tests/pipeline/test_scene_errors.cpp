@@ -182,6 +182,15 @@ TEST(SceneErrors, FabricAlternativesAndRepulsion) {
   // the bias stiffness stands in for the shear rigidity; a grain angle past 90 degrees is refused
   const SceneDesc bias = parse_scene_text(replace_once(small_scene_text(), "shear_N_per_m = 100.0", "tensile_bias_N_per_m = 300.0"), kPath);
   EXPECT_GT(bias.sheet.fabric.shear_N_per_m, 0);
+  // compression_ratio: 1 unless given, a fraction above 0 and at most 1
+  EXPECT_EQ(bias.sheet.fabric.compression_ratio, 1.0);
+  const SceneDesc soft = parse_scene_text(replace_once(small_scene_text(), "shear_N_per_m = 100.0", "shear_N_per_m = 100.0\ncompression_ratio = 0.1"), kPath);
+  EXPECT_EQ(soft.sheet.fabric.compression_ratio, 0.1);
+  for (const char* bad : {"0.0", "1.5", "-0.2", "\"soft\""}) {
+    e = parse_error(replace_once(small_scene_text(), "shear_N_per_m = 100.0", std::string("shear_N_per_m = 100.0\ncompression_ratio = ") + bad));
+    EXPECT_EQ(e.key, "fabric.compression_ratio") << bad;
+    EXPECT_GT(e.line, 0) << bad;
+  }
   e = parse_error(replace_once(small_scene_text(), "particles_weft = 6", "particles_weft = 6\ngrain_angle_deg = 120.0"));
   EXPECT_EQ(e.key, "cloth.grain_angle_deg");
   e = parse_error(small_scene_text() + "\n[repulsion]\ndistance_m = 0.004\n");

@@ -53,6 +53,27 @@ TEST(SpringKernel, HookeMagnitudeAndDirection) {
   EXPECT_NEAR(f.z(), 0.0, 1e-15);
 }
 
+// compression_ratio r: a link shortened by 1 cm pushes with r k 0.01; stretched, with k 0.01
+// whatever r; its energy r k d^2 / 2 (its force the energy's gradient on both sides)
+TEST(SpringKernel, ALinkShorterThanRestPushesWithTheCompressionRatioOfItsStiffness) {
+  const Vec3 zero = Vec3::Zero();
+  for (Real r : {1.0, 0.25, 0.01}) {
+    const Vec3 pushed = spring_force_on_i(zero, Vec3(0.09, 0, 0), zero, zero, 0.10, 200, 0, r);
+    EXPECT_NEAR(pushed.x(), -2.0 * r, 1e-12 * r) << r;
+    const Vec3 pulled = spring_force_on_i(zero, Vec3(0.11, 0, 0), zero, zero, 0.10, 200, 0, r);
+    EXPECT_NEAR(pulled.x(), 2.0, 1e-12) << r;
+    EXPECT_NEAR(spring_energy(zero, Vec3(0.09, 0, 0), 0.10, 200, r), 0.5 * 200 * 1e-4 * r, 1e-15) << r;
+    EXPECT_NEAR(spring_energy(zero, Vec3(0.11, 0, 0), 0.10, 200, r), 0.5 * 200 * 1e-4, 1e-15) << r;
+    Mat3 kb, cb;
+    spring_jacobian(zero, Vec3(0.09, 0, 0), 0.10, 200, 0, kb, cb, r);
+    EXPECT_NEAR(kb(0, 0), 200 * r, 1e-12);  // the axial stiffness, the transverse clamped at 0
+    EXPECT_EQ(kb(1, 1), 0);
+  }
+  // r = 1 is the linear spring to the bit
+  const Vec3 xi(0.01, 0.02, -0.03), xj(0.05, -0.04, 0.02);
+  EXPECT_EQ(spring_force_on_i(xi, xj, zero, zero, 0.2, 300, 0.1, 1.0), spring_force_on_i(xi, xj, zero, zero, 0.2, 300, 0.1));
+}
+
 TEST(SpringKernel, DashpotActsAlongTheLinkAndDissipates) {
   std::mt19937 rng(3);
   for (int trial = 0; trial < 100; ++trial) {

@@ -369,7 +369,7 @@ struct Chain {
       model.pinned[i] = 1;
       model.inv_mass_per_kg[i] = 0;
     }
-    LinkSet s{"stretch", {}, {}, {}, {}, {}, {}};
+    LinkSet s{"stretch", {}, {}, {}, {}, {}, {}, {}};
     for (int i = 0; i <= n; ++i) {
       model.rest_position_m(0, i + 1) = rest * (i + 1);
       s.i.push_back(i);

@@ -175,6 +175,47 @@ TEST(Jacobians, ABentHingeIsApproximatedToOrderThetaAndNeverIndefinite) {
   }
 }
 
+// a sheet of a fabric with compression_ratio 0.2, every link shortened 2 % or stretched 2 %
+// in a turned plane: the Jacobian against finite differences of the forces, which take a
+// fifth of the stiffness where a link is short (the stretch links carry the ratio, the
+// shear links do not)
+TEST(Jacobians, SpringsSoftInCompressionMatchFiniteDifferences) {
+  SheetSpec spec;
+  spec.fabric.compression_ratio = 0.2;
+  spec.count_u = 5;
+  spec.count_v = 4;
+  spec.width_m = spec.height_m = 0.5;
+  ClothBuilder b;
+  b.add_sheet(spec);
+  const ClothModel m = b.finalize();
+  ASSERT_EQ(m.links[0].family, "stretch");
+  for (Real c : m.links[0].compression) EXPECT_EQ(c, 0.2);
+  for (Real c : m.links[1].compression) EXPECT_EQ(c, 1.0);
+  ForceSet forces;
+  add_spring_forces(m, forces);
+  const Eigen::Matrix3d r = rotation_from_degrees(Vec3(20, -35, 10));
+  const Matrix3X v = Matrix3X::Zero(3, m.num_particles);
+  const VectorX dir = Eigen::Map<const VectorX>(Matrix3X(r * m.rest_position_m).data(), 3 * m.num_particles);
+  for (Real scale : {0.98, 1.02}) {
+    const Matrix3X x = r * (scale * m.rest_position_m);
+    const Dense exact = assembled(m, forces, x, v, 1, 0);
+    const Dense fd = fd_jacobian(m, forces, x, v, false, 1e-8);
+    // shortened, the exact transverse terms are negative and clamped: compare along the
+    // scaling, which every link sees along its own axis
+    EXPECT_LT((exact * dir - fd * dir).norm(), 1e-6 * (fd * dir).norm()) << scale;
+    if (scale > 1) {
+      EXPECT_LT((exact - fd).norm(), 1e-6 * fd.norm());
+    }
+  }
+  // the stretch links' forces shortened by 2 %: a fifth of theirs stretched by 2 %
+  ForceSet stretch_only;
+  stretch_only.add(std::make_unique<SpringForce>(m, 0, "stretch"));
+  Matrix3X fs(3, m.num_particles), fl(3, m.num_particles);
+  stretch_only.compute(m, 0.98 * m.rest_position_m, v, fs);
+  stretch_only.compute(m, 1.02 * m.rest_position_m, v, fl);
+  EXPECT_NEAR(fs.norm(), 0.2 * fl.norm(), 1e-9 * fl.norm());
+}
+
 TEST(Jacobians, CompressedSpringsAreClampedToPositiveSemidefinite) {
   const ClothModel m = sheet(4, 4);
   ForceSet forces;

@@ -83,7 +83,7 @@ ClothModel two_springs(bool welded) {
   m.rest_position_m.col(1) = Vec3(0.1, 0, 0);
   m.rest_position_m.col(far_pin) = Vec3(0.2, 0, 0);
   m.rest_position_m.col(second) = Vec3(0.1, 0, 0);
-  m.links.push_back(LinkSet{"stretch", {0, far_pin}, {1, second}, {0.1, 0.1}, {kK1, kK2}, {kC, kC}, {0, 0}});
+  m.links.push_back(LinkSet{"stretch", {0, far_pin}, {1, second}, {0.1, 0.1}, {kK1, kK2}, {kC, kC}, {0, 0}, {}});
   return m;
 }
 

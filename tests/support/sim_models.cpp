@@ -21,7 +21,7 @@ ClothModel spring_pair(Real m, Real k, Real c, Real rest) {
   model.pinned[0] = 1;
   model.inv_mass_per_kg[0] = 0;
   model.rest_position_m(0, 1) = rest;
-  model.links.push_back(LinkSet{"stretch", {0}, {1}, {rest}, {k}, {c}, {0}});
+  model.links.push_back(LinkSet{"stretch", {0}, {1}, {rest}, {k}, {c}, {0}, {}});
   return model;
 }
 
