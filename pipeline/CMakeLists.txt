@@ -5,6 +5,8 @@ find_package(tinyobjloader CONFIG REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 2.1 REQUIRED)
 find_package(assimp REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 
 add_library(drape_pipeline
   cache/cache_reader.cpp
@@ -29,6 +31,7 @@ add_library(drape_pipeline
   jobs/simulate.cpp
   jobs/thread_governor.cpp
   scene/bodies.cpp
+  scene/body_measurements.cpp
   scene/build_simulation.cpp
   scene/fabric_file.cpp
   scene/pattern_file.cpp
@@ -39,7 +42,7 @@ add_library(drape_pipeline
 target_include_directories(drape_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drape_pipeline
   PUBLIC drape_sim drape_render nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double assimp::assimp)
+  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double assimp::assimp PkgConfig::YAML)
 
 add_executable(drape main.cpp
   cli/catalogue_command.cpp

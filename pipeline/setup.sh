@@ -9,6 +9,7 @@ packages=(
   libtomlplusplus-dev                    # scene files (TOML)
   libcli11-dev                           # command line
   nlohmann-json3-dev                     # manifest.json
+  libyaml-dev                            # body measurement files (GarmentCode's YAML)
   libtinyobjloader-dev                   # reading OBJ caches
   libassimp-dev                          # body meshes (OBJ, STL, PLY, glTF, FBX, COLLADA, DXF)
   libosmesa6-dev                         # headless OpenGL (Mesa llvmpipe through OSMesa)

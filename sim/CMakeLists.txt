@@ -17,6 +17,7 @@ add_library(drape_sim
   core/diagnostics.cpp
   core/welds.cpp
   forces/air_drag.cpp
+  forces/hold_force.cpp
   forces/gravity.cpp
   forces/spring_force.cpp
   integrators/euler.cpp

@@ -4,6 +4,7 @@
 #include <fstream>
 
 #include "pipeline/io/atomic_file.h"
+#include "sim/forces/hold_force.h"
 #include "sim/integrators/implicit.h"
 
 namespace drape {
@@ -45,6 +46,15 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   // resting particles (implicit methods; Collider::set_friction_travel)
   if (!sim.colliders().empty())
     j_["components"]["friction"] = sim.integrator().holds_contacts() ? "in_solve" : "after_step";
+  // [garment.hold]: which edges, at what height, until when
+  if (scene.garment && scene.garment->hold) {
+    const GarmentDesc::Hold& h = *scene.garment->hold;
+    const HoldForce* hold = sim.forces().find<HoldForce>();
+    j_["components"]["hold"] = {{"label", h.label},
+                                {"height_m", h.height_m},
+                                {"until_s", h.until_s},
+                                {"particles", hold ? hold->particles().size() : 0}};
+  }
   // panels moved out of the bodies they were laid out into (build_simulation)
   for (const PanelRange& p : m.panels)
     if (p.moved_clear_m > 0) j_["components"]["panels_moved_clear_m"][p.name] = p.moved_clear_m;

@@ -13,6 +13,7 @@
 #include "pipeline/jobs/progress.h"
 #include "pipeline/jobs/thread_governor.h"
 #include "pipeline/scene/build_simulation.h"
+#include "sim/forces/hold_force.h"
 #include "sim/assembly/assembly.h"
 #include "sim/forces/seam_force.h"
 #include "sim/integrators/implicit.h"
@@ -215,6 +216,7 @@ class SimulationRun {
     if (resumed_) manifest_->replace(nlohmann::json::parse(point_.manifest));
     mesh_ = frame_mesh(scene_, sim_->model());
     seams_ = assembly_ ? &assembly_->seams() : nullptr;
+    hold_ = sim_->mutable_forces().find<HoldForce>();
     drape_frames_ = scene_.frame_count();
     assembly_frames_ =
         seams_ ? std::max<std::int64_t>(1, std::llround(std::ceil(scene_.garment->max_assembly_s * scene_.frame_rate_hz))) : 0;
@@ -344,6 +346,10 @@ class SimulationRun {
     const double wall_start = progress_->elapsed_s();
     const std::int64_t steps_start = sim_->step_count();
     if (assembly_ && stage == 1) assembly_->before_frame(sim_->state().t_s);
+    if (hold_ && hold_->active() && sim_->state().t_s >= scene_.garment->hold->until_s * (1 - 1e-12)) {
+      hold_->release();
+      sim_->rebase_energy();
+    }
     sim_->advance_to(Real(k_) / scene_.frame_rate_hz);
     governor_.end_frame(progress_->elapsed_s() - wall_start, sim_->step_count() - steps_start);
     // pairs that closed stitched, closed stitches welded (the energy re-based)
@@ -431,6 +437,7 @@ class SimulationRun {
   ThreadGovernor governor_;
   std::optional<Assembly> assembly_;
   const SeamForce* seams_ = nullptr;
+  HoldForce* hold_ = nullptr;  // [garment.hold], released at the first frame from until_s on
   RunPoint point_;
   fs::path cache_;
   bool resumed_ = false;

@@ -1,6 +1,7 @@
 #include "pipeline/scene/build_simulation.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -10,6 +11,7 @@
 #include "sim/collision/mesh_collider.h"
 #include "sim/collision/moving_body.h"
 #include "sim/collision/self_contact.h"
+#include "sim/forces/hold_force.h"
 #include "sim/forces/air_drag.h"
 #include "sim/forces/gravity.h"
 #include "sim/forces/repulsion.h"
@@ -196,6 +198,25 @@ SeamPairs pair_seams(const SceneDesc& scene, ClothModel& model, const std::vecto
   return pairs;
 }
 
+// [garment.hold]: the particles of every panel edge labelled as asked, once each, held at
+// the height by a spring of one stretch link's stiffness at the garment's spacing
+std::unique_ptr<HoldForce> hold_force(const SceneDesc& scene, const ClothModel& model, const std::vector<PanelGrid>& grids) {
+  const GarmentDesc& g = *scene.garment;
+  std::vector<Index> held;
+  for (std::size_t k = 0; k < g.panels.size(); ++k)
+    for (const OutlineEdge& e : g.panels[k].outline.edges)
+      if (e.label == g.hold->label)
+        for (Index node : grids[k].edge(g.panels[k].outline.panel, e.name).nodes)
+          held.push_back(model.panels[k].node[static_cast<std::size_t>(node)]);
+  std::sort(held.begin(), held.end());
+  held.erase(std::unique(held.begin(), held.end()), held.end());
+  if (held.empty())
+    throw SceneError(scene.path, g.hold->line, "garment.hold.label",
+                     "no edge of " + g.pattern_file + " is labelled '" + g.hold->label + "'");
+  const Real k = map_to_grid(scene.sheet.fabric, g.spacing_m, g.spacing_m).stretch_u_N_per_m;
+  return std::make_unique<HoldForce>(std::move(held), g.hold->height_m, k, scene.sheet.fabric.damping_N_s_per_m);
+}
+
 // the forces: one spring force per link family present, then the external fields, then a
 // garment's seams
 ForceSet build_forces(const SceneDesc& scene, ClothModel& model, const std::vector<PanelGrid>& grids) {
@@ -213,6 +234,7 @@ ForceSet build_forces(const SceneDesc& scene, ClothModel& model, const std::vect
   if (scene.garment) {
     SeamPairs pairs = pair_seams(scene, model, grids);
     if (pairs.size() > 0) forces.add(std::make_unique<SeamForce>(std::move(pairs)));
+    if (scene.garment->hold) forces.add(hold_force(scene, model, grids));
   }
   return forces;
 }

@@ -394,7 +394,8 @@ void read_garmentcode(const std::string& text, GarmentDesc& g) {
       o.points.push_back(sp.points_m[i]);
       o.points.insert(o.points.end(), inner[i].begin(), inner[i].end());
     }
-    for (std::size_t k = 0; k < n; ++k) o.edges.push_back({garmentcode_edge_name(k), index_of[k], index_of[(k + 1) % n]});
+    for (std::size_t k = 0; k < n; ++k)
+      o.edges.push_back({garmentcode_edge_name(k), index_of[k], index_of[(k + 1) % n], sp.edge_labels[k]});
     // the winding tells the outer side (GarmentCode's back panels run clockwise)
     d.outer_by_winding = true;
     d.mirrored = mirror_if_clockwise(o);
@@ -439,8 +440,7 @@ std::string pattern_toml(const SourcePattern& pattern) {
     const std::size_t n = p.points_m.size();
     for (std::size_t k = 0; k < n; ++k) {
       out += "  { name = " + quoted(garmentcode_edge_name(k)) + ", from = " + std::to_string(k) + ", to = " +
-             std::to_string((k + 1) % n) + " },";
-      out += p.edge_labels[k].empty() ? "\n" : "  # label " + quoted(p.edge_labels[k]) + "\n";
+             std::to_string((k + 1) % n) + (p.edge_labels[k].empty() ? "" : ", label = " + quoted(p.edge_labels[k])) + " },\n";
     }
     out += "]\nplacement = { type = \"flat\", position_m = [" + exact(p.translation_m.x()) + ", " +
            exact(p.translation_m.y()) + ", " + exact(p.translation_m.z()) + "], rotation_deg = [" +

@@ -135,7 +135,8 @@ void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Inde
     if (!en) e.fail("name", nullptr, "missing required key; expected the edge's name");
     for (const auto& other : o.edges)
       if (other.name == *en) e.fail("name", e.find("name"), "panel '" + o.panel + "': edge '" + *en + "' is named twice");
-    o.edges.push_back({*en, point(e, "from"), point(e, "to")});
+    const Index from = point(e, "from"), to = point(e, "to");
+    o.edges.push_back({*en, from, to, e.string("label").value_or("")});
   });
   if (const toml::node* c = r.find("corners")) {
     const toml::array* a = c->as_array();
@@ -365,6 +366,25 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
            "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
   g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
   g.clear_bodies = r.boolean("clear_bodies", true);
+  if (const toml::table* t = r.table("hold", false)) {
+    TableReader h(*t, "garment.hold", scene_path);
+    GarmentDesc::Hold hold;
+    hold.line = static_cast<int>(r.find("hold")->source().begin.line);
+    const std::optional<std::string> label = h.string("label");
+    if (!label || label->empty()) h.fail("label", h.find("label"), "expected the edge label to hold, e.g. \"lower_interface\"");
+    hold.label = *label;
+    if (h.find("at") != nullptr && h.find("height_m") != nullptr)
+      h.fail("height_m", h.find("height_m"), "give either at (a body's measured height) or height_m, not both");
+    if (h.find("height_m") != nullptr) {
+      hold.height_m = h.number("height_m", std::nullopt, Range::any, "m");
+    } else {
+      if (h.find("at") == nullptr) h.fail("at", nullptr, "missing required key; expected at = \"waist\" (the body's measured waist height) or height_m (m)");
+      hold.at = h.choice("at", {"waist"});
+    }
+    hold.until_s = h.number("until_s", std::nullopt, Range::positive, "s of simulated time");
+    h.finish();
+    g.hold = hold;
+  }
   r.finish();
   // the pattern file
   g.pattern_text = file_text(p);

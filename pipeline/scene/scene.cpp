@@ -155,6 +155,8 @@ void read_mesh_body(TableReader& r, ColliderDesc& c, const std::string& scene_pa
   c.placement.scale = r.number("scale", 1.0, Range::positive, "dimensionless");
   c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
   c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
+  if (const std::optional<std::string> m = r.string("measurements"))
+    c.measurements = read_body_measurements(resolve("measurements", *m, r.find("measurements")));
 }
 
 // a body's keyframes {t_s, translation_m, rotation_deg}, in increasing time
@@ -389,6 +391,26 @@ void read_contact_tables(TableReader& top, SceneDesc& s) {
 }
 
 // the cache key's files: every file the results depend on besides the scene
+// [garment.hold] at = "waist": the height of the first body with measurements, placed as
+// the body is (its scale and translation; a body turned about x or z has no vertical
+// heights to give)
+void resolve_hold(SceneDesc& s) {
+  GarmentDesc::Hold& h = *s.garment->hold;
+  if (h.at.empty()) return;
+  for (const ColliderDesc& c : s.colliders) {
+    if (!c.measurements) continue;
+    if (c.placement.rotation_deg.x() != 0 || c.placement.rotation_deg.z() != 0)
+      throw SceneError(s.path, h.line, "garment.hold.at",
+                       "colliders[" + std::to_string(c.index) + "] is turned about x or z (rotation_deg), so its "
+                       "measured heights are not along y; give height_m instead");
+    h.height_m = c.placement.translation_m.y() + c.placement.scale * waist_height_cm(*c.measurements) / 100;
+    return;
+  }
+  throw SceneError(s.path, h.line, "garment.hold.at",
+                   "\"waist\" needs a body with measurements ([[colliders]] measurements = \"body.yaml\"); none has "
+                   "them (or give height_m)");
+}
+
 void add_input_files(SceneDesc& s) {
   if (s.garment) {
     s.inputs.push_back({"pattern", s.garment->pattern_file, "fnv1a64:" + fnv1a64_hex(s.garment->pattern_text)});
@@ -398,6 +420,7 @@ void add_input_files(SceneDesc& s) {
   for (const ColliderDesc& c : s.colliders) {
     if (c.sequence.empty() && !c.file.empty()) s.inputs.push_back({"body mesh", c.file, file_hash(c.file)});
     for (const auto& [t, file] : c.sequence) s.inputs.push_back({"body mesh", file, file_hash(file)});
+    if (c.measurements) s.inputs.push_back({"body measurements", c.measurements->file, file_hash(c.measurements->file)});
   }
 }
 
@@ -445,6 +468,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
       s.colliders.back().index = static_cast<int>(k);
     }
   }
+  if (s.garment && s.garment->hold) resolve_hold(s);
   {
     TableReader r(*top.table("simulation", true), "simulation", path);
     read_simulation(r, s);

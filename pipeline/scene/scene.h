@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/scene/body_measurements.h"
 #include "pipeline/scene/scene_error.h"
 #include "pipeline/io/mesh_import.h"
 #include "sim/collision/moving_body.h"
@@ -45,6 +46,8 @@ struct ColliderDesc {
   std::vector<std::pair<Real, std::string>> sequence;
   int index = 0;      ///< its place in [[colliders]], for messages
   int file_line = 0;  ///< the scene line of `file` (or `sequence`), for messages
+  /// type "mesh": `measurements = "body.yaml"`, the body's measurements (cm), read
+  std::optional<BodyMeasurements> measurements;
 };
 
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].
@@ -115,6 +118,17 @@ struct GarmentDesc {
   /// clear_bodies (default true): a panel laid out partly inside a body is moved out along
   /// its outer side before the first step (build_simulation)
   bool clear_bodies = true;
+  /// [garment.hold]: every particle of the panel edges labelled `label` held at a height
+  /// (its y coordinate, m) from the start until `until_s` of simulated time, as
+  /// GarmentCode's own simulator holds `lower_interface` edges at the waist
+  struct Hold {
+    std::string label;
+    std::string at;     ///< "waist": the measured body's waist height ("": height_m given)
+    Real height_m = 0;  ///< world y of the hold, m (from `at` and the body, or `height_m`)
+    Real until_s = 0;   ///< simulated time the hold ends, s
+    int line = 0;       ///< the scene line of [garment.hold], for messages
+  };
+  std::optional<Hold> hold;
   // stage 1
   Real gap_tolerance_m = 0.002;      ///< a seam pair is closed (stitched) within this gap, m
   Real max_assembly_s = 2;           ///< stage 1 fails when seams are still open after this, s

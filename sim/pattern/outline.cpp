@@ -114,7 +114,7 @@ bool validate_outline(Outline& o) {
   if (area < 0) {  // clockwise: reverse, an edge a..b becomes r(b)..r(a)
     std::reverse(o.points.begin() + 1, o.points.end());
     auto r = [n](Index i) { return (n - i) % n; };
-    for (OutlineEdge& e : o.edges) e = {e.name, r(e.to), r(e.from)};
+    for (OutlineEdge& e : o.edges) e = {e.name, r(e.to), r(e.from), e.label};
     return true;
   }
   return false;

@@ -4,6 +4,7 @@
 
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "sim/core/types.h"
@@ -22,8 +23,11 @@ class PatternError : public std::runtime_error {
 /// A named stretch of the outline: the points from `from` to `to`, walking forward
 /// (wrapping past the last point), in the order the outline's points are given.
 struct OutlineEdge {
+  OutlineEdge(std::string edge_name = "", Index first = 0, Index last = 0, std::string edge_label = "")
+      : name(std::move(edge_name)), from(first), to(last), label(std::move(edge_label)) {}
   std::string name;
   Index from = 0, to = 0;
+  std::string label;  ///< what the edge is for ("lower_interface": a waist), "" where none
 };
 
 /// A closed polygon (the last point joins the first) of at least 3 points, m.

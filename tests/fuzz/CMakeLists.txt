@@ -13,6 +13,8 @@ find_package(OpenMP REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
 
 set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
 file(GLOB_RECURSE SIM_SOURCES "${ROOT}/sim/*.cpp")
@@ -23,6 +25,7 @@ add_library(drape_readers STATIC
   ${ROOT}/pipeline/io/atomic_file.cpp
   ${ROOT}/pipeline/io/outline_import.cpp
   ${ROOT}/pipeline/jobs/catalogue_manifest.cpp
+  ${ROOT}/pipeline/scene/body_measurements.cpp
   ${ROOT}/pipeline/scene/fabric_file.cpp
   ${ROOT}/pipeline/scene/pattern_file.cpp
   ${ROOT}/pipeline/scene/garmentcode_file.cpp
@@ -31,9 +34,9 @@ add_library(drape_readers STATIC
 target_include_directories(drape_readers PUBLIC ${ROOT})
 target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double)
+                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double PkgConfig::YAML)
 
-foreach(target scene pattern dxf svg obj_cache catalogue)
+foreach(target scene pattern dxf svg obj_cache catalogue measurements)
   add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_support.h)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -10,6 +10,8 @@
 
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/garmentcode_file.h"
+#include "pipeline/scene/body_measurements.h"
+#include "sim/forces/hold_force.h"
 #include "sim/forces/seam_force.h"
 #include "tests/support/test_support.h"
 
@@ -416,6 +418,170 @@ TEST(GarmentCode, ConvertedNamesAreEscapedForToml) {
   ASSERT_EQ(s.garment->seams.size(), 1u);
   EXPECT_EQ(s.garment->seams[0].a.panel, name);
   EXPECT_EQ(s.garment->seams[0].name, p.seams[0].name);
+}
+
+}  // namespace
+}  // namespace drape
+
+namespace drape {
+namespace {
+
+// GarmentCode's mean body: its waist height by GarmentCode's definition, height - head_l
+// - waist_line = 171.99 - 26.3262 - 36.8913 = 108.7725 cm, which is exactly where the
+// flared skirt's pattern puts its waistband's top (translation y 108.77250000000001 cm)
+TEST(BodyMeasurements, TheMeanBodysWaistIsWhereGarmentCodePutsTheWaistband) {
+  const BodyMeasurements m = read_body_measurements((kScenes / "bodies" / "mean_all" / "mean_all.yaml").string());
+  EXPECT_EQ(m.cm.size(), 26u);
+  EXPECT_EQ(m.at_cm("height"), 171.99);
+  EXPECT_EQ(m.cm.at("height").second, 12);  // its line in the file
+  EXPECT_NEAR(waist_height_cm(m), 108.7725, 1e-9);
+  const nlohmann::json skirt =
+      nlohmann::json::parse(test::read_text(kScenes / "garmentcode_skirt" / "flare_skirt_specification.json"));
+  EXPECT_NEAR(waist_height_cm(m), skirt["pattern"]["panels"]["wb_front"]["translation"][1].get<Real>(), 1e-9);
+}
+
+// bad measurement files: each a SceneError naming the file, the line and the key
+TEST(BodyMeasurements, BadFilesAreNamedErrors) {
+  test::TempDir dir;
+  const auto error_of = [&](const std::string& text) {
+    const fs::path f = dir.path() / "m.yaml";
+    std::ofstream(f) << text;
+    try {
+      read_body_measurements(f.string());
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.file, f.string());
+      return e;
+    }
+    ADD_FAILURE() << "accepted: " << text;
+    return SceneError("", 0, "", "");
+  };
+  SceneError e = error_of("body:\n  height: 170\n  waist: abc\n");
+  EXPECT_EQ(e.key, "waist");
+  EXPECT_EQ(e.line, 3);
+  e = error_of("body:\n  height: [1, 2\n");
+  EXPECT_GT(e.line, 1);
+  EXPECT_NE(std::string(e.what()).find("not YAML"), std::string::npos) << e.what();
+  e = error_of("body:\n  height: 170\n  height: 171\n");
+  EXPECT_EQ(e.key, "height");
+  e = error_of("body:\n  hips: {a: 1}\n");
+  EXPECT_EQ(e.key, "hips");
+  e = error_of("- 1\n- 2\n");
+  EXPECT_EQ(e.line, 1);
+  e = error_of("body:\n  height: 1e999\n");
+  EXPECT_EQ(e.key, "height");
+  // a file without the waist's measurements: the missing key named
+  const fs::path f = dir.path() / "short.yaml";
+  std::ofstream(f) << "body:\n  height: 170\n  head_l: 25\n";
+  try {
+    waist_height_cm(read_body_measurements(f.string()));
+    ADD_FAILURE() << "no waist_line accepted";
+  } catch (const SceneError& err) {
+    EXPECT_EQ(err.key, "waist_line");
+  }
+  EXPECT_THROW(read_body_measurements((dir.path() / "none.yaml").string()), SceneError);
+}
+
+// HoldForce: f_y = -k (y - y0) - c v_y on its particles only, the energy's gradient, its
+// Jacobian on the diagonal's (y, y) entry; nothing once released
+TEST(HoldForce, PullsItsParticlesToTheHeightAlongYAlone) {
+  ClothModel m;
+  m.num_particles = 3;
+  HoldForce hold({0, 2}, 1.0, 500, 0.2);
+  Matrix3X x(3, 3), v(3, 3), f = Matrix3X::Zero(3, 3);
+  x << 0.1, 0.2, 0.3, 1.01, 0.5, 0.98, -0.1, 0.0, 0.1;
+  v << 1, 1, 1, 0.5, 0.5, -0.5, 1, 1, 1;
+  hold.add_force(m, x, v, f);
+  EXPECT_NEAR(f(1, 0), -500 * 0.01 - 0.2 * 0.5, 1e-12);
+  EXPECT_NEAR(f(1, 2), 500 * 0.02 + 0.2 * 0.5, 1e-12);
+  EXPECT_EQ(f(0, 0), 0);
+  EXPECT_EQ(f(2, 2), 0);
+  EXPECT_EQ(f.col(1), Vec3::Zero());
+  EXPECT_NEAR(hold.potential_energy(m, x), 0.5 * 500 * (1e-4 + 4e-4), 1e-12);
+  hold.release();
+  f.setZero();
+  hold.add_force(m, x, v, f);
+  EXPECT_EQ(f.norm(), 0);
+  EXPECT_EQ(hold.potential_energy(m, x), 0);
+}
+
+// [garment.hold] in a scene: at = "waist" from the body's measurements, placed as the body
+// is (its translation and scale); the bad inputs named
+TEST(GarmentHold, TheWaistHeightComesFromTheBodysMeasurementsAndBadHoldsAreNamed) {
+  const auto w = write_spec(spec(square_panel("p", "")));
+  const fs::path g = w->scene.parent_path();
+  fs::copy_file(kScenes / "bodies" / "mean_all" / "mean_all.yaml", g / "body.yaml");
+  std::ofstream(g / "cube.obj") << "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n";
+  const std::string base = test::read_text(w->scene);
+  const std::string body = "\n[[colliders]]\ntype = \"mesh\"\nfile = \"cube.obj\"\nunits = \"m\"\nmeasurements = \"body.yaml\"\n"
+                           "translation_m = [0.0, 0.1, 0.0]\nscale = 0.5\n";
+  const auto with = [&](const std::string& hold, const std::string& colliders) {
+    std::ofstream(g / "h.toml") << test::replace_once(base, "off_grain_cells = \"nearest\"\n",
+                                                      "off_grain_cells = \"nearest\"\n" + hold) + colliders;
+    return (g / "h.toml").string();
+  };
+  const SceneDesc s = parse_scene_file(with("hold = { label = \"top\", at = \"waist\", until_s = 0.5 }\n", body));
+  ASSERT_TRUE(s.garment->hold);
+  EXPECT_NEAR(s.garment->hold->height_m, 0.1 + 0.5 * 1.087725, 1e-12);
+  EXPECT_EQ(s.garment->hold->until_s, 0.5);
+  bool hashed = false;
+  for (const auto& in : s.inputs) hashed |= in.path == (g / "body.yaml").string();
+  EXPECT_TRUE(hashed) << "a change of the measurements must make the results stale";
+  const auto key_of = [&](const std::string& hold, const std::string& colliders) {
+    try {
+      parse_scene_file(with(hold, colliders));
+    } catch (const SceneError& e) {
+      EXPECT_GT(e.line, 0) << e.what();
+      return e.key;
+    }
+    return std::string("accepted");
+  };
+  EXPECT_EQ(key_of("hold = { label = \"top\", at = \"waist\", until_s = 0.5 }\n", ""), "garment.hold.at");
+  EXPECT_EQ(key_of("hold = { label = \"top\", at = \"knee\", until_s = 0.5 }\n", body), "garment.hold.at");
+  EXPECT_EQ(key_of("hold = { label = \"top\", at = \"waist\", height_m = 1.0, until_s = 0.5 }\n", body), "garment.hold.height_m");
+  EXPECT_EQ(key_of("hold = { label = \"top\", at = \"waist\" }\n", body), "garment.hold.until_s");
+  EXPECT_EQ(key_of("hold = { at = \"waist\", until_s = 0.5 }\n", body), "garment.hold.label");
+  EXPECT_EQ(key_of("hold = { label = \"top\", height_m = 1.0, until_s = 0.5, stiff = 1 }\n", body), "garment.hold.stiff");
+  EXPECT_EQ(key_of("hold = { label = \"top\", at = \"waist\", until_s = 0.5 }\n",
+                   test::replace_once(body, "measurements = \"body.yaml\"", "measurements = \"none.yaml\"")),
+            "colliders[0].measurements");
+  // a label no edge has: named when the simulation is built
+  const SceneDesc none = parse_scene_file(with("hold = { label = \"top\", height_m = 1.0, until_s = 0.5 }\n", ""));
+  try {
+    build_simulation(none);
+    ADD_FAILURE() << "a label no edge has was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key, "garment.hold.label");
+  }
+}
+
+// A 1 m square panel hanging under gravity, its top edge labelled "lower_interface" and
+// held at its starting height 1 m until 0.25 s: through 0.25 s its top stays there
+// (within 0.1 mm: the hold's spring carries a few grams) while the rest hangs below;
+// released, the panel falls freely (by 0.5 s its top is g (0.25 s)^2 / 2 = 0.31 m lower,
+// checked at 0.2 m). The manifest says what was held
+TEST(GarmentHold, ALabelledEdgeStaysAtItsHeightUntilReleased) {
+  const std::string panel =
+      "\"p\": {\"translation\": [0, 0, 0], \"rotation\": [0, 0, 0], \"vertices\": [[0, 0], [100, 0], [100, 100], [0, 100]], "
+      "\"edges\": [{\"endpoints\": [0, 1]}, {\"endpoints\": [1, 2]}, {\"endpoints\": [2, 3], \"label\": "
+      "\"lower_interface\"}, {\"endpoints\": [3, 0]}]}";
+  const auto w = write_spec(spec(panel));
+  std::string text = test::replace_once(test::read_text(w->scene), "off_grain_cells = \"nearest\"\n",
+                                        "off_grain_cells = \"nearest\"\nhold = { label = \"lower_interface\", height_m = 1.0, until_s = 0.25 }\n");
+  text = test::replace_once(text, "duration_s = 0.041666666666666664", "duration_s = 0.5");
+  std::ofstream(w->scene) << text;
+  const test::CommandResult r = test::run_drape("simulate g/scene.toml -o out -q", w->dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(test::read_text(w->dir.path() / "out" / "cache" / "manifest.json"));
+  EXPECT_EQ(m["components"]["hold"]["label"], "lower_interface");
+  EXPECT_EQ(m["components"]["hold"]["particles"], 21);  // 1 m at 5 cm
+  for (const nlohmann::json& f : m["frames"]) {
+    const Real t = f["t_s"].get<Real>(), top = f["bounds_m"][1][1].get<Real>(), bottom = f["bounds_m"][0][1].get<Real>();
+    if (t <= 0.25 + 1e-9) {
+      EXPECT_NEAR(top, 1.0, 1e-4) << t;
+      EXPECT_LT(bottom, 0.01) << t;
+    }
+  }
+  EXPECT_LT(m["frames"].back()["bounds_m"][1][1].get<Real>(), 0.8);
 }
 
 }  // namespace
