@@ -182,6 +182,26 @@ TEST(GarmentCode, AClockwisePanelLandsWhereGivenWithItsOuterSideOnMinusZ) {
   EXPECT_EQ(back.outline.edges[0].from, 0);
 }
 
+// GarmentCode's rotation is XYZ Euler, extrinsic (scipy's from_euler("xyz")): R = Rz Ry
+// Rx. Both samples use zero rotations; sleeves and collars do not. Hand-computed for
+// rotation [90, 90, 0]: Rx(90) takes (1, 0, 0) to itself and Ry(90) then to (0, 0, -1);
+// Rx(90) takes (0, 1, 0) to (0, 0, 1) and Ry(90) then to (1, 0, 0). (The other order,
+// Rx Ry, would put them at (0, 1, 0) and (0, 0, 1).) And [0, 0, 90]: (1, 0, 0) -> (0, 1, 0)
+TEST(GarmentCode, RotationsAreXyzEulerAppliedXFirstAsGarmentCodeWritesThem) {
+  const GarmentDesc g = garment_of(spec(square_panel("sleeve", "", "[10, 100, 20]", "[90, 90, 0]") + ", " +
+                                        square_panel("collar", "", "[0, 0, 0]", "[0, 0, 90]")));
+  for (const PanelDesc& p : g.panels) {
+    const bool sleeve = p.outline.panel == "sleeve";
+    const Vec3 t = sleeve ? Vec3(0.1, 1.0, 0.2) : Vec3::Zero();
+    const Vec3 at_u = sleeve ? Vec3(0, 0, -1) : Vec3(0, 1, 0), at_v = sleeve ? Vec3(1, 0, 0) : Vec3(-1, 0, 0);
+    // the corners (1, 0) and (0, 1) m: edges e0 and e1 end there
+    const Vec3 u = p.placement.place(p.outline.points[size_t(p.outline.edges[0].to)]);
+    const Vec3 v = p.placement.place(p.outline.points[size_t(p.outline.edges[2].to)]);
+    EXPECT_LT((u - (t + at_u)).norm(), 1e-12) << p.outline.panel << " " << u.transpose();
+    EXPECT_LT((v - (t + at_v)).norm(), 1e-12) << p.outline.panel << " " << v.transpose();
+  }
+}
+
 // A stitch pairs the start of its first edge with the end of its second (the second side
 // walked backwards); "right_wrong" pairs start with start. Every stitch may gather.
 TEST(GarmentCode, StitchesPairStartWithEndUnlessRightWrong) {
