@@ -9,6 +9,30 @@
 
 namespace drape {
 
+namespace {
+
+// a garment's parts of the components: its hold, the panels moved clear of the bodies
+// (build_simulation), how its closed seam pairs are joined
+void add_garment_components(const SceneDesc& scene, const Simulator& sim, nlohmann::json& components) {
+  const GarmentDesc& g = *scene.garment;
+  if (g.hold) {
+    const HoldForce* hold = sim.forces().find<HoldForce>();
+    components["hold"] = {{"label", g.hold->label},
+                          {"height_m", g.hold->height_m},
+                          {"until_s", g.hold->until_s},
+                          {"particles", hold ? hold->particles().size() : 0}};
+  }
+  for (const PanelRange& p : sim.model().panels)
+    if (p.moved_clear_m > 0) components["panels_moved_clear_m"][p.name] = p.moved_clear_m;
+  if (!g.seams.empty()) {
+    const bool weld = welds_seams(scene);
+    components["seams"] = {{"join", weld ? "weld" : "stitch"}};
+    if (weld) components["seams"]["weld_gap_m"] = g.weld_gap_m;
+  }
+}
+
+}  // namespace
+
 Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   const ClothModel& m = sim.model();
   j_["format"] = "drape-cache-1";
@@ -46,24 +70,7 @@ Manifest::Manifest(const SceneDesc& scene, const Simulator& sim) {
   // resting particles (implicit methods; Collider::set_friction_travel)
   if (!sim.colliders().empty())
     j_["components"]["friction"] = sim.integrator().holds_contacts() ? "in_solve" : "after_step";
-  // [garment.hold]: which edges, at what height, until when
-  if (scene.garment && scene.garment->hold) {
-    const GarmentDesc::Hold& h = *scene.garment->hold;
-    const HoldForce* hold = sim.forces().find<HoldForce>();
-    j_["components"]["hold"] = {{"label", h.label},
-                                {"height_m", h.height_m},
-                                {"until_s", h.until_s},
-                                {"particles", hold ? hold->particles().size() : 0}};
-  }
-  // panels moved out of the bodies they were laid out into (build_simulation)
-  for (const PanelRange& p : m.panels)
-    if (p.moved_clear_m > 0) j_["components"]["panels_moved_clear_m"][p.name] = p.moved_clear_m;
-  // how a garment's closed seam pairs are joined
-  if (scene.garment && !scene.garment->seams.empty()) {
-    const bool weld = welds_seams(scene);
-    j_["components"]["seams"] = {{"join", weld ? "weld" : "stitch"}};
-    if (weld) j_["components"]["seams"]["weld_gap_m"] = scene.garment->weld_gap_m;
-  }
+  if (scene.garment) add_garment_components(scene, sim, j_["components"]);
   // the implicit methods' linear solve, as it was set up (nothing for the explicit ones)
   if (const auto* implicit = dynamic_cast<const LinearlyImplicit*>(&sim.integrator())) {
     nlohmann::json solver = {{"method", "conjugate_gradients"},

@@ -343,6 +343,33 @@ void turn_over(PanelDesc& panel) {
   panel.grain_deg = -panel.grain_deg;
 }
 
+namespace {
+
+// [garment.hold]: the label of the edges held, the height (a body's measured one, resolved
+// once the colliders are read, or height_m) and the time the hold ends
+GarmentDesc::Hold read_hold(const toml::table& t, int line, const std::string& scene_path) {
+  TableReader h(t, "garment.hold", scene_path);
+  GarmentDesc::Hold hold;
+  hold.line = line;
+  const std::optional<std::string> label = h.string("label");
+  if (!label || label->empty()) h.fail("label", h.find("label"), "expected the edge label to hold, e.g. \"lower_interface\"");
+  hold.label = *label;
+  if (h.find("at") != nullptr && h.find("height_m") != nullptr)
+    h.fail("height_m", h.find("height_m"), "give either at (a body's measured height) or height_m, not both");
+  if (h.find("height_m") != nullptr) {
+    hold.height_m = h.number("height_m", std::nullopt, Range::any, "m");
+  } else {
+    if (h.find("at") == nullptr)
+      h.fail("at", nullptr, "missing required key; expected at = \"waist\" (the body's measured waist height) or height_m (m)");
+    hold.at = h.choice("at", {"waist"});
+  }
+  hold.until_s = h.number("until_s", std::nullopt, Range::positive, "s of simulated time");
+  h.finish();
+  return hold;
+}
+
+}  // namespace
+
 // [garment]: the pattern file (panels and seams) and how panels are meshed
 void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   namespace fs = std::filesystem;
@@ -366,25 +393,7 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
            "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
   g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
   g.clear_bodies = r.boolean("clear_bodies", true);
-  if (const toml::table* t = r.table("hold", false)) {
-    TableReader h(*t, "garment.hold", scene_path);
-    GarmentDesc::Hold hold;
-    hold.line = static_cast<int>(r.find("hold")->source().begin.line);
-    const std::optional<std::string> label = h.string("label");
-    if (!label || label->empty()) h.fail("label", h.find("label"), "expected the edge label to hold, e.g. \"lower_interface\"");
-    hold.label = *label;
-    if (h.find("at") != nullptr && h.find("height_m") != nullptr)
-      h.fail("height_m", h.find("height_m"), "give either at (a body's measured height) or height_m, not both");
-    if (h.find("height_m") != nullptr) {
-      hold.height_m = h.number("height_m", std::nullopt, Range::any, "m");
-    } else {
-      if (h.find("at") == nullptr) h.fail("at", nullptr, "missing required key; expected at = \"waist\" (the body's measured waist height) or height_m (m)");
-      hold.at = h.choice("at", {"waist"});
-    }
-    hold.until_s = h.number("until_s", std::nullopt, Range::positive, "s of simulated time");
-    h.finish();
-    g.hold = hold;
-  }
+  if (const toml::table* t = r.table("hold", false)) g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);
   r.finish();
   // the pattern file
   g.pattern_text = file_text(p);
