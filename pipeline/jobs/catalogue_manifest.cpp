@@ -107,7 +107,7 @@ CatalogueManifest load_catalogue(const fs::path& path, const std::string& output
   if (m.garments.empty()) throw SceneError(file, 0, "garments", "the manifest lists no [[garments]]");
   if (m.fabrics.empty()) throw SceneError(file, 0, "fabrics", "the manifest lists no [[fabrics]]");
   if (m.views.empty()) throw SceneError(file, 0, "views", "the manifest lists no [[views]]");
-  if (m.sizes.empty()) m.sizes.push_back({"base", {}, {}, {}, {}});
+  if (m.sizes.empty()) m.sizes.push_back({"base", {}, {}, {}, {}, "", 0});
   return m;
 }
 
