@@ -139,7 +139,9 @@ TEST_P(BadInput, ExitsWithItsStatusNamingTheFileAndKey) {
   for (const auto& [file, text] : c.append) write_file(dir.path() / file, drape::test::read_text(dir.path() / file) + text);
   for (const auto& [file, text] : c.write) write_file(dir.path() / file, text);
   for (const std::string& f : c.folders) fs::create_directories(dir.path() / f);
-  if (!c.before.empty()) ASSERT_EQ(run_in(dir.path(), c.before).exit_code, 0) << c.before;
+  if (!c.before.empty()) {
+    ASSERT_EQ(run_in(dir.path(), c.before).exit_code, 0) << c.before;
+  }
   const drape::test::CommandResult r = run_in(dir.path(), c.args);
   EXPECT_EQ(r.exit_code, c.exit) << "drape " << c.args << "\n" << r.output;
   for (const std::string& e : c.expect)
