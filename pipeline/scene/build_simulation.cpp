@@ -310,8 +310,9 @@ Real run_step_s(const SceneDesc& scene, const ClothModel& model) {
 // which the first frames' contact then pushes out one by one, straining the panel. Such a
 // panel is moved out rigidly along its outer side (a cylinder placement: to a larger
 // radius) by the least distance, to 1 mm, that leaves none of its particles deeper in any
-// body than the body's contact offset, plus that offset; a panel with pinned particles
-// stays where it was placed, with a warning. Returns, per panel, the distance moved.
+// body than the body's contact offset, plus that offset (recorded in the panel's
+// PanelRange::moved_clear_m); a panel with pinned particles stays where it was placed,
+// with a warning.
 constexpr Real kClearStep_m = 0.001, kClearMost_m = 0.25;
 
 Matrix3X panel_positions(const ClothModel& m, const PanelRange& p, Index end, const PanelPlacement& place, Real out_m) {
