@@ -61,6 +61,11 @@ Index task_first(Index n, Index count, Index t) {
   return static_cast<Index>((static_cast<long long>(n) * t) / count);
 }
 
+// the cycle's copy of n values
+void to_single(const Real* from, float* to, std::size_t n) {
+  for (std::size_t k = 0; k < n; ++k) to[k] = static_cast<float>(from[k]);
+}
+
 bool held_row(const Matrix3X* normal, Index i) { return normal != nullptr && normal->col(i).squaredNorm() > 0; }
 
 }  // namespace
@@ -85,10 +90,12 @@ void SmoothedAggregation::lay_out(Level& level, const BlockCsr& a, Index chunks)
       level.upper_end[u(i)] = hi;
     }
   }
-  level.smoother.assign(u(n), kernels::DiagonalFactor{});
+  level.smoother.assign(u(n), kernels::DiagonalFactor32{});
   level.inv_diag.assign(u(n), kernels::DiagonalFactor{});
+  level.a32.assign(9 * u(a.nonzero_blocks()) + BlockCsr::kPadding, 0.f);
   level.partial.assign(2 * u(tasks(level.chunk_start)), 0);
   level.l1.setZero(3, n);
+  level.power_y.setZero(3, n);
   level.x.setZero(3, n);
   level.b.setZero(3, n);
   level.t.setZero(3, n);
@@ -107,7 +114,9 @@ void SmoothedAggregation::factor_smoother(Level& level, const BlockCsr& a) {
       const Mat3 inv = block_inverse(d);
       level.inv_diag[u(i)].set(inv);
       level.smoother[u(i)].set(l1.isZero() ? inv : block_inverse(d + Mat3(l1.asDiagonal())));
-      level.l1.col(i) = l1;
+      level.l1.col(i) = l1.cast<float>();
+      to_single(a.values() + 9 * u(a.row_start(i)), level.a32.data() + 9 * u(a.row_start(i)),
+                9 * u(a.row_start(i + 1) - a.row_start(i)));
     }
 }
 
@@ -296,6 +305,7 @@ void SmoothedAggregation::build_transfer(Level& level, const BlockCsr& a, Index 
     if (agg_of_row(i) >= 0) level.own_slot[u(i)] = slot(agg_of_row(i));
   }
   p.val.assign(9 * p.col.size() + BlockCsr::kPadding, 0);
+  level.p32.assign(p.val.size(), 0.f);
   // R = P^T, and where each P block lands in it
   BlockRect& r = level.r;
   r.rows = nc;
@@ -313,6 +323,7 @@ void SmoothedAggregation::build_transfer(Level& level, const BlockCsr& a, Index 
       level.r_slot_of_p[u(s)] = t;
     }
   r.val.assign(9 * r.col.size() + BlockCsr::kPadding, 0);
+  level.r32.assign(r.val.size(), 0.f);
   // A P: row i has the union of its neighbours' P rows
   BlockRect& ap = level.ap;
   ap.rows = n;
@@ -338,7 +349,7 @@ Real SmoothedAggregation::spectral_radius(Level& level, const BlockCsr& a, int i
   // x.Ax / x.Dx
   const Index n = level.n, count = tasks(level.chunk_start);
   Matrix3X& x = level.power;
-  Matrix3X& y = level.t;
+  Matrix3X& y = level.power_y;
   if (x.cols() != n) {
     x.resize(3, n);
     for (Index i = 0; i < n; ++i)
@@ -404,8 +415,12 @@ void SmoothedAggregation::compute_transfer(Level& level, const BlockCsr& a, cons
         const Mat3 filt = Mat3::Identity() - nn * nn.transpose();
         for (Index s = p.start[u(i)]; s < p.start[u(i) + 1]; ++s) p.block(s) = filt * p.block(s);
       }
-      for (Index s = p.start[u(i)]; s < p.start[u(i) + 1]; ++s)
-        level.r.block(level.r_slot_of_p[u(s)]) = p.block(s).transpose();
+      for (Index s = p.start[u(i)]; s < p.start[u(i) + 1]; ++s) {
+        const Index rs = level.r_slot_of_p[u(s)];
+        level.r.block(rs) = p.block(s).transpose();
+        to_single(p.val.data() + 9 * u(s), level.p32.data() + 9 * u(s), 9);
+        to_single(level.r.val.data() + 9 * u(rs), level.r32.data() + 9 * u(rs), 9);
+      }
     }
 }
 
@@ -623,62 +638,68 @@ void SmoothedAggregation::refresh(const BlockCsr& a, const Matrix3X* held_normal
 }
 
 void SmoothedAggregation::cycle(std::size_t k, const BlockCsr& finest) {
+  // in single precision: the pattern from the level's operator, the values from its copy
   Level& level = levels_[k];
   const BlockCsr& a = op(k, finest);
+  const float* val = level.a32.data();
   const Index count = tasks(level.chunk_start);
   const auto first = [&](Index c) { return level.chunk_start[u(c)]; };
   const auto last = [&](Index c) { return level.chunk_start[u(c) + 1]; };
+  const auto cols = [&](Matrix3Xf& m, Index c) { return m.middleCols(first(c), last(c) - first(c)); };
   const bool coarsest = k + 1 == levels_.size();
   if (coarsest && level.n <= kDenseLimitRows) {
-    coarse_rhs_ = Eigen::Map<const VectorX>(level.b.data(), 3 * level.n);
+    coarse_rhs_ = Eigen::Map<const Eigen::VectorXf>(level.b.data(), 3 * level.n).cast<Real>();
     coarse_llt_.solveInPlace(coarse_rhs_);
-    Eigen::Map<VectorX>(level.x.data(), 3 * level.n) = coarse_rhs_;
+    Eigen::Map<Eigen::VectorXf>(level.x.data(), 3 * level.n) = coarse_rhs_.cast<float>();
     return;
   }
   // x = (D + L)^-1 b chunk by chunk (the forward l1 Gauss-Seidel sweep from zero); t = b - A x
 #pragma omp parallel for schedule(static) if (count > 1)
   for (Index c = 0; c < count; ++c) {
-    kernels::ssor_forward(a, level.lower_begin.data(), level.smoother.data(), level.b.data(), level.x.data(), first(c),
-                          last(c));
+    kernels::ssor_forward(a, val, level.lower_begin.data(), level.smoother.data(), level.b.data(), level.x.data(),
+                          first(c), last(c));
   }
   // its residual from the blocks the sweep did not use (every x it needs written first)
 #pragma omp parallel for schedule(static) if (count > 1)
   for (Index c = 0; c < count; ++c)
-    kernels::sweep_residual(a, level.lower_begin.data(), level.l1.data(), level.x.data(), level.t.data(), first(c),
+    kernels::sweep_residual(a, val, level.lower_begin.data(), level.l1.data(), level.x.data(), level.t.data(), first(c),
                             last(c));
   if (!coarsest) {
     // the coarse correction: b_c = R t, x += P x_c
     Level& next = levels_[k + 1];
     const Index nc = next.n;
+    const BlockRect& p = level.p;
+    const BlockRect& r = level.r;
 #pragma omp parallel for schedule(static) if (count > 1)
     for (Index c = 0; c < count; ++c)
-      level.r.multiply_rows(level.t.data(), next.b.data(), task_first(nc, count, c), task_first(nc, count, c + 1), false);
+      kernels::sparse_rows(r.start.data(), r.col.data(), level.r32.data(), level.t.data(), next.b.data(),
+                           task_first(nc, count, c), task_first(nc, count, c + 1), false);
     cycle(k + 1, finest);
 #pragma omp parallel for schedule(static) if (count > 1)
     for (Index c = 0; c < count; ++c) {
-      level.p.multiply_rows(next.x.data(), level.x.data(), first(c), last(c), true);
+      kernels::sparse_rows(p.start.data(), p.col.data(), level.p32.data(), next.x.data(), level.x.data(), first(c),
+                           last(c), true);
     }
 #pragma omp parallel for schedule(static) if (count > 1)
     for (Index c = 0; c < count; ++c) {
-      kernels::multiply_rows(a, level.x.data(), level.t.data(), first(c), last(c));
-      level.t.middleCols(first(c), last(c) - first(c)) =
-          level.b.middleCols(first(c), last(c) - first(c)) - level.t.middleCols(first(c), last(c) - first(c));
+      kernels::sparse_rows(a.row_starts(), a.cols(), val, level.x.data(), level.t.data(), first(c), last(c), false);
+      cols(level.t, c) = cols(level.b, c) - cols(level.t, c);
     }
   }
   // x += (D + U)^-1 t (the backward sweep: the cycle is symmetric)
 #pragma omp parallel for schedule(static) if (count > 1)
   for (Index c = 0; c < count; ++c) {
-    kernels::upper_solve(a, level.upper_end.data(), level.smoother.data(), level.t.data(), level.t.data(), first(c),
-                         last(c));
-    level.x.middleCols(first(c), last(c) - first(c)) += level.t.middleCols(first(c), last(c) - first(c));
+    kernels::upper_solve(a, val, level.upper_end.data(), level.smoother.data(), level.t.data(), level.t.data(),
+                         first(c), last(c));
+    cols(level.x, c) += cols(level.t, c);
   }
 }
 
 void SmoothedAggregation::apply(const BlockCsr& a, const Matrix3X& r, Matrix3X& z) {
   DRAPE_CHECK(built_for(a));
-  levels_[0].b = r;
+  levels_[0].b = r.cast<float>();
   cycle(0, a);
-  z = levels_[0].x;
+  z = levels_[0].x.cast<Real>();
 }
 
 Real SmoothedAggregation::operator_complexity(const BlockCsr& a) const {
@@ -698,7 +719,9 @@ std::size_t SmoothedAggregation::memory_bytes() const {
     const Index blocks = l.own.nonzero_blocks(), rows = l.own.rows();
     bytes += static_cast<std::size_t>(blocks) * (9 * sizeof(Real) + sizeof(Index)) +
              static_cast<std::size_t>(rows) * 2 * sizeof(Index);
-    bytes += static_cast<std::size_t>(3 * l.x.size() + l.power.size()) * sizeof(Real);
+    bytes += vec(l.a32) + vec(l.p32) + vec(l.r32) + static_cast<std::size_t>(l.l1.size()) * sizeof(float);
+    bytes += static_cast<std::size_t>(3 * l.x.size()) * sizeof(float) +
+             static_cast<std::size_t>(l.power.size() + l.power_y.size()) * sizeof(Real);
   }
   for (const auto& p : position_) bytes += vec(p);
   bytes += 2 * static_cast<std::size_t>(coarse_dense_.size()) * sizeof(Real);

@@ -68,10 +68,15 @@ struct AmgOptions {
 ///   which keeps it convergent however the chunks cut the cloth; one forward sweep before
 ///   the coarse correction, one backward sweep after, so the cycle is symmetric positive
 ///   definite and a valid CG preconditioner.
+/// - Precision: built and refreshed in double; the cycle runs on float copies of the
+///   numbers it uses (the coarsest dense solve in double), which halves the bytes each
+///   sweep reads. apply() takes and returns double; the cycle is symmetric to float
+///   round-off, so PcgSolver uses the flexible (Polak-Ribiere) beta with it.
 /// Every sum runs in a fixed order over fixed chunks: the bits do not depend on the
 /// thread count.
 class SmoothedAggregation {
  public:
+  using Matrix3Xf = Eigen::Matrix<float, 3, Eigen::Dynamic>;
   explicit SmoothedAggregation(AmgOptions options = {}) : options_(options) {}
   /// Drops the hierarchy (not ready() until the next setup()) and takes these settings.
   void reset(const AmgOptions& options) {
@@ -123,9 +128,12 @@ class SmoothedAggregation {
     BlockCsr own;                       // the operator (levels below the finest)
     std::vector<Index> chunk_start;     // #chunks + 1
     std::vector<Index> lower_begin, upper_end;              // #n: slots inside the chunk
-    std::vector<kernels::DiagonalFactor> smoother;          // #n: (A_ii + l1_i)^-1
     std::vector<kernels::DiagonalFactor> inv_diag;          // #n: A_ii^-1 (P's smoothing)
-    Matrix3X l1;                        // 3 x n: the absolute row sums the sweeps leave out
+    // the cycle's numbers in single precision, converted where the double ones are made
+    std::vector<float> a32;             // the operator's values (#9 blocks + padding)
+    std::vector<float> p32, r32;        // P's and R's values
+    std::vector<kernels::DiagonalFactor32> smoother;        // #n: (A_ii + l1_i)^-1
+    Matrix3Xf l1;                       // 3 x n: the absolute row sums the sweeps leave out
     // the rows in nodes (a particle; below the finest, an aggregate's 1 or 2 rows)
     std::vector<Index> node_start, node_of;  // #nodes + 1, #n
     Matrix3X position;                  // 3 x nodes, m: the particle, an aggregate's centroid
@@ -141,9 +149,9 @@ class SmoothedAggregation {
     std::vector<Index> own_slot;        // #n: the P slot (i, aggregate(i)), -1
     std::vector<Index> r_slot_of_p;     // #blocks of P: its slot in R
     Real omega = 0;                     // P's smoothing weight
-    Matrix3X power;                     // 3 x n: the power iteration's last vector
+    Matrix3X power, power_y;            // 3 x n: the power iteration's last vector, A times it
     std::vector<Real> partial;          // #2 chunks: the power iteration's sums
-    Matrix3X x, b, t;                   // 3 x n: the cycle's solution, right side, scratch
+    Matrix3Xf x, b, t;                  // 3 x n: the cycle's solution, right side, scratch
   };
 
   void lay_out(Level& level, const BlockCsr& a, Index chunks);

@@ -12,26 +12,29 @@ namespace kernels {
 namespace {
 
 // s += sign B y for a 3 x 3 block B whose columns start at b, b + stride, b + 2 stride
-inline void add_product(const Real* b, int stride, const Real* y, Real sign, Real* s) {
-  const Real* c1 = b + stride;
-  const Real* c2 = b + 2 * stride;
+template <class T>
+inline void add_product(const T* b, int stride, const T* y, T sign, T* s) {
+  const T* c1 = b + stride;
+  const T* c2 = b + 2 * stride;
   s[0] += sign * (b[0] * y[0] + c1[0] * y[1] + c2[0] * y[2]);
   s[1] += sign * (b[1] * y[0] + c1[1] * y[1] + c2[1] * y[2]);
   s[2] += sign * (b[2] * y[0] + c1[2] * y[1] + c2[2] * y[2]);
 }
 
 // out = F s for a diagonal factor (DiagonalFactor layout: columns at 0, 4, 8)
-inline void factor_times(const Real* f, const Real* s, Real* out) {
-  Real o[3] = {0, 0, 0};
-  add_product(f, 4, s, 1, o);
+template <class T>
+inline void factor_times(const T* f, const T* s, T* out) {
+  T o[3] = {0, 0, 0};
+  add_product(f, 4, s, T(1), o);
   for (int c = 0; c < 3; ++c) out[c] = o[c];
 }
 
-void sparse_rows_portable(const Index* start, const Index* col, const Real* val, const Real* x, Real* y, Index first,
+template <class T>
+void sparse_rows_portable(const Index* start, const Index* col, const T* val, const T* x, T* y, Index first,
                           Index last, bool add) {
   for (Index i = first; i < last; ++i) {
-    Real s[3] = {0, 0, 0};
-    for (Index k = start[i]; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], 1, s);
+    T s[3] = {0, 0, 0};
+    for (Index k = start[i]; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], T(1), s);
     for (int c = 0; c < 3; ++c) y[3 * i + c] = add ? y[3 * i + c] + s[c] : s[c];
   }
 }
@@ -40,26 +43,26 @@ void multiply_rows_portable(const BlockCsr& a, const Real* x, Real* y, Index fir
   sparse_rows_portable(a.row_starts(), a.cols(), a.values(), x, y, first, last, false);
 }
 
-void ssor_forward_portable(const BlockCsr& a, const Index* lower_begin, const Real* f, const Real* r, Real* z,
+template <class T>
+void ssor_forward_portable(const BlockCsr& a, const T* val, const Index* lower_begin, const T* f, const T* r, T* z,
                            Index first, Index last) {
   const Index* col = a.cols();
-  const Real* val = a.values();
   const Index* diag = a.diags();
   for (Index i = first; i < last; ++i) {
-    Real s[3] = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
-    for (Index k = lower_begin[i]; k < diag[i]; ++k) add_product(val + 9 * k, 3, z + 3 * col[k], -1, s);
+    T s[3] = {r[3 * i], r[3 * i + 1], r[3 * i + 2]};
+    for (Index k = lower_begin[i]; k < diag[i]; ++k) add_product(val + 9 * k, 3, z + 3 * col[k], T(-1), s);
     factor_times(f + 12 * i, s, z + 3 * i);
   }
 }
 
-void upper_solve_portable(const BlockCsr& a, const Index* upper_end, const Real* f, const Real* in, Real* out,
+template <class T>
+void upper_solve_portable(const BlockCsr& a, const T* val, const Index* upper_end, const T* f, const T* in, T* out,
                           Index first, Index last) {
   const Index* col = a.cols();
-  const Real* val = a.values();
   const Index* diag = a.diags();
   for (Index i = last - 1; i >= first; --i) {
-    Real s[3] = {in[3 * i], in[3 * i + 1], in[3 * i + 2]};
-    for (Index k = upper_end[i] - 1; k > diag[i]; --k) add_product(val + 9 * k, 3, out + 3 * col[k], -1, s);
+    T s[3] = {in[3 * i], in[3 * i + 1], in[3 * i + 2]};
+    for (Index k = upper_end[i] - 1; k > diag[i]; --k) add_product(val + 9 * k, 3, out + 3 * col[k], T(-1), s);
     factor_times(f + 12 * i, s, out + 3 * i);
   }
 }
@@ -76,25 +79,25 @@ void eisenstat_forward_portable(const BlockCsr& a, const Index* lower_begin, con
     factor_times(g + 12 * i, t + 3 * i, dt);
     Real s[3] = {p[3 * i] - kappa_omega * dt[0], p[3 * i + 1] - kappa_omega * dt[1],
                  p[3 * i + 2] - kappa_omega * dt[2]};
-    for (Index k = start[i]; k < lower_begin[i]; ++k) add_product(val + 9 * k, 3, t + 3 * col[k], 1, s);
-    for (Index k = upper_end[i]; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, t + 3 * col[k], 1, s);
-    for (Index k = lower_begin[i]; k < diag[i]; ++k) add_product(val + 9 * k, 3, u + 3 * col[k], -1, s);
+    for (Index k = start[i]; k < lower_begin[i]; ++k) add_product(val + 9 * k, 3, t + 3 * col[k], Real(1), s);
+    for (Index k = upper_end[i]; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, t + 3 * col[k], Real(1), s);
+    for (Index k = lower_begin[i]; k < diag[i]; ++k) add_product(val + 9 * k, 3, u + 3 * col[k], Real(-1), s);
     factor_times(f + 12 * i, s, u + 3 * i);
-    add_product(g + 12 * i, 4, u + 3 * i, 1, dt);
+    add_product(g + 12 * i, 4, u + 3 * i, Real(1), dt);
     for (int c = 0; c < 3; ++c) dq[3 * i + c] = dt[c];
   }
 }
 
-void sweep_residual_portable(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x, Real* t,
+template <class T>
+void sweep_residual_portable(const BlockCsr& a, const T* val, const Index* lower_begin, const T* l1, const T* x, T* t,
                              Index first, Index last) {
   const Index* start = a.row_starts();
   const Index* col = a.cols();
-  const Real* val = a.values();
   const Index* diag = a.diags();
   for (Index i = first; i < last; ++i) {
-    Real s[3] = {l1[3 * i] * x[3 * i], l1[3 * i + 1] * x[3 * i + 1], l1[3 * i + 2] * x[3 * i + 2]};
-    for (Index k = start[i]; k < lower_begin[i]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], -1, s);
-    for (Index k = diag[i] + 1; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], -1, s);
+    T s[3] = {l1[3 * i] * x[3 * i], l1[3 * i + 1] * x[3 * i + 1], l1[3 * i + 2] * x[3 * i + 2]};
+    for (Index k = start[i]; k < lower_begin[i]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], T(-1), s);
+    for (Index k = diag[i] + 1; k < start[i + 1]; ++k) add_product(val + 9 * k, 3, x + 3 * col[k], T(-1), s);
     for (int c = 0; c < 3; ++c) t[3 * i + c] = s[c];
   }
 }
@@ -136,9 +139,17 @@ DRAPE_AVX2 inline __m256d factor_times(const Real* f, __m256d s) {
 DRAPE_AVX2 void sparse_rows_avx2(const Index* start, const Index* col, const Real* val, const Real* x, Real* y,
                                  Index first, Index last, bool add) {
   for (Index i = first; i < last; ++i) {
+    // two sets of accumulators, the slots taken alternately: each chain of fused
+    // multiply-adds is half the row long (the sum waits on the chains' latency)
     __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
-    for (Index k = start[i]; k < start[i + 1]; ++k) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
-    const __m256d s = sum3(a0, a1, a2);
+    __m256d b0 = _mm256_setzero_pd(), b1 = _mm256_setzero_pd(), b2 = _mm256_setzero_pd();
+    Index k = start[i];
+    for (; k + 1 < start[i + 1]; k += 2) {
+      accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+      accumulate(val + 9 * (k + 1), x + 3 * col[k + 1], b0, b1, b2);
+    }
+    if (k < start[i + 1]) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+    const __m256d s = _mm256_add_pd(sum3(a0, a1, a2), sum3(b0, b1, b2));
     store3(y + 3 * i, add ? _mm256_add_pd(_mm256_maskload_pd(y + 3 * i, lanes3()), s) : s);
   }
 }
@@ -147,10 +158,9 @@ DRAPE_AVX2 void multiply_rows_avx2(const BlockCsr& a, const Real* x, Real* y, In
   sparse_rows_avx2(a.row_starts(), a.cols(), a.values(), x, y, first, last, false);
 }
 
-DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Index* lower_begin, const Real* f, const Real* r, Real* z,
+DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Real* val, const Index* lower_begin, const Real* f, const Real* r, Real* z,
                                   Index first, Index last) {
   const Index* col = a.cols();
-  const Real* val = a.values();
   const Index* diag = a.diags();
   for (Index i = first; i < last; ++i) {
     __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
@@ -161,10 +171,9 @@ DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Index* lower_begin, c
   }
 }
 
-DRAPE_AVX2 void upper_solve_avx2(const BlockCsr& a, const Index* upper_end, const Real* f, const Real* in, Real* out,
+DRAPE_AVX2 void upper_solve_avx2(const BlockCsr& a, const Real* val, const Index* upper_end, const Real* f, const Real* in, Real* out,
                                  Index first, Index last) {
   const Index* col = a.cols();
-  const Real* val = a.values();
   const Index* diag = a.diags();
   for (Index i = last - 1; i >= first; --i) {
     // the blocks in decreasing column order: row i + 1's value, written just before,
@@ -203,11 +212,10 @@ DRAPE_AVX2 void eisenstat_forward_avx2(const BlockCsr& a, const Index* lower_beg
   }
 }
 
-DRAPE_AVX2 void sweep_residual_avx2(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x,
+DRAPE_AVX2 void sweep_residual_avx2(const BlockCsr& a, const Real* val, const Index* lower_begin, const Real* l1, const Real* x,
                                     Real* t, Index first, Index last) {
   const Index* start = a.row_starts();
   const Index* col = a.cols();
-  const Real* val = a.values();
   const Index* diag = a.diags();
   for (Index i = first; i < last; ++i) {
     __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
@@ -221,6 +229,99 @@ DRAPE_AVX2 void sweep_residual_avx2(const BlockCsr& a, const Index* lower_begin,
 DRAPE_AVX2 void diag_times_avx2(const Real* g, const Real* in, Real* out, Index first, Index last) {
   for (Index i = first; i < last; ++i)
     store3(out + 3 * i, factor_times(g + 12 * i, _mm256_maskload_pd(in + 3 * i, lanes3())));
+}
+
+// The single-precision forms (the multigrid's cycle, SmoothedAggregation): the same
+// order of sums, a block's column as four float lanes (the fourth, as above, only ever
+// lands in the unused lane).
+DRAPE_AVX2 inline __m128i lanes3f() { return _mm_setr_epi32(-1, -1, -1, 0); }
+
+DRAPE_AVX2 inline __m128 load3(const float* p) { return _mm_maskload_ps(p, lanes3f()); }
+
+DRAPE_AVX2 inline void store3(float* p, __m128 v) {
+  _mm_storel_pi(reinterpret_cast<__m64*>(p), v);
+  _mm_store_ss(p + 2, _mm_movehl_ps(v, v));
+}
+
+DRAPE_AVX2 inline void accumulate(const float* b, const float* y, __m128& a0, __m128& a1, __m128& a2) {
+  a0 = _mm_fmadd_ps(_mm_loadu_ps(b), _mm_broadcast_ss(y), a0);
+  a1 = _mm_fmadd_ps(_mm_loadu_ps(b + 3), _mm_broadcast_ss(y + 1), a1);
+  a2 = _mm_fmadd_ps(_mm_loadu_ps(b + 6), _mm_broadcast_ss(y + 2), a2);
+}
+
+DRAPE_AVX2 inline __m128 sum3(__m128 a0, __m128 a1, __m128 a2) { return _mm_add_ps(_mm_add_ps(a0, a1), a2); }
+
+// sum over the slots [k0, k1) of block(k) x_col(k), in increasing (up) or decreasing slot
+// order: two sets of accumulators, the slots taken alternately, so that each chain of
+// fused multiply-adds is half the row long (the row's sum waits on the latency of its
+// chain, not on the loads); the two sets added at the end
+template <bool up>
+DRAPE_AVX2 __attribute__((always_inline)) inline __m128 row_sum(const float* val, const Index* col, const float* x, Index k0, Index k1) {
+  __m128 a0 = _mm_setzero_ps(), a1 = _mm_setzero_ps(), a2 = _mm_setzero_ps();
+  __m128 b0 = _mm_setzero_ps(), b1 = _mm_setzero_ps(), b2 = _mm_setzero_ps();
+  if (up) {
+    Index k = k0;
+    for (; k + 1 < k1; k += 2) {
+      accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+      accumulate(val + 9 * (k + 1), x + 3 * col[k + 1], b0, b1, b2);
+    }
+    if (k < k1) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+  } else {
+    Index k = k1 - 1;
+    for (; k - 1 >= k0; k -= 2) {
+      accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+      accumulate(val + 9 * (k - 1), x + 3 * col[k - 1], b0, b1, b2);
+    }
+    if (k >= k0) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+  }
+  return _mm_add_ps(sum3(a0, a1, a2), sum3(b0, b1, b2));
+}
+
+DRAPE_AVX2 inline __m128 factor_times(const float* f, __m128 s) {
+  __m128 out = _mm_mul_ps(_mm_load_ps(f), _mm_permute_ps(s, 0x00));
+  out = _mm_fmadd_ps(_mm_load_ps(f + 4), _mm_permute_ps(s, 0x55), out);
+  return _mm_fmadd_ps(_mm_load_ps(f + 8), _mm_permute_ps(s, 0xAA), out);
+}
+
+DRAPE_AVX2 void sparse_rows_avx2_f(const Index* start, const Index* col, const float* val, const float* x, float* y,
+                                   Index first, Index last, bool add) {
+  for (Index i = first; i < last; ++i) {
+    const __m128 s = row_sum<true>(val, col, x, start[i], start[i + 1]);
+    store3(y + 3 * i, add ? _mm_add_ps(load3(y + 3 * i), s) : s);
+  }
+}
+
+DRAPE_AVX2 void ssor_forward_avx2_f(const BlockCsr& a, const float* val, const Index* lower_begin, const float* f,
+                                    const float* r, float* z, Index first, Index last) {
+  const Index* col = a.cols();
+  const Index* diag = a.diags();
+  for (Index i = first; i < last; ++i) {
+    const __m128 s = row_sum<true>(val, col, z, lower_begin[i], diag[i]);
+    store3(z + 3 * i, factor_times(f + 12 * i, _mm_sub_ps(load3(r + 3 * i), s)));
+  }
+}
+
+DRAPE_AVX2 void upper_solve_avx2_f(const BlockCsr& a, const float* val, const Index* upper_end, const float* f,
+                                   const float* in, float* out, Index first, Index last) {
+  const Index* col = a.cols();
+  const Index* diag = a.diags();
+  for (Index i = last - 1; i >= first; --i) {
+    // decreasing slot order: row i + 1's value, written just before, enters last
+    const __m128 s = row_sum<false>(val, col, out, diag[i] + 1, upper_end[i]);
+    store3(out + 3 * i, factor_times(f + 12 * i, _mm_sub_ps(load3(in + 3 * i), s)));
+  }
+}
+
+DRAPE_AVX2 void sweep_residual_avx2_f(const BlockCsr& a, const float* val, const Index* lower_begin, const float* l1,
+                                      const float* x, float* t, Index first, Index last) {
+  const Index* start = a.row_starts();
+  const Index* col = a.cols();
+  const Index* diag = a.diags();
+  for (Index i = first; i < last; ++i) {
+    const __m128 s = _mm_add_ps(row_sum<true>(val, col, x, start[i], lower_begin[i]),
+                                row_sum<true>(val, col, x, diag[i] + 1, start[i + 1]));
+    store3(t + 3 * i, _mm_sub_ps(_mm_mul_ps(load3(l1 + 3 * i), load3(x + 3 * i)), s));
+  }
 }
 
 #undef DRAPE_AVX2
@@ -249,6 +350,13 @@ void DiagonalFactor::set(const Mat3& m) {
   }
 }
 
+void DiagonalFactor32::set(const Mat3& m) {
+  for (int c = 0; c < 3; ++c) {
+    for (int r = 0; r < 3; ++r) v[4 * c + r] = static_cast<float>(m(r, c));
+    v[4 * c + 3] = 0;
+  }
+}
+
 // the vectorised form where it runs, the portable one otherwise, with the same arguments
 template <class Kernel, class... Args>
 void run(Kernel vectorised_form, Kernel portable_form, Args... args) {
@@ -261,17 +369,32 @@ void multiply_rows(const BlockCsr& a, const Real* x, Real* y, Index first, Index
 
 void sparse_rows(const Index* start, const Index* col, const Real* val, const Real* x, Real* y, Index first,
                  Index last, bool add) {
-  run(sparse_rows_avx2, sparse_rows_portable, start, col, val, x, y, first, last, add);
+  run(sparse_rows_avx2, sparse_rows_portable<Real>, start, col, val, x, y, first, last, add);
+}
+
+void sparse_rows(const Index* start, const Index* col, const float* val, const float* x, float* y, Index first,
+                 Index last, bool add) {
+  run(sparse_rows_avx2_f, sparse_rows_portable<float>, start, col, val, x, y, first, last, add);
 }
 
 void ssor_forward(const BlockCsr& a, const Index* lower_begin, const DiagonalFactor* f, const Real* r, Real* z,
                   Index first, Index last) {
-  run(ssor_forward_avx2, ssor_forward_portable, std::cref(a), lower_begin, f->v, r, z, first, last);
+  run(ssor_forward_avx2, ssor_forward_portable<Real>, std::cref(a), a.values(), lower_begin, f->v, r, z, first, last);
+}
+
+void ssor_forward(const BlockCsr& a, const float* val, const Index* lower_begin, const DiagonalFactor32* f,
+                  const float* r, float* z, Index first, Index last) {
+  run(ssor_forward_avx2_f, ssor_forward_portable<float>, std::cref(a), val, lower_begin, f->v, r, z, first, last);
 }
 
 void upper_solve(const BlockCsr& a, const Index* upper_end, const DiagonalFactor* f, const Real* in, Real* out,
                  Index first, Index last) {
-  run(upper_solve_avx2, upper_solve_portable, std::cref(a), upper_end, f->v, in, out, first, last);
+  run(upper_solve_avx2, upper_solve_portable<Real>, std::cref(a), a.values(), upper_end, f->v, in, out, first, last);
+}
+
+void upper_solve(const BlockCsr& a, const float* val, const Index* upper_end, const DiagonalFactor32* f,
+                 const float* in, float* out, Index first, Index last) {
+  run(upper_solve_avx2_f, upper_solve_portable<float>, std::cref(a), val, upper_end, f->v, in, out, first, last);
 }
 
 void eisenstat_forward(const BlockCsr& a, const Index* lower_begin, const Index* upper_end, const DiagonalFactor* f,
@@ -283,7 +406,13 @@ void eisenstat_forward(const BlockCsr& a, const Index* lower_begin, const Index*
 
 void sweep_residual(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x, Real* t, Index first,
                     Index last) {
-  run(sweep_residual_avx2, sweep_residual_portable, std::cref(a), lower_begin, l1, x, t, first, last);
+  run(sweep_residual_avx2, sweep_residual_portable<Real>, std::cref(a), a.values(), lower_begin, l1, x, t, first,
+      last);
+}
+
+void sweep_residual(const BlockCsr& a, const float* val, const Index* lower_begin, const float* l1, const float* x,
+                    float* t, Index first, Index last) {
+  run(sweep_residual_avx2_f, sweep_residual_portable<float>, std::cref(a), val, lower_begin, l1, x, t, first, last);
 }
 
 void diag_times(const DiagonalFactor* g, const Real* in, Real* out, Index first, Index last) {

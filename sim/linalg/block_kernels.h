@@ -1,6 +1,7 @@
 // The inner loops of the conjugate gradients on a BlockCsr: the product with A and the
 // two SSOR sweeps, each in a portable form and, where the CPU has AVX2 and FMA (checked
-// once at run time), a vectorised one that keeps a 3 x 3 block's column in one register.
+// once at run time), a vectorised one that keeps a 3 x 3 block's column in one register;
+// and the same in single precision for the multigrid's cycle.
 // Each row's sum runs in a fixed order, so the bits depend on the CPU's kind (AVX2 or
 // not), never on the thread count.
 #pragma once
@@ -26,6 +27,13 @@ struct alignas(32) DiagonalFactor {
   void set(const Mat3& m);
 };
 static_assert(sizeof(DiagonalFactor) == 12 * sizeof(Real), "DiagonalFactor: 12 values, no padding");
+
+/// The same in single precision (16-byte aligned), for the multigrid's cycle.
+struct alignas(16) DiagonalFactor32 {
+  float v[12];
+  void set(const Mat3& m);
+};
+static_assert(sizeof(DiagonalFactor32) == 12 * sizeof(float), "DiagonalFactor32: 12 values, no padding");
 
 /// y_i = sum_j A_ij x_j for the block rows [first, last); x, y are 3 x n, column-major.
 void multiply_rows(const BlockCsr& a, const Real* x, Real* y, Index first, Index last);
@@ -61,6 +69,21 @@ void eisenstat_forward(const BlockCsr& a, const Index* lower_begin, const Index*
 /// t_i = l1_i * x_i - sum_{k < lower_begin_i or k > diag_i} A_k x_col(k), half a product.
 void sweep_residual(const BlockCsr& a, const Index* lower_begin, const Real* l1, const Real* x, Real* t, Index first,
                     Index last);
+
+/// The single-precision forms of sparse_rows, ssor_forward, upper_solve and
+/// sweep_residual (the multigrid's cycle, SmoothedAggregation): the pattern from `a` (or
+/// start, col), the values from `val` (#9 blocks + BlockCsr::kPadding floats,
+/// column-major blocks in a's slot order). Each row's sum in a fixed order (the
+/// vectorised forms in two interleaved chains), so the bits depend on the CPU's kind
+/// only.
+void sparse_rows(const Index* start, const Index* col, const float* val, const float* x, float* y, Index first,
+                 Index last, bool add);
+void ssor_forward(const BlockCsr& a, const float* val, const Index* lower_begin, const DiagonalFactor32* f,
+                  const float* r, float* z, Index first, Index last);
+void upper_solve(const BlockCsr& a, const float* val, const Index* upper_end, const DiagonalFactor32* f,
+                 const float* in, float* out, Index first, Index last);
+void sweep_residual(const BlockCsr& a, const float* val, const Index* lower_begin, const float* l1, const float* x,
+                    float* t, Index first, Index last);
 
 /// out_i = g_i in_i over the rows [first, last).
 void diag_times(const DiagonalFactor* g, const Real* in, Real* out, Index first, Index last);

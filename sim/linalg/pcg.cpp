@@ -313,13 +313,14 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
       break;
     }
     const Real alpha = rz / pq;
-    // x += alpha p, r -= alpha q, |r|^2
+    // x += alpha p, r -= alpha q, |r|^2 (and for the multigrid r . z with the last z)
 #pragma omp parallel for schedule(static) if (threads)
     for (Index c = 0; c < chunk_count; ++c) {
       const Index f = first(c), n = last(c) - f;
       x.middleCols(f, n).noalias() += alpha * p_.middleCols(f, n);
       r_.middleCols(f, n).noalias() -= alpha * q_.middleCols(f, n);
       part(c, 1) = dot_cols(r_, r_, f, f + n);
+      if (multigrid) part(c, 3) = dot_cols(r_, z_, f, f + n);
     }
     ++out.iterations;
     out.relative_residual = std::sqrt(total(1)) / b_norm;
@@ -327,8 +328,12 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
       out.converged = true;
       break;
     }
+    // the multigrid's cycle runs in single precision, so it is symmetric only to float
+    // round-off: the flexible (Polak-Ribiere) beta, r+ . (z+ - z) / r . z, keeps the
+    // directions conjugate where the plain one would drift (the same in exact arithmetic)
+    const Real r_z_last = multigrid ? total(3) : 0;
     const Real rz_next = precondition_all(2);
-    const Real beta = rz_next / rz;
+    const Real beta = (rz_next - r_z_last) / rz;
     rz = rz_next;
 #pragma omp parallel for schedule(static) if (threads)
     for (Index c = 0; c < chunk_count; ++c) {

@@ -516,6 +516,58 @@ TEST(BlockCsr, VectorisedProductMatchesThePortableOne) {
     EXPECT_LT((Eigen::Map<const VectorX>(y[k].data(), y[k].size()) - expect).norm(), 1e-13 * expect.norm());
 }
 
+// the single-precision kernels of the multigrid's cycle (vectorised and portable) give
+// the double ones' products and sweeps to float round-off: a 20 x 20 sheet's matrix in one
+// chunk, the diagonal factors its blocks' inverses
+TEST(BlockCsr, SinglePrecisionKernelsMatchTheDoubleOnesToFloatRoundOff) {
+  const ClothModel m = sheet(20, 20);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 240, 4);
+  const BlockCsr& a = sys.matrix;
+  const Index n = a.rows();
+  std::vector<float> val(9 * static_cast<std::size_t>(a.nonzero_blocks()) + BlockCsr::kPadding, 0.f);
+  for (std::size_t k = 0; k < 9 * static_cast<std::size_t>(a.nonzero_blocks()); ++k)
+    val[k] = static_cast<float>(a.values()[k]);
+  std::vector<Index> lower(static_cast<std::size_t>(n)), upper(static_cast<std::size_t>(n));
+  std::vector<kernels::DiagonalFactor> f64(static_cast<std::size_t>(n));
+  std::vector<kernels::DiagonalFactor32> f32(static_cast<std::size_t>(n));
+  for (Index i = 0; i < n; ++i) {
+    lower[static_cast<std::size_t>(i)] = a.row_start(i);
+    upper[static_cast<std::size_t>(i)] = a.row_start(i + 1);
+    const Mat3 inv = Mat3(a.block(a.diag(i))).inverse();
+    f64[static_cast<std::size_t>(i)].set(inv);
+    f32[static_cast<std::size_t>(i)].set(inv);
+  }
+  const Matrix3X x = Matrix3X::Random(3, n);
+  const Matrix3X l1 = Matrix3X::Random(3, n).cwiseAbs();
+  using Matrix3Xf = Eigen::Matrix<float, 3, Eigen::Dynamic>;
+  const Matrix3Xf xf = x.cast<float>(), l1f = l1.cast<float>();
+  // the double results (vectorised where it runs), then each float form against them
+  Matrix3X product(3, n), forward(3, n), backward(3, n), residual(3, n);
+  a.multiply(x, product);
+  kernels::ssor_forward(a, lower.data(), f64.data(), x.data(), forward.data(), 0, n);
+  kernels::upper_solve(a, upper.data(), f64.data(), x.data(), backward.data(), 0, n);
+  kernels::sweep_residual(a, lower.data(), l1.data(), x.data(), residual.data(), 0, n);
+  for (const bool vectorised : {true, false}) {
+    kernels::allow_vectorised(vectorised);
+    Matrix3Xf got[4] = {Matrix3Xf::Zero(3, n), Matrix3Xf::Zero(3, n), Matrix3Xf::Zero(3, n), Matrix3Xf::Zero(3, n)};
+    kernels::sparse_rows(a.row_starts(), a.cols(), val.data(), xf.data(), got[0].data(), 0, n, false);
+    kernels::ssor_forward(a, val.data(), lower.data(), f32.data(), xf.data(), got[1].data(), 0, n);
+    kernels::upper_solve(a, val.data(), upper.data(), f32.data(), xf.data(), got[2].data(), 0, n);
+    kernels::sweep_residual(a, val.data(), lower.data(), l1f.data(), xf.data(), got[3].data(), 0, n);
+    const Matrix3X* expect[4] = {&product, &forward, &backward, &residual};
+    for (int k = 0; k < 4; ++k) {
+      const Real err = (got[k].cast<Real>() - *expect[k]).norm() / expect[k]->norm();
+      EXPECT_LT(err, 1e-5) << "kernel " << k << ", vectorised " << vectorised;
+      EXPECT_GT(err, 0) << "kernel " << k << ": the float form rounds as floats do";
+    }
+    // add = true accumulates
+    Matrix3Xf twice = got[0];
+    kernels::sparse_rows(a.row_starts(), a.cols(), val.data(), xf.data(), twice.data(), 0, n, true);
+    EXPECT_LT((twice.cast<Real>() - 2 * product).norm(), 2e-5 * product.norm());
+  }
+  kernels::allow_vectorised(true);
+}
+
 TEST(Pcg, ZeroRightHandSideAndTheIterationCap) {
   const ClothModel m = sheet(10, 10);
   const SystemMatrix sys = implicit_matrix(m, 1.0 / 24, 5);
@@ -611,7 +663,9 @@ TEST(Amg, AgreesWithADenseSolve) {
       EXPECT_EQ(run.levels, n == 6 ? 1 : 3) << n;
       EXPECT_LT((Eigen::Map<const VectorX>(run.x.data(), run.x.size()) - expect).norm(), 1e-9 * expect.norm()) << n;
       if (n == 6) {
-        EXPECT_LE(run.result.iterations, 2);  // an exact preconditioner: one step
+        // an exact preconditioner (the dense factor) but for the cycle's single
+        // precision: each iteration gains about seven digits
+        EXPECT_LE(run.result.iterations, 3);
       }
     }
 }
@@ -744,11 +798,13 @@ TEST(Amg, RefreshKeepsTheAggregatesAndTheCycleSymmetric) {
   fresh.apply(two.matrix, r1, z[0]);
   again.apply(two.matrix, r1, z[1]);
   EXPECT_LT((z[0] - z[1]).norm(), 1e-2 * z[0].norm());
-  // the V-cycle is symmetric positive definite: r1 . B r2 = r2 . B r1, r . B r > 0
+  // the V-cycle is symmetric positive definite: r1 . B r2 = r2 . B r1, r . B r > 0; it
+  // runs in single precision, so to float round-off (measured 2e-7 of r1 . B r1 here; a
+  // cycle without its backward sweep misses by the order of the sums themselves)
   for (SmoothedAggregation* h : {&fresh, &refreshed}) {
     h->apply(two.matrix, r1, z[0]);
     h->apply(two.matrix, r2, w);
-    EXPECT_NEAR(r1.cwiseProduct(w).sum(), r2.cwiseProduct(z[0]).sum(), 1e-10 * r1.cwiseProduct(z[0]).sum());
+    EXPECT_NEAR(r1.cwiseProduct(w).sum(), r2.cwiseProduct(z[0]).sum(), 2e-6 * r1.cwiseProduct(z[0]).sum());
     EXPECT_GT(r1.cwiseProduct(z[0]).sum(), 0);
   }
 }
