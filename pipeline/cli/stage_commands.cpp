@@ -1,6 +1,7 @@
 #include <cmath>
 #include <cstdio>
 #include <memory>
+#include <string>
 
 #include "pipeline/cli/subcommand.h"
 #include "pipeline/jobs/render.h"
@@ -8,9 +9,36 @@
 #include "pipeline/scene/build_simulation.h"
 #include "sim/collision/mesh_collider.h"
 #include "sim/forces/seam_force.h"
+#include "sim/pattern/panel_grid.h"
 
 namespace drape::cli {
 namespace {
+
+// where outline point i lies among the panel's named edges
+std::string corner_place(const Outline& o, Index i) {
+  char where[160];
+  std::snprintf(where, sizeof where, "point %d (%.3f, %.3f) m", i, o.points[static_cast<std::size_t>(i)].x(),
+                o.points[static_cast<std::size_t>(i)].y());
+  std::string out = where;
+  const Index n = o.size();
+  for (const OutlineEdge& e : o.edges)
+    if (e.from == i) return out + ", where " + e.name + " starts";
+  for (const OutlineEdge& e : o.edges)
+    if (e.to == i) return out + ", where " + e.name + " ends";
+  for (const OutlineEdge& e : o.edges)
+    if ((i - e.from + n) % n < (e.to - e.from + n) % n) return out + ", inside " + e.name;
+  return out + (o.edges.empty() ? "" : ", on no named edge");
+}
+
+// a 4-boundary panel's corners: given, or chosen (and where they fell)
+void print_corners(const PanelDesc& d) {
+  // as garment_grids() meshes it
+  const Corners c = d.corners ? *d.corners : automatic_corners(d.outline, d.grain_deg * M_PI / 180);
+  std::printf("      corners %s: bottom-left %s; bottom-right %s; top-right %s; top-left %s\n",
+              d.corners ? "given" : "chosen (the outline points nearest the corners of its box along the grain)",
+              corner_place(d.outline, c[0]).c_str(), corner_place(d.outline, c[1]).c_str(),
+              corner_place(d.outline, c[2]).c_str(), corner_place(d.outline, c[3]).c_str());
+}
 
 // prints what a scene builds without simulating it
 int check_scene(const SceneDesc& scene) {
@@ -25,7 +53,8 @@ int check_scene(const SceneDesc& scene) {
     // a garment: each panel's grid, each seam's pairs
     std::printf("  garment %s, %s grid at %.3g m\n", scene.garment->pattern_file.c_str(), mesh_name(scene.garment->mesh),
                 scene.garment->spacing_m);
-    for (const PanelRange& p : m.panels) {
+    for (std::size_t k = 0; k < m.panels.size(); ++k) {
+      const PanelRange& p = m.panels[k];
       Index nodes = 0;
       for (Index q : p.node) nodes += q >= 0 ? 1 : 0;
       std::printf("    panel %s: %d particles on a %d x %d lattice", p.name.c_str(), nodes, p.count_u, p.count_v);
@@ -33,6 +62,7 @@ int check_scene(const SceneDesc& scene) {
         std::printf(", %d cells fitted nearer the grain (up to %.1f degrees)", p.cells_off_grain,
                     p.worst_grain_error_rad * 180 / M_PI);
       std::printf("\n");
+      if (scene.garment->mesh == GarmentDesc::Mesh::coons) print_corners(scene.garment->panels[k]);
     }
     if (const auto* seams = sim->forces().find<SeamForce>()) {
       std::vector<int> pairs(static_cast<std::size_t>(seams->pairs().num_seams()), 0);

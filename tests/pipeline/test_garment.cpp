@@ -225,6 +225,12 @@ TEST(Garment, SeamSidesOfDifferentLengthsAreReported) {
   EXPECT_EQ(ok.output.find("differ by"), std::string::npos) << ok.output;
   EXPECT_NE(ok.output.find("panel front: 754 particles on a 26 x 29 lattice"), std::string::npos) << ok.output;
   EXPECT_NE(ok.output.find("seam left_side_seam: 29 pairs"), std::string::npos) << ok.output;
+  // the corners as the pattern gives them, each at the start of its edge
+  EXPECT_NE(ok.output.find("corners given: bottom-left point 0 (0.000, 0.000) m, where hem starts; bottom-right point "
+                           "1 (0.500, 0.000) m, where right_side starts; top-right point 10 (0.435, 0.550) m, where "
+                           "waist starts; top-left point 11 (0.065, 0.550) m, where left_side starts"),
+            std::string::npos)
+      << ok.output;
 }
 
 // the skirt at 3 cm, for the test suite's time

@@ -316,6 +316,15 @@ TEST(GarmentCode, CheckSaysWhichPanelStartsInsideTheBodyAndMovesItOut) {
   EXPECT_EQ(r.output.find("start inside"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("mean_all.obj: 72 near-duplicate vertices merged"), std::string::npos) << r.output;
   EXPECT_NE(r.output.find("seam wb_front.e0-wb_back.e3: 3 pairs"), std::string::npos) << r.output;
+  // the 4-boundary corners, chosen for every panel (GarmentCode gives none), and where they
+  // fell: the back skirt's bottom two inside its hem arc e2 (the outline points nearest its
+  // box's lower corners), its top two at the ends of its side edges
+  EXPECT_NE(r.output.find("corners chosen (the outline points nearest the corners of its box along the grain): "
+                          "bottom-left point 17 (-0.549, -0.367) m, inside e2; bottom-right point 30 (0.229, -0.367) m, "
+                          "inside e2; top-right point 34 (0.380, -0.155) m, where e3 starts; top-left point 13 "
+                          "(-0.700, -0.155) m, where e2 starts"),
+            std::string::npos)
+      << r.output;
 }
 
 // A 1 m square panel at z = 0 through a 40 cm cube whose top face is at z = 5 cm, contact
