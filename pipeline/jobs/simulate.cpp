@@ -150,7 +150,8 @@ void report_multigrid(const SceneDesc& scene, const Simulator& sim, Manifest& ma
   nlohmann::json amg = {{"level_rows", rows},
                         {"memory_bytes", cg.amg().memory_bytes()},
                         {"builds", cg.amg_builds()},
-                        {"refreshes", cg.amg_refreshes()}};
+                        {"refreshes", cg.amg_refreshes()},
+                        {"double_precision_solves", cg.amg_double_solves()}};
   if (cg.switched_after() > 0) amg["from_solve"] = cg.switched_after() + 1;
   nlohmann::json components = manifest.json()["components"];
   components["solver"]["amg"] = amg;
@@ -164,6 +165,11 @@ void report_multigrid(const SceneDesc& scene, const Simulator& sim, Manifest& ma
   std::fprintf(stderr, "simulate %s: multigrid of %d levels (%s rows), %.1f MB, refreshed %lld times\n",
                scene.name.c_str(), cg.amg().levels(), rows.dump().c_str(), cg.amg().memory_bytes() / 1e6,
                static_cast<long long>(cg.amg_refreshes()));
+  if (cg.amg_double_solves() > 0)
+    std::fprintf(stderr,
+                 "simulate %s: %lld multigrid solves passed cg_max_iterations and finished with the cycle in double "
+                 "(manifest solver.amg.double_precision_solves)\n",
+                 scene.name.c_str(), static_cast<long long>(cg.amg_double_solves()));
 }
 
 // the run's closing lines on stderr: threads, steps over the CG cap, retried steps, contact

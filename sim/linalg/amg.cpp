@@ -91,6 +91,11 @@ void SmoothedAggregation::lay_out(Level& level, const BlockCsr& a, Index chunks)
     }
   }
   level.smoother.assign(u(n), kernels::DiagonalFactor32{});
+  level.smoother64.assign(u(n), kernels::DiagonalFactor{});
+  level.l1_64.setZero(3, n);
+  level.x64.setZero(3, n);
+  level.b64.setZero(3, n);
+  level.t64.setZero(3, n);
   level.inv_diag.assign(u(n), kernels::DiagonalFactor{});
   level.a32.assign(9 * u(a.nonzero_blocks()) + BlockCsr::kPadding, 0.f);
   level.partial.assign(2 * u(tasks(level.chunk_start)), 0);
@@ -113,7 +118,9 @@ void SmoothedAggregation::factor_smoother(Level& level, const BlockCsr& a) {
       for (Index s = level.upper_end[u(i)]; s < a.row_start(i + 1); ++s) l1 += a.block(s).cwiseAbs().rowwise().sum();
       const Mat3 inv = block_inverse(d);
       level.inv_diag[u(i)].set(inv);
-      level.smoother[u(i)].set(l1.isZero() ? inv : block_inverse(d + Mat3(l1.asDiagonal())));
+      level.smoother64[u(i)].set(l1.isZero() ? inv : block_inverse(d + Mat3(l1.asDiagonal())));
+      for (int k = 0; k < 12; ++k) level.smoother[u(i)].v[k] = static_cast<float>(level.smoother64[u(i)].v[k]);
+      level.l1_64.col(i) = l1;
       level.l1.col(i) = l1.cast<float>();
       to_single(a.values() + 9 * u(a.row_start(i)), level.a32.data() + 9 * u(a.row_start(i)),
                 9 * u(a.row_start(i + 1) - a.row_start(i)));
@@ -695,8 +702,62 @@ void SmoothedAggregation::cycle(std::size_t k, const BlockCsr& finest) {
   }
 }
 
+// the cycle in double: the same steps on the double numbers and kernels
+void SmoothedAggregation::cycle_double(std::size_t k, const BlockCsr& finest) {
+  Level& level = levels_[k];
+  const BlockCsr& a = op(k, finest);
+  const Index count = tasks(level.chunk_start);
+  const auto first = [&](Index c) { return level.chunk_start[u(c)]; };
+  const auto last = [&](Index c) { return level.chunk_start[u(c) + 1]; };
+  const auto cols = [&](Matrix3X& m, Index c) { return m.middleCols(first(c), last(c) - first(c)); };
+  const bool coarsest = k + 1 == levels_.size();
+  if (coarsest && level.n <= kDenseLimitRows) {
+    coarse_rhs_ = Eigen::Map<const VectorX>(level.b64.data(), 3 * level.n);
+    coarse_llt_.solveInPlace(coarse_rhs_);
+    Eigen::Map<VectorX>(level.x64.data(), 3 * level.n) = coarse_rhs_;
+    return;
+  }
+#pragma omp parallel for schedule(static) if (count > 1)
+  for (Index c = 0; c < count; ++c)
+    kernels::ssor_forward(a, level.lower_begin.data(), level.smoother64.data(), level.b64.data(), level.x64.data(),
+                          first(c), last(c));
+#pragma omp parallel for schedule(static) if (count > 1)
+  for (Index c = 0; c < count; ++c)
+    kernels::sweep_residual(a, level.lower_begin.data(), level.l1_64.data(), level.x64.data(), level.t64.data(),
+                            first(c), last(c));
+  if (!coarsest) {
+    Level& next = levels_[k + 1];
+    const Index nc = next.n;
+#pragma omp parallel for schedule(static) if (count > 1)
+    for (Index c = 0; c < count; ++c)
+      level.r.multiply_rows(level.t64.data(), next.b64.data(), task_first(nc, count, c), task_first(nc, count, c + 1),
+                            false);
+    cycle_double(k + 1, finest);
+#pragma omp parallel for schedule(static) if (count > 1)
+    for (Index c = 0; c < count; ++c)
+      level.p.multiply_rows(next.x64.data(), level.x64.data(), first(c), last(c), true);
+#pragma omp parallel for schedule(static) if (count > 1)
+    for (Index c = 0; c < count; ++c) {
+      kernels::multiply_rows(a, level.x64.data(), level.t64.data(), first(c), last(c));
+      cols(level.t64, c) = cols(level.b64, c) - cols(level.t64, c);
+    }
+  }
+#pragma omp parallel for schedule(static) if (count > 1)
+  for (Index c = 0; c < count; ++c) {
+    kernels::upper_solve(a, level.upper_end.data(), level.smoother64.data(), level.t64.data(), level.t64.data(),
+                         first(c), last(c));
+    cols(level.x64, c) += cols(level.t64, c);
+  }
+}
+
 void SmoothedAggregation::apply(const BlockCsr& a, const Matrix3X& r, Matrix3X& z) {
   DRAPE_CHECK(built_for(a));
+  if (!single_) {
+    levels_[0].b64 = r;
+    cycle_double(0, a);
+    z = levels_[0].x64;
+    return;
+  }
   levels_[0].b = r.cast<float>();
   cycle(0, a);
   z = levels_[0].x.cast<Real>();
@@ -720,6 +781,7 @@ std::size_t SmoothedAggregation::memory_bytes() const {
     bytes += static_cast<std::size_t>(blocks) * (9 * sizeof(Real) + sizeof(Index)) +
              static_cast<std::size_t>(rows) * 2 * sizeof(Index);
     bytes += vec(l.a32) + vec(l.p32) + vec(l.r32) + static_cast<std::size_t>(l.l1.size()) * sizeof(float);
+    bytes += vec(l.smoother64) + static_cast<std::size_t>(l.l1_64.size() + 3 * l.x64.size()) * sizeof(Real);
     bytes += static_cast<std::size_t>(3 * l.x.size()) * sizeof(float) +
              static_cast<std::size_t>(l.power.size() + l.power_y.size()) * sizeof(Real);
   }

@@ -70,8 +70,10 @@ struct AmgOptions {
 ///   definite and a valid CG preconditioner.
 /// - Precision: built and refreshed in double; the cycle runs on float copies of the
 ///   numbers it uses (the coarsest dense solve in double), which halves the bytes each
-///   sweep reads. apply() takes and returns double; the cycle is symmetric to float
-///   round-off, so PcgSolver uses the flexible (Polak-Ribiere) beta with it.
+///   sweep reads, or, with set_single_precision(false), on the double numbers. apply()
+///   takes and returns double; the float cycle is symmetric to float round-off, so
+///   PcgSolver uses the flexible (Polak-Ribiere) beta with it, and goes over to the double
+///   cycle for the rest of a solve that passes its soft cap.
 /// Every sum runs in a fixed order over fixed chunks: the bits do not depend on the
 /// thread count.
 class SmoothedAggregation {
@@ -107,6 +109,10 @@ class SmoothedAggregation {
   void refresh_finest(const BlockCsr& a);
   /// z = B r, B one V-cycle for the matrix last given (3 x n each; z must not alias r).
   void apply(const BlockCsr& a, const Matrix3X& r, Matrix3X& z);
+  /// Whether apply() runs the cycle in single precision (the default) or in double (the
+  /// same numbers unrounded: slower, for solves the float cycle cannot finish).
+  void set_single_precision(bool single) { single_ = single; }
+  bool single_precision() const { return single_; }
 
   bool ready() const { return !levels_.empty(); }
   /// Whether setup() was for a matrix of this many rows and blocks.
@@ -134,6 +140,10 @@ class SmoothedAggregation {
     std::vector<float> p32, r32;        // P's and R's values
     std::vector<kernels::DiagonalFactor32> smoother;        // #n: (A_ii + l1_i)^-1
     Matrix3Xf l1;                       // 3 x n: the absolute row sums the sweeps leave out
+    // the same in double, for the cycle in double (set_single_precision(false))
+    std::vector<kernels::DiagonalFactor> smoother64;
+    Matrix3X l1_64;
+    Matrix3X x64, b64, t64;
     // the rows in nodes (a particle; below the finest, an aggregate's 1 or 2 rows)
     std::vector<Index> node_start, node_of;  // #nodes + 1, #n
     Matrix3X position;                  // 3 x nodes, m: the particle, an aggregate's centroid
@@ -166,11 +176,13 @@ class SmoothedAggregation {
   Real spectral_radius(Level& level, const BlockCsr& a, int iterations);
   void factor_coarsest(const BlockCsr& a);
   void cycle(std::size_t k, const BlockCsr& a);
+  void cycle_double(std::size_t k, const BlockCsr& a);
   const BlockCsr& op(std::size_t k, const BlockCsr& finest) const {
     return k == 0 ? finest : levels_[k].own;
   }
 
   AmgOptions options_;
+  bool single_ = true;
   Index rows_ = -1, blocks_ = -1;
   // a checkpoint's levels (archive_state()), for the next setup()
   int restore_levels_ = 0;

@@ -139,17 +139,9 @@ DRAPE_AVX2 inline __m256d factor_times(const Real* f, __m256d s) {
 DRAPE_AVX2 void sparse_rows_avx2(const Index* start, const Index* col, const Real* val, const Real* x, Real* y,
                                  Index first, Index last, bool add) {
   for (Index i = first; i < last; ++i) {
-    // two sets of accumulators, the slots taken alternately: each chain of fused
-    // multiply-adds is half the row long (the sum waits on the chains' latency)
     __m256d a0 = _mm256_setzero_pd(), a1 = _mm256_setzero_pd(), a2 = _mm256_setzero_pd();
-    __m256d b0 = _mm256_setzero_pd(), b1 = _mm256_setzero_pd(), b2 = _mm256_setzero_pd();
-    Index k = start[i];
-    for (; k + 1 < start[i + 1]; k += 2) {
-      accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
-      accumulate(val + 9 * (k + 1), x + 3 * col[k + 1], b0, b1, b2);
-    }
-    if (k < start[i + 1]) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
-    const __m256d s = _mm256_add_pd(sum3(a0, a1, a2), sum3(b0, b1, b2));
+    for (Index k = start[i]; k < start[i + 1]; ++k) accumulate(val + 9 * k, x + 3 * col[k], a0, a1, a2);
+    const __m256d s = sum3(a0, a1, a2);
     store3(y + 3 * i, add ? _mm256_add_pd(_mm256_maskload_pd(y + 3 * i, lanes3()), s) : s);
   }
 }
@@ -158,7 +150,8 @@ DRAPE_AVX2 void multiply_rows_avx2(const BlockCsr& a, const Real* x, Real* y, In
   sparse_rows_avx2(a.row_starts(), a.cols(), a.values(), x, y, first, last, false);
 }
 
-DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Real* val, const Index* lower_begin, const Real* f, const Real* r, Real* z,
+DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Real* val, const Index* lower_begin, const Real* f,
+                                  const Real* r, Real* z,
                                   Index first, Index last) {
   const Index* col = a.cols();
   const Index* diag = a.diags();
@@ -171,7 +164,8 @@ DRAPE_AVX2 void ssor_forward_avx2(const BlockCsr& a, const Real* val, const Inde
   }
 }
 
-DRAPE_AVX2 void upper_solve_avx2(const BlockCsr& a, const Real* val, const Index* upper_end, const Real* f, const Real* in, Real* out,
+DRAPE_AVX2 void upper_solve_avx2(const BlockCsr& a, const Real* val, const Index* upper_end, const Real* f,
+                                 const Real* in, Real* out,
                                  Index first, Index last) {
   const Index* col = a.cols();
   const Index* diag = a.diags();
@@ -212,7 +206,8 @@ DRAPE_AVX2 void eisenstat_forward_avx2(const BlockCsr& a, const Index* lower_beg
   }
 }
 
-DRAPE_AVX2 void sweep_residual_avx2(const BlockCsr& a, const Real* val, const Index* lower_begin, const Real* l1, const Real* x,
+DRAPE_AVX2 void sweep_residual_avx2(const BlockCsr& a, const Real* val, const Index* lower_begin, const Real* l1,
+                                    const Real* x,
                                     Real* t, Index first, Index last) {
   const Index* start = a.row_starts();
   const Index* col = a.cols();
@@ -256,7 +251,8 @@ DRAPE_AVX2 inline __m128 sum3(__m128 a0, __m128 a1, __m128 a2) { return _mm_add_
 // fused multiply-adds is half the row long (the row's sum waits on the latency of its
 // chain, not on the loads); the two sets added at the end
 template <bool up>
-DRAPE_AVX2 __attribute__((always_inline)) inline __m128 row_sum(const float* val, const Index* col, const float* x, Index k0, Index k1) {
+DRAPE_AVX2 __attribute__((always_inline)) inline __m128 row_sum(const float* val, const Index* col, const float* x,
+                                                                Index k0, Index k1) {
   __m128 a0 = _mm_setzero_ps(), a1 = _mm_setzero_ps(), a2 = _mm_setzero_ps();
   __m128 b0 = _mm_setzero_ps(), b1 = _mm_setzero_ps(), b2 = _mm_setzero_ps();
   if (up) {

@@ -69,6 +69,7 @@ void PcgSolver::archive_state(StateArchive& a) {
   a.io("cg_last_iterations", last_iterations_);
   a.io("cg_amg_builds", amg_builds_);
   a.io("cg_amg_refreshes", amg_refreshes_);
+  a.io("cg_amg_double_solves", amg_double_solves_);
   amg_.archive_state(a);
 }
 
@@ -96,7 +97,7 @@ void PcgSolver::resize(Index n, Index chunks_wanted) {
   amg_.reset(amg_options_);
   filtered_ = BlockCsr();
   solves_since_refresh_ = iterations_after_refresh_ = last_iterations_ = 0;
-  amg_builds_ = amg_refreshes_ = 0;
+  amg_builds_ = amg_refreshes_ = amg_double_solves_ = 0;
 }
 
 Real PcgSolver::total(int k) const {
@@ -295,6 +296,7 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
     }
     return total(k);
   };
+  if (multigrid) amg_.set_single_precision(true);
   Real rz = precondition_all(0);
   p_ = z_;
   CgResult out;
@@ -332,6 +334,13 @@ CgResult PcgSolver::solve_preconditioned(const BlockCsr& a, Matrix3X& x, Real b_
     // round-off: the flexible (Polak-Ribiere) beta, r+ . (z+ - z) / r . z, keeps the
     // directions conjugate where the plain one would drift (the same in exact arithmetic)
     const Real r_z_last = multigrid ? total(3) : 0;
+    // past the soft cap the float cycle's round-off may be what keeps the residual up (a
+    // stiff, badly conditioned system): the rest of the solve takes the double cycle (the
+    // flexible beta allows the change of preconditioner)
+    if (multigrid && out.iterations == soft_cap_ && amg_.single_precision()) {
+      amg_.set_single_precision(false);
+      ++amg_double_solves_;
+    }
     const Real rz_next = precondition_all(2);
     const Real beta = (rz_next - r_z_last) / rz;
     rz = rz_next;

@@ -97,6 +97,8 @@ class PcgSolver {
   /// Times the hierarchy was built and refreshed since resize().
   std::int64_t amg_builds() const { return amg_builds_; }
   std::int64_t amg_refreshes() const { return amg_refreshes_; }
+  /// Multigrid solves that passed the soft cap and went on with the cycle in double.
+  std::int64_t amg_double_solves() const { return amg_double_solves_; }
   CgResult solve(const BlockCsr& a, const Matrix3X& b, Matrix3X& x, Real tolerance,
                  int max_iterations);
   /// Writes or reads what carries from one solve to the next (the preconditioner as
@@ -164,7 +166,7 @@ class PcgSolver {
   SmoothedAggregation amg_;
   BlockCsr filtered_;
   int amg_refresh_ = 1, solves_since_refresh_ = 0, iterations_after_refresh_ = 0, last_iterations_ = 0;
-  std::int64_t amg_builds_ = 0, amg_refreshes_ = 0;
+  std::int64_t amg_builds_ = 0, amg_refreshes_ = 0, amg_double_solves_ = 0;
 };
 
 }  // namespace drape

@@ -670,6 +670,39 @@ TEST(Amg, AgreesWithADenseSolve) {
     }
 }
 
+// the cycle in double gives the float cycle's solution (both to 1e-10 of a dense solve),
+// and a solve that passes the soft cap finishes on the double cycle, counted
+TEST(Amg, ASolvePastTheSoftCapFinishesWithTheCycleInDouble) {
+  const ClothModel m = sheet(30, 30, 0.3);
+  const SystemMatrix sys = implicit_matrix(m, 1.0 / 24, 3);
+  const Matrix3X b = Matrix3X::Random(3, m.num_particles);
+  const VectorX expect = sys.matrix.to_dense().llt().solve(Eigen::Map<const VectorX>(b.data(), b.size()));
+  Matrix3X x[2];
+  int iterations[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    PcgSolver cg;
+    cg.resize(m.num_particles, 2);
+    cg.set_preconditioner(Preconditioner::amg);
+    cg.set_positions(&m.rest_position_m);
+    if (k == 1) cg.set_soft_cap(3);  // past 3 iterations: the double cycle
+    x[k] = Matrix3X::Zero(3, m.num_particles);
+    const CgResult r = cg.solve(sys.matrix, b, x[k], 1e-11, 2000);
+    EXPECT_TRUE(r.converged) << k;
+    iterations[k] = r.iterations;
+    EXPECT_EQ(cg.amg_double_solves(), k) << "solves finished in double";
+    EXPECT_LT((Eigen::Map<const VectorX>(x[k].data(), x[k].size()) - expect).norm(), 1e-9 * expect.norm()) << k;
+    // the next solve starts on the float cycle again
+    if (k == 1) {
+      Matrix3X y = Matrix3X::Zero(3, m.num_particles);
+      cg.set_soft_cap(1000);
+      EXPECT_TRUE(cg.solve(sys.matrix, b, y, 1e-11, 2000).converged);
+      EXPECT_EQ(cg.amg_double_solves(), 1);
+    }
+  }
+  EXPECT_GT(iterations[1], 3);
+  EXPECT_LE(std::abs(iterations[0] - iterations[1]), 3) << iterations[0] << " against " << iterations[1];
+}
+
 // held rows: the same solution as the SSOR solve of the filtered system (itself checked
 // against dense SSOR-CG above), the held components exact
 TEST(Amg, HeldRowsGiveTheConstrainedSolution) {
