@@ -59,7 +59,8 @@ BodyMeasurements read_body_measurements(const std::string& path) {
   d.doc_ready = true;
   yaml_node_t* root = yaml_document_get_root_node(&d.doc);
   if (root == nullptr || root->type != YAML_MAPPING_NODE)
-    throw SceneError(path, root ? line_of(root) : 0, "", "expected a mapping of measurement names to centimetres (body: ...)");
+    throw SceneError(path, root ? line_of(root) : 0, "",
+                     "expected a mapping of measurement names to centimetres (body: ...)");
   // GarmentCode's files: body: {name: cm, ...}; a plain mapping of names is taken as well
   yaml_node_t* table = root;
   for (yaml_node_pair_t* p = root->data.mapping.pairs.start; p < root->data.mapping.pairs.top; ++p) {

@@ -200,7 +200,8 @@ SeamPairs pair_seams(const SceneDesc& scene, ClothModel& model, const std::vecto
 
 // [garment.hold]: the particles of every panel edge labelled as asked, once each, held at
 // the height by a spring of one stretch link's stiffness at the garment's spacing
-std::unique_ptr<HoldForce> hold_force(const SceneDesc& scene, const ClothModel& model, const std::vector<PanelGrid>& grids) {
+std::unique_ptr<HoldForce> hold_force(const SceneDesc& scene, const ClothModel& model,
+                                      const std::vector<PanelGrid>& grids) {
   const GarmentDesc& g = *scene.garment;
   std::vector<Index> held;
   for (std::size_t k = 0; k < g.panels.size(); ++k)

@@ -440,7 +440,8 @@ std::string pattern_toml(const SourcePattern& pattern) {
     const std::size_t n = p.points_m.size();
     for (std::size_t k = 0; k < n; ++k) {
       out += "  { name = " + quoted(garmentcode_edge_name(k)) + ", from = " + std::to_string(k) + ", to = " +
-             std::to_string((k + 1) % n) + (p.edge_labels[k].empty() ? "" : ", label = " + quoted(p.edge_labels[k])) + " },\n";
+             std::to_string((k + 1) % n) +
+             (p.edge_labels[k].empty() ? "" : ", label = " + quoted(p.edge_labels[k])) + " },\n";
     }
     out += "]\nplacement = { type = \"flat\", position_m = [" + exact(p.translation_m.x()) + ", " +
            exact(p.translation_m.y()) + ", " + exact(p.translation_m.z()) + "], rotation_deg = [" +

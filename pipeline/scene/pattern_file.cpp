@@ -352,7 +352,8 @@ GarmentDesc::Hold read_hold(const toml::table& t, int line, const std::string& s
   GarmentDesc::Hold hold;
   hold.line = line;
   const std::optional<std::string> label = h.string("label");
-  if (!label || label->empty()) h.fail("label", h.find("label"), "expected the edge label to hold, e.g. \"lower_interface\"");
+  if (!label || label->empty())
+    h.fail("label", h.find("label"), "expected the edge label to hold, e.g. \"lower_interface\"");
   hold.label = *label;
   if (h.find("at") != nullptr && h.find("height_m") != nullptr)
     h.fail("height_m", h.find("height_m"), "give either at (a body's measured height) or height_m, not both");
@@ -360,7 +361,8 @@ GarmentDesc::Hold read_hold(const toml::table& t, int line, const std::string& s
     hold.height_m = h.number("height_m", std::nullopt, Range::any, "m");
   } else {
     if (h.find("at") == nullptr)
-      h.fail("at", nullptr, "missing required key; expected at = \"waist\" (the body's measured waist height) or height_m (m)");
+      h.fail("at", nullptr,
+             "missing required key; expected at = \"waist\" (the body's measured waist height) or height_m (m)");
     hold.at = h.choice("at", {"waist"});
   }
   hold.until_s = h.number("until_s", std::nullopt, Range::positive, "s of simulated time");
@@ -393,7 +395,8 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
            "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
   g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
   g.clear_bodies = r.boolean("clear_bodies", true);
-  if (const toml::table* t = r.table("hold", false)) g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);
+  if (const toml::table* t = r.table("hold", false))
+    g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);
   r.finish();
   // the pattern file
   g.pattern_text = file_text(p);

@@ -390,7 +390,6 @@ void read_contact_tables(TableReader& top, SceneDesc& s) {
   }
 }
 
-// the cache key's files: every file the results depend on besides the scene
 // [garment.hold] at = "waist": the height of the first body with measurements, placed as
 // the body is (its scale and translation; a body turned about x or z has no vertical
 // heights to give)
@@ -411,6 +410,7 @@ void resolve_hold(SceneDesc& s) {
                    "them (or give height_m)");
 }
 
+// the cache key's files: every file the results depend on besides the scene
 void add_input_files(SceneDesc& s) {
   if (s.garment) {
     s.inputs.push_back({"pattern", s.garment->pattern_file, "fnv1a64:" + fnv1a64_hex(s.garment->pattern_text)});
@@ -420,7 +420,8 @@ void add_input_files(SceneDesc& s) {
   for (const ColliderDesc& c : s.colliders) {
     if (c.sequence.empty() && !c.file.empty()) s.inputs.push_back({"body mesh", c.file, file_hash(c.file)});
     for (const auto& [t, file] : c.sequence) s.inputs.push_back({"body mesh", file, file_hash(file)});
-    if (c.measurements) s.inputs.push_back({"body measurements", c.measurements->file, file_hash(c.measurements->file)});
+    if (c.measurements)
+      s.inputs.push_back({"body measurements", c.measurements->file, file_hash(c.measurements->file)});
   }
 }
 

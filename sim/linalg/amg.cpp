@@ -118,8 +118,9 @@ void SmoothedAggregation::factor_smoother(Level& level, const BlockCsr& a) {
       for (Index s = level.upper_end[u(i)]; s < a.row_start(i + 1); ++s) l1 += a.block(s).cwiseAbs().rowwise().sum();
       const Mat3 inv = block_inverse(d);
       level.inv_diag[u(i)].set(inv);
-      level.smoother64[u(i)].set(l1.isZero() ? inv : block_inverse(d + Mat3(l1.asDiagonal())));
-      for (int k = 0; k < 12; ++k) level.smoother[u(i)].v[k] = static_cast<float>(level.smoother64[u(i)].v[k]);
+      const Mat3 smoother = l1.isZero() ? inv : block_inverse(d + Mat3(l1.asDiagonal()));
+      level.smoother64[u(i)].set(smoother);
+      level.smoother[u(i)].set(smoother);
       level.l1_64.col(i) = l1;
       level.l1.col(i) = l1.cast<float>();
       to_single(a.values() + 9 * u(a.row_start(i)), level.a32.data() + 9 * u(a.row_start(i)),
