@@ -129,7 +129,7 @@ Real Simulator::worst_strain() const {
   return worst;
 }
 
-void Simulator::checked_step(Real h, int halvings) {
+void Simulator::checked_step(Real h, int halvings, Real parent_push_m) {
   if (!colliders_.empty()) ws_.x_prev_m = state_.x_m;
   const Real t0 = state_.t_s, start_strain = halvings > 0 ? worst_strain() : 0;
   if (halvings > 0) {  // the start, to undo the step (same sizes after the first: no allocation)
@@ -146,12 +146,18 @@ void Simulator::checked_step(Real h, int halvings) {
     undo = !r.solver_converged || !all_finite(state_) ||
            (end_strain > retry_strain_ && end_strain - start_strain > kRetryGrowth * retry_strain_);
   }
+  Real push_m = std::numeric_limits<Real>::infinity();
   if (!undo) {
     finish_step(halvings > 0);
     // the contact response moved a particle by more than retry_push_m_: it went that deep
-    // into a body in one step, which a shorter step resolves inside the solve
-    if (halvings > 0 && !colliders_.empty())
-      undo = (state_.x_m - x_stepped_m_).colwise().squaredNorm().maxCoeff() > retry_push_m_ * retry_push_m_;
+    // into a body in one step, which a shorter step resolves inside the solve; unless
+    // the half step that retried a push pushed nearly as far (a particle pressed into the
+    // body by its neighbours every step, not carried into it by the step's motion: shorter
+    // steps would only cost more)
+    if (halvings > 0 && !colliders_.empty()) {
+      push_m = std::sqrt((state_.x_m - x_stepped_m_).colwise().squaredNorm().maxCoeff());
+      undo = push_m > retry_push_m_ && push_m < kRetryPushShrink * parent_push_m;
+    }
   }
   h_ = keep;
   if (undo) {
@@ -161,8 +167,8 @@ void Simulator::checked_step(Real h, int halvings) {
     ws_.contacts = contacts_saved_;
     ws_.accel_prev_valid = false;  // no history across the undone step
     ++rejected_;
-    checked_step(h / 2, halvings - 1);
-    checked_step(h / 2, halvings - 1);
+    checked_step(h / 2, halvings - 1, push_m);
+    checked_step(h / 2, halvings - 1, push_m);
     return;
   }
   h_ = h;

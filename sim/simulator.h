@@ -86,10 +86,14 @@ class Simulator {
   /// most `halvings` times deep (a step of step_s / 2^halvings is kept whatever it
   /// strains). A step whose contact response pushes a particle
   /// farther than kRetryPush of the shortest stretch link (it went that deep into a body)
-  /// is retried the same way. Retried steps are counted (rejected_steps()).
+  /// is retried the same way, unless it was itself half of a step retried for a push and
+  /// pushed at least kRetryPushShrink as far as that step did (the push does not shrink
+  /// with the step: a particle pressed into the body every step, which shorter steps do
+  /// not resolve). Retried steps are counted (rejected_steps()).
   /// strain = 0 turns it off (the default).
   void set_step_retry(Real strain, int halvings);
   static constexpr Real kRetryPush = 0.5;
+  static constexpr Real kRetryPushShrink = 0.75;
   static constexpr Real kRetryGrowth = 0.5;
 
   /// Turns on strain limiting (limit_strain) after every step: stretch links are kept
@@ -141,7 +145,7 @@ class Simulator {
   void check_finite() const;             // throws DivergenceError on NaN or infinity
   // one fixed step of h, undone and retried as two halves while `halvings` remain
   // (set_step_retry)
-  void checked_step(Real h, int halvings);
+  void checked_step(Real h, int halvings, Real parent_push_m = std::numeric_limits<Real>::infinity());
   Real worst_strain() const;  // the largest stretch-link strain now
 
   ClothModel model_;

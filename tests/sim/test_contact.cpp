@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <tuple>
 
 #include "sim/builder/cloth_builder.h"
 #include "sim/core/diagnostics.h"
@@ -128,6 +129,43 @@ ClothModel one_particle(const Vec3& x) {
   ClothModel m = test::free_particles(1, 0.001);
   m.rest_position_m.col(0) = x;
   return m;
+}
+
+// A collider that moves particle 0 by push_m x (h / h0)^power along +y after every step
+// of length h: power 0, a push that does not shrink with the step (a particle pressed
+// into a body by its neighbours every step); power 1, one that does (a particle carried
+// into it by the step's motion)
+class PushingCollider final : public Collider {
+ public:
+  PushingCollider(Real push_m, Real h0_s, Real power) : push_m_(push_m), h0_s_(h0_s), power_(power) {}
+  std::string name() const override { return "pushing"; }
+  void set_step(Real t_start_s, Real t_end_s) override { h_s_ = t_end_s - t_start_s; }
+  Index resolve(const ClothModel&, const Matrix3X&, Matrix3X& x, Matrix3X&, Contacts&) const override {
+    x(1, 0) += push_m_ * std::pow(h_s_ / h0_s_, power_);
+    return 0;
+  }
+
+ private:
+  Real push_m_, h0_s_, power_, h_s_ = 0;
+};
+
+// The retry for a deep push (more than half the shortest stretch link, 2 cm on this 4 cm
+// sheet): a push that halves with the step is retried until it is under the limit (3 cm:
+// the step, 1 retry; 12 cm -> 6 -> 3 -> 1.5 cm: the step, its halves and quarters, 7
+// retries a step), one that does not is retried once and its halves kept (halving four
+// times deep would cost 15 retries and 16 solves a step and push as far)
+TEST(Contact, ADeepPushIsRetriedOnlyWhileHalvingTheStepShrinksIt) {
+  const Real h = 1.0 / 240;
+  for (const auto& [power, push_m, retries] : {std::tuple{1.0, 0.03, 1}, std::tuple{1.0, 0.12, 7}, std::tuple{0.0, 0.03, 1}}) {
+    std::vector<std::unique_ptr<Collider>> c;
+    c.push_back(std::make_unique<PushingCollider>(push_m, h, power));
+    auto sim = flat_sheet(Vec3(0, 1, 0), std::move(c), "implicit_euler", h, 16,
+                          Fabric{0.125, 5500, 5500, 20, 1e-5, 1e-5, 0.005});
+    sim->set_step_retry(0.1, 4);
+    sim->advance(10);
+    EXPECT_EQ(sim->rejected_steps(), 10 * retries) << "power " << power << ", push " << push_m << " m";
+    EXPECT_NEAR(sim->state().t_s, 10 * h, 1e-12);
+  }
 }
 
 TEST(Contact, CoulombFrictionStopsASlidingParticleAtTheAnalyticDistance) {
