@@ -31,11 +31,17 @@ std::string corner_place(const Outline& o, Index i) {
 }
 
 // a 4-boundary panel's corners: given, or chosen (and where they fell)
-void print_corners(const PanelDesc& d) {
+void print_corners(const GarmentDesc& g, const PanelDesc& d) {
   // as garment_grids() meshes it
-  const Corners c = d.corners ? *d.corners : automatic_corners(d.outline, d.grain_deg * M_PI / 180);
+  const ChosenCorners chosen =
+      d.corners ? ChosenCorners{*d.corners, false}
+                : choose_corners(d.outline, d.grain_deg * M_PI / 180, {g.spacing_m, 0, 0}, g.smoothing);
+  const Corners& c = chosen.corners;
   std::printf("      corners %s: bottom-left %s; bottom-right %s; top-right %s; top-left %s\n",
-              d.corners ? "given" : "chosen (the outline points nearest the corners of its box along the grain)",
+              d.corners              ? "given"
+              : chosen.at_edge_ends ? "chosen (the edge ends nearest the corners of its box along the grain: the "
+                                      "outline points nearest them fold the grid)"
+                                    : "chosen (the outline points nearest the corners of its box along the grain)",
               corner_place(d.outline, c[0]).c_str(), corner_place(d.outline, c[1]).c_str(),
               corner_place(d.outline, c[2]).c_str(), corner_place(d.outline, c[3]).c_str());
 }
@@ -62,7 +68,7 @@ int check_scene(const SceneDesc& scene) {
         std::printf(", %d cells fitted nearer the grain (up to %.1f degrees)", p.cells_off_grain,
                     p.worst_grain_error_rad * 180 / M_PI);
       std::printf("\n");
-      if (scene.garment->mesh == GarmentDesc::Mesh::coons) print_corners(scene.garment->panels[k]);
+      if (scene.garment->mesh == GarmentDesc::Mesh::coons) print_corners(*scene.garment, scene.garment->panels[k]);
     }
     if (const auto* seams = sim->forces().find<SeamForce>()) {
       std::vector<int> pairs(static_cast<std::size_t>(seams->pairs().num_seams()), 0);

@@ -99,7 +99,8 @@ std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
       if (g.mesh == GarmentDesc::Mesh::uniform)
         grids.push_back(uniform_grid(p.outline, g.spacing_m, grain));
       else
-        grids.push_back(coons_grid(p.outline, p.corners ? *p.corners : automatic_corners(p.outline, grain),
+        grids.push_back(coons_grid(p.outline,
+                                   p.corners ? *p.corners : choose_corners(p.outline, grain, {g.spacing_m, 0, 0}, g.smoothing).corners,
                                    {g.spacing_m, 0, 0}, g.smoothing));
     } catch (const PatternError& e) {
       throw std::invalid_argument(g.pattern_file + ": " + e.what());

@@ -116,7 +116,10 @@ Real smallest_cell_triangle_area(const PanelGrid& g) {
   return least;
 }
 
-Corners automatic_corners(const Outline& o, Real grain) {
+namespace {
+
+// the candidates nearest the corners of the outline's box in the grain's frame
+Corners nearest_box_corners(const Outline& o, Real grain, const std::vector<Index>& candidates) {
   // in the grain's frame: x along the weft
   const Real c = det::cos(-grain), s = det::sin(-grain);
   std::vector<Vec2> q;
@@ -129,7 +132,7 @@ Corners automatic_corners(const Outline& o, Real grain) {
   Corners out{};
   for (int k = 0; k < 4; ++k) {
     Real best = std::numeric_limits<Real>::infinity();
-    for (Index i = 0; i < o.size(); ++i) {
+    for (Index i : candidates) {
       const Real d = (q[size_t(i)] - targets[k]).squaredNorm();
       if (d < best) {
         best = d;
@@ -143,6 +146,48 @@ Corners automatic_corners(const Outline& o, Real grain) {
         fail(o.panel, "cannot choose four distinct corners automatically (point " + std::to_string(out[size_t(a)]) +
                           " is nearest two corners of the bounding box); give corners");
   return out;
+}
+
+// the corners in counter-clockwise order along the outline from corner 0
+bool counter_clockwise(const Outline& o, const Corners& k) {
+  const Index n = o.size();
+  auto forward = [n](Index a, Index b) { return (b - a + n) % n; };
+  return forward(k[0], k[1]) + forward(k[1], k[2]) + forward(k[2], k[3]) + forward(k[3], k[0]) == n;
+}
+
+}  // namespace
+
+Corners automatic_corners(const Outline& o, Real grain) {
+  std::vector<Index> all(size_t(o.size()));
+  for (Index i = 0; i < o.size(); ++i) all[size_t(i)] = i;
+  return nearest_box_corners(o, grain, all);
+}
+
+ChosenCorners choose_corners(const Outline& o, Real grain, const GridResolution& res, int smoothing) {
+  const Corners box = automatic_corners(o, grain);
+  try {
+    coons_grid(o, box, res, smoothing);
+    return {box, false};
+  } catch (const PatternError& first) {
+    std::vector<Index> ends;
+    for (const OutlineEdge& e : o.edges)
+      if (std::find(ends.begin(), ends.end(), e.from) == ends.end()) ends.push_back(e.from);
+    if (ends.size() < 4) throw;
+    Corners at_ends{};
+    try {
+      at_ends = nearest_box_corners(o, grain, ends);
+    } catch (const PatternError&) {
+      throw first;
+    }
+    if (!counter_clockwise(o, at_ends)) throw first;
+    try {
+      coons_grid(o, at_ends, res, smoothing);
+    } catch (const PatternError& second) {
+      throw PatternError(std::string(first.what()) + "; on the edge ends nearest the box's corners as well: " +
+                         second.what());
+    }
+    return {at_ends, true};
+  }
 }
 
 PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& res, int smoothing) {

@@ -8,11 +8,14 @@
 #include <cstring>
 #include <fstream>
 
+#include "pipeline/cache/manifest.h"
+#include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
 #include "pipeline/scene/garmentcode_file.h"
 #include "pipeline/scene/body_measurements.h"
 #include "sim/forces/hold_force.h"
 #include "sim/forces/seam_force.h"
+#include "sim/pattern/panel_grid.h"
 #include "tests/support/test_support.h"
 
 namespace drape {
@@ -299,6 +302,85 @@ TEST(GarmentCode, TheBundledSkirtReadsWithItsArcLengths) {
   const Real arc = r * 2 * std::asin(chord / 2 / r);
   EXPECT_NEAR(arc, 1.3769, 1e-4);
   EXPECT_NEAR(polyline_length(front->outline.edge_points(front->outline.edge("e1"))), arc, 1e-3);
+}
+
+// the bundled tee's scene copied into dir/tee (with the fabrics and the body beside it,
+// where its relative paths look), the edits applied to its text
+fs::path tee_copy(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& edits) {
+  const fs::path d = dir / "tee";
+  fs::create_directories(d);
+  fs::copy(kScenes / "fabrics", dir / "fabrics");
+  fs::create_directories(dir / "bodies");
+  fs::copy(kScenes / "bodies" / "mean_all", dir / "bodies" / "mean_all");
+  fs::copy_file(kScenes / "garmentcode_tee" / "tee_specification.json", d / "tee_specification.json");
+  std::string text = test::read_text(kScenes / "garmentcode_tee" / "scene.toml");
+  for (const auto& [from, to] : edits) text = test::replace_once(text, from, to);
+  std::ofstream(d / "scene.toml") << text;
+  return d / "scene.toml";
+}
+
+// The bundled tee, written for drape in GarmentCode's format (scenes/garmentcode_tee): six
+// panels, twelve stitches, sleeves turned 50 degrees about z. On the 4-boundary grid the
+// outline points nearest the corners of the back sleeve's box fall on its cap's curve
+// and fold the grid; the corners are then its four vertices, the ends of its edges
+TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
+  const fs::path tee = kScenes / "garmentcode_tee";
+  const SourcePattern p = read_garmentcode_file((tee / "tee_specification.json").string());
+  ASSERT_EQ(p.panels.size(), 6u);
+  EXPECT_EQ(p.seams.size(), 12u);
+  const SceneDesc scene = parse_scene_file((tee / "scene.toml").string());
+  const PanelDesc* sleeve = nullptr;
+  for (const PanelDesc& d : scene.garment->panels)
+    if (d.outline.panel == "left_sleeve_b") sleeve = &d;
+  ASSERT_NE(sleeve, nullptr);
+  const Outline& o = sleeve->outline;
+  const GridResolution res{0.02, 0, 0};
+  EXPECT_THROW(coons_grid(o, automatic_corners(o, 0), res), PatternError);
+  const ChosenCorners c = choose_corners(o, 0, res);
+  EXPECT_TRUE(c.at_edge_ends);
+  std::vector<Index> starts;
+  for (const OutlineEdge& e : o.edges) starts.push_back(e.from);
+  for (Index k : c.corners) EXPECT_NE(std::find(starts.begin(), starts.end(), k), starts.end()) << k;
+  const PanelGrid g = coons_grid(o, c.corners, res);
+  EXPECT_GT(smallest_cell_triangle_area(g), 0);
+  // a panel the box rule meshes keeps the box rule's corners
+  const PanelDesc& torso = scene.garment->panels.front();
+  const ChosenCorners t = choose_corners(torso.outline, 0, res);
+  EXPECT_FALSE(t.at_edge_ends);
+  EXPECT_EQ(t.corners, automatic_corners(torso.outline, 0));
+  // drape check says which rule chose them
+  test::TempDir dir;
+  const fs::path copy = tee_copy(dir.path(), {{"mesh = \"uniform\"", "mesh = \"coons\""}});
+  const test::CommandResult r = test::run_drape("check " + copy.string(), DRAPE_SOURCE_DIR);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::size_t at = r.output.find("panel left_sleeve_b:");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("corners chosen (the edge ends nearest the corners of its box", at),
+            r.output.find("corners", at))
+      << r.output;
+}
+
+// The tee sewn on the mean body at 3 cm on the uniform grid (stage 1 and 0.25 s of
+// drape): every seam closes (measured at 0.42 s), no particle is inside the body at any
+// frame, and the sleeves hang on the arms (the cloth spans 0.77 m across, the torso
+// panels 0.54 m). The pushes out of the body that do not shrink with the step (the
+// armpits) are retried once, not down to a sixteenth of the step (measured: 61 of 237
+// steps retried)
+TEST(GarmentCode, TheTeeSewsItsSleevesOnTheMeanBody) {
+  test::TempDir dir;
+  const fs::path scene = tee_copy(dir.path(), {{"spacing_m = 0.02 ", "spacing_m = 0.03 "}, {"duration_s = 3.0", "duration_s = 0.25"}});
+  const fs::path out = scene.parent_path() / "out";
+  ASSERT_EQ(run_simulate(parse_scene_file(scene.string()), {true, out.string()}), kExitOk);
+  const nlohmann::json m = read_manifest(out / "cache" / "manifest.json");
+  EXPECT_EQ(m["assembly"]["seams"].size(), 12u);
+  EXPECT_LT(m["assembly"]["closed_at_s"].get<double>(), 2.0);
+  for (const auto& f : m["frames"]) EXPECT_EQ(f.at("inside_body"), 0) << "frame " << f.at("index");
+  const auto& last = m["frames"].back();
+  for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << seam;
+  EXPECT_EQ(last.at("stitched_pairs"), m["assembly"]["pairs"]);
+  const double across = last.at("bounds_m")[1][0].get<double>() - last.at("bounds_m")[0][0].get<double>();
+  EXPECT_GT(across, 0.65);
+  EXPECT_LT(last.at("rejected_steps").get<double>(), 0.6 * last.at("steps").get<double>());
 }
 
 // The bundled skirt on the mean body: GarmentCode lays the back panel 2.25 cm into the
