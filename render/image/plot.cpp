@@ -103,20 +103,17 @@ void line(Image& img, int x0, int y0, int x1, int y1, std::array<std::uint8_t, 3
 
 std::string tick_label(double v) {
   char buf[32];
-  if (v != 0 && (std::abs(v) >= 1e4 || std::abs(v) < 1e-2))
+  if (v != 0 && (std::abs(v) >= 1e4 || std::abs(v) < 1e-4))
     std::snprintf(buf, sizeof buf, "%.0e", v);
   else
     std::snprintf(buf, sizeof buf, "%g", v);
   return buf;
 }
 
-// "nice" tick values covering [lo, hi]
-std::vector<double> ticks(double lo, double hi, bool log) {
+// "nice" linear tick values covering [lo, hi]: steps of 1, 2 or 5 times a power of ten,
+// about five of them
+std::vector<double> linear_ticks(double lo, double hi) {
   std::vector<double> out;
-  if (log) {
-    for (double p = std::floor(std::log10(lo)); p <= std::ceil(std::log10(hi)); ++p) out.push_back(std::pow(10.0, p));
-    return out;
-  }
   const double span = hi - lo, raw = span / 5, mag = std::pow(10.0, std::floor(std::log10(raw)));
   const double step = raw / mag < 1.5 ? mag : raw / mag < 3.5 ? 2 * mag : raw / mag < 7.5 ? 5 * mag : 10 * mag;
   for (double t = std::ceil(lo / step) * step; t <= hi + 1e-9 * span; t += step) out.push_back(std::abs(t) < 1e-12 * span ? 0 : t);
@@ -124,6 +121,25 @@ std::vector<double> ticks(double lo, double hi, bool log) {
 }
 
 }  // namespace
+
+std::vector<double> axis_ticks(double lo, double hi, bool log) {
+  if (!log) return linear_ticks(lo, hi);
+  // 1, 2 and 5 times each power of ten (only the powers over more than six decades)
+  const bool decades = std::log10(hi) - std::log10(lo) > 6;
+  std::vector<double> out;
+  for (double p = std::floor(std::log10(lo)); p <= std::ceil(std::log10(hi)); ++p)
+    for (double m : decades ? std::vector<double>{1} : std::vector<double>{1, 2, 5}) {
+      const double t = m * std::pow(10.0, p);
+      if (t >= lo * (1 - 1e-9) && t <= hi * (1 + 1e-9)) out.push_back(t);
+    }
+  // under three of them in range (a span of less than about a factor of 5): linear steps
+  if (out.size() < 3) {
+    out.clear();
+    for (double t : linear_ticks(lo, hi))
+      if (t > 0) out.push_back(t);
+  }
+  return out;
+}
 
 int text_width(const std::string& text, int scale) { return int(text.size()) * 6 * scale; }
 
@@ -171,14 +187,14 @@ Image draw_chart(const Chart& ch) {
   };
   const std::array<std::uint8_t, 3> ink{20, 20, 20}, grid{220, 220, 220};
   // grid, ticks and labels
-  for (double t : ticks(x0, x1, ch.log_x)) {
+  for (double t : axis_ticks(x0, x1, ch.log_x)) {
     if (t < x0 * (1 - 1e-9) || t > x1 * (1 + 1e-9)) continue;
     const int px = fx(t);
     line(img, px, top, px, bottom, grid, 1);
     const std::string s = tick_label(t);
     draw_text(img, px - text_width(s, 2) / 2, bottom + 8, s, 2, ink);
   }
-  for (double t : ticks(y0, y1, ch.log_y)) {
+  for (double t : axis_ticks(y0, y1, ch.log_y)) {
     if (t < y0 - 1e-9 * std::abs(y1 - y0) || t > y1 + 1e-9 * std::abs(y1 - y0)) continue;
     const int py = fy(t);
     line(img, left, py, right, py, grid, 1);

@@ -24,6 +24,12 @@ struct Chart {
   int width = 800, height = 500;
 };
 
+/// The values where an axis over [lo, hi] gets a tick and a label: linear, steps of 1, 2
+/// or 5 times a power of ten (about five); log, 1, 2 and 5 times each power of ten in
+/// range (the powers alone over more than six decades), or the linear steps where fewer
+/// than three of those fall in range.
+std::vector<double> axis_ticks(double lo, double hi, bool log);
+
 /// Draws the chart: plot area from x = 90 to width - 240 and y = 60 to height - 70
 /// pixels, axis ranges covering every point (a linear y axis starts at 0 and gets 5 %
 /// headroom; log axes need positive values).

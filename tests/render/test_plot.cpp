@@ -39,6 +39,21 @@ TEST(Plot, LogAxesAndErrors) {
   EXPECT_THROW(draw_chart(Chart{}), std::invalid_argument);
 }
 
+// Ticks: a linear axis in steps of 1, 2 or 5 times a power of ten; a log axis at 1, 2
+// and 5 per decade (the study's steps, 1/960 to 1/24 s), the decades alone over more than
+// six, and linear steps where the range is too narrow for three (errors of 98-157 mm)
+TEST(Plot, AxisTicksLabelEveryAxisWithAtLeastThreeValues) {
+  const auto near = [](const std::vector<double>& got, const std::vector<double>& want) {
+    ASSERT_EQ(got.size(), want.size());
+    for (std::size_t k = 0; k < want.size(); ++k) EXPECT_NEAR(got[k], want[k], 1e-12 * want[k]) << k;
+  };
+  near(axis_ticks(0, 10.5, false), {0, 2, 4, 6, 8, 10});
+  near(axis_ticks(1.0 / 960, 1.0 / 24, true), {0.002, 0.005, 0.01, 0.02});
+  near(axis_ticks(1e-9, 1, true), {1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1});
+  near(axis_ticks(98, 157, true), {100, 110, 120, 130, 140, 150});
+  near(axis_ticks(1, 10000, true), {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000});
+}
+
 TEST(Plot, TextUsesTheFont) {
   Image img;
   img.width = 60;
