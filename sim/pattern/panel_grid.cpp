@@ -183,8 +183,9 @@ ChosenCorners choose_corners(const Outline& o, Real grain, const GridResolution&
     try {
       coons_grid(o, at_ends, res, smoothing);
     } catch (const PatternError& second) {
-      throw PatternError(std::string(first.what()) + "; on the edge ends nearest the box's corners as well: " +
-                         second.what());
+      const std::string a = first.what(), b = second.what();
+      throw PatternError(a + (a == b ? "; the edge ends nearest the box's corners fold it at the same cell"
+                                     : "; on the edge ends nearest the box's corners: " + b));
     }
     return {at_ends, true};
   }

@@ -348,6 +348,21 @@ TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
   const ChosenCorners t = choose_corners(torso.outline, 0, res);
   EXPECT_FALSE(t.at_edge_ends);
   EXPECT_EQ(t.corners, automatic_corners(torso.outline, 0));
+  // where both rules fold (the pencil dress's back skirt at 2 cm, its darts in the top
+  // chain), the error says so once
+  const GarmentDesc dg = garment_of(test::read_text(kScenes / "garmentcode_dress" / "dress_pencil_specification.json"));
+  const PanelDesc* skirt_back = nullptr;
+  for (const PanelDesc& d : dg.panels)
+    if (d.outline.panel == "skirt_back") skirt_back = &d;
+  ASSERT_NE(skirt_back, nullptr);
+  try {
+    choose_corners(skirt_back->outline, 0, res);
+    ADD_FAILURE() << "the dress's back skirt meshed on the 4-boundary grid at 2 cm";
+  } catch (const PatternError& e) {
+    const std::string m = e.what();
+    EXPECT_NE(m.find("the edge ends nearest the box's corners fold it at the same cell"), std::string::npos) << m;
+    EXPECT_EQ(m.find("folds over"), m.rfind("folds over")) << m;
+  }
   // drape check says which rule chose them
   test::TempDir dir;
   const fs::path copy = tee_copy(dir.path(), {{"mesh = \"uniform\"", "mesh = \"coons\""}});
