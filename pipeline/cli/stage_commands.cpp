@@ -34,7 +34,7 @@ std::string corner_place(const Outline& o, Index i) {
 void print_corners(const GarmentDesc& g, const PanelDesc& d) {
   // as garment_grids() meshes it
   const ChosenCorners chosen =
-      d.corners ? ChosenCorners{*d.corners, false}
+      d.corners ? ChosenCorners{*d.corners, false, {}}
                 : choose_corners(d.outline, d.grain_deg * M_PI / 180, {g.spacing_m, 0, 0}, g.smoothing);
   const Corners& c = chosen.corners;
   std::printf("      corners %s: bottom-left %s; bottom-right %s; top-right %s; top-left %s\n",

@@ -99,9 +99,8 @@ std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
       if (g.mesh == GarmentDesc::Mesh::uniform)
         grids.push_back(uniform_grid(p.outline, g.spacing_m, grain));
       else
-        grids.push_back(coons_grid(p.outline,
-                                   p.corners ? *p.corners : choose_corners(p.outline, grain, {g.spacing_m, 0, 0}, g.smoothing).corners,
-                                   {g.spacing_m, 0, 0}, g.smoothing));
+        grids.push_back(p.corners ? coons_grid(p.outline, *p.corners, {g.spacing_m, 0, 0}, g.smoothing)
+                                  : choose_corners(p.outline, grain, {g.spacing_m, 0, 0}, g.smoothing).grid);
     } catch (const PatternError& e) {
       throw std::invalid_argument(g.pattern_file + ": " + e.what());
     }

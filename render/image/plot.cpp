@@ -125,11 +125,12 @@ std::vector<double> linear_ticks(double lo, double hi) {
 std::vector<double> axis_ticks(double lo, double hi, bool log) {
   if (!log) return linear_ticks(lo, hi);
   // 1, 2 and 5 times each power of ten (only the powers over more than six decades)
-  const bool decades = std::log10(hi) - std::log10(lo) > 6;
+  const double multiples[] = {1, 2, 5};
+  const int per_decade = std::log10(hi) - std::log10(lo) > 6 ? 1 : 3;
   std::vector<double> out;
   for (double p = std::floor(std::log10(lo)); p <= std::ceil(std::log10(hi)); ++p)
-    for (double m : decades ? std::vector<double>{1} : std::vector<double>{1, 2, 5}) {
-      const double t = m * std::pow(10.0, p);
+    for (int k = 0; k < per_decade; ++k) {
+      const double t = multiples[k] * std::pow(10.0, p);
       if (t >= lo * (1 - 1e-9) && t <= hi * (1 + 1e-9)) out.push_back(t);
     }
   // under three of them in range (a span of less than about a factor of 5): linear steps

@@ -148,13 +148,6 @@ Corners nearest_box_corners(const Outline& o, Real grain, const std::vector<Inde
   return out;
 }
 
-// the corners in counter-clockwise order along the outline from corner 0
-bool counter_clockwise(const Outline& o, const Corners& k) {
-  const Index n = o.size();
-  auto forward = [n](Index a, Index b) { return (b - a + n) % n; };
-  return forward(k[0], k[1]) + forward(k[1], k[2]) + forward(k[2], k[3]) + forward(k[3], k[0]) == n;
-}
-
 }  // namespace
 
 Corners automatic_corners(const Outline& o, Real grain) {
@@ -166,8 +159,7 @@ Corners automatic_corners(const Outline& o, Real grain) {
 ChosenCorners choose_corners(const Outline& o, Real grain, const GridResolution& res, int smoothing) {
   const Corners box = automatic_corners(o, grain);
   try {
-    coons_grid(o, box, res, smoothing);
-    return {box, false};
+    return {box, false, coons_grid(o, box, res, smoothing)};
   } catch (const PatternError& first) {
     std::vector<Index> ends;
     for (const OutlineEdge& e : o.edges)
@@ -179,15 +171,14 @@ ChosenCorners choose_corners(const Outline& o, Real grain, const GridResolution&
     } catch (const PatternError&) {
       throw first;
     }
-    if (!counter_clockwise(o, at_ends)) throw first;
     try {
-      coons_grid(o, at_ends, res, smoothing);
+      // coons_grid also refuses corners out of counter-clockwise order
+      return {at_ends, true, coons_grid(o, at_ends, res, smoothing)};
     } catch (const PatternError& second) {
       const std::string a = first.what(), b = second.what();
       throw PatternError(a + (a == b ? "; the edge ends nearest the box's corners fold it at the same cell"
                                      : "; on the edge ends nearest the box's corners: " + b));
     }
-    return {at_ends, true};
   }
 }
 

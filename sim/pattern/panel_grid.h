@@ -53,16 +53,19 @@ using Corners = std::array<Index, 4>;
 /// Throws PatternError when two of them coincide.
 Corners automatic_corners(const Outline& outline, Real grain_angle_rad);
 
-/// The corners a 4-boundary grid takes where its panel gives none, and how they were chosen.
+/// The corners a 4-boundary grid takes where its panel gives none, how they were chosen,
+/// and the grid on them.
 struct ChosenCorners {
   Corners corners{};
   bool at_edge_ends = false;  ///< the box rule's grid folded: the edge ends nearest the box's corners
+  PanelGrid grid;
 };
 
 /// automatic_corners(), unless the grid on them folds (coons_grid throws) and the
 /// outline has at least four named edges: then the edges' start points nearest the
 /// corners of the box (a GarmentCode panel's vertices), when those are four distinct
-/// points in counter-clockwise order whose grid does not fold. Throws the box rule's
+/// points in counter-clockwise order whose grid does not fold. Returns the grid with
+/// them (coons_grid with the same resolution and smoothing). Throws the box rule's
 /// PatternError (with the second's, where it was tried) otherwise.
 ChosenCorners choose_corners(const Outline& outline, Real grain_angle_rad, const GridResolution& res, int smoothing = 0);
 

@@ -341,8 +341,9 @@ TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
   std::vector<Index> starts;
   for (const OutlineEdge& e : o.edges) starts.push_back(e.from);
   for (Index k : c.corners) EXPECT_NE(std::find(starts.begin(), starts.end(), k), starts.end()) << k;
-  const PanelGrid g = coons_grid(o, c.corners, res);
-  EXPECT_GT(smallest_cell_triangle_area(g), 0);
+  // the grid returned is the one on those corners, and no cell folds
+  EXPECT_EQ(c.grid.uv_m, coons_grid(o, c.corners, res).uv_m);
+  EXPECT_GT(smallest_cell_triangle_area(c.grid), 0);
   // a panel the box rule meshes keeps the box rule's corners
   const PanelDesc& torso = scene.garment->panels.front();
   const ChosenCorners t = choose_corners(torso.outline, 0, res);
