@@ -20,10 +20,13 @@ void add_garment_components(const SceneDesc& scene, const Simulator& sim, nlohma
     components["hold"] = {{"label", g.hold->label},
                           {"height_m", g.hold->height_m},
                           {"until_s", g.hold->until_s},
+                          {"place", g.hold->place},
                           {"particles", hold ? hold->particles().size() : 0}};
   }
-  for (const PanelRange& p : sim.model().panels)
+  for (const PanelRange& p : sim.model().panels) {
     if (p.moved_clear_m > 0) components["panels_moved_clear_m"][p.name] = p.moved_clear_m;
+    if (p.lifted_m != 0) components["panels_lifted_m"][p.name] = p.lifted_m;
+  }
   if (!g.seams.empty()) {
     const bool weld = welds_seams(scene);
     components["seams"] = {{"join", weld ? "weld" : "stitch"}};

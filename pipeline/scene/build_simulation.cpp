@@ -110,6 +110,35 @@ std::vector<PanelGrid> garment_grids(const SceneDesc& scene) {
 
 namespace {
 
+// How far a panel moves up so that its edges labelled as [garment.hold] asks start at the
+// hold's height ([garment.hold] place = true): the hold's height less the edges' mean
+// height (each outline segment weighted by its length) where the panel is placed, m; 0
+// when it has no such edge or the hold does not place
+Real hold_lift_m(const SceneDesc& scene, const PanelDesc& d, const PanelPlacement& place) {
+  const GarmentDesc& g = *scene.garment;
+  if (!g.hold || !g.hold->place) return 0;
+  Real length = 0, moment = 0;
+  for (const OutlineEdge& e : d.outline.edges) {
+    if (e.label != g.hold->label) continue;
+    const std::vector<Vec2> pts = d.outline.edge_points(e);
+    for (std::size_t q = 0; q + 1 < pts.size(); ++q) {
+      const Vec3 a = place.place(pts[q]), b = place.place(pts[q + 1]);
+      const Real l = (b - a).norm();
+      length += l;
+      moment += l * (a.y() + b.y()) / 2;
+    }
+  }
+  return length > 0 ? g.hold->height_m - moment / length : 0;
+}
+
+// where a garment panel goes: its placement (around a body part, or flat as given), moved
+// up or down by hold_lift_m
+PanelPlacement garment_placement(const SceneDesc& scene, const PanelDesc& d) {
+  PanelPlacement place = d.around ? placement_around(scene, d) : d.placement;
+  place.origin_m.y() += hold_lift_m(scene, d, place);
+  return place;
+}
+
 // the cloth: a garment's panels meshed, placed and joined into one model, or the scene's sheet
 ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
   ClothBuilder builder;
@@ -120,7 +149,7 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
       PanelSpec p;
       p.name = d.outline.panel;
       p.grid = grids[k];
-      p.placement = d.around ? placement_around(scene, d) : d.placement;
+      p.placement = garment_placement(scene, d);
       p.fabric = scene.sheet.fabric;
       p.grain_angle_deg = d.grain_deg;
       p.off_grain_nearest = scene.garment->off_grain_nearest;
@@ -150,6 +179,16 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
                                            " of them so squashed onto the outline that they are fitted as the square of "
                                            "their area").c_str()
                                         : "");
+  if (scene.garment)
+    for (std::size_t k = 0; k < model.panels.size(); ++k) {
+      const PanelDesc& d = scene.garment->panels[k];
+      const Real lift = hold_lift_m(scene, d, d.around ? placement_around(scene, d) : d.placement);
+      if (lift == 0) continue;
+      model.panels[k].lifted_m = lift;
+      std::fprintf(stderr, "note: %s: panel '%s' starts %.1f mm %s, its '%s' edges at the hold's height %.3f m\n",
+                   scene.garment->pattern_file.c_str(), d.outline.panel.c_str(), 1000 * std::abs(lift),
+                   lift > 0 ? "higher" : "lower", scene.garment->hold->label.c_str(), scene.garment->hold->height_m);
+    }
   return model;
 }
 
@@ -342,8 +381,7 @@ void clear_panels_of_bodies(const SceneDesc& scene, ClothModel& m, const std::ve
     if (inside == 0) continue;
     bool pinned = false;
     for (Index i = p.first; i < end; ++i) pinned |= m.pinned[static_cast<std::size_t>(i)] != 0;
-    const PanelDesc& d = g.panels[k];
-    const PanelPlacement place = d.around ? placement_around(scene, d) : d.placement;
+    const PanelPlacement place = garment_placement(scene, g.panels[k]);
     if (!pinned && g.clear_bodies) {
       // the least whole number of millimetres that clears it: doubled until clear, then halved
       Index lo = 0, hi = 1;

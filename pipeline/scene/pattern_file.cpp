@@ -366,6 +366,7 @@ GarmentDesc::Hold read_hold(const toml::table& t, int line, const std::string& s
     hold.at = h.choice("at", {"waist"});
   }
   hold.until_s = h.number("until_s", std::nullopt, Range::positive, "s of simulated time");
+  hold.place = h.boolean("place", false);
   h.finish();
   return hold;
 }

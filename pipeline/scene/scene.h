@@ -126,6 +126,9 @@ struct GarmentDesc {
     std::string at;     ///< "waist": the measured body's waist height ("": height_m given)
     Real height_m = 0;  ///< world y of the hold, m (from `at` and the body, or `height_m`)
     Real until_s = 0;   ///< simulated time the hold ends, s
+    /// place = true: before the first step, each panel with edges of this label is moved
+    /// along y so that their mean height (by length) is the hold's height
+    bool place = false;
     int line = 0;       ///< the scene line of [garment.hold], for messages
   };
   std::optional<Hold> hold;

@@ -59,6 +59,9 @@ struct PanelRange {
   /// How far the panel was moved out along its outer side before the first step, so that
   /// it starts clear of the bodies it was laid out into, m (0: where it was placed).
   Real moved_clear_m = 0;
+  /// How far the panel was moved up (down when negative) to start with its held edges at
+  /// the hold's height ([garment.hold] place = true), m.
+  Real lifted_m = 0;
   /// The particle at lattice node (a, b), -1 when absent or outside the lattice.
   Index at(Index a, Index b) const {
     if (a < 0 || b < 0 || a >= count_u || b >= count_v) return -1;

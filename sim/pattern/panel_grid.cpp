@@ -94,6 +94,7 @@ Real cell_least_area(const PanelGrid& g, Index i, Index j, bool both_diagonals) 
 
 bool PanelGrid::cell_present(Index i, Index j) const {
   if (i < 0 || j < 0 || i + 1 >= count_u || j + 1 >= count_v) return false;
+  if (!cut.empty() && cut[size_t(i + (count_u - 1) * j)]) return false;
   return present[size_t(lattice(i, j))] && present[size_t(lattice(i + 1, j))] && present[size_t(lattice(i + 1, j + 1))] &&
          present[size_t(lattice(i, j + 1))];
 }
@@ -274,26 +275,73 @@ PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
       if (inside[size_t(a)] || inside[size_t(b)] || inside[size_t(cc)] || inside[size_t(d)])
         touched[size_t(a)] = touched[size_t(b)] = touched[size_t(cc)] = touched[size_t(d)] = 1;
     }
-  for (Index k = 0; k < total; ++k)
-    if (touched[size_t(k)] && !inside[size_t(k)]) g.uv_m.col(k) = closest_on_outline(o, cum, g.uv_m.col(k)).at;
-  // keep the cells that had a node inside and stayed well shaped (no triangle under a
-  // tenth of a full cell's half), and the nodes of kept cells
+  // each touched node's place on the outline (arc length from point 0) when it lies on
+  // it, and whether it lies within a spacing of it (only cells with such a corner can
+  // bridge a slit)
+  std::vector<Real> sigma(size_t(total), -1);
+  std::vector<std::uint8_t> near(size_t(total), 0);
+  for (Index k = 0; k < total; ++k) {
+    if (!touched[size_t(k)]) continue;
+    const OutlinePoint p = closest_on_outline(o, cum, g.uv_m.col(k));
+    if (!inside[size_t(k)]) {
+      g.uv_m.col(k) = p.at;
+      sigma[size_t(k)] = p.sigma;
+    } else if (p.distance <= tol) {
+      sigma[size_t(k)] = p.sigma;
+    }
+    near[size_t(k)] = p.distance < h;
+  }
+  const Real perimeter = cum.back();
+  // a segment between two nodes of a cell that leaves the panel: some point of it outside
+  // the outline by more than a tenth of the spacing, or its two ends on the outline more
+  // than twice their distance apart along it with the midpoint outside (the two sides of
+  // a dart narrower than that)
+  auto leaves = [&](Index p, Index q) {
+    const Vec2 x = g.uv_m.col(p), y = g.uv_m.col(q);
+    const Real chord = (y - x).norm();
+    if (!(chord > tol)) return false;
+    for (int k = 1; k < 8; ++k) {
+      const Vec2 z = x + (Real(k) / 8) * (y - x);
+      if (!o.contains(z) && closest_on_outline(o, cum, z).distance > 0.1 * h) return true;
+    }
+    if (sigma[size_t(p)] < 0 || sigma[size_t(q)] < 0 || o.contains((x + y) / 2)) return false;
+    const Real along = std::abs(sigma[size_t(p)] - sigma[size_t(q)]);
+    return std::min(along, perimeter - along) > 2 * chord;
+  };
+  auto bridges = [&](Index i, Index j) {
+    const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
+    return (near[size_t(a)] || near[size_t(b)] || near[size_t(cc)] || near[size_t(d)]) &&
+           (leaves(a, b) || leaves(b, cc) || leaves(cc, d) || leaves(d, a) || leaves(a, cc) || leaves(b, d));
+  };
+  // keep the cells that had a node inside, stayed well shaped (no triangle under a tenth
+  // of a full cell's half) and bridge no slit, and the nodes of kept cells
   g.present.assign(size_t(total), 0);
+  g.cut.assign(size_t((g.count_u - 1) * (g.count_v - 1)), 0);
   const Real min_area = 0.05 * h * h;
   for (Index j = 0; j + 1 < g.count_v; ++j)
     for (Index i = 0; i + 1 < g.count_u; ++i) {
       const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
       if (!(inside[size_t(a)] || inside[size_t(b)] || inside[size_t(cc)] || inside[size_t(d)])) continue;
       if (cell_least_area(g, i, j, true) < min_area) continue;
+      if (bridges(i, j)) {
+        g.cut[size_t(i + (g.count_u - 1) * j)] = 1;
+        continue;
+      }
       g.present[size_t(a)] = g.present[size_t(b)] = g.present[size_t(cc)] = g.present[size_t(d)] = 1;
     }
   // a node kept by one cell may complete a neighbouring cell that was dropped: such cells
-  // count as present (cell_present), so check them too and drop nodes until none folds
+  // count as present (cell_present), so check them too: cut those that bridge a slit, and
+  // drop nodes until none folds
   for (bool changed = true; changed;) {
     changed = false;
     for (Index j = 0; j + 1 < g.count_v; ++j)
       for (Index i = 0; i + 1 < g.count_u; ++i) {
         if (!g.cell_present(i, j)) continue;
+        if (bridges(i, j)) {
+          g.cut[size_t(i + (g.count_u - 1) * j)] = 1;
+          changed = true;
+          continue;
+        }
         if (cell_least_area(g, i, j, true) >= min_area) continue;
         const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
         // drop the corner that is not inside the outline (it was moved), one at a time

@@ -21,11 +21,15 @@ struct GridEdge {
 /// A structured grid on a panel: count_u x count_v lattice nodes, node (i, j) at index
 /// i + count_u * j, each present or not, with its position in the pattern's plane. Grid
 /// rows (u) run along the weft when the grid follows the grain. A cell is present when
-/// its four corners are; every present node belongs to a present cell.
+/// its four corners are and it is not cut; every present node belongs to a present cell.
 struct PanelGrid {
   Index count_u = 0, count_v = 0;
   Matrix2X uv_m;                        ///< 2 x (count_u count_v) positions in the pattern, m
   std::vector<std::uint8_t> present;    ///< #lattice: 1 where the node is a particle
+  /// (count_u - 1)(count_v - 1) cells, cell (i, j) at i + (count_u - 1) j: 1 where a cell
+  /// whose four corners are present is left out because it would bridge a slit of the
+  /// outline (a dart narrower than the grid); empty when no cell is cut
+  std::vector<std::uint8_t> cut;
   std::vector<GridEdge> edges;          ///< the outline's named edges on the grid
 
   Index lattice(Index i, Index j) const { return i + count_u * j; }
@@ -84,8 +88,11 @@ PanelGrid coons_grid(const Outline& outline, const Corners& corners, const GridR
 /// point in the grain's frame; nodes inside the outline kept, and every lattice node of
 /// a cell that has a node inside moved onto the outline (its closest point), so that
 /// the boundary follows the outline instead of the lattice's staircase. Cells that this
-/// folds or flattens (at sharp corners) are dropped, and with them nodes left without a
-/// cell. Throws PatternError when no cell remains.
+/// folds or flattens (at sharp corners) are dropped, and cells that would bridge a slit
+/// (a dart or notch narrower than the grid) are cut: one of their sides or diagonals runs
+/// outside the outline deeper than a tenth of the spacing, or joins two points on the
+/// outline that lie more than twice their distance apart along it, with its midpoint
+/// outside. Nodes left without a cell go. Throws PatternError when no cell remains.
 PanelGrid uniform_grid(const Outline& outline, Real spacing_m, Real grain_angle_rad);
 
 /// Signed area of each present cell's two triangles (i,j)-(i+1,j)-(i+1,j+1) and

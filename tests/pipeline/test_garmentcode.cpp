@@ -711,5 +711,48 @@ TEST(GarmentHold, ALabelledEdgeStaysAtItsHeightUntilReleased) {
   EXPECT_LT(m["frames"].back()["bounds_m"][1][1].get<Real>(), 0.8);
 }
 
+// [garment.hold] place = true: a panel with labelled edges starts with their mean height
+// (by length) at the hold's height. Panel p's labelled top edge runs from (1, 1.2) to
+// (0, 1) m, mean height 1.1 m, so a hold at 1.3 m lifts p by 0.2 m (its particles then
+// span 0.2 to 1.4 m); panel q has no such edge and stays. Without place nothing moves;
+// a place that is not a boolean is named
+TEST(GarmentHold, PlacedPanelsStartWithTheirHeldEdgesAtTheHoldsHeight) {
+  const std::string p =
+      "\"p\": {\"translation\": [0, 0, 0], \"rotation\": [0, 0, 0], \"vertices\": [[0, 0], [100, 0], [100, 120], [0, 100]], "
+      "\"edges\": [{\"endpoints\": [0, 1]}, {\"endpoints\": [1, 2]}, {\"endpoints\": [2, 3], \"label\": "
+      "\"lower_interface\"}, {\"endpoints\": [3, 0]}]}";
+  const auto w = write_spec(spec(p + ", " + square_panel("q", "", "[200, 0, 0]")));
+  const std::string base = test::read_text(w->scene);
+  const auto scene_with = [&](const std::string& hold) {
+    std::ofstream(w->scene) << test::replace_once(base, "off_grain_cells = \"nearest\"\n",
+                                                  "off_grain_cells = \"nearest\"\n" + hold);
+    return parse_scene_file(w->scene.string());
+  };
+  const auto spans = [](const Simulator& sim, std::size_t k) {
+    const ClothModel& m = sim.model();
+    const Index end = k + 1 < m.panels.size() ? m.panels[k + 1].first : m.num_particles;
+    const auto y = m.rest_position_m.row(1).segment(m.panels[k].first, end - m.panels[k].first);
+    return std::pair<Real, Real>(y.minCoeff(), y.maxCoeff());
+  };
+  const auto placed =
+      build_simulation(scene_with("hold = { label = \"lower_interface\", height_m = 1.3, until_s = 0.5, place = true }\n"));
+  ASSERT_EQ(placed->model().panels.size(), 2u);
+  EXPECT_NEAR(placed->model().panels[0].lifted_m, 0.2, 1e-12);
+  EXPECT_EQ(placed->model().panels[1].lifted_m, 0);
+  EXPECT_NEAR(spans(*placed, 0).first, 0.2, 1e-12);
+  EXPECT_NEAR(spans(*placed, 0).second, 1.4, 1e-12);
+  EXPECT_NEAR(spans(*placed, 1).first, 0.0, 1e-12);
+  const auto held = build_simulation(scene_with("hold = { label = \"lower_interface\", height_m = 1.3, until_s = 0.5 }\n"));
+  EXPECT_EQ(held->model().panels[0].lifted_m, 0);
+  EXPECT_NEAR(spans(*held, 0).second, 1.2, 1e-12);
+  try {
+    scene_with("hold = { label = \"lower_interface\", height_m = 1.3, until_s = 0.5, place = \"yes\" }\n");
+    ADD_FAILURE() << "place = \"yes\" was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key, "garment.hold.place");
+    EXPECT_NE(std::string(e.what()).find("expected true or false"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace drape
