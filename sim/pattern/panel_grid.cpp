@@ -177,13 +177,65 @@ ChosenCorners choose_corners(const Outline& o, Real grain, const GridResolution&
       return {at_ends, true, coons_grid(o, at_ends, res, smoothing)};
     } catch (const PatternError& second) {
       const std::string a = first.what(), b = second.what();
-      throw PatternError(a + (a == b ? "; the edge ends nearest the box's corners fold it at the same cell"
-                                     : "; on the edge ends nearest the box's corners: " + b));
+      const bool fold = a.find("folds over") != std::string::npos;
+      throw PatternError(a + (a != b ? "; on the edge ends nearest the box's corners: " + b
+                              : fold ? "; the edge ends nearest the box's corners fold it at the same cell"
+                                     : "; the same on the edge ends nearest the box's corners"));
     }
   }
 }
 
+namespace {
+
+// The tips of an outline's narrow V notches (a dart cut into an edge): points where the
+// outline turns back on itself by more than 150 degrees into the panel, i.e. whose two
+// edges meet at under 30 degrees with the panel outside that angle
+std::vector<Index> notch_tips(const Outline& o) {
+  std::vector<Index> tips;
+  const Index n = o.size();
+  const Real turn = o.signed_area_m2() >= 0 ? 1 : -1;
+  for (Index i = 0; i < n; ++i) {
+    const Vec2 p = o.points[size_t((i + n - 1) % n)], q = o.points[size_t(i)], r = o.points[size_t((i + 1) % n)];
+    const Vec2 a = p - q, b = r - q;
+    if (!(a.norm() > 0 && b.norm() > 0)) continue;
+    const Real angle = std::acos(std::clamp(a.dot(b) / (a.norm() * b.norm()), Real(-1), Real(1)));
+    if (turn * cross2(q - p, r - q) < 0 && angle < M_PI / 6) tips.push_back(i);
+  }
+  return tips;
+}
+
+}  // namespace
+
 PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& res, int smoothing) {
+  // an outline with V notches (darts): the grid on the outline with their tips left out
+  // (each V bridged by its chord), then clipped to the true outline like a uniform grid,
+  // which cuts the V out again (clip_to_outline)
+  if (const std::vector<Index> tips = notch_tips(o); !tips.empty()) {
+    Outline filled;
+    filled.panel = o.panel;
+    std::vector<Index> index_in_filled(size_t(o.size()), -1);
+    for (Index i = 0; i < o.size(); ++i)
+      if (std::find(tips.begin(), tips.end(), i) == tips.end()) {
+        index_in_filled[size_t(i)] = static_cast<Index>(filled.points.size());
+        filled.points.push_back(o.points[size_t(i)]);
+      }
+    Corners fk{};
+    for (int c = 0; c < 4; ++c) {
+      if (k[size_t(c)] < 0 || k[size_t(c)] >= o.size()) break;  // the check below names it
+      fk[size_t(c)] = index_in_filled[size_t(k[size_t(c)])];
+      if (fk[size_t(c)] < 0)
+        fail(o.panel, "corner point " + std::to_string(k[size_t(c)]) + " is the tip of a notch (a dart); choose another");
+    }
+    if (std::all_of(k.begin(), k.end(), [&](Index c) { return c >= 0 && c < o.size(); })) {
+      PanelGrid g = coons_grid(filled, fk, res, smoothing);
+      // the spacing the clip works to: the given one, or the grid's mean cell side
+      const Real h = res.count_u > 0 || res.count_v > 0
+                         ? std::sqrt(filled.signed_area_m2() / Real((g.count_u - 1) * (g.count_v - 1)))
+                         : res.spacing_m;
+      clip_to_outline(g, o, h);
+      return g;
+    }
+  }
   const Index n = o.size();
   for (Index c : k)
     if (c < 0 || c >= n)
@@ -258,15 +310,19 @@ PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
   const Index total = g.count_u * g.count_v;
   if (total > 50'000'000) fail(o.panel, "the grid spacing is too fine for the panel's size");
   g.uv_m.resize(2, total);
+  for (Index j = 0; j < g.count_v; ++j)
+    for (Index i = 0; i < g.count_u; ++i) g.uv_m.col(g.lattice(i, j)) = from_grain(box.min() + h * Vec2(Real(i), Real(j)));
+  clip_to_outline(g, o, h);
+  return g;
+}
+
+void clip_to_outline(PanelGrid& g, const Outline& o, Real h) {
+  const Index total = g.count_u * g.count_v;
   const std::vector<Real> cum = cumulative_lengths(o);
   const Real tol = 1e-9 * std::max<Real>(1, o.perimeter_m());
   std::vector<std::uint8_t> inside(size_t(total), 0);
-  for (Index j = 0; j < g.count_v; ++j)
-    for (Index i = 0; i < g.count_u; ++i) {
-      const Vec2 p = from_grain(box.min() + h * Vec2(Real(i), Real(j)));
-      g.uv_m.col(g.lattice(i, j)) = p;
-      inside[size_t(g.lattice(i, j))] = o.contains(p) || closest_on_outline(o, cum, p).distance <= tol;
-    }
+  for (Index k = 0; k < total; ++k)
+    inside[size_t(k)] = o.contains(g.uv_m.col(k)) || closest_on_outline(o, cum, g.uv_m.col(k)).distance <= tol;
   // cells with a node inside; their outside nodes move onto the outline
   std::vector<std::uint8_t> touched(size_t(total), 0);
   for (Index j = 0; j + 1 < g.count_v; ++j)
@@ -292,26 +348,58 @@ PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
     near[size_t(k)] = p.distance < h;
   }
   const Real perimeter = cum.back();
-  // a segment between two nodes of a cell that leaves the panel: some point of it outside
-  // the outline by more than a tenth of the spacing, or its two ends on the outline more
-  // than twice their distance apart along it with the midpoint outside (the two sides of
-  // a dart narrower than that)
-  auto leaves = [&](Index p, Index q) {
+  // a segment between two nodes of a cell that strays outside the outline: some point of
+  // it outside by more than a tenth of the spacing (across a dart's V)
+  auto strays = [&](Index p, Index q) {
     const Vec2 x = g.uv_m.col(p), y = g.uv_m.col(q);
-    const Real chord = (y - x).norm();
-    if (!(chord > tol)) return false;
     for (int k = 1; k < 8; ++k) {
       const Vec2 z = x + (Real(k) / 8) * (y - x);
       if (!o.contains(z) && closest_on_outline(o, cum, z).distance > 0.1 * h) return true;
     }
-    if (sigma[size_t(p)] < 0 || sigma[size_t(q)] < 0 || o.contains((x + y) / 2)) return false;
+    return false;
+  };
+  // ... or joins two points on the outline more than twice their distance apart along it,
+  // with its midpoint outside (the two sides of a V narrower than that)
+  auto splits = [&](Index p, Index q) {
+    const Vec2 x = g.uv_m.col(p), y = g.uv_m.col(q);
+    const Real chord = (y - x).norm();
+    if (!(chord > tol) || sigma[size_t(p)] < 0 || sigma[size_t(q)] < 0 || o.contains((x + y) / 2)) return false;
     const Real along = std::abs(sigma[size_t(p)] - sigma[size_t(q)]);
     return std::min(along, perimeter - along) > 2 * chord;
   };
-  auto bridges = [&](Index i, Index j) {
+  auto segments = [&](Index i, Index j) {
     const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
-    return (near[size_t(a)] || near[size_t(b)] || near[size_t(cc)] || near[size_t(d)]) &&
-           (leaves(a, b) || leaves(b, cc) || leaves(cc, d) || leaves(d, a) || leaves(a, cc) || leaves(b, d));
+    return std::array<std::pair<Index, Index>, 6>{{{a, b}, {b, cc}, {cc, d}, {d, a}, {a, cc}, {b, d}}};
+  };
+  auto near_cell = [&](Index i, Index j) {
+    const Index a = g.lattice(i, j), b = a + 1, cc = a + 1 + g.count_u, d = a + g.count_u;
+    return near[size_t(a)] || near[size_t(b)] || near[size_t(cc)] || near[size_t(d)];
+  };
+  // where the lattice passes over a V with no node inside it (or one, moved onto the
+  // nearer side), a cell's side strays across it from an inside node: such nodes move
+  // onto the outline (their closest point, on their own side), so that each side of the
+  // V has nodes of its own to be sewn
+  std::vector<std::uint8_t> beside(size_t(total), 0);
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i) {
+      if (!near_cell(i, j)) continue;
+      for (const auto& [p, q] : segments(i, j))
+        if (((inside[size_t(p)] && sigma[size_t(p)] < 0) || (inside[size_t(q)] && sigma[size_t(q)] < 0)) && strays(p, q))
+          for (Index r : {p, q})
+            if (inside[size_t(r)] && sigma[size_t(r)] < 0) beside[size_t(r)] = 1;
+    }
+  for (Index k = 0; k < total; ++k)
+    if (beside[size_t(k)]) {
+      const OutlinePoint p = closest_on_outline(o, cum, g.uv_m.col(k));
+      g.uv_m.col(k) = p.at;
+      sigma[size_t(k)] = p.sigma;
+    }
+  auto leaves = [&](Index p, Index q) { return strays(p, q) || splits(p, q); };
+  auto bridges = [&](Index i, Index j) {
+    if (!near_cell(i, j)) return false;
+    for (const auto& [p, q] : segments(i, j))
+      if (leaves(p, q)) return true;
+    return false;
   };
   // keep the cells that had a node inside, stayed well shaped (no triangle under a tenth
   // of a full cell's half) and bridge no slit, and the nodes of kept cells
@@ -362,8 +450,8 @@ PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
         for (Index q : {g.lattice(i, j), g.lattice(i + 1, j), g.lattice(i + 1, j + 1), g.lattice(i, j + 1)}) used[size_t(q)] = 1;
   g.present = used;
   if (g.num_nodes() == 0) fail(o.panel, "no grid cell fits inside the outline at spacing " + std::to_string(h) + " m");
+  g.edges.clear();
   assign_edges(o, g, tol);
-  return g;
 }
 
 }  // namespace drape

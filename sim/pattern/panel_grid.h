@@ -80,7 +80,10 @@ ChosenCorners choose_corners(const Outline& outline, Real grain_angle_rad, const
 /// counts from a spacing, count_u = round(longer of bottom and top / spacing) + 1 and
 /// count_v likewise (at least 2). Throws PatternError naming the panel when the corners
 /// are not four distinct points in counter-clockwise order or a cell folds over (a
-/// triangle of non-positive area).
+/// triangle of non-positive area). An outline with narrow V notches (darts: a point where
+/// its two edges meet at under 30 degrees with the panel outside) is gridded with their
+/// tips left out, each V bridged by its chord, and the grid then clipped to the true
+/// outline (clip_to_outline), which cuts the V out again; a corner may not be a tip.
 PanelGrid coons_grid(const Outline& outline, const Corners& corners, const GridResolution& res, int smoothing = 0);
 
 /// The uniform grid: a square lattice of the given spacing along the grain (u along the
@@ -88,12 +91,20 @@ PanelGrid coons_grid(const Outline& outline, const Corners& corners, const GridR
 /// point in the grain's frame; nodes inside the outline kept, and every lattice node of
 /// a cell that has a node inside moved onto the outline (its closest point), so that
 /// the boundary follows the outline instead of the lattice's staircase. Cells that this
-/// folds or flattens (at sharp corners) are dropped, and cells that would bridge a slit
-/// (a dart or notch narrower than the grid) are cut: one of their sides or diagonals runs
-/// outside the outline deeper than a tenth of the spacing, or joins two points on the
+/// folds or flattens (at sharp corners) are dropped. A slit narrower than the grid (a
+/// dart's V) is kept open: where the lattice passes over it with no node inside it, the
+/// inside nodes whose cell sides stray across it (deeper than a tenth of the spacing
+/// outside the outline) move onto the outline too, each to its own side, and cells that
+/// still bridge it are cut: a side or diagonal strays outside, or joins two points on the
 /// outline that lie more than twice their distance apart along it, with its midpoint
 /// outside. Nodes left without a cell go. Throws PatternError when no cell remains.
 PanelGrid uniform_grid(const Outline& outline, Real spacing_m, Real grain_angle_rad);
+
+/// Clips a grid whose node positions are set (lattice nodes over and around the outline,
+/// cells of about h a side) to the outline, as uniform_grid does: nodes inside kept,
+/// outside nodes of cells with a node inside moved onto the outline, folded or flattened
+/// cells dropped, cells bridging a slit cut, the outline's named edges found on it.
+void clip_to_outline(PanelGrid& grid, const Outline& outline, Real h);
 
 /// Signed area of each present cell's two triangles (i,j)-(i+1,j)-(i+1,j+1) and
 /// (i,j)-(i+1,j+1)-(i,j+1); the smallest of all, m^2 (+inf when no cell).

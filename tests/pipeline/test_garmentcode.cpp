@@ -349,16 +349,28 @@ TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
   const ChosenCorners t = choose_corners(torso.outline, 0, res);
   EXPECT_FALSE(t.at_edge_ends);
   EXPECT_EQ(t.corners, automatic_corners(torso.outline, 0));
-  // where both rules fold (the pencil dress's back skirt at 2 cm, its darts in the top
-  // chain), the error says so once
+  // the pencil dress's back skirt, its four darts in the top chain, meshes on the box
+  // rule's corners: the grid is laid over the darts' chords and the darts cut out, each
+  // leg with nodes of its own (8 or 9 pairs a dart at 2 cm, drape check)
   const GarmentDesc dg = garment_of(test::read_text(kScenes / "garmentcode_dress" / "dress_pencil_specification.json"));
   const PanelDesc* skirt_back = nullptr;
   for (const PanelDesc& d : dg.panels)
     if (d.outline.panel == "skirt_back") skirt_back = &d;
   ASSERT_NE(skirt_back, nullptr);
+  const ChosenCorners sb = choose_corners(skirt_back->outline, 0, res);
+  EXPECT_FALSE(sb.at_edge_ends);
+  for (const char* leg : {"e4", "e5", "e7", "e8", "e11", "e12", "e14", "e15"})
+    EXPECT_GE(sb.grid.edge("skirt_back", leg).nodes.size(), 7u) << leg;
+  // where both rules fold, the error says so once: an L-shaped panel, whose box's
+  // corners are its vertices and whose top chain then runs down its inner corner
+  Outline l;
+  l.panel = "L";
+  l.points = {{0, 0}, {1, 0}, {1, 0.2}, {0.2, 0.2}, {0.2, 1}, {0, 1}};
+  l.edges = {{"a", 0, 1}, {"b", 1, 2}, {"c", 2, 3}, {"d", 3, 4}, {"e", 4, 5}, {"f", 5, 0}};
+  validate_outline(l);
   try {
-    choose_corners(skirt_back->outline, 0, res);
-    ADD_FAILURE() << "the dress's back skirt meshed on the 4-boundary grid at 2 cm";
+    choose_corners(l, 0, {0.1, 0, 0});
+    ADD_FAILURE() << "the L-shaped panel meshed on the 4-boundary grid";
   } catch (const PatternError& e) {
     const std::string m = e.what();
     EXPECT_NE(m.find("the edge ends nearest the box's corners fold it at the same cell"), std::string::npos) << m;
@@ -752,6 +764,31 @@ TEST(GarmentHold, PlacedPanelsStartWithTheirHeldEdgesAtTheHoldsHeight) {
     EXPECT_EQ(e.key, "garment.hold.place");
     EXPECT_NE(std::string(e.what()).find("expected true or false"), std::string::npos) << e.what();
   }
+}
+
+// A dart sewn on the uniform grid: the 40 x 30 cm panel of
+// UniformGrid.ADartNarrowerThanTheGridIsCutNotBridged (a V 3 cm wide and 15 cm deep from
+// its top edge) with its two legs stitched to each other, at 1.25 cm (the pencil dress's
+// spacing), without gravity. The legs close within the assembly time and the panel
+// stays nearly unstrained (the closed dart makes it a shallow cone; measured: closed at
+// 0.54 s, max stretch 3.0 % after the last pairs zip shut at the apex). With the V's
+// cells bridged by links the legs could not meet (the dress's darts stayed 26 mm open).
+TEST(GarmentCode, ADartOnTheUniformGridClosesWithoutStretchingThePanel) {
+  const std::string panel =
+      "\"d\": {\"translation\": [0, 100, 0], \"rotation\": [0, 0, 0], \"vertices\": [[0, 0], [40, 0], [40, 30], [22.2, 30], "
+      "[20.7, 15], [19.2, 30], [0, 30]], \"edges\": [{\"endpoints\": [0, 1]}, {\"endpoints\": [1, 2]}, {\"endpoints\": [2, 3]}, "
+      "{\"endpoints\": [3, 4]}, {\"endpoints\": [4, 5]}, {\"endpoints\": [5, 6]}, {\"endpoints\": [6, 0]}]}";
+  const auto w = write_spec(spec(panel, "[[{\"panel\": \"d\", \"edge\": 3}, {\"panel\": \"d\", \"edge\": 4}]]"), "uniform");
+  std::string text = test::read_text(w->scene);
+  text = test::replace_once(text, "spacing_m = 0.05", "spacing_m = 0.0125");
+  text = test::replace_once(text, "[forces]\n", "[assembly]\nmax_time_s = 2.0\npull_doubling_s = 0.25\n\n[forces]\n");
+  std::ofstream(w->scene) << text;
+  const test::CommandResult r = test::run_drape("simulate g/scene.toml -o out -q", w->dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const nlohmann::json m = nlohmann::json::parse(test::read_text(w->dir.path() / "out" / "cache" / "manifest.json"));
+  const nlohmann::json& last = m["frames"].back();
+  for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << seam;
+  EXPECT_LT(last["max_stretch_pct"].get<double>(), 5.0);
 }
 
 }  // namespace

@@ -239,54 +239,92 @@ TEST(UniformGrid, ACircleKeepsItsOutlineSmooth) {
   EXPECT_GE(g.edge("disc", "rim").nodes.size(), size_t(on_outline - 2));
 }
 
-// a dart narrower than the grid: a 40 x 30 cm panel with a V cut 3 cm wide and 15 cm
-// deep from its top edge (GarmentCode's pencil skirt's darts are 2.9 cm by 19-21 cm),
-// its middle at x = 20.7 cm, between lattice columns at each spacing (a column on the
-// middle line would snap onto one leg only, leaving the other without nodes). Its two
-// legs are sewn to each other, so no cell may join them across the V.
-TEST(UniformGrid, ADartNarrowerThanTheGridIsCutNotBridged) {
+Outline darted_panel() {
   Outline o = polygon("darted", {{0, 0}, {0.4, 0}, {0.4, 0.3}, {0.222, 0.3}, {0.207, 0.15}, {0.192, 0.3}, {0, 0.3}},
                       {{"bottom", 0, 1}, {"right", 1, 2}, {"top_right", 2, 3}, {"leg_right", 3, 4}, {"leg_left", 4, 5},
                        {"top_left", 5, 6}, {"left", 6, 0}});
   validate_outline(o);
+  return o;
+}
+
+// the dart of darted_panel() on a grid of spacing about h: cut out, its legs with nodes
+// all along them and never joined by a cell, the rest meshed
+void expect_the_dart_cut_out(const PanelGrid& g, const Outline& o, Real h) {
   auto in_triangle = [](const Vec2& p, const Vec2& a, const Vec2& b, const Vec2& c) {
     auto side = [](const Vec2& u, const Vec2& v, const Vec2& w) { return (v - u).x() * (w - u).y() - (v - u).y() * (w - u).x(); };
     return side(a, b, p) > 0 && side(b, c, p) > 0 && side(c, a, p) > 0;
   };
+  const GridEdge &left = g.edge("darted", "leg_left"), &right = g.edge("darted", "leg_right");
+  // each leg has nodes of its own all along it: the legs are 15.2 cm long and nearly
+  // along the grid's columns, so a node every row but where a node falls within a
+  // millimetre inside the leg and its partner on the leg is dropped with the flattened
+  // cell between them (gaps under 2.2 spacings), from within 1.6 spacings of the top to
+  // within 3 cm (or two spacings) of the apex, where the V is 6 mm wide. leg_left runs
+  // from the apex up, leg_right from the top down
+  for (const GridEdge* e : {&left, &right}) {
+    ASSERT_GE(e->nodes.size(), 2u) << e->name;
+    const bool up = e == &left;
+    EXPECT_LT(up ? e->s.front() : e->length_m - e->s.back(), std::max(0.03, 2 * h)) << e->name;
+    EXPECT_LT(up ? e->length_m - e->s.back() : e->s.front(), 1.6 * h) << e->name;
+    for (std::size_t k = 1; k < e->s.size(); ++k) EXPECT_LT(e->s[k] - e->s[k - 1], 2.2 * h) << e->name << " node " << k;
+  }
+  auto on = [](const GridEdge& e, Index k) { return std::find(e.nodes.begin(), e.nodes.end(), k) != e.nodes.end(); };
+  Index covered = 0, joined = 0;
+  for (Index j = 0; j + 1 < g.count_v; ++j)
+    for (Index i = 0; i + 1 < g.count_u; ++i) {
+      if (!g.cell_present(i, j)) continue;
+      const Index q[4] = {g.lattice(i, j), g.lattice(i + 1, j), g.lattice(i + 1, j + 1), g.lattice(i, j + 1)};
+      const Vec2 a = g.uv_m.col(q[0]), b = g.uv_m.col(q[1]), c = g.uv_m.col(q[2]), d = g.uv_m.col(q[3]);
+      // the V's middle line, from 2.5 cm above the apex (where it is 5 mm wide; nearer
+      // the apex a cell may still span it while no side of it strays more than a tenth
+      // of the spacing outside) to the top: inside the cut
+      for (Real y = 0.175; y < 0.2999; y += 0.002)
+        if (in_triangle({0.207, y}, a, b, c) || in_triangle({0.207, y}, a, c, d)) ++covered;
+      // a corner on one leg and another on the other (the apex node is on both)
+      bool l = false, r = false;
+      for (Index k : q) {
+        const bool kl = on(left, k), kr = on(right, k);
+        if (kl && kr) continue;
+        l = l || kl;
+        r = r || kr;
+      }
+      joined += l && r ? 1 : 0;
+    }
+  EXPECT_EQ(covered, 0);
+  EXPECT_EQ(joined, 0);
+  // the rest of the panel is meshed: the cells cover the outline's area within 4 %
+  // (the V's last centimetres above the apex and the clipped corners)
+  EXPECT_NEAR(grid_area(g) / o.signed_area_m2(), 1.0, 0.04);
+}
+
+// a dart narrower than the grid: a 40 x 30 cm panel with a V cut 3 cm wide and 15 cm
+// deep from its top edge (GarmentCode's pencil skirt's darts are 2.9 cm by 19-21 cm),
+// its middle at x = 20.7 cm, between lattice columns at each spacing (a column on the
+// middle line would snap onto one leg only, leaving the other without nodes). Its two
+// legs are sewn to each other, so no cell may join them across the V, and each needs
+// nodes all along it (a row of the lattice passing over the V without a node inside it
+// would otherwise leave a hole one cell wide when the dart is closed).
+TEST(UniformGrid, ADartNarrowerThanTheGridIsCutNotBridged) {
+  const Outline o = darted_panel();
   for (const Real h : {0.02, 0.0125, 0.011}) {
     SCOPED_TRACE("spacing " + std::to_string(h));
-    const PanelGrid g = uniform_grid(o, h, 0);
-    const GridEdge &left = g.edge("darted", "leg_left"), &right = g.edge("darted", "leg_right");
-    EXPECT_GE(left.nodes.size(), 2u);
-    EXPECT_GE(right.nodes.size(), 2u);
-    auto on = [](const GridEdge& e, Index k) { return std::find(e.nodes.begin(), e.nodes.end(), k) != e.nodes.end(); };
-    Index covered = 0, joined = 0;
-    for (Index j = 0; j + 1 < g.count_v; ++j)
-      for (Index i = 0; i + 1 < g.count_u; ++i) {
-        if (!g.cell_present(i, j)) continue;
-        const Index q[4] = {g.lattice(i, j), g.lattice(i + 1, j), g.lattice(i + 1, j + 1), g.lattice(i, j + 1)};
-        const Vec2 a = g.uv_m.col(q[0]), b = g.uv_m.col(q[1]), c = g.uv_m.col(q[2]), d = g.uv_m.col(q[3]);
-        // the V's middle line, from 2.5 cm above the apex (where it is 5 mm wide; nearer
-        // the apex a cell may still span it while no side of it strays more than a tenth
-        // of the spacing outside) to the top: inside the cut
-        for (Real y = 0.175; y < 0.2999; y += 0.002)
-          if (in_triangle({0.207, y}, a, b, c) || in_triangle({0.207, y}, a, c, d)) ++covered;
-        // a corner on one leg and another on the other (the apex node is on both)
-        bool l = false, r = false;
-        for (Index k : q) {
-          const bool kl = on(left, k), kr = on(right, k);
-          if (kl && kr) continue;
-          l = l || kl;
-          r = r || kr;
-        }
-        joined += l && r ? 1 : 0;
-      }
-    EXPECT_EQ(covered, 0);
-    EXPECT_EQ(joined, 0);
-    // the rest of the panel is meshed: the cells cover the outline's area within 4 %
-    // (the V's last centimetres above the apex and the clipped corners)
-    EXPECT_NEAR(grid_area(g) / o.signed_area_m2(), 1.0, 0.04);
+    expect_the_dart_cut_out(uniform_grid(o, h, 0), o, h);
   }
+}
+
+// The same panel on the 4-boundary grid: its top chain runs down and up the V, which
+// folds a Coons grid, so the grid is laid over the V's chord and the V cut out as on
+// the uniform grid. The panel's outline corners (points 0, 1, 2, 6) are the grid's;
+// the dart's tip may not be a corner
+TEST(CoonsGrid, ADartIsGriddedOverItsChordAndCutOut) {
+  const Outline o = darted_panel();
+  for (const Real h : {0.02, 0.0125, 0.011}) {
+    SCOPED_TRACE("spacing " + std::to_string(h));
+    const PanelGrid g = coons_grid(o, {0, 1, 2, 6}, {h, 0, 0});
+    EXPECT_EQ(g.count_u, std::lround(0.4 / h) + 1);
+    expect_the_dart_cut_out(g, o, h);
+  }
+  EXPECT_NE(message_of([&] { coons_grid(o, {0, 1, 4, 6}, {0.02, 0, 0}); }).find("is the tip of a notch"), std::string::npos);
 }
 
 TEST(Panels, ARectanglePanelBuildsTheSameClothAsASheet) {
