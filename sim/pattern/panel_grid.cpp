@@ -348,6 +348,23 @@ void clip_to_outline(PanelGrid& g, const Outline& o, Real h) {
     near[size_t(k)] = p.distance < h;
   }
   const Real perimeter = cum.back();
+  // a notch's tip (a dart's apex) is a node: the node nearest it, within three quarters
+  // of a spacing, moves onto it, so that the V's two legs meet at a node of their own
+  // instead of ending a cell short of the tip
+  for (Index t : notch_tips(o)) {
+    const Vec2 tip = o.points[size_t(t)];
+    Index best = -1;
+    Real best_d = 0.75 * h;
+    for (Index k = 0; k < total; ++k) {
+      if (!touched[size_t(k)]) continue;
+      const Real d = (g.uv_m.col(k) - tip).norm();
+      if (d < best_d) best = k, best_d = d;
+    }
+    if (best < 0) continue;
+    g.uv_m.col(best) = tip;
+    sigma[size_t(best)] = cum[size_t(t)];
+    inside[size_t(best)] = 1;
+  }
   // a segment between two nodes of a cell that strays outside the outline: some point of
   // it outside by more than a tenth of the spacing (across a dart's V)
   auto strays = [&](Index p, Index q) {

@@ -94,7 +94,8 @@ PanelGrid coons_grid(const Outline& outline, const Corners& corners, const GridR
 /// folds or flattens (at sharp corners) are dropped. A slit narrower than the grid (a
 /// dart's V) is kept open: where the lattice passes over it with no node inside it, the
 /// inside nodes whose cell sides stray across it (deeper than a tenth of the spacing
-/// outside the outline) move onto the outline too, each to its own side, and cells that
+/// outside the outline) move onto the outline too, each to its own side, the node nearest
+/// its tip (within 0.75 of the spacing) moves onto the tip, and cells that
 /// still bridge it are cut: a side or diagonal strays outside, or joins two points on the
 /// outline that lie more than twice their distance apart along it, with its midpoint
 /// outside. Nodes left without a cell go. Throws PatternError when no cell remains.

@@ -388,6 +388,20 @@ TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
       << r.output;
 }
 
+// a garment scene simulated: its manifest, after checking that it sewed: the seams
+// counted, closed by the time given, nothing inside the body at any frame, every seam
+// within 2 mm at the end
+nlohmann::json simulated_and_sewn(const fs::path& scene, std::size_t seams, double closed_by_s) {
+  const fs::path out = scene.parent_path() / "out";
+  EXPECT_EQ(run_simulate(parse_scene_file(scene.string()), {true, out.string()}), kExitOk);
+  const nlohmann::json m = read_manifest(out / "cache" / "manifest.json");
+  EXPECT_EQ(m["assembly"]["seams"].size(), seams);
+  EXPECT_LT(m["assembly"]["closed_at_s"].get<double>(), closed_by_s);
+  for (const auto& f : m["frames"]) EXPECT_EQ(f.at("inside_body"), 0) << "frame " << f.at("index");
+  for (const auto& [seam, gap] : m["frames"].back().at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << seam;
+  return m;
+}
+
 // The tee sewn on the mean body at 3 cm on the uniform grid (stage 1 and 0.25 s of
 // drape): every seam closes (measured at 0.42 s), no particle is inside the body at any
 // frame, and the sleeves hang on the arms (the cloth spans 0.77 m across, the torso
@@ -397,18 +411,31 @@ TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
 TEST(GarmentCode, TheTeeSewsItsSleevesOnTheMeanBody) {
   test::TempDir dir;
   const fs::path scene = tee_copy(dir.path(), {{"spacing_m = 0.02 ", "spacing_m = 0.03 "}, {"duration_s = 3.0", "duration_s = 0.25"}});
-  const fs::path out = scene.parent_path() / "out";
-  ASSERT_EQ(run_simulate(parse_scene_file(scene.string()), {true, out.string()}), kExitOk);
-  const nlohmann::json m = read_manifest(out / "cache" / "manifest.json");
-  EXPECT_EQ(m["assembly"]["seams"].size(), 12u);
-  EXPECT_LT(m["assembly"]["closed_at_s"].get<double>(), 2.0);
-  for (const auto& f : m["frames"]) EXPECT_EQ(f.at("inside_body"), 0) << "frame " << f.at("index");
+  const nlohmann::json m = simulated_and_sewn(scene, 12, 2.0);
   const auto& last = m["frames"].back();
-  for (const auto& [seam, gap] : last.at("seam_gaps_m").items()) EXPECT_LT(gap.get<double>(), 0.002) << seam;
   EXPECT_EQ(last.at("stitched_pairs"), m["assembly"]["pairs"]);
   const double across = last.at("bounds_m")[1][0].get<double>() - last.at("bounds_m")[0][0].get<double>();
   EXPECT_GT(across, 0.65);
   EXPECT_LT(last.at("rejected_steps").get<double>(), 0.6 * last.at("steps").get<double>());
+}
+
+// A hoodie written for the tests in GarmentCode's format (tests/pipeline/data: the
+// bundled tee with its neckline split at the shoulders, and two hood sides turned 90
+// degrees about y either side of the head at x = +-12 cm, joined at the back and over
+// the top, their lower edges sewn to the front and back necklines; 8 panels, 18
+// stitches), read as it is on the mean body at 2 cm. Every seam closes in stage 1
+// (measured 0.54 s) and no particle is inside the body at any frame
+TEST(GarmentCode, AHoodieWrittenInTheFormatSewsOnTheMeanBody) {
+  test::TempDir dir;
+  const fs::path scene = tee_copy(dir.path(), {{"pattern = \"tee_specification.json\"", "pattern = \"hoodie_specification.json\""},
+                                               {"duration_s = 3.0", "duration_s = 0.25"}});
+  fs::copy_file(fs::path(DRAPE_SOURCE_DIR) / "tests" / "pipeline" / "data" / "hoodie_specification.json",
+                scene.parent_path() / "hoodie_specification.json");
+  const nlohmann::json m = simulated_and_sewn(scene, 18, 1.5);
+  const auto& last = m["frames"].back();
+  // the hood stands over the head: the garment reaches above the crown (the body is
+  // 1.72 m tall; measured 1.81 m at the end of 3 s of drape)
+  EXPECT_GT(last.at("bounds_m")[1][1].get<double>(), 1.72);
 }
 
 // The bundled skirt on the mean body: GarmentCode lays the back panel 2.25 cm into the

@@ -259,14 +259,19 @@ void expect_the_dart_cut_out(const PanelGrid& g, const Outline& o, Real h) {
   // along the grid's columns, so a node every row but where a node falls within a
   // millimetre inside the leg and its partner on the leg is dropped with the flattened
   // cell between them (gaps under 2.2 spacings), from within 1.6 spacings of the top to
-  // within 3 cm (or two spacings) of the apex, where the V is 6 mm wide. leg_left runs
-  // from the apex up, leg_right from the top down
+  // within 3 cm (or two spacings) of the apex, where the V is 6 mm wide, and a node on
+  // the apex itself. leg_left runs from the apex up, leg_right from the top down
   for (const GridEdge* e : {&left, &right}) {
     ASSERT_GE(e->nodes.size(), 2u) << e->name;
     const bool up = e == &left;
-    EXPECT_LT(up ? e->s.front() : e->length_m - e->s.back(), std::max(0.03, 2 * h)) << e->name;
+    EXPECT_LT(up ? e->s.front() : e->length_m - e->s.back(), 1e-9) << e->name;
     EXPECT_LT(up ? e->length_m - e->s.back() : e->s.front(), 1.6 * h) << e->name;
-    for (std::size_t k = 1; k < e->s.size(); ++k) EXPECT_LT(e->s[k] - e->s[k - 1], 2.2 * h) << e->name << " node " << k;
+    for (std::size_t k = 1; k < e->s.size(); ++k) {
+      const Real from_apex = up ? e->s[k - 1] : e->length_m - e->s[k];
+      if (from_apex > 0.03) {
+        EXPECT_LT(e->s[k] - e->s[k - 1], 2.2 * h) << e->name << " node " << k;
+      }
+    }
   }
   auto on = [](const GridEdge& e, Index k) { return std::find(e.nodes.begin(), e.nodes.end(), k) != e.nodes.end(); };
   Index covered = 0, joined = 0;
