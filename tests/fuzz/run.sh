@@ -13,10 +13,13 @@ readers=${*:-scene pattern garmentcode dxf svg obj_cache catalogue measurements}
 cmake -S "$here" -B "$build" -DCMAKE_CXX_COMPILER="${CXX_FUZZ:-clang++}" -DCMAKE_BUILD_TYPE= > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" -j"$(nproc)" > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }
+# the harnesses write their inputs to a folder per process under the temporary folder:
+# one inside the build folder, so that none is left behind in the system's
+tmp=$(mkdir -p "$build/tmp" && cd "$build/tmp" && pwd)
 for r in $readers; do
   mkdir -p "$build/corpus/$r"
   echo "fuzz_$r: ${seconds} s"
-  (cd "$build" && ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  (cd "$build" && TMPDIR="$tmp" ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
     "./fuzz_$r" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 -max_len=65536 \
       -print_final_stats=1 "corpus/$r" "$here/seeds/$r" 2>&1 | grep -E "^(#[0-9]+ +DONE|stat::number_of_executed_units|==[0-9]+==ERROR|SUMMARY|.*runtime error|Test unit written)" || true)
   for kind in crash leak timeout oom; do
