@@ -132,24 +132,28 @@ Real hold_lift_m(const SceneDesc& scene, const PanelDesc& d, const PanelPlacemen
 }
 
 // where a garment panel goes: its placement (around a body part, or flat as given), moved
-// up or down by hold_lift_m
-PanelPlacement garment_placement(const SceneDesc& scene, const PanelDesc& d) {
+// up or down by lift_m (its PanelRange::lifted_m, from hold_lift_m)
+PanelPlacement garment_placement(const SceneDesc& scene, const PanelDesc& d, Real lift_m) {
   PanelPlacement place = d.around ? placement_around(scene, d) : d.placement;
-  place.origin_m.y() += hold_lift_m(scene, d, place);
+  place.origin_m.y() += lift_m;
   return place;
 }
 
 // the cloth: a garment's panels meshed, placed and joined into one model, or the scene's sheet
 ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
   ClothBuilder builder;
+  std::vector<Real> lifts;  // each garment panel's hold_lift_m
   if (scene.garment) {
     grids = garment_grids(scene);
+    lifts.assign(grids.size(), 0);
     for (std::size_t k = 0; k < grids.size(); ++k) {
       const PanelDesc& d = scene.garment->panels[k];
       PanelSpec p;
       p.name = d.outline.panel;
       p.grid = grids[k];
-      p.placement = garment_placement(scene, d);
+      p.placement = garment_placement(scene, d, 0);
+      lifts[k] = hold_lift_m(scene, d, p.placement);
+      p.placement.origin_m.y() += lifts[k];
       p.fabric = scene.sheet.fabric;
       p.grain_angle_deg = d.grain_deg;
       p.off_grain_nearest = scene.garment->off_grain_nearest;
@@ -182,7 +186,7 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
   if (scene.garment)
     for (std::size_t k = 0; k < model.panels.size(); ++k) {
       const PanelDesc& d = scene.garment->panels[k];
-      const Real lift = hold_lift_m(scene, d, d.around ? placement_around(scene, d) : d.placement);
+      const Real lift = lifts[k];
       if (lift == 0) continue;
       model.panels[k].lifted_m = lift;
       std::fprintf(stderr, "note: %s: panel '%s' starts %.1f mm %s, its '%s' edges at the hold's height %.3f m\n",
@@ -381,7 +385,7 @@ void clear_panels_of_bodies(const SceneDesc& scene, ClothModel& m, const std::ve
     if (inside == 0) continue;
     bool pinned = false;
     for (Index i = p.first; i < end; ++i) pinned |= m.pinned[static_cast<std::size_t>(i)] != 0;
-    const PanelPlacement place = garment_placement(scene, g.panels[k]);
+    const PanelPlacement place = garment_placement(scene, g.panels[k], p.lifted_m);
     if (!pinned && g.clear_bodies) {
       // the least whole number of millimetres that clears it: doubled until clear, then halved
       Index lo = 0, hi = 1;
