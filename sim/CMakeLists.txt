@@ -21,6 +21,7 @@ add_library(drape_sim
   forces/hold_force.cpp
   forces/gravity.cpp
   forces/spring_force.cpp
+  forces/membrane_force.cpp
   integrators/euler.cpp
   integrators/implicit.cpp
   integrators/leapfrog.cpp

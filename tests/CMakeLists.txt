@@ -33,6 +33,7 @@ if(DRAPE_BUILD_TESTS)
     sim/test_forces.cpp
     sim/test_integrators.cpp
     sim/test_linalg.cpp
+    sim/test_membrane.cpp
     sim/test_leapfrog.cpp
     sim/test_mesh_contact.cpp
     sim/test_pattern.cpp

@@ -55,6 +55,7 @@ int check_scene(const SceneDesc& scene) {
               static_cast<long long>(m.triangles.cols()), m.mass_kg.sum());
   for (const LinkSet& s : m.links) std::printf("  %s links %d\n", s.family.c_str(), s.size());
   std::printf("  bend hinges %d\n", m.hinges.size());
+  if (m.membranes.size() > 0) std::printf("  membrane triangles %d\n", m.membranes.size());
   if (scene.garment) {
     // a garment: each panel's grid, each seam's pairs
     std::printf("  garment %s, %s grid at %.3g m\n", scene.garment->pattern_file.c_str(), mesh_name(scene.garment->mesh),
@@ -67,6 +68,7 @@ int check_scene(const SceneDesc& scene) {
       if (p.cells_off_grain > 0)
         std::printf(", %d cells fitted nearer the grain (up to %.1f degrees)", p.cells_off_grain,
                     p.worst_grain_error_rad * 180 / M_PI);
+      if (p.cells_membrane > 0) std::printf(", %d cells as membrane elements", p.cells_membrane);
       std::printf("\n");
       if (scene.garment->mesh == GarmentDesc::Mesh::coons) print_corners(*scene.garment, scene.garment->panels[k]);
     }

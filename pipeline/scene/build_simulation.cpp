@@ -157,7 +157,7 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
       p.placement.origin_m.y() += lifts[k];
       p.fabric = scene.sheet.fabric;
       p.grain_angle_deg = d.grain_deg;
-      p.off_grain_nearest = scene.garment->off_grain_nearest;
+      p.off_grain_cells = scene.garment->off_grain_cells;
       for (const std::string& e : d.pin_edges)
         for (Index node : grids[k].edge(p.name, e).nodes) p.pins.push_back(node);
       builder.add_panel(std::move(p));
@@ -184,6 +184,18 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
                                            " of them so squashed onto the outline that they are fitted as the square of "
                                            "their area").c_str()
                                         : "");
+  for (const PanelRange& p : model.panels) {
+    if (p.cells_membrane == 0) continue;
+    // a quarter of a panel is more than its boundary: a grid that skews its cells so
+    const bool many = 4 * p.cells_membrane > p.cells;
+    std::fprintf(stderr,
+                 "%s: %s: panel '%s': %lld of its %lld cells are too squashed or too far from the grain for their "
+                 "links to carry the fabric's stiffness; membrane elements carry it%s\n",
+                 many ? "warning" : "note", scene.garment ? scene.garment->pattern_file.c_str() : scene.path.c_str(),
+                 p.name.c_str(), static_cast<long long>(p.cells_membrane), static_cast<long long>(p.cells),
+                 many ? " (a 4-boundary grid on the wrong corners skews its cells so: `drape check` prints the corners)"
+                      : "");
+  }
   if (scene.garment)
     for (std::size_t k = 0; k < model.panels.size(); ++k) {
       const PanelDesc& d = scene.garment->panels[k];

@@ -394,7 +394,9 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   if (g.flatten_tolerance_m < 1e-6)
     r.fail("flatten_tolerance_m", r.find("flatten_tolerance_m"),
            "expected a tolerance of at least 1e-06 m (a micrometre), got " + fmt(g.flatten_tolerance_m));
-  g.off_grain_nearest = r.choice("off_grain_cells", {"error", "nearest"}) == "nearest";
+  using Cells = PanelSpec::OffGrainCells;
+  g.off_grain_cells = r.choice<Cells>(
+      "off_grain_cells", {{"membrane", Cells::membrane}, {"nearest", Cells::nearest}, {"error", Cells::error}});
   g.clear_bodies = r.boolean("clear_bodies", true);
   if (const toml::table* t = r.table("hold", false))
     g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);

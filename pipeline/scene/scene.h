@@ -117,9 +117,10 @@ struct GarmentDesc {
   Real spacing_m = 0.01;             ///< node spacing, m
   int smoothing = 0;                 ///< Laplacian sweeps of a Coons grid's interior
   Real flatten_tolerance_m = 0.001;  ///< curves flattened to within this, m
-  /// off_grain_cells = "nearest": cells too far from the grain for their links take the
-  /// nearest angle that fits; "error" (default): the build fails naming the cell
-  bool off_grain_nearest = false;
+  /// off_grain_cells: what a cell gets whose links cannot carry the fabric at its shape
+  /// and angle: "membrane" (default) membrane elements, "nearest" the nearest angle that
+  /// fits, "error" the build fails naming the cell (PanelSpec::OffGrainCells)
+  PanelSpec::OffGrainCells off_grain_cells = PanelSpec::OffGrainCells::membrane;
   /// clear_bodies (default true): a panel laid out partly inside a body is moved out along
   /// its outer side before the first step (build_simulation)
   bool clear_bodies = true;

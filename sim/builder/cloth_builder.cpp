@@ -61,16 +61,24 @@ namespace {
 // to its u direction; consecutive cells of one shape share one evaluation
 class CellConstants {
  public:
-  CellConstants(const Fabric& f, Real grain_rad, bool nearest) : fabric_(f), grain_(grain_rad), nearest_(nearest) {}
+  using Mode = PanelSpec::OffGrainCells;
+  CellConstants(const Fabric& f, Real grain_rad, Mode mode) : fabric_(f), grain_(grain_rad), mode_(mode) {}
   const GridConstants& at(const Vec2& p00, const Vec2& p10, const Vec2& p11, const Vec2& p01) {
     const Real du = ((p10 - p00).norm() + (p11 - p01).norm()) / 2, dv = ((p01 - p00).norm() + (p11 - p10).norm()) / 2;
     const Vec2 u = (p10 - p00) + (p11 - p01);
     const Real angle = grain_ - det::atan2(u.y(), u.x());
     if (!(valid_ && du == du_ && dv == dv_ && angle == angle_)) {
       Real used = angle;
-      squashed_ = false;
-      if (!nearest_) {
+      squashed_ = membrane_ = false;
+      if (mode_ == Mode::error) {
         k_ = map_to_grid(fabric_, du, dv, angle);
+      } else if (mode_ == Mode::membrane) {
+        try {
+          k_ = map_to_grid(fabric_, du, dv, angle);
+        } catch (const std::invalid_argument&) {
+          k_ = hinge_constants(fabric_, du, dv, angle);  // the membrane elements carry the rest
+          membrane_ = true;
+        }
       } else {
         try {
           k_ = map_to_grid_nearest(fabric_, du, dv, angle, used);
@@ -90,21 +98,45 @@ class CellConstants {
       worst_error = std::max(worst_error, error_);
     }
     if (squashed_) ++squashed;
+    if (membrane_) ++membranes;
+    ++evaluated;
     return k_;
   }
+  /// whether the last cell's in-plane stiffness is left to membrane elements (its
+  /// constants hold its hinges only)
+  bool membrane() const { return membrane_; }
   Index off_grain = 0;   ///< cells fitted at another angle than theirs, or as squares
   Index squashed = 0;    ///< of those, cells fitted as the square of their area
+  Index membranes = 0;   ///< cells left to membrane elements
+  Index evaluated = 0;   ///< every cell
   Real worst_error = 0;  ///< the largest difference, rad
 
  private:
   const Fabric& fabric_;
   Real grain_;
-  bool nearest_;
+  Mode mode_;
   bool valid_ = false;
   Real du_ = 0, dv_ = 0, angle_ = 0, error_ = 0;
-  bool squashed_ = false;
+  bool squashed_ = false, membrane_ = false;
   GridConstants k_;
 };
+
+// a membrane element on the rest-layout triangle (a, b, c): its rest
+// shape's inverse and the fabric's stiffness in the layout's axes; a triangle of no area
+// (three nodes on one line of the outline) carries nothing and is left out
+void add_membrane(ClothModel& m, Index a, Index b, Index c, const std::array<Real, 6>& stiffness) {
+  const Vec2 eb = m.rest_uv_m.col(b) - m.rest_uv_m.col(a), ec = m.rest_uv_m.col(c) - m.rest_uv_m.col(a);
+  const Real det = cross2(eb, ec);  // negative where the layout is mirrored: the inverse holds
+  if (!(std::abs(det) > 1e-12 * (eb.squaredNorm() + ec.squaredNorm()))) return;
+  MembraneSet& t = m.membranes;
+  t.a.push_back(a);
+  t.b.push_back(b);
+  t.c.push_back(c);
+  t.area_m2.push_back(std::abs(det) / 2);
+  // [eb ec]^-1 = [ec.y -ec.x; -eb.y eb.x] / det, column-major
+  t.rest_inverse.push_back({ec.y() / det, -eb.y() / det, -ec.x() / det, eb.x() / det});
+  t.stiffness_N_per_m.push_back(stiffness);
+}
 
 // a link appended to a family
 void add_link(const ClothModel& m, LinkSet& set, Index a, Index b, Real k, Real damping, std::uint8_t axis,
@@ -128,6 +160,13 @@ std::vector<GridConstants> add_cells(ClothModel& m, const PanelSpec& s, const Pa
   auto uv = [&](Index i, Index j) { return Vec2(g.uv_m.col(g.lattice(i, j))); };
   std::vector<GridConstants> kc(static_cast<size_t>(std::max<Index>(0, (nu - 1) * (nv - 1))));
   const Real c = s.fabric.damping_N_s_per_m;
+  const std::array<Real, 6> sheet_stiffness = membrane_stiffness(s.fabric, s.grain_angle_deg * M_PI / 180);
+  // the panel's orientation in its layout (the sum of its cells' signed areas): a cell
+  // whose triangles do not both face that way is folded, and no material fits it
+  Real orientation = 0;
+  for (Index j = 0; j + 1 < nv; ++j)
+    for (Index i = 0; i + 1 < nu; ++i)
+      if (g.cell_present(i, j)) orientation += cross2(uv(i + 1, j) - uv(i, j), uv(i, j + 1) - uv(i, j));
   LinkSet& shear = m.links[1];
   for (Index j = 0; j + 1 < nv; ++j)
     for (Index i = 0; i + 1 < nu; ++i) {
@@ -139,8 +178,8 @@ std::vector<GridConstants> add_cells(ClothModel& m, const PanelSpec& s, const Pa
         } catch (const std::invalid_argument& e) {
           throw std::invalid_argument("panel '" + s.name + "', cell (" + std::to_string(i) + ", " + std::to_string(j) +
                                       "): " + e.what() +
-                                      " (off_grain_cells = \"nearest\" in [garment] fits such cells at the nearest "
-                                      "angle that works)");
+                                      " (off_grain_cells = \"membrane\" in [garment] gives such cells membrane "
+                                      "elements, \"nearest\" fits them at the nearest angle that works)");
         }
       }();
       kc[size_t(i + (nu - 1) * j)] = k;
@@ -152,6 +191,15 @@ std::vector<GridConstants> add_cells(ClothModel& m, const PanelSpec& s, const Pa
       }
       tris.push_back({id(i, j), id(i + 1, j), id(i + 1, j + 1)});
       tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
+      if (cells.membrane()) {
+        const Real s0 = cross2(p10 - p00, p11 - p00), s1 = cross2(p11 - p00, p01 - p00);
+        if (!(s0 * orientation > 0 && s1 * orientation > 0))
+          throw std::invalid_argument("panel '" + s.name + "', cell (" + std::to_string(i) + ", " + std::to_string(j) +
+                                      "): the cell is folded (its two triangles do not face the way the panel "
+                                      "does): the grid's corners or outline fold it over");
+        add_membrane(m, id(i, j), id(i + 1, j), id(i + 1, j + 1), sheet_stiffness);
+        add_membrane(m, id(i, j), id(i + 1, j + 1), id(i, j + 1), sheet_stiffness);
+      }
     }
   return kc;
 }
@@ -250,7 +298,7 @@ ClothModel ClothBuilder::finalize() const {
         m.rest_position_m.col(next) = s.placement.place(g.uv_m.col(k));
         ++next;
       }
-    CellConstants cells(s.fabric, s.grain_angle_deg * M_PI / 180, s.off_grain_nearest);
+    CellConstants cells(s.fabric, s.grain_angle_deg * M_PI / 180, s.off_grain_cells);
     const std::vector<GridConstants> kc = add_cells(m, s, range, cells, tris);
     add_stretch_and_hinges(m, s, range, kc);
     for (Index p = first; p < next; ++p) m.mass_kg[p] = s.fabric.density_kg_m2 * m.area_m2[p];
@@ -261,6 +309,8 @@ ClothModel ClothBuilder::finalize() const {
     range.cells_off_grain = cells.off_grain;
     range.worst_grain_error_rad = cells.worst_error;
     range.cells_squashed = cells.squashed;
+    range.cells_membrane = cells.membranes;
+    range.cells = cells.evaluated;
     m.panels.push_back(std::move(range));
     first = next;
   }

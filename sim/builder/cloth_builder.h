@@ -54,10 +54,14 @@ struct PanelSpec {
   /// Angle of the weft to the pattern's x axis, degrees. Each cell takes the stiffness
   /// of the fabric at the angle between the weft and its own u direction.
   Real grain_angle_deg = 0;
-  /// A cell whose links cannot carry the fabric at its angle: fitted at the nearest angle
-  /// that works (map_to_grid_nearest; counted in the model's PanelRange) when true, an
-  /// std::invalid_argument naming the cell when false.
-  bool off_grain_nearest = false;
+  /// A cell whose links cannot carry the fabric at its angle (map_to_grid throws: a
+  /// boundary cell squashed onto the outline, a cell turned far from the grain):
+  /// membrane: its two triangles become membrane elements of the fabric's stiffness
+  /// (ClothModel::membranes; exact for any shape and angle), its links keep their hinges;
+  /// nearest: fitted at the nearest angle that works (map_to_grid_nearest); error: an
+  /// std::invalid_argument naming the cell. Counted in the model's PanelRange.
+  enum class OffGrainCells { membrane, nearest, error };
+  OffGrainCells off_grain_cells = OffGrainCells::membrane;
   std::vector<Index> pins;  ///< lattice indices of pinned nodes (present ones)
 };
 
@@ -73,7 +77,8 @@ class ClothBuilder {
   /// to each corner; particle mass = density x that area (on a rectangle: a full
   /// du x dv inside, half on an edge, a quarter at a corner). Each cell's link and hinge
   /// constants come from map_to_grid() for its own spacing (the mean of its opposite
-  /// edges) and grain angle; a stretch link takes half the constant of each present cell
+  /// edges) and grain angle (a cell the links cannot carry as PanelSpec::off_grain_cells
+  /// says); a stretch link takes half the constant of each present cell
   /// beside it (so half along an edge), a shear link its cell's, a hinge the mean of its
   /// two stretch links'. Rest lengths come from the pattern, so a panel is at rest
   /// flat wherever it is placed. Throws std::invalid_argument when a fabric cannot be

@@ -1,6 +1,7 @@
 // ClothModel: the read-only description of a cloth, fixed after ClothBuilder::finalize().
 #pragma once
 
+#include <array>
 #include <string>
 #include <utility>
 #include <vector>
@@ -39,6 +40,21 @@ struct HingeSet {
   Index size() const { return static_cast<Index>(m.size()); }
 };
 
+/// Membrane elements: the triangles of cells whose in-plane stiffness the links cannot
+/// carry (a uniform grid's boundary cells squashed onto the outline, cells turned far from
+/// the grain), each with the linear orthotropic stress of the fabric in the Green strain
+/// (St Venant-Kirchhoff, sim/forces/membrane_force.h). Triangle k has corners a[k], b[k],
+/// c[k]; its rest shape is kept as the inverse of [Xb - Xa, Xc - Xa] (the rest layout's
+/// edge vectors), column-major in rest_inverse[k].
+struct MembraneSet {
+  std::vector<Index> a, b, c;
+  std::vector<Real> area_m2;                        ///< rest area of each triangle, m^2
+  std::vector<std::array<Real, 4>> rest_inverse;    ///< 1/m
+  /// [C11, C22, C12, C66, C16, C26] of each triangle in the rest layout's axes, N/m
+  std::vector<std::array<Real, 6>> stiffness_N_per_m;
+  Index size() const { return static_cast<Index>(a.size()); }
+};
+
 /// A panel of particles on a structured grid of count_u x count_v lattice nodes, some of
 /// which may be absent (a panel meshed from an outline). Its particles are first,
 /// first + 1, ... in lattice order; for a full grid particle (a, b) is first + a + count_u b.
@@ -56,6 +72,11 @@ struct PanelRange {
   /// Of those, cells so elongated that no angle fits (a uniform grid's boundary cells
   /// squashed onto the outline), fitted as the square of their area.
   Index cells_squashed = 0;
+  /// Cells whose in-plane stiffness two membrane elements carry (MembraneSet), their
+  /// links keeping only their hinges and dashpots.
+  Index cells_membrane = 0;
+  /// The panel's cells (present ones), for the share of those above.
+  Index cells = 0;
   /// How far the panel was moved out along its outer side before the first step, so that
   /// it starts clear of the bodies it was laid out into, m (0: where it was placed).
   Real moved_clear_m = 0;
@@ -80,6 +101,7 @@ struct ClothModel {
   Eigen::Matrix<Real, 2, Eigen::Dynamic> rest_uv_m;  ///< 2 x N rest-layout coordinates, m
   std::vector<LinkSet> links;   ///< "stretch" and "shear", when they exist
   HingeSet hinges;              ///< bending (empty when the fabric has no bending rigidity)
+  MembraneSet membranes;        ///< cells the links cannot carry (empty when there are none)
   std::vector<PanelRange> panels;
   /// A garment's seams for output: each seam's name and the particles along its two
   /// sides, in the seam's direction (the cache writes each side as a polyline).

@@ -102,6 +102,22 @@ void validate_model(const ClothModel& model) {
         fail(name + " has a compression ratio of " + std::to_string(s.compression[static_cast<std::size_t>(k)]) +
              " (expected above 0 and at most 1)");
     }
+  const MembraneSet& t = model.membranes;
+  if (static_cast<Index>(t.b.size()) != t.size() || static_cast<Index>(t.c.size()) != t.size() ||
+      static_cast<Index>(t.area_m2.size()) != t.size() || static_cast<Index>(t.rest_inverse.size()) != t.size() ||
+      static_cast<Index>(t.stiffness_N_per_m.size()) != t.size())
+    fail("membrane elements: the corner, area, rest-shape and stiffness arrays differ in length");
+  for (Index k = 0; k < t.size(); ++k) {
+    const std::string name = "membrane triangle " + std::to_string(k);
+    if (!in_range(t.a[k]) || !in_range(t.b[k]) || !in_range(t.c[k]) || t.a[k] == t.b[k] || t.b[k] == t.c[k] ||
+        t.a[k] == t.c[k])
+      fail(name + " does not join three particles");
+    bool finite = true;
+    for (Real q : t.rest_inverse[static_cast<std::size_t>(k)]) finite = finite && std::isfinite(q);
+    for (Real q : t.stiffness_N_per_m[static_cast<std::size_t>(k)]) finite = finite && std::isfinite(q);
+    if (!(t.area_m2[static_cast<std::size_t>(k)] > 0) || !finite)
+      fail(name + " has a non-positive rest area or a non-finite rest shape or stiffness");
+  }
   const HingeSet& h = model.hinges;
   for (Index k = 0; k < h.size(); ++k) {
     const std::string name = "bend hinge " + std::to_string(k);
@@ -134,6 +150,24 @@ void add_hinge_rates(const ClothModel& model, VectorX& k_sum) {
   }
 }
 
+// membrane triangles at rest: block (n, m) of the stiffness is A B_n^T C B_m with
+// |B_n| <= sqrt(3) |g_n| (g_n the shape function's gradient) and |C| at most its Frobenius
+// norm, so row n's blocks sum to at most 3 A |C| |g_n| sum_m |g_m|; half of that into
+// k_sum (the caller doubles it)
+void add_membrane_rates(const ClothModel& model, VectorX& k_sum) {
+  const MembraneSet& s = model.membranes;
+  for (Index k = 0; k < s.size(); ++k) {
+    const std::array<Real, 4>& r = s.rest_inverse[static_cast<std::size_t>(k)];
+    const std::array<Real, 6>& c = s.stiffness_N_per_m[static_cast<std::size_t>(k)];
+    const Real cnorm = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[3] * c[3] + 2 * (c[2] * c[2] + c[4] * c[4] + c[5] * c[5]));
+    const Real gb = std::hypot(r[0], r[2]), gc = std::hypot(r[1], r[3]), ga = std::hypot(r[0] + r[1], r[2] + r[3]);
+    const Real row = 1.5 * s.area_m2[static_cast<std::size_t>(k)] * cnorm * (ga + gb + gc);
+    k_sum[s.a[k]] += row * ga;
+    k_sum[s.b[k]] += row * gb;
+    k_sum[s.c[k]] += row * gc;
+  }
+}
+
 }  // namespace
 
 Real bending_rate_bound(const ClothModel& model) {
@@ -161,6 +195,7 @@ Real stiffness_rate_bound(const ClothModel& model) {
     }
   }
   add_hinge_rates(model, k_sum);
+  add_membrane_rates(model, k_sum);
   Real omega2 = 0, gamma = 0;
   for (Index p = 0; p < model.num_particles; ++p) {
     if (model.pinned[static_cast<size_t>(p)]) continue;

@@ -34,8 +34,9 @@ GridConstants map_to_grid(const Fabric& f, Real du, Real dv) {
   g.stretch_u_N_per_m = (c11 - diag_u) * dv / du;
   g.stretch_v_N_per_m = (c22 - diag_v) * du / dv;
   // hinges: energy B kappa^2 / 2 over du x dv with kappa = theta / du gives k = B dv / du
-  g.bend_u_N_m = f.bending_weft_N_m * dv / du;
-  g.bend_v_N_m = f.bending_warp_N_m * du / dv;
+  const GridConstants hinges = hinge_constants(f, du, dv, 0);
+  g.bend_u_N_m = hinges.bend_u_N_m;
+  g.bend_v_N_m = hinges.bend_v_N_m;
   g.shear_minus_N_per_m = g.shear_N_per_m;
   return g;
 }
@@ -111,11 +112,32 @@ GridConstants map_to_grid(const Fabric& f, Real du, Real dv, Real angle) {
   g.stretch_v_N_per_m = k[1];
   g.shear_N_per_m = k[2];
   g.shear_minus_N_per_m = k[3];
-  // hinges: the threads' rigidity projected on each grid direction
+  const GridConstants hinges = hinge_constants(f, du, dv, angle);
+  g.bend_u_N_m = hinges.bend_u_N_m;
+  g.bend_v_N_m = hinges.bend_v_N_m;
+  return g;
+}
+
+GridConstants hinge_constants(const Fabric& f, Real du, Real dv, Real angle) {
+  // the threads' rigidity projected on each grid direction (on the grain: map_to_grid's)
+  GridConstants g;
+  if (angle == 0) {
+    g.bend_u_N_m = f.bending_weft_N_m * dv / du;
+    g.bend_v_N_m = f.bending_warp_N_m * du / dv;
+    return g;
+  }
   const Real cs = det::cos(angle), sn = det::sin(angle);
   g.bend_u_N_m = (f.bending_weft_N_m * cs * cs + f.bending_warp_N_m * sn * sn) * dv / du;
   g.bend_v_N_m = (f.bending_weft_N_m * sn * sn + f.bending_warp_N_m * cs * cs) * du / dv;
   return g;
+}
+
+std::array<Real, 6> membrane_stiffness(const Fabric& f, Real angle) {
+  const Real gs = f.shear_N_per_m, yu = f.tensile_weft_N_per_m, yv = f.tensile_warp_N_per_m;
+  const Real root = std::sqrt(1 + 4 * gs * gs / (yu * yv));
+  const Real c11 = 0.5 * yu * (1 + root), c22 = 0.5 * yv * (1 + root);
+  if (angle == 0) return {c11, c22, gs, gs, 0, 0};
+  return rotate_stiffness(c11, c22, gs, gs, angle);
 }
 
 GridConstants map_to_grid_nearest(const Fabric& f, Real du, Real dv, Real angle, Real& used) {

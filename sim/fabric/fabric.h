@@ -2,6 +2,7 @@
 // its mapping to the constants of the 12-neighbour particle grid (sim/fabric/README.md).
 #pragma once
 
+#include <array>
 #include <string>
 
 #include "sim/core/types.h"
@@ -65,6 +66,20 @@ GridConstants map_to_grid(const Fabric& fabric, Real du_m, Real dv_m, Real grain
 inline constexpr Real kNearestAxialShare = 0.25;
 GridConstants map_to_grid_nearest(const Fabric& fabric, Real du_m, Real dv_m, Real grain_angle_rad,
                                   Real& used_angle_rad);
+
+/// The membrane stiffness the grid's links stand for, in Voigt order [C11, C22, C12, C66,
+/// C16, C26] (N/m; strains e11, e22 and the shear angle 2 e12), with the weft at
+/// grain_angle_rad to the first axis: on the grain C12 = C66 = the shear rigidity and
+/// C11, C22 such that the uniaxial stiffness with free contraction is the measured tensile
+/// along each thread (the Cauchy relation the links obey), rotated as a fourth-order
+/// tensor. The membrane elements of cells the links cannot carry take it, so both
+/// representations are one material.
+std::array<Real, 6> membrane_stiffness(const Fabric& fabric, Real grain_angle_rad);
+
+/// The hinge constants alone (the stretch and shear constants zero) of a du x dv cell
+/// with the weft at grain_angle_rad to u, as map_to_grid gives them: for a cell whose
+/// in-plane stiffness a membrane element carries.
+GridConstants hinge_constants(const Fabric& fabric, Real du_m, Real dv_m, Real grain_angle_rad);
 
 /// The shear rigidity (N/m per radian) at which the grid's 45-degree tensile stiffness
 /// (grid_tensile_at) equals a measured bias stiffness, by bisection. Throws

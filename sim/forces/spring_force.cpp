@@ -1,6 +1,7 @@
 #include "sim/forces/spring_force.h"
 
 #include "sim/forces/bend_force.h"
+#include "sim/forces/membrane_force.h"
 #include "sim/forces/spring_kernel.h"
 #include "sim/linalg/system_matrix.h"
 
@@ -106,6 +107,7 @@ void add_spring_forces(const ClothModel& model, ForceSet& forces) {
   for (size_t k = 0; k < model.links.size(); ++k)
     forces.add(std::make_unique<SpringForce>(model, static_cast<Index>(k), model.links[k].family));
   if (model.hinges.size() > 0) forces.add(std::make_unique<BendForce>(model));
+  if (model.membranes.size() > 0) forces.add(std::make_unique<MembraneForce>());
 }
 
 }  // namespace drape

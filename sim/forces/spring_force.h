@@ -31,7 +31,8 @@ class SpringForce final : public Force {
 };
 
 /// Adds the internal forces of the cloth: one SpringForce for every link family the
-/// model has, in the model's order, then a BendForce when it has hinges.
+/// model has, in the model's order, then a BendForce when it has hinges and a
+/// MembraneForce when it has membrane elements.
 void add_spring_forces(const ClothModel& model, ForceSet& forces);
 
 }  // namespace drape

@@ -12,6 +12,12 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
     pairs.emplace_back(h.m[k], h.b[k]);
     pairs.emplace_back(h.a[k], h.b[k]);
   }
+  const MembraneSet& tri = model.membranes;
+  for (Index k = 0; k < tri.size(); ++k) {
+    pairs.emplace_back(tri.a[k], tri.b[k]);
+    pairs.emplace_back(tri.b[k], tri.c[k]);
+    pairs.emplace_back(tri.a[k], tri.c[k]);
+  }
   pairs.insert(pairs.end(), model.coupled.begin(), model.coupled.end());
   SystemMatrix out;
   out.hinges_in_matrix = hinges;
@@ -27,6 +33,12 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
     if (out.link_block.size() < static_cast<std::size_t>(s.size()))
       out.link_block.assign(static_cast<std::size_t>(s.size()), Mat3::Zero());
     out.link_slots.push_back(std::move(slots));
+  }
+  out.membrane_slots.reserve(9 * static_cast<std::size_t>(tri.size()));
+  for (Index k = 0; k < tri.size(); ++k) {
+    const Index p[3] = {tri.a[k], tri.b[k], tri.c[k]};
+    for (Index r = 0; r < 3; ++r)
+      for (Index c = 0; c < 3; ++c) out.membrane_slots.push_back(out.matrix.find(p[r], p[c]));
   }
   if (!hinges) return out;
   out.hinge_slots.reserve(9 * static_cast<std::size_t>(h.size()));

@@ -11,7 +11,8 @@
 namespace drape {
 
 /// The pattern holds the diagonal, every link (i, j), every hinge's three pairs
-/// (a, m), (m, b), (a, b), and the model's other coupled pairs.
+/// (a, m), (m, b), (a, b), every membrane triangle's three edges, and the model's other
+/// coupled pairs.
 struct SystemMatrix {
   /// the step's matrix A (M - beta df/dv - alpha df/dx for implicit Euler)
   BlockCsr matrix;
@@ -19,6 +20,8 @@ struct SystemMatrix {
   std::vector<std::vector<Index>> link_slots;
   /// 9 slots per hinge: block (p, q) for p, q in (a, m, b), at 9k + 3p + q.
   std::vector<Index> hinge_slots;
+  /// 9 slots per membrane triangle: block (p, q) for p, q in (a, b, c), at 9k + 3p + q.
+  std::vector<Index> membrane_slots;
   /// Per link family, its contributions 4k + q (q as in link_slots) grouped by slot, and
   /// scratch for each link's block, shared by the families (assembled one after another):
   /// the threaded assembly (sim/core/gather.h).

@@ -137,18 +137,27 @@ TEST(Garment, PatternErrorsNameTheFileThePanelAndTheEdge) {
                                                                    {"pull_N_per_m = 2.0", "pull_N_per_m = 2.0\nseam_join = \"stitch\""}})
                                                 .string())));
   EXPECT_NE(scene_error(skirt_copy(dir.path(), {{"mesh = \"coons\"", "mesh = \"coons\"\noff_grain_cells = \"maybe\""}}))
-                .find("garment.off_grain_cells: expected \"error\" or \"nearest\""),
+                .find("garment.off_grain_cells: expected \"membrane\", \"nearest\" or \"error\""),
             std::string::npos);
-  // a grid on corners that skew its cells past what the fabric's grid can represent is
-  // refused when the simulation is built, naming the panel
-  const fs::path folded = skirt_copy(dir.path(), {}, {{"corners = [0, 1, 3, 4]   #", "corners = [0, 1, 2, 5]   #"}});
+  // a grid on corners that skew its cells past what the links can carry: by default
+  // those cells are membrane elements, and a warning says what share of the panel they
+  // are; with off_grain_cells = "error" the build is refused, naming the panel
+  const fs::path skewed = skirt_copy(dir.path(), {}, {{"corners = [0, 1, 3, 4]   #", "corners = [0, 1, 2, 5]   #"}});
+  SceneDesc scene = parse_scene_file(skewed.string());
+  {
+    const auto sim = build_simulation(scene);
+    const PanelRange& front = sim->model().panels[0];
+    EXPECT_EQ(front.name, "front");
+    EXPECT_GT(4 * front.cells_membrane, front.cells);  // over the warning's quarter (measured 200 of 703)
+  }
+  scene.garment->off_grain_cells = PanelSpec::OffGrainCells::error;
   try {
-    build_simulation(parse_scene_file(folded.string()));
+    build_simulation(scene);
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find("pattern.toml: panel 'front'"), std::string::npos) << e.what();
     return;
   }
-  ADD_FAILURE() << "a grid on the wrong corners was accepted";
+  ADD_FAILURE() << "a grid on the wrong corners was accepted with off_grain_cells = \"error\"";
 }
 
 TEST(Garment, PanelsPlacedAroundABodyPartWrapTheFormAtThatLevel) {
@@ -190,8 +199,9 @@ TEST(Garment, PanelsPlacedAroundABodyPartWrapTheFormAtThatLevel) {
 TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
   SceneDesc scene = parse_scene_file(std::string(DRAPE_SOURCE_DIR) + "/scenes/top_sleeveless/scene.toml");
   scene.garment->mesh = GarmentDesc::Mesh::coons;
-  EXPECT_THROW(build_simulation(scene), std::invalid_argument);  // by default: an error naming the cell
-  scene.garment->off_grain_nearest = true;
+  scene.garment->off_grain_cells = PanelSpec::OffGrainCells::error;
+  EXPECT_THROW(build_simulation(scene), std::invalid_argument);  // when asked: an error naming the cell
+  scene.garment->off_grain_cells = PanelSpec::OffGrainCells::nearest;
   const auto sim = build_simulation(scene);
   Index off = 0;
   for (const PanelRange& p : sim->model().panels) {
@@ -207,6 +217,54 @@ TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
   scene.garment->mesh = GarmentDesc::Mesh::uniform;
   const auto uniform = build_simulation(scene);
   for (const PanelRange& p : uniform->model().panels) EXPECT_EQ(p.cells_off_grain, 0) << p.name;
+}
+
+// Every fabric preset on both grids at 10, 7 and 5 mm, on the drape tester's circle, the
+// A-line skirt's panels and the top's scooped neckline and armholes: a cell whose links
+// cannot carry the fabric (a uniform grid's boundary cell squashed onto the outline, a
+// 4-boundary cell turned far from the grain) gets membrane elements, counted, never an
+// error; a cell the links carry keeps them (no preset needs membranes inside a panel)
+TEST(Garment, EveryPresetBuildsOnBothGridsOnACircleASkirtAndANeckline) {
+  const std::string scenes = std::string(DRAPE_SOURCE_DIR) + "/scenes/";
+  const std::vector<std::string> presets = {"silk", "cotton_shirting", "wool_suiting", "denim",
+                                            "polyester", "jersey_knit", "leather"};
+  std::printf("[ membrane cells ] preset, shape, grid, spacing: cells of the panels / of them membranes\n");
+  Index total_membranes = 0;
+  for (const std::string shape : {"drape_tester", "skirt_a_line", "top_sleeveless"}) {
+    const SceneDesc base = parse_scene_file(scenes + shape + "/scene.toml");
+    for (const std::string& preset : presets) {
+      const Fabric fabric = load_fabric_file(fabric_preset_file(base.path, preset), &base.sheet.fabric);
+      for (const auto mesh : {GarmentDesc::Mesh::uniform, GarmentDesc::Mesh::coons})
+        for (const Real spacing : {0.01, 0.007, 0.005}) {
+          SceneDesc scene = base;
+          scene.sheet.fabric = fabric;
+          scene.garment->mesh = mesh;
+          scene.garment->spacing_m = spacing;
+          scene.garment->off_grain_cells = PanelSpec::OffGrainCells::membrane;
+          const std::string what = preset + " " + shape + (mesh == GarmentDesc::Mesh::uniform ? " uniform " : " coons ") +
+                                   std::to_string(spacing);
+          std::unique_ptr<Simulator> sim;
+          try {
+            sim = build_simulation(scene);
+          } catch (const std::exception& e) {
+            ADD_FAILURE() << what << ": " << e.what();
+            continue;
+          }
+          const ClothModel& m = sim->model();
+          Index membranes = 0;
+          for (const PanelRange& p : m.panels) membranes += p.cells_membrane;
+          EXPECT_EQ(m.membranes.size() <= 2 * membranes, true) << what;
+          EXPECT_EQ(membranes > 0, m.membranes.size() > 0) << what;
+          // a membrane cell's links carry nothing in the plane but keep their hinges
+          const Index cells = m.triangles.cols() / 2;
+          EXPECT_LT(membranes, cells / 4) << what << ": membranes inside the panels";
+          std::printf("[ membrane cells ] %s: %lld / %lld\n", what.c_str(), static_cast<long long>(cells),
+                      static_cast<long long>(membranes));
+          total_membranes += membranes;
+        }
+    }
+  }
+  EXPECT_GT(total_membranes, 0);  // jersey_knit and leather on the clipped circle need them
 }
 
 TEST(Garment, SeamSidesOfDifferentLengthsAreReported) {

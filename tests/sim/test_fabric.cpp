@@ -281,6 +281,28 @@ TEST(FabricTests, UniaxialTensionCarriesTheTensileStiffnessAlongWeftAndWarp) {
   }
 }
 
+TEST(FabricTests, AFabricTheLinksCannotCarryPullsWithItsTensileStiffnessAsMembraneCells) {
+  // shear rigidity above what the weft's tensile stiffness leaves for the diagonals: no
+  // cell fits the links (map_to_grid throws), every cell becomes two membrane elements of
+  // the same material, and the strip pulled along either thread carries its tensile
+  // stiffness, read over the middle half (the clamps stop the strong sideways coupling)
+  Fabric f;
+  f.density_kg_m2 = 0.2;
+  f.tensile_weft_N_per_m = 100;
+  f.tensile_warp_N_per_m = 1000;
+  f.shear_N_per_m = 300;
+  f.bending_weft_N_m = f.bending_warp_N_m = 0;
+  EXPECT_THROW(map_to_grid(f, 0.01, 0.01), std::invalid_argument);
+  EXPECT_EQ(flat_sheet(f, 3, 3, 0.01, 0.01, {}).panels[0].cells_membrane, 4);
+  for (bool weft : {true, false}) {
+    const Pull p = uniaxial_pull(f, weft, 0.01, 0, 41);
+    const Real tensile = weft ? 100 : 1000;
+    std::printf("[ membrane ] along the %s: force / (tensile x mid strain) = %.4f\n", weft ? "weft" : "warp",
+                p.force_per_width / (tensile * p.mid_strain));
+    EXPECT_NEAR(p.force_per_width / (tensile * p.mid_strain), 1, 0.03) << weft;
+  }
+}
+
 TEST(FabricTests, UniaxialTensionOnTheBiasCarriesThePredictedBiasStiffness) {
   // a strip cut at 45 degrees to the grain of a balanced fabric: its stiffness is the
   // fabric's at 45 degrees, 1 / (S11 c^4 + S22 s^4 + (2 S12 + 1/G) c^2 s^2), far below

@@ -64,6 +64,34 @@ TEST(StepLoop, AdvanceDoesNotAllocate) {
   EXPECT_GT(sim.contacts_last_step(), 0);  // contact code ran inside the counted steps
 }
 
+// membrane elements: a sheet of a fabric no cell's links can carry (every cell two
+// membrane triangles), explicit and implicit
+TEST(StepLoop, MembraneCellsStepWithoutAllocating) {
+  SheetSpec s;
+  s.count_u = 10;
+  s.count_v = 8;
+  s.fabric.tensile_weft_N_per_m = 100;
+  s.fabric.tensile_warp_N_per_m = 1000;
+  s.fabric.shear_N_per_m = 300;
+  s.center_m = Vec3(0, 0.6, 0);
+  s.rotation = rotation_from_degrees(Vec3(-90, 0, 0));
+  for (const std::string name : {"leapfrog", "implicit_euler"}) {
+    ClothBuilder b;
+    b.add_sheet(s);
+    ClothModel m = b.finalize();
+    ASSERT_GT(m.membranes.size(), 0);
+    ForceSet forces;
+    add_spring_forces(m, forces);
+    forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
+    Simulator sim(std::move(m), std::move(forces), {}, make_integrator(name), name == "leapfrog" ? 1e-5 : 1e-3,
+                  DivergenceLimits{});
+    sim.advance(10);
+    const long before = g_allocations.load();
+    sim.advance(200);
+    EXPECT_EQ(g_allocations.load() - before, 0) << name;
+  }
+}
+
 TEST(StepLoop, EveryIntegratorStepsWithoutAllocating) {
   for (const std::string& name : integrator_names()) {
     Simulator sim = dropped_sheet(name);
