@@ -32,7 +32,7 @@ std::vector<Subcommand> study_commands() {
                }});
   c.push_back({"cusick",
                "A Cusick drape test of fabric presets on the scene (a specimen on a support disc): drape "
-               "coefficient and nodes (<output>/drape_test/table.md, table.csv, shadows.png)",
+               "coefficient and nodes (<output>/drape_test/table.md, table.csv, shadows.png, drapes.png)",
                [](CLI::App& sub) {
                  auto a = std::make_shared<SceneArgs>();
                  auto o = std::make_shared<CusickOptions>();
@@ -45,6 +45,8 @@ std::vector<Subcommand> study_commands() {
                      ->delimiter(',');
                  sub.add_option("--support-radius-m", o->support_radius_m, "The support disc's radius, m (default 0.09)")
                      ->check(CLI::PositiveNumber);
+                 sub.add_flag("--no-pictures", [o](std::int64_t) { o->pictures = false; },
+                              "Leave out drapes.png (each specimen rendered from above and at three quarters)");
                  sub.add_option("--min-node-m", o->min_prominence_m,
                                 "How far out a fold must stand to count as a node, m (default 0.005)")
                      ->check(CLI::PositiveNumber);

@@ -11,6 +11,7 @@
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
 #include "sim/fabric/fabric.h"
+#include "pipeline/draw/draw_scene.h"
 #include "render/image/plot.h"
 
 namespace drape {
@@ -183,6 +184,32 @@ void draw_tile(render::Image& img, int x0, const Shadow& s, Real support_radius,
 
 }  // namespace
 
+render::Image render_cusick_view(render::Renderer& renderer, const SceneDesc& scene, const ClothModel& model,
+                                 const Matrix3X& x, CusickView view, Real cx, Real cz, Real half_width_m) {
+  MeshFrame frame;
+  frame.positions_m = x;
+  frame.normals = Matrix3X(3, 0);  // the renderer's smooth normals
+  frame.uv_m = model.rest_uv_m;
+  frame.triangles = model.triangles;
+  render::Box box;
+  for (Index p = 0; p < x.cols(); ++p) box.extend(x.col(p).cast<float>());
+  SceneLook look = make_scene_look(scene, box, "", 1.0f, true);
+  render::Camera& c = look.base.camera;
+  if (view == CusickView::top) {
+    c = render::Camera{};
+    c.orthographic = true;
+    c.ortho_half_height_m = float(half_width_m);
+    c.target = render::Vec3f(float(cx), box.max.y(), float(cz));
+    c.position = c.target + render::Vec3f(0, 1, 0);
+    c.up = render::Vec3f(0, 0, -1);  // the screen's right is +x and its down +z, as in shadows.png
+    // the support's shadow on the floor far below would cover half the square
+    for (render::Light& l : look.base.lights) l.casts_shadow = false;
+  } else {
+    c = render::camera_orbit(box, 30, 35, 1.0f, float(scene.render.fov_deg));
+  }
+  return renderer.render(make_draw_list(look, frame, scene.duration_s));
+}
+
 std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o) {
   if (o.fabrics.empty()) throw std::invalid_argument("--fabrics: expected at least one preset name");
   if (!(o.support_radius_m > 0)) throw std::invalid_argument("--support-radius-m: expected a positive radius (m)");
@@ -199,7 +226,9 @@ std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o
   for (const std::string& name : o.fabrics) preset_file(name);
   std::vector<CusickRow> rows;
   std::vector<Shadow> shadows;
+  std::vector<render::Image> views;  // per run: top, three-quarter
   Real specimen_area = 0;
+  std::unique_ptr<render::Renderer> renderer;
   Progress progress("drape-test " + scene.name, static_cast<std::int64_t>(o.fabrics.size()), o.quiet, 1.0, false, "run");
   for (const std::string& name : o.fabrics) {
     SceneDesc s = scene;
@@ -219,6 +248,17 @@ std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o
     sim->advance_to(s.duration_s);
     const FrameMetrics fm = sim->measure_and_check();
     Shadow sh = shadow_of(sim->state().x_m, m.triangles, cx, cz, 1.05 * reach, 5e-4);
+    if (o.pictures) {
+      if (!renderer) {
+        render::RenderSettings rs;
+        rs.width = rs.height = kCusickView;
+        rs.msaa = scene.render.msaa;
+        renderer = std::make_unique<render::Renderer>(rs);
+      }
+      const Real half = 0.5 * sh.size * sh.cell_m;  // the shadow raster's square
+      for (CusickView v : {CusickView::top, CusickView::three_quarter})
+        views.push_back(render_cusick_view(*renderer, s, m, sim->state().x_m, v, cx, cz, half));
+    }
     CusickRow row;
     row.fabric = name;
     const Fabric& f = s.sheet.fabric;
@@ -247,6 +287,27 @@ std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o
     draw_tile(img, kTile * int(k), shadows[k], o.support_radius_m, rows[k]);
   const std::vector<std::uint8_t> png = render::encode_png(img);
   write_file_atomic(dir / "shadows.png", std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));
+  if (o.pictures) {
+    // a column per preset: from above, then at three quarters, then the label
+    render::Image all;
+    all.width = kCusickView * int(rows.size());
+    all.height = 2 * kCusickView + 50;
+    all.rgba.assign(size_t(all.width) * size_t(all.height) * 4, 255);
+    for (std::size_t k = 0; k < rows.size(); ++k)
+      for (int v = 0; v < 2; ++v) {
+        const render::Image& tile = views[2 * k + size_t(v)];
+        for (int y = 0; y < kCusickView; ++y)
+          std::copy_n(&tile.rgba[size_t(y) * size_t(kCusickView) * 4], size_t(kCusickView) * 4,
+                      &all.rgba[(size_t(y + v * kCusickView) * size_t(all.width) + k * kCusickView) * 4]);
+        char label[96];
+        std::snprintf(label, sizeof label, "DC %.2f, %d nodes", rows[k].drape_coefficient, rows[k].nodes);
+        render::draw_text(all, int(k) * kCusickView + 10, 2 * kCusickView + 4, rows[k].fabric, 2, {0, 0, 0});
+        render::draw_text(all, int(k) * kCusickView + 10, 2 * kCusickView + 26, label, 2, {0, 0, 0});
+      }
+    const std::vector<std::uint8_t> pictures = render::encode_png(all);
+    write_file_atomic(dir / "drapes.png",
+                      std::string_view(reinterpret_cast<const char*>(pictures.data()), pictures.size()));
+  }
   if (!o.quiet) std::fprintf(stderr, "drape-test %s: %zu runs -> %s\n", scene.name.c_str(), rows.size(), dir.c_str());
   return rows;
 }

@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "pipeline/scene/scene.h"
+#include "render/gl/renderer.h"
 #include "render/image/image.h"
 
 namespace drape {
@@ -46,6 +47,7 @@ struct CusickOptions {
   Real min_prominence_m = 0.005;     ///< a node stands at least this far out
   bool quiet = false;
   std::string output_dir;            ///< overrides the scene's output folder when not empty
+  bool pictures = true;              ///< drapes.png: each specimen rendered from above and at three quarters
 };
 
 /// One preset's result, measured on the scene's last state.
@@ -59,12 +61,25 @@ struct CusickRow {
   Real max_stretch_pct = 0;
 };
 
+/// The two views of drapes.png, kCusickView pixels square each: from straight above
+/// (orthographic, the shadow's square: x to the right, z down, as in shadows.png) and
+/// from a three-quarter view 35 degrees above the floor, both lit as the scene's
+/// frames are (make_scene_look), the top view without the key light's shadow.
+inline constexpr int kCusickView = 320;
+enum class CusickView { top, three_quarter };
+/// Renders one specimen's state x (3 x N) of `model` in the scene; `center_x_m`,
+/// `center_z_m` and `half_width_m` give the top view's square (the shadow's).
+render::Image render_cusick_view(render::Renderer& renderer, const SceneDesc& scene, const ClothModel& model,
+                                 const Matrix3X& x, CusickView view, Real center_x_m, Real center_z_m,
+                                 Real half_width_m);
+
 /// Runs the scene (a garment or sheet resting on a support) once per preset (the
 /// preset's quantities replace the scene's; what the preset leaves out, such as damping
 /// and friction, stays the scene's) for the scene's duration, and writes
-/// `<output>/drape_test/table.md`, `table.csv` and `shadows.png` (each specimen's shadow
-/// from above, the support's outline drawn, labelled), each atomically. Returns the
-/// rows. Throws SceneError for a preset that cannot be read, std::invalid_argument for
+/// `<output>/drape_test/table.md`, `table.csv`, `shadows.png` (each specimen's shadow
+/// from above, the support's outline drawn, labelled) and, with `pictures`,
+/// `drapes.png` (each specimen rendered from above over its three-quarter view, a
+/// column per preset, labelled), each atomically. Returns the rows. Throws SceneError for a preset that cannot be read, std::invalid_argument for
 /// an empty list or a support larger than the specimen, DivergenceError when a run
 /// diverges.
 std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& options);

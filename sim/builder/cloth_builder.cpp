@@ -162,7 +162,8 @@ std::vector<GridConstants> add_cells(ClothModel& m, const PanelSpec& s, const Pa
   const Real c = s.fabric.damping_N_s_per_m;
   const std::array<Real, 6> sheet_stiffness = membrane_stiffness(s.fabric, s.grain_angle_deg * M_PI / 180);
   // the panel's orientation in its layout (the sum of its cells' signed areas): a cell
-  // whose triangles do not both face that way is folded, and no material fits it
+  // with a triangle facing the other way is folded, and no material fits it (a triangle
+  // of no area is left out by add_membrane)
   Real orientation = 0;
   for (Index j = 0; j + 1 < nv; ++j)
     for (Index i = 0; i + 1 < nu; ++i)
@@ -193,7 +194,7 @@ std::vector<GridConstants> add_cells(ClothModel& m, const PanelSpec& s, const Pa
       tris.push_back({id(i, j), id(i + 1, j + 1), id(i, j + 1)});
       if (cells.membrane()) {
         const Real s0 = cross2(p10 - p00, p11 - p00), s1 = cross2(p11 - p00, p01 - p00);
-        if (!(s0 * orientation > 0 && s1 * orientation > 0))
+        if (s0 * orientation < 0 || s1 * orientation < 0 || !std::isfinite(s0 * s1))
           throw std::invalid_argument("panel '" + s.name + "', cell (" + std::to_string(i) + ", " + std::to_string(j) +
                                       "): the cell is folded (its two triangles do not face the way the panel "
                                       "does): the grid's corners or outline fold it over");

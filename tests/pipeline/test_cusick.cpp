@@ -7,6 +7,8 @@
 
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/jobs/cusick.h"
+#include "pipeline/scene/build_simulation.h"
+#include "render/image/image.h"
 #include "pipeline/scene/scene_error.h"
 #include "tests/support/test_support.h"
 
@@ -96,22 +98,27 @@ TEST(DrapeTest, BadInputsAreErrors) {
   EXPECT_FALSE(fs::exists(dir.path() / "out/drape_test/table.md"));
 }
 
+// the bundled drape tester and the presets copied under dir/scenes, at 1 cm, each edit
+// (old text, new text) applied to its scene; returns the scene file
+fs::path tester_copy(const fs::path& dir, const std::vector<std::pair<std::string, std::string>>& edits) {
+  fs::create_directories(dir / "scenes");
+  fs::copy(std::string(DRAPE_SOURCE_DIR) + "/scenes/drape_tester", dir / "scenes/drape_tester",
+           fs::copy_options::recursive);
+  fs::copy(std::string(DRAPE_SOURCE_DIR) + "/scenes/fabrics", dir / "scenes/fabrics");
+  const fs::path file = dir / "scenes/drape_tester/scene.toml";
+  std::string text = test::replace_once(test::read_text(file), "spacing_m = 0.005", "spacing_m = 0.01");
+  for (const auto& [from, to] : edits) text = test::replace_once(text, from, to);
+  write_file_atomic(file, text);
+  return file;
+}
+
 TEST(DrapeTest, TheSoftKnitDrapesLowerThanTheStiffShirtingOnTheBundledTester) {
   // the bundled drape tester at 1 cm spacing for 2 s: the jersey knit (bending length
   // 1.25-1.5 cm, stretching a hundred times more) falls into deeper folds than cotton
   // shirting (2.0 cm); every DC lies between 0 and 1. (The specimen, a pattern without
   // seams, drapes from the start: gravity once stayed at the assembly stage's zero.)
   test::TempDir dir;
-  fs::create_directories(dir.path() / "scenes");
-  fs::copy(std::string(DRAPE_SOURCE_DIR) + "/scenes/drape_tester", dir.path() / "scenes/drape_tester",
-           fs::copy_options::recursive);
-  fs::copy(std::string(DRAPE_SOURCE_DIR) + "/scenes/fabrics", dir.path() / "scenes/fabrics");
-  const fs::path file = dir.path() / "scenes/drape_tester/scene.toml";
-  std::string text = test::read_text(file);
-  text = test::replace_once(text, "spacing_m = 0.005", "spacing_m = 0.01");
-  text = test::replace_once(text, "duration_s = 4.0", "duration_s = 2.0");
-  write_file_atomic(file, text);
-  const SceneDesc scene = parse_scene_file(file.string());
+  const SceneDesc scene = parse_scene_file(tester_copy(dir.path(), {{"duration_s = 4.0", "duration_s = 2.0"}}).string());
   CusickOptions o;
   o.quiet = true;
   o.output_dir = (dir.path() / "out").string();
@@ -131,9 +138,82 @@ TEST(DrapeTest, TheSoftKnitDrapesLowerThanTheStiffShirtingOnTheBundledTester) {
   EXPECT_LT(rows[0].drape_coefficient + 0.1, rows[1].drape_coefficient);
   // shirting's B = 0.10 gf.cm^2/cm at 0.125 kg/m^2: (B / w g)^(1/3) = 2 cm exactly
   EXPECT_NEAR(rows[1].bending_length_weft_cm, 2.0, 1e-9);
-  for (const char* f : {"table.md", "table.csv", "shadows.png"}) EXPECT_TRUE(fs::exists(dir.path() / "out/drape_test" / f)) << f;
+  for (const char* f : {"table.md", "table.csv", "shadows.png", "drapes.png"})
+    EXPECT_TRUE(fs::exists(dir.path() / "out/drape_test" / f)) << f;
+  const render::Image pictures = render::read_image_file((dir.path() / "out/drape_test/drapes.png").string());
+  EXPECT_EQ(pictures.width, 2 * kCusickView);  // a column per preset
+  EXPECT_EQ(pictures.height, 2 * kCusickView + 50);
   const std::string md = test::read_text(dir.path() / "out/drape_test/table.md");
   EXPECT_NE(md.find("| jersey_knit |"), std::string::npos) << md;
+}
+
+// The top view is the shadow's square seen orthographically: the flat specimen at the
+// start (a 29.7 cm circle) spans its diameter in pixels across the middle row, the
+// corners show the floor; the three-quarter view has the cloth in its middle
+TEST(DrapeTest, TheTopViewShowsTheSpecimenAtTheShadowsScale) {
+  const SceneDesc scene = parse_scene_file(std::string(DRAPE_SOURCE_DIR) + "/scenes/drape_tester/scene.toml");
+  const auto sim = build_simulation(scene);
+  const Matrix3X& x = sim->state().x_m;
+  const Real cx = x.row(0).mean(), cz = x.row(2).mean(), half = 0.2;
+  const Real radius = std::sqrt(sim->model().area_m2.sum() / M_PI);
+  render::RenderSettings rs;
+  rs.width = rs.height = kCusickView;
+  render::Renderer renderer(rs);
+  // the cloth's colours (red front, beige back) are warm; the floor and support are grey
+  const auto warm = [](const render::Image& img, int px, int py) {
+    const std::uint8_t* p = &img.rgba[(size_t(py) * size_t(img.width) + size_t(px)) * 4];
+    return int(p[0]) - int(p[2]) > 20;
+  };
+  const render::Image top =
+      render_cusick_view(renderer, scene, sim->model(), x, CusickView::top, cx, cz, half);
+  ASSERT_EQ(top.width, kCusickView);
+  int across = 0;
+  for (int px = 0; px < kCusickView; ++px) across += warm(top, px, kCusickView / 2) ? 1 : 0;
+  const Real expected = 2 * radius / (2 * half) * kCusickView;  // 238 pixels
+  EXPECT_NEAR(across, expected, 3) << radius;
+  int down = 0;
+  for (int py = 0; py < kCusickView; ++py) down += warm(top, kCusickView / 2, py) ? 1 : 0;
+  EXPECT_NEAR(down, expected, 3);
+  EXPECT_FALSE(warm(top, 2, 2));
+  EXPECT_FALSE(warm(top, kCusickView - 3, kCusickView - 3));
+  const render::Image quarter =
+      render_cusick_view(renderer, scene, sim->model(), x, CusickView::three_quarter, cx, cz, half);
+  EXPECT_TRUE(warm(quarter, kCusickView / 2, kCusickView / 2));
+}
+
+// The jersey knit on the uniform grid clipped to the circle: its boundary cells squashed
+// onto the outline are too narrow for the links to carry a knit (shear rigidity 0.9 of the
+// weft's tensile stiffness), so they get membrane elements; the specimen drapes as it does
+// on the 4-boundary grid, whose cells all fit the links (at 1 cm for 4 s: DC 0.310 with 12
+// membrane cells against 0.345; at 7 mm 0.308 against 0.330)
+TEST(DrapeTest, TheKnitDrapesAlikeOnTheClippedGridWithMembraneCellsAndOnTheFourBoundaryGrid) {
+  test::TempDir dir;
+  SceneDesc scene = parse_scene_file(tester_copy(dir.path(), {{"off_grain_cells = \"nearest\"", ""}}).string());
+  EXPECT_EQ(scene.garment->off_grain_cells, PanelSpec::OffGrainCells::membrane);  // the default
+  CusickOptions o;
+  o.quiet = true;
+  o.fabrics = {"jersey_knit"};
+  Real dc[2] = {0, 0};
+  for (int grid = 0; grid < 2; ++grid) {
+    scene.garment->mesh = grid == 0 ? GarmentDesc::Mesh::uniform : GarmentDesc::Mesh::coons;
+    o.output_dir = (dir.path() / (grid == 0 ? "uniform" : "coons")).string();
+    const std::vector<CusickRow> rows = run_cusick(scene, o);
+    ASSERT_EQ(rows.size(), 1u);
+    dc[grid] = rows[0].drape_coefficient;
+    EXPECT_LT(rows[0].max_speed_m_s, 0.01) << grid;  // settled (measured 0.4 and 0.2 mm/s)
+    EXPECT_LT(rows[0].max_stretch_pct, 8) << grid;    // a knit stretches (measured 6.3 and 3.9 %)
+    std::printf("[ drape ] jersey_knit, %s grid: DC %.3f, %d nodes, max stretch %.2f %%\n",
+                grid == 0 ? "uniform" : "4-boundary", rows[0].drape_coefficient, rows[0].nodes, rows[0].max_stretch_pct);
+  }
+  // the same fabric on two grids, within the 0.05-0.08 scatter the links alone give
+  EXPECT_NEAR(dc[0], dc[1], 0.06);
+  EXPECT_GT(dc[0], 0.2);
+  EXPECT_LT(dc[0], 0.45);
+  // and the uniform grid does have membrane cells, which "error" refuses
+  scene.garment->mesh = GarmentDesc::Mesh::uniform;
+  scene.garment->off_grain_cells = PanelSpec::OffGrainCells::error;
+  scene.sheet.fabric = load_fabric_file(fabric_preset_file(scene.path, "jersey_knit"), &scene.sheet.fabric);
+  EXPECT_THROW(build_simulation(scene), std::invalid_argument);
 }
 
 }  // namespace

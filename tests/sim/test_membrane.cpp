@@ -253,6 +253,32 @@ TEST(Membrane, EachOffGrainChoiceDoesWhatItSays) {
     EXPECT_NE(std::string(e.what()).find("membrane"), std::string::npos) << e.what();
   }
   EXPECT_THROW(sheet_of(f, 3, 3, 0.01, 0, PanelSpec::OffGrainCells::nearest), std::invalid_argument);
+  // a folded cell (its middle node pulled past a corner) fits no material: an error
+  // naming the cell, not a membrane turned inside out
+  {
+    ClothBuilder sheet;
+    SheetSpec s;
+    s.count_u = s.count_v = 3;
+    s.width_m = s.height_m = 0.02;
+    s.fabric = f;
+    sheet.add_sheet(s);
+    PanelSpec p;
+    p.name = "folded";
+    p.fabric = f;
+    p.grid.count_u = p.grid.count_v = 3;
+    p.grid.uv_m = sheet.finalize().rest_uv_m;
+    p.grid.present.assign(9, 1);
+    p.grid.uv_m.col(4) = Vec2(-0.005, -0.005);  // the centre node beyond corner (0, 0)
+    ClothBuilder b;
+    b.add_panel(std::move(p));
+    try {
+      b.finalize();
+      ADD_FAILURE() << "a folded cell was built";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_NE(std::string(e.what()).find("panel 'folded', cell (0, 0): the cell is folded"), std::string::npos)
+          << e.what();
+    }
+  }
   // a fabric the links can carry gets no membranes under any choice
   Fabric plain;
   for (auto cells : {PanelSpec::OffGrainCells::membrane, PanelSpec::OffGrainCells::error}) {
