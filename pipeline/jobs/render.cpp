@@ -204,7 +204,24 @@ PreparedStill prepare_still(const SceneDesc& scene, const StillOptions& o) {
 
 render::Image render_still(render::Renderer& renderer, const PreparedStill& p) {
   render::Image img = renderer.render(p.list);
-  if (p.legend) draw_legend(img, p.legend->title, p.legend->lo, p.legend->hi, p.legend->decimals);
+  if (!p.legend) return img;
+  // where the cloth is in the picture: the cloth alone, unlit white on black, so that the
+  // legend goes where it hides none of it
+  render::DrawList mask;
+  mask.camera = p.list.camera;
+  mask.background_linear = mask.ambient_linear = render::Vec3f::Zero();
+  render::Material white;
+  white.unlit = true;
+  white.front_linear = white.back_linear = render::Vec3f::Ones();
+  mask.materials = {white};
+  mask.meshes = {p.list.meshes[0]};
+  mask.meshes[0].material = 0;
+  mask.meshes[0].colors.clear();
+  mask.meshes[0].uvs.clear();
+  const render::Image cloth = renderer.render(mask);
+  std::vector<std::uint8_t> covered(size_t(cloth.width) * size_t(cloth.height));
+  for (std::size_t q = 0; q < covered.size(); ++q) covered[q] = cloth.rgba[4 * q] > 0 ? 1 : 0;
+  draw_legend(img, p.legend->title, p.legend->lo, p.legend->hi, p.legend->decimals, covered);
   return img;
 }
 

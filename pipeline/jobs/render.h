@@ -75,8 +75,9 @@ PreparedStill prepare_still(const SceneDesc& scene, const StillOptions& options)
 render::Image render_still(render::Renderer& renderer, const PreparedStill& still);
 
 /// Renders one cached frame to one PNG (written atomically). With a map, the cloth
-/// shows the map's colours (flat unless map_shaded) and the legend is drawn at the right. Throws std::runtime_error
-/// (std::invalid_argument for bad options) on failure.
+/// shows the map's colours (flat unless map_shaded) and the legend is drawn where it
+/// hides no cloth (legend_position, from a second pass of the cloth alone). Throws
+/// std::runtime_error (std::invalid_argument for bad options) on failure.
 int run_still(const SceneDesc& scene, const StillOptions& options);
 
 struct TurntableOptions {

@@ -35,21 +35,67 @@ Vec3f map_color_srgb(float t) {
   return (1 - f) * stops[k] + f * stops[k + 1];
 }
 
-void draw_legend(Image& image, const std::string& title, float min_value, float max_value, int decimals) {
-  const int scale = std::max(1, image.height / 360);
-  const int bar_h = std::max(40, image.height * 2 / 5), bar_w = 12 * scale;
+namespace {
+
+// the legend's layout for an image: its lettering scale, bar and panel sizes
+struct LegendLayout {
+  int scale, bar_h, bar_w, pad, panel_w, panel_h;
+};
+
+std::string legend_label(float v, int decimals) {
   char buf[32];
-  auto label = [&](float v) {
-    std::snprintf(buf, sizeof buf, "%.*f", std::max(0, decimals), double(v));
-    return std::string(buf);
-  };
+  std::snprintf(buf, sizeof buf, "%.*f", std::max(0, decimals), double(v));
+  return buf;
+}
+
+LegendLayout legend_layout(int height, const std::string& title, float min_value, float max_value, int decimals) {
+  LegendLayout l;
+  l.scale = std::max(1, height / 360);
+  l.bar_h = std::max(40, height * 2 / 5);
+  l.bar_w = 12 * l.scale;
   int label_w = 0;
-  for (int k = 0; k <= 4; ++k) label_w = std::max(label_w, text_width(label(min_value + (max_value - min_value) * k / 4.0f), scale));
-  const int pad = 6 * scale;
-  const int panel_w = std::max(bar_w + 5 * scale + label_w, text_width(title, scale)) + 2 * pad;
-  const int panel_h = bar_h + 7 * scale + 3 * pad + 7 * scale;
-  const int px = image.width - panel_w - pad, py = std::max(0, (image.height - panel_h) / 2);
-  fill(image, px, py, panel_w, panel_h, Vec3f(0.08f, 0.08f, 0.09f), 0.72f);
+  for (int k = 0; k <= 4; ++k)
+    label_w = std::max(label_w, text_width(legend_label(min_value + (max_value - min_value) * k / 4.0f, decimals), l.scale));
+  l.pad = 6 * l.scale;
+  l.panel_w = std::max(l.bar_w + 5 * l.scale + label_w, text_width(title, l.scale)) + 2 * l.pad;
+  l.panel_h = l.bar_h + 7 * l.scale + 3 * l.pad + 7 * l.scale;
+  return l;
+}
+
+}  // namespace
+
+std::array<int, 2> legend_position(int width, int height, const std::string& title, float min_value,
+                                   float max_value, int decimals, const std::vector<std::uint8_t>& covered) {
+  const LegendLayout l = legend_layout(height, title, min_value, max_value, decimals);
+  const int right = width - l.panel_w - l.pad, left = l.pad;
+  const int middle = std::max(0, (height - l.panel_h) / 2), high = l.pad,
+            low = std::max(0, height - l.panel_h - l.pad);
+  // right middle first (where it always was), then the other places by how much they cover
+  const std::array<std::array<int, 2>, 6> places{{{right, middle}, {right, high}, {right, low},
+                                                  {left, middle}, {left, high}, {left, low}}};
+  if (covered.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height)) return places[0];
+  std::array<int, 2> best = places[0];
+  long best_count = -1;
+  for (const std::array<int, 2>& p : places) {
+    long count = 0;
+    for (int y = std::max(0, p[1]); y < std::min(height, p[1] + l.panel_h); ++y)
+      for (int x = std::max(0, p[0]); x < std::min(width, p[0] + l.panel_w); ++x)
+        count += covered[static_cast<std::size_t>(y) * static_cast<std::size_t>(width) + static_cast<std::size_t>(x)] ? 1 : 0;
+    if (best_count < 0 || count < best_count) best = p, best_count = count;
+    if (count == 0) break;
+  }
+  return best;
+}
+
+void draw_legend(Image& image, const std::string& title, float min_value, float max_value, int decimals,
+                 const std::vector<std::uint8_t>& covered) {
+  const LegendLayout l = legend_layout(image.height, title, min_value, max_value, decimals);
+  const int scale = l.scale, bar_h = l.bar_h, bar_w = l.bar_w, pad = l.pad;
+  auto label = [&](float v) { return legend_label(v, decimals); };
+  const std::array<int, 2> at =
+      legend_position(image.width, image.height, title, min_value, max_value, decimals, covered);
+  const int px = at[0], py = at[1];
+  fill(image, px, py, l.panel_w, l.panel_h, Vec3f(0.08f, 0.08f, 0.09f), 0.72f);
   const std::array<std::uint8_t, 3> white{242, 242, 242};
   draw_text(image, px + pad, py + pad, title, scale, white);
   const int bx = px + pad, by = py + 2 * pad + 7 * scale;

@@ -81,13 +81,19 @@ void put(Image& img, int x, int y, std::array<std::uint8_t, 3> rgb) {
   p[3] = 255;
 }
 
-// a line two pixels wide (Bresenham, thickened)
-void line(Image& img, int x0, int y0, int x1, int y1, std::array<std::uint8_t, 3> rgb, int thick) {
+// a line `thick` pixels wide (Bresenham, thickened); with dash > 0 only the first dash
+// pixels of every 2 dash are drawn, counted from `phase` (which carries on along a polyline)
+void line(Image& img, int x0, int y0, int x1, int y1, std::array<std::uint8_t, 3> rgb, int thick, int dash = 0,
+          int* phase = nullptr) {
   const int dx = std::abs(x1 - x0), dy = -std::abs(y1 - y0), sx = x0 < x1 ? 1 : -1, sy = y0 < y1 ? 1 : -1;
   int err = dx + dy;
+  int step = phase ? *phase : 0;
   for (;;) {
-    for (int a = 0; a < thick; ++a)
-      for (int b = 0; b < thick; ++b) put(img, x0 + a, y0 + b, rgb);
+    if (dash <= 0 || (step / dash) % 2 == 0)
+      for (int a = 0; a < thick; ++a)
+        for (int b = 0; b < thick; ++b) put(img, x0 + a, y0 + b, rgb);
+    ++step;
+    if (phase) *phase = step;
     if (x0 == x1 && y0 == y1) break;
     const int e2 = 2 * err;
     if (e2 >= dy) {
@@ -101,9 +107,44 @@ void line(Image& img, int x0, int y0, int x1, int y1, std::array<std::uint8_t, 3
   }
 }
 
-std::string tick_label(double v) {
+// one of five marker shapes (square, diamond, triangle, cross, ring) centred on (x, y)
+void marker(Image& img, int x, int y, int shape, std::array<std::uint8_t, 3> rgb) {
+  for (int a = -4; a <= 4; ++a)
+    for (int b = -4; b <= 4; ++b) {
+      bool on = false;
+      switch (shape % 5) {
+        case 0: on = std::abs(a) <= 3 && std::abs(b) <= 3; break;
+        case 1: on = std::abs(a) + std::abs(b) <= 4; break;
+        case 2: on = b >= -3 && b <= 3 && 2 * std::abs(a) <= b + 4; break;
+        case 3: on = std::abs(std::abs(a) - std::abs(b)) <= 0 || (std::abs(a) <= 1 && std::abs(b) <= 1); break;
+        default: on = a * a + b * b <= 16 && a * a + b * b >= 5; break;
+      }
+      if (on) put(img, x + a, y + b, rgb);
+    }
+}
+
+// whether two series have the same points (to 1e-9 of their size): drawn one over the
+// other, the later one would hide the earlier
+bool coincide(const Series& a, const Series& b) {
+  if (a.x.size() != b.x.size() || a.y.size() != b.y.size()) return false;
+  const auto same = [](double p, double q) { return std::abs(p - q) <= 1e-9 * std::max({std::abs(p), std::abs(q), 1e-300}); };
+  for (size_t i = 0; i < a.x.size(); ++i)
+    if (!same(a.x[i], b.x[i])) return false;
+  for (size_t i = 0; i < a.y.size(); ++i)
+    if (!same(a.y[i], b.y[i])) return false;
+  return true;
+}
+
+// whether an axis's labels are written with exponents: when any of its ticks needs one
+bool scientific(const std::vector<double>& ticks) {
+  for (double v : ticks)
+    if (v != 0 && (std::abs(v) >= 1e4 || std::abs(v) < 1e-4)) return true;
+  return false;
+}
+
+std::string tick_label(double v, bool sci) {
   char buf[32];
-  if (v != 0 && (std::abs(v) >= 1e4 || std::abs(v) < 1e-4))
+  if (sci && v != 0)
     std::snprintf(buf, sizeof buf, "%.0e", v);
   else
     std::snprintf(buf, sizeof buf, "%g", v);
@@ -142,7 +183,29 @@ std::vector<double> axis_ticks(double lo, double hi, bool log) {
   return out;
 }
 
+std::vector<std::string> tick_labels(const std::vector<double>& ticks) {
+  std::vector<std::string> out;
+  for (double t : ticks) out.push_back(tick_label(t, scientific(ticks)));
+  return out;
+}
+
 int text_width(const std::string& text, int scale) { return int(text.size()) * 6 * scale; }
+
+int coincident_with(const Chart& chart, std::size_t k) {
+  for (std::size_t e = 0; e < k && k < chart.series.size(); ++e)
+    if (coincide(chart.series[e], chart.series[k])) return int(e);
+  return -1;
+}
+
+std::vector<std::string> legend_labels(const Chart& chart) {
+  std::vector<std::string> out;
+  for (std::size_t k = 0; k < chart.series.size(); ++k) {
+    const int twin = coincident_with(chart, k);
+    out.push_back(twin < 0 ? chart.series[k].label
+                           : chart.series[k].label + " (= " + chart.series[size_t(twin)].label + ")");
+  }
+  return out;
+}
 
 void draw_text(Image& img, int x, int y, const std::string& text, int scale, std::array<std::uint8_t, 3> rgb) {
   for (size_t i = 0; i < text.size(); ++i) {
@@ -176,8 +239,19 @@ Image draw_chart(const Chart& ch) {
   img.width = ch.width;
   img.height = ch.height;
   img.rgba.assign(size_t(ch.width) * size_t(ch.height) * 4, 255);
-  // plot area
-  const int left = 90, right = ch.width - 240, top = 60, bottom = ch.height - 70;
+  // plot area: the legend's width to its right (at least 240 pixels, more for long labels,
+  // while the plot keeps 200); a coincident series' "(= ...)" goes on a second line
+  const std::vector<std::string> labels = legend_labels(ch);
+  std::vector<std::pair<std::string, std::string>> legend_lines;
+  int legend_width = 240;
+  for (const std::string& l : labels) {
+    const size_t cut = l.find(" (= ");
+    legend_lines.emplace_back(l.substr(0, cut), cut == std::string::npos ? "" : l.substr(cut + 1));
+    legend_width = std::max({legend_width, 60 + text_width(legend_lines.back().first, 2),
+                             60 + text_width(legend_lines.back().second, 2)});
+  }
+  const int left = 90, top = 60, bottom = ch.height - 70;
+  const int right = std::max(left + 200, ch.width - legend_width);
   auto fx = [&](double v) {
     const double t = ch.log_x ? (std::log10(v) - std::log10(x0)) / (std::log10(x1) - std::log10(x0)) : (v - x0) / (x1 - x0);
     return left + int(std::lround(t * (right - left)));
@@ -188,18 +262,19 @@ Image draw_chart(const Chart& ch) {
   };
   const std::array<std::uint8_t, 3> ink{20, 20, 20}, grid{220, 220, 220};
   // grid, ticks and labels
-  for (double t : axis_ticks(x0, x1, ch.log_x)) {
+  const std::vector<double> x_ticks = axis_ticks(x0, x1, ch.log_x), y_ticks = axis_ticks(y0, y1, ch.log_y);
+  for (double t : x_ticks) {
     if (t < x0 * (1 - 1e-9) || t > x1 * (1 + 1e-9)) continue;
     const int px = fx(t);
     line(img, px, top, px, bottom, grid, 1);
-    const std::string s = tick_label(t);
+    const std::string s = tick_label(t, scientific(x_ticks));
     draw_text(img, px - text_width(s, 2) / 2, bottom + 8, s, 2, ink);
   }
-  for (double t : axis_ticks(y0, y1, ch.log_y)) {
+  for (double t : y_ticks) {
     if (t < y0 - 1e-9 * std::abs(y1 - y0) || t > y1 + 1e-9 * std::abs(y1 - y0)) continue;
     const int py = fy(t);
     line(img, left, py, right, py, grid, 1);
-    const std::string s = tick_label(t);
+    const std::string s = tick_label(t, scientific(y_ticks));
     draw_text(img, left - 8 - text_width(s, 2), py - 7, s, 2, ink);
   }
   line(img, left, bottom, right, bottom, ink, 2);
@@ -207,16 +282,25 @@ Image draw_chart(const Chart& ch) {
   draw_text(img, 8, 8, ch.title, 2, ink);
   draw_text(img, (left + right) / 2 - text_width(ch.x_label, 2) / 2, ch.height - 30, ch.x_label, 2, ink);
   draw_text(img, 8, top - 24, ch.y_label, 2, ink);
-  // the series and the legend
+  // the series and the legend: a series with the same points as an earlier one is drawn
+  // dashed over it (both colours show) and says so in the legend; each series has its
+  // own marker shape
   int legend_y = top;
-  for (const Series& s : ch.series) {
+  for (size_t k = 0; k < ch.series.size(); ++k) {
+    const Series& s = ch.series[k];
+    const int dash = coincident_with(ch, k) < 0 ? 0 : 8;
+    int phase = 0;
     for (size_t i = 0; i + 1 < s.x.size() && i + 1 < s.y.size(); ++i)
-      line(img, fx(s.x[i]), fy(s.y[i]), fx(s.x[i + 1]), fy(s.y[i + 1]), s.rgb, 2);
-    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i)
-      for (int a = -3; a <= 3; ++a)
-        for (int b = -3; b <= 3; ++b) put(img, fx(s.x[i]) + a, fy(s.y[i]) + b, s.rgb);
-    line(img, right + 15, legend_y + 7, right + 40, legend_y + 7, s.rgb, 3);
-    draw_text(img, right + 48, legend_y, s.label, 2, ink);
+      line(img, fx(s.x[i]), fy(s.y[i]), fx(s.x[i + 1]), fy(s.y[i + 1]), s.rgb, 2, dash, &phase);
+    for (size_t i = 0; i < s.x.size() && i < s.y.size(); ++i) marker(img, fx(s.x[i]), fy(s.y[i]), int(k), s.rgb);
+    int legend_phase = 0;
+    line(img, right + 15, legend_y + 7, right + 40, legend_y + 7, s.rgb, 3, dash > 0 ? 5 : 0, &legend_phase);
+    marker(img, right + 27, legend_y + 8, int(k), s.rgb);
+    draw_text(img, right + 48, legend_y, legend_lines[k].first, 2, ink);
+    if (!legend_lines[k].second.empty()) {
+      legend_y += 20;
+      draw_text(img, right + 48, legend_y, legend_lines[k].second, 2, ink);
+    }
     legend_y += 24;
   }
   return img;

@@ -105,7 +105,7 @@ TEST(DataMap, AStillOfAUniformlyStretchedSheetShowsTheScalesColourForItsStrain) 
   test::write_scene(dir.path(), "flat",
                     test::replace_once(test::small_scene_text(), "corners = [\"top_left\", \"top_right\"]",
                                        "corners = [\"top_left\", \"top_right\", \"bottom_left\", \"bottom_right\"]") +
-                        "\n[render]\nwidth_px = 320\nheight_px = 180\n");
+                        "\n[render]\nwidth_px = 400\nheight_px = 180\n");
   ASSERT_EQ(run_drape("simulate flat/scene.toml -q", dir.path()).exit_code, 0);
   const fs::path frame_file = dir.path() / "output/flat/cache/frame_0003.obj";
   MeshFrame f = read_obj_frame(frame_file);
@@ -140,6 +140,15 @@ TEST(DataMap, AStillOfAUniformlyStretchedSheetShowsTheScalesColourForItsStrain) 
   const render::Image with = render::read_png_file((dir.path() / "legend.png").string());
   const render::CompareResult diff = render::compare_images(with, img, {});
   EXPECT_FALSE(diff.same_pixels);  // the legend was drawn
+  // where it hides none of the cloth (the frame leaves room beside the sheet): every
+  // pixel of the 3 % colour is still there
+  long kept = 0;
+  for (int y = 0; y < with.height; ++y)
+    for (int x = 0; x < with.width; ++x) {
+      const std::uint8_t* p = with.pixel(x, y);
+      kept += std::max({std::abs(p[0] - want[0]), std::abs(p[1] - want[1]), std::abs(p[2] - want[2])}) <= 1.0f ? 1 : 0;
+    }
+  EXPECT_EQ(kept, exact);
   // bad input: an unknown map, a scale upside down, a distance map without a body
   EXPECT_EQ(run_drape("still flat/scene.toml --map heat -o x.png", dir.path()).exit_code, 2);
   r = run_drape("still flat/scene.toml --map stretch --map-min 5 --map-max 2 -o x.png", dir.path());

@@ -1,6 +1,7 @@
 // The software line chart: points land on their computed pixels; text and bad input.
 #include <gtest/gtest.h>
 
+#include "render/image/annotate.h"
 #include "render/image/plot.h"
 
 #include <cmath>
@@ -52,6 +53,78 @@ TEST(Plot, AxisTicksLabelEveryAxisWithAtLeastThreeValues) {
   near(axis_ticks(1e-9, 1, true), {1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1});
   near(axis_ticks(98, 157, true), {100, 110, 120, 130, 140, 150});
   near(axis_ticks(1, 10000, true), {1, 2, 5, 10, 20, 50, 100, 200, 500, 1000, 2000, 5000, 10000});
+}
+
+// A series with the same points as an earlier one is dashed over it, so both colours show
+// along the line, and the legend says which it coincides with; every series has its own
+// marker shape
+TEST(Plot, CoincidentSeriesAreBothVisibleAndTheLegendSaysSo) {
+  Chart c;
+  const std::array<std::uint8_t, 3> red{220, 10, 10}, blue{10, 10, 220}, green{10, 160, 10};
+  c.series = {Series{"leapfrog", {1, 2, 3}, {1, 2, 3}, red}, Series{"symplectic euler", {1, 2, 3}, {1, 2, 3}, blue},
+              Series{"rk4", {1, 2, 3}, {1, 2.5, 3}, green}};
+  EXPECT_EQ(coincident_with(c, 0), -1);
+  EXPECT_EQ(coincident_with(c, 1), 0);
+  EXPECT_EQ(coincident_with(c, 2), -1);
+  const std::vector<std::string> labels = legend_labels(c);
+  ASSERT_EQ(labels.size(), 3u);
+  EXPECT_EQ(labels[0], "leapfrog");
+  EXPECT_EQ(labels[1], "symplectic euler (= leapfrog)");
+  EXPECT_EQ(labels[2], "rk4");
+  const Image img = draw_chart(c);
+  // along the shared line from (1, 1) to (2, 2), away from the markers: both colours
+  int reds = 0, blues = 0;
+  const int right = c.width - 240;
+  for (int k = 8; k <= 92; ++k) {
+    const double x = 1 + k / 100.0;
+    const int px = 90 + int(std::lround((x - 1) / 2 * (right - 90)));
+    const int py = (c.height - 70) - int(std::lround(x / 3.15 * (c.height - 70 - 60)));
+    bool r = false, b = false;
+    for (int d = -2; d <= 2; ++d) {
+      r = r || is(img, px, py + d, red);
+      b = b || is(img, px, py + d, blue);
+    }
+    reds += r ? 1 : 0;
+    blues += b ? 1 : 0;
+  }
+  EXPECT_GT(reds, 20);
+  EXPECT_GT(blues, 20);
+  // series without a twin keep their plain labels
+  c.series.pop_back();
+  c.series[1].y[2] = 3.1;
+  EXPECT_EQ(legend_labels(c)[1], "symplectic euler");
+}
+
+// A map's legend stays at the middle of the right edge unless the cloth is there; then it
+// goes to the first place that hides none of it, or hides least
+TEST(Legend, GoesWhereItHidesNoCloth) {
+  const int w = 640, h = 360;
+  const std::array<int, 2> plain = legend_position(w, h, "STRETCH %", 0, 5, 0);
+  EXPECT_GT(plain[0], w / 2);  // right edge
+  EXPECT_NEAR(plain[1], h / 4, h / 4);
+  std::vector<std::uint8_t> mask(size_t(w) * size_t(h), 0);
+  EXPECT_EQ(legend_position(w, h, "STRETCH %", 0, 5, 0, mask), plain);  // nothing covered: the same
+  // a garment over the right two thirds: the legend moves to the left edge
+  for (int y = 0; y < h; ++y)
+    for (int x = w / 3; x < w; ++x) mask[size_t(y) * size_t(w) + size_t(x)] = 1;
+  const std::array<int, 2> moved = legend_position(w, h, "STRETCH %", 0, 5, 0, mask);
+  EXPECT_LT(moved[0], w / 3);
+  Image img;
+  img.width = w;
+  img.height = h;
+  img.rgba.assign(size_t(w) * size_t(h) * 4, 255);
+  draw_legend(img, "STRETCH %", 0, 5, 0, mask);
+  for (int y = 0; y < h; ++y)  // nothing drawn over the garment
+    for (int x = w / 3; x < w; ++x) ASSERT_TRUE(is(img, x, y, {255, 255, 255})) << x << "," << y;
+  // everything covered: still placed (the first place, all hiding as much)
+  std::fill(mask.begin(), mask.end(), 1);
+  EXPECT_EQ(legend_position(w, h, "STRETCH %", 0, 5, 0, mask), plain);
+}
+
+TEST(Plot, AnAxisWritesAllItsTickLabelsInOneForm) {
+  EXPECT_EQ(tick_labels({5e-5, 1e-4, 2e-4}), (std::vector<std::string>{"5e-05", "1e-04", "2e-04"}));
+  EXPECT_EQ(tick_labels({0.1, 0.2, 0.5}), (std::vector<std::string>{"0.1", "0.2", "0.5"}));
+  EXPECT_EQ(tick_labels({0, 5000, 10000}), (std::vector<std::string>{"0", "5e+03", "1e+04"}));
 }
 
 TEST(Plot, TextUsesTheFont) {
