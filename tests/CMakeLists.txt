@@ -44,6 +44,7 @@ if(DRAPE_BUILD_TESTS)
   drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
   drape_test(pipeline_tests
     pipeline/test_catalogue.cpp
+    pipeline/test_cloth_look.cpp
     pipeline/test_data_map.cpp
     pipeline/test_architecture.cpp
     pipeline/test_cusick.cpp

@@ -86,6 +86,13 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   cloth.back_linear = linear(rd.cloth_back_srgb);
   cloth.specular = 0.03f;
   cloth.shininess = 12.0f;
+  if (rd.cloth_shading) {
+    cloth.shading = render::Material::Shading::cloth;
+    cloth.roughness = float(rd.cloth_look.roughness);
+    cloth.specular = float(rd.cloth_look.specular);
+    cloth.sheen = float(rd.cloth_look.sheen);
+    cloth.sheen_roughness = float(rd.cloth_look.sheen_roughness);
+  }
   collider.front_linear = collider.back_linear = linear(rd.collider_srgb);
   collider.specular = 0.25f;
   collider.shininess = 40.0f;
@@ -94,9 +101,13 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   d.materials = {cloth, collider, ground};
   look.cloth_material = kClothMaterial;
   d.background_linear = linear(rd.background_srgb);
+  d.exposure_ev = float(rd.exposure_ev);
+  d.filmic = rd.filmic;
   d.lights = render::studio_lights();
   if (!rd.shadows)
     for (render::Light& l : d.lights) l.casts_shadow = false;
+  for (render::Light& l : d.lights)
+    if (l.casts_shadow) l.angular_diameter_deg = float(rd.key_light_diameter_deg);
 
   // the framed box: the cloth over all frames and every sphere
   render::Box framed = cloth_bounds;

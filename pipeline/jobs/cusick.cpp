@@ -232,7 +232,8 @@ std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o
   Progress progress("drape-test " + scene.name, static_cast<std::int64_t>(o.fabrics.size()), o.quiet, 1.0, false, "run");
   for (const std::string& name : o.fabrics) {
     SceneDesc s = scene;
-    s.sheet.fabric = load_fabric_file(preset_file(name), &scene.sheet.fabric);
+    s.render.cloth_look = FabricLook{};  // the preset's own [look], not the scene's preset's
+    s.sheet.fabric = load_fabric_file(preset_file(name), &scene.sheet.fabric, &s.render.cloth_look);
     auto sim = build_simulation(s);
     const ClothModel& m = sim->model();
     specimen_area = m.area_m2.sum();

@@ -114,24 +114,46 @@ Fabric read_fabric(TableReader& r, const Fabric* base) {
 
 // a fabric file: one [fabric] table; quantities it leaves out come from `base` (none:
 // the file must give every required one)
-Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base) {
+void read_look(TableReader& r, FabricLook& look, const std::string& prefix) {
+  auto fraction = [&](const std::string& key, Real fallback, Real lo, const char* what) {
+    const Real v = r.number(prefix + key, fallback, Range::non_negative, what);
+    if (v < lo || v > 1)
+      r.fail(prefix + key, r.find(prefix + key),
+             "expected " + fmt(lo) + " to 1 (" + std::string(what) + "), got " + fmt(v));
+    return v;
+  };
+  look.roughness = fraction("roughness", look.roughness, 0.02, "the specular lobe's roughness, dimensionless");
+  look.specular = fraction("specular", look.specular, 0, "reflectance at normal incidence, dimensionless");
+  look.sheen = fraction("sheen", look.sheen, 0, "the sheen lobe's weight, dimensionless");
+  look.sheen_roughness = fraction("sheen_roughness", look.sheen_roughness, 0.07, "the sheen's roughness, dimensionless");
+}
+
+Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base, FabricLook* look) {
   const std::string shown = file.lexically_normal().string();
   const toml::table root = parse_toml_text(file_text(file), shown);
   TableReader top(root, "", shown);
   TableReader r(*top.table("fabric", true), "fabric", shown);
   Fabric f = read_fabric(r, base);
   r.finish();
+  if (const toml::table* t = top.table("look", false)) {
+    TableReader l(*t, "look", shown);
+    FabricLook read = look ? *look : FabricLook{};
+    read_look(l, read);
+    l.finish();
+    if (look) *look = read;
+  }
   top.finish();
   return f;
 }
 
 // scenes/fabrics/<name>.toml beside the scene's folder, read as a [fabric] table
-Fabric load_preset(TableReader& scene_reader, const std::string& name, const std::string& scene_path) {
+Fabric load_preset(TableReader& scene_reader, const std::string& name, const std::string& scene_path,
+                   FabricLook* look) {
   std::string looked_for;
   const std::string file = fabric_preset_file(scene_path, name, &looked_for);
   if (file.empty())
     scene_reader.fail("preset", scene_reader.find("preset"), "no fabric preset '" + name + "' (looked for " + looked_for + ")");
-  return read_fabric_file(file);
+  return read_fabric_file(file, nullptr, look);
 }
 
 }  // namespace scene_input
@@ -144,9 +166,9 @@ std::string fabric_preset_file(const std::string& scene_path, const std::string&
   return file.string();
 }
 
-Fabric load_fabric_file(const std::string& path, const Fabric* base) {
+Fabric load_fabric_file(const std::string& path, const Fabric* base, FabricLook* look) {
   if (!std::filesystem::is_regular_file(path)) throw SceneError(path, 0, "", "no such fabric file");
-  return scene_input::read_fabric_file(path, base);
+  return scene_input::read_fabric_file(path, base, look);
 }
 
 }  // namespace drape

@@ -343,6 +343,16 @@ void read_render(TableReader& r, RenderDesc& d) {
   d.ground_srgb = r.color("ground_srgb", d.ground_srgb);
   d.background_srgb = r.color("background_srgb", d.background_srgb);
   d.video_crf = static_cast<int>(r.integer("video_crf", 18, 0, 51));
+  d.cloth_shading = r.choice("shading", {"blinn_phong", "cloth"}) == "cloth";
+  scene_input::read_look(r, d.cloth_look, "cloth_");
+  d.exposure_ev = r.number("exposure_ev", 0.0, Range::any, "stops");
+  if (std::abs(d.exposure_ev) > 20)
+    r.fail("exposure_ev", r.find("exposure_ev"), "expected -20 to 20 stops, got " + fmt(d.exposure_ev));
+  d.filmic = r.choice("tone_map", {"none", "filmic"}) == "filmic";
+  d.key_light_diameter_deg = r.number("key_light_diameter_deg", 0.0, Range::non_negative, "degrees");
+  if (d.key_light_diameter_deg > 60)
+    r.fail("key_light_diameter_deg", r.find("key_light_diameter_deg"),
+           "expected 0 to 60 degrees, got " + fmt(d.key_light_diameter_deg));
   r.finish();
 }
 
@@ -361,7 +371,7 @@ void read_scene_fabric(TableReader& top, SceneDesc& s) {
   TableReader r(*top.table("fabric", true), "fabric", path);
   std::optional<Fabric> preset;
   if (const std::optional<std::string> name = r.string("preset")) {
-    preset = scene_input::load_preset(r, *name, path);
+    preset = scene_input::load_preset(r, *name, path, &s.render.cloth_look);
     const std::string file = fabric_preset_file(path, *name);
     s.inputs.push_back({"fabric preset", file, file_hash(file)});
   }

@@ -55,6 +55,16 @@ struct ColliderDesc {
   std::optional<BodyMeasurements> measurements;
 };
 
+/// How a fabric reflects light under the cloth shading model (a fabric file's [look]
+/// table, dimensionless; render::Material's fields of the same names). The defaults are a
+/// matte woven.
+struct FabricLook {
+  Real roughness = 0.8;        ///< the specular lobe's perceptual roughness, 0.02..1
+  Real specular = 0.04;        ///< its reflectance at normal incidence (F0), 0..1
+  Real sheen = 0.3;            ///< the fibres' sheen lobe's weight, 0..1
+  Real sheen_roughness = 0.5;  ///< its roughness, 0.07..1 (low: a narrow, bright rim)
+};
+
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].
 struct RenderDesc {
   int width_px = 1280;             ///< frame width, even (H.264 yuv420p)
@@ -73,6 +83,14 @@ struct RenderDesc {
   Vec3 ground_srgb = Vec3(0.55, 0.55, 0.53);
   Vec3 background_srgb = Vec3(0.42, 0.45, 0.50);
   int video_crf = 18;              ///< x264 constant rate factor, 0-51 (lower is better)
+  /// shading = "cloth": the cloth drawn with the cloth model and `cloth_look` (the fabric
+  /// preset's [look], the scene's cloth_* keys over it); "blinn_phong" (default): one
+  /// Blinn-Phong lobe for every fabric
+  bool cloth_shading = false;
+  FabricLook cloth_look;
+  Real exposure_ev = 0;            ///< lit colours times 2^exposure_ev, stops
+  Real key_light_diameter_deg = 0; ///< the key light's angular size, degrees (0: a hard shadow edge)
+  bool filmic = false;             ///< tone_map = "filmic": the ACES-like curve; "none" (default): clipped
 };
 
 /// One panel of a garment's pattern, as its pattern file gives it.
@@ -284,10 +302,11 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path);
 /// tried, for messages.
 std::string fabric_preset_file(const std::string& scene_path, const std::string& name, std::string* looked_for = nullptr);
 
-/// Reads a fabric file (a [fabric] table, as the presets in scenes/fabrics/); what the
-/// file leaves out comes from `base` when given (a scene's damping, friction,
-/// thickness). Throws SceneError naming the file, line and key.
-Fabric load_fabric_file(const std::string& path, const Fabric* base = nullptr);
+/// Reads a fabric file (a [fabric] table, as the presets in scenes/fabrics/, and an
+/// optional [look] table into `look` when given); what the file leaves out comes from
+/// `base` when given (a scene's damping, friction, thickness). Throws SceneError naming
+/// the file, line and key.
+Fabric load_fabric_file(const std::string& path, const Fabric* base = nullptr, FabricLook* look = nullptr);
 
 /// 64-bit FNV-1a hash of bytes, as 16 lowercase hex digits.
 std::string fnv1a64_hex(const std::string& bytes);

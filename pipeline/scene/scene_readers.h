@@ -33,9 +33,14 @@ void read_assembly(toml_input::TableReader& r, GarmentDesc& g);
 Fabric read_fabric(toml_input::TableReader& r, const Fabric* base);
 /// A fabric file: one [fabric] table; what it leaves out comes from base (none: the
 /// file must give every required quantity).
-Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base = nullptr);
-/// The preset `name` (scenes/fabrics/<name>.toml beside the scene's folder); a missing
-/// one is an error at the scene's `preset` key.
-Fabric load_preset(toml_input::TableReader& scene_reader, const std::string& name, const std::string& scene_path);
+/// Its optional [look] table (how the fabric reflects light) goes into `look` when given
+/// (checked either way).
+Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base = nullptr, FabricLook* look = nullptr);
+/// The preset `name` (scenes/fabrics/<name>.toml beside the scene's folder), its [look]
+/// into `look`; a missing one is an error at the scene's `preset` key.
+Fabric load_preset(toml_input::TableReader& scene_reader, const std::string& name, const std::string& scene_path,
+                   FabricLook* look = nullptr);
+/// A [look] table (or the scene's cloth_* keys: prefix "cloth_") over `look`.
+void read_look(toml_input::TableReader& r, FabricLook& look, const std::string& prefix = "");
 
 }  // namespace drape::scene_input

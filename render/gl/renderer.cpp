@@ -67,6 +67,14 @@ GLuint compile(GLenum type, const char* source, const char* name) {
   return s;
 }
 
+// the lit fragment shader with the cloth model and soft shadows on or off: its switches
+// inserted after the version line
+std::string lit_fragment(bool cloth, bool soft) {
+  std::string fs = shaders::kLitFragment;
+  fs.insert(fs.find('\n') + 1, std::string("#define CLOTH ") + (cloth ? "1" : "0") + "\n#define SOFT " + (soft ? "1" : "0") + "\n");
+  return fs;
+}
+
 GLuint program(const char* vs, const char* fs, const char* name) {
   const GLuint p = glCreateProgram();
   const GLuint v = compile(GL_VERTEX_SHADER, vs, name), f = compile(GL_FRAGMENT_SHADER, fs, name);
@@ -121,10 +129,12 @@ struct Renderer::Gl {
   std::uint64_t shadow_key = 0;
   bool shadow_valid = false;
   Mat4 shadow_vp = Mat4::Identity();
-  GLuint shadow_prog = 0, lit_prog = 0;
+  GLuint shadow_prog = 0;
+  GLuint lit_prog[2][2] = {{0, 0}, {0, 0}};  // [cloth model][soft shadows]
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint out_fbo = 0, out_color = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
+  GLuint raw_depth_sampler = 0;  // the shadow map read without comparison (soft shadows' blocker search)
 };
 
 Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique<Gl>()) {
@@ -136,7 +146,7 @@ Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique
   context_ = create_osmesa_context();
   Gl& g = *gl_;
   g.shadow_prog = program(shaders::kShadowVertex, shaders::kShadowFragment, "shadow");
-  g.lit_prog = program(shaders::kLitVertex, shaders::kLitFragment, "lit");
+  g.lit_prog[0][0] = program(shaders::kLitVertex, lit_fragment(false, false).c_str(), "lit");  // the others when first used
   // multisampled sRGB target: the shaders write linear colour, GL encodes it
   glGenFramebuffers(1, &g.msaa_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
@@ -174,6 +184,12 @@ Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique
   glDrawBuffer(GL_NONE);
   glReadBuffer(GL_NONE);
   check_framebuffer("shadow map");
+  glGenSamplers(1, &g.raw_depth_sampler);
+  glSamplerParameteri(g.raw_depth_sampler, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glSamplerParameteri(g.raw_depth_sampler, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glSamplerParameteri(g.raw_depth_sampler, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glSamplerParameteri(g.raw_depth_sampler, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  glSamplerParameteri(g.raw_depth_sampler, GL_TEXTURE_COMPARE_MODE, GL_NONE);
   check_gl("renderer set-up");
 }
 
@@ -185,12 +201,15 @@ Renderer::~Renderer() {
   }
   Gl& g = *gl_;
   glDeleteProgram(g.shadow_prog);
-  glDeleteProgram(g.lit_prog);
+  for (auto& row : g.lit_prog)
+    for (GLuint p : row)
+      if (p != 0) glDeleteProgram(p);
   GLuint fbos[] = {g.msaa_fbo, g.out_fbo, g.shadow_fbo};
   glDeleteFramebuffers(3, fbos);
   GLuint rbs[] = {g.msaa_color, g.msaa_depth, g.out_color};
   glDeleteRenderbuffers(3, rbs);
   glDeleteTextures(1, &g.shadow_tex);
+  glDeleteSamplers(1, &g.raw_depth_sampler);
 }
 
 namespace {
@@ -264,6 +283,16 @@ void check_list(const DrawList& list) {
   for (const Material& mat : list.materials)
     if (mat.texture >= static_cast<int>(list.textures.size()) || !(mat.texture_tile_m > 0))
       throw std::invalid_argument("material texture index out of range or tile size not positive");
+  for (const Material& mat : list.materials)
+    if (!(mat.roughness >= 0.02f && mat.roughness <= 1) || !(mat.sheen >= 0 && mat.sheen <= 1) ||
+        !(mat.sheen_roughness >= 0.07f && mat.sheen_roughness <= 1) || !(mat.specular >= 0 && mat.specular <= 1))
+      throw std::invalid_argument("material roughness (0.02..1), sheen (0..1), sheen roughness (0.07..1) or "
+                                  "specular (0..1) out of range");
+  for (const Light& l : list.lights)
+    if (!(l.angular_diameter_deg >= 0 && l.angular_diameter_deg <= 60))
+      throw std::invalid_argument("light angular diameter out of range (expected 0..60 degrees)");
+  if (!std::isfinite(list.exposure_ev) || std::abs(list.exposure_ev) > 20)
+    throw std::invalid_argument("exposure_ev out of range (expected -20..20 stops)");
 }
 
 // one picture's textures: sRGB (sampled in linear light), repeated, mipmapped
@@ -357,11 +386,14 @@ void draw_shadow_map(const DrawList& list, const std::vector<GpuMesh>& gpu, GLui
 
 // the lit pass's per-frame uniforms: camera, ambient, lights, the shadow map
 void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& view_proj,
-                        const Mat4& light_vp, int shadow_light, GLuint shadow_tex) {
+                        const Mat4& light_vp, int shadow_light, GLuint shadow_tex, GLuint raw_sampler,
+                        const Box& casters) {
   glUniformMatrix4fv(glGetUniformLocation(p, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glUniformMatrix4fv(glGetUniformLocation(p, "u_light_vp"), 1, GL_FALSE, light_vp.data());
   set_vec3(p, "u_cam_pos", list.camera.position);
   set_vec3(p, "u_ambient", list.ambient_linear);
+  glUniform1f(glGetUniformLocation(p, "u_exposure"), std::exp2(list.exposure_ev));
+  glUniform1i(glGetUniformLocation(p, "u_filmic"), list.filmic ? 1 : 0);
   glUniform1i(glGetUniformLocation(p, "u_num_lights"), static_cast<GLint>(list.lights.size()));
   for (size_t i = 0; i < list.lights.size(); ++i) {
     const std::string k = "[" + std::to_string(i) + "]";
@@ -373,17 +405,48 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, shadow_tex);
   glUniform1i(glGetUniformLocation(p, "u_shadow_map"), 0);
+  // soft shadows: the light's angular radius as a tangent, and the shadow map's extent and
+  // depth range in metres (its orthographic projection times a rotation: the rows' lengths
+  // are 1 / half width and 2 / depth range)
+  const float diameter = shadow_light >= 0 ? list.lights[static_cast<size_t>(shadow_light)].angular_diameter_deg : 0;
+  const float inv_half = light_vp.block<1, 3>(0, 0).norm(), depth_scale = light_vp.block<1, 3>(2, 0).norm();
+  glUniform1f(glGetUniformLocation(p, "u_light_tan"), std::tan(0.5f * diameter * float(M_PI) / 180));
+  glUniform1f(glGetUniformLocation(p, "u_light_extent_m"), inv_half > 0 ? 2 / inv_half : 1);
+  glUniform1f(glGetUniformLocation(p, "u_light_depth_m"), depth_scale > 0 ? 2 / depth_scale : 1);
+  // the nearest caster's depth in the map: no blocker lies nearer the light, so the search
+  // looks no wider than the light subtends from there
+  float nearest = 1;
+  for (int k = 0; k < 8 && !casters.empty(); ++k) {
+    const Eigen::Vector4f c((k & 1) ? casters.max.x() : casters.min.x(), (k & 2) ? casters.max.y() : casters.min.y(),
+                            (k & 4) ? casters.max.z() : casters.min.z(), 1);
+    const Eigen::Vector4f q = light_vp * c;
+    nearest = std::min(nearest, 0.5f * q.z() / q.w() + 0.5f);
+  }
+  glUniform1f(glGetUniformLocation(p, "u_caster_near"), std::max(0.0f, nearest));
+  glActiveTexture(GL_TEXTURE2);
+  glBindTexture(GL_TEXTURE_2D, shadow_tex);
+  glBindSampler(2, raw_sampler);
+  glUniform1i(glGetUniformLocation(p, "u_shadow_depth"), 2);
+  glActiveTexture(GL_TEXTURE0);
 }
 
-// each mesh with its material's uniforms
-void draw_lit_meshes(GLuint p, const DrawList& list, const std::vector<GpuMesh>& gpu, const std::vector<GLuint>& textures) {
+// each mesh with its material's program (programs[1] for the cloth model, else [0], their
+// frame uniforms set) and uniforms
+void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::vector<GpuMesh>& gpu,
+                     const std::vector<GLuint>& textures) {
+  GLuint current = 0;
   for (size_t i = 0; i < gpu.size(); ++i) {
     const Mesh& m = list.meshes[i];
     const Material& mat = list.materials[static_cast<size_t>(m.material)];
+    const GLuint p = programs[mat.shading == Material::Shading::cloth ? 1 : 0];
+    if (p != current) glUseProgram(current = p);
     set_vec3(p, "u_front", mat.front_linear);
     set_vec3(p, "u_back", mat.back_linear);
     glUniform1f(glGetUniformLocation(p, "u_specular"), mat.specular);
     glUniform1f(glGetUniformLocation(p, "u_shininess"), mat.shininess);
+    glUniform1f(glGetUniformLocation(p, "u_roughness"), mat.roughness);
+    glUniform1f(glGetUniformLocation(p, "u_sheen"), mat.sheen);
+    glUniform1f(glGetUniformLocation(p, "u_sheen_roughness"), mat.sheen_roughness);
     glUniform1i(glGetUniformLocation(p, "u_unlit"), mat.unlit ? 1 : 0);
     glUniform1i(glGetUniformLocation(p, "u_two_sided"), m.two_sided ? 1 : 0);
     glUniform1i(glGetUniformLocation(p, "u_vertex_color"), m.colors.empty() ? 0 : 1);
@@ -459,9 +522,21 @@ Image Renderer::render(const DrawList& list) {
   glViewport(0, 0, s.width, s.height);
   glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  glUseProgram(g.lit_prog);
-  set_frame_uniforms(g.lit_prog, list, s, view_proj, light_vp, shadow_light, g.shadow_tex);
-  draw_lit_meshes(g.lit_prog, list, gpu, textures.ids);
+  const bool soft = shadow_light >= 0 && list.lights[static_cast<size_t>(shadow_light)].angular_diameter_deg > 0;
+  // the programs this picture's materials need, compiled on first use
+  bool used[2] = {false, false};
+  for (const Mesh& m : list.meshes)
+    used[list.materials[static_cast<size_t>(m.material)].shading == Material::Shading::cloth ? 1 : 0] = true;
+  GLuint programs[2] = {0, 0};
+  for (int cloth = 0; cloth < 2; ++cloth) {
+    if (!used[cloth]) continue;
+    GLuint& p = g.lit_prog[cloth][soft ? 1 : 0];
+    if (p == 0) p = program(shaders::kLitVertex, lit_fragment(cloth == 1, soft).c_str(), "lit");
+    programs[cloth] = p;
+    glUseProgram(p);
+    set_frame_uniforms(p, list, s, view_proj, light_vp, shadow_light, g.shadow_tex, g.raw_depth_sampler, casters);
+  }
+  draw_lit_meshes(programs, list, gpu, textures.ids);
 
   // resolve the samples (averaged in linear light) into the single-sample target
   glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);

@@ -7,6 +7,35 @@
 
 namespace drape::render {
 
+Vec3f cloth_brdf(const Material& m, const Vec3f& albedo, const Vec3f& n, const Vec3f& l, const Vec3f& v) {
+  // the shader's formula (render/gl/shaders.h, cloth_light), term for term
+  const float pi = 3.14159265358979f;
+  const float ndl = n.dot(l);
+  if (ndl <= 0) return Vec3f::Zero();
+  const Vec3f h = (l + v).normalized();
+  const float ndv = std::max(n.dot(v), 1e-4f), ndh = std::max(n.dot(h), 0.0f), ldh = std::max(l.dot(h), 0.0f);
+  const float a = std::max(m.roughness * m.roughness, 1e-4f), a2 = a * a;
+  const float d = ndh * ndh * (a2 - 1) + 1;
+  const float ggx = a2 / (pi * d * d);
+  const float vis = 0.5f / (ndl * std::sqrt(ndv * ndv * (1 - a2) + a2) + ndv * std::sqrt(ndl * ndl * (1 - a2) + a2));
+  const float fresnel = m.specular + (1 - m.specular) * std::pow(1 - ldh, 5.0f);
+  const float spec = pi * ggx * vis * fresnel * ndl;
+  const float inv_r = 1 / std::max(m.sheen_roughness, 0.07f);
+  const float charlie = (2 + inv_r) * std::pow(std::max(1 - ndh * ndh, 0.0f), 0.5f * inv_r) / (2 * pi);
+  const float neubelt = 1 / (4 * (ndl + ndv - ndl * ndv));
+  const Vec3f tint = albedo / std::max({albedo.x(), albedo.y(), albedo.z(), 1e-4f});
+  return albedo * ndl + Vec3f::Constant(spec) + (m.sheen * pi * charlie * neubelt * ndl) * tint;
+}
+
+Vec3f tone_map(const Vec3f& c) {
+  Vec3f out;
+  for (int k = 0; k < 3; ++k) {
+    const float x = std::max(c[k], 0.0f);
+    out[k] = std::clamp(x * (2.51f * x + 0.03f) / (x * (2.43f * x + 0.59f) + 0.14f), 0.0f, 1.0f);
+  }
+  return out;
+}
+
 Box bounds(const DrawList& list, bool only_shadow_casters) {
   Box b;
   for (const Mesh& m : list.meshes) {

@@ -17,8 +17,19 @@ namespace drape::render {
 struct Material {
   Vec3f front_linear = Vec3f(0.8f, 0.8f, 0.8f);  ///< albedo of front faces
   Vec3f back_linear = Vec3f(0.8f, 0.8f, 0.8f);   ///< albedo of back faces (two-sided meshes)
-  float specular = 0.04f;   ///< Blinn-Phong specular weight
+  /// blinn_phong: albedo x (n.l) plus specular x (n.h)^shininess. cloth: a diffuse base
+  /// (albedo x (n.l)), a GGX specular lobe of `roughness` with Schlick's Fresnel from
+  /// `specular` (its reflectance at normal incidence) for leather and satin, and a sheen
+  /// lobe for the fibres (Estevez and Kulla's "Charlie" distribution of
+  /// `sheen_roughness`, Neubelt and Pettineo's visibility) of `sheen` times the albedo's
+  /// tint (cloth_brdf() is the formula).
+  enum class Shading { blinn_phong, cloth };
+  Shading shading = Shading::blinn_phong;
+  float specular = 0.04f;   ///< Blinn-Phong specular weight; cloth: the specular lobe's F0
   float shininess = 24.0f;  ///< Blinn-Phong exponent
+  float roughness = 0.6f;   ///< cloth: the specular lobe's perceptual roughness (alpha = r^2), 0.02..1
+  float sheen = 0.0f;       ///< cloth: the sheen lobe's weight, 0..1
+  float sheen_roughness = 0.5f;  ///< cloth: the sheen's roughness, 0.07..1 (low: a narrow rim)
   bool unlit = false;       ///< output front_linear as is (for tests and emissive props)
   int texture = -1;         ///< index into DrawList::textures multiplying the front albedo; -1 none
   float texture_tile_m = 0.1f;  ///< one repeat of the texture covers this many uv units (m of pattern)
@@ -41,6 +52,11 @@ struct Light {
   Vec3f direction = Vec3f(0, -1, 0);
   Vec3f color_linear = Vec3f(1, 1, 1);  ///< radiance scale per channel
   bool casts_shadow = false;            ///< at most one light casts a shadow
+  /// The shadow-casting light's angular diameter, degrees (0..60): 0 gives a hard edge
+  /// (four bilinear comparisons, about a texel wide); above 0, percentage-closer soft
+  /// shadows: a blocker search, then a penumbra as wide as a disc light of that size gives
+  /// (2 tan(diameter / 2) times the blocker's distance to the receiver)
+  float angular_diameter_deg = 0;
 };
 
 /// Pinhole or orthographic camera; positions in m.
@@ -62,7 +78,21 @@ struct DrawList {
   Camera camera;
   Vec3f background_linear = Vec3f(0.18f, 0.19f, 0.21f);
   Vec3f ambient_linear = Vec3f(0.08f, 0.08f, 0.09f);  ///< added to every lit surface, times albedo
+  /// Every lit colour (not unlit materials, not the background) is multiplied by
+  /// 2^exposure_ev and, with filmic, mapped by tone_map() (an ACES-like curve: highlights
+  /// roll off instead of clipping) before its sRGB encoding.
+  float exposure_ev = 0.0f;
+  bool filmic = false;
 };
+
+/// The cloth shading model's reflected radiance factor for one light (the shader's
+/// formula, for tests): the returned value times the light's colour is what a surface of
+/// `material` with albedo `albedo` adds, for unit vectors n (normal), l (to the light)
+/// and v (to the camera); 0 when n.l <= 0.
+Vec3f cloth_brdf(const Material& material, const Vec3f& albedo, const Vec3f& n, const Vec3f& l, const Vec3f& v);
+/// The filmic curve, per channel: Narkowicz's fit of the ACES reference rendering
+/// transform, x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), clamped to [0, 1].
+Vec3f tone_map(const Vec3f& linear);
 
 /// Axis-aligned box, m.
 struct Box {

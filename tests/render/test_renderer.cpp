@@ -205,6 +205,143 @@ TEST(Renderer, MissingNormalsAreRecomputedSmoothly) {
   EXPECT_EQ(differing, 0);
 }
 
+// A light of angular diameter a casts a penumbra 2 D tan(a / 2) wide from a blocker D away
+// along the light (a disc source): a 0.4 m square 1 m above the ground under a light at
+// 45 degrees (D = 1.41 m), seen from above at 400 px/m, across the shadow's edge along x
+// (perpendicular to the light's plane, so unstretched); the hard default's edge is about a
+// texel; a blocker four times closer to the ground casts a penumbra about four times
+// narrower (contact hardening)
+TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
+  RenderSettings s = small(400, 400);
+  Renderer r(s);
+  // the 10-90 % width of the edge, in metres, along the row through the shadow's middle
+  auto penumbra = [&](float diameter_deg, float height_m) {
+    DrawList d;
+    Material ground;
+    ground.front_linear = Vec3f(1, 1, 1);
+    ground.specular = 0;
+    d.materials = {ground};
+    Mesh floor = square(Vec3f(0, 0, 0), Vec3f::UnitY(), 8.0f, 0);
+    floor.casts_shadow = false;
+    d.meshes = {floor, square(Vec3f(-height_m, height_m, 0), Vec3f::UnitY(), 0.4f, 0)};
+    Light key;
+    key.direction = Vec3f(1, -1, 0).normalized();
+    key.casts_shadow = true;
+    key.angular_diameter_deg = diameter_deg;
+    d.lights = {key};
+    d.ambient_linear = Vec3f::Zero();
+    d.camera.orthographic = true;
+    d.camera.ortho_half_height_m = 0.5f;
+    d.camera.position = Vec3f(0, 5, 0);
+    d.camera.target = Vec3f::Zero();
+    d.camera.up = Vec3f(0, 0, -1);
+    const Image img = r.render(d);
+    if (diameter_deg > 0) {  // the same bytes from a fresh renderer (the taps' noise is the pixel's)
+      Renderer again(s);
+      EXPECT_TRUE(again.render(d).rgba == img.rgba);
+    }
+    // walk down the middle column (x = 0) from the shadow's centre across its edge at
+    // z = 0.2 m (parallel to x) to the lit ground
+    const float lit = 0.7071f;
+    std::vector<float> lin;
+    for (int y = 200; y < 400; ++y) {
+      const float v = img.pixel(200, y)[1] / 255.0f;
+      lin.push_back(v <= 0.04045f ? v / 12.92f : std::pow((v + 0.055f) / 1.055f, 2.4f));
+    }
+    int at10 = -1, at90 = -1;
+    for (int k = 0; k < int(lin.size()); ++k) {
+      if (at10 < 0 && lin[size_t(k)] > 0.1f * lit) at10 = k;
+      if (at90 < 0 && lin[size_t(k)] > 0.9f * lit) at90 = k;
+    }
+    EXPECT_GE(at10, 0);
+    EXPECT_GE(at90, 0);
+    // the 50 % point on the square's edge, 0.2 m from the middle (80 px), within 3 px and a
+    // tenth of the penumbra (measured 84 px with the 6-degree light at 1 m: outside the
+    // umbra the blocker search finds fewer, nearer blockers, so the penumbra leans out)
+    int at50 = -1;
+    for (int k = 0; k < int(lin.size()) && at50 < 0; ++k)
+      if (lin[size_t(k)] > 0.5f * lit) at50 = k;
+    EXPECT_NEAR(at50, 80, 3 + 0.1 * (at90 - at10)) << diameter_deg << " " << height_m;
+    return float(at90 - at10) / 400.0f;
+  };
+  const float hard = penumbra(0, 1);
+  EXPECT_LT(hard, 0.01f);
+  // a uniform disc's edge goes from 10 % to 90 % over 1.374 of its radius R = D tan(a / 2)
+  // (the disc's area beyond a chord at u R is 10 % at u = 0.687)
+  const float deg = 6, d_m = std::sqrt(2.0f);
+  const float radius = d_m * std::tan(0.5f * deg * float(M_PI) / 180);
+  const float soft = penumbra(deg, 1);
+  std::printf("[ penumbra ] hard %.4f m, soft %.4f m (disc: %.4f m), ", hard, soft, 1.374f * radius);
+  EXPECT_NEAR(soft, 1.374f * radius, 0.3f * 1.374f * radius);
+  const float close = penumbra(deg, 0.25f);
+  std::printf("a blocker 4 x closer %.4f m\n", close);
+  EXPECT_NEAR(close, soft / 4, 0.5f * soft / 4 + 2.0f / 400);
+}
+
+// The cloth model on a flat patch: one light, no ambient or shadow, the camera looking at
+// the patch's centre from a known direction (orthographic, so every pixel sees it from
+// there): the centre pixel is the formula's value (cloth_brdf) in sRGB within 1 LSB, for a
+// sheen-dominated, a shiny specular and a rough material, head-on, at 60 and at 80
+// degrees; with exposure and the filmic curve, their value through tone_map()
+TEST(Renderer, TheClothShadingGivesItsFormulasValueOnAFlatPatch) {
+  Renderer r(small(64, 64));
+  const Vec3f n = Vec3f::UnitZ(), albedo(0.30f, 0.12f, 0.08f);
+  Material sheen, shiny, rough;
+  for (Material* m : {&sheen, &shiny, &rough}) {
+    m->shading = Material::Shading::cloth;
+    m->front_linear = m->back_linear = albedo;
+  }
+  sheen.sheen = 1.0f, sheen.sheen_roughness = 0.3f, sheen.specular = 0.0f;
+  shiny.roughness = 0.35f, shiny.specular = 0.06f;
+  rough.roughness = 0.9f, rough.specular = 0.04f, rough.sheen = 0.3f;
+  const Vec3f l = Vec3f(-0.3f, 0.4f, 0.8f).normalized();
+  int checked = 0;
+  for (const Material* m : {&sheen, &shiny, &rough})
+    for (float view_deg : {0.0f, 60.0f, 80.0f})
+      for (bool film : {false, true}) {
+        DrawList d;
+        d.materials = {*m};
+        d.meshes = {square(Vec3f::Zero(), n, 40.0f, 0)};
+        const float a = view_deg * float(M_PI) / 180;
+        const Vec3f v(std::sin(a), 0, std::cos(a));
+        d.camera.orthographic = true;
+        d.camera.ortho_half_height_m = 0.5f;
+        d.camera.position = 5.0f * v;
+        d.camera.target = Vec3f::Zero();
+        d.camera.near_m = 0.1f;
+        d.camera.far_m = 50;
+        Light light;
+        light.direction = -l;
+        light.color_linear = Vec3f(1.5f, 1.5f, 1.5f);
+        d.lights = {light};
+        d.ambient_linear = Vec3f::Zero();
+        d.exposure_ev = film ? 1.0f : 0.0f;
+        d.filmic = film;
+        const Image img = r.render(d);
+        Vec3f want = cloth_brdf(*m, albedo, n, l, v).cwiseProduct(light.color_linear);
+        if (film) want = tone_map(2.0f * want);
+        for (int c = 0; c < 3; ++c)
+          EXPECT_NEAR(img.pixel(32, 32)[c], srgb8(want[c]), 1) << view_deg << " " << film << " " << c;
+        ++checked;
+      }
+  EXPECT_EQ(checked, 18);
+  // the lobes do what they are for: the sheen brightens the grazing view, the specular
+  // lobe peaks at the mirror direction
+  const Vec3f mirror = Vec3f(-l.x(), -l.y(), l.z());
+  EXPECT_GT(cloth_brdf(sheen, albedo, n, l, Vec3f(std::sin(1.4f), 0, std::cos(1.4f))).x(),
+            1.3f * cloth_brdf(sheen, albedo, n, l, n).x());  // measured 1.47 times
+  EXPECT_GT(cloth_brdf(shiny, albedo, n, l, mirror).y(), 5 * cloth_brdf(shiny, albedo, n, l, n).y());
+  // out-of-range looks are refused
+  DrawList bad;
+  bad.materials = {sheen};
+  bad.materials[0].sheen = 1.5f;
+  bad.meshes = {square(Vec3f::Zero(), n, 1.0f, 0)};
+  EXPECT_THROW(r.render(bad), std::invalid_argument);
+  bad.materials[0].sheen = 0.5f;
+  bad.exposure_ev = 40;
+  EXPECT_THROW(r.render(bad), std::invalid_argument);
+}
+
 TEST(Renderer, BadSettingsAndListsAreRejected) {
   EXPECT_THROW(Renderer(small(0, 10)), std::invalid_argument);
   RenderSettings s = small(8, 8);

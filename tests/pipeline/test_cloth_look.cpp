@@ -1,0 +1,152 @@
+// The cloth shading model with the fabric presets' [look]: fabrics told apart by their
+// highlights alone (one colour for all), the scene keys and their bad values.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+
+#include "pipeline/draw/draw_scene.h"
+#include "render/gl/renderer.h"
+#include "tests/support/test_support.h"
+
+namespace drape {
+namespace {
+
+namespace fs = std::filesystem;
+
+// a folded curtain: a sheet waved along x (amplitude 4 cm, wavelength 12 cm), 40 cm wide
+// and 40 cm tall, facing +z, with its exact normals
+render::Mesh curtain() {
+  render::Mesh m;
+  const int nu = 121, nv = 41;
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const float x = -0.2f + 0.4f * float(i) / float(nu - 1), y = 0.4f * float(j) / float(nv - 1);
+      const float k = 2 * float(M_PI) / 0.12f, z = 0.04f * std::sin(k * x);
+      const render::Vec3f n = render::Vec3f(-0.04f * k * std::cos(k * x), 0, 1).normalized();
+      m.positions.insert(m.positions.end(), {x, y, z});
+      m.normals.insert(m.normals.end(), {n.x(), n.y(), n.z()});
+    }
+  for (int j = 0; j + 1 < nv; ++j)
+    for (int i = 0; i + 1 < nu; ++i) {
+      const std::uint32_t a = std::uint32_t(i + nu * j), b = a + 1, c = a + 1 + std::uint32_t(nu), d = a + std::uint32_t(nu);
+      m.indices.insert(m.indices.end(), {a, b, c, a, c, d});
+    }
+  m.two_sided = true;
+  return m;
+}
+
+// Silk, cotton shirting, denim and leather in one colour under the studio lights: every
+// pair of pictures differs in the curtain's highlights (measured on the 8-bit pictures:
+// the mean absolute difference over the cloth's pixels, and the share of pixels that
+// differ by more than 8 levels)
+TEST(ClothLook, FabricsOfOneColourAreToldApartByTheirHighlights) {
+  const std::string fabrics = std::string(DRAPE_SOURCE_DIR) + "/scenes/fabrics/";
+  const std::vector<std::string> names = {"silk", "cotton_shirting", "denim", "leather"};
+  render::RenderSettings rs;
+  rs.width = 320;
+  rs.height = 320;
+  render::Renderer renderer(rs);
+  std::vector<render::Image> pictures;
+  for (const std::string& name : names) {
+    FabricLook look;
+    load_fabric_file(fabrics + name + ".toml", nullptr, &look);
+    render::Material m;
+    m.shading = render::Material::Shading::cloth;
+    m.front_linear = m.back_linear = render::Vec3f(0.06f, 0.06f, 0.07f);  // a dark cloth: highlights show
+    m.roughness = float(look.roughness);
+    m.specular = float(look.specular);
+    m.sheen = float(look.sheen);
+    m.sheen_roughness = float(look.sheen_roughness);
+    render::DrawList d;
+    d.materials = {m};
+    d.meshes = {curtain()};
+    d.lights = render::studio_lights();
+    d.camera.position = render::Vec3f(0.35f, -0.25f, 1.0f);  // below the key light's mirror direction
+    d.camera.target = render::Vec3f(0, 0.2f, 0);
+    d.camera.fov_y_deg = 28;
+    d.filmic = true;
+    pictures.push_back(renderer.render(d));
+  }
+  // the background (DrawList's default, 0.18 linear red, not tone-mapped) in sRGB
+  const int bg_red = int(std::lround(255 * (1.055 * std::pow(0.18, 1 / 2.4) - 0.055)));
+  for (std::size_t a = 0; a < names.size(); ++a)
+    for (std::size_t b = a + 1; b < names.size(); ++b) {
+      double sum = 0;
+      long cloth = 0, differ = 0;
+      for (int y = 0; y < rs.height; ++y)
+        for (int x = 0; x < rs.width; ++x) {
+          const std::uint8_t* p = pictures[a].pixel(x, y);
+          const std::uint8_t* q = pictures[b].pixel(x, y);
+          // the background is the same in both; count where either shows cloth
+          const bool same_bg = p[0] == q[0] && p[1] == q[1] && p[2] == q[2] && std::abs(p[0] - bg_red) <= 1;
+          if (same_bg) continue;
+          ++cloth;
+          const int d = std::max({std::abs(p[0] - q[0]), std::abs(p[1] - q[1]), std::abs(p[2] - q[2])});
+          sum += d;
+          differ += d > 8 ? 1 : 0;
+        }
+      ASSERT_GT(cloth, 20000);
+      const double mean = sum / double(cloth), share = double(differ) / double(cloth);
+      std::printf("[ look ] %s vs %s: mean difference %.1f levels, %.0f %% of the pixels by more than 8\n",
+                  names[a].c_str(), names[b].c_str(), mean, 100 * share);
+      // measured at least 14.0 levels and 44 % (cotton vs denim, silk vs leather); under one
+      // Blinn-Phong lobe for all four both would be 0
+      EXPECT_GT(mean, 10.0) << names[a] << " vs " << names[b];
+      EXPECT_GT(share, 0.3) << names[a] << " vs " << names[b];
+    }
+}
+
+// [render] shading, exposure_ev, tone_map and the cloth_* look keys reach the cloth's
+// material; bad values name the file, the line and the key; a fabric file's [look] is
+// checked the same way
+TEST(ClothLook, SceneKeysAndBadValues) {
+  test::TempDir dir;
+  const std::string render = "\n[render]\nshading = \"cloth\"\nexposure_ev = 0.5\ntone_map = \"filmic\"\ncloth_sheen = 0.9\n"
+                             "key_light_diameter_deg = 12.0\n";
+  test::write_scene(dir.path(), "look", test::small_scene_text() + render);
+  const SceneDesc s = parse_scene_file((dir.path() / "look/scene.toml").string());
+  EXPECT_TRUE(s.render.cloth_shading);
+  EXPECT_TRUE(s.render.filmic);
+  EXPECT_DOUBLE_EQ(s.render.exposure_ev, 0.5);
+  EXPECT_DOUBLE_EQ(s.render.cloth_look.sheen, 0.9);
+  const SceneLook look = make_scene_look(s, render::Box{render::Vec3f::Zero(), render::Vec3f::Ones()}, "", 1.0f);
+  const render::Material& cloth = look.base.materials[kClothMaterial];
+  EXPECT_EQ(cloth.shading, render::Material::Shading::cloth);
+  EXPECT_FLOAT_EQ(cloth.sheen, 0.9f);
+  EXPECT_FLOAT_EQ(look.base.exposure_ev, 0.5f);
+  EXPECT_TRUE(look.base.filmic);
+  int soft = 0;
+  for (const render::Light& l : look.base.lights) soft += l.casts_shadow && l.angular_diameter_deg == 12.0f ? 1 : 0;
+  EXPECT_EQ(soft, 1);  // the key light
+  for (const auto& [bad, key] : {std::pair<std::string, std::string>{"shading = \"pbr\"", "render.shading"},
+                                 {"cloth_roughness = 0.0", "render.cloth_roughness"},
+                                 {"cloth_sheen = 1.5", "render.cloth_sheen"},
+                                 {"exposure_ev = 30.0", "render.exposure_ev"},
+                                 {"tone_map = \"aces\"", "render.tone_map"},
+                                 {"key_light_diameter_deg = 90.0", "render.key_light_diameter_deg"}}) {
+    test::write_scene(dir.path(), "bad", test::small_scene_text() + "\n[render]\n" + bad + "\n");
+    try {
+      parse_scene_file((dir.path() / "bad/scene.toml").string());
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.key, key) << e.what();
+      EXPECT_GT(e.line, 0) << e.what();
+    }
+  }
+  // a fabric file's [look]
+  fs::create_directories(dir.path() / "fabrics");
+  std::ofstream(dir.path() / "fabrics/f.toml") << "[fabric]\ndensity_kg_m2 = 0.1\ntensile_N_per_m = 1000.0\n"
+                                                  "shear_N_per_m = 10.0\nbending_N_m = 1e-6\n\n[look]\nsheen = 2.0\n";
+  try {
+    load_fabric_file((dir.path() / "fabrics/f.toml").string());
+    ADD_FAILURE() << "sheen 2 was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key, "look.sheen") << e.what();
+    EXPECT_EQ(e.line, 8) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace drape
