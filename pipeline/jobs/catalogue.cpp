@@ -162,7 +162,11 @@ SceneDesc job_scene(const CatalogueJob& job) {
   SceneDesc s = parse_scene_file(job.garment->scene);
   // the fabric file's quantities replace the scene's; what it leaves out (damping,
   // friction, thickness: the scene's choices) stays
-  if (!job.fabric->file.empty()) s.sheet.fabric = load_fabric_file(job.fabric->file, &s.sheet.fabric, &s.render.cloth_look);
+  // and its [look] is the fabric's own (the garment scene's preset's does not carry over)
+  if (!job.fabric->file.empty()) {
+    s.render.cloth_look = FabricLook{};
+    s.sheet.fabric = load_fabric_file(job.fabric->file, &s.sheet.fabric, &s.render.cloth_look);
+  }
   const CatalogueSize& z = *job.size;
   const bool resizes = z.height_m || z.bust_m || z.waist_m || z.hip_m;
   bool has_form = false;

@@ -112,8 +112,7 @@ Fabric read_fabric(TableReader& r, const Fabric* base) {
   return f;
 }
 
-// a fabric file: one [fabric] table; quantities it leaves out come from `base` (none:
-// the file must give every required one)
+// a [look] table, or the scene's cloth_* keys (prefix "cloth_"): each value within its range
 void read_look(TableReader& r, FabricLook& look, const std::string& prefix) {
   auto fraction = [&](const std::string& key, Real fallback, Real lo, const char* what) {
     const Real v = r.number(prefix + key, fallback, Range::non_negative, what);
@@ -128,6 +127,8 @@ void read_look(TableReader& r, FabricLook& look, const std::string& prefix) {
   look.sheen_roughness = fraction("sheen_roughness", look.sheen_roughness, 0.07, "the sheen's roughness, dimensionless");
 }
 
+// a fabric file: one [fabric] table (quantities it leaves out come from `base`; none: the
+// file must give every required one) and an optional [look]
 Fabric read_fabric_file(const std::filesystem::path& file, const Fabric* base, FabricLook* look) {
   const std::string shown = file.lexically_normal().string();
   const toml::table root = parse_toml_text(file_text(file), shown);
