@@ -79,7 +79,8 @@ render::Image render_cusick_view(render::Renderer& renderer, const SceneDesc& sc
 /// `<output>/drape_test/table.md`, `table.csv`, `shadows.png` (each specimen's shadow
 /// from above, the support's outline drawn, labelled) and, with `pictures`,
 /// `drapes.png` (each specimen rendered from above over its three-quarter view, a
-/// column per preset, labelled), each atomically. Returns the rows. Throws SceneError for a preset that cannot be read, std::invalid_argument for
+/// column per preset, labelled), each atomically. Returns the rows. Throws SceneError for
+/// a preset that cannot be read, std::invalid_argument for
 /// an empty list or a support larger than the specimen, DivergenceError when a run
 /// diverges.
 std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& options);

@@ -18,13 +18,10 @@ GridConstants map_to_grid(const Fabric& f, Real du, Real dv) {
   // shear: two diagonals per cell give C66 = 2 k_d du dv / L^2 = G
   g.shear_N_per_m = f.shear_N_per_m * L2 / (2 * du * dv);
   // the diagonals also stiffen the axes and couple them: C12 = 2 k_d du dv / L^2 = G,
-  // C11 gets 2 k_d du^3 / (L^2 dv), C22 gets 2 k_d dv^3 / (L^2 du)
-  const Real c12 = f.shear_N_per_m;
-  const Real yu = f.tensile_weft_N_per_m, yv = f.tensile_warp_N_per_m;
-  // uniaxial stiffness with free contraction is C11 - C12^2 / C22: choose C11, C22 so
-  // that it equals the measured values along both axes
-  const Real root = std::sqrt(1 + 4 * c12 * c12 / (yu * yv));
-  const Real c11 = 0.5 * yu * (1 + root), c22 = 0.5 * yv * (1 + root);
+  // C11 gets 2 k_d du^3 / (L^2 dv), C22 gets 2 k_d dv^3 / (L^2 du); the C11, C22 to reach
+  // are membrane_stiffness's on the grain
+  const std::array<Real, 6> on_grain = membrane_stiffness(f, 0);
+  const Real c11 = on_grain[0], c22 = on_grain[1];
   const Real diag_u = 2 * g.shear_N_per_m * du * du * du / (L2 * dv);
   const Real diag_v = 2 * g.shear_N_per_m * dv * dv * dv / (L2 * du);
   if (c11 <= diag_u || c22 <= diag_v)
@@ -71,9 +68,7 @@ GridConstants map_to_grid(const Fabric& f, Real du, Real dv, Real angle) {
   if (angle == 0) return g;
   // the grain-aligned stiffness the mapping reproduces, rotated so the weft is at `angle`
   // to u (the material rotates by +angle relative to the grid)
-  const Real gs = f.shear_N_per_m, yu = f.tensile_weft_N_per_m, yv = f.tensile_warp_N_per_m;
-  const Real root = std::sqrt(1 + 4 * gs * gs / (yu * yv));
-  const std::array<Real, 6> target = rotate_stiffness(0.5 * yu * (1 + root), 0.5 * yv * (1 + root), gs, gs, angle);
+  const std::array<Real, 6> target = membrane_stiffness(f, angle);
   // what each unit link constant adds: u-link, v-link, diagonal (+u,+v), diagonal (-u,+v)
   const Real l2 = du * du + dv * dv, c = 1 / (l2 * du * dv);
   Eigen::Matrix<Real, 6, 4> M = Eigen::Matrix<Real, 6, 4>::Zero();
@@ -133,6 +128,8 @@ GridConstants hinge_constants(const Fabric& f, Real du, Real dv, Real angle) {
 }
 
 std::array<Real, 6> membrane_stiffness(const Fabric& f, Real angle) {
+  // uniaxial stiffness with free contraction is C11 - C12^2 / C22 with C12 = G: C11, C22
+  // such that it equals the measured values along both threads
   const Real gs = f.shear_N_per_m, yu = f.tensile_weft_N_per_m, yv = f.tensile_warp_N_per_m;
   const Real root = std::sqrt(1 + 4 * gs * gs / (yu * yv));
   const Real c11 = 0.5 * yu * (1 + root), c22 = 0.5 * yv * (1 + root);
@@ -198,9 +195,9 @@ Real shear_from_bias(Real yu, Real yv, Real bias) {
 Real grid_tensile_at(const Fabric& f, Real angle) {
   // the mapped grid's stiffness (Voigt 11, 22, 66 with C12 = C66 = G) is the same for
   // any spacing; invert it and project the compliance on the pulling direction
-  const Real g = f.shear_N_per_m, yu = f.tensile_weft_N_per_m, yv = f.tensile_warp_N_per_m;
-  const Real root = std::sqrt(1 + 4 * g * g / (yu * yv));
-  const Real c11 = 0.5 * yu * (1 + root), c22 = 0.5 * yv * (1 + root), c12 = g;
+  const Real g = f.shear_N_per_m;
+  const std::array<Real, 6> on_grain = membrane_stiffness(f, 0);
+  const Real c11 = on_grain[0], c22 = on_grain[1], c12 = g;
   const Real det = c11 * c22 - c12 * c12;
   const Real s11 = c22 / det, s22 = c11 / det, s12 = -c12 / det, s66 = 1 / g;
   const Real c = det::cos(angle), s = det::sin(angle);

@@ -28,7 +28,9 @@ void membrane_element(const MembraneSet& set, Index k, const Matrix3X& x, bool w
 
 /// The sum of every membrane element's force; its Jacobian is the elements' projected
 /// stiffness (no damping: the dashpots of the cells' links stay). The loops are serial,
-/// in triangle order (membrane cells are a panel's boundary cells and few).
+/// in triangle order: membrane cells are mostly a panel's boundary cells (a few percent
+/// of its cells; up to 17 % for a knit or leather on a 4-boundary skirt, where a threaded
+/// gather like SpringForce's would pay).
 class MembraneForce final : public Force {
  public:
   std::string name() const override { return "membrane"; }

@@ -2,6 +2,15 @@
 
 namespace drape {
 
+namespace {
+// the 9 slots of blocks (p, q) for p, q in (a, b, c), appended in that order
+void append_triple_slots(const BlockCsr& matrix, Index a, Index b, Index c, std::vector<Index>& slots) {
+  const Index p[3] = {a, b, c};
+  for (Index r = 0; r < 3; ++r)
+    for (Index q = 0; q < 3; ++q) slots.push_back(matrix.find(p[r], p[q]));
+}
+}  // namespace
+
 SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
   std::vector<std::pair<Index, Index>> pairs;
   for (const LinkSet& s : model.links)
@@ -35,18 +44,10 @@ SystemMatrix SystemMatrix::for_model(const ClothModel& model, bool hinges) {
     out.link_slots.push_back(std::move(slots));
   }
   out.membrane_slots.reserve(9 * static_cast<std::size_t>(tri.size()));
-  for (Index k = 0; k < tri.size(); ++k) {
-    const Index p[3] = {tri.a[k], tri.b[k], tri.c[k]};
-    for (Index r = 0; r < 3; ++r)
-      for (Index c = 0; c < 3; ++c) out.membrane_slots.push_back(out.matrix.find(p[r], p[c]));
-  }
+  for (Index k = 0; k < tri.size(); ++k) append_triple_slots(out.matrix, tri.a[k], tri.b[k], tri.c[k], out.membrane_slots);
   if (!hinges) return out;
   out.hinge_slots.reserve(9 * static_cast<std::size_t>(h.size()));
-  for (Index k = 0; k < h.size(); ++k) {
-    const Index p[3] = {h.a[k], h.m[k], h.b[k]};
-    for (Index r = 0; r < 3; ++r)
-      for (Index c = 0; c < 3; ++c) out.hinge_slots.push_back(out.matrix.find(p[r], p[c]));
-  }
+  for (Index k = 0; k < h.size(); ++k) append_triple_slots(out.matrix, h.a[k], h.m[k], h.b[k], out.hinge_slots);
   out.hinge_gather = Gather::build(out.hinge_slots, out.matrix.nonzero_blocks());
   out.hinge_product.assign(3 * static_cast<std::size_t>(h.size()), Mat3::Zero());
   return out;

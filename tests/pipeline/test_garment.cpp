@@ -223,7 +223,7 @@ TEST(Garment, TheTopsFourBoundaryGridBuildsWithItsOffGrainCellsCounted) {
 // A-line skirt's panels and the top's scooped neckline and armholes: a cell whose links
 // cannot carry the fabric (a uniform grid's boundary cell squashed onto the outline, a
 // 4-boundary cell turned far from the grain) gets membrane elements, counted, never an
-// error; a cell the links carry keeps them (no preset needs membranes inside a panel)
+// error; a cell the links carry keeps them
 TEST(Garment, EveryPresetBuildsOnBothGridsOnACircleASkirtAndANeckline) {
   const std::string scenes = std::string(DRAPE_SOURCE_DIR) + "/scenes/";
   const std::vector<std::string> presets = {"silk", "cotton_shirting", "wool_suiting", "denim",
@@ -253,11 +253,12 @@ TEST(Garment, EveryPresetBuildsOnBothGridsOnACircleASkirtAndANeckline) {
           const ClothModel& m = sim->model();
           Index membranes = 0;
           for (const PanelRange& p : m.panels) membranes += p.cells_membrane;
-          EXPECT_EQ(m.membranes.size() <= 2 * membranes, true) << what;
+          EXPECT_LE(m.membranes.size(), 2 * membranes) << what;  // two each, less any of no area
           EXPECT_EQ(membranes > 0, m.membranes.size() > 0) << what;
-          // a membrane cell's links carry nothing in the plane but keep their hinges
+          // under the build warning's quarter of the cells (measured at most 16.6 %: leather
+          // on the 4-boundary A-line skirt at 5 mm, its cells turned far from the grain)
           const Index cells = m.triangles.cols() / 2;
-          EXPECT_LT(membranes, cells / 4) << what << ": membranes inside the panels";
+          EXPECT_LT(4 * membranes, cells) << what;
           std::printf("[ membrane cells ] %s: %lld / %lld\n", what.c_str(), static_cast<long long>(cells),
                       static_cast<long long>(membranes));
           total_membranes += membranes;

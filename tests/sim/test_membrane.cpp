@@ -33,33 +33,26 @@ Fabric unrepresentable() {
   return f;
 }
 
+// a full nu x nv grid of spacing h from (0, 0), flat in the x-y plane: a panel, so that
+// the test chooses what its cells get
+PanelSpec grid_panel(const Fabric& f, Index nu, Index nv, Real h, Real grain_deg, PanelSpec::OffGrainCells cells) {
+  PanelSpec p;
+  p.fabric = f;
+  p.grain_angle_deg = grain_deg;
+  p.off_grain_cells = cells;
+  p.grid.count_u = nu;
+  p.grid.count_v = nv;
+  p.grid.uv_m.resize(2, nu * nv);
+  for (Index v = 0; v < nv; ++v)
+    for (Index u = 0; u < nu; ++u) p.grid.uv_m.col(p.grid.lattice(u, v)) << Real(u) * h, Real(v) * h;
+  p.grid.present.assign(static_cast<std::size_t>(nu * nv), 1);
+  return p;
+}
+
 ClothModel sheet_of(const Fabric& f, Index nu, Index nv, Real h, Real grain_deg,
                     PanelSpec::OffGrainCells cells = PanelSpec::OffGrainCells::membrane) {
-  SheetSpec s;
-  s.count_u = nu;
-  s.count_v = nv;
-  s.width_m = h * Real(nu - 1);
-  s.height_m = h * Real(nv - 1);
-  s.center_m = Vec3(s.width_m / 2, s.height_m / 2, 0);
-  s.fabric = f;
-  s.grain_angle_deg = grain_deg;
   ClothBuilder b;
-  if (cells == PanelSpec::OffGrainCells::membrane) {
-    b.add_sheet(s);
-  } else {  // a sheet is a full-grid panel: built as one to choose what its cells get
-    ClothBuilder sheet;
-    sheet.add_sheet(s);
-    const ClothModel m = sheet.finalize();
-    PanelSpec p;
-    p.fabric = f;
-    p.grain_angle_deg = grain_deg;
-    p.off_grain_cells = cells;
-    p.grid.count_u = nu;
-    p.grid.count_v = nv;
-    p.grid.uv_m = m.rest_uv_m;
-    p.grid.present.assign(static_cast<std::size_t>(nu * nv), 1);
-    b.add_panel(std::move(p));
-  }
+  b.add_panel(grid_panel(f, nu, nv, h, grain_deg, cells));
   return b.finalize();
 }
 
@@ -256,18 +249,8 @@ TEST(Membrane, EachOffGrainChoiceDoesWhatItSays) {
   // a folded cell (its middle node pulled past a corner) fits no material: an error
   // naming the cell, not a membrane turned inside out
   {
-    ClothBuilder sheet;
-    SheetSpec s;
-    s.count_u = s.count_v = 3;
-    s.width_m = s.height_m = 0.02;
-    s.fabric = f;
-    sheet.add_sheet(s);
-    PanelSpec p;
+    PanelSpec p = grid_panel(f, 3, 3, 0.01, 0, PanelSpec::OffGrainCells::membrane);
     p.name = "folded";
-    p.fabric = f;
-    p.grid.count_u = p.grid.count_v = 3;
-    p.grid.uv_m = sheet.finalize().rest_uv_m;
-    p.grid.present.assign(9, 1);
     p.grid.uv_m.col(4) = Vec2(-0.005, -0.005);  // the centre node beyond corner (0, 0)
     ClothBuilder b;
     b.add_panel(std::move(p));
