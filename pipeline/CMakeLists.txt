@@ -24,6 +24,7 @@ add_library(drape_pipeline
   jobs/study.cpp
   cache/obj_cache.cpp
   io/atomic_file.cpp
+  io/draw_list_export.cpp
   io/mesh_export.cpp
   io/mesh_import.cpp
   io/outline_import.cpp

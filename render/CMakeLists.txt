@@ -13,9 +13,11 @@ add_library(drape_render
   gl/renderer.cpp
   image/annotate.cpp
   image/compare.cpp
+  image/environment.cpp
   image/plot.cpp
   image/png.cpp
   scene/draw_list.cpp
+  scene/subdivision.cpp
   video/mp4_writer.cpp
 )
 target_include_directories(drape_render PUBLIC ${PROJECT_SOURCE_DIR})

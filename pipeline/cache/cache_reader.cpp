@@ -58,4 +58,12 @@ MeshFrame load_frame_checked(const CacheInfo& cache, std::int64_t k) {
   return f;
 }
 
+render::Box framing_bounds(const CacheInfo& cache, bool last_frame) {
+  if (!last_frame || cache.files.empty()) return cache.bounds;
+  const MeshFrame f = load_frame_checked(cache, static_cast<std::int64_t>(cache.files.size()));
+  render::Box b;
+  for (Index p = 0; p < f.positions_m.cols(); ++p) b.extend(f.positions_m.col(p).cast<float>());
+  return b;
+}
+
 }  // namespace drape

@@ -35,4 +35,8 @@ CacheInfo load_cache(const std::filesystem::path& cache_dir);
 /// counts, finite coordinates. Throws std::runtime_error naming the file otherwise.
 MeshFrame load_frame_checked(const CacheInfo& cache, std::int64_t k);
 
+/// The cloth box a preset camera frames: the cache's box over every frame, or with
+/// `last_frame` ([render] frame_over = "last") the last frame's.
+render::Box framing_bounds(const CacheInfo& cache, bool last_frame);
+
 }  // namespace drape

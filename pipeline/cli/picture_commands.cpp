@@ -78,10 +78,14 @@ std::vector<Subcommand> picture_commands() {
   c.push_back({"still", "Render one cached frame to a PNG (catalogue stills, strain maps)", [](CLI::App& sub) {
                  auto a = std::make_shared<PictureArgs>();
                  add_picture(sub, *a);
+                 add_frame_over(sub, a->scene);
                  sub.add_option("--camera", a->camera,
                                 "Camera preset: front, back, left, right, side, three_quarter, detail (default: the "
                                 "scene's camera)");
                  sub.add_option("-o,--out", a->out, "PNG file to write")->required();
+                 sub.add_option("--save-draw-list", a->still.draw_list_dir,
+                                "Also write what is drawn (meshes as OBJ, camera, lights, materials as scene.json) "
+                                "into this folder, for another renderer (tests/bench/blender_reference.py)");
                  return Runner([a] {
                    const SceneDesc scene = load_scene(a->scene);
                    return run_still(scene, picture_options(*a));

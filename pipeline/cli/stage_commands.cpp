@@ -162,6 +162,7 @@ std::vector<Subcommand> stage_commands() {
                  add_output(sub, a->scene);
                  add_jobs(sub, *a);
                  add_partial(sub, *a);
+                 add_frame_over(sub, a->scene);
                  return Runner([a] { return run_render(load_scene(a->scene), a->stage()); });
                }});
   c.push_back({"encode", "Encode <output>/frames/*.png into <output>/<scene>.mp4 (H.264, yuv420p, BT.709)",
@@ -182,6 +183,7 @@ std::vector<Subcommand> stage_commands() {
                               "Redo every stage even when its outputs are current (from the start: an interrupted "
                               "simulation is not resumed); the earlier results stay until the new ones are complete");
                  add_checkpoint(sub, *a);
+                 add_frame_over(sub, a->scene);
                  return Runner([a] { return run_all(load_scene(a->scene), a->stage(), a->force); });
                }});
   c.push_back({"check", "Validate a scene file and print what it would build; writes nothing", [](CLI::App& sub) {

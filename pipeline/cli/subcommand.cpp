@@ -52,8 +52,20 @@ void add_dt(CLI::App& sub, SceneArgs& args) {
                                   "overrides the scene's simulation.step_s");
 }
 
+void add_frame_over(CLI::App& sub, SceneArgs& args) {
+  sub.add_option("--frame-over", args.frame_over,
+                 "What a preset camera frames: last (the last frame's cloth and the spheres: the settled garment) "
+                 "or clip (the cloth over every frame, the spheres and the bodies) (default: the scene's "
+                 "[render] frame_over)")
+      ->check(CLI::IsMember({"clip", "last"}));
+}
+
 SceneDesc load_scene(const SceneArgs& args) {
   SceneDesc scene = parse_scene_file(args.scene_path);
+  if (!args.frame_over.empty()) {
+    scene.render.frame_last = args.frame_over == "last";
+    scene.render_hash = "fnv1a64:" + fnv1a64_hex(scene.render_hash + "|--frame-over " + args.frame_over);
+  }
   const std::string& dt = args.dt;
   if (dt.empty()) return scene;
   char* end = nullptr;

@@ -51,6 +51,7 @@ int guarded(const Runner& command, int other = kExitFailure);
 /// quiet, and the step override.
 struct SceneArgs {
   std::string scene_path, output_dir, dt;
+  std::string frame_over;  ///< --frame-over clip|last; empty: the scene's
   bool quiet = false;
 };
 void add_scene(CLI::App& sub, SceneArgs& args);
@@ -58,8 +59,11 @@ void add_scene(CLI::App& sub, SceneArgs& args);
 void add_output(CLI::App& sub, SceneArgs& args);
 /// --dt S|auto
 void add_dt(CLI::App& sub, SceneArgs& args);
-/// The scene file read, with --dt applied (and recorded in the cache key); throws
-/// SceneError or std::invalid_argument (naming --dt) on bad input.
+/// --frame-over clip|last
+void add_frame_over(CLI::App& sub, SceneArgs& args);
+/// The scene file read, with --dt applied (and recorded in the cache key) and --frame-over
+/// (recorded in the pictures' key, SceneDesc::render_hash); throws SceneError or
+/// std::invalid_argument (naming --dt) on bad input.
 SceneDesc load_scene(const SceneArgs& args);
 
 /// "1920x1080" -> width, height, each 1..4096; false when malformed.

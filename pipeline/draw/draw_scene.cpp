@@ -74,6 +74,19 @@ render::Mesh body_mesh(const TriangleMesh& body, int material) {
   return m;
 }
 
+// the backdrop a light grey; the floor's albedo such that, lit (and exposed and tone-mapped
+// as the list says), it comes out the same grey wherever no shadow falls: no horizon
+void apply_studio_backdrop(render::DrawList& list) {
+  const render::Vec3f grey = render::Vec3f::Constant(srgb_to_linear(0.86f));
+  render::Vec3f light = list.ambient_linear;
+  for (const render::Light& l : list.lights) light += l.color_linear * std::max(0.0f, -l.direction.normalized().y());
+  list.background_linear = grey;
+  const render::Vec3f lit = (list.filmic ? render::inverse_tone_map(grey) : grey) / std::exp2(list.exposure_ev);
+  render::Material& floor = list.materials[kGroundMaterial];
+  floor.front_linear = floor.back_linear = lit.cwiseQuotient(light);
+  floor.specular = 0;
+}
+
 }  // namespace
 
 SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bounds,
@@ -100,23 +113,36 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   ground.specular = 0.0f;
   d.materials = {cloth, collider, ground};
   look.cloth_material = kClothMaterial;
+  look.cloth_subdivision = rd.display_subdivision;
   d.background_linear = linear(rd.background_srgb);
   d.exposure_ev = float(rd.exposure_ev);
   d.filmic = rd.filmic;
+  if (!rd.environment_file.empty()) {
+    d.environment = render::irradiance_sh(render::read_hdr_file(rd.environment_file), float(rd.environment_rotation_deg),
+                                          float(rd.environment_intensity));
+    d.ambient_linear = render::Vec3f::Zero();
+  }
+  d.occlusion.enabled = rd.ambient_occlusion;
+  d.occlusion.radius_m = float(rd.occlusion_radius_m);
+  d.occlusion.strength = float(rd.occlusion_strength);
   d.lights = render::studio_lights();
   if (!rd.shadows)
     for (render::Light& l : d.lights) l.casts_shadow = false;
   for (render::Light& l : d.lights)
     if (l.casts_shadow) l.angular_diameter_deg = float(rd.key_light_diameter_deg);
 
-  // the framed box: the cloth over all frames and every sphere
+  // the framed box: the cloth (over all frames, or the last one's), every sphere and, over
+  // the clip, the bodies
   render::Box framed = cloth_bounds;
+  render::Box settled = cloth_bounds;
   std::vector<TriangleMesh> bodies;
   std::vector<const ColliderDesc*> body_desc;
   for (const ColliderDesc& c : scene.colliders) {
     if (c.type == ColliderType::sphere) {
       framed.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
       framed.extend((c.center_m + Vec3::Constant(c.radius_m)).cast<float>());
+      settled.extend((c.center_m - Vec3::Constant(c.radius_m)).cast<float>());
+      settled.extend((c.center_m + Vec3::Constant(c.radius_m)).cast<float>());
     }
     if (c.is_body()) {
       bodies.push_back(collider_mesh(c));
@@ -160,9 +186,10 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
     d.camera.up = rd.camera_up.cast<float>();
     d.camera.fov_y_deg = float(rd.fov_deg);
   } else {
-    d.camera = render::camera_preset(camera.empty() ? rd.camera : camera, fit_cloth ? cloth_bounds : framed, aspect,
-                                     float(rd.fov_deg));
+    d.camera = render::camera_preset(camera.empty() ? rd.camera : camera,
+                                     fit_cloth ? cloth_bounds : rd.frame_last ? settled : framed, aspect, float(rd.fov_deg));
   }
+  if (rd.studio_backdrop) apply_studio_backdrop(d);
   return look;
 }
 
@@ -188,6 +215,7 @@ render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, R
   render::Mesh cloth;
   cloth.material = look.cloth_material;
   cloth.two_sided = true;
+  cloth.subdivision_levels = look.cloth_subdivision;
   const Index n = static_cast<Index>(frame.positions_m.cols());
   cloth.positions.resize(static_cast<size_t>(3 * n));
   for (Index p = 0; p < n; ++p)
@@ -234,17 +262,7 @@ void apply_catalogue_look(render::DrawList& list, const CatalogueLook& look) {
       if (i == 0 || list.meshes[i].material != kBodyMaterial) kept.push_back(std::move(list.meshes[i]));
     list.meshes = std::move(kept);
   }
-  if (look.studio) {
-    // the backdrop a light grey; the floor's albedo such that, lit, it comes out the same
-    // grey wherever no shadow falls: no horizon between them
-    const render::Vec3f grey = render::Vec3f::Constant(srgb_to_linear(0.86f));
-    render::Vec3f light = list.ambient_linear;
-    for (const render::Light& l : list.lights) light += l.color_linear * std::max(0.0f, -l.direction.normalized().y());
-    list.background_linear = grey;
-    render::Material& floor = list.materials[kGroundMaterial];
-    floor.front_linear = floor.back_linear = grey.cwiseQuotient(light);
-    floor.specular = 0;
-  }
+  if (look.studio) apply_studio_backdrop(list);
 }
 
 }  // namespace drape

@@ -19,6 +19,7 @@ inline constexpr int kClothMaterial = 0, kBodyMaterial = 1, kGroundMaterial = 2;
 struct SceneLook {
   render::DrawList base;   ///< everything but the cloth and the moving bodies
   int cloth_material = 0;  ///< material index of the cloth
+  int cloth_subdivision = 0;  ///< Loop subdivision levels the cloth is drawn with ([render] display_subdivision)
   /// Bodies with keyframes: the mesh in the body's frame and its poses.
   struct Moving {
     render::Mesh mesh;
@@ -42,7 +43,8 @@ float srgb_to_linear(float c);
 /// the scene's own when empty) framing `cloth_bounds` and the spheres for the given
 /// aspect (width / height).
 /// With `fit_cloth`, a preset camera frames `cloth_bounds` alone (catalogue pictures of
-/// the garment, not the whole body).
+/// the garment, not the whole body); with [render] frame_over = "last", `cloth_bounds`
+/// (the caller passes the last frame's: framing_bounds()) and the spheres.
 SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bounds,
                           const std::string& camera, float aspect, bool fit_cloth = false);
 

@@ -128,7 +128,7 @@ std::vector<CatalogueJob> catalogue_jobs(const CatalogueManifest& m) {
   std::vector<CatalogueJob> out;
   for (const CatalogueGarment& g : m.garments) {
     const SceneDesc scene = parse_scene_file(g.scene);
-    const std::string scene_hash = scene.hash;
+    const std::string scene_hash = scene.hash + "|" + scene.render_hash;
     // a size that changes the dress form needs one in the garment's scene
     const bool has_form = std::any_of(scene.colliders.begin(), scene.colliders.end(),
                                       [](const ColliderDesc& c) { return c.type == ColliderType::dress_form; });

@@ -124,7 +124,7 @@ std::vector<KeyFrame> render_key_frames(SceneDesc scene, const std::vector<std::
     if (it == looks.end()) {
       SceneDesc view = scene;
       if (!camera.empty()) view.render.camera_position_m.reset();
-      it = looks.emplace(camera, make_scene_look(view, cache.bounds, camera, float(width) / float(height))).first;
+      it = looks.emplace(camera, make_scene_look(view, framing_bounds(cache, scene.render.frame_last), camera, float(width) / float(height))).first;
     }
     KeyFrame f;
     f.frame = k;

@@ -14,6 +14,7 @@
 #include "pipeline/draw/draw_scene.h"
 #include "render/image/annotate.h"
 #include "pipeline/io/atomic_file.h"
+#include "pipeline/io/draw_list_export.h"
 #include "pipeline/jobs/progress.h"
 #include "pipeline/jobs/simulate.h"
 #include "render/gl/renderer.h"
@@ -55,7 +56,7 @@ void clear_frames(const fs::path& dir) {
   int status = 0;
   try {
     render::Renderer renderer(settings_of(scene));
-    const SceneLook look = make_scene_look(scene, cache.bounds, "",
+    const SceneLook look = make_scene_look(scene, framing_bounds(cache, scene.render.frame_last), "",
                                            float(scene.render.width_px) / float(scene.render.height_px));
     for (std::int64_t k = worker + 1; k <= static_cast<std::int64_t>(cache.files.size()); k += jobs) {
       const render::Image img =
@@ -137,7 +138,8 @@ int run_render(const SceneDesc& scene, const StageOptions& options) {
     throw std::runtime_error("render failed after " + std::to_string(done) + " of " + std::to_string(total) +
                              " frames; the PNGs written are whole, the stage is not complete");
   // the stamp that says these frames belong to this scene and size
-  nlohmann::json stamp = {{"cache_hash", cache.scene_hash}, {"frames", total}, {"complete", cache.status == "complete"},
+  nlohmann::json stamp = {{"cache_hash", cache.scene_hash}, {"render_hash", scene.render_hash}, {"frames", total},
+                          {"complete", cache.status == "complete"},
                           {"width_px", scene.render.width_px}, {"height_px", scene.render.height_px}};
   write_file_atomic(frames / "render.json", stamp.dump(1) + "\n");
   progress.end_line();
@@ -170,7 +172,7 @@ PreparedStill prepare_still(const SceneDesc& scene, const StillOptions& o) {
   p.settings.height = h;
   SceneDesc view = scene;
   if (!o.camera.empty()) view.render.camera_position_m.reset();
-  p.box = cache.bounds;
+  p.box = framing_bounds(cache, scene.render.frame_last);
   if (o.fit_garment) {
     p.box = render::Box{};
     for (Index q = 0; q < frame.positions_m.cols(); ++q) p.box.extend(frame.positions_m.col(q).cast<float>());
@@ -228,6 +230,7 @@ render::Image render_still(render::Renderer& renderer, const PreparedStill& p) {
 int run_still(const SceneDesc& scene, const StillOptions& o) {
   if (o.out_path.empty()) throw std::invalid_argument("-o: expected the PNG file to write");
   const PreparedStill p = prepare_still(scene, o);
+  if (!o.draw_list_dir.empty()) write_draw_list(p.list, p.settings, o.draw_list_dir);
   render::Renderer renderer(p.settings);
   const std::vector<std::uint8_t> png = render::encode_png(render_still(renderer, p));
   write_file_atomic(o.out_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));

@@ -51,6 +51,7 @@ struct StillOptions {
   CatalogueLook look;        ///< backdrop, body, fabric colour or texture
   bool fit_garment = false;  ///< a preset camera frames this frame's cloth alone (default: the clip's cloth and bodies)
   bool quiet = false;        ///< no progress lines (turntables)
+  std::string draw_list_dir; ///< also write the draw list there (write_draw_list); empty: not
 };
 
 /// A still ready to draw: the draw list with its look and map, the renderer settings,

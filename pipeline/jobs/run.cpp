@@ -40,7 +40,8 @@ bool frames_are_current(const SceneDesc& scene, const std::string& output_dir) {
     if (!fs::exists(frames / "render.json") || !fs::exists(manifest)) return false;
     const nlohmann::json stamp = read_manifest(frames / "render.json");
     const auto cached = static_cast<std::int64_t>(read_manifest(manifest).at("frames").size());
-    if (stamp.value("cache_hash", std::string()) != scene.hash || !stamp.value("complete", false) ||
+    if (stamp.value("cache_hash", std::string()) != scene.hash ||
+        stamp.value("render_hash", std::string()) != scene.render_hash || !stamp.value("complete", false) ||
         stamp.at("width_px") != scene.render.width_px ||
         stamp.at("height_px") != scene.render.height_px || stamp.at("frames") != cached)
       return false;

@@ -307,7 +307,7 @@ void read_simulation(TableReader& r, SceneDesc& s) {
 }
 
 // [render]: picture size, quality, camera and colours
-void read_render(TableReader& r, RenderDesc& d) {
+void read_render(TableReader& r, RenderDesc& d, const std::string& scene_path) {
   d.width_px = static_cast<int>(r.integer("width_px", 1280, 2, 8192));
   d.height_px = static_cast<int>(r.integer("height_px", 720, 2, 8192));
   if (d.width_px % 2) r.fail("width_px", r.find("width_px"), "expected an even width (H.264 yuv420p), got " + std::to_string(d.width_px));
@@ -353,6 +353,33 @@ void read_render(TableReader& r, RenderDesc& d) {
   if (d.key_light_diameter_deg > 60)
     r.fail("key_light_diameter_deg", r.find("key_light_diameter_deg"),
            "expected 0 to 60 degrees, got " + fmt(d.key_light_diameter_deg));
+  d.frame_last = r.choice("frame_over", {"clip", "last"}) == "last";
+  d.studio_backdrop = r.choice("backdrop", {"horizon", "studio"}) == "studio";
+  if (const std::optional<std::string> env = r.string("environment")) {
+    std::filesystem::path p(*env);
+    if (p.is_relative()) p = std::filesystem::path(scene_path).parent_path() / p;
+    try {
+      render::read_hdr_file(p.string());
+    } catch (const std::exception& e) {
+      r.fail("environment", r.find("environment"), std::string("expected an equirectangular .hdr image: ") + e.what());
+    }
+    d.environment_file = p.string();
+  }
+  d.environment_intensity = r.number("environment_intensity", 1.0, Range::non_negative, "dimensionless");
+  if (d.environment_intensity > 100)
+    r.fail("environment_intensity", r.find("environment_intensity"), "expected 0 to 100, got " + fmt(d.environment_intensity));
+  d.environment_rotation_deg = r.number("environment_rotation_deg", 0.0, Range::any, "degrees");
+  if (std::abs(d.environment_rotation_deg) > 360)
+    r.fail("environment_rotation_deg", r.find("environment_rotation_deg"),
+           "expected -360 to 360 degrees, got " + fmt(d.environment_rotation_deg));
+  d.display_subdivision = static_cast<int>(r.integer("display_subdivision", 0, 0, 2));
+  d.ambient_occlusion = r.boolean("ambient_occlusion", false);
+  d.occlusion_radius_m = r.number("occlusion_radius_m", 0.05, Range::positive, "m");
+  if (d.occlusion_radius_m < 0.001 || d.occlusion_radius_m > 1)
+    r.fail("occlusion_radius_m", r.find("occlusion_radius_m"), "expected 0.001 to 1 m, got " + fmt(d.occlusion_radius_m));
+  d.occlusion_strength = r.number("occlusion_strength", 1.0, Range::non_negative, "-");
+  if (d.occlusion_strength > 4)
+    r.fail("occlusion_strength", r.find("occlusion_strength"), "expected 0 to 4, got " + fmt(d.occlusion_strength));
   r.finish();
 }
 
@@ -447,7 +474,17 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   SceneDesc s;
   s.path = path;
   s.name = scene_name(path);
-  s.inputs.push_back({"scene", path, "fnv1a64:" + fnv1a64_hex(text)});
+  // the simulation's key takes the scene without its [render] table (parsed and written
+  // again, so comments and layout do not count either); the pictures' key takes that table
+  {
+    toml::table simulated = root;
+    simulated.erase("render");
+    std::ostringstream sim_text, render_text;
+    sim_text << simulated;
+    if (const toml::table* r = root["render"].as_table()) render_text << *r;
+    s.inputs.push_back({"scene", path, "fnv1a64:" + fnv1a64_hex(sim_text.str())});
+    s.render_hash = "fnv1a64:" + fnv1a64_hex("build " + build_id() + "\n" + render_text.str());
+  }
   TableReader top(root, "", path);
   // the cloth first (pins need its resolution), or a garment's pattern
   if (const toml::table* g = top.table("garment", false)) {
@@ -491,7 +528,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   }
   if (const toml::table* t = top.table("render", false)) {
     TableReader r(*t, "render", path);
-    read_render(r, s.render);
+    read_render(r, s.render, path);
   }
   s.output_dir = "output/" + s.name;
   if (const toml::table* t = top.table("output", false)) {
@@ -503,6 +540,9 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
     r.finish();
   }
   top.finish();
+  // the environment image is one of the pictures' inputs, not the simulation's
+  if (!s.render.environment_file.empty())
+    s.render_hash = "fnv1a64:" + fnv1a64_hex(s.render_hash + "|" + file_hash(s.render.environment_file));
   add_input_files(s);
   s.rekey();
   return s;

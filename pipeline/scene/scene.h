@@ -91,6 +91,22 @@ struct RenderDesc {
   Real exposure_ev = 0;            ///< lit colours times 2^exposure_ev, stops
   Real key_light_diameter_deg = 0; ///< the key light's angular size, degrees (0: a hard shadow edge)
   bool filmic = false;             ///< tone_map = "filmic": the ACES-like curve; "none" (default): clipped
+  bool ambient_occlusion = false;  ///< screen-space ambient occlusion in folds and gaps
+  Real occlusion_radius_m = 0.05;  ///< its occluders' reach, m
+  Real occlusion_strength = 1.0;   ///< its scale, 0..4
+  /// frame_over = "last": a preset camera frames the last cached frame's cloth and the
+  /// spheres (the settled garment); "clip" (default): the cloth over every frame, the
+  /// spheres and the bodies
+  bool frame_last = false;
+  /// backdrop = "studio": a seamless light-grey backdrop whose floor, lit, comes out the
+  /// same grey (no horizon); "horizon" (default): the floor meets the background
+  bool studio_backdrop = false;
+  /// environment: an equirectangular HDR image (resolved path; empty: none) whose
+  /// irradiance lights every surface in place of the constant ambient light
+  int display_subdivision = 0;  ///< the cloth drawn after this many levels of Loop subdivision, 0..2
+  std::string environment_file;
+  Real environment_intensity = 1;     ///< its radiance scale, dimensionless
+  Real environment_rotation_deg = 0;  ///< its turn about +y, degrees
 };
 
 /// One panel of a garment's pattern, as its pattern file gives it.
@@ -211,7 +227,10 @@ struct SceneDesc {
   /// The same over the build and the input files alone (no overrides): what a picture of
   /// a cache must agree with (the render stage draws the bodies from their files)
   std::string files_hash;
-  std::vector<SceneInput> inputs;  ///< every file the results depend on, the scene first
+  /// The [render] table's hash (with drape's build): the scene's `inputs` hash it out, so a
+  /// change of look re-renders the frames but does not re-simulate the cache
+  std::string render_hash;
+  std::vector<SceneInput> inputs;  ///< every file the results depend on, the scene first (without its [render] table)
   /// command-line settings that replace the file's (e.g. {"--dt", "5e-05"}), in order
   std::vector<std::pair<std::string, std::string>> overrides;
   /// Records an override and recomputes `hash` (the caller changes the field itself).

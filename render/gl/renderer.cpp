@@ -10,6 +10,7 @@
 #include <cstring>
 
 #include "render/gl/shaders.h"
+#include "render/scene/subdivision.h"
 
 namespace drape::render {
 
@@ -67,11 +68,12 @@ GLuint compile(GLenum type, const char* source, const char* name) {
   return s;
 }
 
-// the lit fragment shader with the cloth model and soft shadows on or off: its switches
-// inserted after the version line
-std::string lit_fragment(bool cloth, bool soft) {
+// the lit fragment shader with the cloth model, soft shadows and ambient occlusion on or
+// off: its switches inserted after the version line
+std::string lit_fragment(bool cloth, bool soft, bool ao) {
   std::string fs = shaders::kLitFragment;
-  fs.insert(fs.find('\n') + 1, std::string("#define CLOTH ") + (cloth ? "1" : "0") + "\n#define SOFT " + (soft ? "1" : "0") + "\n");
+  fs.insert(fs.find('\n') + 1, std::string("#define CLOTH ") + (cloth ? "1" : "0") + "\n#define SOFT " +
+                                   (soft ? "1" : "0") + "\n#define AO " + (ao ? "1" : "0") + "\n");
   return fs;
 }
 
@@ -130,12 +132,154 @@ struct Renderer::Gl {
   bool shadow_valid = false;
   Mat4 shadow_vp = Mat4::Identity();
   GLuint shadow_prog = 0;
-  GLuint lit_prog[2][2] = {{0, 0}, {0, 0}};  // [cloth model][soft shadows]
+  GLuint lit_prog[2][2][2] = {};  // [cloth model][soft shadows][ambient occlusion]
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint out_fbo = 0, out_color = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint raw_depth_sampler = 0;  // the shadow map read without comparison (soft shadows' blocker search)
+  // ambient occlusion, made when first asked for: the geometry pass's positions and
+  // normals, two occlusion targets (the pass, then the blur's two directions in turn)
+  int ao_w = 0, ao_h = 0;
+  GLuint geometry_prog = 0, occlusion_prog = 0, blur_prog = 0, empty_vao = 0;
+  GLuint geometry_fbo = 0, geometry_position = 0, geometry_normal = 0, geometry_depth = 0;
+  GLuint ao_fbo[2] = {0, 0}, ao_tex[2] = {0, 0};
+  // the stencils of the last subdivided topology (a cache's cloth keeps its triangles
+  // from frame to frame): its indices' hash, vertex count and levels
+  std::uint64_t subdivision_key = 0;
+  std::unique_ptr<LoopSubdivision> subdivision;
+
+  /// The mesh refined by its subdivision_levels (the stencils made again only for a new topology).
+  Mesh subdivided(const Mesh& m);
+  void make_occlusion_targets(int width, int height);
+  /// The occlusion of every pixel into ao_tex[0], at ao_w x ao_h.
+  void draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view, const Mat4& proj);
 };
+
+namespace {
+
+GLuint float_texture(GLenum format, int w, int h) {
+  GLuint t = 0;
+  glGenTextures(1, &t);
+  glBindTexture(GL_TEXTURE_2D, t);
+  glTexImage2D(GL_TEXTURE_2D, 0, format, w, h, 0, GL_RGBA, GL_FLOAT, nullptr);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_NEAREST);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_S, GL_CLAMP_TO_EDGE);
+  glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_WRAP_T, GL_CLAMP_TO_EDGE);
+  return t;
+}
+
+}  // namespace
+
+Mesh Renderer::Gl::subdivided(const Mesh& m) {
+  if (m.subdivision_levels < 0 || m.subdivision_levels > 3)
+    throw std::invalid_argument("mesh subdivision levels must be 0..3, got " + std::to_string(m.subdivision_levels));
+  const std::size_t n = m.positions.size() / 3;
+  std::uint64_t key = 1469598103934665603ull ^ (std::uint64_t(n) << 8) ^ std::uint64_t(m.subdivision_levels);
+  for (std::uint32_t i : m.indices) key = (key ^ i) * 1099511628211ull;
+  for (float u : m.uvs) {
+    std::uint32_t bits;
+    std::memcpy(&bits, &u, 4);
+    key = (key ^ bits) * 1099511628211ull;
+  }
+  if (!subdivision || key != subdivision_key) {
+    subdivision = std::make_unique<LoopSubdivision>(m.indices, n, m.subdivision_levels, m.uvs);
+    subdivision_key = key;
+  }
+  Mesh out = m;
+  out.subdivision_levels = 0;
+  out.indices = subdivision->indices();
+  out.positions = subdivision->refine(m.positions, 3);
+  out.normals.clear();  // smooth normals of the refined surface
+  if (!m.uvs.empty()) out.uvs = subdivision->refine(m.uvs, 2);
+  if (!m.colors.empty()) out.colors = subdivision->refine(m.colors, 3);
+  return out;
+}
+
+// half the picture's resolution (rounded up): a quarter of the pixels to shade, and the
+// lit pass's depth-aware upsampling keeps the edges
+void Renderer::Gl::make_occlusion_targets(int width, int height) {
+  ao_w = (width + 1) / 2;
+  ao_h = (height + 1) / 2;
+  geometry_prog = program(shaders::kGeometryVertex, shaders::kGeometryFragment, "occlusion geometry");
+  occlusion_prog = program(shaders::kFullScreenVertex, shaders::kOcclusionFragment, "occlusion");
+  blur_prog = program(shaders::kFullScreenVertex, shaders::kOcclusionBlurFragment, "occlusion blur");
+  glGenVertexArrays(1, &empty_vao);
+  glGenFramebuffers(1, &geometry_fbo);
+  glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
+  geometry_position = float_texture(GL_RGBA32F, ao_w, ao_h);
+  geometry_normal = float_texture(GL_RGBA16F, ao_w, ao_h);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, geometry_position, 0);
+  glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT1, GL_TEXTURE_2D, geometry_normal, 0);
+  glGenRenderbuffers(1, &geometry_depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, geometry_depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, ao_w, ao_h);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, geometry_depth);
+  const GLenum both[2] = {GL_COLOR_ATTACHMENT0, GL_COLOR_ATTACHMENT1};
+  glDrawBuffers(2, both);
+  check_framebuffer("occlusion geometry");
+  for (int i = 0; i < 2; ++i) {
+    glGenFramebuffers(1, &ao_fbo[i]);
+    glBindFramebuffer(GL_FRAMEBUFFER, ao_fbo[i]);
+    ao_tex[i] = float_texture(GL_RG16F, ao_w, ao_h);
+    glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, ao_tex[i], 0);
+    check_framebuffer("occlusion");
+  }
+  check_gl("occlusion set-up");
+}
+
+void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view,
+                                  const Mat4& proj) {
+  const Camera& cam = list.camera;
+  const float radius = list.occlusion.radius_m;
+  // every mesh's view-space position and normal
+  glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
+  glViewport(0, 0, ao_w, ao_h);
+  const GLfloat zero[4] = {0, 0, 0, 0};
+  glClearBufferfv(GL_COLOR, 0, zero);
+  glClearBufferfv(GL_COLOR, 1, zero);
+  glClear(GL_DEPTH_BUFFER_BIT);
+  glEnable(GL_DEPTH_TEST);
+  glUseProgram(geometry_prog);
+  glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_view"), 1, GL_FALSE, view.data());
+  glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_proj"), 1, GL_FALSE, proj.data());
+  glUniform1i(glGetUniformLocation(geometry_prog, "u_ortho"), cam.orthographic ? 1 : 0);
+  for (const GpuMesh& m : gpu) {
+    glBindVertexArray(m.vao);
+    glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
+  }
+  // the obscurance, then the blur across (into ao_tex[1]) and down (back into ao_tex[0])
+  glDisable(GL_DEPTH_TEST);
+  glBindVertexArray(empty_vao);
+  glBindFramebuffer(GL_FRAMEBUFFER, ao_fbo[0]);
+  glUseProgram(occlusion_prog);
+  glActiveTexture(GL_TEXTURE0);
+  glBindTexture(GL_TEXTURE_2D, geometry_position);
+  glUniform1i(glGetUniformLocation(occlusion_prog, "u_position"), 0);
+  glActiveTexture(GL_TEXTURE1);
+  glBindTexture(GL_TEXTURE_2D, geometry_normal);
+  glUniform1i(glGetUniformLocation(occlusion_prog, "u_normal"), 1);
+  const float px_per_m = cam.orthographic ? float(ao_h) / (2 * cam.ortho_half_height_m)
+                                          : 0.5f * float(ao_h) / std::tan(0.5f * cam.fov_y_deg * float(M_PI) / 180);
+  glUniform1f(glGetUniformLocation(occlusion_prog, "u_radius_m"), radius);
+  glUniform1f(glGetUniformLocation(occlusion_prog, "u_strength"), list.occlusion.strength);
+  glUniform1f(glGetUniformLocation(occlusion_prog, "u_bias"), kOcclusionBias);
+  glUniform1f(glGetUniformLocation(occlusion_prog, "u_px_per_m"), px_per_m);
+  glUniform1i(glGetUniformLocation(occlusion_prog, "u_ortho"), cam.orthographic ? 1 : 0);
+  glDrawArrays(GL_TRIANGLES, 0, 3);
+  glUseProgram(blur_prog);
+  glUniform1f(glGetUniformLocation(blur_prog, "u_depth_tolerance_m"), 0.25f * radius);
+  glUniform1i(glGetUniformLocation(blur_prog, "u_source"), 0);
+  for (int pass = 0; pass < 2; ++pass) {
+    glBindFramebuffer(GL_FRAMEBUFFER, ao_fbo[1 - pass]);
+    glActiveTexture(GL_TEXTURE0);
+    glBindTexture(GL_TEXTURE_2D, ao_tex[pass]);
+    glUniform2i(glGetUniformLocation(blur_prog, "u_step"), pass == 0 ? 1 : 0, pass == 0 ? 0 : 1);
+    glDrawArrays(GL_TRIANGLES, 0, 3);
+  }
+  glEnable(GL_DEPTH_TEST);
+  check_gl("ambient occlusion");
+}
 
 Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique<Gl>()) {
   if (s.width < 1 || s.height < 1 || s.width > 16384 || s.height > 16384)
@@ -146,7 +290,7 @@ Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique
   context_ = create_osmesa_context();
   Gl& g = *gl_;
   g.shadow_prog = program(shaders::kShadowVertex, shaders::kShadowFragment, "shadow");
-  g.lit_prog[0][0] = program(shaders::kLitVertex, lit_fragment(false, false).c_str(), "lit");  // the others when first used
+  g.lit_prog[0][0][0] = program(shaders::kLitVertex, lit_fragment(false, false, false).c_str(), "lit");  // the others when first used
   // multisampled sRGB target: the shaders write linear colour, GL encodes it
   glGenFramebuffers(1, &g.msaa_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
@@ -201,9 +345,20 @@ Renderer::~Renderer() {
   }
   Gl& g = *gl_;
   glDeleteProgram(g.shadow_prog);
-  for (auto& row : g.lit_prog)
-    for (GLuint p : row)
-      if (p != 0) glDeleteProgram(p);
+  for (auto& plane : g.lit_prog)
+    for (auto& row : plane)
+      for (GLuint p : row)
+        if (p != 0) glDeleteProgram(p);
+  for (GLuint p : {g.geometry_prog, g.occlusion_prog, g.blur_prog})
+    if (p != 0) glDeleteProgram(p);
+  if (g.ao_w > 0) {
+    GLuint ao_fbos[] = {g.geometry_fbo, g.ao_fbo[0], g.ao_fbo[1]};
+    glDeleteFramebuffers(3, ao_fbos);
+    GLuint ao_textures[] = {g.geometry_position, g.geometry_normal, g.ao_tex[0], g.ao_tex[1]};
+    glDeleteTextures(4, ao_textures);
+    glDeleteRenderbuffers(1, &g.geometry_depth);
+    glDeleteVertexArrays(1, &g.empty_vao);
+  }
   GLuint fbos[] = {g.msaa_fbo, g.out_fbo, g.shadow_fbo};
   glDeleteFramebuffers(3, fbos);
   GLuint rbs[] = {g.msaa_color, g.msaa_depth, g.out_color};
@@ -293,6 +448,9 @@ void check_list(const DrawList& list) {
       throw std::invalid_argument("light angular diameter out of range (expected 0..60 degrees)");
   if (!std::isfinite(list.exposure_ev) || std::abs(list.exposure_ev) > 20)
     throw std::invalid_argument("exposure_ev out of range (expected -20..20 stops)");
+  if (list.occlusion.enabled && (!(list.occlusion.radius_m >= 0.001f && list.occlusion.radius_m <= 1) ||
+                                 !(list.occlusion.strength >= 0 && list.occlusion.strength <= 4)))
+    throw std::invalid_argument("ambient occlusion radius (0.001..1 m) or strength (0..4) out of range");
 }
 
 // one picture's textures: sRGB (sampled in linear light), repeated, mipmapped
@@ -324,8 +482,11 @@ void upload_textures(const DrawList& list, GpuTextures& tex) {
   }
 }
 
-// the camera's view-projection, with clip planes fitted to the scene's bounding sphere
-Mat4 camera_view_proj(const DrawList& list, const RenderSettings& s, const Box& all) {
+// the camera's view and projection, with clip planes fitted to the scene's bounding sphere
+struct CameraMatrices {
+  Mat4 view, proj;
+};
+CameraMatrices camera_matrices(const DrawList& list, const RenderSettings& s, const Box& all) {
   const Camera& cam = list.camera;
   const float aspect = float(s.width) / float(s.height);
   const Vec3f center = all.empty() ? cam.target : Vec3f(0.5f * (all.min + all.max));
@@ -336,7 +497,7 @@ Mat4 camera_view_proj(const DrawList& list, const RenderSettings& s, const Box& 
   const Mat4 proj = cam.orthographic
                         ? ortho(cam.ortho_half_height_m * aspect, cam.ortho_half_height_m, near_m, far_m)
                         : perspective(cam.fov_y_deg, aspect, near_m, far_m);
-  return proj * look_at(cam.position, cam.target, cam.up);
+  return {look_at(cam.position, cam.target, cam.up), proj};
 }
 
 // what the shadow map depends on (the light, the boxes, the map's size, every caster's
@@ -362,6 +523,7 @@ std::uint64_t shadow_inputs_key(const DrawList& list, const Light& l, const Box&
     if (!m.casts_shadow) continue;
     mix(m.positions.data(), m.positions.size() * sizeof(float));
     mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
+    mix(&m.subdivision_levels, sizeof m.subdivision_levels);
   }
   return h;
 }
@@ -392,6 +554,8 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
   glUniformMatrix4fv(glGetUniformLocation(p, "u_light_vp"), 1, GL_FALSE, light_vp.data());
   set_vec3(p, "u_cam_pos", list.camera.position);
   set_vec3(p, "u_ambient", list.ambient_linear);
+  for (size_t k = 0; k < 9; ++k)
+    set_vec3(p, ("u_sh[" + std::to_string(k) + "]").c_str(), list.environment.coefficients[k]);
   glUniform1f(glGetUniformLocation(p, "u_exposure"), std::exp2(list.exposure_ev));
   glUniform1i(glGetUniformLocation(p, "u_filmic"), list.filmic ? 1 : 0);
   glUniform1i(glGetUniformLocation(p, "u_num_lights"), static_cast<GLint>(list.lights.size()));
@@ -487,11 +651,23 @@ Image Renderer::render(const DrawList& list) {
   Gl& g = *gl_;
   check_list(list);
   std::vector<GpuMesh> gpu(list.meshes.size());
-  for (size_t i = 0; i < list.meshes.size(); ++i) upload(list.meshes[i], gpu[i]);
+  for (size_t i = 0; i < list.meshes.size(); ++i) {
+    const Mesh& m = list.meshes[i];
+    if (m.subdivision_levels == 0) {
+      upload(m, gpu[i]);
+    } else {
+      if (m.positions.size() % 3 != 0 || m.indices.size() % 3 != 0 ||
+          (!m.uvs.empty() && m.uvs.size() != m.positions.size() / 3 * 2) ||
+          (!m.colors.empty() && m.colors.size() != m.positions.size()))
+        throw std::invalid_argument("mesh arrays disagree in size (subdivided mesh)");
+      upload(g.subdivided(m), gpu[i]);
+    }
+  }
   GpuTextures textures;
   upload_textures(list, textures);
   const Box all = bounds(list);
-  const Mat4 view_proj = camera_view_proj(list, s, all);
+  const CameraMatrices camera = camera_matrices(list, s, all);
+  const Mat4 view_proj = camera.proj * camera.view;
 
   // shadow pass from the one shadow-casting light
   int shadow_light = -1;
@@ -516,6 +692,12 @@ Image Renderer::render(const DrawList& list) {
     draw_shadow_map(list, gpu, g.shadow_fbo, g.shadow_prog, s.shadow_map_px, light_vp);
   }
 
+  const bool ao = list.occlusion.enabled;
+  if (ao) {
+    if (g.ao_w == 0) g.make_occlusion_targets(s.width, s.height);
+    g.draw_occlusion(list, gpu, camera.view, camera.proj);
+  }
+
   // lit pass into the multisampled sRGB target (linear in the shader, encoded on write)
   glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
   glEnable(GL_FRAMEBUFFER_SRGB);
@@ -530,11 +712,20 @@ Image Renderer::render(const DrawList& list) {
   GLuint programs[2] = {0, 0};
   for (int cloth = 0; cloth < 2; ++cloth) {
     if (!used[cloth]) continue;
-    GLuint& p = g.lit_prog[cloth][soft ? 1 : 0];
-    if (p == 0) p = program(shaders::kLitVertex, lit_fragment(cloth == 1, soft).c_str(), "lit");
+    GLuint& p = g.lit_prog[cloth][soft ? 1 : 0][ao ? 1 : 0];
+    if (p == 0) p = program(shaders::kLitVertex, lit_fragment(cloth == 1, soft, ao).c_str(), "lit");
     programs[cloth] = p;
     glUseProgram(p);
     set_frame_uniforms(p, list, s, view_proj, light_vp, shadow_light, g.shadow_tex, g.raw_depth_sampler, casters);
+    if (ao) {
+      glActiveTexture(GL_TEXTURE3);
+      glBindTexture(GL_TEXTURE_2D, g.ao_tex[0]);
+      glUniform1i(glGetUniformLocation(p, "u_ao"), 3);
+      glActiveTexture(GL_TEXTURE0);
+      glUniform2f(glGetUniformLocation(p, "u_ao_scale"), float(g.ao_w) / float(s.width), float(g.ao_h) / float(s.height));
+      set_vec3(p, "u_cam_forward", (list.camera.target - list.camera.position).normalized());
+      glUniform1f(glGetUniformLocation(p, "u_ao_depth_tolerance_m"), 0.25f * list.occlusion.radius_m);
+    }
   }
   draw_lit_meshes(programs, list, gpu, textures.ids);
 

@@ -1,4 +1,4 @@
-// GLSL 3.30 sources of the renderer's two programs.
+// GLSL 3.30 sources of the renderer's programs.
 #pragma once
 
 namespace drape::render::shaders {
@@ -13,9 +13,126 @@ inline const char* kShadowFragment = R"(#version 330 core
 void main() {}
 )";
 
+// ambient occlusion, first pass: every mesh's view-space position and normal (turned to
+// face the camera: a two-sided sheet's back, a closed mesh seen from inside) at the
+// occlusion's resolution
+inline const char* kGeometryVertex = R"(#version 330 core
+layout(location = 0) in vec3 a_pos;
+layout(location = 1) in vec3 a_normal;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+out vec3 v_view;
+out vec3 v_view_normal;
+void main() {
+  vec4 p = u_view * vec4(a_pos, 1.0);
+  v_view = p.xyz;
+  v_view_normal = mat3(u_view) * a_normal;
+  gl_Position = u_proj * p;
+}
+)";
+inline const char* kGeometryFragment = R"(#version 330 core
+in vec3 v_view;
+in vec3 v_view_normal;
+uniform int u_ortho;
+layout(location = 0) out vec4 o_position;
+layout(location = 1) out vec4 o_normal;
+void main() {
+  vec3 n = normalize(v_view_normal);
+  vec3 to_camera = u_ortho == 1 ? vec3(0.0, 0.0, 1.0) : -v_view;
+  if (dot(n, to_camera) < 0.0) n = -n;
+  o_position = vec4(v_view, 1.0);  // w = 1: covered (the clear leaves 0)
+  o_normal = vec4(n, 0.0);
+}
+)";
+
+// a triangle that covers the viewport, for the full-screen passes
+inline const char* kFullScreenVertex = R"(#version 330 core
+void main() {
+  vec2 p = vec2((gl_VertexID & 1) == 1 ? 3.0 : -1.0, (gl_VertexID & 2) == 2 ? 3.0 : -1.0);
+  gl_Position = vec4(p, 0.0, 1.0);
+}
+)";
+
+// ambient occlusion, second pass: the obscurance of each pixel's point P with normal n from
+// 12 points Q of the depth buffer within a disc of radius_m around it (as projected at P's
+// depth), v = Q - P: A = max(0, 1 - 5 strength / 12 sum_i (1 - |v|^2 / radius^2)+ max(0, n.v/|v| - bias)).
+// A flat surface occludes nothing (n.v = 0), points beyond radius_m nothing; the 5 makes
+// the bottom of a right-angled crease seen from 45 degrees come out 0.52, where the
+// cosine-weighted visibility is 0.5. Writes A and P's view depth (the blur and the lit pass
+// weigh neighbours by depth)
+inline const char* kOcclusionFragment = R"(#version 330 core
+uniform sampler2D u_position;
+uniform sampler2D u_normal;
+uniform float u_radius_m;
+uniform float u_strength;
+uniform float u_bias;
+uniform float u_px_per_m;  // orthographic: pixels a metre; perspective: at 1 m from the eye
+uniform int u_ortho;
+out vec4 o_ao;
+const vec2 TAPS12[12] = vec2[](vec2(0.204124, 0.000000), vec2(-0.260699, 0.238822), vec2(0.039904, -0.454688),
+                               vec2(0.328595, 0.428593), vec2(-0.603011, -0.106664), vec2(0.571225, -0.363367),
+                               vec2(-0.191064, 0.710747), vec2(-0.364379, -0.701590), vec2(0.790557, 0.288710),
+                               vec2(-0.822442, 0.339492), vec2(0.396472, -0.847237), vec2(0.292982, 0.934074));
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  vec4 p = texelFetch(u_position, px, 0);
+  if (p.w == 0.0) {
+    o_ao = vec4(1.0, 0.0, 0.0, 0.0);  // no surface: nothing to occlude, depth 0 marks it
+    return;
+  }
+  vec3 n = texelFetch(u_normal, px, 0).xyz;
+  float r_px = u_radius_m * (u_ortho == 1 ? u_px_per_m : u_px_per_m / max(-p.z, 1e-4));
+  ivec2 size = textureSize(u_position, 0);
+  r_px = min(r_px, 0.25 * float(size.y));  // a surface close to the eye: no wider than a quarter of the view
+  float turn = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+  mat2 spin = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+  float r2 = u_radius_m * u_radius_m, sum = 0.0;
+  for (int k = 0; k < 12; ++k) {
+    ivec2 q = ivec2(floor(gl_FragCoord.xy + (spin * TAPS12[k]) * r_px));
+    if (q.x < 0 || q.y < 0 || q.x >= size.x || q.y >= size.y) continue;
+    vec4 s = texelFetch(u_position, q, 0);
+    if (s.w == 0.0) continue;
+    vec3 v = s.xyz - p.xyz;
+    float vv = dot(v, v);
+    if (vv >= r2 || vv == 0.0) continue;
+    sum += (1.0 - vv / r2) * max(0.0, dot(n, v) * inversesqrt(vv) - u_bias);
+  }
+  o_ao = vec4(max(0.0, 1.0 - u_strength * 5.0 * sum / 12.0), -p.z, 0.0, 0.0);
+}
+)";
+
+// ambient occlusion, third pass (twice, across then down): a 5-tap Gaussian over neighbours
+// of about the same depth, so the taps' per-pixel turn becomes a smooth shade and no
+// occlusion bleeds across a silhouette
+inline const char* kOcclusionBlurFragment = R"(#version 330 core
+uniform sampler2D u_source;
+uniform ivec2 u_step;
+uniform float u_depth_tolerance_m;
+out vec4 o_ao;
+const float W[3] = float[](0.375, 0.25, 0.0625);
+void main() {
+  ivec2 px = ivec2(gl_FragCoord.xy);
+  ivec2 size = textureSize(u_source, 0);
+  vec2 c = texelFetch(u_source, px, 0).rg;
+  if (c.g == 0.0) {
+    o_ao = vec4(c, 0.0, 0.0);
+    return;
+  }
+  float sum = 0.0, weight = 0.0;
+  for (int i = -2; i <= 2; ++i) {
+    vec2 s = texelFetch(u_source, clamp(px + i * u_step, ivec2(0), size - 1), 0).rg;
+    if (s.g == 0.0) continue;
+    float w = W[abs(i)] * max(0.0, 1.0 - abs(s.g - c.g) / u_depth_tolerance_m);
+    sum += w * s.r;
+    weight += w;
+  }
+  o_ao = vec4(weight > 0.0 ? sum / weight : c.r, c.g, 0.0, 0.0);
+}
+)";
+
 // lit pass: Blinn-Phong or the cloth model per pixel, two-sided cloth, percentage-closer
-// shadow lookups, exposure and the filmic curve. The renderer compiles it four times, with
-// CLOTH and SOFT defined 0 or 1 (inserted after the version line): llvmpipe pays for code
+// shadow lookups, ambient occlusion, exposure and the filmic curve. The renderer compiles
+// it up to eight times, with CLOTH, SOFT and AO defined 0 or 1 (inserted after the version line): llvmpipe pays for code
 // behind a uniform branch as if it ran, so each program holds only what it uses
 inline const char* kLitVertex = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
@@ -57,6 +174,7 @@ uniform int u_unlit;
 uniform int u_two_sided;
 uniform vec3 u_cam_pos;
 uniform vec3 u_ambient;
+uniform vec3 u_sh[9];         // the environment's irradiance over pi on the 9 harmonics (IrradianceSH)
 uniform int u_num_lights;
 uniform vec3 u_light_dir[4];
 uniform vec3 u_light_color[4];
@@ -73,6 +191,34 @@ uniform int u_textured;       // 1: front albedo times the texture at uv / tile
 uniform sampler2D u_texture;  // sRGB texture: sampled in linear light
 uniform vec2 u_tile;          // one texture repeat, in uv units (m)
 out vec4 o_color;
+
+#if AO
+uniform sampler2D u_ao;       // r: the occlusion, g: its point's view depth (0: no surface)
+uniform vec2 u_ao_scale;      // occlusion pixels per picture pixel
+uniform vec3 u_cam_forward;
+uniform float u_ao_depth_tolerance_m;
+// the occlusion at this pixel from the four nearest of its (coarser) pixels, each weighed
+// by its bilinear weight and by how near its depth is to this fragment's: an edge keeps
+// the occlusion of its own side
+float occlusion() {
+  float z = dot(v_world - u_cam_pos, u_cam_forward);
+  vec2 c = gl_FragCoord.xy * u_ao_scale - 0.5;
+  ivec2 b = ivec2(floor(c));
+  vec2 f = c - vec2(b);
+  ivec2 size = textureSize(u_ao, 0);
+  float sum = 0.0, weight = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    ivec2 o = ivec2(k & 1, k >> 1);
+    vec2 s = texelFetch(u_ao, clamp(b + o, ivec2(0), size - 1), 0).rg;
+    if (s.g == 0.0) continue;
+    float bilinear = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
+    float w = bilinear * max(1e-3, 1.0 - abs(s.g - z) / u_ao_depth_tolerance_m);
+    sum += w * s.r;
+    weight += w;
+  }
+  return weight > 0.0 ? sum / weight : 1.0;
+}
+#endif
 
 #if SOFT
 // 4, 8 and 16 taps spread evenly over the unit disc (Vogel's golden-angle spiral, tap k at
@@ -156,6 +302,14 @@ vec3 cloth_light(vec3 albedo, vec3 n, vec3 l, vec3 v, float ndl) {
 }
 #endif
 
+// IrradianceSH::at: the harmonics of render/image/environment.h at n, clamped at 0
+vec3 environment_light(vec3 n) {
+  vec3 e = u_sh[0] * 0.282095 + (u_sh[1] * n.y + u_sh[2] * n.z + u_sh[3] * n.x) * 0.488603 +
+           (u_sh[4] * (n.x * n.y) + u_sh[5] * (n.y * n.z) + u_sh[7] * (n.x * n.z)) * 1.092548 +
+           u_sh[6] * (0.315392 * (3.0 * n.z * n.z - 1.0)) + u_sh[8] * (0.546274 * (n.x * n.x - n.y * n.y));
+  return max(e, vec3(0.0));
+}
+
 vec3 filmic(vec3 x) {
   x = max(x, vec3(0.0));
   return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
@@ -175,13 +329,18 @@ void main() {
     albedo = u_vertex_color == 1 ? v_color : u_back;
   }
   vec3 v = normalize(u_cam_pos - v_world);
-  vec3 color = u_ambient * albedo;
+#if AO
+  float ao = occlusion();  // the ambient light and the lights that cast no shadow
+#else
+  float ao = 1.0;
+#endif
+  vec3 color = (u_ambient + environment_light(n)) * albedo * ao;
   for (int i = 0; i < 4; ++i) {
     if (i >= u_num_lights) break;
     vec3 l = -u_light_dir[i];
     float ndl = dot(n, l);
     if (ndl <= 0.0) continue;
-    float vis = (i == u_shadow_light) ? visibility(ndl) : 1.0;
+    float vis = (i == u_shadow_light) ? visibility(ndl) : ao;
 #if CLOTH
     color += u_light_color[i] * cloth_light(albedo, n, l, v, ndl) * vis;
 #else

@@ -36,6 +36,18 @@ Vec3f tone_map(const Vec3f& c) {
   return out;
 }
 
+Vec3f inverse_tone_map(const Vec3f& c) {
+  // x (2.51 x + 0.03) = y (x (2.43 x + 0.59) + 0.14): (2.51 - 2.43 y) x^2 + (0.03 - 0.59 y) x - 0.14 y = 0,
+  // whose positive root is the answer (the curve rises monotonically to 2.51 / 2.43 > 1)
+  Vec3f out;
+  for (int k = 0; k < 3; ++k) {
+    const double y = std::clamp(double(c[k]), 0.0, 0.999);
+    const double a = 2.51 - 2.43 * y, b = 0.03 - 0.59 * y, q = -0.14 * y;
+    out[k] = float((-b + std::sqrt(b * b - 4 * a * q)) / (2 * a));
+  }
+  return out;
+}
+
 Box bounds(const DrawList& list, bool only_shadow_casters) {
   Box b;
   for (const Mesh& m : list.meshes) {

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "render/image/environment.h"
 #include "render/image/image.h"
 #include "render/image/vec3f.h"
 
@@ -45,6 +46,10 @@ struct Mesh {
   int material = 0;                 ///< index into DrawList::materials
   bool two_sided = false;           ///< back faces lit with their own (flipped) normal
   bool casts_shadow = true;
+  /// Drawn after this many levels of Loop subdivision (0..3; LoopSubdivision): positions,
+  /// uvs and colours refined by its stencils, smooth normals from the refined positions.
+  /// The list keeps the coarse mesh; the renderer keeps the stencils of the last topology.
+  int subdivision_levels = 0;
 };
 
 /// A directional light. direction points from the light into the scene.
@@ -78,12 +83,28 @@ struct DrawList {
   Camera camera;
   Vec3f background_linear = Vec3f(0.18f, 0.19f, 0.21f);
   Vec3f ambient_linear = Vec3f(0.08f, 0.08f, 0.09f);  ///< added to every lit surface, times albedo
+  /// Image-based ambient light, added to ambient_linear: an environment's irradiance at the
+  /// surface's normal (irradiance_sh(); all zero, the default: none), times albedo
+  IrradianceSH environment;
   /// Every lit colour (not unlit materials, not the background) is multiplied by
   /// 2^exposure_ev and, with filmic, mapped by tone_map() (an ACES-like curve: highlights
   /// roll off instead of clipping) before its sRGB encoding.
   float exposure_ev = 0.0f;
   bool filmic = false;
+  /// Screen-space ambient occlusion (render/gl/shaders.h, kOcclusionFragment: the formula):
+  /// darkens the ambient light and the lights that cast no shadow in folds, creases and the
+  /// gap between garment and body, from the depth buffer at half the picture's resolution.
+  struct Occlusion {
+    bool enabled = false;
+    float radius_m = 0.05f;  ///< the reach of the occluders, m (0.001..1)
+    float strength = 1.0f;   ///< the obscurance's scale (0..4); 1: a tap on the normal's line counts fully
+  };
+  Occlusion occlusion;
 };
+
+/// The occlusion's bias: a point Q occludes only where the angle between the normal and
+/// Q - P is under acos(0.1) (84 degrees), so gently curved surfaces do not darken themselves.
+inline constexpr float kOcclusionBias = 0.1f;
 
 /// The cloth shading model's reflected radiance factor for one light (the shader's
 /// formula, for tests): the returned value times the light's colour is what a surface of
@@ -93,6 +114,8 @@ Vec3f cloth_brdf(const Material& material, const Vec3f& albedo, const Vec3f& n, 
 /// The filmic curve, per channel: Narkowicz's fit of the ACES reference rendering
 /// transform, x (2.51 x + 0.03) / (x (2.43 x + 0.59) + 0.14), clamped to [0, 1].
 Vec3f tone_map(const Vec3f& linear);
+/// The linear colour that tone_map() takes to `display` (each channel in [0, 0.999]).
+Vec3f inverse_tone_map(const Vec3f& display);
 
 /// Axis-aligned box, m.
 struct Box {

@@ -15,11 +15,13 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)  # the scene reader checks an environment image
 
 set(SANITIZE -fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g -O1)
 file(GLOB_RECURSE SIM_SOURCES "${ROOT}/sim/*.cpp")
 add_library(drape_readers STATIC
   ${SIM_SOURCES}
+  ${ROOT}/render/image/environment.cpp
   ${ROOT}/render/scene/draw_list.cpp
   ${ROOT}/pipeline/cache/obj_cache.cpp
   ${ROOT}/pipeline/io/atomic_file.cpp
@@ -34,7 +36,7 @@ add_library(drape_readers STATIC
 target_include_directories(drape_readers PUBLIC ${ROOT})
 target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzzer-no-link)
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
-                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double PkgConfig::YAML)
+                      nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double PkgConfig::YAML PkgConfig::STB)
 
 foreach(target scene pattern dxf svg obj_cache catalogue measurements)
   add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_support.h)

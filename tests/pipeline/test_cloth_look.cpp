@@ -98,13 +98,26 @@ TEST(ClothLook, FabricsOfOneColourAreToldApartByTheirHighlights) {
     }
 }
 
-// [render] shading, exposure_ev, tone_map and the cloth_* look keys reach the cloth's
+// a scene whose [render] holds `line` is refused, naming `key` and its line
+void expect_render_error(const fs::path& dir, const std::string& line, const std::string& key) {
+  test::write_scene(dir, "bad", test::small_scene_text() + "\n[render]\n" + line + "\n");
+  try {
+    parse_scene_file((dir / "bad/scene.toml").string());
+    ADD_FAILURE() << line << " was accepted";
+  } catch (const SceneError& e) {
+    EXPECT_EQ(e.key, key) << e.what();
+    EXPECT_GT(e.line, 0) << e.what();
+  }
+}
+
+// [render] shading, exposure_ev, tone_map, the occlusion and the cloth_* look keys reach the cloth's
 // material; bad values name the file, the line and the key; a fabric file's [look] is
 // checked the same way
 TEST(ClothLook, SceneKeysAndBadValues) {
   test::TempDir dir;
   const std::string render = "\n[render]\nshading = \"cloth\"\nexposure_ev = 0.5\ntone_map = \"filmic\"\ncloth_sheen = 0.9\n"
-                             "key_light_diameter_deg = 12.0\n";
+                             "key_light_diameter_deg = 12.0\nambient_occlusion = true\nocclusion_radius_m = 0.08\n"
+                             "occlusion_strength = 1.5\n";
   test::write_scene(dir.path(), "look", test::small_scene_text() + render);
   const SceneDesc s = parse_scene_file((dir.path() / "look/scene.toml").string());
   EXPECT_TRUE(s.render.cloth_shading);
@@ -117,6 +130,9 @@ TEST(ClothLook, SceneKeysAndBadValues) {
   EXPECT_FLOAT_EQ(cloth.sheen, 0.9f);
   EXPECT_FLOAT_EQ(look.base.exposure_ev, 0.5f);
   EXPECT_TRUE(look.base.filmic);
+  EXPECT_TRUE(look.base.occlusion.enabled);
+  EXPECT_FLOAT_EQ(look.base.occlusion.radius_m, 0.08f);
+  EXPECT_FLOAT_EQ(look.base.occlusion.strength, 1.5f);
   int soft = 0;
   for (const render::Light& l : look.base.lights) soft += l.casts_shadow && l.angular_diameter_deg == 12.0f ? 1 : 0;
   EXPECT_EQ(soft, 1);  // the key light
@@ -125,15 +141,12 @@ TEST(ClothLook, SceneKeysAndBadValues) {
                                  {"cloth_sheen = 1.5", "render.cloth_sheen"},
                                  {"exposure_ev = 30.0", "render.exposure_ev"},
                                  {"tone_map = \"aces\"", "render.tone_map"},
-                                 {"key_light_diameter_deg = 90.0", "render.key_light_diameter_deg"}}) {
-    test::write_scene(dir.path(), "bad", test::small_scene_text() + "\n[render]\n" + bad + "\n");
-    try {
-      parse_scene_file((dir.path() / "bad/scene.toml").string());
-      ADD_FAILURE() << bad << " was accepted";
-    } catch (const SceneError& e) {
-      EXPECT_EQ(e.key, key) << e.what();
-      EXPECT_GT(e.line, 0) << e.what();
-    }
+                                 {"key_light_diameter_deg = 90.0", "render.key_light_diameter_deg"},
+                                 {"ambient_occlusion = \"yes\"", "render.ambient_occlusion"},
+                                 {"occlusion_radius_m = 2.0", "render.occlusion_radius_m"},
+                                 {"occlusion_radius_m = 0.0", "render.occlusion_radius_m"},
+                                 {"occlusion_strength = 5.0", "render.occlusion_strength"}}) {
+    expect_render_error(dir.path(), bad, key);
   }
   // a fabric file's [look]
   fs::create_directories(dir.path() / "fabrics");
@@ -145,6 +158,38 @@ TEST(ClothLook, SceneKeysAndBadValues) {
   } catch (const SceneError& e) {
     EXPECT_EQ(e.key, "look.sheen") << e.what();
     EXPECT_EQ(e.line, 8) << e.what();
+  }
+}
+
+// [render] environment lights the scene in place of the constant ambient light; the file
+// is in the pictures' key (a new image redraws the frames) and not in the cache's; a missing
+// file, a picture that is not HDR and out-of-range numbers are named
+TEST(ClothLook, TheEnvironmentLightsTheSceneAndItsFileIsInThePicturesKey) {
+  test::TempDir dir;
+  const fs::path studio = fs::path(DRAPE_SOURCE_DIR) / "scenes/environments/studio.hdr";
+  fs::copy_file(studio, dir.path() / "room.hdr");
+  const std::string render = "\n[render]\nenvironment = \"../room.hdr\"\nenvironment_intensity = 2.0\n";
+  test::write_scene(dir.path(), "env", test::small_scene_text() + render);
+  const SceneDesc s = parse_scene_file((dir.path() / "env/scene.toml").string());
+  const SceneLook look = make_scene_look(s, render::Box{render::Vec3f::Zero(), render::Vec3f::Ones()}, "", 1.0f);
+  EXPECT_EQ(look.base.ambient_linear, render::Vec3f::Zero());
+  const render::IrradianceSH once = render::irradiance_sh(render::read_hdr_file(studio.string()));
+  EXPECT_NEAR(look.base.environment.at(render::Vec3f::UnitY()).x(), 2 * once.at(render::Vec3f::UnitY()).x(), 1e-5f);
+  // another image: the same simulation key, another pictures' key
+  {
+    std::fstream f(dir.path() / "room.hdr", std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(-4, std::ios::end);
+    f.put(char(200));  // one pixel brighter
+  }
+  const SceneDesc changed = parse_scene_file((dir.path() / "env/scene.toml").string());
+  EXPECT_EQ(changed.hash, s.hash);
+  EXPECT_NE(changed.render_hash, s.render_hash);
+  std::ofstream(dir.path() / "fake.hdr") << "#?RADIANCE\nnot a picture\n";
+  for (const auto& [bad, key] : {std::pair<std::string, std::string>{"environment = \"../none.hdr\"", "render.environment"},
+                                 {"environment = \"../fake.hdr\"", "render.environment"},
+                                 {"environment_intensity = -1.0", "render.environment_intensity"},
+                                 {"environment_rotation_deg = 400.0", "render.environment_rotation_deg"}}) {
+    expect_render_error(dir.path(), bad, key);
   }
 }
 

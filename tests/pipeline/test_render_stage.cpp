@@ -11,6 +11,7 @@
 #include "render/image/image.h"
 #include "pipeline/jobs/compare.h"
 #include "render/image/compare.h"
+#include "render/scene/draw_list.h"
 #include "tests/support/mp4_probe.h"
 #include "tests/support/test_support.h"
 
@@ -167,8 +168,21 @@ TEST_F(RenderStage, RunSkipsCurrentStagesAndRedoesChangedOnes) {
   r = run_drape("run look/scene.toml", dir.path());
   for (const char* stage : {"simulate", "render", "encode"})
     EXPECT_NE(r.output.find(std::string(stage) + " look: up to date"), std::string::npos) << r.output;
-  // a changed scene file (another hash) redoes everything
-  test::write_scene(dir.path(), "look", scene_text() + "# a comment changes the hash\n");
+  // a comment or another layout of the same keys changes nothing
+  test::write_scene(dir.path(), "look", "# a comment\n" + replace_once(scene_text(), "width_px = 160", "width_px   =   160"));
+  r = run_drape("run look/scene.toml", dir.path());
+  for (const char* stage : {"simulate", "render", "encode"})
+    EXPECT_NE(r.output.find(std::string(stage) + " look: up to date"), std::string::npos) << r.output;
+  // a change of look ([render] only) draws the frames again from the same cache
+  test::write_scene(dir.path(), "look", scene_text() + "ambient_occlusion = true\n");
+  r = run_drape("run look/scene.toml", dir.path());
+  EXPECT_NE(r.output.find("simulate look: up to date"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("render look: up to date"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("encode look: up to date"), std::string::npos) << r.output;
+  r = run_drape("run look/scene.toml", dir.path());
+  EXPECT_NE(r.output.find("render look: up to date"), std::string::npos) << r.output;
+  // a changed simulation key redoes everything
+  test::write_scene(dir.path(), "look", replace_once(scene_text(), "damping_N_s_per_m = 0.01", "damping_N_s_per_m = 0.02"));
   r = run_drape("run look/scene.toml", dir.path());
   EXPECT_EQ(r.output.find("up to date"), std::string::npos) << r.output;
   r = run_drape("run look/scene.toml --force", dir.path());
@@ -232,8 +246,11 @@ TEST(CacheKey, RunRedoesTheSimulationWhenAnyInputChangesAndSaysWhich) {
   EXPECT_FALSE(redone(run(" --dt 1e-4")));
   out = run();
   EXPECT_NE(out.find("again: --dt no longer given (was 1e-4)"), std::string::npos) << out;
-  // the scene file itself
-  test::write_scene(dir.path(), "key", text + "# a comment\n");
+  // the scene file itself (its simulation's keys: a [render] key or a comment is not in
+  // the cache's key)
+  test::write_scene(dir.path(), "key", text + "tone_map = \"filmic\"\n# a comment\n");
+  EXPECT_FALSE(redone(run()));
+  test::write_scene(dir.path(), "key", test::replace_once(text, "duration_s = 0.125", "duration_s = 0.25"));
   out = run();
   EXPECT_NE(out.find("again: scene key/scene.toml changed"), std::string::npos) << out;
 }
@@ -396,6 +413,63 @@ TEST_F(RenderStage, StudioBackdropIsSeamlessAndTheBodyCanBeHidden) {
     for (int c = 0; c < 3; ++c) EXPECT_NEAR(int(studio.pixel(x, y)[c]), 219, 2) << x << "," << y;
   // hiding the sphere changes the picture, and only where the sphere was (its pixels are grey-blue)
   EXPECT_FALSE(render::compare_images(bare, studio, {}).pass());
+  // the scene's [render] backdrop = "studio" is the same backdrop, also under an exposure
+  // and the filmic curve (the floor's albedo through the curve's inverse)
+  test::write_scene(dir.path(), "look", scene_text() + "backdrop = \"studio\"\nexposure_ev = 0.7\ntone_map = \"filmic\"\n");
+  ASSERT_EQ(run_drape("simulate look/scene.toml -q", dir.path()).exit_code, 0);
+  ASSERT_EQ(run_drape("still look/scene.toml --size 320x180 -o scene_studio.png", dir.path()).exit_code, 0);
+  const render::Image own = render::read_png_file((dir.path() / "scene_studio.png").string());
+  for (const auto& [x, y] : {std::pair{2, 2}, {317, 2}, {2, 177}})
+    for (int c = 0; c < 3; ++c) EXPECT_NEAR(int(own.pixel(x, y)[c]), 219, 2) << x << "," << y;
+}
+
+TEST(ToneMap, TheInverseUndoesTheCurve) {
+  for (float y = 0; y < 0.995f; y += 0.01f) {
+    const render::Vec3f x = render::inverse_tone_map(render::Vec3f::Constant(y));
+    EXPECT_NEAR(render::tone_map(x).x(), y, 1e-5f) << y;
+  }
+}
+
+// [render] frame_over = "last" (or --frame-over last) frames the settled cloth and the
+// spheres: the last frame's cloth fills more of the picture than when the camera frames
+// every frame's; the pictures' key records it, the cache's does not
+TEST_F(RenderStage, FramingTheLastFrameShowsTheSettledClothLarger) {
+  // the sheet unpinned: it falls 0.3 m onto the sphere, so the clip spans more than its end
+  const std::string falling = replace_once(scene_text(), "[pins]\ncorners = [\"top_left\", \"top_right\"]\n", "");
+  test::write_scene(dir.path(), "look", falling);
+  ASSERT_EQ(run_drape("simulate look/scene.toml -q", dir.path()).exit_code, 0);
+  auto cloth_pixels = [&](const std::string& extra) {
+    const test::CommandResult r = run_drape("still look/scene.toml --size 320x180 --hide-body -o f.png" + extra, dir.path());
+    EXPECT_EQ(r.exit_code, 0) << r.output;
+    const render::Image img = render::read_png_file((dir.path() / "f.png").string());
+    // the cloth is red-dominated (front) or the warm back colour; the floor and sky are grey
+    int n = 0;
+    for (int y = 0; y < img.height; ++y)
+      for (int x = 0; x < img.width; ++x) {
+        const auto* p = img.pixel(x, y);
+        n += int(p[0]) > int(p[2]) + 30 ? 1 : 0;
+      }
+    return n;
+  };
+  const int clip = cloth_pixels(""), last = cloth_pixels(" --frame-over last");
+  std::printf("cloth pixels: framed over the clip %d, on the last frame %d\n", clip, last);
+  EXPECT_GT(last, clip + clip / 20);  // measured 9 % more: the three-quarter view is as wide as the sheet either way
+  EXPECT_EQ(cloth_pixels(" --frame-over clip"), clip);
+  // the same from the scene file; the cache stays current, the frames are drawn again
+  ASSERT_EQ(run_drape("run look/scene.toml -q", dir.path()).exit_code, 0);
+  test::write_scene(dir.path(), "look", falling + "frame_over = \"last\"\n");
+  EXPECT_EQ(cloth_pixels(""), last);
+  test::CommandResult r = run_drape("run look/scene.toml", dir.path());
+  EXPECT_NE(r.output.find("simulate look: up to date"), std::string::npos) << r.output;
+  EXPECT_EQ(r.output.find("render look: up to date"), std::string::npos) << r.output;
+  r = run_drape("run look/scene.toml --frame-over clip", dir.path());
+  EXPECT_EQ(r.output.find("render look: up to date"), std::string::npos) << r.output;
+  // a bad value is bad input
+  EXPECT_EQ(run_drape("still look/scene.toml --frame-over whole -o f.png", dir.path()).exit_code, 2);
+  test::write_scene(dir.path(), "look", falling + "frame_over = \"settled\"\n");
+  r = run_drape("render look/scene.toml", dir.path());
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.output.find("render.frame_over"), std::string::npos) << r.output;
 }
 
 TEST_F(RenderStage, TurntableIsOneTurnOfTheCameraAsAnMp4) {

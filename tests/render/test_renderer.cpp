@@ -2,8 +2,10 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <functional>
 
 #include "render/gl/renderer.h"
+#include "render/scene/subdivision.h"
 
 namespace drape::render {
 namespace {
@@ -404,6 +406,225 @@ TEST(Renderer, AKeptShadowMapGivesTheSamePicturesAsAFreshOne) {
     EXPECT_EQ(a.rgba, b.rgba);
   }
   EXPECT_EQ(kept.render(d).rgba, first.rgba);
+}
+
+// The occlusion estimator of render/gl/shaders.h (kOcclusionFragment) integrated over its
+// whole disc instead of 12 taps, for the point P (normal n) of a crease between the floor
+// y = 0 (z >= 0) and the wall z = 0 (y >= 0) seen by an orthographic camera looking along f
+// with right s and up u: each point of the disc of radius r around P in the view plane is
+// carried along f onto the first of the two planes it meets
+float crease_occlusion(const Vec3f& p, const Vec3f& n, const Vec3f& f, const Vec3f& s, const Vec3f& u, float r,
+                       float strength) {
+  double sum = 0;
+  int count = 0;
+  const int rings = 120, spokes = 240;
+  for (int i = 0; i < rings; ++i)
+    for (int j = 0; j < spokes; ++j) {
+      // equal-area cells: radius sqrt((i + 0.5) / rings)
+      const float rho = r * std::sqrt((float(i) + 0.5f) / float(rings)), phi = 2 * float(M_PI) * (float(j) + 0.5f) / float(spokes);
+      const Vec3f x0 = p + rho * (std::cos(phi) * s + std::sin(phi) * u) - 10.0f * f;
+      float t = 1e30f;
+      if (f.y() != 0) {
+        const float tf = -x0.y() / f.y();
+        if ((x0 + tf * f).z() >= 0) t = std::min(t, tf);
+      }
+      if (f.z() != 0) {
+        const float tw = -x0.z() / f.z();
+        if ((x0 + tw * f).y() >= 0) t = std::min(t, tw);
+      }
+      ++count;
+      const Vec3f v = x0 + t * f - p;
+      const float vv = v.squaredNorm();
+      if (vv >= r * r || vv == 0) continue;
+      sum += (1 - vv / (r * r)) * std::max(0.0f, n.dot(v) / std::sqrt(vv) - kOcclusionBias);
+    }
+  return std::max(0.0f, 1.0f - strength * 5.0f * float(sum / count));
+}
+
+TEST(Renderer, AmbientOcclusionDarkensACreaseAsItsEstimatorSaysAndLeavesFlatGroundAlone) {
+  // a floor meeting a wall, lit by the ambient light alone, from 45 degrees above
+  DrawList d;
+  Material grey;
+  grey.front_linear = grey.back_linear = Vec3f(0.5f, 0.5f, 0.5f);
+  d.materials = {grey};
+  d.meshes = {square(Vec3f(0, 0, 1), Vec3f::UnitY(), 2.0f, 0), square(Vec3f(0, 1, 0), Vec3f::UnitZ(), 2.0f, 0)};
+  d.ambient_linear = Vec3f(1, 1, 1);
+  d.camera.orthographic = true;
+  d.camera.ortho_half_height_m = 0.2f;
+  d.camera.position = Vec3f(0, 3, 3);
+  d.camera.target = Vec3f::Zero();
+  d.camera.near_m = 0.1f;
+  d.camera.far_m = 20;
+  d.occlusion.enabled = true;
+  d.occlusion.radius_m = 0.05f;
+  const int size = 200;
+  Renderer r(small(size, size));
+  const Image img = r.render(d);
+  const Vec3f f = (d.camera.target - d.camera.position).normalized(), s = f.cross(Vec3f::UnitY()).normalized(),
+              u = s.cross(f);
+  const float m_per_px = 2 * d.camera.ortho_half_height_m / float(size);
+  // down the picture's middle column: the wall above the crease (row 100), the floor below;
+  // a row k pixels from the crease is k m_per_px from it in the view plane, so sqrt(2) k
+  // m_per_px along the wall or the floor
+  double worst = 0;
+  int darkened = 0;
+  for (int row = 30; row < 170; row += 4) {
+    const float offset = (float(row) + 0.5f - 0.5f * float(size)) * m_per_px * std::sqrt(2.0f);
+    const bool floor = offset > 0;
+    const Vec3f p = floor ? Vec3f(0, 0, offset) : Vec3f(0, -offset, 0);
+    const float want = crease_occlusion(p, floor ? Vec3f::UnitY() : Vec3f::UnitZ(), f, s, u, d.occlusion.radius_m, 1);
+    // the picture's level back to the occlusion (the ambient light times the albedo)
+    float got = 0;
+    for (int c = 0; c < 3; ++c) got += float(img.pixel(size / 2, row)[c]);
+    got /= 3;
+    float level = 0;
+    while (srgb8(0.5f * level) < got - 0.5f && level < 1.2f) level += 1e-3f;
+    worst = std::max(worst, double(std::abs(level - want)));
+    if (want < 0.97f) ++darkened;
+    EXPECT_NEAR(level, want, 0.06) << "row " << row << " offset " << offset;
+    if (std::abs(offset) > 0.06f) EXPECT_NEAR(img.pixel(size / 2, row)[0], srgb8(0.5f), 1) << row;  // beyond the reach
+  }
+  std::printf("crease: %d rows darkened, worst |occlusion - estimator| %.3f\n", darkened, worst);
+  EXPECT_GE(darkened, 6);
+  // at the crease's bottom half of the cosine-weighted hemisphere is wall: the visibility is
+  // 0.5, and the estimator (normalised for this) gives 0.53
+  const float bottom = crease_occlusion(Vec3f(0, 0, 1e-4f), Vec3f::UnitY(), f, s, u, 0.05f, 1);
+  std::printf("the estimator at the crease's bottom: %.3f (cosine-weighted visibility 0.5)\n", bottom);
+  EXPECT_NEAR(bottom, 0.5f, 0.05f);
+  // a floor alone occludes nothing: every pixel as without occlusion
+  DrawList flat = d;
+  flat.meshes.pop_back();
+  DrawList plain = flat;
+  plain.occlusion.enabled = false;
+  EXPECT_EQ(r.render(flat).rgba, r.render(plain).rgba);
+  // out-of-range settings are refused
+  DrawList bad = d;
+  bad.occlusion.radius_m = 0;
+  EXPECT_THROW(r.render(bad), std::invalid_argument);
+  bad.occlusion.radius_m = 0.05f;
+  bad.occlusion.strength = 5;
+  EXPECT_THROW(r.render(bad), std::invalid_argument);
+}
+
+// an equirectangular environment of radiance f(direction)
+Environment environment_of(int width, const std::function<Vec3f(const Vec3f&)>& f) {
+  Environment env;
+  env.width = width;
+  env.height = width / 2;
+  for (int j = 0; j < env.height; ++j)
+    for (int i = 0; i < env.width; ++i) {
+      const float t = float(M_PI) * (float(j) + 0.5f) / float(env.height);
+      const float p = 2 * float(M_PI) * ((float(i) + 0.5f) / float(env.width) - 0.5f);
+      const Vec3f c = f(Vec3f(std::sin(t) * std::sin(p), std::cos(t), std::sin(t) * std::cos(p)));
+      env.rgb.insert(env.rgb.end(), {c.x(), c.y(), c.z()});
+    }
+  return env;
+}
+
+// Under a uniform sky over the horizon (radiance 1 above, 0 below) a plane tilted by b
+// receives the irradiance pi (1 + cos b) / 2 (the isotropic sky's view factor), which the
+// 9 harmonics hold exactly (the step's even bands above 0 vanish); a uniform environment
+// of radiance L lights every normal with L
+TEST(Environment, ASkyLightsATiltedPatchByItsViewFactorAndTheHarmonicsTurnWithIt) {
+  const IrradianceSH sky = irradiance_sh(environment_of(256, [](const Vec3f& d) {
+    return d.y() > 0 ? Vec3f(1, 1, 1) : Vec3f(0, 0, 0);
+  }));
+  const IrradianceSH grey = irradiance_sh(environment_of(128, [](const Vec3f&) { return Vec3f(0.3f, 0.2f, 0.1f); }));
+  Renderer r(small(32, 32));
+  for (float tilt_deg : {0.0f, 45.0f, 90.0f, 135.0f, 180.0f}) {
+    const float b = tilt_deg * float(M_PI) / 180;
+    const Vec3f n(std::sin(b), std::cos(b), 0);
+    const float want = 0.5f * (1 + std::cos(b));
+    EXPECT_NEAR(sky.at(n).x(), want, 2e-3f) << tilt_deg;
+    EXPECT_NEAR((grey.at(n) - Vec3f(0.3f, 0.2f, 0.1f)).norm(), 0, 1e-3f) << tilt_deg;
+    // a patch of albedo 0.5 facing n, lit by the sky alone, seen head-on
+    DrawList d;
+    Material m;
+    m.front_linear = m.back_linear = Vec3f(0.5f, 0.5f, 0.5f);
+    m.specular = 0;
+    d.materials = {m};
+    d.meshes = {square(Vec3f::Zero(), n, 10.0f, 0)};
+    d.ambient_linear = Vec3f::Zero();
+    d.environment = sky;
+    d.camera.orthographic = true;
+    d.camera.ortho_half_height_m = 0.5f;
+    d.camera.position = 5.0f * n;
+    d.camera.target = Vec3f::Zero();
+    d.camera.up = std::abs(n.y()) > 0.9f ? Vec3f::UnitX() : Vec3f::UnitY();
+    d.camera.near_m = 0.1f;
+    d.camera.far_m = 20;
+    EXPECT_NEAR(r.render(d).pixel(16, 16)[0], srgb8(0.5f * want), 1) << tilt_deg;
+  }
+  // turning the environment by 90 degrees about +y carries what lit +z to +x
+  const Environment spot = environment_of(128, [](const Vec3f& d) {
+    return d.dot(Vec3f(0.3f, 0.5f, 0.81f).normalized()) > 0.95f ? Vec3f(5, 4, 3) : Vec3f(0.1f, 0.1f, 0.1f);
+  });
+  const IrradianceSH still = irradiance_sh(spot), turned = irradiance_sh(spot, 90);
+  for (const Vec3f& n : {Vec3f(0, 0, 1), Vec3f(0.6f, 0.0f, 0.8f), Vec3f(0, 1, 0)}) {
+    const Vec3f moved(n.z(), n.y(), -n.x());
+    EXPECT_NEAR((turned.at(moved) - still.at(n)).norm(), 0, 2e-2f) << n.transpose();
+  }
+  EXPECT_GT(still.at(Vec3f(0.3f, 0.5f, 0.81f).normalized()).x(), 2 * still.at(Vec3f(-0.3f, -0.5f, -0.81f).normalized()).x());
+}
+
+TEST(Environment, TheBundledStudioReadsAndBadFilesAreNamed) {
+  const Environment studio = read_hdr_file(std::string(DRAPE_SOURCE_DIR) + "/scenes/environments/studio.hdr");
+  EXPECT_EQ(studio.width, 128);
+  EXPECT_EQ(studio.height, 64);
+  const IrradianceSH e = irradiance_sh(studio);
+  // brighter from above than from below, and from the key's side (front left) than the other
+  EXPECT_GT(e.at(Vec3f(0, 1, 0)).x(), e.at(Vec3f(0, -1, 0)).x());
+  EXPECT_GT(e.at(Vec3f(-0.45f, 0.8f, 0.55f).normalized()).x(), e.at(Vec3f(0.45f, 0.8f, -0.55f).normalized()).x());
+  std::printf("studio irradiance / pi: up %.3f, down %.3f, front %.3f, towards the key %.3f\n", e.at(Vec3f(0, 1, 0)).x(),
+              e.at(Vec3f(0, -1, 0)).x(), e.at(Vec3f(0, 0, 1)).x(), e.at(Vec3f(-0.45f, 0.8f, 0.55f).normalized()).x());
+  const std::string png = std::string(DRAPE_SOURCE_DIR) + "/scenes/fabrics/drapes.png";
+  try {
+    read_hdr_file(png);
+    ADD_FAILURE() << "a PNG was read as an environment";
+  } catch (const std::runtime_error& e) {
+    EXPECT_NE(std::string(e.what()).find("drapes.png"), std::string::npos) << e.what();
+  }
+  EXPECT_THROW(read_hdr_file("/nonexistent/studio.hdr"), std::runtime_error);
+}
+
+TEST(Renderer, ASubdividedMeshIsDrawnAsItsRefinedMesh) {
+  Mesh coarse;
+  coarse.positions = {1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1, 0, 0, 0, 1, 0, 0, -1};
+  coarse.indices = {0, 2, 4, 2, 1, 4, 1, 3, 4, 3, 0, 4, 2, 0, 5, 1, 2, 5, 3, 1, 5, 0, 3, 5};
+  coarse.colors = {1, 0, 0, 0, 1, 0, 0, 0, 1, 1, 1, 0, 0, 1, 1, 1, 0, 1};
+  DrawList d;
+  d.materials = {Material{}};
+  d.camera.position = Vec3f(1.5f, 1.2f, 2.5f);
+  d.camera.target = Vec3f::Zero();
+  d.camera.near_m = 1;  // the clip planes fixed: the coarse and the refined mesh have other boxes
+  d.camera.far_m = 6;
+  Light key;
+  key.direction = Vec3f(0.3f, -1, -0.4f).normalized();
+  d.lights = {key};
+  Renderer r(small(96, 96));
+  DrawList plain = d, smooth = d, refined = d;
+  plain.meshes = {coarse};
+  smooth.meshes = {coarse};
+  smooth.meshes[0].subdivision_levels = 2;
+  const LoopSubdivision s(coarse.indices, 6, 2);
+  Mesh m;
+  m.indices = s.indices();
+  m.positions = s.refine(coarse.positions, 3);
+  m.colors = s.refine(coarse.colors, 3);
+  refined.meshes = {m};
+  const Image a = r.render(smooth);
+  EXPECT_EQ(a.rgba, r.render(refined).rgba);
+  EXPECT_NE(a.rgba, r.render(plain).rgba);
+  EXPECT_EQ(r.render(smooth).rgba, a.rgba);  // the kept stencils give the same picture
+  // with a shadow: the subdivision is one of the shadow map's inputs (a kept map of the
+  // coarse mesh is not reused for the smooth one)
+  for (DrawList* l : {&plain, &smooth}) l->lights[0].casts_shadow = true;
+  r.render(plain);
+  const Image shadowed = r.render(smooth);
+  Renderer fresh(small(96, 96));
+  EXPECT_EQ(shadowed.rgba, fresh.render(smooth).rgba);
+  smooth.meshes[0].subdivision_levels = 4;
+  EXPECT_THROW(r.render(smooth), std::invalid_argument);
 }
 
 TEST(CameraOrbit, AzimuthZeroIsTheFrontPresetAndNinetyTheRight) {
