@@ -8,7 +8,15 @@ find_package(PNG REQUIRED)
 # stb_image for fabric textures of any common format (Debian compiles stb into libstb)
 pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
+# the bundled studio environment compiled in (environment = "studio" needs no file)
+set(STUDIO_HDR ${PROJECT_SOURCE_DIR}/scenes/environments/studio.hdr)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${STUDIO_HDR})
+file(READ ${STUDIO_HDR} STUDIO_HEX HEX)
+string(REGEX REPLACE "([0-9a-f][0-9a-f])" "0x\\1," STUDIO_BYTES "${STUDIO_HEX}")
+configure_file(image/studio_environment.cpp.in ${CMAKE_CURRENT_BINARY_DIR}/studio_environment.cpp @ONLY)
+
 add_library(drape_render
+  ${CMAKE_CURRENT_BINARY_DIR}/studio_environment.cpp
   gl/osmesa_context.cpp
   gl/renderer.cpp
   image/annotate.cpp

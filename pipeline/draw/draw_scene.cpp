@@ -74,11 +74,12 @@ render::Mesh body_mesh(const TriangleMesh& body, int material) {
   return m;
 }
 
-// the backdrop a light grey; the floor's albedo such that, lit (and exposed and tone-mapped
-// as the list says), it comes out the same grey wherever no shadow falls: no horizon
+// the backdrop a light grey; the floor's albedo such that, lit (by the ambient light, the
+// environment and the lights; exposed and tone-mapped as the list says), it comes out the
+// same grey wherever no shadow falls: no horizon
 void apply_studio_backdrop(render::DrawList& list) {
   const render::Vec3f grey = render::Vec3f::Constant(srgb_to_linear(0.86f));
-  render::Vec3f light = list.ambient_linear;
+  render::Vec3f light = list.ambient_linear + list.environment.at(render::Vec3f::UnitY()).cwiseMax(0.0f);
   for (const render::Light& l : list.lights) light += l.color_linear * std::max(0.0f, -l.direction.normalized().y());
   list.background_linear = grey;
   const render::Vec3f lit = (list.filmic ? render::inverse_tone_map(grey) : grey) / std::exp2(list.exposure_ev);
@@ -117,9 +118,10 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   d.background_linear = linear(rd.background_srgb);
   d.exposure_ev = float(rd.exposure_ev);
   d.filmic = rd.filmic;
-  if (!rd.environment_file.empty()) {
-    d.environment = render::irradiance_sh(render::read_hdr_file(rd.environment_file), float(rd.environment_rotation_deg),
-                                          float(rd.environment_intensity));
+  if (rd.studio_environment || !rd.environment_file.empty()) {
+    d.environment = render::irradiance_sh(rd.studio_environment ? render::studio_environment()
+                                                                : render::read_hdr_file(rd.environment_file),
+                                          float(rd.environment_rotation_deg), float(rd.environment_intensity));
     d.ambient_linear = render::Vec3f::Zero();
   }
   d.occlusion.enabled = rd.ambient_occlusion;

@@ -343,19 +343,21 @@ void read_render(TableReader& r, RenderDesc& d, const std::string& scene_path) {
   d.ground_srgb = r.color("ground_srgb", d.ground_srgb);
   d.background_srgb = r.color("background_srgb", d.background_srgb);
   d.video_crf = static_cast<int>(r.integer("video_crf", 18, 0, 51));
-  d.cloth_shading = r.choice("shading", {"blinn_phong", "cloth"}) == "cloth";
+  d.cloth_shading = r.choice("shading", {"cloth", "blinn_phong"}) == "cloth";
   scene_input::read_look(r, d.cloth_look, "cloth_");
   d.exposure_ev = r.number("exposure_ev", 0.0, Range::any, "stops");
   if (std::abs(d.exposure_ev) > 20)
     r.fail("exposure_ev", r.find("exposure_ev"), "expected -20 to 20 stops, got " + fmt(d.exposure_ev));
-  d.filmic = r.choice("tone_map", {"none", "filmic"}) == "filmic";
+  d.filmic = r.choice("tone_map", {"filmic", "none"}) == "filmic";
   d.key_light_diameter_deg = r.number("key_light_diameter_deg", 0.0, Range::non_negative, "degrees");
   if (d.key_light_diameter_deg > 60)
     r.fail("key_light_diameter_deg", r.find("key_light_diameter_deg"),
            "expected 0 to 60 degrees, got " + fmt(d.key_light_diameter_deg));
-  d.frame_last = r.choice("frame_over", {"clip", "last"}) == "last";
-  d.studio_backdrop = r.choice("backdrop", {"horizon", "studio"}) == "studio";
-  if (const std::optional<std::string> env = r.string("environment")) {
+  d.frame_last = r.choice("frame_over", {"last", "clip"}) == "last";
+  d.studio_backdrop = r.choice("backdrop", {"studio", "horizon"}) == "studio";
+  const std::optional<std::string> env = r.string("environment");
+  d.studio_environment = !env || *env == "studio";
+  if (env && *env != "studio" && *env != "none") {
     std::filesystem::path p(*env);
     if (p.is_relative()) p = std::filesystem::path(scene_path).parent_path() / p;
     try {
@@ -372,8 +374,8 @@ void read_render(TableReader& r, RenderDesc& d, const std::string& scene_path) {
   if (std::abs(d.environment_rotation_deg) > 360)
     r.fail("environment_rotation_deg", r.find("environment_rotation_deg"),
            "expected -360 to 360 degrees, got " + fmt(d.environment_rotation_deg));
-  d.display_subdivision = static_cast<int>(r.integer("display_subdivision", 0, 0, 2));
-  d.ambient_occlusion = r.boolean("ambient_occlusion", false);
+  d.display_subdivision = static_cast<int>(r.integer("display_subdivision", 1, 0, 2));
+  d.ambient_occlusion = r.boolean("ambient_occlusion", true);
   d.occlusion_radius_m = r.number("occlusion_radius_m", 0.05, Range::positive, "m");
   if (d.occlusion_radius_m < 0.001 || d.occlusion_radius_m > 1)
     r.fail("occlusion_radius_m", r.find("occlusion_radius_m"), "expected 0.001 to 1 m, got " + fmt(d.occlusion_radius_m));

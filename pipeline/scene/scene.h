@@ -83,27 +83,30 @@ struct RenderDesc {
   Vec3 ground_srgb = Vec3(0.55, 0.55, 0.53);
   Vec3 background_srgb = Vec3(0.42, 0.45, 0.50);
   int video_crf = 18;              ///< x264 constant rate factor, 0-51 (lower is better)
-  /// shading = "cloth": the cloth drawn with the cloth model and `cloth_look` (the fabric
-  /// preset's [look], the scene's cloth_* keys over it); "blinn_phong" (default): one
+  /// shading = "cloth" (default): the cloth drawn with the cloth model and `cloth_look` (the
+  /// fabric preset's [look], the scene's cloth_* keys over it); "blinn_phong": one
   /// Blinn-Phong lobe for every fabric
-  bool cloth_shading = false;
+  bool cloth_shading = true;
   FabricLook cloth_look;
   Real exposure_ev = 0;            ///< lit colours times 2^exposure_ev, stops
   Real key_light_diameter_deg = 0; ///< the key light's angular size, degrees (0: a hard shadow edge)
-  bool filmic = false;             ///< tone_map = "filmic": the ACES-like curve; "none" (default): clipped
-  bool ambient_occlusion = false;  ///< screen-space ambient occlusion in folds and gaps
+  bool filmic = true;              ///< tone_map = "filmic" (default): the ACES-like curve; "none": clipped
+  bool ambient_occlusion = true;   ///< screen-space ambient occlusion in folds and gaps
   Real occlusion_radius_m = 0.05;  ///< its occluders' reach, m
   Real occlusion_strength = 1.0;   ///< its scale, 0..4
-  /// frame_over = "last": a preset camera frames the last cached frame's cloth and the
-  /// spheres (the settled garment); "clip" (default): the cloth over every frame, the
-  /// spheres and the bodies
-  bool frame_last = false;
-  /// backdrop = "studio": a seamless light-grey backdrop whose floor, lit, comes out the
-  /// same grey (no horizon); "horizon" (default): the floor meets the background
-  bool studio_backdrop = false;
-  /// environment: an equirectangular HDR image (resolved path; empty: none) whose
-  /// irradiance lights every surface in place of the constant ambient light
-  int display_subdivision = 0;  ///< the cloth drawn after this many levels of Loop subdivision, 0..2
+  /// frame_over = "last" (default): a preset camera frames the last cached frame's cloth and
+  /// the spheres (the settled garment); "clip": the cloth over every frame, the spheres and
+  /// the bodies
+  bool frame_last = true;
+  /// backdrop = "studio" (default): a seamless light-grey backdrop whose floor, lit, comes
+  /// out the same grey (no horizon); "horizon": the floor meets the background
+  bool studio_backdrop = true;
+  int display_subdivision = 1;  ///< the cloth drawn after this many levels of Loop subdivision, 0..2
+  /// environment = "studio" (default): the bundled studio environment
+  /// (render::studio_environment()); "none": the constant ambient light; else an
+  /// equirectangular HDR image (environment_file, resolved) whose irradiance lights every
+  /// surface in place of the constant ambient light
+  bool studio_environment = true;
   std::string environment_file;
   Real environment_intensity = 1;     ///< its radiance scale, dimensionless
   Real environment_rotation_deg = 0;  ///< its turn about +y, degrees

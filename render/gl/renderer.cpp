@@ -577,6 +577,9 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
   glUniform1f(glGetUniformLocation(p, "u_light_tan"), std::tan(0.5f * diameter * float(M_PI) / 180));
   glUniform1f(glGetUniformLocation(p, "u_light_extent_m"), inv_half > 0 ? 2 / inv_half : 1);
   glUniform1f(glGetUniformLocation(p, "u_light_depth_m"), depth_scale > 0 ? 2 / depth_scale : 1);
+  glUniform1f(glGetUniformLocation(p, "u_texel_depth"),
+              inv_half > 0 && depth_scale > 0 ? (2 / inv_half) / float(s.shadow_map_px) / (2 / depth_scale)
+                                              : 1.0f / float(s.shadow_map_px));
   // the nearest caster's depth in the map: no blocker lies nearer the light, so the search
   // looks no wider than the light subtends from there
   float nearest = 1;

@@ -181,6 +181,7 @@ uniform vec3 u_light_color[4];
 uniform int u_shadow_light;
 uniform sampler2DShadow u_shadow_map;
 uniform float u_shadow_texel;
+uniform float u_texel_depth;       // a texel's width in the map's depth units (its bias's scale)
 uniform sampler2D u_shadow_depth;  // the same map, raw depth (the blocker search)
 uniform float u_light_tan;         // tan of the shadow light's angular radius; 0: hard
 uniform float u_light_extent_m;    // the shadow map's side, m
@@ -268,7 +269,9 @@ float soft_visibility(vec3 p, float bias) {
 float visibility(float ndl) {
   vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
   if (p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0 || p.z > 1.0) return 1.0;
-  float bias = u_shadow_texel * (1.0 + 2.0 * sqrt(max(0.0, 1.0 - ndl * ndl)) / max(ndl, 0.2));
+  // a texel's width, more on a slope: in depth units, so it stays a few millimetres however
+  // deep the map's range (a floor quad's far corners) is
+  float bias = u_texel_depth * (1.0 + 2.0 * sqrt(max(0.0, 1.0 - ndl * ndl)) / max(ndl, 0.2));
 #if SOFT
   return soft_visibility(p, bias);
 #endif

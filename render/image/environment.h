@@ -23,6 +23,10 @@ struct Environment {
 /// the file when it cannot be read, is not an HDR image or is not about 2:1 (equirectangular).
 Environment read_hdr_file(const std::string& path);
 
+/// The bundled studio (scenes/environments/studio.hdr, compiled in): a 128 x 64 grey
+/// room with an overhead diffuser and soft boxes where the studio lights stand.
+const Environment& studio_environment();
+
 /// The irradiance an environment gives a surface of normal n, divided by pi (what an
 /// albedo multiplies: a uniform environment of radiance L gives L), as its 9-term
 /// spherical-harmonic approximation (Ramamoorthi and Hanrahan, "An Efficient Representation

@@ -7,8 +7,9 @@ installed.
 
 The same meshes, camera, lights and albedos: drape's y-up metres become Blender's z-up
 (x, -z, y); a directional light of colour c (which gives albedo x c x n.l in drape) is a
-sun of irradiance pi c; the constant ambient light is a uniform world of that radiance
-(the background colour for camera rays only); materials are Principled BSDFs with drape's
+sun of irradiance pi c; the constant ambient light (plus the environment's mean: its
+directions are not carried over) is a uniform world of that radiance (the background
+colour for camera rays only); materials are Principled BSDFs with drape's
 albedo (front and back) and, for the cloth model, its roughness, specular (F0) and sheen,
 for Blinn-Phong a roughness from the exponent and the dielectric F0 of 0.04; lights that cast no shadow in drape cast none here; the
 view transform is Standard (sRGB), or Filmic where drape uses its filmic curve (not the
@@ -53,7 +54,9 @@ def main(folder, out, samples):
     nodes, links = world.node_tree.nodes, world.node_tree.links
     nodes.clear()
     ambient, backdrop = nodes.new("ShaderNodeBackground"), nodes.new("ShaderNodeBackground")
-    ambient.inputs["Color"].default_value = (*s["ambient_linear"], 1)
+    # drape's environment as its mean (the harmonics' constant term), a uniform world
+    mean = [a + 0.282095 * c for a, c in zip(s["ambient_linear"], s["environment_sh"][0])]
+    ambient.inputs["Color"].default_value = (*mean, 1)
     backdrop.inputs["Color"].default_value = (*s["background_linear"], 1)
     path, mix, output = nodes.new("ShaderNodeLightPath"), nodes.new("ShaderNodeMixShader"), nodes.new("ShaderNodeOutputWorld")
     links.new(path.outputs["Is Camera Ray"], mix.inputs[0])
@@ -81,8 +84,9 @@ def main(folder, out, samples):
         else:
             # a Blinn-Phong exponent s is a Beckmann width sqrt(2 / (s + 2)) = roughness^2;
             # its unnormalised weight has no Fresnel counterpart: the dielectric default F0 0.04
+            # (none where drape draws no highlight: the floor)
             bsdf.inputs["Roughness"].default_value = (2.0 / (m["shininess"] + 2.0)) ** 0.25
-            bsdf.inputs["Specular"].default_value = 0.5
+            bsdf.inputs["Specular"].default_value = 0.5 if m["specular"] > 0 else 0.0
         if m["unlit"]:
             nt.links.new(colour.outputs[0], bsdf.inputs["Emission"])
         materials.append(mat)

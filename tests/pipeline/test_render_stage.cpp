@@ -451,18 +451,18 @@ TEST_F(RenderStage, FramingTheLastFrameShowsTheSettledClothLarger) {
       }
     return n;
   };
-  const int clip = cloth_pixels(""), last = cloth_pixels(" --frame-over last");
+  const int clip = cloth_pixels(" --frame-over clip"), last = cloth_pixels(" --frame-over last");
   std::printf("cloth pixels: framed over the clip %d, on the last frame %d\n", clip, last);
   EXPECT_GT(last, clip + clip / 20);  // measured 9 % more: the three-quarter view is as wide as the sheet either way
-  EXPECT_EQ(cloth_pixels(" --frame-over clip"), clip);
+  EXPECT_EQ(cloth_pixels(""), last);  // the default
   // the same from the scene file; the cache stays current, the frames are drawn again
   ASSERT_EQ(run_drape("run look/scene.toml -q", dir.path()).exit_code, 0);
-  test::write_scene(dir.path(), "look", falling + "frame_over = \"last\"\n");
-  EXPECT_EQ(cloth_pixels(""), last);
+  test::write_scene(dir.path(), "look", falling + "frame_over = \"clip\"\n");
+  EXPECT_EQ(cloth_pixels(""), clip);
   test::CommandResult r = run_drape("run look/scene.toml", dir.path());
   EXPECT_NE(r.output.find("simulate look: up to date"), std::string::npos) << r.output;
   EXPECT_EQ(r.output.find("render look: up to date"), std::string::npos) << r.output;
-  r = run_drape("run look/scene.toml --frame-over clip", dir.path());
+  r = run_drape("run look/scene.toml --frame-over last", dir.path());
   EXPECT_EQ(r.output.find("render look: up to date"), std::string::npos) << r.output;
   // a bad value is bad input
   EXPECT_EQ(run_drape("still look/scene.toml --frame-over whole -o f.png", dir.path()).exit_code, 2);

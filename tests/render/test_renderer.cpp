@@ -165,6 +165,39 @@ TEST(Renderer, ShadowOfASquareOnTheGroundHasTheProjectedArea) {
   EXPECT_GT(bright, 400 * 400 - 6400 - 2000);  // the rest is fully lit ground
 }
 
+// A caster 2 cm above a receiver shadows it even when the receiver is a floor 200 m
+// across: the map's depth range (of which its bias is a fraction) spans the casters and
+// their surroundings, not the floor's far corners
+TEST(Renderer, ACasterCentimetresAboveAHugeFloorShadowsIt) {
+  DrawList d;
+  Material m;
+  m.specular = 0;
+  d.materials = {m};
+  d.meshes = {square(Vec3f(0, 0.02f, 0), Vec3f::UnitY(), 0.1f, 0), square(Vec3f::Zero(), Vec3f::UnitY(), 200.0f, 0)};
+  d.meshes[1].casts_shadow = false;
+  Light key;
+  key.direction = Vec3f(std::sin(1.0f), -std::cos(1.0f), 0).normalized();  // 57 degrees from the vertical, towards +x
+  key.casts_shadow = true;
+  d.lights = {key};
+  d.ambient_linear = Vec3f::Zero();
+  d.camera.orthographic = true;
+  d.camera.ortho_half_height_m = 0.2f;
+  d.camera.position = Vec3f(0, 5, 0);
+  d.camera.target = Vec3f::Zero();
+  d.camera.up = Vec3f(0, 0, -1);
+  d.camera.near_m = 0.1f;
+  d.camera.far_m = 20;
+  Renderer r(small(200, 200));
+  const Image img = r.render(d);
+  // 2 mm a pixel, x to the right; the square covers x in [-0.05, 0.05], its shadow falls
+  // 0.02 tan(1 rad) = 31 mm further along +x: at x = 0.065 m (pixel 132) in shadow, at
+  // x = 0.19 m and x = -0.19 m lit
+  const int lit = img.pixel(5, 100)[0];
+  EXPECT_GT(lit, 100);
+  EXPECT_LT(img.pixel(132, 100)[0], lit / 4) << "no shadow 2 cm under the square";
+  EXPECT_EQ(img.pixel(195, 100)[0], lit);
+}
+
 TEST(Renderer, TwoSidedMeshShowsItsBackColourFromBehind) {
   Renderer r(small(32, 32));
   DrawList d;
