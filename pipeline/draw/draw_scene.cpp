@@ -115,6 +115,7 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   d.materials = {cloth, collider, ground};
   look.cloth_material = kClothMaterial;
   look.cloth_subdivision = rd.display_subdivision;
+  look.cloth_thickness_m = float(rd.cloth_thickness_m.value_or(std::min(scene.sheet.fabric.thickness_m, Real(0.05))));
   d.background_linear = linear(rd.background_srgb);
   d.exposure_ev = float(rd.exposure_ev);
   d.filmic = rd.filmic;
@@ -218,6 +219,7 @@ render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, R
   cloth.material = look.cloth_material;
   cloth.two_sided = true;
   cloth.subdivision_levels = look.cloth_subdivision;
+  cloth.thickness_m = look.cloth_thickness_m;
   const Index n = static_cast<Index>(frame.positions_m.cols());
   cloth.positions.resize(static_cast<size_t>(3 * n));
   for (Index p = 0; p < n; ++p)

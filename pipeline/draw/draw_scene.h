@@ -20,6 +20,7 @@ struct SceneLook {
   render::DrawList base;   ///< everything but the cloth and the moving bodies
   int cloth_material = 0;  ///< material index of the cloth
   int cloth_subdivision = 0;  ///< Loop subdivision levels the cloth is drawn with ([render] display_subdivision)
+  float cloth_thickness_m = 0;  ///< the thickness the cloth is drawn with ([render] cloth_thickness_m or the fabric's)
   /// Bodies with keyframes: the mesh in the body's frame and its poses.
   struct Moving {
     render::Mesh mesh;

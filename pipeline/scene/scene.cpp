@@ -375,6 +375,11 @@ void read_render(TableReader& r, RenderDesc& d, const std::string& scene_path) {
     r.fail("environment_rotation_deg", r.find("environment_rotation_deg"),
            "expected -360 to 360 degrees, got " + fmt(d.environment_rotation_deg));
   d.display_subdivision = static_cast<int>(r.integer("display_subdivision", 1, 0, 2));
+  if (r.find("cloth_thickness_m") != nullptr) {
+    d.cloth_thickness_m = r.number("cloth_thickness_m", 0.0, Range::non_negative, "m");
+    if (*d.cloth_thickness_m > 0.05)
+      r.fail("cloth_thickness_m", r.find("cloth_thickness_m"), "expected 0 to 0.05 m, got " + fmt(*d.cloth_thickness_m));
+  }
   d.ambient_occlusion = r.boolean("ambient_occlusion", true);
   d.occlusion_radius_m = r.number("occlusion_radius_m", 0.05, Range::positive, "m");
   if (d.occlusion_radius_m < 0.001 || d.occlusion_radius_m > 1)

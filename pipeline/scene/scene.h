@@ -101,7 +101,10 @@ struct RenderDesc {
   /// backdrop = "studio" (default): a seamless light-grey backdrop whose floor, lit, comes
   /// out the same grey (no horizon); "horizon": the floor meets the background
   bool studio_backdrop = true;
-  int display_subdivision = 1;  ///< the cloth drawn after this many levels of Loop subdivision, 0..2
+  int display_subdivision = 1;
+  /// cloth_thickness_m: the cloth drawn this thick (a rim along its edges), m; absent: the
+  /// fabric's thickness_m (0, a sheet of no thickness, where the fabric gives none)
+  std::optional<Real> cloth_thickness_m;  ///< the cloth drawn after this many levels of Loop subdivision, 0..2
   /// environment = "studio" (default): the bundled studio environment
   /// (render::studio_environment()); "none": the constant ambient light; else an
   /// equirectangular HDR image (environment_file, resolved) whose irradiance lights every

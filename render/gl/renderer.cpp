@@ -443,6 +443,9 @@ void check_list(const DrawList& list) {
         !(mat.sheen_roughness >= 0.07f && mat.sheen_roughness <= 1) || !(mat.specular >= 0 && mat.specular <= 1))
       throw std::invalid_argument("material roughness (0.02..1), sheen (0..1), sheen roughness (0.07..1) or "
                                   "specular (0..1) out of range");
+  for (const Mesh& m : list.meshes)
+    if (!(m.thickness_m >= 0 && m.thickness_m <= 0.05f))
+      throw std::invalid_argument("mesh thickness out of range (expected 0..0.05 m)");
   for (const Light& l : list.lights)
     if (!(l.angular_diameter_deg >= 0 && l.angular_diameter_deg <= 60))
       throw std::invalid_argument("light angular diameter out of range (expected 0..60 degrees)");
@@ -524,6 +527,7 @@ std::uint64_t shadow_inputs_key(const DrawList& list, const Light& l, const Box&
     mix(m.positions.data(), m.positions.size() * sizeof(float));
     mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
     mix(&m.subdivision_levels, sizeof m.subdivision_levels);
+    mix(&m.thickness_m, sizeof m.thickness_m);
   }
   return h;
 }
@@ -656,14 +660,16 @@ Image Renderer::render(const DrawList& list) {
   std::vector<GpuMesh> gpu(list.meshes.size());
   for (size_t i = 0; i < list.meshes.size(); ++i) {
     const Mesh& m = list.meshes[i];
-    if (m.subdivision_levels == 0) {
+    if (m.subdivision_levels == 0 && m.thickness_m == 0) {
       upload(m, gpu[i]);
     } else {
       if (m.positions.size() % 3 != 0 || m.indices.size() % 3 != 0 ||
           (!m.uvs.empty() && m.uvs.size() != m.positions.size() / 3 * 2) ||
           (!m.colors.empty() && m.colors.size() != m.positions.size()))
-        throw std::invalid_argument("mesh arrays disagree in size (subdivided mesh)");
-      upload(g.subdivided(m), gpu[i]);
+        throw std::invalid_argument("mesh arrays disagree in size (subdivided or thickened mesh)");
+      Mesh shown = m.subdivision_levels > 0 ? g.subdivided(m) : m;
+      if (m.thickness_m > 0) shown = thickened_sheet(shown, m.thickness_m);
+      upload(shown, gpu[i]);
     }
   }
   GpuTextures textures;

@@ -3,6 +3,7 @@
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
+#include <map>
 #include <stdexcept>
 
 namespace drape::render {
@@ -44,6 +45,84 @@ Vec3f inverse_tone_map(const Vec3f& c) {
     const double y = std::clamp(double(c[k]), 0.0, 0.999);
     const double a = 2.51 - 2.43 * y, b = 0.03 - 0.59 * y, q = -0.14 * y;
     out[k] = float((-b + std::sqrt(b * b - 4 * a * q)) / (2 * a));
+  }
+  return out;
+}
+
+Mesh thickened_sheet(const Mesh& m, float t) {
+  const size_t n = m.positions.size() / 3;
+  if (m.positions.size() % 3 != 0 || m.indices.size() % 3 != 0 || (!m.uvs.empty() && m.uvs.size() != 2 * n) ||
+      (!m.colors.empty() && m.colors.size() != 3 * n) || (!m.normals.empty() && m.normals.size() != 3 * n))
+    throw std::invalid_argument("thickened sheet: the mesh's arrays disagree in size");
+  const std::vector<float> normals = m.normals.empty() ? smooth_normals(m) : m.normals;
+  auto at = [](const std::vector<float>& a, size_t v) { return Vec3f(a[3 * v], a[3 * v + 1], a[3 * v + 2]); };
+  Mesh out = m;
+  out.thickness_m = 0;
+  out.positions.assign(6 * n, 0);
+  out.normals.assign(6 * n, 0);
+  for (size_t v = 0; v < n; ++v) {
+    const Vec3f p = at(m.positions, v), nv = at(normals, v);
+    for (int k = 0; k < 3; ++k) {
+      out.positions[3 * v + k] = p[k] + 0.5f * t * nv[k];
+      out.positions[3 * (n + v) + k] = p[k] - 0.5f * t * nv[k];
+      out.normals[3 * v + k] = out.normals[3 * (n + v) + k] = nv[k];
+    }
+  }
+  auto copy2 = [n](std::vector<float>& a, size_t dims) {
+    if (a.empty()) return;
+    a.resize(2 * n * dims);
+    std::copy(a.begin(), a.begin() + static_cast<std::ptrdiff_t>(n * dims), a.begin() + static_cast<std::ptrdiff_t>(n * dims));
+  };
+  copy2(out.uvs, 2);
+  copy2(out.colors, 3);
+  out.indices.reserve(2 * m.indices.size());
+  for (std::uint32_t i : m.indices) out.indices.push_back(i + static_cast<std::uint32_t>(n));
+  // boundary edges, in their triangle's order
+  std::map<std::pair<std::uint32_t, std::uint32_t>, int> count;
+  for (size_t k = 0; k < m.indices.size(); k += 3)
+    for (size_t e = 0; e < 3; ++e) {
+      const std::uint32_t a = m.indices[k + e], b = m.indices[k + (e + 1) % 3];
+      ++count[{std::min(a, b), std::max(a, b)}];
+    }
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> rim;
+  for (size_t k = 0; k < m.indices.size(); k += 3)
+    for (size_t e = 0; e < 3; ++e) {
+      const std::uint32_t a = m.indices[k + e], b = m.indices[k + (e + 1) % 3];
+      if (count[{std::min(a, b), std::max(a, b)}] == 1) rim.emplace_back(a, b);
+    }
+  // the rim's own vertices (top and bottom copies of each boundary vertex), their normals
+  // the sum of their rim edges' outward directions (b - a) x n
+  std::map<std::uint32_t, std::uint32_t> top;
+  std::vector<Vec3f> outward;
+  auto rim_vertex = [&](std::uint32_t v) {
+    auto it = top.find(v);
+    if (it != top.end()) return it->second;
+    const auto base = static_cast<std::uint32_t>(out.positions.size() / 3);
+    for (const size_t copy : {size_t(v), n + v}) {
+      const Vec3f p = at(out.positions, copy);  // a copy: the push_backs may move the array
+      out.positions.insert(out.positions.end(), {p.x(), p.y(), p.z()});
+      if (!out.uvs.empty()) out.uvs.insert(out.uvs.end(), {m.uvs[2 * v], m.uvs[2 * v + 1]});
+      if (!out.colors.empty()) out.colors.insert(out.colors.end(), {m.colors[3 * v], m.colors[3 * v + 1], m.colors[3 * v + 2]});
+      out.normals.insert(out.normals.end(), {0, 0, 0});
+    }
+    outward.resize(outward.size() + 2, Vec3f::Zero());
+    top[v] = base;
+    return base;
+  };
+  const auto first_rim = static_cast<std::uint32_t>(out.positions.size() / 3);
+  for (const auto& [a, b] : rim) {
+    const std::uint32_t ta = rim_vertex(a), tb = rim_vertex(b);
+    const Vec3f o = (at(m.positions, b) - at(m.positions, a)).cross(at(normals, a) + at(normals, b));
+    for (const std::uint32_t r : {ta, tb}) {
+      outward[r - first_rim] += o;
+      outward[r + 1 - first_rim] += o;
+    }
+    // (top a, bottom a, bottom b), (top a, bottom b, top b): facing o
+    out.indices.insert(out.indices.end(), {ta, ta + 1, tb + 1, ta, tb + 1, tb});
+  }
+  for (size_t r = 0; r < outward.size(); ++r) {
+    const Vec3f o = outward[r].norm() > 0 ? Vec3f(outward[r].normalized()) : Vec3f::Zero();
+    for (int k = 0; k < 3; ++k) out.normals[3 * (first_rim + r) + k] = o[k];
   }
   return out;
 }

@@ -50,7 +50,19 @@ struct Mesh {
   /// uvs and colours refined by its stencils, smooth normals from the refined positions.
   /// The list keeps the coarse mesh; the renderer keeps the stencils of the last topology.
   int subdivision_levels = 0;
+  /// A two-sided sheet drawn this thick, m (0: a sheet of no thickness): two copies of it
+  /// half the thickness along each vertex's normal either side, and a rim joining them
+  /// along its boundary edges, facing out (thickened_sheet()). After the subdivision.
+  float thickness_m = 0;
 };
+
+/// The sheet `m` (smooth normals when it has none) as a closed shell `thickness_m` thick: its
+/// vertices moved +t/2 and -t/2 along their normals (both copies keep the winding and the
+/// normals, so the back copy shows its back faces from behind), and for every boundary
+/// edge (an edge of one triangle) a quad between the copies facing away from that triangle,
+/// its vertices the boundary's own, with normals averaged over their two rim edges. Uvs
+/// and colours are copied. Throws std::invalid_argument when the arrays disagree.
+Mesh thickened_sheet(const Mesh& m, float thickness_m);
 
 /// A directional light. direction points from the light into the scene.
 struct Light {

@@ -117,7 +117,7 @@ TEST(ClothLook, SceneKeysAndBadValues) {
   test::TempDir dir;
   const std::string render = "\n[render]\nshading = \"cloth\"\nexposure_ev = 0.5\ntone_map = \"filmic\"\ncloth_sheen = 0.9\n"
                              "key_light_diameter_deg = 12.0\nambient_occlusion = true\nocclusion_radius_m = 0.08\n"
-                             "occlusion_strength = 1.5\n";
+                             "occlusion_strength = 1.5\ncloth_thickness_m = 0.001\n";
   test::write_scene(dir.path(), "look", test::small_scene_text() + render);
   const SceneDesc s = parse_scene_file((dir.path() / "look/scene.toml").string());
   EXPECT_TRUE(s.render.cloth_shading);
@@ -133,6 +133,13 @@ TEST(ClothLook, SceneKeysAndBadValues) {
   EXPECT_TRUE(look.base.occlusion.enabled);
   EXPECT_FLOAT_EQ(look.base.occlusion.radius_m, 0.08f);
   EXPECT_FLOAT_EQ(look.base.occlusion.strength, 1.5f);
+  EXPECT_FLOAT_EQ(look.cloth_thickness_m, 0.001f);
+  // without the key: the fabric's thickness (none here)
+  test::write_scene(dir.path(), "plain", test::small_scene_text());
+  EXPECT_EQ(make_scene_look(parse_scene_file((dir.path() / "plain/scene.toml").string()),
+                            render::Box{render::Vec3f::Zero(), render::Vec3f::Ones()}, "", 1.0f)
+                .cloth_thickness_m,
+            0.0f);
   int soft = 0;
   for (const render::Light& l : look.base.lights) soft += l.casts_shadow && l.angular_diameter_deg == 12.0f ? 1 : 0;
   EXPECT_EQ(soft, 1);  // the key light
@@ -145,7 +152,9 @@ TEST(ClothLook, SceneKeysAndBadValues) {
                                  {"ambient_occlusion = \"yes\"", "render.ambient_occlusion"},
                                  {"occlusion_radius_m = 2.0", "render.occlusion_radius_m"},
                                  {"occlusion_radius_m = 0.0", "render.occlusion_radius_m"},
-                                 {"occlusion_strength = 5.0", "render.occlusion_strength"}}) {
+                                 {"occlusion_strength = 5.0", "render.occlusion_strength"},
+                                 {"cloth_thickness_m = 0.1", "render.cloth_thickness_m"},
+                                 {"display_subdivision = 3", "render.display_subdivision"}}) {
     expect_render_error(dir.path(), bad, key);
   }
   // a fabric file's [look]

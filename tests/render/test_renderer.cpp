@@ -660,6 +660,53 @@ TEST(Renderer, ASubdividedMeshIsDrawnAsItsRefinedMesh) {
   EXPECT_THROW(r.render(smooth), std::invalid_argument);
 }
 
+// A sheet drawn t thick is seen edge-on as a band t tall; its rim faces out; a sheet of no
+// thickness edge-on is at most a pixel
+TEST(Renderer, AThickSheetShowsItsThicknessEdgeOn) {
+  // a 1 m square of 4 x 4 cells in y = 0, facing +y
+  Mesh sheet;
+  const int n = 5;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) sheet.positions.insert(sheet.positions.end(), {float(i) / 4 - 0.5f, 0, float(j) / 4 - 0.5f});
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const std::uint32_t a = std::uint32_t(j * n + i), b = a + 1, c = a + n, d = c + 1;
+      sheet.indices.insert(sheet.indices.end(), {a, c, d, a, d, b});  // counter-clockwise seen from +y
+    }
+  sheet.two_sided = true;
+  const Mesh thick = thickened_sheet(sheet, 0.1f);
+  // 25 vertices twice, and the 16 boundary vertices twice more; 32 triangles twice and 2 per boundary edge
+  EXPECT_EQ(thick.positions.size(), 3u * (50 + 32));
+  EXPECT_EQ(thick.indices.size(), 3u * (64 + 32));
+  for (size_t v = 50; v < 82; ++v) {  // the rim's normals point away from the square's centre
+    const Vec3f p(thick.positions[3 * v], 0, thick.positions[3 * v + 2]), nrm(thick.normals[3 * v], thick.normals[3 * v + 1], thick.normals[3 * v + 2]);
+    EXPECT_GT(nrm.dot(p), 0.4f * p.norm()) << v;
+    EXPECT_NEAR(nrm.y(), 0, 1e-6f);
+  }
+  DrawList d;
+  Material m;
+  m.unlit = true;
+  m.front_linear = m.back_linear = Vec3f(1, 1, 1);
+  d.materials = {m};
+  d.background_linear = Vec3f::Zero();
+  d.camera = ortho_front(0.5f);
+  Renderer r(small(200, 200));
+  auto band_rows = [&](float thickness) {
+    d.meshes = {sheet};
+    d.meshes[0].thickness_m = thickness;
+    const Image img = r.render(d);
+    int rows = 0;
+    for (int y = 0; y < 200; ++y) rows += img.pixel(100, y)[0] > 127 ? 1 : 0;
+    return rows;
+  };
+  // 200 px a metre: 0.05 m is 10 rows, 0.02 m 4
+  EXPECT_NEAR(band_rows(0.05f), 10, 1);
+  EXPECT_NEAR(band_rows(0.02f), 4, 1);
+  EXPECT_LE(band_rows(0), 1);
+  d.meshes[0].thickness_m = 0.2f;
+  EXPECT_THROW(r.render(d), std::invalid_argument);
+}
+
 TEST(CameraOrbit, AzimuthZeroIsTheFrontPresetAndNinetyTheRight) {
   Box b;
   b.extend(Vec3f(-0.5f, 0, -0.3f));
