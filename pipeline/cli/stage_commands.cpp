@@ -103,8 +103,16 @@ int check_scene(const SceneDesc& scene) {
     else std::printf(" %s none;", name.c_str());
   }
   std::printf(" chosen %.3g s\n", sim->step_s());
-  std::printf("  render %dx%d, %dx MSAA, camera %s\n", scene.render.width_px, scene.render.height_px,
-              scene.render.msaa, scene.render.camera_position_m ? "explicit" : scene.render.camera.c_str());
+  const RenderDesc& rd = scene.render;
+  std::printf("  render %dx%d, %dx MSAA, camera %s framing the %s\n", rd.width_px, rd.height_px, rd.msaa,
+              rd.camera_position_m ? "explicit" : rd.camera.c_str(), rd.frame_last ? "last frame" : "clip");
+  std::printf("  look: %s shading, tone map %s, environment %s, ambient occlusion %s, subdivision %d, "
+              "thickness %s, backdrop %s\n",
+              rd.cloth_shading ? "cloth" : "Blinn-Phong", rd.filmic ? "filmic" : "none",
+              rd.studio_environment ? "studio" : rd.environment_file.empty() ? "none" : rd.environment_file.c_str(),
+              rd.ambient_occlusion ? "on" : "off", rd.display_subdivision,
+              rd.cloth_thickness_m ? (std::to_string(*rd.cloth_thickness_m) + " m").c_str() : "the fabric's",
+              rd.studio_backdrop ? "studio" : "horizon");
   std::printf("  output %s\n", scene.output_dir.c_str());
   return kExitOk;
 }
