@@ -375,14 +375,10 @@ GarmentDesc::Hold read_hold(const toml::table& t, int line, const std::string& s
 
 // [garment]: the pattern file (panels and seams) and how panels are meshed
 void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
-  namespace fs = std::filesystem;
   GarmentDesc g;
   const std::optional<std::string> file = r.string("pattern");
   if (!file) r.fail("pattern", nullptr, "missing required key; expected the pattern file (TOML with [[panels]] and [[seams]])");
-  fs::path p(*file);
-  if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
-  if (!fs::is_regular_file(p)) r.fail("pattern", r.find("pattern"), "no such file: " + p.string());
-  g.pattern_file = p.string();
+  g.pattern_file = r.existing_file("pattern", *file, r.find("pattern"));
   if (const std::optional<std::string> mesh = r.string("mesh")) {
     if (*mesh != "coons" && *mesh != "uniform")
       r.fail("mesh", r.find("mesh"), "expected \"coons\" (the 4-boundary grid) or \"uniform\", got \"" + *mesh + "\"");
@@ -402,7 +398,7 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
     g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);
   r.finish();
   // the pattern file
-  g.pattern_text = file_text(p);
+  g.pattern_text = file_text(g.pattern_file);
   if (is_garmentcode_json(g.pattern_text)) {
     read_garmentcode(g.pattern_text, g);
     check_particle_bound(r, g);

@@ -107,14 +107,7 @@ void read_forces(TableReader& r, SceneDesc& s) {
 int line_of(const toml::node* n) { return n != nullptr ? static_cast<int>(n->source().begin.line) : 0; }
 
 // a mesh body's file (or a sequence of files, a deforming body) and its placement
-void read_mesh_body(TableReader& r, ColliderDesc& c, const std::string& scene_path) {
-  namespace fs = std::filesystem;
-  auto resolve = [&](const std::string& key, const std::string& file, const toml::node* at) {
-    fs::path p(file);
-    if (p.is_relative()) p = fs::path(scene_path).parent_path() / p;
-    if (!fs::is_regular_file(p)) r.fail(key, at, "no such file: " + p.string());
-    return p.string();
-  };
+void read_mesh_body(TableReader& r, ColliderDesc& c) {
   if (const toml::node* n = r.find("sequence"); n != nullptr) {
     // a deforming body: frames {t_s, file} of one topology
     if (r.find("file") != nullptr)
@@ -134,7 +127,7 @@ void read_mesh_body(TableReader& r, ColliderDesc& c, const std::string& scene_pa
       const Real time = number_of(*ts);
       if (!c.sequence.empty() && !(time > c.sequence.back().first))
         r.fail("sequence", &e, "expected increasing times t_s");
-      c.sequence.emplace_back(time, resolve("sequence", *f->value<std::string>(), f));
+      c.sequence.emplace_back(time, r.existing_file("sequence", *f->value<std::string>(), f));
     }
     c.file = c.sequence.front().second;
     c.file_line = line_of(r.find("sequence"));
@@ -142,7 +135,7 @@ void read_mesh_body(TableReader& r, ColliderDesc& c, const std::string& scene_pa
     const std::optional<std::string> file = r.string("file");
     if (!file)
       r.fail("file", nullptr, "missing required key; expected the body's mesh file (OBJ, STL, PLY, glTF, FBX, DAE, DXF), or a sequence of them");
-    c.file = resolve("file", *file, r.find("file"));
+    c.file = r.existing_file("file", *file, r.find("file"));
     c.file_line = line_of(r.find("file"));
   }
   const std::optional<std::string> unit = r.string("units");
@@ -156,7 +149,7 @@ void read_mesh_body(TableReader& r, ColliderDesc& c, const std::string& scene_pa
   c.placement.rotation_deg = r.vec3("rotation_deg", "degrees").value_or(Vec3::Zero());
   c.placement.translation_m = r.vec3("translation_m", "m").value_or(Vec3::Zero());
   if (const std::optional<std::string> m = r.string("measurements"))
-    c.measurements = read_body_measurements(resolve("measurements", *m, r.find("measurements")));
+    c.measurements = read_body_measurements(r.existing_file("measurements", *m, r.find("measurements")));
 }
 
 // a body's keyframes {t_s, translation_m, rotation_deg}, in increasing time
@@ -199,7 +192,7 @@ void read_keyframes(TableReader& r, ColliderDesc& c) {
   }
 }
 
-ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::string& scene_path) {
+ColliderDesc read_collider(TableReader& r, const Fabric& fabric) {
   ColliderDesc c;
   if (r.find("type") == nullptr) r.fail("type", nullptr, "missing required key; expected \"sphere\", \"plane\", \"mesh\" or \"dress_form\"");
   c.type = r.choice<ColliderType>("type", {{"sphere", ColliderType::sphere},
@@ -216,7 +209,7 @@ ColliderDesc read_collider(TableReader& r, const Fabric& fabric, const std::stri
     c.normal = r.vec3("normal", "direction, any length").value_or(Vec3::UnitY());
     if (c.normal.norm() == 0) r.fail("normal", r.find("normal"), "expected a non-zero vector");
   } else if (c.type == ColliderType::mesh) {
-    read_mesh_body(r, c, scene_path);
+    read_mesh_body(r, c);
   } else if (c.type == ColliderType::dress_form) {
     DressFormSpec& d = c.dress_form;
     d.height_m = r.number("height_m", d.height_m, Range::positive, "m, the stature");
@@ -307,7 +300,7 @@ void read_simulation(TableReader& r, SceneDesc& s) {
 }
 
 // [render]: picture size, quality, camera and colours
-void read_render(TableReader& r, RenderDesc& d, const std::string& scene_path) {
+void read_render(TableReader& r, RenderDesc& d) {
   d.width_px = static_cast<int>(r.integer("width_px", 1280, 2, 8192));
   d.height_px = static_cast<int>(r.integer("height_px", 720, 2, 8192));
   if (d.width_px % 2) r.fail("width_px", r.find("width_px"), "expected an even width (H.264 yuv420p), got " + std::to_string(d.width_px));
@@ -358,14 +351,12 @@ void read_render(TableReader& r, RenderDesc& d, const std::string& scene_path) {
   const std::optional<std::string> env = r.string("environment");
   d.studio_environment = !env || *env == "studio";
   if (env && *env != "studio" && *env != "none") {
-    std::filesystem::path p(*env);
-    if (p.is_relative()) p = std::filesystem::path(scene_path).parent_path() / p;
+    d.environment_file = r.existing_file("environment", *env, r.find("environment"));
     try {
-      render::read_hdr_file(p.string());
+      render::read_hdr_file(d.environment_file);
     } catch (const std::exception& e) {
       r.fail("environment", r.find("environment"), std::string("expected an equirectangular .hdr image: ") + e.what());
     }
-    d.environment_file = p.string();
   }
   d.environment_intensity = r.number("environment_intensity", 1.0, Range::non_negative, "dimensionless");
   if (d.environment_intensity > 100)
@@ -524,7 +515,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
       top.fail("colliders", n, "expected an array of tables ([[colliders]]), got " + type_name(*n));
     for (size_t k = 0; k < a->size(); ++k) {
       TableReader r(*(*a)[k].as_table(), "colliders[" + std::to_string(k) + "]", path);
-      s.colliders.push_back(read_collider(r, s.sheet.fabric, path));
+      s.colliders.push_back(read_collider(r, s.sheet.fabric));
       s.colliders.back().index = static_cast<int>(k);
     }
   }
@@ -535,7 +526,7 @@ SceneDesc parse_scene_text(const std::string& text, const std::string& path) {
   }
   if (const toml::table* t = top.table("render", false)) {
     TableReader r(*t, "render", path);
-    read_render(r, s.render, path);
+    read_render(r, s.render);
   }
   s.output_dir = "output/" + s.name;
   if (const toml::table* t = top.table("output", false)) {

@@ -209,6 +209,15 @@ class TableReader {
 
   const std::string& file() const { return file_; }
 
+  /// `path` (the value of `key`, found at `at`) resolved against the folder of the file this
+  /// table came from when relative; fails naming the key when no such regular file exists.
+  std::string existing_file(const std::string& key, const std::string& path, const toml::node* at) const {
+    std::filesystem::path p(path);
+    if (p.is_relative()) p = std::filesystem::path(file_).parent_path() / p;
+    if (!std::filesystem::is_regular_file(p)) fail(key, at, "no such file: " + p.string());
+    return p.string();
+  }
+
  private:
   static std::string expected(Range range, const char* unit) {
     const std::string u = std::string(" (") + unit + ")";

@@ -112,6 +112,23 @@ void check_gl(const char* where) {
   }
 }
 
+// FNV-1a over 8-byte words (then the tail), with a shift to spread them: the keys of the kept
+// shadow map and subdivision stencils
+struct InputHash {
+  std::uint64_t h = 1469598103934665603ull;
+  void mix(const void* data, size_t bytes) {
+    const auto* b = static_cast<const unsigned char*>(data);
+    size_t i = 0;
+    for (; i + 8 <= bytes; i += 8) {
+      std::uint64_t w;
+      std::memcpy(&w, b + i, 8);
+      h = (h ^ w) * 1099511628211ull;
+      h ^= h >> 29;
+    }
+    for (; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
+  }
+};
+
 // one mesh's buffers for one picture
 struct GpuMesh {
   GLuint vao = 0, vbo[4] = {0, 0, 0, 0}, ebo = 0;
@@ -175,13 +192,12 @@ Mesh Renderer::Gl::subdivided(const Mesh& m) {
   if (m.subdivision_levels < 0 || m.subdivision_levels > 3)
     throw std::invalid_argument("mesh subdivision levels must be 0..3, got " + std::to_string(m.subdivision_levels));
   const std::size_t n = m.positions.size() / 3;
-  std::uint64_t key = 1469598103934665603ull ^ (std::uint64_t(n) << 8) ^ std::uint64_t(m.subdivision_levels);
-  for (std::uint32_t i : m.indices) key = (key ^ i) * 1099511628211ull;
-  for (float u : m.uvs) {
-    std::uint32_t bits;
-    std::memcpy(&bits, &u, 4);
-    key = (key ^ bits) * 1099511628211ull;
-  }
+  InputHash hash;
+  hash.mix(&n, sizeof n);
+  hash.mix(&m.subdivision_levels, sizeof m.subdivision_levels);
+  hash.mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
+  hash.mix(m.uvs.data(), m.uvs.size() * sizeof(float));
+  const std::uint64_t key = hash.h;
   if (!subdivision || key != subdivision_key) {
     subdivision = std::make_unique<LoopSubdivision>(m.indices, n, m.subdivision_levels, m.uvs);
     subdivision_key = key;
@@ -504,32 +520,22 @@ CameraMatrices camera_matrices(const DrawList& list, const RenderSettings& s, co
 }
 
 // what the shadow map depends on (the light, the boxes, the map's size, every caster's
-// vertices and indices), hashed
+// vertices, indices, subdivision and thickness), hashed
 std::uint64_t shadow_inputs_key(const DrawList& list, const Light& l, const Box& all, int shadow_map_px) {
-  std::uint64_t h = 1469598103934665603ull;
-  auto mix = [&](const void* data, size_t bytes) {
-    const auto* b = static_cast<const unsigned char*>(data);
-    size_t i = 0;
-    for (; i + 8 <= bytes; i += 8) {
-      std::uint64_t w;
-      std::memcpy(&w, b + i, 8);
-      h = (h ^ w) * 1099511628211ull;
-      h ^= h >> 29;
-    }
-    for (; i < bytes; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  };
-  mix(l.direction.data(), sizeof(float) * 3);
-  mix(all.min.data(), sizeof(float) * 3);
-  mix(all.max.data(), sizeof(float) * 3);
-  mix(&shadow_map_px, sizeof shadow_map_px);
+  InputHash h;
+  h.mix(l.direction.data(), sizeof(float) * 3);
+  h.mix(all.min.data(), sizeof(float) * 3);
+  h.mix(all.max.data(), sizeof(float) * 3);
+  h.mix(&shadow_map_px, sizeof shadow_map_px);
   for (const Mesh& m : list.meshes) {
     if (!m.casts_shadow) continue;
-    mix(m.positions.data(), m.positions.size() * sizeof(float));
-    mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
-    mix(&m.subdivision_levels, sizeof m.subdivision_levels);
-    mix(&m.thickness_m, sizeof m.thickness_m);
+    h.mix(m.positions.data(), m.positions.size() * sizeof(float));
+    h.mix(m.indices.data(), m.indices.size() * sizeof(std::uint32_t));
+    h.mix(&m.subdivision_levels, sizeof m.subdivision_levels);
+    if (m.subdivision_levels > 0) h.mix(m.uvs.data(), m.uvs.size() * sizeof(float));  // the kept corners
+    h.mix(&m.thickness_m, sizeof m.thickness_m);
   }
-  return h;
+  return h.h;
 }
 
 // the casters' depth from the light into the shadow map's framebuffer
@@ -662,11 +668,7 @@ Image Renderer::render(const DrawList& list) {
     const Mesh& m = list.meshes[i];
     if (m.subdivision_levels == 0 && m.thickness_m == 0) {
       upload(m, gpu[i]);
-    } else {
-      if (m.positions.size() % 3 != 0 || m.indices.size() % 3 != 0 ||
-          (!m.uvs.empty() && m.uvs.size() != m.positions.size() / 3 * 2) ||
-          (!m.colors.empty() && m.colors.size() != m.positions.size()))
-        throw std::invalid_argument("mesh arrays disagree in size (subdivided or thickened mesh)");
+    } else {  // LoopSubdivision and thickened_sheet refuse arrays that disagree in size
       Mesh shown = m.subdivision_levels > 0 ? g.subdivided(m) : m;
       if (m.thickness_m > 0) shown = thickened_sheet(shown, m.thickness_m);
       upload(shown, gpu[i]);

@@ -43,6 +43,18 @@ Camera ortho_front(float half_height) {
   return c;
 }
 
+// orthographic, looking straight down at `target` from 5 m above: the picture's x along +x,
+// its rows down along +z
+Camera ortho_top(float half_height, const Vec3f& target = Vec3f::Zero()) {
+  Camera c;
+  c.orthographic = true;
+  c.ortho_half_height_m = half_height;
+  c.position = target + Vec3f(0, 5, 0);
+  c.target = target;
+  c.up = Vec3f(0, 0, -1);
+  return c;
+}
+
 RenderSettings small(int w, int h) {
   RenderSettings s;
   s.width = w;
@@ -146,11 +158,7 @@ TEST(Renderer, ShadowOfASquareOnTheGroundHasTheProjectedArea) {
   key.casts_shadow = true;
   d.lights = {key};
   d.ambient_linear = Vec3f::Zero();
-  d.camera.orthographic = true;
-  d.camera.ortho_half_height_m = 0.5f;  // 1 m across: x from 0.5 to 1.5 m
-  d.camera.position = Vec3f(1, 5, 0);
-  d.camera.target = Vec3f(1, 0, 0);
-  d.camera.up = Vec3f(0, 0, -1);
+  d.camera = ortho_top(0.5f, Vec3f(1, 0, 0));  // 1 m across: x from 0.5 to 1.5 m
   const Image img = r.render(d);
   // the lit ground is cos 45 = 0.707 in linear light; count pixels darker than half of it
   const int lit = srgb8(0.7071f), threshold = srgb8(0.5f * 0.7071f);
@@ -180,13 +188,7 @@ TEST(Renderer, ACasterCentimetresAboveAHugeFloorShadowsIt) {
   key.casts_shadow = true;
   d.lights = {key};
   d.ambient_linear = Vec3f::Zero();
-  d.camera.orthographic = true;
-  d.camera.ortho_half_height_m = 0.2f;
-  d.camera.position = Vec3f(0, 5, 0);
-  d.camera.target = Vec3f::Zero();
-  d.camera.up = Vec3f(0, 0, -1);
-  d.camera.near_m = 0.1f;
-  d.camera.far_m = 20;
+  d.camera = ortho_top(0.2f);
   Renderer r(small(200, 200));
   const Image img = r.render(d);
   // 2 mm a pixel, x to the right; the square covers x in [-0.05, 0.05], its shadow falls
@@ -265,11 +267,7 @@ TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
     key.angular_diameter_deg = diameter_deg;
     d.lights = {key};
     d.ambient_linear = Vec3f::Zero();
-    d.camera.orthographic = true;
-    d.camera.ortho_half_height_m = 0.5f;
-    d.camera.position = Vec3f(0, 5, 0);
-    d.camera.target = Vec3f::Zero();
-    d.camera.up = Vec3f(0, 0, -1);
+    d.camera = ortho_top(0.5f);
     const Image img = r.render(d);
     if (diameter_deg > 0) {  // the same bytes from a fresh renderer (the taps' noise is the pixel's)
       Renderer again(s);
@@ -514,11 +512,14 @@ TEST(Renderer, AmbientOcclusionDarkensACreaseAsItsEstimatorSaysAndLeavesFlatGrou
     while (srgb8(0.5f * level) < got - 0.5f && level < 1.2f) level += 1e-3f;
     worst = std::max(worst, double(std::abs(level - want)));
     if (want < 0.97f) ++darkened;
+    // measured worst 0.022: 12 taps and the blur against the whole disc, read back through 8 bits
     EXPECT_NEAR(level, want, 0.06) << "row " << row << " offset " << offset;
-    if (std::abs(offset) > 0.06f) EXPECT_NEAR(img.pixel(size / 2, row)[0], srgb8(0.5f), 1) << row;  // beyond the reach
+    if (std::abs(offset) > 0.06f) {  // beyond the reach
+      EXPECT_NEAR(img.pixel(size / 2, row)[0], srgb8(0.5f), 1) << row;
+    }
   }
   std::printf("crease: %d rows darkened, worst |occlusion - estimator| %.3f\n", darkened, worst);
-  EXPECT_GE(darkened, 6);
+  EXPECT_GE(darkened, 6);  // measured 6: the rows sampled 4 px apart within the reach either side of the crease
   // at the crease's bottom half of the cosine-weighted hemisphere is wall: the visibility is
   // 0.5, and the estimator (normalised for this) gives 0.53
   const float bottom = crease_occlusion(Vec3f(0, 0, 1e-4f), Vec3f::UnitY(), f, s, u, 0.05f, 1);
@@ -568,8 +569,9 @@ TEST(Environment, ASkyLightsATiltedPatchByItsViewFactorAndTheHarmonicsTurnWithIt
     const float b = tilt_deg * float(M_PI) / 180;
     const Vec3f n(std::sin(b), std::cos(b), 0);
     const float want = 0.5f * (1 + std::cos(b));
-    EXPECT_NEAR(sky.at(n).x(), want, 2e-3f) << tilt_deg;
-    EXPECT_NEAR((grey.at(n) - Vec3f(0.3f, 0.2f, 0.1f)).norm(), 0, 1e-3f) << tilt_deg;
+    // measured within 9e-5 for both: the images' pixel sums against the integrals
+    EXPECT_NEAR(sky.at(n).x(), want, 5e-4f) << tilt_deg;
+    EXPECT_NEAR((grey.at(n) - Vec3f(0.3f, 0.2f, 0.1f)).norm(), 0, 5e-4f) << tilt_deg;
     // a patch of albedo 0.5 facing n, lit by the sky alone, seen head-on
     DrawList d;
     Material m;
@@ -595,7 +597,9 @@ TEST(Environment, ASkyLightsATiltedPatchByItsViewFactorAndTheHarmonicsTurnWithIt
   const IrradianceSH still = irradiance_sh(spot), turned = irradiance_sh(spot, 90);
   for (const Vec3f& n : {Vec3f(0, 0, 1), Vec3f(0.6f, 0.0f, 0.8f), Vec3f(0, 1, 0)}) {
     const Vec3f moved(n.z(), n.y(), -n.x());
-    EXPECT_NEAR((turned.at(moved) - still.at(n)).norm(), 0, 2e-2f) << n.transpose();
+    // a quarter turn moves the 128 columns by exactly 32: the same sums in another order
+    // (measured 2.6e-7)
+    EXPECT_NEAR((turned.at(moved) - still.at(n)).norm(), 0, 1e-5f) << n.transpose();
   }
   EXPECT_GT(still.at(Vec3f(0.3f, 0.5f, 0.81f).normalized()).x(), 2 * still.at(Vec3f(-0.3f, -0.5f, -0.81f).normalized()).x());
 }
