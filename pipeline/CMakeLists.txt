@@ -23,7 +23,9 @@ add_library(drape_pipeline
   jobs/cusick.cpp
   jobs/study.cpp
   cache/obj_cache.cpp
+  io/aama_import.cpp
   io/atomic_file.cpp
+  io/dxf_groups.cpp
   io/draw_list_export.cpp
   io/mesh_export.cpp
   io/mesh_import.cpp

@@ -43,6 +43,7 @@ if(DRAPE_BUILD_TESTS)
   # counts heap allocations with a replaced operator new, so it gets its own program
   drape_test(sim_allocation_tests sim/test_no_allocation.cpp)
   drape_test(pipeline_tests
+    pipeline/test_aama_import.cpp
     pipeline/test_catalogue.cpp
     pipeline/test_cloth_look.cpp
     pipeline/test_data_map.cpp

@@ -1,5 +1,7 @@
 #include "pipeline/io/outline_import.h"
 
+#include "pipeline/io/dxf_groups.h"
+
 #include <cctype>
 #include <cmath>
 #include <cstdlib>
@@ -24,53 +26,37 @@ std::string read_all(const std::string& path) {
   return s.str();
 }
 
-std::string trim(const std::string& s) {
-  std::size_t a = 0, b = s.size();
-  while (a < b && std::isspace(static_cast<unsigned char>(s[a]))) ++a;
-  while (b > a && std::isspace(static_cast<unsigned char>(s[b - 1]))) --b;
-  return s.substr(a, b - a);
-}
-
-// DXF: group code / value pairs; the first (LW)POLYLINE on the layer
+// DXF: the first (LW)POLYLINE on the layer
 ImportedOutline read_dxf(const std::string& path, Real unit, Real tol, const std::string& layer) {
-  std::istringstream in(read_all(path));
-  std::vector<std::pair<int, std::string>> pairs;
-  std::string code, value;
-  while (std::getline(in, code) && std::getline(in, value)) {
-    // (the trimmed text outlives the parse: strtol's end points into it)
-    const std::string number = trim(code);
-    char* end = nullptr;
-    const long c = std::strtol(number.c_str(), &end, 10);
-    if (number.empty() || end != number.c_str() + number.size() || c < -5 || c > 1071)
-      fail(path, "not a DXF file (a group code is not a number from -5 to 1071: '" + number.substr(0, 40) + "')");
-    pairs.emplace_back(static_cast<int>(c), trim(value));
-  }
+  const std::vector<DxfGroup> groups = read_dxf_groups(path);
+  auto num = [&](const DxfGroup& g) { return static_cast<Real>(dxf_number(path, g)); };
   struct Vertex {
     Vec2 p;
     Real bulge;
   };
-  for (std::size_t k = 0; k < pairs.size(); ++k) {
-    if (pairs[k].first != 0 || (pairs[k].second != "LWPOLYLINE" && pairs[k].second != "POLYLINE")) continue;
-    const bool lw = pairs[k].second == "LWPOLYLINE";
+  for (std::size_t k = 0; k < groups.size(); ++k) {
+    if (groups[k].code != 0 || (groups[k].value != "LWPOLYLINE" && groups[k].value != "POLYLINE")) continue;
+    const bool lw = groups[k].value == "LWPOLYLINE";
     std::vector<Vertex> v;
     std::string on_layer;
     int flags = 0;
     std::size_t q = k + 1;
     // the entity's own groups, then (POLYLINE) its VERTEX entities up to SEQEND
-    for (; q < pairs.size() && pairs[q].first != 0; ++q) {
-      const auto& [c, val] = pairs[q];
+    for (; q < groups.size() && groups[q].code != 0; ++q) {
+      const int c = groups[q].code;
+      const std::string& val = groups[q].value;
       if (c == 8) on_layer = val;
-      if (c == 70) flags = std::atoi(val.c_str());
-      if (lw && c == 10) v.push_back({Vec2(std::atof(val.c_str()), 0), 0});
-      if (lw && c == 20 && !v.empty()) v.back().p.y() = std::atof(val.c_str());
-      if (lw && c == 42 && !v.empty()) v.back().bulge = std::atof(val.c_str());
+      if (c == 70) flags = static_cast<int>(num(groups[q]));
+      if (lw && c == 10) v.push_back({Vec2(num(groups[q]), 0), 0});
+      if (lw && c == 20 && !v.empty()) v.back().p.y() = num(groups[q]);
+      if (lw && c == 42 && !v.empty()) v.back().bulge = num(groups[q]);
     }
-    while (!lw && q < pairs.size() && pairs[q].first == 0 && pairs[q].second == "VERTEX") {
+    while (!lw && q < groups.size() && groups[q].code == 0 && groups[q].value == "VERTEX") {
       Vertex vx{Vec2::Zero(), 0};
-      for (++q; q < pairs.size() && pairs[q].first != 0; ++q) {
-        if (pairs[q].first == 10) vx.p.x() = std::atof(pairs[q].second.c_str());
-        if (pairs[q].first == 20) vx.p.y() = std::atof(pairs[q].second.c_str());
-        if (pairs[q].first == 42) vx.bulge = std::atof(pairs[q].second.c_str());
+      for (++q; q < groups.size() && groups[q].code != 0; ++q) {
+        if (groups[q].code == 10) vx.p.x() = num(groups[q]);
+        if (groups[q].code == 20) vx.p.y() = num(groups[q]);
+        if (groups[q].code == 42) vx.bulge = num(groups[q]);
       }
       v.push_back(vx);
     }

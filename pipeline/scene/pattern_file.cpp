@@ -3,6 +3,7 @@
 #include <cmath>
 #include <filesystem>
 
+#include "pipeline/io/aama_import.h"
 #include "pipeline/io/outline_import.h"
 #include "pipeline/scene/scene_readers.h"
 #include "sim/pattern/outline.h"
@@ -153,6 +154,117 @@ void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Inde
   }
 }
 
+// from_aama = { file, piece, size, line, units, origin }: the outline of one piece of a
+// DXF-AAMA / ASTM D6673 file, its edges named "1".."n" between turn points; false when the
+// panel has no from_aama. grain_deg_from_file: the piece's grain line (layer 7), if any.
+bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_deg_from_file) {
+  const toml::table* t = r.table("from_aama", false);
+  if (t == nullptr) return false;
+  for (const char* other : {"points_m", "outline_file", "curves", "edges"})
+    if (r.find(other) != nullptr)
+      r.fail(other, r.find(other),
+             std::string("from_aama gives the outline and its numbered edges; expected no ") + other + " with it");
+  TableReader a(*t, r.key_name("from_aama"), r.file());
+  const std::optional<std::string> file = a.string("file");
+  if (!file) a.fail("file", nullptr, "missing required key; expected the DXF-AAMA or ASTM file (.dxf)");
+  const std::string path = a.existing_file("file", *file, a.find("file"));
+  const std::optional<std::string> piece_name = a.string("piece");
+  if (!piece_name) a.fail("piece", nullptr, "missing required key; expected the piece's name (its 'Piece Name:' text)");
+  const std::optional<std::string> size = a.string("size");
+  const std::string line = a.choice("line", {"auto", "sew", "cut"});
+  Real unit = 0;
+  if (const std::optional<std::string> units = a.string("units")) {
+    if (*units == "in") {
+      unit = 0.0254;
+    } else {
+      try {
+        unit = unit_in_metres(*units);
+      } catch (const std::invalid_argument&) {
+        a.fail("units", a.find("units"), "expected the file's unit: \"mm\", \"cm\", \"m\" or \"in\", got \"" + *units + "\"");
+      }
+    }
+  }
+  const bool centre = a.choice("origin", {"centre", "file"}) == "centre";
+  a.finish();
+  AamaStyle style;
+  try {
+    style = read_aama(path, unit);
+  } catch (const std::runtime_error& e) {
+    a.fail("file", a.find("file"), e.what());
+  }
+  for (const std::string& w : style.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  // the piece by name (case-insensitive) and, when graded, size
+  auto lower = [](std::string x) {
+    for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+    return x;
+  };
+  std::vector<const AamaPiece*> named;
+  std::string names, sizes;
+  for (const AamaPiece& p : style.pieces) {
+    if (names.find("'" + p.name + "'") == std::string::npos) names += (names.empty() ? "" : ", ") + ("'" + p.name + "'");
+    if (lower(p.name) == lower(*piece_name)) {
+      named.push_back(&p);
+      sizes += (sizes.empty() ? "" : ", ") + ("'" + p.size + "'");
+    }
+  }
+  if (named.empty()) a.fail("piece", a.find("piece"), path + " has no piece '" + *piece_name + "'; its pieces: " + names);
+  const AamaPiece* piece = nullptr;
+  if (size) {
+    for (const AamaPiece* p : named)
+      if (lower(p->size) == lower(*size)) piece = p;
+    if (piece == nullptr)
+      a.fail("size", a.find("size"), "piece '" + *piece_name + "' of " + path + " has no size '" + *size + "'; its sizes: " + sizes);
+  } else if (named.size() > 1) {
+    a.fail("size", nullptr, "piece '" + *piece_name + "' of " + path + " is graded; expected size = one of " + sizes);
+  } else {
+    piece = named[0];
+  }
+  AamaOutline o;
+  try {
+    o = aama_outline(*piece, line == "sew" || (line == "auto" && !piece->sew_m.empty()));
+  } catch (const std::runtime_error& e) {
+    a.fail(line == "sew" ? "line" : "piece", a.find(line == "sew" ? "line" : "piece"), path + ": " + e.what());
+  }
+  Vec2 shift = Vec2::Zero();
+  if (centre) {
+    Eigen::AlignedBox<Real, 2> box;
+    for (const Vec2& p : o.points) box.extend(p);
+    shift = box.center();
+  }
+  for (const Vec2& p : o.points) d.outline.points.push_back(p - shift);
+  for (std::size_t k = 0; k < o.corners.size(); ++k)
+    d.outline.edges.push_back({std::to_string(k + 1), o.corners[k], o.corners[(k + 1) % o.corners.size()]});
+  d.turn_points = o.corners;
+  d.notch_points = o.notches;
+  d.outline_file = path;
+  if (piece->grain_m) {
+    const Vec2 g = (*piece->grain_m)[1] - (*piece->grain_m)[0];
+    Real deg = std::atan2(g.x(), g.y()) * 180 / 3.14159265358979323846;  // from +y towards +x
+    if (deg > 90) deg -= 180;
+    if (deg <= -90) deg += 180;
+    grain_deg_from_file = deg;
+  }
+  return true;
+}
+
+// corners = [a, b, c, d] of a from_aama panel: edge numbers' starts (turn points 1..n)
+void read_aama_corners(TableReader& r, PanelDesc& d) {
+  const toml::node* c = r.find("corners");
+  if (c == nullptr) return;
+  const Index n = static_cast<Index>(d.turn_points.size());
+  const toml::array* a = c->as_array();
+  if (a == nullptr || a->size() != 4)
+    r.fail("corners", c, "expected 4 turn point numbers (edge k starts at turn point k): bottom-left, bottom-right, top-right, top-left");
+  Corners k{};
+  for (size_t q = 0; q < 4; ++q) {
+    const toml::node& v = (*a)[q];
+    if (!v.is_integer() || *v.value<std::int64_t>() < 1 || *v.value<std::int64_t>() > n)
+      r.fail("corners", &v, "expected turn point numbers from 1 to " + std::to_string(n) + " (edge k starts at turn point k)");
+    k[q] = d.turn_points[size_t(*v.value<std::int64_t>() - 1)];
+  }
+  d.corners = k;
+}
+
 // [panels.placement]: flat, on a cylinder, or around a body part of the dress form
 void read_placement(TableReader& r, PanelDesc& d) {
   const toml::table* pt = r.table("placement", true);
@@ -212,15 +324,22 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   const std::optional<std::string> name = r.string("name");
   if (!name || name->empty()) r.fail("name", r.find("name"), "expected the panel's name, a non-empty string");
   o.panel = *name;
-  GivenOutline given = read_given_outline(r, d, tolerance_m);
-  read_curves(r, o.panel, tolerance_m, given);
-  std::vector<Index> index_of(given.points.size());
-  for (std::size_t i = 0; i < given.points.size(); ++i) {
-    index_of[i] = static_cast<Index>(o.points.size());
-    o.points.push_back(given.points[i]);
-    o.points.insert(o.points.end(), given.inner[i].begin(), given.inner[i].end());
+  std::optional<Real> file_grain_deg;
+  GivenOutline given;
+  if (read_aama_panel(r, d, file_grain_deg)) {
+    given.key = "from_aama";
+    read_aama_corners(r, d);
+  } else {
+    given = read_given_outline(r, d, tolerance_m);
+    read_curves(r, o.panel, tolerance_m, given);
+    std::vector<Index> index_of(given.points.size());
+    for (std::size_t i = 0; i < given.points.size(); ++i) {
+      index_of[i] = static_cast<Index>(o.points.size());
+      o.points.push_back(given.points[i]);
+      o.points.insert(o.points.end(), given.inner[i].begin(), given.inner[i].end());
+    }
+    read_edges_and_corners(r, d, index_of);
   }
-  read_edges_and_corners(r, d, index_of);
   d.outer_by_winding = r.choice("outer_side", {"+z", "winding"}) == "winding";
   d.mirrored = d.outer_by_winding && mirror_if_clockwise(o);
   bool clockwise = false;
@@ -233,7 +352,9 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
     const Index m = o.size();
     for (Index& c : *d.corners) c = (m - c) % m;
   }
-  d.grain_deg = r.number("grain_deg", 0.0, Range::any, "degrees, the grain line's angle to the pattern's y axis");
+  // a from_aama piece's grain line gives the grain unless grain_deg is given
+  d.grain_deg = r.number("grain_deg", file_grain_deg.value_or(0.0), Range::any,
+                         "degrees, the grain line's angle to the pattern's y axis");
   if (std::abs(d.grain_deg) > 90) r.fail("grain_deg", r.find("grain_deg"), "expected an angle from -90 to 90 degrees");
   read_placement(r, d);
   if (d.mirrored) {
@@ -247,12 +368,54 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   return d;
 }
 
-SeamSide read_seam_side(TableReader& r) {
+// a seam side: {panel, edge} (a name, or a from_aama panel's edge number), or a from_aama
+// panel's stretch between two notches {panel, from_notch, to_notch}, which becomes an edge
+// of the panel named "notch <from>-<to>"
+SeamSide read_seam_side(TableReader& r, std::vector<PanelDesc>& panels, const std::string& seam) {
   SeamSide side;
-  const std::optional<std::string> panel = r.string("panel"), edge = r.string("edge");
-  if (!panel || !edge) r.fail(panel ? "edge" : "panel", nullptr, "missing required key; a seam side needs panel and edge");
+  const std::optional<std::string> panel = r.string("panel");
+  if (!panel) r.fail("panel", nullptr, "missing required key; a seam side needs panel and edge");
   side.panel = *panel;
-  side.edge = *edge;
+  PanelDesc* pd = nullptr;
+  for (PanelDesc& p : panels)
+    if (p.outline.panel == side.panel) pd = &p;
+  if (pd == nullptr) r.fail("panel", r.find("panel"), "seam '" + seam + "': no panel named '" + side.panel + "'");
+  const bool by_notch = r.find("from_notch") != nullptr || r.find("to_notch") != nullptr;
+  if (by_notch) {
+    if (r.find("edge") != nullptr)
+      r.fail("edge", r.find("edge"), "give either edge or from_notch and to_notch, not both");
+    const Index n = static_cast<Index>(pd->notch_points.size());
+    if (n < 2)
+      r.fail(r.find("from_notch") ? "from_notch" : "to_notch", r.find(r.find("from_notch") ? "from_notch" : "to_notch"),
+             "seam '" + seam + "': panel '" + side.panel + "' has " + std::to_string(n) +
+                 " notches; from_notch and to_notch name a from_aama panel's notches (`drape pattern list` numbers them)");
+    const Index from = static_cast<Index>(r.integer("from_notch", std::nullopt, 1, n));
+    const Index to = static_cast<Index>(r.integer("to_notch", std::nullopt, 1, n));
+    if (from == to || pd->notch_points[size_t(from - 1)] == pd->notch_points[size_t(to - 1)])
+      r.fail("to_notch", r.find("to_notch"), "expected a notch other than from_notch (and not at the same point)");
+    side.edge = "notch " + std::to_string(from) + "-" + std::to_string(to);
+    bool known = false;
+    for (const OutlineEdge& e : pd->outline.edges) known = known || e.name == side.edge;
+    if (!known) pd->outline.edges.push_back({side.edge, pd->notch_points[size_t(from - 1)], pd->notch_points[size_t(to - 1)]});
+  } else {
+    const toml::node* e = r.find("edge");
+    if (e == nullptr) r.fail("edge", nullptr, "missing required key; a seam side needs panel and edge");
+    if (e->is_integer() && !pd->turn_points.empty()) {
+      const std::int64_t k = *e->value<std::int64_t>();
+      const std::int64_t n = static_cast<std::int64_t>(pd->turn_points.size());
+      if (k < 1 || k > n)
+        r.fail("edge", e,
+               "seam '" + seam + "': panel '" + side.panel + "' has edges 1 to " + std::to_string(n) + ", not " +
+                   std::to_string(k) + " (`drape pattern list` prints them)");
+      side.edge = std::to_string(k);
+    } else if (!e->is_string()) {
+      r.fail("edge", e,
+             pd->turn_points.empty() ? "expected the edge's name (a string)"
+                                     : "expected the edge's number (from 1) or name");
+    } else {
+      side.edge = *e->value<std::string>();
+    }
+  }
   side.from_m = r.number("from_m", 0.0, Range::non_negative, "m along the edge");
   side.to_m = r.find("to_m") ? r.number("to_m", std::nullopt, Range::positive, "m along the edge") : -1;
   side.reversed = r.boolean("reversed", false);
@@ -301,12 +464,11 @@ std::vector<std::vector<Real>> read_seams(TableReader& top, GarmentDesc& g) {
     std::vector<Real> len;
     for (const char* key : {"a", "b"}) {
       TableReader side(*t.table(key, true), t.key_name(key), t.file());
-      SeamSide sd = read_seam_side(side);
+      SeamSide sd = read_seam_side(side, g.panels, seam.name);
       side.finish();
       const PanelDesc* panel = nullptr;
       for (const PanelDesc& pd : g.panels)
         if (pd.outline.panel == sd.panel) panel = &pd;
-      if (panel == nullptr) t.fail(key, t.find(key), "seam '" + seam.name + "': no panel named '" + sd.panel + "'");
       try {
         len.push_back(polyline_length(panel->outline.edge_points(panel->outline.edge(sd.edge))));
       } catch (const PatternError& e) {

@@ -455,7 +455,10 @@ void add_input_files(SceneDesc& s) {
   if (s.garment) {
     s.inputs.push_back({"pattern", s.garment->pattern_file, "fnv1a64:" + fnv1a64_hex(s.garment->pattern_text)});
     for (const PanelDesc& p : s.garment->panels)
-      if (!p.outline_file.empty()) s.inputs.push_back({"outline", p.outline_file, file_hash(p.outline_file)});
+      if (!p.outline_file.empty() && std::none_of(s.inputs.begin(), s.inputs.end(), [&](const SceneInput& i) {
+            return i.role == "outline" && i.path == p.outline_file;
+          }))
+        s.inputs.push_back({"outline", p.outline_file, file_hash(p.outline_file)});
   }
   for (const ColliderDesc& c : s.colliders) {
     if (c.sequence.empty() && !c.file.empty()) s.inputs.push_back({"body mesh", c.file, file_hash(c.file)});

@@ -119,6 +119,10 @@ struct RenderDesc {
 struct PanelDesc {
   Outline outline;                  ///< validated, counter-clockwise, curves flattened
   std::string outline_file;         ///< the DXF or SVG its outline came from (resolved; empty: points_m)
+  /// from_aama: the piece's notches as outline points (notch k: [k-1]), for seams given
+  /// by notches; empty for other panels
+  std::vector<Index> notch_points;
+  std::vector<Index> turn_points;   ///< from_aama: the edges' ends (edge k starts at [k-1])
   std::optional<Corners> corners;   ///< 4-boundary corners (outline points); none: automatic
   Real grain_deg = 0;               ///< the grain line's (warp's) angle to the pattern's y axis, degrees
   PanelPlacement placement;
