@@ -46,15 +46,19 @@ std::string lower(std::string x) {
 }
 
 // `drape pattern list`: what a user needs to write the seams
-void print_style(const AamaStyle& s, const std::string& line) {
-  std::printf("%s: %s%s%s, units %s (%g m a unit), %zu pieces\n", s.file.c_str(), s.version.empty() ? "AAMA" : s.version.c_str(),
+void print_style(const AamaStyle& s, const std::string& line, const std::string& stated_units) {
+  // every outline first: a bad piece fails before anything is printed
+  std::vector<AamaOutline> outlines;
+  for (const AamaPiece& p : s.pieces) outlines.push_back(outline_of(p, line));
+  std::printf("%s: %s%s%s, units %s (%g m a unit), %zu piece%s\n", s.file.c_str(), s.version.empty() ? "AAMA" : s.version.c_str(),
               s.style_name.empty() ? "" : (", style '" + s.style_name + "'").c_str(),
               s.sample_size.empty() ? "" : (", sample size '" + s.sample_size + "'").c_str(),
-              s.units.empty() ? "as stated" : s.units.c_str(), s.unit_m, s.pieces.size());
-  for (const AamaPiece& p : s.pieces) {
-    const AamaOutline o = outline_of(p, line);
-    Outline shape;
-    shape.points = o.points;
+              !stated_units.empty() ? (stated_units + " as stated" + (s.units.empty() ? "" : " (the file says " + s.units + ")")).c_str()
+                                    : s.units.c_str(),
+              s.unit_m, s.pieces.size(), s.pieces.size() == 1 ? "" : "s");
+  for (std::size_t q = 0; q < s.pieces.size(); ++q) {
+    const AamaPiece& p = s.pieces[q];
+    const AamaOutline& o = outlines[q];
     std::printf("\npiece '%s'%s (block '%s', line %d): quantity %d%s%s\n", p.name.c_str(),
                 p.size.empty() ? "" : (" size '" + p.size + "'").c_str(), p.block.c_str(), p.line, p.quantity,
                 p.fabric.empty() ? "" : (", fabric '" + p.fabric + "'").c_str(), p.unfolded ? ", a half unfolded about its mirror line" : "");
@@ -136,7 +140,7 @@ std::vector<Subcommand> pattern_commands() {
                  }
                  return Runner([a, b, list, svg] {
                    if (list->parsed()) {
-                     print_style(read_style(b->input, b->units), b->line);
+                     print_style(read_style(b->input, b->units), b->line, b->units);
                      return 0;
                    }
                    if (svg->parsed()) {

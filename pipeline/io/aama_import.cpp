@@ -17,6 +17,7 @@ namespace {
 constexpr Real kPi = 3.14159265358979323846;
 constexpr Real kJoin_m = 1e-4;    // chain ends, points on a mirror line, notches on vertices: 0.1 mm
 constexpr Real kOnCut_m = 1e-3;   // a turn point off the cut line by more than this is an error
+constexpr Real kMaxCoordinate_m = 1e4;
 
 std::string lower(std::string s) {
   for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -165,10 +166,15 @@ Real signed_area(const std::vector<Vec2>& p) {
   return a / 2;
 }
 
-// A polyline entity's points in metres (bulges flattened as arcs to 0.1 mm)
-std::vector<Vec2> placed_points(const Entity& e, const Transform& t, bool closed) {
+// A polyline entity's points in metres (bulges flattened as arcs to 0.1 mm); a point
+// beyond 10 km (or not finite once placed) is refused
+std::vector<Vec2> placed_points(const std::string& path, const Entity& e, const Transform& t, bool closed) {
   std::vector<Vec2> out;
   const std::size_t n = e.pts.size();
+  for (const Vec2& p : e.pts)
+    if (!t(p).allFinite() || t(p).cwiseAbs().maxCoeff() > kMaxCoordinate_m)
+      throw std::runtime_error(path + ": " + e.where() + ": a point lies " + std::to_string(t(p).norm()) +
+                               " m from the origin once placed; expected coordinates within 10 km");
   for (std::size_t i = 0; i < n; ++i) {
     out.push_back(t(e.pts[i]));
     if (e.bulge[i] != 0 && (i + 1 < n || closed)) {
@@ -200,11 +206,12 @@ std::vector<std::vector<Vec2>> closed_lines(const std::string& path, const Block
   };
   std::vector<std::vector<Vec2>> out;
   std::vector<Piece> open;
+  from.clear();
   for (const Entity& e : b.entities) {
     if (!layer_is(e, layer) || (e.type != "POLYLINE" && e.type != "LWPOLYLINE" && e.type != "LINE")) continue;
     if (e.pts.size() < 2) continue;
     const bool closed_flag = (e.flags & 1) != 0 && e.type != "LINE";
-    std::vector<Vec2> p = placed_points(e, t, closed_flag);
+    std::vector<Vec2> p = placed_points(path, e, t, closed_flag);
     if (closed_flag || (p.size() > 3 && (p.back() - p.front()).norm() <= kJoin_m)) {
       drop_repeats(p);
       out.push_back(std::move(p));
@@ -246,8 +253,13 @@ std::vector<std::vector<Vec2>> closed_lines(const std::string& path, const Block
     out.push_back(std::move(chain));
     from.push_back(open[s].where + (parts > 1 ? " and " + std::to_string(parts - 1) + " more joined to it" : ""));
   }
-  for (auto& p : out)
-    if (signed_area(p) < 0) std::reverse(p.begin(), p.end());
+  for (std::size_t k = 0; k < out.size(); ++k) {
+    if (out[k].size() < 3)
+      throw std::runtime_error(path + ": block '" + b.name + "' (line " + std::to_string(b.line) + "): the " + what +
+                               " (layer " + std::to_string(layer) + ") from " + from[k] + " has " +
+                               std::to_string(out[k].size()) + " distinct points; a closed line needs at least 3");
+    if (signed_area(out[k]) < 0) std::reverse(out[k].begin(), out[k].end());
+  }
   return out;
 }
 
@@ -303,6 +315,14 @@ std::size_t nearest_point(const std::vector<Vec2>& p, const Vec2& x) {
   return best;
 }
 
+// One point placed, refused like a polyline's beyond 10 km
+Vec2 placed(const std::string& path, const Entity& e, const Transform& t, const Vec2& p) {
+  const Vec2 x = t(p);
+  if (!x.allFinite() || x.cwiseAbs().maxCoeff() > kMaxCoordinate_m)
+    throw std::runtime_error(path + ": " + e.where() + ": a point lies beyond 10 km once placed");
+  return x;
+}
+
 // A block read as a piece (t: its placement)
 AamaPiece read_piece(const std::string& path, const Block& b, const Transform& t) {
   AamaPiece piece;
@@ -348,19 +368,19 @@ AamaPiece read_piece(const std::string& path, const Block& b, const Transform& t
   for (const Entity& e : b.entities) {
     const int layer = layer_number(e);
     const bool is_line = (e.type == "LINE" || e.type == "POLYLINE" || e.type == "LWPOLYLINE") && e.pts.size() >= 2;
-    if (layer == 2 && e.type == "POINT" && !e.pts.empty()) piece.turn_points_m.push_back(t(e.pts[0]));
+    if (layer == 2 && e.type == "POINT" && !e.pts.empty()) piece.turn_points_m.push_back(placed(path, e, t, e.pts[0]));
     if ((layer == 4 || (layer >= 80 && layer <= 87)) && e.type == "POINT" && !e.pts.empty())
-      piece.notches.push_back({t(e.pts[0]), t.angle(e.angle_deg), layer});
+      piece.notches.push_back({placed(path, e, t, e.pts[0]), t.angle(e.angle_deg), layer});
     if (layer == 4 && e.type == "LINE") {  // a notch drawn as a short line: its end on the cut line
-      const Vec2 a = t(e.pts[0]), c = t(e.pts[1]);
+      const Vec2 a = placed(path, e, t, e.pts[0]), c = placed(path, e, t, e.pts[1]);
       auto d = [&](const Vec2& x) { return (piece.cut_m[nearest_point(piece.cut_m, x)] - x).norm(); };
       const Vec2 at = d(a) <= d(c) ? a : c, to = d(a) <= d(c) ? c : a;
       piece.notches.push_back({at, std::atan2(to.y() - at.y(), to.x() - at.x()) * 180 / kPi, 4});
     }
-    if (layer == 7 && is_line && !piece.grain_m) piece.grain_m = std::array<Vec2, 2>{t(e.pts.front()), t(e.pts.back())};
+    if (layer == 7 && is_line && !piece.grain_m) piece.grain_m = std::array<Vec2, 2>{placed(path, e, t, e.pts.front()), placed(path, e, t, e.pts.back())};
     if (layer == 6 && is_line) {
       if (mirror) fail("two mirror lines on layer 6 (the second: " + e.where() + "); expected one");
-      mirror = std::array<Vec2, 2>{t(e.pts.front()), t(e.pts.back())};
+      mirror = std::array<Vec2, 2>{placed(path, e, t, e.pts.front()), placed(path, e, t, e.pts.back())};
       if (((*mirror)[1] - (*mirror)[0]).norm() <= kJoin_m) fail("the mirror line " + e.where() + " has no length");
     }
   }
@@ -533,8 +553,8 @@ AamaStyle read_aama(const std::string& path, Real unit_m) {
   if (s.pieces.empty())
     throw std::runtime_error(path + ": no pieces: no BLOCK with a cut line (layer 1) or a 'Piece Name:' text");
   // the size a garment's pieces have: the largest between 0.1 and 3 m across
-  const AamaPiece* largest = nullptr;
-  Real across = 0;
+  const AamaPiece* largest = &s.pieces.front();
+  Real across = -1;
   for (const AamaPiece& p : s.pieces) {
     Eigen::AlignedBox<Real, 2> box;
     for (const Vec2& x : p.cut_m) box.extend(x);

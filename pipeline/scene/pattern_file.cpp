@@ -66,8 +66,14 @@ GivenOutline read_given_outline(TableReader& r, PanelDesc& d, Real tolerance_m) 
     } catch (const std::invalid_argument& e) {
       r.fail("outline_units", r.find("outline_units"), e.what());
     }
+    const std::optional<std::string> layer = r.string("outline_layer");
+    if (!layer && p.extension() == ".dxf" && is_aama_file(p.string()))
+      r.fail("outline_file", r.find("outline_file"),
+             "panel '" + o.panel + "': " + p.string() +
+                 " is a DXF-AAMA / ASTM pattern file (its pieces in blocks); take a piece with from_aama = { file, "
+                 "piece } (`drape pattern list` prints them), or name the polyline's layer (outline_layer)");
     try {
-      ImportedOutline imported = import_outline(p.string(), unit, tolerance_m, r.string("outline_layer").value_or(""));
+      ImportedOutline imported = import_outline(p.string(), unit, tolerance_m, layer.value_or(""));
       g.points = std::move(imported.points);
       g.inner = std::move(imported.inner);
     } catch (const std::runtime_error& e) {
@@ -154,10 +160,11 @@ void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Inde
   }
 }
 
-// from_aama = { file, piece, size, line, units, origin }: the outline of one piece of a
+// from_aama = { file, piece, size, line, units, origin, turn_deg }: the outline of one piece of a
 // DXF-AAMA / ASTM D6673 file, its edges named "1".."n" between turn points; false when the
 // panel has no from_aama. grain_deg_from_file: the piece's grain line (layer 7), if any.
 bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_deg_from_file) {
+  constexpr Real kPi = 3.14159265358979323846;
   const toml::table* t = r.table("from_aama", false);
   if (t == nullptr) return false;
   for (const char* other : {"points_m", "outline_file", "curves", "edges"})
@@ -185,6 +192,8 @@ bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_de
     }
   }
   const bool centre = a.choice("origin", {"centre", "file"}) == "centre";
+  const Real turn_deg = a.number("turn_deg", 0.0, Range::any,
+                                 "degrees counter-clockwise about the origin: a piece laid across the marker turned upright");
   a.finish();
   AamaStyle style;
   try {
@@ -231,15 +240,17 @@ bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_de
     for (const Vec2& p : o.points) box.extend(p);
     shift = box.center();
   }
-  for (const Vec2& p : o.points) d.outline.points.push_back(p - shift);
+  const Real c = std::cos(turn_deg * kPi / 180), sn = std::sin(turn_deg * kPi / 180);
+  auto turned = [&](const Vec2& v) { return Vec2(c * v.x() - sn * v.y(), sn * v.x() + c * v.y()); };
+  for (const Vec2& p : o.points) d.outline.points.push_back(turned(p - shift));
   for (std::size_t k = 0; k < o.corners.size(); ++k)
     d.outline.edges.push_back({std::to_string(k + 1), o.corners[k], o.corners[(k + 1) % o.corners.size()]});
   d.turn_points = o.corners;
   d.notch_points = o.notches;
   d.outline_file = path;
   if (piece->grain_m) {
-    const Vec2 g = (*piece->grain_m)[1] - (*piece->grain_m)[0];
-    Real deg = std::atan2(g.x(), g.y()) * 180 / 3.14159265358979323846;  // from +y towards +x
+    const Vec2 g = turned((*piece->grain_m)[1] - (*piece->grain_m)[0]);
+    Real deg = std::atan2(g.x(), g.y()) * 180 / kPi;  // from +y towards +x
     if (deg > 90) deg -= 180;
     if (deg <= -90) deg += 180;
     grain_deg_from_file = deg;

@@ -24,7 +24,9 @@ add_library(drape_readers STATIC
   ${ROOT}/render/image/environment.cpp
   ${ROOT}/render/scene/draw_list.cpp
   ${ROOT}/pipeline/cache/obj_cache.cpp
+  ${ROOT}/pipeline/io/aama_import.cpp
   ${ROOT}/pipeline/io/atomic_file.cpp
+  ${ROOT}/pipeline/io/dxf_groups.cpp
   ${ROOT}/pipeline/io/outline_import.cpp
   ${ROOT}/pipeline/jobs/catalogue_manifest.cpp
   ${ROOT}/pipeline/scene/body_measurements.cpp
@@ -38,7 +40,7 @@ target_compile_options(drape_readers PUBLIC ${SANITIZE} PRIVATE -fsanitize=fuzze
 target_link_libraries(drape_readers PUBLIC Eigen3::Eigen OpenMP::OpenMP_CXX tomlplusplus::tomlplusplus
                       nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader_double PkgConfig::YAML PkgConfig::STB)
 
-foreach(target scene pattern dxf svg obj_cache catalogue measurements)
+foreach(target scene pattern dxf aama svg obj_cache catalogue measurements)
   add_executable(fuzz_${target} fuzz_${target}.cpp fuzz_support.h)
   target_compile_options(fuzz_${target} PRIVATE -fsanitize=fuzzer)
   target_link_options(fuzz_${target} PRIVATE -fsanitize=fuzzer,address,undefined)

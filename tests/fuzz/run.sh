@@ -9,7 +9,7 @@ here=$(cd "$(dirname "$0")" && pwd)
 build=$1
 seconds=${2:-10}
 shift $(( $# > 1 ? 2 : 1 ))
-readers=${*:-scene pattern garmentcode dxf svg obj_cache catalogue measurements}
+readers=${*:-scene pattern garmentcode dxf aama svg obj_cache catalogue measurements}
 cmake -S "$here" -B "$build" -DCMAKE_CXX_COMPILER="${CXX_FUZZ:-clang++}" -DCMAKE_BUILD_TYPE= > "$build.configure.log" 2>&1 ||
   { cat "$build.configure.log"; exit 1; }
 cmake --build "$build" -j"$(nproc)" > "$build.build.log" 2>&1 || { tail -50 "$build.build.log"; exit 1; }

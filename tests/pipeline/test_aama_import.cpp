@@ -85,13 +85,13 @@ const Real kCutArea = 0.27, kCutPerimeter = 0.9 + 2 * std::hypot(0.05, 0.6);
 const Real kSewArea = 0.2494, kSewSide = std::hypot(0.05, 0.58);
 
 // the piece's block body beyond its cut line (turn points, notches, grain, text)
-void piece_details(Dxf& d, const std::string& name, const std::string& size = "") {
+void piece_details(Dxf& d, const std::string& name, const std::string& size = "", Real scale = 1) {
   d.text("1", "Piece Name: " + name);
   if (!size.empty()) d.text("1", "Size: " + size);
   d.text("1", "Quantity: 2").text("1", "Category: Skirt").text("1", "Fabric: Denim");
-  for (const Vec2& p : kCut) d.point("2", p);
-  d.point("4", Vec2(475, 300), 175.2).point("4", Vec2(25, 300), 4.8);
-  d.line("7", Vec2(250, 100), Vec2(250, 500));
+  for (const Vec2& p : kCut) d.point("2", scale * p);
+  d.point("4", scale * Vec2(475, 300), 175.2).point("4", scale * Vec2(25, 300), 4.8);
+  d.line("7", scale * Vec2(250, 100), scale * Vec2(250, 500));
 }
 
 std::vector<Vec2> reversed(std::vector<Vec2> p) {
@@ -115,13 +115,15 @@ Real perimeter(const std::vector<Vec2>& p) {
   return o.perimeter_m();
 }
 
-// A file of one piece whose cut line is written by `cut` (the lines on layer 1)
-std::string piece_file(const std::function<void(Dxf&)>& cut, const std::string& units = "METRIC", bool sew = true) {
+// A file of one piece whose cut line is written by `cut` (the lines on layer 1), its
+// other lines at `scale` file units a millimetre
+std::string piece_file(const std::function<void(Dxf&)>& cut, const std::string& units = "METRIC", bool sew = true,
+                       Real scale = 1) {
   Dxf d;
   d.section("BLOCKS").block("FRONT");
   cut(d);
-  if (sew) d.polyline("14", kSew, true);
-  piece_details(d, "Front");
+  if (sew) d.polyline("14", scaled(kSew, scale), true);
+  piece_details(d, "Front", "", scale);
   d.endblk().endsec();
   d.section("ENTITIES").text("0", "Style Name: Test skirt").text("0", "Units: " + units).insert("FRONT", Vec2(0, 0)).endsec();
   return d.str();
@@ -134,11 +136,6 @@ std::string error_of(const fs::path& p, Real unit = 0) {
     return e.what();
   }
   return "(no error)";
-}
-
-void expect_points(const std::vector<Vec2>& got, const std::vector<Vec2>& want_mm, Real tol = 1e-12) {
-  ASSERT_EQ(got.size(), want_mm.size());
-  for (std::size_t i = 0; i < got.size(); ++i) EXPECT_LT((got[i] - 0.001 * want_mm[i]).norm(), tol) << "point " << i;
 }
 
 TEST(AamaImport, EachEncodingOfTheCutLineGivesTheSamePieceAndEdges) {
@@ -205,14 +202,15 @@ TEST(AamaImport, UnitsAreMillimetresInchesOrWhatTheSceneStates) {
   test::TempDir dir;
   const fs::path f = dir.path() / "p.dxf";
   // ENGLISH: the same piece in inches
-  std::ofstream(f) << piece_file([](Dxf& d) { d.polyline("1", scaled(kCut, 1 / 25.4), true); }, "ENGLISH", false);
+  std::ofstream(f) << piece_file([](Dxf& d) { d.polyline("1", scaled(kCut, 1 / 25.4), true); }, "ENGLISH", false, 1 / 25.4);
   AamaStyle s = read_aama(f.string());
   EXPECT_DOUBLE_EQ(s.unit_m, 0.0254);
   EXPECT_NEAR(area(s.pieces[0].cut_m), kCutArea, 1e-12);
+  EXPECT_NEAR(aama_edge_lengths(aama_outline(s.pieces[0], false))[0], 0.5, 1e-12);
   EXPECT_TRUE(s.warnings.empty());
   // centimetres written under METRIC: read as millimetres the piece is 6 cm tall, and
   // drape warns; stated as cm it is the piece
-  std::ofstream(f) << piece_file([](Dxf& d) { d.polyline("1", scaled(kCut, 0.1), true); }, "METRIC", false);
+  std::ofstream(f) << piece_file([](Dxf& d) { d.polyline("1", scaled(kCut, 0.1), true); }, "METRIC", false, 0.1);
   s = read_aama(f.string());
   ASSERT_EQ(s.warnings.size(), 1u);
   EXPECT_NE(s.warnings[0].find("the largest piece, 'Front', is 0.06 m across"), std::string::npos) << s.warnings[0];
@@ -323,6 +321,11 @@ TEST(AamaImport, BadPiecesAreNamedByFileBlockAndEntity) {
   // two boundaries
   std::ofstream(f) << piece_file([](Dxf& d) { d.polyline("1", kCut, true).polyline("1", scaled(kCut, 0.5), true); });
   EXPECT_NE(error_of(f).find("the piece has two boundaries on layer 1: POLYLINE (handle 20, line 19) and POLYLINE (handle 26, line 75)"),
+            std::string::npos)
+      << error_of(f);
+  // a line of one point (a LINE from a point to itself: found by the fuzzer)
+  std::ofstream(f) << piece_file([](Dxf& d) { d.line("1", Vec2(0, 0), Vec2(0, 0)); });
+  EXPECT_NE(error_of(f).find("the cut line (layer 1) from LINE (handle 20, line 19) has 1 distinct points; a closed line needs at least 3"),
             std::string::npos)
       << error_of(f);
   // a sew line that does not close
@@ -441,10 +444,100 @@ TEST(AamaImport, APatternFileSewsPanelsByEdgeNumbersAndNotches) {
   EXPECT_NE(e.find("expected turn point numbers from 1 to 4"), std::string::npos) << e;
   e = error("corners = [1, 2, 3, 4]", "points_m = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]");
   EXPECT_NE(e.find("from_aama gives the outline and its numbered edges; expected no points_m with it"), std::string::npos) << e;
+  // an AAMA file named as a single outline
+  e = error("from_aama = { file = \"skirt.dxf\", piece = \"front\" }\ncorners = [1, 2, 3, 4]",
+            "outline_file = \"skirt.dxf\"\noutline_units = \"mm\"");
+  EXPECT_NE(e.find("is a DXF-AAMA / ASTM pattern file (its pieces in blocks); take a piece with from_aama"), std::string::npos) << e;
   std::ofstream(dir.path() / "skirt.dxf") << piece_file([](Dxf& d) { d.line("1", kCut[0], kCut[1]); });
   e = error("x", "x");
   EXPECT_NE(e.find("skirt.dxf: block 'FRONT' (line 5): the cut line (layer 1) does not close"), std::string::npos) << e;
   EXPECT_NE(e.find("from_aama.file"), std::string::npos) << e;
+}
+
+// the bundled scene's two files (DXF-AAMA in mm, the ASTM flavour in inches, each piece
+// in other encodings) give the same panels
+TEST(AamaImport, TheBundledSkirtIsTheSameGarmentFromEitherFile) {
+  const fs::path dir = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_aama";
+  const SceneDesc aama = parse_scene_file((dir / "scene.toml").string());
+  const SceneDesc astm = parse_scene_file((dir / "astm.toml").string());
+  ASSERT_TRUE(aama.garment && astm.garment);
+  ASSERT_EQ(aama.garment->panels.size(), 2u);
+  ASSERT_EQ(astm.garment->panels.size(), 2u);
+  for (std::size_t k = 0; k < 2; ++k) {
+    const Outline& a = aama.garment->panels[k].outline;
+    const Outline& b = astm.garment->panels[k].outline;
+    SCOPED_TRACE(a.panel);
+    // size M's sew line: 500 mm at the hem and the hip, 370 mm at the waist, 550 mm long
+    // (the inch file's 6 decimals are 25 nm)
+    EXPECT_NEAR(a.signed_area_m2(), b.signed_area_m2(), 1e-8);
+    EXPECT_NEAR(a.perimeter_m(), b.perimeter_m(), 1e-7);
+    ASSERT_EQ(a.edges.size(), 4u);
+    const Real want[] = {0.5, -1, 0.37, -1};
+    for (int e = 0; e < 4; ++e) {
+      const std::string n = std::to_string(e + 1);
+      const Real la = polyline_length(a.edge_points(a.edge(n))), lb = polyline_length(b.edge_points(b.edge(n)));
+      EXPECT_NEAR(la, lb, 1e-7) << "edge " << n;
+      if (want[e] > 0) {
+        EXPECT_NEAR(la, want[e], 1e-6) << "edge " << n;
+      }
+    }
+    EXPECT_NEAR(aama.garment->panels[k].grain_deg, 0, 1e-9);
+    EXPECT_NEAR(astm.garment->panels[k].grain_deg, 0, 1e-9);
+    // upright and centred: the hem at y = -0.275 m
+    Eigen::AlignedBox<Real, 2> box;
+    for (const Vec2& p : a.points) box.extend(p);
+    EXPECT_NEAR(box.min().y(), -0.275, 1e-9);
+    EXPECT_NEAR(box.max().x(), 0.25, 1e-9);
+  }
+  // the two side seams are as long on both sides
+  for (const SeamSpec& s : aama.garment->seams) {
+    auto side_length = [&](const SeamSide& side) {
+      for (const PanelDesc& p : aama.garment->panels)
+        if (p.outline.panel == side.panel) return polyline_length(p.outline.edge_points(p.outline.edge(side.edge)));
+      return Real(0);
+    };
+    EXPECT_NEAR(side_length(s.a), side_length(s.b), 1e-6) << s.name;
+  }
+}
+
+TEST(AamaImport, PatternListAndSvgPrintThePiecesAndRefuseBadFiles) {
+  test::TempDir dir;
+  const fs::path file = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "skirt_aama" / "skirt_aama.dxf";
+  test::CommandResult r = test::run_drape("pattern list " + file.string(), dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("style 'Straight skirt EU 38', sample size 'M', units METRIC (0.001 m a unit), 6 pieces"), std::string::npos)
+      << r.output;
+  EXPECT_NE(r.output.find("piece 'Front' size 'M' (block 'FRONT_M'"), std::string::npos);
+  EXPECT_NE(r.output.find("a half unfolded about its mirror line"), std::string::npos);
+  EXPECT_NE(r.output.find("edge 3: 0.3700 m"), std::string::npos);
+  EXPECT_NE(r.output.find("notch 1: on edge 2, 0.3820 m from its start"), std::string::npos);
+  r = test::run_drape("pattern svg " + file.string() + " --piece back --size m -o back.svg", dir.path());
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::string svg = test::read_text(dir.path() / "back.svg");
+  EXPECT_NE(svg.find("<title>Back size M (block BACK_M): edges of the sew line numbered</title>"), std::string::npos);
+  for (const char* n : {">1</text>", ">4</text>", ">n2</text>", ">grain</text>"}) EXPECT_NE(svg.find(n), std::string::npos) << n;
+  // a graded piece without --size, a piece the file lacks, a bad file: exit 2, nothing written
+  r = test::run_drape("pattern svg " + file.string() + " --piece back -o graded.svg", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("piece 'back' is graded; give --size"), std::string::npos) << r.output;
+  r = test::run_drape("pattern svg " + file.string() + " --piece sleeve -o sleeve.svg", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("no piece 'sleeve'; its pieces: 'Front size S'"), std::string::npos) << r.output;
+  std::ofstream(dir.path() / "open.dxf") << piece_file([](Dxf& d) { d.line("1", kCut[0], kCut[1]); });
+  r = test::run_drape("pattern list open.dxf", dir.path());
+  EXPECT_EQ(r.exit_code, 2) << r.output;
+  EXPECT_NE(r.output.find("error: open.dxf: block 'FRONT' (line 5): the cut line (layer 1) does not close"), std::string::npos)
+      << r.output;
+  EXPECT_FALSE(fs::exists(dir.path() / "graded.svg"));
+  EXPECT_FALSE(fs::exists(dir.path() / "sleeve.svg"));
+  // cm under METRIC: a warning, and --units cm reads it
+  std::ofstream(dir.path() / "cm.dxf") << piece_file([](Dxf& d) { d.polyline("1", scaled(kCut, 0.1), true); }, "METRIC", false, 0.1);
+  r = test::run_drape("pattern list cm.dxf", dir.path());
+  EXPECT_EQ(r.exit_code, 0) << r.output;
+  EXPECT_NE(r.output.find("warning: cm.dxf: the largest piece, 'Front', is 0.06 m across"), std::string::npos) << r.output;
+  r = test::run_drape("pattern list cm.dxf --units cm", dir.path());
+  EXPECT_EQ(r.output.find("warning"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("edge 1: 0.5000 m"), std::string::npos) << r.output;
 }
 
 }  // namespace
