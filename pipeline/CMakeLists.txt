@@ -16,6 +16,7 @@ add_library(drape_pipeline
   jobs/catalogue.cpp
   jobs/catalogue_manifest.cpp
   jobs/compare.cpp
+  jobs/executor.cpp
   jobs/golden.cpp
   jobs/render.cpp
   jobs/run.cpp

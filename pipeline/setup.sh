@@ -18,6 +18,7 @@ packages=(
   libavcodec-dev libavformat-dev libswscale-dev libavutil-dev  # MP4 (H.264 via libx264)
   libgtest-dev libbenchmark-dev          # tests and benchmarks
   clang-14 libclang-rt-14-dev            # the readers' fuzz harnesses (libFuzzer, ASan, UBSan)
+  slurm-wlm munge                        # the Slurm executor's test: a single-node cluster (tests/slurm/)
 )
 
 if [ "${DRAPE_SKIP_APT:-0}" = 1 ]; then

@@ -49,6 +49,7 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_data_map.cpp
     pipeline/test_architecture.cpp
     pipeline/test_cusick.cpp
+    pipeline/test_executor.cpp
     pipeline/test_garment.cpp
     pipeline/test_garmentcode.cpp
     pipeline/test_golden.cpp
@@ -81,6 +82,10 @@ if(DRAPE_BUILD_TESTS)
     add_test(NAME Fuzz.EachReaderForTenSecondsFindsNothing
              COMMAND sh -c "echo 'clang++ is missing: run pipeline/setup.sh (clang-14, libclang-rt-14-dev)'; exit 1")
   endif()
+  # the Slurm executor on a single-node cluster started for the test (tests/slurm/)
+  add_test(NAME Slurm.CatalogueOnASingleNodeClusterMatchesTheLocalPool
+           COMMAND bash ${PROJECT_SOURCE_DIR}/tests/slurm/catalogue_on_slurm.sh $<TARGET_FILE:drape>)
+  set_tests_properties(Slurm.CatalogueOnASingleNodeClusterMatchesTheLocalPool PROPERTIES TIMEOUT 300 RUN_SERIAL FALSE)
   # the FBX import test writes its file with assimp's exporter
   find_package(assimp REQUIRED)
   target_link_libraries(pipeline_tests PRIVATE assimp::assimp)

@@ -77,18 +77,24 @@ std::string html_escape(const std::string& s) {
 
 // index.json and index.html from the jobs' stamps and errors
 void write_index(const CatalogueManifest& m, const std::vector<CatalogueJob>& jobs) {
+  const std::optional<SlurmSubmission> submission = read_submission(m.output / "slurm");
   nlohmann::json index = {{"manifest", m.path.string()}, {"jobs", nlohmann::json::array()}, {"images", nlohmann::json::array()}};
   std::string cards, failures;
   for (const CatalogueJob& job : jobs) {
     const fs::path dir = job_dir(m, job);
     const bool done = job_done(m, job);
     const std::string error = fs::exists(dir / "error.txt") ? read_file(dir / "error.txt") : "";
-    const std::string status = done ? "done" : !error.empty() ? "failed" : "pending";
+    const std::string status = done ? "done" : !error.empty() ? "failed" : "missing";
+    // a job run as a Slurm task: its log, relative to the index
+    const fs::path log = submission ? submission->log_of(m.output / "slurm", job.id) : fs::path();
+    const std::string log_link = log.empty() ? "" : fs::relative(log, m.output).string();
     index["jobs"].push_back({{"id", job.id}, {"garment", job.garment->name}, {"fabric", job.fabric->name},
                              {"size", job.size->name}, {"scene", job.garment->scene}, {"status", status},
-                             {"error", error}, {"hash", job.hash}});
+                             {"error", error}, {"hash", job.hash}, {"slurm_log", log_link}});
     if (!error.empty() && !done)
-      failures += "<li><b>" + html_escape(job.id) + "</b>: <code>" + html_escape(error) + "</code></li>\n";
+      failures += "<li><b>" + html_escape(job.id) + "</b>: <code>" + html_escape(error) + "</code> (<a href=\"jobs/" +
+                  html_escape(job.id) + "/error.txt\">error.txt</a>" +
+                  (log_link.empty() ? "" : ", <a href=\"" + html_escape(log_link) + "\">Slurm log</a>") + ")</li>\n";
     if (!done) continue;
     for (const CatalogueView& v : m.views) {
       const std::string file = image_name(job, v);
@@ -230,6 +236,156 @@ bool run_catalogue_job(const CatalogueManifest& m, const CatalogueJob& job, bool
   return true;
 }
 
+namespace {
+
+// a job run here, its error (if it throws) in jobs/<id>/error.txt before it goes on up
+bool run_job_reporting(const CatalogueManifest& m, const CatalogueJob& job, bool quiet) {
+  try {
+    return run_catalogue_job(m, job, quiet);
+  } catch (const std::exception& e) {
+    try {
+      fs::create_directories(job_dir(m, job));
+      write_file_atomic(job_dir(m, job) / "error.txt", e.what());
+    } catch (...) {
+    }
+    throw;
+  }
+}
+
+std::string one_line(std::string s) {
+  for (char& c : s)
+    if (c == '\n') c = ' ';
+  return s.size() > 200 ? s.substr(0, 200) + "..." : s;
+}
+
+// --status: each job done, failed (its error) or missing, and where it is in the queue
+int print_status(const CatalogueManifest& m, const std::vector<CatalogueJob>& jobs) {
+  const fs::path state = m.output / "slurm";
+  const std::optional<SlurmSubmission> sub = read_submission(state);
+  SlurmQueue queue;
+  std::string queue_note;
+  if (sub) {
+    try {
+      queue = slurm_queue(*sub);
+    } catch (const std::exception& e) {
+      queue_note = std::string(" (the queue could not be read: ") + e.what() + ")";
+    }
+  }
+  int done = 0, failed = 0, queued = 0, missing = 0;
+  for (const CatalogueJob& j : jobs) {
+    const fs::path dir = job_dir(m, j);
+    std::string line;
+    if (job_done(m, j)) {
+      line = "done";
+      ++done;
+    } else if (queue.tasks.count(j.id)) {
+      line = queue.tasks.at(j.id) + " (Slurm)";
+      ++queued;
+    } else if (fs::exists(dir / "error.txt")) {
+      line = "failed: " + one_line(read_file(dir / "error.txt"));
+      ++failed;
+    } else {
+      line = "missing";
+      ++missing;
+    }
+    const fs::path log = sub ? sub->log_of(state, j.id) : fs::path();
+    std::printf("%-40s %s%s\n", j.id.c_str(), line.c_str(), log.empty() || line == "done" ? "" : ("  [log " + log.string() + "]").c_str());
+  }
+  std::printf("%zu jobs: %d done, %d failed, %d queued, %d missing%s\n", jobs.size(), done, failed, queued, missing,
+              queue_note.c_str());
+  return kExitOk;
+}
+
+// the jobs not done as Slurm job arrays (one task each) and the index after them; with
+// --wait, polls the queue until every task ended
+int run_on_slurm(const fs::path& manifest, const CatalogueManifest& m, const std::vector<CatalogueJob>& jobs,
+                 const std::vector<const CatalogueJob*>& todo, const CatalogueOptions& o) {
+  const fs::path state = m.output / "slurm";
+  // a submission still queued is not submitted again beside itself
+  if (const std::optional<SlurmSubmission> old = read_submission(state)) {
+    const SlurmQueue q = slurm_queue(*old);
+    if (!q.tasks.empty() || q.after_queued)
+      throw std::runtime_error("catalogue: " + std::to_string(q.tasks.size()) + " tasks of the Slurm submission in " +
+                               state.string() + " are still queued; see --status, wait for them (--wait) or --cancel them");
+  }
+  fs::create_directories(m.output);
+  if (todo.empty()) {
+    write_index(m, jobs);
+    if (!o.quiet) std::fprintf(stderr, "catalogue %s: every job is done; nothing submitted\n", manifest.string().c_str());
+    return kExitOk;
+  }
+  for (const CatalogueJob* j : todo) fs::remove(job_dir(m, *j) / "error.txt");
+  // the tasks start where this command runs (--chdir), so the manifest and the output
+  // folder are named as given and the index reads as the local pool's
+  const std::string exe = fs::canonical("/proc/self/exe").string();
+  const std::string man = manifest.string(), out = m.output.string();
+  TaskBatch batch;
+  batch.name = "drape-catalogue";
+  for (const CatalogueJob* j : todo) batch.ids.push_back(j->id);
+  batch.task_argv = {exe, "catalogue", man, "-o", out, "-q", "--job"};
+  batch.after_argv = {exe, "catalogue", man, "-o", out, "-q", "--index-only"};
+  batch.state_dir = fs::absolute(state);
+  const SlurmSubmission sub = slurm_submit(batch, o.slurm);
+  for (const auto& a : sub.arrays) std::printf("array %s %zu tasks\n", a.job_id.c_str(), a.tasks.size());
+  std::printf("index %s\n", sub.after_job_id.c_str());
+  std::fflush(stdout);
+  if (!o.quiet)
+    std::fprintf(stderr, "catalogue %s: %zu jobs submitted to Slurm (%zu already done), logs in %s\n", manifest.string().c_str(),
+                 todo.size(), jobs.size() - todo.size(), (state / "logs").string().c_str());
+  if (!o.wait) return kExitOk;
+  // poll until no task and no index job is queued; done and failed from the files
+  Progress clock("catalogue", 1, true, 1.0, false);
+  std::string last;
+  double last_print = -10;
+  int done = 0, failed = 0;
+  while (true) {
+    const SlurmQueue q = slurm_queue(sub);
+    int pending = 0, running = 0;
+    done = failed = 0;
+    for (const CatalogueJob* j : todo) {
+      if (job_done(m, *j)) ++done;
+      else if (q.tasks.count(j->id)) (q.tasks.at(j->id) == "pending" ? pending : running) += 1;
+      else if (fs::exists(job_dir(m, *j) / "error.txt")) ++failed;
+    }
+    const bool over = q.tasks.empty() && !q.after_queued;
+    char line[200];
+    std::snprintf(line, sizeof line, "catalogue on Slurm: %zu tasks: %d pending, %d running, %d done, %d failed%s", todo.size(),
+                  pending, running, done, failed, over ? "" : q.tasks.empty() ? "; the index job queued" : "");
+    if (!o.quiet && (line != last || clock.elapsed_s() - last_print > 10)) {
+      std::fprintf(stderr, "%s (%.0f s)\n", line, clock.elapsed_s());
+      last = line;
+      last_print = clock.elapsed_s();
+    }
+    if (over) break;
+    ::usleep(500 * 1000);
+  }
+  // a task that left the queue with neither its stamp nor an error was killed (a time
+  // limit, a preemption, scancel): say so, with its log
+  bool lost = false;
+  for (const CatalogueJob* j : todo)
+    if (!job_done(m, *j) && !fs::exists(job_dir(m, *j) / "error.txt")) {
+      fs::create_directories(job_dir(m, *j));
+      write_file_atomic(job_dir(m, *j) / "error.txt",
+                        "the Slurm task ended with neither its result nor an error (killed by the scheduler: a time "
+                        "limit, a preemption or scancel?); its log: " + sub.log_of(state, j->id).string());
+      lost = true;
+      ++failed;
+    }
+  if (lost) write_index(m, jobs);
+  if (!o.quiet) {
+    std::fprintf(stderr, "catalogue %s: %d jobs done on Slurm, %zu already done, %d failed, %.1f s -> %s\n",
+                 manifest.string().c_str(), done, jobs.size() - todo.size(), failed, clock.elapsed_s(),
+                 (m.output / "index.html").string().c_str());
+    for (const CatalogueJob* j : todo)
+      if (!job_done(m, *j) && fs::exists(job_dir(m, *j) / "error.txt"))
+        std::fprintf(stderr, "catalogue: job %s failed: %s (log %s)\n", j->id.c_str(), one_line(read_file(job_dir(m, *j) / "error.txt")).c_str(),
+                     sub.log_of(state, j->id).string().c_str());
+  }
+  return done == static_cast<int>(todo.size()) ? kExitOk : kExitFailure;
+}
+
+}  // namespace
+
 int run_catalogue(const fs::path& manifest, const CatalogueOptions& o) {
   const CatalogueManifest m = load_catalogue(manifest, o.output);
   const std::vector<CatalogueJob> jobs = catalogue_jobs(m);
@@ -241,82 +397,72 @@ int run_catalogue(const fs::path& manifest, const CatalogueOptions& o) {
     write_index(m, jobs);
     return kExitOk;
   }
+  if (o.status) return print_status(m, jobs);
+  if (o.cancel) {
+    const std::optional<SlurmSubmission> s = read_submission(m.output / "slurm");
+    if (!s) throw std::invalid_argument("--cancel: no Slurm submission in " + (m.output / "slurm").string());
+    slurm_cancel_pending(*s);
+    // the cancel lands within a scheduling pass: wait (10 s at most) for no task pending
+    SlurmQueue q;
+    for (int k = 0; k < 50; ++k) {
+      q = slurm_queue(*s);
+      if (std::none_of(q.tasks.begin(), q.tasks.end(), [](const auto& t) { return t.second == "pending"; })) break;
+      ::usleep(200 * 1000);
+    }
+    std::fprintf(stderr, "catalogue: the pending tasks of Slurm job%s", s->arrays.size() > 1 ? "s" : "");
+    for (const auto& a : s->arrays) std::fprintf(stderr, " %s", a.job_id.c_str());
+    if (!q.tasks.empty()) {
+      std::fprintf(stderr, " cancelled; %zu running ones finish, then the index job %s\n", q.tasks.size(), s->after_job_id.c_str());
+    } else {
+      // nothing left to wait for: the index job goes too (it may be held with the tasks),
+      // the index is written here
+      if (q.after_queued) slurm_cancel_job(s->after_job_id);
+      write_index(m, jobs);
+      std::fprintf(stderr, " cancelled; none running: the index job %s cancelled, %s written\n", s->after_job_id.c_str(),
+                   (m.output / "index.html").string().c_str());
+    }
+    return kExitOk;
+  }
   if (o.force)
     for (const CatalogueJob& j : jobs) fs::remove(job_dir(m, j) / "done.json");
   // one job here and now (a cluster task): no pool, no index
   if (!o.only_job.empty()) {
     const auto it = std::find_if(jobs.begin(), jobs.end(), [&](const CatalogueJob& j) { return j.id == o.only_job; });
     if (it == jobs.end()) throw std::invalid_argument("--job: no job '" + o.only_job + "' in " + manifest.string());
-    try {
-      const bool ran = run_catalogue_job(m, *it, o.quiet);
-      if (!o.quiet) std::fprintf(stderr, "catalogue: job %s %s\n", it->id.c_str(), ran ? "done" : "already done");
-      return kExitOk;
-    } catch (const std::exception& e) {
-      fs::create_directories(job_dir(m, *it));
-      write_file_atomic(job_dir(m, *it) / "error.txt", e.what());
-      throw;
-    }
+    const int threads = threads_from_slurm();  // a Slurm task: the threads it was given
+    if (threads > 0) std::fprintf(stderr, "catalogue: job %s on %d threads (SLURM_CPUS_PER_TASK)\n", it->id.c_str(), threads);
+    const bool ran = run_job_reporting(m, *it, o.quiet);
+    if (!o.quiet) std::fprintf(stderr, "catalogue: job %s %s\n", it->id.c_str(), ran ? "done" : "already done");
+    return kExitOk;
   }
 
   std::vector<const CatalogueJob*> todo;
   for (const CatalogueJob& j : jobs)
     if (!job_done(m, j)) todo.push_back(&j);
   const int skipped = static_cast<int>(jobs.size() - todo.size());
+  if (o.executor == "slurm") return run_on_slurm(manifest, m, jobs, todo, o);
   int workers = o.jobs > 0 ? o.jobs : static_cast<int>(std::max(1L, ::sysconf(_SC_NPROCESSORS_ONLN)));
   workers = std::max(1, std::min<int>(workers, static_cast<int>(todo.size())));
   fs::create_directories(m.output);
+  // the jobs run here: an earlier Slurm submission's record (whose logs the index links)
+  // no longer says where they ran
+  fs::remove(m.output / "slurm" / "submission.json");
   Progress progress("catalogue", static_cast<std::int64_t>(todo.size()), o.quiet, 1.0, false, "job");
-  std::map<pid_t, const CatalogueJob*> running;
-  size_t next = 0;
-  int finished = 0, failed = 0;
-  std::fflush(stdout);
-  std::fflush(stderr);
-  const long parent = static_cast<long>(::getpid());
-  while (next < todo.size() || !running.empty()) {
-    while (next < todo.size() && static_cast<int>(running.size()) < workers) {
-      const CatalogueJob* job = todo[next++];
-      const pid_t pid = ::fork();
-      if (pid < 0) throw std::runtime_error("catalogue: cannot start a job process");
-      if (pid == 0) {
-        die_with_parent(parent);
-        // the worker: one job, its error in error.txt; llvmpipe on one thread when the
-        // workers already fill the cores
-        if (workers > 1) {
-          ::setenv("LP_NUM_THREADS", "1", 0);
-          omp_set_num_threads(1);  // the workers fill the cores already
-        }
-        int status = 0;
-        try {
-          run_catalogue_job(m, *job, true);
-        } catch (const std::exception& e) {
-          try {
-            fs::create_directories(job_dir(m, *job));
-            write_file_atomic(job_dir(m, *job) / "error.txt", e.what());
-          } catch (...) {
-          }
-          status = 1;
-        }
-        std::fflush(stderr);
-        ::_exit(status);
-      }
-      running[pid] = job;
+  int finished = 0;
+  TaskBatch batch;
+  batch.name = "catalogue";
+  for (const CatalogueJob* j : todo) batch.ids.push_back(j->id);
+  // the worker: one job, its error in error.txt
+  batch.run_task = [&](std::size_t i) { run_job_reporting(m, *todo[i], true); };
+  batch.task_ended = [&](std::size_t i, bool ok) {
+    if (!ok && !fs::exists(job_dir(m, *todo[i]) / "error.txt")) {
+      fs::create_directories(job_dir(m, *todo[i]));
+      write_file_atomic(job_dir(m, *todo[i]) / "error.txt", "the job's process ended abnormally");
     }
-    int status = 0;
-    const pid_t pid = ::waitpid(-1, &status, 0);
-    if (pid < 0) break;
-    const auto it = running.find(pid);
-    if (it == running.end()) continue;
-    const bool ok = WIFEXITED(status) && WEXITSTATUS(status) == 0;
-    if (!ok && !fs::exists(job_dir(m, *it->second) / "error.txt")) {
-      fs::create_directories(job_dir(m, *it->second));
-      write_file_atomic(job_dir(m, *it->second) / "error.txt", "the job's process ended abnormally (status " +
-                                                                   std::to_string(status) + ")");
-    }
-    failed += ok ? 0 : 1;
     ++finished;
-    running.erase(it);
     progress.update(finished, 0, finished);
-  }
+  };
+  const int failed = todo.empty() ? 0 : run_local_pool(batch, workers);
   progress.end_line();
   write_index(m, jobs);
   if (!o.quiet) {

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "pipeline/jobs/executor.h"
 #include "pipeline/jobs/render.h"
 #include "pipeline/scene/scene.h"
 
@@ -84,12 +85,20 @@ struct CatalogueOptions {
   bool list_jobs = false;    ///< print the job ids, one per line, and stop
   bool index_only = false;   ///< only write the index from the finished jobs
   std::string output;        ///< overrides the manifest's output folder
+  std::string executor = "local";  ///< "local" (a pool of processes) or "slurm" (job arrays)
+  SlurmOptions slurm;        ///< how tasks are submitted (executor "slurm")
+  bool wait = false;         ///< slurm: poll until every task ended, then exit 0 only if all succeeded
+  bool status = false;       ///< print each job's state (done, failed, missing; queued on Slurm) and stop
+  bool cancel = false;       ///< cancel the recorded Slurm submission's pending tasks and stop
 };
 
-/// The command. Jobs run in `jobs` worker processes; a failing job does not stop the
-/// others: its error goes to jobs/<id>/error.txt, the index and the summary at the end.
-/// Writes `<output>/index.json` and `<output>/index.html`. Returns 0 when every job
-/// finished, 1 when some failed.
+/// The command. Jobs run in `jobs` worker processes, or (executor "slurm") as Slurm job
+/// arrays, one task per unfinished job, with the index as a job after them
+/// (`<output>/slurm/`: the task lists, the task script, the logs, submission.json); a
+/// failing job does not stop the others: its error goes to jobs/<id>/error.txt, the index
+/// (with its Slurm log) and the summary at the end. Writes `<output>/index.json` and
+/// `<output>/index.html`. Returns 0 when every job finished (on Slurm without --wait: when
+/// the tasks were submitted), 1 when some failed.
 int run_catalogue(const std::filesystem::path& manifest, const CatalogueOptions& options);
 
 }  // namespace drape
