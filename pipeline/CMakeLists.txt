@@ -13,6 +13,7 @@ add_library(drape_pipeline
   cache/manifest.cpp
   draw/data_map.cpp
   draw/draw_scene.cpp
+  draw/true_outline.cpp
   jobs/catalogue.cpp
   jobs/catalogue_manifest.cpp
   jobs/compare.cpp

@@ -62,7 +62,8 @@ if(DRAPE_BUILD_TESTS)
     pipeline/test_simulate.cpp
     pipeline/test_stretch_study.cpp
     pipeline/test_study.cpp
-    pipeline/test_thread_governor.cpp)
+    pipeline/test_thread_governor.cpp
+    pipeline/test_true_outline.cpp)
   # the bad-input corpus (tests/corpus/bad_inputs.toml), read with toml++: one test per case
   drape_test(corpus_tests pipeline/test_bad_input_corpus.cpp)
   find_package(tomlplusplus REQUIRED)

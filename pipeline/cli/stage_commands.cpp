@@ -106,11 +106,12 @@ int check_scene(const SceneDesc& scene) {
   const RenderDesc& rd = scene.render;
   std::printf("  render %dx%d, %dx MSAA, camera %s framing the %s\n", rd.width_px, rd.height_px, rd.msaa,
               rd.camera_position_m ? "explicit" : rd.camera.c_str(), rd.frame_last ? "last frame" : "clip");
-  std::printf("  look: %s shading, tone map %s, environment %s, ambient occlusion %s, subdivision %d, "
+  std::printf("  look: %s shading, tone map %s, environment %s, ambient occlusion %s, edges %s, subdivision %d, "
               "thickness %s, backdrop %s\n",
               rd.cloth_shading ? "cloth" : "Blinn-Phong", rd.filmic ? "filmic" : "none",
               rd.studio_environment ? "studio" : rd.environment_file.empty() ? "none" : rd.environment_file.c_str(),
-              rd.ambient_occlusion ? "on" : "off", rd.display_subdivision,
+              rd.ambient_occlusion ? "on" : "off", scene.garment && rd.cloth_edges_outline ? "on the outline" : "as simulated",
+              rd.display_subdivision,
               rd.cloth_thickness_m ? (std::to_string(*rd.cloth_thickness_m) + " m").c_str() : "the fabric's",
               rd.studio_backdrop ? "studio" : "horizon");
   std::printf("  output %s\n", scene.output_dir.c_str());

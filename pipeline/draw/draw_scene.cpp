@@ -115,6 +115,10 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
   d.materials = {cloth, collider, ground};
   look.cloth_material = kClothMaterial;
   look.cloth_subdivision = rd.display_subdivision;
+  if (rd.cloth_edges_outline && scene.garment) {
+    for (const PanelDesc& p : scene.garment->panels) look.outlines.push_back({p.outline.panel, p.outline.points});
+    look.outline_snap_max_m = 1.5 * scene.garment->spacing_m;
+  }
   look.cloth_thickness_m = float(rd.cloth_thickness_m.value_or(std::min(scene.sheet.fabric.thickness_m, Real(0.05))));
   d.background_linear = linear(rd.background_srgb);
   d.exposure_ev = float(rd.exposure_ev);
@@ -234,6 +238,8 @@ render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, R
     for (Index p = 0; p < n; ++p)
       for (int k = 0; k < 2; ++k) cloth.uvs[static_cast<size_t>(2 * p + k)] = float(frame.uv_m(k, p));
   }
+  if (!look.outlines.empty() && !cloth.uvs.empty())
+    snap_boundary_to_outlines(frame, look.outlines, look.outline_snap_max_m, cloth.positions, cloth.uvs);
   cloth.indices.resize(static_cast<size_t>(3 * frame.triangles.cols()));
   for (Index t = 0; t < frame.triangles.cols(); ++t)
     for (int k = 0; k < 3; ++k) cloth.indices[static_cast<size_t>(3 * t + k)] = std::uint32_t(frame.triangles(k, t));

@@ -5,6 +5,7 @@
 #include <string>
 
 #include "pipeline/cache/obj_cache.h"
+#include "pipeline/draw/true_outline.h"
 #include "pipeline/scene/scene.h"
 #include "render/scene/draw_list.h"
 
@@ -21,6 +22,10 @@ struct SceneLook {
   int cloth_material = 0;  ///< material index of the cloth
   int cloth_subdivision = 0;  ///< Loop subdivision levels the cloth is drawn with ([render] display_subdivision)
   float cloth_thickness_m = 0;  ///< the thickness the cloth is drawn with ([render] cloth_thickness_m or the fabric's)
+  /// [render] cloth_edges = "outline": each panel's outline, its free boundary vertices
+  /// drawn on it when within outline_snap_max_m (1.5 spacings) of it; empty: as simulated
+  std::vector<PanelOutline> outlines;
+  Real outline_snap_max_m = 0;
   /// Bodies with keyframes: the mesh in the body's frame and its poses.
   struct Moving {
     render::Mesh mesh;

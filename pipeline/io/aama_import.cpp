@@ -83,7 +83,7 @@ Entity read_entity(const std::string& path, const std::vector<DxfGroup>& g, std:
     else if (c == 8) e.layer = g[k].value;
     else if (c == 1) e.text = g[k].value;
     else if (c == 2) e.block = g[k].value;
-    else if (c == 70) e.flags = static_cast<int>(num(k));
+    else if (c == 70) e.flags = dxf_integer(path, g[k]);
     else if (c == 50) e.angle_deg = num(k);
     else if (c == 41) e.scale.x() = num(k);
     else if (c == 42 && lw) { if (!e.bulge.empty()) e.bulge.back() = num(k); }

@@ -1,6 +1,7 @@
 #include "pipeline/io/dxf_groups.h"
 
 #include <cctype>
+#include <cerrno>
 #include <cmath>
 #include <cstdlib>
 #include <fstream>
@@ -51,6 +52,16 @@ double dxf_number(const std::string& path, const DxfGroup& g) {
     throw std::runtime_error(path + ": line " + std::to_string(g.line + 1) + ": group " + std::to_string(g.code) +
                              " is '" + g.value.substr(0, 40) + "'; expected a finite number");
   return x;
+}
+
+int dxf_integer(const std::string& path, const DxfGroup& g) {
+  char* end = nullptr;
+  errno = 0;
+  const long long x = std::strtoll(g.value.c_str(), &end, 10);
+  if (g.value.empty() || end != g.value.c_str() + g.value.size() || errno == ERANGE || x < -2147483648LL || x > 2147483647LL)
+    throw std::runtime_error(path + ": line " + std::to_string(g.line + 1) + ": group " + std::to_string(g.code) +
+                             " is '" + g.value.substr(0, 40) + "'; expected a whole number");
+  return static_cast<int>(x);
 }
 
 }  // namespace drape

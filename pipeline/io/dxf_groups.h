@@ -23,4 +23,8 @@ std::vector<DxfGroup> read_dxf_groups(const std::string& path);
 /// the code when it is not one (or is not finite).
 double dxf_number(const std::string& path, const DxfGroup& g);
 
+/// A group's value as a whole number (flags, counts); throws std::runtime_error naming the
+/// file, the line and the code when it is not an integer from -2^31 to 2^31 - 1.
+int dxf_integer(const std::string& path, const DxfGroup& g);
+
 }  // namespace drape

@@ -46,7 +46,7 @@ ImportedOutline read_dxf(const std::string& path, Real unit, Real tol, const std
       const int c = groups[q].code;
       const std::string& val = groups[q].value;
       if (c == 8) on_layer = val;
-      if (c == 70) flags = static_cast<int>(num(groups[q]));
+      if (c == 70) flags = dxf_integer(path, groups[q]);
       if (lw && c == 10) v.push_back({Vec2(num(groups[q]), 0), 0});
       if (lw && c == 20 && !v.empty()) v.back().p.y() = num(groups[q]);
       if (lw && c == 42 && !v.empty()) v.back().bulge = num(groups[q]);

@@ -366,6 +366,7 @@ void read_render(TableReader& r, RenderDesc& d) {
     r.fail("environment_rotation_deg", r.find("environment_rotation_deg"),
            "expected -360 to 360 degrees, got " + fmt(d.environment_rotation_deg));
   d.display_subdivision = static_cast<int>(r.integer("display_subdivision", 1, 0, 2));
+  d.cloth_edges_outline = r.choice("cloth_edges", {"outline", "mesh"}) == "outline";
   if (r.find("cloth_thickness_m") != nullptr) {
     d.cloth_thickness_m = r.number("cloth_thickness_m", 0.0, Range::non_negative, "m");
     if (*d.cloth_thickness_m > 0.05)

@@ -102,6 +102,10 @@ struct RenderDesc {
   /// out the same grey (no horizon); "horizon": the floor meets the background
   bool studio_backdrop = true;
   int display_subdivision = 1;
+  /// cloth_edges = "outline" (default): a garment's free edges drawn on its pattern's
+  /// outline (the clipped grid's steps smoothed away, pipeline/draw/true_outline.h);
+  /// "mesh": as simulated
+  bool cloth_edges_outline = true;
   /// cloth_thickness_m: the cloth drawn this thick (a rim along its edges), m; absent: the
   /// fabric's thickness_m (0, a sheet of no thickness, where the fabric gives none)
   std::optional<Real> cloth_thickness_m;  ///< the cloth drawn after this many levels of Loop subdivision, 0..2
