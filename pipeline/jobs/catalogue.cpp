@@ -338,8 +338,19 @@ int run_on_slurm(const fs::path& manifest, const CatalogueManifest& m, const std
   std::string last;
   double last_print = -10;
   int done = 0, failed = 0;
+  int squeue_failures = 0;
   while (true) {
-    const SlurmQueue q = slurm_queue(sub);
+    SlurmQueue q;
+    try {
+      q = slurm_queue(sub);
+      squeue_failures = 0;
+    } catch (const std::exception& e) {
+      // a controller restarting or busy: try again for half a minute before giving up
+      if (++squeue_failures > 30) throw;
+      if (!o.quiet && squeue_failures == 1) std::fprintf(stderr, "catalogue: %s; trying again\n", e.what());
+      ::usleep(1000 * 1000);
+      continue;
+    }
     int pending = 0, running = 0;
     done = failed = 0;
     for (const CatalogueJob* j : todo) {
