@@ -22,6 +22,7 @@ add_library(drape_render
   image/annotate.cpp
   image/compare.cpp
   image/environment.cpp
+  image/weave.cpp
   image/plot.cpp
   image/png.cpp
   scene/draw_list.cpp

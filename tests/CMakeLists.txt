@@ -92,7 +92,7 @@ if(DRAPE_BUILD_TESTS)
   target_link_libraries(pipeline_tests PRIVATE assimp::assimp)
   drape_test(scene_tests scenes/test_bundled_scenes.cpp)
   drape_test(render_tests render/test_renderer.cpp render/test_compare.cpp render/test_mp4.cpp render/test_plot.cpp
-             render/test_subdivision.cpp)
+             render/test_subdivision.cpp render/test_weave.cpp)
 endif()
 
 if(DRAPE_BUILD_BENCHMARKS)

@@ -1,5 +1,7 @@
 #include "pipeline/draw/draw_scene.h"
 
+#include "render/image/weave.h"
+
 #include <cmath>
 
 #include "pipeline/scene/bodies.h"
@@ -106,6 +108,13 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
     cloth.specular = float(rd.cloth_look.specular);
     cloth.sheen = float(rd.cloth_look.sheen);
     cloth.sheen_roughness = float(rd.cloth_look.sheen_roughness);
+  }
+  if (rd.cloth_look.weave != "none") {
+    d.normal_maps.push_back(
+        render::weave_normal_map(rd.cloth_look.weave == "twill" ? render::Weave::twill : render::Weave::plain));
+    cloth.normal_map = 0;
+    cloth.normal_tile_m = float(rd.cloth_look.weave_repeat_m);
+    cloth.normal_strength = float(rd.cloth_look.weave_strength);
   }
   collider.front_linear = collider.back_linear = linear(rd.collider_srgb);
   collider.specular = 0.25f;

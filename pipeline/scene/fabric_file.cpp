@@ -125,6 +125,16 @@ void read_look(TableReader& r, FabricLook& look, const std::string& prefix) {
   look.specular = fraction("specular", look.specular, 0, "reflectance at normal incidence, dimensionless");
   look.sheen = fraction("sheen", look.sheen, 0, "the sheen lobe's weight, dimensionless");
   look.sheen_roughness = fraction("sheen_roughness", look.sheen_roughness, 0.07, "the sheen's roughness, dimensionless");
+  if (r.find(prefix + "weave") != nullptr) look.weave = r.choice(prefix + "weave", {"none", "plain", "twill"});
+  look.weave_repeat_m = r.number(prefix + "weave_repeat_m", look.weave_repeat_m, Range::positive,
+                                 "m of pattern, one repeat of the weave");
+  if (look.weave_repeat_m < 1e-4 || look.weave_repeat_m > 0.1)
+    r.fail(prefix + "weave_repeat_m", r.find(prefix + "weave_repeat_m"),
+           "expected 0.0001 to 0.1 m, got " + fmt(look.weave_repeat_m));
+  look.weave_strength = r.number(prefix + "weave_strength", look.weave_strength, Range::non_negative,
+                                 "times the weave's tilts, dimensionless");
+  if (look.weave_strength > 4)
+    r.fail(prefix + "weave_strength", r.find(prefix + "weave_strength"), "expected 0 to 4, got " + fmt(look.weave_strength));
 }
 
 // a fabric file: one [fabric] table (quantities it leaves out come from `base`; none: the

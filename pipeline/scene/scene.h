@@ -63,6 +63,12 @@ struct FabricLook {
   Real specular = 0.04;        ///< its reflectance at normal incidence (F0), 0..1
   Real sheen = 0.3;            ///< the fibres' sheen lobe's weight, 0..1
   Real sheen_roughness = 0.5;  ///< its roughness, 0.07..1 (low: a narrow, bright rim)
+  /// weave = "none" (default), "plain" or "twill": a normal map of the threads
+  /// (render::weave_normal_map) tiled on the pattern's uvs, one repeat every weave_repeat_m
+  /// (2 threads each way for plain, 4 for twill), its tilts times weave_strength
+  std::string weave = "none";
+  Real weave_repeat_m = 0.002;  ///< m, 1e-4..0.1
+  Real weave_strength = 1;      ///< 0..4
 };
 
 /// How the render stage draws the scene ([render] table). Colours are sRGB in [0, 1].

@@ -455,6 +455,10 @@ void check_list(const DrawList& list) {
     if (mat.texture >= static_cast<int>(list.textures.size()) || !(mat.texture_tile_m > 0))
       throw std::invalid_argument("material texture index out of range or tile size not positive");
   for (const Material& mat : list.materials)
+    if (mat.normal_map >= static_cast<int>(list.normal_maps.size()) || !(mat.normal_tile_m > 0) ||
+        !(mat.normal_strength >= 0 && mat.normal_strength <= 4))
+      throw std::invalid_argument("material normal map index out of range, tile size not positive or strength outside 0..4");
+  for (const Material& mat : list.materials)
     if (!(mat.roughness >= 0.02f && mat.roughness <= 1) || !(mat.sheen >= 0 && mat.sheen <= 1) ||
         !(mat.sheen_roughness >= 0.07f && mat.sheen_roughness <= 1) || !(mat.specular >= 0 && mat.specular <= 1))
       throw std::invalid_argument("material roughness (0.02..1), sheen (0..1), sheen roughness (0.07..1) or "
@@ -483,16 +487,19 @@ struct GpuTextures {
   }
 };
 
-void upload_textures(const DrawList& list, GpuTextures& tex) {
-  tex.ids.resize(list.textures.size());
+// images as repeated, mipmapped textures: colour (sRGB, sampled in linear light) or data
+// (normal maps: linear)
+void upload_textures(const std::vector<Image>& images, bool srgb, GpuTextures& tex) {
+  tex.ids.resize(images.size());
   if (!tex.ids.empty()) glGenTextures(static_cast<GLsizei>(tex.ids.size()), tex.ids.data());
-  for (size_t i = 0; i < list.textures.size(); ++i) {
-    const Image& t = list.textures[i];
+  for (size_t i = 0; i < images.size(); ++i) {
+    const Image& t = images[i];
     if (t.width < 1 || t.height < 1 || t.rgba.size() != static_cast<size_t>(t.width) * static_cast<size_t>(t.height) * 4)
-      throw std::invalid_argument("texture " + std::to_string(i) + ": size and pixel count disagree");
+      throw std::invalid_argument((srgb ? "texture " : "normal map ") + std::to_string(i) + ": size and pixel count disagree");
     glBindTexture(GL_TEXTURE_2D, tex.ids[i]);
     glPixelStorei(GL_UNPACK_ALIGNMENT, 1);
-    glTexImage2D(GL_TEXTURE_2D, 0, GL_SRGB8_ALPHA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE, t.rgba.data());
+    glTexImage2D(GL_TEXTURE_2D, 0, srgb ? GL_SRGB8_ALPHA8 : GL_RGBA8, t.width, t.height, 0, GL_RGBA, GL_UNSIGNED_BYTE,
+                 t.rgba.data());
     glGenerateMipmap(GL_TEXTURE_2D);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MIN_FILTER, GL_LINEAR_MIPMAP_LINEAR);
     glTexParameteri(GL_TEXTURE_2D, GL_TEXTURE_MAG_FILTER, GL_LINEAR);
@@ -610,7 +617,7 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
 // each mesh with its material's program (programs[1] for the cloth model, else [0], their
 // frame uniforms set) and uniforms
 void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::vector<GpuMesh>& gpu,
-                     const std::vector<GLuint>& textures) {
+                     const std::vector<GLuint>& textures, const std::vector<GLuint>& normal_maps) {
   GLuint current = 0;
   for (size_t i = 0; i < gpu.size(); ++i) {
     const Mesh& m = list.meshes[i];
@@ -634,6 +641,16 @@ void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::
       glBindTexture(GL_TEXTURE_2D, textures[static_cast<size_t>(mat.texture)]);
       glUniform1i(glGetUniformLocation(p, "u_texture"), 1);
       glUniform2f(glGetUniformLocation(p, "u_tile"), mat.texture_tile_m, mat.texture_tile_m);
+      glActiveTexture(GL_TEXTURE0);
+    }
+    const bool bumped = mat.normal_map >= 0 && !m.uvs.empty();
+    glUniform1i(glGetUniformLocation(p, "u_normal_mapped"), bumped ? 1 : 0);
+    if (bumped) {
+      glActiveTexture(GL_TEXTURE4);
+      glBindTexture(GL_TEXTURE_2D, normal_maps[static_cast<size_t>(mat.normal_map)]);
+      glUniform1i(glGetUniformLocation(p, "u_normal_map"), 4);
+      glUniform1f(glGetUniformLocation(p, "u_normal_tile"), mat.normal_tile_m);
+      glUniform1f(glGetUniformLocation(p, "u_normal_strength"), mat.normal_strength);
       glActiveTexture(GL_TEXTURE0);
     }
     glBindVertexArray(gpu[i].vao);
@@ -675,7 +692,9 @@ Image Renderer::render(const DrawList& list) {
     }
   }
   GpuTextures textures;
-  upload_textures(list, textures);
+  upload_textures(list.textures, true, textures);
+  GpuTextures normal_maps;
+  upload_textures(list.normal_maps, false, normal_maps);
   const Box all = bounds(list);
   const CameraMatrices camera = camera_matrices(list, s, all);
   const Mat4 view_proj = camera.proj * camera.view;
@@ -738,7 +757,7 @@ Image Renderer::render(const DrawList& list) {
       glUniform1f(glGetUniformLocation(p, "u_ao_depth_tolerance_m"), 0.25f * list.occlusion.radius_m);
     }
   }
-  draw_lit_meshes(programs, list, gpu, textures.ids);
+  draw_lit_meshes(programs, list, gpu, textures.ids, normal_maps.ids);
 
   // resolve the samples (averaged in linear light) into the single-sample target
   glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);

@@ -191,6 +191,10 @@ uniform int u_vertex_color;   // 1: albedo (both sides) from the per-vertex colo
 uniform int u_textured;       // 1: front albedo times the texture at uv / tile
 uniform sampler2D u_texture;  // sRGB texture: sampled in linear light
 uniform vec2 u_tile;          // one texture repeat, in uv units (m)
+uniform int u_normal_mapped;  // 1: the normal perturbed by the normal map at uv / u_normal_tile
+uniform sampler2D u_normal_map;
+uniform float u_normal_tile;
+uniform float u_normal_strength;
 out vec4 o_color;
 
 #if AO
@@ -318,6 +322,23 @@ vec3 filmic(vec3 x) {
   return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
+// n perturbed by the normal map in the frame of the uvs: the tangent (+u) and bitangent
+// (+v) from the screen-space derivatives of position and uv (Schueler's cotangent frame);
+// n where the uvs do not change (no derivative)
+vec3 mapped_normal(vec3 n) {
+  vec3 t = texture(u_normal_map, v_uv / u_normal_tile).rgb * 2.0 - 1.0;
+  t.xy *= u_normal_strength;
+  vec3 dp1 = dFdx(v_world), dp2 = dFdy(v_world);
+  vec2 duv1 = dFdx(v_uv), duv2 = dFdy(v_uv);
+  vec3 dp2perp = cross(dp2, n), dp1perp = cross(n, dp1);
+  vec3 tu = dp2perp * duv1.x + dp1perp * duv2.x;
+  vec3 tv = dp2perp * duv1.y + dp1perp * duv2.y;
+  float m = max(dot(tu, tu), dot(tv, tv));
+  if (!(m > 0.0)) return n;
+  float inv = inversesqrt(m);
+  return normalize(tu * (inv * t.x) + tv * (inv * t.y) + n * t.z);
+}
+
 void main() {
   vec3 front = u_vertex_color == 1 ? v_color : u_front;
   if (u_textured == 1) front *= texture(u_texture, v_uv / u_tile).rgb;
@@ -326,6 +347,7 @@ void main() {
     return;
   }
   vec3 n = normalize(v_normal);
+  if (u_normal_mapped == 1) n = mapped_normal(n);
   vec3 albedo = front;
   if (!gl_FrontFacing && u_two_sided == 1) {
     n = -n;

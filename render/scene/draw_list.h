@@ -34,6 +34,12 @@ struct Material {
   bool unlit = false;       ///< output front_linear as is (for tests and emissive props)
   int texture = -1;         ///< index into DrawList::textures multiplying the front albedo; -1 none
   float texture_tile_m = 0.1f;  ///< one repeat of the texture covers this many uv units (m of pattern)
+  /// index into DrawList::normal_maps perturbing the shading normal; -1 none. Its tangent
+  /// frame follows the uvs (x along +u, y along +v, from the screen-space derivatives of
+  /// position and uv), its tilts (x, y) scaled by normal_strength (0..4)
+  int normal_map = -1;
+  float normal_tile_m = 0.004f;  ///< one repeat of the normal map covers this many uv units (m)
+  float normal_strength = 1.0f;
 };
 
 /// A triangle mesh. N vertices, T triangles; positions in m.
@@ -91,6 +97,9 @@ struct DrawList {
   std::vector<Mesh> meshes;
   std::vector<Material> materials;
   std::vector<Image> textures;  ///< sRGB images, repeated (mipmapped, anisotropic where offered)
+  /// tangent-space normal maps, RGB = n * 0.5 + 0.5 in linear 8-bit (weave_normal_map()),
+  /// repeated and mipmapped (a weave finer than a pixel averages to the flat normal)
+  std::vector<Image> normal_maps;
   std::vector<Light> lights;
   Camera camera;
   Vec3f background_linear = Vec3f(0.18f, 0.19f, 0.21f);

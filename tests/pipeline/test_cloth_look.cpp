@@ -2,6 +2,8 @@
 // highlights alone (one colour for all), the scene keys and their bad values.
 #include <gtest/gtest.h>
 
+#include "render/image/weave.h"
+
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -117,7 +119,8 @@ TEST(ClothLook, SceneKeysAndBadValues) {
   test::TempDir dir;
   const std::string render = "\n[render]\nshading = \"cloth\"\nexposure_ev = 0.5\ntone_map = \"filmic\"\ncloth_sheen = 0.9\n"
                              "key_light_diameter_deg = 12.0\nambient_occlusion = true\nocclusion_radius_m = 0.08\n"
-                             "occlusion_strength = 1.5\ncloth_thickness_m = 0.001\n";
+                             "occlusion_strength = 1.5\ncloth_thickness_m = 0.001\ncloth_weave = \"twill\"\n"
+                             "cloth_weave_repeat_m = 0.003\ncloth_weave_strength = 1.5\n";
   test::write_scene(dir.path(), "look", test::small_scene_text() + render);
   const SceneDesc s = parse_scene_file((dir.path() / "look/scene.toml").string());
   EXPECT_TRUE(s.render.cloth_shading);
@@ -134,12 +137,19 @@ TEST(ClothLook, SceneKeysAndBadValues) {
   EXPECT_FLOAT_EQ(look.base.occlusion.radius_m, 0.08f);
   EXPECT_FLOAT_EQ(look.base.occlusion.strength, 1.5f);
   EXPECT_FLOAT_EQ(look.cloth_thickness_m, 0.001f);
-  // without the key: the fabric's thickness (none here)
+  // the weave: a twill normal map on the cloth's material
+  ASSERT_EQ(look.base.normal_maps.size(), 1u);
+  EXPECT_EQ(cloth.normal_map, 0);
+  EXPECT_FLOAT_EQ(cloth.normal_tile_m, 0.003f);
+  EXPECT_FLOAT_EQ(cloth.normal_strength, 1.5f);
+  EXPECT_EQ(look.base.normal_maps[0].rgba, render::weave_normal_map(render::Weave::twill).rgba);
+  // without the key: the fabric's thickness (none here), no weave
   test::write_scene(dir.path(), "plain", test::small_scene_text());
-  EXPECT_EQ(make_scene_look(parse_scene_file((dir.path() / "plain/scene.toml").string()),
-                            render::Box{render::Vec3f::Zero(), render::Vec3f::Ones()}, "", 1.0f)
-                .cloth_thickness_m,
-            0.0f);
+  const SceneLook plain = make_scene_look(parse_scene_file((dir.path() / "plain/scene.toml").string()),
+                                         render::Box{render::Vec3f::Zero(), render::Vec3f::Ones()}, "", 1.0f);
+  EXPECT_EQ(plain.cloth_thickness_m, 0.0f);
+  EXPECT_TRUE(plain.base.normal_maps.empty());
+  EXPECT_EQ(plain.base.materials[kClothMaterial].normal_map, -1);
   int soft = 0;
   for (const render::Light& l : look.base.lights) soft += l.casts_shadow && l.angular_diameter_deg == 12.0f ? 1 : 0;
   EXPECT_EQ(soft, 1);  // the key light
@@ -154,7 +164,10 @@ TEST(ClothLook, SceneKeysAndBadValues) {
                                  {"occlusion_radius_m = 0.0", "render.occlusion_radius_m"},
                                  {"occlusion_strength = 5.0", "render.occlusion_strength"},
                                  {"cloth_thickness_m = 0.1", "render.cloth_thickness_m"},
-                                 {"display_subdivision = 3", "render.display_subdivision"}}) {
+                                 {"display_subdivision = 3", "render.display_subdivision"},
+                                 {"cloth_weave = \"satin\"", "render.cloth_weave"},
+                                 {"cloth_weave_repeat_m = 0.5", "render.cloth_weave_repeat_m"},
+                                 {"cloth_weave_strength = 9.0", "render.cloth_weave_strength"}}) {
     expect_render_error(dir.path(), bad, key);
   }
   // a fabric file's [look]
