@@ -40,10 +40,6 @@ AamaOutline outline_of(const AamaPiece& p, const std::string& line) {
   }
 }
 
-std::string lower(std::string x) {
-  for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return x;
-}
 
 // `drape pattern list`: what a user needs to write the seams
 void print_style(const AamaStyle& s, const std::string& line, const std::string& stated_units) {
@@ -149,7 +145,7 @@ std::vector<Subcommand> pattern_commands() {
                      std::string names;
                      for (const AamaPiece& p : s.pieces) {
                        names += (names.empty() ? "'" : ", '") + p.name + (p.size.empty() ? "" : " size " + p.size) + "'";
-                       if (lower(p.name) == lower(b->piece) && (b->size.empty() || lower(p.size) == lower(b->size))) {
+                       if (aama_lower(p.name) == aama_lower(b->piece) && (b->size.empty() || aama_lower(p.size) == aama_lower(b->size))) {
                          if (piece != nullptr && b->size.empty())
                            throw std::invalid_argument(b->input + ": piece '" + b->piece + "' is graded; give --size");
                          piece = &p;

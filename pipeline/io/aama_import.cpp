@@ -19,10 +19,6 @@ constexpr Real kJoin_m = 1e-4;    // chain ends, points on a mirror line, notche
 constexpr Real kOnCut_m = 1e-3;   // a turn point off the cut line by more than this is an error
 constexpr Real kMaxCoordinate_m = 1e4;
 
-std::string lower(std::string s) {
-  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  return s;
-}
 
 std::string trim(const std::string& s) {
   std::size_t a = 0, b = s.size();
@@ -145,7 +141,7 @@ struct Block {
 std::pair<std::string, std::string> key_value(const std::string& text) {
   const std::size_t colon = text.find(':');
   if (colon == std::string::npos) return {"", trim(text)};
-  return {lower(trim(text.substr(0, colon))), trim(text.substr(colon + 1))};
+  return {aama_lower(trim(text.substr(0, colon))), trim(text.substr(colon + 1))};
 }
 
 bool layer_is(const Entity& e, int n) { return trim(e.layer) == std::to_string(n); }
@@ -352,7 +348,7 @@ AamaPiece read_piece(const std::string& path, const Block& b, const Transform& t
   // a graded block named <piece>_<size> without a Size: text
   if (piece.size.empty()) {
     const std::size_t u = b.name.rfind('_');
-    if (u != std::string::npos && u + 1 < b.name.size() && named && lower(b.name.substr(0, u)) == lower(piece.name))
+    if (u != std::string::npos && u + 1 < b.name.size() && named && aama_lower(b.name.substr(0, u)) == aama_lower(piece.name))
       piece.size = b.name.substr(u + 1);
   }
   std::vector<std::string> from;
@@ -483,6 +479,11 @@ bool is_layout_block(const std::string& name) {
 
 }  // namespace
 
+std::string aama_lower(std::string text) {
+  for (char& c : text) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return text;
+}
+
 AamaStyle read_aama(const std::string& path, Real unit_m) {
   const Parsed f = parse(path);
   AamaStyle s;
@@ -494,21 +495,21 @@ AamaStyle read_aama(const std::string& path, Real unit_m) {
     if (key == "style name") s.style_name = value;
     else if (key == "sample size") s.sample_size = value;
     else if (key == "units") { s.units = value; units_text = &e; }
-    else if (lower(e.text).rfind("astm", 0) == 0) s.version = trim(e.text);
+    else if (aama_lower(e.text).rfind("astm", 0) == 0) s.version = trim(e.text);
   };
   for (const Entity& e : f.entities) style_text(e);
   if (s.units.empty())  // some exporters write the style's text inside the pieces' blocks
     for (const std::string& name : f.block_order)
       for (const Entity& e : f.blocks.at(name).entities)
-        if (key_value(e.text).first == "units" || (s.version.empty() && lower(e.text).rfind("astm", 0) == 0)) style_text(e);
+        if (key_value(e.text).first == "units" || (s.version.empty() && aama_lower(e.text).rfind("astm", 0) == 0)) style_text(e);
   if (unit_m > 0) {
     s.unit_m = unit_m;
   } else if (s.units.empty()) {
     throw std::runtime_error(path + ": the file has no 'Units:' text (METRIC or ENGLISH); state the file's unit (a "
                              "panel's from_aama units, or --units): \"mm\", \"cm\", \"m\" or \"in\"");
-  } else if (lower(s.units) == "metric") {
+  } else if (aama_lower(s.units) == "metric") {
     s.unit_m = 0.001;
-  } else if (lower(s.units) == "english") {
+  } else if (aama_lower(s.units) == "english") {
     s.unit_m = 0.0254;
   } else {
     throw std::runtime_error(path + ": " + units_text->where() + ": unknown unit 'Units: " + s.units +

@@ -84,6 +84,9 @@ AamaOutline aama_outline(const AamaPiece& piece, bool sew_line);
 /// Each edge's length, m (edge k: [k-1]).
 std::vector<Real> aama_edge_lengths(const AamaOutline& o);
 
+/// `text` in lower case (ASCII): piece names, sizes and text keys match in any case.
+std::string aama_lower(std::string text);
+
 /// A piece drawn as SVG (mm, y up as in the file): the cut line, the sew line, the
 /// outline's edge numbers, notches and grain line.
 std::string aama_piece_svg(const AamaPiece& piece, const AamaOutline& o);

@@ -2,6 +2,7 @@
 // [garment] names (its panels' outlines, their placement, the seams).
 #include <cmath>
 #include <filesystem>
+#include <set>
 
 #include "pipeline/io/aama_import.h"
 #include "pipeline/io/outline_import.h"
@@ -163,7 +164,8 @@ void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Inde
 // from_aama = { file, piece, size, line, units, origin, turn_deg }: the outline of one piece of a
 // DXF-AAMA / ASTM D6673 file, its edges named "1".."n" between turn points; false when the
 // panel has no from_aama. grain_deg_from_file: the piece's grain line (layer 7), if any.
-bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_deg_from_file) {
+bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_deg_from_file,
+                     std::set<std::string>& warned) {
   constexpr Real kPi = 3.14159265358979323846;
   const toml::table* t = r.table("from_aama", false);
   if (t == nullptr) return false;
@@ -201,17 +203,14 @@ bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_de
   } catch (const std::runtime_error& e) {
     a.fail("file", a.find("file"), e.what());
   }
-  for (const std::string& w : style.warnings) std::fprintf(stderr, "warning: %s\n", w.c_str());
+  for (const std::string& w : style.warnings)  // once a file, however many panels it gives
+    if (warned.insert(w).second) std::fprintf(stderr, "warning: %s\n", w.c_str());
   // the piece by name (case-insensitive) and, when graded, size
-  auto lower = [](std::string x) {
-    for (char& c : x) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-    return x;
-  };
   std::vector<const AamaPiece*> named;
   std::string names, sizes;
   for (const AamaPiece& p : style.pieces) {
     if (names.find("'" + p.name + "'") == std::string::npos) names += (names.empty() ? "" : ", ") + ("'" + p.name + "'");
-    if (lower(p.name) == lower(*piece_name)) {
+    if (aama_lower(p.name) == aama_lower(*piece_name)) {
       named.push_back(&p);
       sizes += (sizes.empty() ? "" : ", ") + ("'" + p.size + "'");
     }
@@ -220,7 +219,7 @@ bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_de
   const AamaPiece* piece = nullptr;
   if (size) {
     for (const AamaPiece* p : named)
-      if (lower(p->size) == lower(*size)) piece = p;
+      if (aama_lower(p->size) == aama_lower(*size)) piece = p;
     if (piece == nullptr)
       a.fail("size", a.find("size"), "piece '" + *piece_name + "' of " + path + " has no size '" + *size + "'; its sizes: " + sizes);
   } else if (named.size() > 1) {
@@ -329,7 +328,7 @@ void read_pin_edges(TableReader& r, PanelDesc& d) {
 
 // [[panels]] of a pattern file: outline (with curves flattened), named edges, corners,
 // grain, placement and pinned edges
-PanelDesc read_panel(TableReader& r, Real tolerance_m) {
+PanelDesc read_panel(TableReader& r, Real tolerance_m, std::set<std::string>& warned) {
   PanelDesc d;
   Outline& o = d.outline;
   const std::optional<std::string> name = r.string("name");
@@ -337,7 +336,7 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m) {
   o.panel = *name;
   std::optional<Real> file_grain_deg;
   GivenOutline given;
-  if (read_aama_panel(r, d, file_grain_deg)) {
+  if (read_aama_panel(r, d, file_grain_deg, warned)) {
     given.key = "from_aama";
     read_aama_corners(r, d);
   } else {
@@ -580,8 +579,9 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   }
   const toml::table root = parse_toml_text(g.pattern_text, g.pattern_file);
   TableReader top(root, "", g.pattern_file);
+  std::set<std::string> warned;  // the AAMA files' warnings already printed
   read_table_array(top, "panels", "panels", [&](TableReader& t, size_t) {
-    g.panels.push_back(read_panel(t, g.flatten_tolerance_m));
+    g.panels.push_back(read_panel(t, g.flatten_tolerance_m, warned));
     for (std::size_t q = 0; q + 1 < g.panels.size(); ++q)
       if (g.panels[q].outline.panel == g.panels.back().outline.panel)
         t.fail("name", t.find("name"), "panel '" + g.panels.back().outline.panel + "' is named twice");

@@ -448,6 +448,16 @@ TEST(AamaImport, APatternFileSewsPanelsByEdgeNumbersAndNotches) {
   e = error("from_aama = { file = \"skirt.dxf\", piece = \"front\" }\ncorners = [1, 2, 3, 4]",
             "outline_file = \"skirt.dxf\"\noutline_units = \"mm\"");
   EXPECT_NE(e.find("is a DXF-AAMA / ASTM pattern file (its pieces in blocks); take a piece with from_aama"), std::string::npos) << e;
+  // a size warning is printed once for the file, not once for each of its panels
+  std::ofstream(dir.path() / "pattern.toml") << pattern;
+  std::ofstream(dir.path() / "skirt.dxf") << piece_file([](Dxf& d) { d.polyline("1", scaled(kCut, 0.1), true); }, "METRIC",
+                                                        true, 0.1);
+  const test::CommandResult checked = test::run_drape("check scene.toml", dir.path());
+  std::size_t warnings = 0;
+  for (std::size_t at = checked.output.find("is 0.06 m across"); at != std::string::npos;
+       at = checked.output.find("is 0.06 m across", at + 1))
+    ++warnings;
+  EXPECT_EQ(warnings, 1u) << checked.output;
   std::ofstream(dir.path() / "skirt.dxf") << piece_file([](Dxf& d) { d.line("1", kCut[0], kCut[1]); });
   e = error("x", "x");
   EXPECT_NE(e.find("skirt.dxf: block 'FRONT' (line 5): the cut line (layer 1) does not close"), std::string::npos) << e;
