@@ -236,6 +236,25 @@ TEST(Resume, KilledLeapfrogAndMersonSheetsResumeIdentical) {
       "merson_sheet", "integrator = \"merson_stiff\"\ntolerance_m = 1.0e-5\nstep_s = 1.0e-3\nduration_s = 2.0\n", 14);
 }
 
+// a sheet dropped onto a box that slides and turns under it (keyframes): the body's pose
+// is a function of time, and the contact with a moving body resumes as it ran
+TEST(Resume, KilledSheetOnAKeyframedBodyResumesIdentical) {
+  TempDir dir;
+  copy_fabrics(dir.path());
+  std::string scene = sheet_on_sphere("integrator = \"leapfrog\"\nstep_s = \"auto\"\nduration_s = 1.5\nframe_rate_hz = 24.0\n");
+  scene = replace_once(scene, "type = \"sphere\"\ncenter_m = [0.0, 0.2, 0.0]\nradius_m = 0.15\n",
+                       "type = \"mesh\"\nfile = \"box.obj\"\nunits = \"m\"\ntranslation_m = [0.0, 0.2, 0.0]\n"
+                       "keyframes = [{ t_s = 0.0, translation_m = [0.0, 0.0, 0.0] },\n"
+                       "             { t_s = 1.5, translation_m = [0.15, 0.0, 0.0], rotation_deg = [0.0, 30.0, 0.0] }]\n");
+  const fs::path path = write_scene(dir.path(), "moving_box", scene);
+  // a 0.3 m cube centred on the origin
+  std::ofstream box(path.parent_path() / "box.obj");
+  for (int k = 0; k < 8; ++k) box << "v " << (k & 1 ? 0.15 : -0.15) << " " << (k & 2 ? 0.15 : -0.15) << " " << (k & 4 ? 0.15 : -0.15) << "\n";
+  box << "f 1 3 4 2\nf 5 6 8 7\nf 1 2 6 5\nf 3 7 8 4\nf 1 5 7 3\nf 2 4 8 6\n";
+  box.close();
+  expect_kill_resume_identical(path, dir.path(), 15);
+}
+
 namespace {
 
 // starts `drape simulate` of `scene` into dir/out and kills it once it has written a
