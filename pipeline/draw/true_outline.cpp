@@ -6,29 +6,6 @@
 
 namespace drape {
 
-namespace {
-
-// the nearest point of a closed polygon to x
-Vec2 nearest_on_polygon(const std::vector<Vec2>& poly, const Vec2& x) {
-  Vec2 best = poly.front();
-  Real best_d2 = (best - x).squaredNorm();
-  for (std::size_t i = 0; i < poly.size(); ++i) {
-    const Vec2& a = poly[i];
-    const Vec2& b = poly[(i + 1) % poly.size()];
-    const Real len2 = (b - a).squaredNorm();
-    const Real t = len2 > 0 ? std::clamp((x - a).dot(b - a) / len2, Real(0), Real(1)) : 0;
-    const Vec2 p = a + t * (b - a);
-    const Real d2 = (p - x).squaredNorm();
-    if (d2 < best_d2) {
-      best_d2 = d2;
-      best = p;
-    }
-  }
-  return best;
-}
-
-}  // namespace
-
 OutlineSnap snap_boundary_to_outlines(const MeshFrame& frame, const std::vector<PanelOutline>& outlines, Real max_m,
                                       std::vector<float>& positions, std::vector<float>& uvs) {
   OutlineSnap out;
@@ -88,7 +65,7 @@ OutlineSnap snap_boundary_to_outlines(const MeshFrame& frame, const std::vector<
       const auto& [jsum, wsum] = jacobian[v];
       if (!(wsum > 0)) continue;
       const Vec2 u = uv.col(v);
-      const Vec2 target = nearest_on_polygon(it->points, u);
+      const Vec2 target = closest_on_polygon(it->points, u).at;
       const Vec2 d = target - u;
       const Real dist = d.norm();
       if (!(dist > 1e-6) || dist > max_m) continue;

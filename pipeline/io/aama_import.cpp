@@ -153,13 +153,9 @@ int layer_number(const Entity& e) {
 }
 
 Real signed_area(const std::vector<Vec2>& p) {
-  Real a = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    const Vec2& u = p[i];
-    const Vec2& v = p[(i + 1) % p.size()];
-    a += u.x() * v.y() - v.x() * u.y();
-  }
-  return a / 2;
+  Outline o;
+  o.points = p;
+  return o.signed_area_m2();
 }
 
 // A polyline entity's points in metres (bulges flattened as arcs to 0.1 mm); a point
@@ -638,19 +634,8 @@ AamaOutline aama_outline(const AamaPiece& piece, bool sew_line) {
   };
   std::vector<OnSide> on;
   for (std::size_t k = 0; k < piece.notches.size(); ++k) {
-    const Vec2 x = piece.notches[k].at_m;
-    OnSide best{0, 0, k};
-    Real best_d = -1;
-    for (std::size_t i = 0; i < n; ++i) {
-      const Vec2 a = line[i], b = line[(i + 1) % n];
-      const Real len2 = (b - a).squaredNorm();
-      const Real t = len2 > 0 ? std::clamp((x - a).dot(b - a) / len2, Real(0), Real(1)) : 0;
-      const Real d = (a + t * (b - a) - x).norm();
-      if (best_d < 0 || d < best_d) {
-        best_d = d;
-        best = {i, t, k};
-      }
-    }
+    const PolygonPoint p = closest_on_polygon(line, piece.notches[k].at_m);
+    OnSide best{static_cast<std::size_t>(p.side), p.t, k};
     const Real len = (line[(best.side + 1) % n] - line[best.side]).norm();
     if (best.t * len <= kJoin_m) best.t = 0;
     if ((1 - best.t) * len <= kJoin_m) {

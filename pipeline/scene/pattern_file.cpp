@@ -129,6 +129,24 @@ void read_curves(TableReader& r, const std::string& panel, Real tolerance_m, Giv
   });
 }
 
+// corners = [a, b, c, d]: four numbers from `first` up, number k meaning outline point
+// point_of[k - first] (the given points' indices, or a from_aama panel's turn points)
+void read_corners(TableReader& r, PanelDesc& d, const std::vector<Index>& point_of, Index first, const std::string& what) {
+  const toml::node* c = r.find("corners");
+  if (c == nullptr) return;
+  const Index n = static_cast<Index>(point_of.size());
+  const toml::array* a = c->as_array();
+  if (a == nullptr || a->size() != 4) r.fail("corners", c, "expected 4 " + what + ": bottom-left, bottom-right, top-right, top-left");
+  Corners k{};
+  for (size_t q = 0; q < 4; ++q) {
+    const toml::node& v = (*a)[q];
+    if (!v.is_integer() || *v.value<std::int64_t>() < first || *v.value<std::int64_t>() >= first + n)
+      r.fail("corners", &v, "expected " + what + " from " + std::to_string(first) + " to " + std::to_string(first + n - 1));
+    k[q] = point_of[size_t(*v.value<std::int64_t>() - first)];
+  }
+  d.corners = k;
+}
+
 // the named edges and the four corners, by the given points' indices (index_of: a given
 // point's index in the flattened outline)
 void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Index>& index_of) {
@@ -146,19 +164,7 @@ void read_edges_and_corners(TableReader& r, PanelDesc& d, const std::vector<Inde
     const Index from = point(e, "from"), to = point(e, "to");
     o.edges.push_back({*en, from, to, e.string("label").value_or("")});
   });
-  if (const toml::node* c = r.find("corners")) {
-    const toml::array* a = c->as_array();
-    if (a == nullptr || a->size() != 4)
-      r.fail("corners", c, "expected 4 point indices: bottom-left, bottom-right, top-right, top-left");
-    Corners k{};
-    for (size_t q = 0; q < 4; ++q) {
-      const toml::node& v = (*a)[q];
-      if (!v.is_integer() || *v.value<std::int64_t>() < 0 || *v.value<std::int64_t>() >= n)
-        r.fail("corners", &v, "expected point indices from 0 to " + std::to_string(n - 1));
-      k[q] = index_of[size_t(*v.value<std::int64_t>())];
-    }
-    d.corners = k;
-  }
+  read_corners(r, d, index_of, 0, "point indices");
 }
 
 // from_aama = { file, piece, size, line, units, origin, turn_deg }: the outline of one piece of a
@@ -257,24 +263,6 @@ bool read_aama_panel(TableReader& r, PanelDesc& d, std::optional<Real>& grain_de
   return true;
 }
 
-// corners = [a, b, c, d] of a from_aama panel: edge numbers' starts (turn points 1..n)
-void read_aama_corners(TableReader& r, PanelDesc& d) {
-  const toml::node* c = r.find("corners");
-  if (c == nullptr) return;
-  const Index n = static_cast<Index>(d.turn_points.size());
-  const toml::array* a = c->as_array();
-  if (a == nullptr || a->size() != 4)
-    r.fail("corners", c, "expected 4 turn point numbers (edge k starts at turn point k): bottom-left, bottom-right, top-right, top-left");
-  Corners k{};
-  for (size_t q = 0; q < 4; ++q) {
-    const toml::node& v = (*a)[q];
-    if (!v.is_integer() || *v.value<std::int64_t>() < 1 || *v.value<std::int64_t>() > n)
-      r.fail("corners", &v, "expected turn point numbers from 1 to " + std::to_string(n) + " (edge k starts at turn point k)");
-    k[q] = d.turn_points[size_t(*v.value<std::int64_t>() - 1)];
-  }
-  d.corners = k;
-}
-
 // [panels.placement]: flat, on a cylinder, or around a body part of the dress form
 void read_placement(TableReader& r, PanelDesc& d) {
   const toml::table* pt = r.table("placement", true);
@@ -338,7 +326,7 @@ PanelDesc read_panel(TableReader& r, Real tolerance_m, std::set<std::string>& wa
   GivenOutline given;
   if (read_aama_panel(r, d, file_grain_deg, warned)) {
     given.key = "from_aama";
-    read_aama_corners(r, d);
+    read_corners(r, d, d.turn_points, 1, "turn point numbers (edge k starts at turn point k)");
   } else {
     given = read_given_outline(r, d, tolerance_m);
     read_curves(r, o.panel, tolerance_m, given);

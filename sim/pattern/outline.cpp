@@ -206,4 +206,19 @@ std::vector<Vec2> resample_by_arc_length(const std::vector<Vec2>& p, Index n) {
   return out;
 }
 
+PolygonPoint closest_on_polygon(const std::vector<Vec2>& points, const Vec2& x) {
+  PolygonPoint best;
+  const std::size_t n = points.size();
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = points[i];
+    const Vec2 d = points[(i + 1) % n] - a;
+    const Real len2 = d.squaredNorm();
+    const Real t = len2 > 0 ? std::clamp((x - a).dot(d) / len2, Real(0), Real(1)) : Real(0);
+    const Vec2 p = a + t * d;
+    const Real dist = (x - p).norm();
+    if (dist < best.distance) best = {static_cast<Index>(i), t, p, dist};
+  }
+  return best;
+}
+
 }  // namespace drape

@@ -2,6 +2,7 @@
 // with named edges, validated.
 #pragma once
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -82,5 +83,16 @@ std::vector<Vec2> resample_by_arc_length(const std::vector<Vec2>& polyline, Inde
 
 /// Length of a polyline, m.
 Real polyline_length(const std::vector<Vec2>& polyline);
+
+/// The point of the closed polygon `points` nearest x: the side it lies on (from point
+/// `side` to the next), the fraction t (0..1) along it, the point and its distance (the
+/// first side wins a tie; a side of no length is its start point).
+struct PolygonPoint {
+  Index side = 0;
+  Real t = 0;
+  Vec2 at = Vec2::Zero();
+  Real distance = std::numeric_limits<Real>::infinity();
+};
+PolygonPoint closest_on_polygon(const std::vector<Vec2>& points, const Vec2& x);
 
 }  // namespace drape

@@ -22,16 +22,9 @@ struct OutlinePoint {
 };
 
 OutlinePoint closest_on_outline(const Outline& o, const std::vector<Real>& cum, const Vec2& x) {
-  OutlinePoint best;
-  for (Index i = 0; i < o.size(); ++i) {
-    const Vec2 &a = o.points[size_t(i)], &b = o.points[size_t((i + 1) % o.size())];
-    const Vec2 d = b - a;
-    const Real t = std::clamp((x - a).dot(d) / d.squaredNorm(), Real(0), Real(1));
-    const Vec2 p = a + t * d;
-    const Real dist = (x - p).norm();
-    if (dist < best.distance) best = {cum[size_t(i)] + t * d.norm(), dist, p};
-  }
-  return best;
+  const PolygonPoint p = closest_on_polygon(o.points, x);
+  const Vec2 side = o.points[size_t((p.side + 1) % o.size())] - o.points[size_t(p.side)];
+  return {cum[size_t(p.side)] + p.t * side.norm(), p.distance, p.at};
 }
 
 // arc length of each outline point from point 0 (cum[n] = perimeter)

@@ -441,7 +441,7 @@ TEST(AamaImport, APatternFileSewsPanelsByEdgeNumbersAndNotches) {
   e = error("piece = \"front\" }", "piece = \"front\", units = \"furlong\" }");
   EXPECT_NE(e.find("expected the file's unit: \"mm\", \"cm\", \"m\" or \"in\", got \"furlong\""), std::string::npos) << e;
   e = error("corners = [1, 2, 3, 4]", "corners = [1, 2, 3, 5]");
-  EXPECT_NE(e.find("expected turn point numbers from 1 to 4"), std::string::npos) << e;
+  EXPECT_NE(e.find("expected turn point numbers (edge k starts at turn point k) from 1 to 4"), std::string::npos) << e;
   e = error("corners = [1, 2, 3, 4]", "points_m = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]]");
   EXPECT_NE(e.find("from_aama gives the outline and its numbered edges; expected no points_m with it"), std::string::npos) << e;
   // an AAMA file named as a single outline

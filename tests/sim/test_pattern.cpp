@@ -463,3 +463,30 @@ TEST(Seams, TwoFlatPanelsCloseTheirSeamWithoutStretching) {
 
 }  // namespace
 }  // namespace drape
+
+namespace drape {
+namespace {
+
+// the nearest point of a polygon: on a side, at a corner, on the first of two sides equally
+// near, and a side of no length taken as its start
+TEST(Outline, TheClosestPointOfAPolygonIsOnItsNearestSide) {
+  const std::vector<Vec2> square{{0, 0}, {1, 0}, {1, 1}, {0, 1}};
+  PolygonPoint p = closest_on_polygon(square, Vec2(1.5, 0.25));
+  EXPECT_EQ(p.side, 1);
+  EXPECT_DOUBLE_EQ(p.t, 0.25);
+  EXPECT_DOUBLE_EQ(p.distance, 0.5);
+  p = closest_on_polygon(square, Vec2(2, 2));  // beyond the corner (1, 1): side 1's end
+  EXPECT_EQ(p.side, 1);
+  EXPECT_DOUBLE_EQ(p.t, 1.0);
+  EXPECT_DOUBLE_EQ(p.distance, std::sqrt(2.0));
+  p = closest_on_polygon(square, Vec2(0.5, 0.5));  // the centre: every side 0.5 away, side 0 first
+  EXPECT_EQ(p.side, 0);
+  EXPECT_LT((p.at - Vec2(0.5, 0)).norm(), 1e-15);
+  p = closest_on_polygon({{0, 0}, {0, 0}, {1, 0}}, Vec2(-1, 0));
+  EXPECT_EQ(p.side, 0);
+  EXPECT_DOUBLE_EQ(p.t, 0.0);
+  EXPECT_DOUBLE_EQ(p.distance, 1.0);
+}
+
+}  // namespace
+}  // namespace drape
