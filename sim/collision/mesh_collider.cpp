@@ -3,9 +3,11 @@
 #include <omp.h>
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
 
 #include "sim/core/check.h"
+#include "sim/core/det_math.h"
 
 namespace drape {
 
@@ -31,13 +33,49 @@ void MeshCollider::set_surface_contact(bool on) {
   surface_pairs_->offset_m = thickness_ / 2;
   // cells of about two mean edges: a grid triangle's box at common spacings spans a few
   vertex_cell_m_ = 2 * mean_edge_m(*mesh_);
-  update_vertex_normals();
+  edges_ = shared_edges(mesh_->faces);
+  edge_normals_.resize(3, static_cast<Index>(edges_.size()));
+  edge_strip_m_.resize(edges_.size());
+  edge_width_m_.resize(edges_.size());
+  crease_mid_m_.resize(3, static_cast<Index>(edges_.size()));
+  crease_edge_.reserve(edges_.size());
+  update_surface_features();
 }
 
-void MeshCollider::update_vertex_normals() {
+void MeshCollider::update_surface_features() {
   if (!surface_pairs_) return;
-  vertex_normals_into(mesh_->vertices_m, mesh_->faces, vertex_normals_, &vertex_area_m2_);
-  vertex_grid_.build(mesh_->vertices_m, vertex_cell_m_);
+  const TriangleMesh& m = *mesh_;
+  vertex_normals_into(m.vertices_m, m.faces, vertex_normals_, &vertex_area_m2_);
+  vertex_grid_.build(m.vertices_m, vertex_cell_m_);
+  const Real cos_crease = det::cos(kCreaseDeg * det::kPi / 180);
+  auto face_area = [&](Index f) {
+    const Vec3 a = m.vertices_m.col(m.faces(0, f));
+    return (m.vertices_m.col(m.faces(1, f)) - a).cross(m.vertices_m.col(m.faces(2, f)) - a).norm() / 2;
+  };
+  crease_edge_.clear();
+  crease_reach_m_ = 0;
+  for (std::size_t i = 0; i < edges_.size(); ++i) {
+    const SharedEdge& e = edges_[i];
+    const Vec3 n0 = normals_.col(e.face0), n1 = normals_.col(e.face1);
+    const Vec3 pa = m.vertices_m.col(e.a), d = m.vertices_m.col(e.b) - pa;
+    // face1's third vertex under face0's plane: convex there
+    Index third = m.faces(0, e.face1);
+    for (int k = 1; k < 3; ++k)
+      if (third == e.a || third == e.b) third = m.faces(k, e.face1);
+    const bool convex = n0.dot(m.vertices_m.col(third) - pa) < 0;
+    const Vec3 bisector = n0 + n1;
+    const Real length = d.norm();
+    const bool crease = convex && n0.dot(n1) < cos_crease && bisector.norm() > 1e-6 && length > 0;
+    edge_normals_.col(static_cast<Index>(i)) = crease ? Vec3(bisector.normalized()) : Vec3::Zero();
+    const Real a0 = face_area(e.face0), a1 = face_area(e.face1);
+    edge_strip_m_[i] = crease ? (a0 + a1) / (3 * length) : 0;
+    edge_width_m_[i] = crease ? 2 * std::min(a0, a1) / length : 0;
+    if (!crease) continue;
+    crease_mid_m_.col(static_cast<Index>(crease_edge_.size())) = pa + d / 2;
+    crease_edge_.push_back(static_cast<Index>(i));
+    crease_reach_m_ = std::max(crease_reach_m_, length / 2);
+  }
+  crease_grid_.build(crease_mid_m_.leftCols(static_cast<Index>(crease_edge_.size())), vertex_cell_m_);
 }
 
 void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x) const {
@@ -82,6 +120,19 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
     if (!(twice_area > 0)) continue;
     n_tri /= twice_area;
     SurfacePair* slot = &triangle_pair_[static_cast<std::size_t>(t) * slots];
+    // a free slot, or the highest pair's when this one is lower
+    auto offer = [&](const SurfacePair& pair) {
+      std::size_t into = found;
+      if (found == slots) {
+        into = 0;
+        for (std::size_t k = 1; k < slots; ++k)
+          if (slot[k].gap_m > slot[into].gap_m) into = k;
+        if (slot[into].gap_m <= pair.gap_m) return;
+      } else {
+        ++found;
+      }
+      slot[into] = pair;
+    };
     vertex_grid_.for_each_in(lo, hi, [&](Index vi) {
       const Vec3 p = m.vertices_m.col(vi);
       if (!query.contains(p)) return;
@@ -99,17 +150,54 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
       if (gap >= band || gap < -depth) return;
       const Vec3 w = barycentric(Vec3(p + gap * nv), a, b, c);
       if (w.minCoeff() < 0) return;
-      // a free slot, or the highest pair's when this one is lower
-      std::size_t into = found;
-      if (found == slots) {
-        into = 0;
-        for (std::size_t k = 1; k < slots; ++k)
-          if (slot[k].gap_m > slot[into].gap_m) into = k;
-        if (slot[into].gap_m <= gap) return;
-      } else {
-        ++found;
+      offer({{ia, ib, ic}, w, nv, p, vertex_area_m2_[static_cast<std::size_t>(vi)], gap});
+    });
+    // the creases under the triangle: along a crease p + s d (s in 0..1) the height over
+    // it along its normal and that line's point on the triangle (its weights) are affine
+    // in s; the part whose point is inside the triangle, within the band and the depth,
+    // gives a pair at each end
+    const Real size = std::sqrt(twice_area);  // the triangle's legs on a square grid
+    // a crease whose midpoint is within half the longest crease of the box reaches it
+    const Vec3 clo = lo.array() - crease_reach_m_, chi = hi.array() + crease_reach_m_;
+    crease_grid_.for_each_in(clo, chi, [&](Index k) {
+      const Index i = crease_edge_[static_cast<std::size_t>(k)];
+      // a crease between faces both wider than the triangle (a box's edge under a
+      // coarser cloth) is left to the particles, as a corner of large faces is: the
+      // cloth cannot bend at it between its particles, and holding the chord over it
+      // would hold the cloth out straight past it
+      if (edge_width_m_[static_cast<std::size_t>(i)] > size) return;
+      const SharedEdge& e = edges_[static_cast<std::size_t>(i)];
+      const Vec3 p = m.vertices_m.col(e.a), q = m.vertices_m.col(e.b);
+      if (!query.intersects(Eigen::AlignedBox<Real, 3>(p.cwiseMin(q), p.cwiseMax(q)))) return;
+      const Vec3 ne = edge_normals_.col(i);
+      const Real cos_tilt = ne.dot(n_tri);
+      if (std::abs(cos_tilt) < 0.5) return;
+      const Vec3 d = q - p;
+      const Real g0 = (a - p).dot(n_tri) / cos_tilt, g1 = -d.dot(n_tri) / cos_tilt;
+      const Vec3 w0 = barycentric(Vec3(p + g0 * ne), a, b, c);
+      const Vec3 dw = barycentric(Vec3(p + d + (g0 + g1) * ne), a, b, c) - w0;
+      Real s_lo = 0, s_hi = 1;
+      // keep the s with alpha + beta s >= 0
+      auto keep = [&](Real alpha, Real beta) {
+        if (beta > 0) s_lo = std::max(s_lo, -alpha / beta);
+        else if (beta < 0) s_hi = std::min(s_hi, -alpha / beta);
+        else if (alpha < 0) s_hi = -1;
+      };
+      for (int q = 0; q < 3; ++q) keep(w0[q], dw[q]);
+      if (!(s_lo < s_hi)) return;
+      keep(band - g0, -g1);  // the gap under the band (closed: the band's edge adds nothing)
+      keep(depth + g0, g1);  // and at most the depth through
+      if (!(s_lo <= s_hi)) return;
+      // the pressure along that part by the trapezoid rule: a pair at each end, each
+      // with half its share of area (ends that move with the cloth, never jumping
+      // from one end to the other as the crease turns level under the triangle)
+      const Real area =
+          std::min((s_hi - s_lo) * d.norm() * edge_strip_m_[static_cast<std::size_t>(i)], twice_area / 2) / 2;
+      if (!(area > 0)) return;
+      for (const Real s : {s_lo, s_hi}) {
+        const Real gap = g0 + s * g1;
+        if (gap < band) offer({{ia, ib, ic}, Vec3(w0 + s * dw), ne, Vec3(p + s * d), area, gap});
       }
-      slot[into] = {{ia, ib, ic}, w, nv, p, vertex_area_m2_[static_cast<std::size_t>(vi)], gap};
     });
   }
   std::vector<SurfacePair>& pairs = surface_pairs_->pairs;
@@ -252,7 +340,7 @@ void MeshCollider::move_vertices(const Matrix3X& vertices_m) {
   DRAPE_CHECK(vertices_m.cols() == mesh_->vertices_m.cols());
   mesh_->vertices_m = vertices_m;  // same size: no allocation
   for (Index f = 0; f < mesh_->num_faces(); ++f) normals_.col(f) = face_normal(*mesh_, f);
-  update_vertex_normals();
+  update_surface_features();
   std::fill(clearance_m_.begin(), clearance_m_.end(), Real(0));  // the surface moved
 }
 

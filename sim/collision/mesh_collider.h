@@ -73,11 +73,17 @@ class MeshCollider final : public Collider {
   const TriangleMesh& mesh() const { return *mesh_; }
   /// Particles the last resolve() skipped by their clearance (see above).
   Index clearance_skips() const { return skips_; }
-  /// Body vertices against the cloth's triangles (off unless set): after the particles,
-  /// each cloth triangle lists the body vertices under it (the line from a vertex along
-  /// its outward normal meets the triangle inside it; a vertex whose share of the body's
-  /// area is larger than the triangle, a corner of large faces, is left to the particles)
-  /// within kSurfaceBand offsets of it
+  /// Body vertices and creases against the cloth's triangles (off unless set): after the
+  /// particles, each cloth triangle lists the body vertices under it (the line from a
+  /// vertex along its outward normal meets the triangle inside it; a vertex whose share of
+  /// the body's area is larger than the triangle, a corner of large faces, is left to the
+  /// creases and the particles) and, for each crease under it (a convex edge whose faces'
+  /// normals part by more than kCreaseDeg), the two ends of its part under the triangle
+  /// along the crease's normal (the bisector of its faces'), each standing for half that
+  /// part's length times a third of its faces' area per length (together at most the
+  /// triangle's area; a crease whose faces are both wider across it than the triangle's
+  /// legs, a box's edge under a coarser cloth, is left to the particles); each within
+  /// kSurfaceBand offsets of it
   /// and through it by at most kSurfaceDepth offsets (and half its longest edge), up to
   /// kSurfacePairsPerTriangle of them (the lowest); the pairs (surface_pairs()) are what
   /// a SurfaceContactForce holds off, so that a convex body feature narrower than the
@@ -142,7 +148,27 @@ class MeshCollider final : public Collider {
   mutable Matrix3X searched_at_m_;  // the positions of the last search
   mutable bool searched_ = false;
   static constexpr Real kSurfaceDepth = 4;
-  void update_vertex_normals();
+  // the body's creases (with surface contact): every edge of two faces once, and per
+  // edge the unit bisector of its faces' normals where it is a crease (zero where it is
+  // not), its share of the body's area per metre and its narrower face's width; the
+  // creases' midpoints (the first crease_edge_.size() columns) in a grid, each
+  // midpoint's edge, and half the longest crease (how far a crease reaches from its
+  // midpoint)
+  std::vector<SharedEdge> edges_;
+  Matrix3X edge_normals_;
+  std::vector<Real> edge_strip_m_;
+  std::vector<Real> edge_width_m_;  // m: 2 area / length of the narrower face
+  Matrix3X crease_mid_m_;
+  std::vector<Index> crease_edge_;
+  VertexGrid crease_grid_;
+  Real crease_reach_m_ = 0;
+  // an edge is a crease where the body is convex and its faces' normals part by more
+  // than this: over gentler edges the chord between two particles at the offset sags by
+  // under a twentieth of their spacing, and the vertices' pairs hold it
+  static constexpr Real kCreaseDeg = 10;
+  // vertex normals and areas, the creases and the vertex grid, for the current vertices
+  // (nothing allocated after the first)
+  void update_surface_features();
   // the pairs of this pass, at the positions after the particles' response
   void find_surface_pairs(const ClothModel& model, const Matrix3X& x) const;
   // respond_to_contact() at face f, relative to the surface's velocity there when it

@@ -93,7 +93,7 @@ void archive_pairs(StateArchive& a, SurfacePairs& pairs) {
   }
 }
 
-void VertexGrid::build(const Matrix3X& vertices_m, Real cell_m) {
+void VertexGrid::build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m) {
   box_.setEmpty();
   for (Index v = 0; v < vertices_m.cols(); ++v) box_.extend(Vec3(vertices_m.col(v)));
   for (int a = 0; a < 3; ++a) {

@@ -44,7 +44,8 @@ void archive_pairs(StateArchive& a, SurfacePairs& pairs);
 /// Jacobian is k w_i w_j n n^T (zero past the cap) over the
 /// triangle's three particles (the off-diagonal blocks where the matrix has them: every
 /// grid triangle's three pairs are links; a pair without them gets the diagonal blocks
-/// alone, still positive semidefinite). Pairs are those of the last contact pass.
+/// alone, still positive semidefinite). Pairs are those of the last contact pass (a
+/// body vertex's or a point on a crease: MeshCollider::set_surface_contact).
 class SurfaceContactForce final : public Force {
  public:
   SurfaceContactForce(std::shared_ptr<const SurfacePairs> pairs, Real stiffness_N_per_m3)
@@ -69,7 +70,7 @@ class SurfaceContactForce final : public Force {
 class VertexGrid {
  public:
   /// cell_m: the cells' edge (clamped to 1..128 cells an axis over the vertices' box)
-  void build(const Matrix3X& vertices_m, Real cell_m);
+  void build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m);
   /// visit(v) for every vertex in a cell the box [lo, hi] overlaps (a superset of those
   /// inside the box).
   template <typename Visit>

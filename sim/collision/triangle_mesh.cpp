@@ -6,6 +6,7 @@
 #include <map>
 #include <numeric>
 #include <queue>
+#include <tuple>
 #include <unordered_map>
 #include <vector>
 
@@ -45,6 +46,39 @@ void vertex_normals_into(const Matrix3X& x, const Faces& faces, Matrix3X& normal
     const Real len = normals.col(p).norm();
     if (len > 0) normals.col(p) /= len;
   }
+}
+
+std::vector<SharedEdge> shared_edges(const Faces& faces) {
+  struct Side {
+    Index lo, hi, face, corner;  // the edge's vertices sorted, the face, where it runs it
+  };
+  std::vector<Side> sides;
+  sides.reserve(static_cast<std::size_t>(3 * faces.cols()));
+  for (Index f = 0; f < faces.cols(); ++f)
+    for (Index k = 0; k < 3; ++k) {
+      const Index a = faces(k, f), b = faces((k + 1) % 3, f);
+      sides.push_back({std::min(a, b), std::max(a, b), f, k});
+    }
+  std::sort(sides.begin(), sides.end(), [](const Side& x, const Side& y) {
+    return std::tie(x.lo, x.hi, x.face, x.corner) < std::tie(y.lo, y.hi, y.face, y.corner);
+  });
+  std::vector<std::pair<Index, SharedEdge>> edges;  // (face0's corner, edge)
+  for (std::size_t i = 0; i < sides.size();) {
+    std::size_t j = i;
+    while (j < sides.size() && sides[j].lo == sides[i].lo && sides[j].hi == sides[i].hi) ++j;
+    if (j - i == 2) {
+      const Side& s = sides[i];
+      edges.push_back({s.corner, {faces(s.corner, s.face), faces((s.corner + 1) % 3, s.face), s.face, sides[i + 1].face}});
+    }
+    i = j;
+  }
+  std::sort(edges.begin(), edges.end(), [](const auto& x, const auto& y) {
+    return std::tie(x.second.face0, x.first) < std::tie(y.second.face0, y.first);
+  });
+  std::vector<SharedEdge> out;
+  out.reserve(edges.size());
+  for (const auto& e : edges) out.push_back(e.second);
+  return out;
 }
 
 Real mean_edge_m(const TriangleMesh& mesh) {

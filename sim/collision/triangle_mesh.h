@@ -49,6 +49,16 @@ Vec3 face_normal(const TriangleMesh& mesh, Index f);
 /// the same as before, nothing is allocated.
 void vertex_normals_into(const Matrix3X& x, const Faces& faces, Matrix3X& normals, std::vector<Real>* areas = nullptr);
 
+/// An edge between exactly two faces: its ends, as `face0` runs it, and the two faces
+/// (face0 < face1).
+struct SharedEdge {
+  Index a = 0, b = 0, face0 = 0, face1 = 0;
+};
+
+/// Every edge of exactly two faces, once, ordered by face0 and then by where face0 runs
+/// it (open and non-manifold edges are left out).
+std::vector<SharedEdge> shared_edges(const Faces& faces);
+
 /// The mean length of the faces' edges (each shared edge counted once per face), m.
 Real mean_edge_m(const TriangleMesh& mesh);
 

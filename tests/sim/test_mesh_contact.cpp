@@ -227,6 +227,31 @@ TEST(MeshRepair, MergesDropsFlipsAndTurnsOutward) {
   EXPECT_EQ(repair_mesh(open, 1e-9).open_edges, 3);
 }
 
+// A tetrahedron's six edges are each between two faces: all listed, once each, ordered
+// by their first face and where it runs them, the ends as that face runs them; one
+// triangle has none (open edges); three triangles on one edge (non-manifold) leave it out
+TEST(MeshEdges, SharedEdgesAreThoseOfExactlyTwoFacesOnceEach) {
+  Faces tet(3, 4);
+  tet << 0, 0, 0, 1,  //
+      2, 1, 3, 2,     //
+      1, 3, 2, 3;     // faces (0 2 1), (0 1 3), (0 3 2), (1 2 3)
+  const std::vector<SharedEdge> e = shared_edges(tet);
+  ASSERT_EQ(e.size(), 6u);
+  // face 0 runs 0->2, 2->1, 1->0; face 1 owns 1->3 and 3->0 that face 0 does not share
+  const std::vector<std::array<Index, 4>> expect = {{0, 2, 0, 2}, {2, 1, 0, 3}, {1, 0, 0, 1},
+                                                    {1, 3, 1, 3}, {3, 0, 1, 2}, {3, 2, 2, 3}};
+  for (std::size_t k = 0; k < e.size(); ++k)
+    EXPECT_EQ((std::array<Index, 4>{e[k].a, e[k].b, e[k].face0, e[k].face1}), expect[k]) << k;
+  Faces one(3, 1);
+  one << 0, 1, 2;
+  EXPECT_TRUE(shared_edges(one).empty());
+  Faces fan(3, 3);
+  fan << 0, 1, 0,  //
+      1, 0, 1,     //
+      2, 3, 4;     // three faces on the edge 0-1
+  EXPECT_TRUE(shared_edges(fan).empty());
+}
+
 // a level sheet (s: its size, particles and height; a light dashpot on its links) on
 // `body` under `integrator`, with the body's surface-contact force when it has one
 Simulator sheet_on(SheetSpec s, std::unique_ptr<Collider> body, const char* integrator, Real step) {
@@ -714,18 +739,20 @@ TEST(SurfaceContact, ThePenaltysJacobianCouplesTheTrianglesParticles) {
 
 // a ridge along x at height 0.1 m with 45-degree sides down to y = 0 (a 90-degree edge,
 // far sharper than a 4 cm cloth spacing), as a profile in (y, z) extruded along x from
-// -0.3 to 0.3 m: stations every 1 cm, each side cut in 10 strips (a body scan's few-mm
-// tessellation, so that each ridge vertex stands for less of the body than a cloth
-// triangle covers), closed by the base and two end caps
-TriangleMesh ridge_mesh() {
-  const int stations = 61, side = 10, profile = 2 * side + 1;  // foot +z, ..., ridge, ..., foot -z
+// -0.3 to 0.3 m: by default stations every 1 cm, each side cut in 10 strips (a body
+// scan's few-mm tessellation, so that each ridge vertex stands for less of the body than
+// a cloth triangle covers); with 2 stations and 1 strip a prism whose ridge is one edge
+// 60 cm long; closed by the base and two end caps
+// (rise_m: the ridge's height over the base, 0.1 for 45-degree sides)
+TriangleMesh ridge_mesh(int stations = 61, int side = 10, Real rise_m = 0.1) {
+  const int profile = 2 * side + 1;  // foot +z, ..., ridge, ..., foot -z
   TriangleMesh m;
   m.vertices_m.resize(3, stations * profile + 2);  // and the end caps' centres
   for (int i = 0; i < stations; ++i)
     for (int k = 0; k < profile; ++k) {
       const Real s = Real(k) / side;  // 0 at the +z foot, 1 at the ridge, 2 at the -z foot
-      const Real y = 0.1 * (s <= 1 ? s : 2 - s), z = 0.1 * (1 - s);
-      m.vertices_m.col(i * profile + k) = Vec3(-0.3 + 0.01 * i, y, z);
+      const Real y = rise_m * (s <= 1 ? s : 2 - s), z = 0.1 * (1 - s);
+      m.vertices_m.col(i * profile + k) = Vec3(-0.3 + 0.6 * i / (stations - 1), y, z);
     }
   std::vector<Eigen::Matrix<Index, 3, 1>> f;
   auto id = [&](int i, int k) { return Index(i * profile + (k % profile)); };
@@ -737,7 +764,7 @@ TriangleMesh ridge_mesh() {
   for (const int c : {0, 1}) {  // end caps: fans from a point inside the profile
     const int i = c == 0 ? 0 : stations - 1;
     const Index centre = stations * profile + c;
-    m.vertices_m.col(centre) = Vec3(-0.3 + 0.01 * i, 0.03, 0);
+    m.vertices_m.col(centre) = Vec3(-0.3 + 0.6 * i / (stations - 1), 0.3 * rise_m, 0);
     for (int k = 0; k < profile; ++k) f.push_back({centre, id(i, k), id(i, k + 1)});
   }
   m.faces.resize(3, Index(f.size()));
@@ -747,16 +774,16 @@ TriangleMesh ridge_mesh() {
   return m;
 }
 
-// A 40 x 12 cm sheet at 4 cm spacing dropped across the ridge, its four rows at 2 and
-// 6 cm either side of the ridge line (so that the ridge falls between two rows of
-// particles and the sheet does not reach the feet), under implicit Euler at 1 ms for
-// 0.5 s: the particles alone rest on the two sides and the ridge comes up through the
-// cloth between them (measured: 20 cloth triangles crossed by the body from 0.1 s on);
-// with the body's vertices against the cloth's triangles it holds the cloth up, and no
-// triangle is crossed at any of the 20 checks, no particle inside
-TEST(SurfaceContact, ARidgeSharperThanTheSpacingDoesNotComeThroughTheCloth) {
+// A 40 x 12 cm sheet at 4 cm spacing dropped across a ridge along x at 10 cm (`body`),
+// its four rows at 2 and 6 cm either side of the ridge line (so that the ridge falls
+// between two rows of particles and the sheet does not reach the feet), under implicit
+// Euler at 1 ms for 0.5 s, checked every 25 steps: no particle inside at any check; with
+// surface contact no cloth triangle crossed by the body at any and the cloth resting on
+// the ridge (its top above 10 cm); without, the ridge through more than 10 triangles at
+// the end and the cloth's top under 9 cm
+void expect_only_surface_contact_holds_the_ridge(const TriangleMesh& body_mesh) {
   for (const bool surface : {false, true}) {
-    auto body = std::make_unique<MeshCollider>(ridge_mesh(), std::array<Index, 3>{16, 4, 8}, 0.003, 0.5);
+    auto body = std::make_unique<MeshCollider>(body_mesh, std::array<Index, 3>{16, 4, 8}, 0.003, 0.5);
     body->set_surface_contact(surface);
     const MeshCollider* ridge = body.get();
     SheetSpec s;
@@ -770,23 +797,101 @@ TEST(SurfaceContact, ARidgeSharperThanTheSpacingDoesNotComeThroughTheCloth) {
     for (int k = 0; k < 20; ++k) {
       sim.advance(25);
       const Index crossed = ridge->count_crossed_triangles(sim.model(), sim.state().x_m);
-      EXPECT_EQ(ridge->count_inside(sim.state().x_m), 0) << surface << " at step " << (k + 1) * 200;
+      EXPECT_EQ(ridge->count_inside(sim.state().x_m), 0) << surface << " at step " << (k + 1) * 25;
       if (surface) {
-        EXPECT_EQ(crossed, 0) << "at step " << (k + 1) * 200;
+        EXPECT_EQ(crossed, 0) << "at step " << (k + 1) * 25;
       }
       crossed_at_end = crossed;
     }
-    if (!surface) {
-      EXPECT_GT(crossed_at_end, 10);
-    }
-    // with surface contact the cloth rests on the ridge (its top measured 3.4-4.6 mm
-    // above it); without, the ridge is through it (the top at 8.42 cm, 1.6 cm below)
     if (surface) {
       EXPECT_GT(sim.state().x_m.row(1).maxCoeff(), 0.1);
     } else {
+      EXPECT_GT(crossed_at_end, 10);
       EXPECT_LT(sim.state().x_m.row(1).maxCoeff(), 0.09);
     }
   }
+}
+
+// The ridge of ridge_mesh() (a 90-degree edge, far sharper than the 4 cm spacing, its
+// vertices 1 cm apart): the particles alone rest on the two sides and the ridge comes up
+// through the cloth between them (measured: 20 cloth triangles crossed from 0.1 s on, the
+// cloth's top at 8.42 cm, 1.6 cm under the ridge); with the body's vertices against the
+// cloth's triangles and creases the cloth rests on the ridge (its top measured 2.8 mm above it)
+TEST(SurfaceContact, ARidgeSharperThanTheSpacingDoesNotComeThroughTheCloth) {
+  expect_only_surface_contact_holds_the_ridge(ridge_mesh());
+}
+
+// The pairs of one cloth triangle over a crease, by hand: the prism's ridge (one edge
+// 60 cm long along x at y = rise, its vertices at x = +-0.3 m, far outside the triangle;
+// each side cut in 10 strips along it) under a level triangle (-5, h, -2.5),
+// (5, h, -2.5), (0, h, 2.5) cm 2 mm above it. The ridge's part under the triangle runs
+// from x = -2.5 to 2.5 cm (where z = 0 meets its sides), so one pair at each end: weights
+// (1/2, 0, 1/2) and (0, 1/2, 1/2), the gap 2 mm, the normal +y (the bisector of the two
+// sides'), and each half of 5 cm times the crease's area per metre, a third of its two
+// faces' over its length (each a triangle of the 0.6 m long strip next to the ridge). A
+// ridge gentler than 10 degrees (8) is not a crease: no pair; at 12 degrees it is; 9 mm
+// up (past the 6 mm band) none; and with each side one strip, the ridge's faces 14 cm
+// across (wider than the triangle's 7 cm legs) leave it to the particles.
+TEST(SurfaceContact, ACreaseUnderATriangleHoldsItAtEachEndOfItsPartUnderIt) {
+  const Real deg = 3.14159265358979323846 / 180;
+  struct Case {
+    Real dihedral_deg, lift_m;
+    int strips;
+    bool pairs;
+  };
+  for (const Case c : {Case{90, 0.002, 10, true}, Case{12, 0.002, 10, true}, Case{8, 0.002, 10, false},
+                       Case{90, 0.009, 10, false}, Case{90, 0.002, 1, false}}) {
+    // sides sloping by half the dihedral angle from a base 0.2 m wide
+    const Real rise = 0.1 * std::tan(c.dihedral_deg / 2 * deg);
+    MeshCollider body(ridge_mesh(2, c.strips, rise), {4, 2, 2}, 0.003, 0.5);
+    body.set_surface_contact(true);
+    ClothModel m = test::free_particles(3, 1e-3);
+    m.triangles.resize(3, 1);
+    m.triangles.col(0) << 0, 1, 2;
+    const Real h = rise + c.lift_m;
+    Matrix3X x(3, 3);
+    x << -0.05, 0.05, 0, h, h, h, -0.025, -0.025, 0.025;
+    Matrix3X x_prev = x, v = Matrix3X::Zero(3, 3);
+    Contacts contacts;
+    contacts.resize(3);
+    body.resolve(m, x_prev, x, v, contacts);
+    const std::vector<SurfacePair>& pairs = body.surface_pairs()->pairs;
+    const std::string what = std::to_string(c.dihedral_deg) + " degrees, " + std::to_string(c.lift_m) + " m up, " +
+                             std::to_string(c.strips) + " strips";
+    if (!c.pairs) {
+      EXPECT_TRUE(pairs.empty()) << what;
+      continue;
+    }
+    ASSERT_EQ(pairs.size(), 2u) << what;
+    const Real side = 0.6 * std::hypot(0.1, rise) / 10 / 2;  // each side's first strip's triangles' area
+    const Real strip = 2 * side / (3 * 0.6);
+    std::array<bool, 2> ends{false, false};
+    for (const SurfacePair& p : pairs) {
+      EXPECT_EQ(p.particle, (std::array<Index, 3>{0, 1, 2})) << what;
+      EXPECT_NEAR(p.gap_m, c.lift_m, 1e-12) << what;
+      EXPECT_NEAR((p.normal - Vec3(0, 1, 0)).norm(), 0, 1e-12) << what;
+      EXPECT_NEAR(p.area_m2, 0.05 * strip / 2, 1e-12) << what;
+      EXPECT_NEAR(p.vertex_m.y(), rise, 1e-12) << what;
+      EXPECT_NEAR(p.vertex_m.z(), 0, 1e-12) << what;
+      const int end = p.vertex_m.x() < 0 ? 0 : 1;
+      ends[static_cast<std::size_t>(end)] = true;
+      EXPECT_NEAR(std::abs(p.vertex_m.x()), 0.025, 1e-12) << what;
+      const Vec3 w = end == 0 ? Vec3(0.5, 0, 0.5) : Vec3(0, 0.5, 0.5);
+      EXPECT_NEAR((p.weight - w).norm(), 0, 1e-12) << what;
+    }
+    EXPECT_TRUE(ends[0] && ends[1]) << what;
+  }
+}
+
+// The ridge test's sheet on the prism whose ridge is a single 60 cm edge (each side ten
+// strips along it): its vertices stand for far more of the body than a cloth triangle
+// covers (left to the particles), so only the crease can hold the cloth between the
+// particles. Without surface contact the ridge comes up through the cloth (measured: 20
+// triangles crossed at the end, the cloth's top at 8.42 cm, 1.6 cm under the ridge); with
+// it no triangle is crossed at any of the 20 checks and the cloth rests on the ridge
+// (its top measured at 10.30 cm)
+TEST(SurfaceContact, ALongCreaseBetweenTwoFarVerticesDoesNotComeThroughTheCloth) {
+  expect_only_surface_contact_holds_the_ridge(ridge_mesh(2, 10));
 }
 
 }  // namespace
