@@ -76,13 +76,27 @@ inline std::array<Index, 3> grid_cell(const Vec3& p, const Vec3& min, const Vec3
 
 /// Barycentric weights (wa, wb, wc), summing to 1, of a point y in the plane of triangle
 /// (a, b, c) (least squares for a point off it); (1, 0, 0) for a degenerate triangle.
+/// Made once for a triangle, weights() takes many points (the triangle's products once).
+class Barycentric {
+ public:
+  Barycentric(const Vec3& a, const Vec3& b, const Vec3& c)
+      : a_(a), e0_(b - a), e1_(c - a), d00_(e0_.dot(e0_)), d01_(e0_.dot(e1_)), d11_(e1_.dot(e1_)),
+        den_(d00_ * d11_ - d01_ * d01_) {}
+  Vec3 weights(const Vec3& y) const {
+    if (!(den_ > 1e-30)) return Vec3(1, 0, 0);
+    const Vec3 d = y - a_;
+    const Real d20 = d.dot(e0_), d21 = d.dot(e1_);
+    const Real wb = (d11_ * d20 - d01_ * d21) / den_, wc = (d00_ * d21 - d01_ * d20) / den_;
+    return Vec3(1 - wb - wc, wb, wc);
+  }
+
+ private:
+  Vec3 a_, e0_, e1_;
+  Real d00_, d01_, d11_, den_;
+};
+
 inline Vec3 barycentric(const Vec3& y, const Vec3& a, const Vec3& b, const Vec3& c) {
-  const Vec3 e0 = b - a, e1 = c - a, d = y - a;
-  const Real d00 = e0.dot(e0), d01 = e0.dot(e1), d11 = e1.dot(e1), d20 = d.dot(e0), d21 = d.dot(e1);
-  const Real den = d00 * d11 - d01 * d01;
-  if (!(den > 1e-30)) return Vec3(1, 0, 0);
-  const Real wb = (d11 * d20 - d01 * d21) / den, wc = (d00 * d21 - d01 * d20) / den;
-  return Vec3(1 - wb - wc, wb, wc);
+  return Barycentric(a, b, c).weights(y);
 }
 
 }  // namespace drape

@@ -38,7 +38,7 @@ void MeshCollider::set_surface_contact(bool on) {
   edge_strip_m_.resize(edges_.size());
   edge_width_m_.resize(edges_.size());
   crease_mid_m_.resize(3, static_cast<Index>(edges_.size()));
-  crease_edge_.reserve(edges_.size());
+  creases_.reserve(edges_.size());
   update_surface_features();
 }
 
@@ -52,7 +52,7 @@ void MeshCollider::update_surface_features() {
     const Vec3 a = m.vertices_m.col(m.faces(0, f));
     return (m.vertices_m.col(m.faces(1, f)) - a).cross(m.vertices_m.col(m.faces(2, f)) - a).norm() / 2;
   };
-  crease_edge_.clear();
+  creases_.clear();
   crease_reach_m_ = 0;
   for (std::size_t i = 0; i < edges_.size(); ++i) {
     const SharedEdge& e = edges_[i];
@@ -71,11 +71,11 @@ void MeshCollider::update_surface_features() {
     edge_strip_m_[i] = crease ? (a0 + a1) / (3 * length) : 0;
     edge_width_m_[i] = crease ? 2 * std::min(a0, a1) / length : 0;
     if (!crease) continue;
-    crease_mid_m_.col(static_cast<Index>(crease_edge_.size())) = pa + d / 2;
-    crease_edge_.push_back(static_cast<Index>(i));
+    crease_mid_m_.col(static_cast<Index>(creases_.size())) = pa + d / 2;
+    creases_.push_back({pa, Vec3(pa + d), edge_normals_.col(static_cast<Index>(i)), edge_strip_m_[i], edge_width_m_[i]});
     crease_reach_m_ = std::max(crease_reach_m_, length / 2);
   }
-  crease_grid_.build(crease_mid_m_.leftCols(static_cast<Index>(crease_edge_.size())), vertex_cell_m_);
+  crease_grid_.build(crease_mid_m_.leftCols(static_cast<Index>(creases_.size())), vertex_cell_m_);
 }
 
 void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x) const {
@@ -119,6 +119,7 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
     const Real twice_area = n_tri.norm();
     if (!(twice_area > 0)) continue;
     n_tri /= twice_area;
+    const Barycentric weights_of(a, b, c);
     SurfacePair* slot = &triangle_pair_[static_cast<std::size_t>(t) * slots];
     // a free slot, or the highest pair's when this one is lower
     auto offer = [&](const SurfacePair& pair) {
@@ -148,7 +149,7 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
       // where that line meets the plane: inside the triangle
       const Real gap = (a - p).dot(n_tri) / cos_tilt;
       if (gap >= band || gap < -depth) return;
-      const Vec3 w = barycentric(Vec3(p + gap * nv), a, b, c);
+      const Vec3 w = weights_of.weights(Vec3(p + gap * nv));
       if (w.minCoeff() < 0) return;
       offer({{ia, ib, ic}, w, nv, p, vertex_area_m2_[static_cast<std::size_t>(vi)], gap});
     });
@@ -160,39 +161,45 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
     // a crease whose midpoint is within half the longest crease of the box reaches it
     const Vec3 clo = lo.array() - crease_reach_m_, chi = hi.array() + crease_reach_m_;
     crease_grid_.for_each_in(clo, chi, [&](Index k) {
-      const Index i = crease_edge_[static_cast<std::size_t>(k)];
+      const Crease& cr = creases_[static_cast<std::size_t>(k)];
+      const Vec3& p = cr.from_m;
+      const Vec3& q = cr.to_m;
+      if (!query.intersects(Eigen::AlignedBox<Real, 3>(p.cwiseMin(q), p.cwiseMax(q)))) return;
       // a crease between faces both wider than the triangle (a box's edge under a
       // coarser cloth) is left to the particles, as a corner of large faces is: the
       // cloth cannot bend at it between its particles, and holding the chord over it
       // would hold the cloth out straight past it
-      if (edge_width_m_[static_cast<std::size_t>(i)] > size) return;
-      const SharedEdge& e = edges_[static_cast<std::size_t>(i)];
-      const Vec3 p = m.vertices_m.col(e.a), q = m.vertices_m.col(e.b);
-      if (!query.intersects(Eigen::AlignedBox<Real, 3>(p.cwiseMin(q), p.cwiseMax(q)))) return;
-      const Vec3 ne = edge_normals_.col(i);
+      if (cr.width_m > size) return;
+      const Vec3& ne = cr.normal;
       const Real cos_tilt = ne.dot(n_tri);
       if (std::abs(cos_tilt) < 0.5) return;
       const Vec3 d = q - p;
       const Real g0 = (a - p).dot(n_tri) / cos_tilt, g1 = -d.dot(n_tri) / cos_tilt;
-      const Vec3 w0 = barycentric(Vec3(p + g0 * ne), a, b, c);
-      const Vec3 dw = barycentric(Vec3(p + d + (g0 + g1) * ne), a, b, c) - w0;
-      Real s_lo = 0, s_hi = 1;
-      // keep the s with alpha + beta s >= 0
-      auto keep = [&](Real alpha, Real beta) {
-        if (beta > 0) s_lo = std::max(s_lo, -alpha / beta);
-        else if (beta < 0) s_hi = std::min(s_hi, -alpha / beta);
-        else if (alpha < 0) s_hi = -1;
+      // keep the s in [lo, hi] with alpha + beta s >= 0
+      auto keep = [](Real alpha, Real beta, Real& lo, Real& hi) {
+        if (beta > 0) lo = std::max(lo, -alpha / beta);
+        else if (beta < 0) hi = std::min(hi, -alpha / beta);
+        else if (alpha < 0) hi = -1;
       };
-      for (int q = 0; q < 3; ++q) keep(w0[q], dw[q]);
+      // the gap under the band (closed: the band's edge adds nothing) and at most the
+      // depth through: cheap, and most creases near the triangle fail it or the next
+      Real g_lo = 0, g_hi = 1;
+      keep(band - g0, -g1, g_lo, g_hi);
+      keep(depth + g0, g1, g_lo, g_hi);
+      if (!(g_lo <= g_hi)) return;
+      const Vec3 w0 = weights_of.weights(Vec3(p + g0 * ne));
+      const Vec3 dw = weights_of.weights(Vec3(p + d + (g0 + g1) * ne)) - w0;
+      Real s_lo = 0, s_hi = 1;
+      for (int k = 0; k < 3; ++k) keep(w0[k], dw[k], s_lo, s_hi);
       if (!(s_lo < s_hi)) return;
-      keep(band - g0, -g1);  // the gap under the band (closed: the band's edge adds nothing)
-      keep(depth + g0, g1);  // and at most the depth through
+      s_lo = std::max(s_lo, g_lo);
+      s_hi = std::min(s_hi, g_hi);
       if (!(s_lo <= s_hi)) return;
       // the pressure along that part by the trapezoid rule: a pair at each end, each
       // with half its share of area (ends that move with the cloth, never jumping
       // from one end to the other as the crease turns level under the triangle)
       const Real area =
-          std::min((s_hi - s_lo) * d.norm() * edge_strip_m_[static_cast<std::size_t>(i)], twice_area / 2) / 2;
+          std::min((s_hi - s_lo) * d.norm() * cr.strip_m, twice_area / 2) / 2;
       if (!(area > 0)) return;
       for (const Real s : {s_lo, s_hi}) {
         const Real gap = g0 + s * g1;

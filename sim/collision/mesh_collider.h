@@ -151,15 +151,20 @@ class MeshCollider final : public Collider {
   // the body's creases (with surface contact): every edge of two faces once, and per
   // edge the unit bisector of its faces' normals where it is a crease (zero where it is
   // not), its share of the body's area per metre and its narrower face's width; the
-  // creases' midpoints (the first crease_edge_.size() columns) in a grid, each
-  // midpoint's edge, and half the longest crease (how far a crease reaches from its
-  // midpoint)
+  // creases' midpoints (the first creases_.size() columns) in a grid, each midpoint's
+  // crease, and half the longest crease (how far a crease reaches from its midpoint)
   std::vector<SharedEdge> edges_;
   Matrix3X edge_normals_;
   std::vector<Real> edge_strip_m_;
   std::vector<Real> edge_width_m_;  // m: 2 area / length of the narrower face
+  // a crease as the search reads it: its ends, normal, area per metre and narrower
+  // face's width (m), in one record
+  struct Crease {
+    Vec3 from_m, to_m, normal;
+    Real strip_m, width_m;
+  };
   Matrix3X crease_mid_m_;
-  std::vector<Index> crease_edge_;
+  std::vector<Crease> creases_;
   VertexGrid crease_grid_;
   Real crease_reach_m_ = 0;
   // an edge is a crease where the body is convex and its faces' normals part by more
