@@ -34,11 +34,9 @@ void MeshCollider::set_surface_contact(bool on) {
   // cells of about two mean edges: a grid triangle's box at common spacings spans a few
   vertex_cell_m_ = 2 * mean_edge_m(*mesh_);
   edges_ = shared_edges(mesh_->faces);
-  edge_normals_.resize(3, static_cast<Index>(edges_.size()));
-  edge_strip_m_.resize(edges_.size());
-  edge_width_m_.resize(edges_.size());
   crease_mid_m_.resize(3, static_cast<Index>(edges_.size()));
-  creases_.reserve(edges_.size());
+  creases_.reserve(edges_.size());  // room for every edge: a moving body's creases allocate nothing
+  crease_grid_.reserve(edges_.size());
   update_surface_features();
 }
 
@@ -65,14 +63,10 @@ void MeshCollider::update_surface_features() {
     const bool convex = n0.dot(m.vertices_m.col(third) - pa) < 0;
     const Vec3 bisector = n0 + n1;
     const Real length = d.norm();
-    const bool crease = convex && n0.dot(n1) < cos_crease && bisector.norm() > 1e-6 && length > 0;
-    edge_normals_.col(static_cast<Index>(i)) = crease ? Vec3(bisector.normalized()) : Vec3::Zero();
+    if (!(convex && n0.dot(n1) < cos_crease && bisector.norm() > 1e-6 && length > 0)) continue;
     const Real a0 = face_area(e.face0), a1 = face_area(e.face1);
-    edge_strip_m_[i] = crease ? (a0 + a1) / (3 * length) : 0;
-    edge_width_m_[i] = crease ? 2 * std::min(a0, a1) / length : 0;
-    if (!crease) continue;
     crease_mid_m_.col(static_cast<Index>(creases_.size())) = pa + d / 2;
-    creases_.push_back({pa, Vec3(pa + d), edge_normals_.col(static_cast<Index>(i)), edge_strip_m_[i], edge_width_m_[i]});
+    creases_.push_back({pa, Vec3(pa + d), bisector.normalized(), (a0 + a1) / (3 * length), 2 * std::min(a0, a1) / length});
     crease_reach_m_ = std::max(crease_reach_m_, length / 2);
   }
   crease_grid_.build(crease_mid_m_.leftCols(static_cast<Index>(creases_.size())), vertex_cell_m_);
@@ -160,8 +154,8 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
     const Real size = std::sqrt(twice_area);  // the triangle's legs on a square grid
     // a crease whose midpoint is within half the longest crease of the box reaches it
     const Vec3 clo = lo.array() - crease_reach_m_, chi = hi.array() + crease_reach_m_;
-    crease_grid_.for_each_in(clo, chi, [&](Index k) {
-      const Crease& cr = creases_[static_cast<std::size_t>(k)];
+    crease_grid_.for_each_in(clo, chi, [&](Index ci) {
+      const Crease& cr = creases_[static_cast<std::size_t>(ci)];
       const Vec3& p = cr.from_m;
       const Vec3& q = cr.to_m;
       if (!query.intersects(Eigen::AlignedBox<Real, 3>(p.cwiseMin(q), p.cwiseMax(q)))) return;
@@ -175,11 +169,11 @@ void MeshCollider::find_surface_pairs(const ClothModel& model, const Matrix3X& x
       if (std::abs(cos_tilt) < 0.5) return;
       const Vec3 d = q - p;
       const Real g0 = (a - p).dot(n_tri) / cos_tilt, g1 = -d.dot(n_tri) / cos_tilt;
-      // keep the s in [lo, hi] with alpha + beta s >= 0
-      auto keep = [](Real alpha, Real beta, Real& lo, Real& hi) {
-        if (beta > 0) lo = std::max(lo, -alpha / beta);
-        else if (beta < 0) hi = std::min(hi, -alpha / beta);
-        else if (alpha < 0) hi = -1;
+      // keep the s in [from, to] with alpha + beta s >= 0
+      auto keep = [](Real alpha, Real beta, Real& from, Real& to) {
+        if (beta > 0) from = std::max(from, -alpha / beta);
+        else if (beta < 0) to = std::min(to, -alpha / beta);
+        else if (alpha < 0) to = -1;
       };
       // the gap under the band (closed: the band's edge adds nothing) and at most the
       // depth through: cheap, and most creases near the triangle fail it or the next

@@ -148,17 +148,12 @@ class MeshCollider final : public Collider {
   mutable Matrix3X searched_at_m_;  // the positions of the last search
   mutable bool searched_ = false;
   static constexpr Real kSurfaceDepth = 4;
-  // the body's creases (with surface contact): every edge of two faces once, and per
-  // edge the unit bisector of its faces' normals where it is a crease (zero where it is
-  // not), its share of the body's area per metre and its narrower face's width; the
-  // creases' midpoints (the first creases_.size() columns) in a grid, each midpoint's
-  // crease, and half the longest crease (how far a crease reaches from its midpoint)
+  // the body's creases (with surface contact): every edge of two faces once; each crease
+  // as the search reads it, in one record (its ends, the unit bisector of its faces'
+  // normals, its share of the body's area per metre, its narrower face's width across it,
+  // 2 area / length); their midpoints (the first creases_.size() columns) in a grid, and
+  // half the longest crease (how far a crease reaches from its midpoint)
   std::vector<SharedEdge> edges_;
-  Matrix3X edge_normals_;
-  std::vector<Real> edge_strip_m_;
-  std::vector<Real> edge_width_m_;  // m: 2 area / length of the narrower face
-  // a crease as the search reads it: its ends, normal, area per metre and narrower
-  // face's width (m), in one record
   struct Crease {
     Vec3 from_m, to_m, normal;
     Real strip_m, width_m;

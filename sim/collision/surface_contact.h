@@ -71,6 +71,8 @@ class VertexGrid {
  public:
   /// cell_m: the cells' edge (clamped to 1..128 cells an axis over the vertices' box)
   void build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m);
+  /// Room for this many vertices: builds of up to as many allocate nothing.
+  void reserve(std::size_t vertices) { vertex_.reserve(vertices); }
   /// visit(v) for every vertex in a cell the box [lo, hi] overlaps (a superset of those
   /// inside the box).
   template <typename Visit>
