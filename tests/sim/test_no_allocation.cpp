@@ -7,6 +7,7 @@
 
 #include "sim/builder/cloth_builder.h"
 #include "sim/collision/mesh_collider.h"
+#include "sim/collision/moving_body.h"
 #include "sim/mesh/dress_form.h"
 #include "sim/collision/surface_contact.h"
 #include "sim/forces/air_drag.h"
@@ -134,8 +135,10 @@ TEST(StepLoop, RetriedStepsDoNotAllocate) {
 }
 
 // the sheet onto the dress form (4,000 faces): continuous and resting contact through the
-// grid, and with `surface` the body's vertices against the cloth's triangles
-Simulator sheet_on_form(bool surface, const char* integrator, Real step_s) {
+// grid, and with `surface` the body's vertices and creases against the cloth's
+// triangles; with `flattening` the form's depth halves over 0.5 s (a deforming body: its
+// vertices, normals and creases are updated every step, more creases as its sides sharpen)
+Simulator sheet_on_form(bool surface, const char* integrator, Real step_s, bool flattening = false) {
   SheetSpec s;
   s.count_u = s.count_v = 16;
   s.width_m = s.height_m = 0.8;
@@ -151,11 +154,21 @@ Simulator sheet_on_form(bool surface, const char* integrator, Real step_s) {
   forces.add(std::make_unique<GravityForce>(Vec3(0, -9.81, 0)));
   TriangleMesh mesh = make_dress_form(form);
   const auto cells = MeshGrid::automatic_cells(mesh);
-  auto body = std::make_unique<MeshCollider>(std::move(mesh), cells, 0.003, 0.4);
-  body->set_surface_contact(surface);
-  if (surface) forces.add(std::make_unique<SurfaceContactForce>(body->surface_pairs(), 1e6));
   std::vector<std::unique_ptr<Collider>> colliders;
-  colliders.push_back(std::move(body));
+  if (flattening) {
+    Matrix3X flattened = mesh.vertices_m;
+    flattened.row(2) *= 0.5;
+    auto body = std::make_unique<DeformingMeshCollider>(
+        mesh.faces, std::vector<BodyFrame>{{0.0, mesh.vertices_m}, {0.5, flattened}}, cells, 0.003, 0.4);
+    body->set_surface_contact(surface);
+    if (surface) forces.add(std::make_unique<SurfaceContactForce>(body->surface_pairs(), 1e6));
+    colliders.push_back(std::move(body));
+  } else {
+    auto body = std::make_unique<MeshCollider>(std::move(mesh), cells, 0.003, 0.4);
+    body->set_surface_contact(surface);
+    if (surface) forces.add(std::make_unique<SurfaceContactForce>(body->surface_pairs(), 1e6));
+    colliders.push_back(std::move(body));
+  }
   return Simulator(std::move(m), std::move(forces), std::move(colliders), make_integrator(integrator), step_s,
                    DivergenceLimits{});
 }
@@ -178,6 +191,17 @@ TEST(StepLoop, SurfaceContactStepsWithoutAllocating) {
   sim.advance(100);
   EXPECT_EQ(g_allocations.load() - before, 0);
   EXPECT_GT(form->surface_pairs()->pairs.size(), 0u);
+}
+
+// the same on a flattening form: the creases are found again every step, into the room
+// reserved for them (without it: 2 allocations in the 100 steps, measured)
+TEST(StepLoop, SurfaceContactOnADeformingBodyStepsWithoutAllocating) {
+  Simulator sim = sheet_on_form(true, "implicit_euler", 2e-3, true);
+  sim.advance(60);
+  const long before = g_allocations.load();
+  sim.advance(100);
+  EXPECT_EQ(g_allocations.load() - before, 0);
+  EXPECT_GT(sim.colliders()[0]->surface_pairs()->pairs.size(), 0u);
 }
 
 }  // namespace
