@@ -636,22 +636,23 @@ void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::
     glUniform1i(glGetUniformLocation(p, "u_vertex_color"), m.colors.empty() ? 0 : 1);
     const bool textured = mat.texture >= 0 && !m.uvs.empty();
     glUniform1i(glGetUniformLocation(p, "u_textured"), textured ? 1 : 0);
-    if (textured) {
-      glActiveTexture(GL_TEXTURE1);
-      glBindTexture(GL_TEXTURE_2D, textures[static_cast<size_t>(mat.texture)]);
-      glUniform1i(glGetUniformLocation(p, "u_texture"), 1);
-      glUniform2f(glGetUniformLocation(p, "u_tile"), mat.texture_tile_m, mat.texture_tile_m);
+    // a texture on its unit for the sampler `name` (unit 0 active again after)
+    auto bind_sampler = [&](int unit, GLuint texture, const char* name) {
+      glActiveTexture(static_cast<GLenum>(GL_TEXTURE0 + unit));
+      glBindTexture(GL_TEXTURE_2D, texture);
+      glUniform1i(glGetUniformLocation(p, name), unit);
       glActiveTexture(GL_TEXTURE0);
+    };
+    if (textured) {
+      bind_sampler(1, textures[static_cast<size_t>(mat.texture)], "u_texture");
+      glUniform2f(glGetUniformLocation(p, "u_tile"), mat.texture_tile_m, mat.texture_tile_m);
     }
     const bool bumped = mat.normal_map >= 0 && !m.uvs.empty();
     glUniform1i(glGetUniformLocation(p, "u_normal_mapped"), bumped ? 1 : 0);
     if (bumped) {
-      glActiveTexture(GL_TEXTURE4);
-      glBindTexture(GL_TEXTURE_2D, normal_maps[static_cast<size_t>(mat.normal_map)]);
-      glUniform1i(glGetUniformLocation(p, "u_normal_map"), 4);
+      bind_sampler(4, normal_maps[static_cast<size_t>(mat.normal_map)], "u_normal_map");
       glUniform1f(glGetUniformLocation(p, "u_normal_tile"), mat.normal_tile_m);
       glUniform1f(glGetUniformLocation(p, "u_normal_strength"), mat.normal_strength);
-      glActiveTexture(GL_TEXTURE0);
     }
     glBindVertexArray(gpu[i].vao);
     glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);

@@ -155,19 +155,18 @@ Simulator sheet_on_form(bool surface, const char* integrator, Real step_s, bool 
   TriangleMesh mesh = make_dress_form(form);
   const auto cells = MeshGrid::automatic_cells(mesh);
   std::vector<std::unique_ptr<Collider>> colliders;
+  auto attach = [&](auto body) {
+    body->set_surface_contact(surface);
+    if (surface) forces.add(std::make_unique<SurfaceContactForce>(body->surface_pairs(), 1e6));
+    colliders.push_back(std::move(body));
+  };
   if (flattening) {
     Matrix3X flattened = mesh.vertices_m;
     flattened.row(2) *= 0.5;
-    auto body = std::make_unique<DeformingMeshCollider>(
-        mesh.faces, std::vector<BodyFrame>{{0.0, mesh.vertices_m}, {0.5, flattened}}, cells, 0.003, 0.4);
-    body->set_surface_contact(surface);
-    if (surface) forces.add(std::make_unique<SurfaceContactForce>(body->surface_pairs(), 1e6));
-    colliders.push_back(std::move(body));
+    attach(std::make_unique<DeformingMeshCollider>(
+        mesh.faces, std::vector<BodyFrame>{{0.0, mesh.vertices_m}, {0.5, flattened}}, cells, 0.003, 0.4));
   } else {
-    auto body = std::make_unique<MeshCollider>(std::move(mesh), cells, 0.003, 0.4);
-    body->set_surface_contact(surface);
-    if (surface) forces.add(std::make_unique<SurfaceContactForce>(body->surface_pairs(), 1e6));
-    colliders.push_back(std::move(body));
+    attach(std::make_unique<MeshCollider>(std::move(mesh), cells, 0.003, 0.4));
   }
   return Simulator(std::move(m), std::move(forces), std::move(colliders), make_integrator(integrator), step_s,
                    DivergenceLimits{});
