@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 
 #include "render/gl/shaders.h"
 #include "render/scene/subdivision.h"
@@ -68,12 +69,37 @@ GLuint compile(GLenum type, const char* source, const char* name) {
   return s;
 }
 
-// the lit fragment shader with the cloth model, soft shadows and ambient occlusion on or
-// off: its switches inserted after the version line
-std::string lit_fragment(bool cloth, bool soft, bool ao) {
+// the switches of one lit program (shaders::kLitFragment): what one mesh's material and
+// the frame's lights ask for
+struct LitSwitches {
+  bool cloth = false, soft = false, ao = false, textured = false, normal_mapped = false, vertex_color = false,
+       unlit = false, two_sided = false;
+  int num_lights = 0;     // 0..4
+  int shadow_light = -1;  // -1..3
+  std::uint32_t key() const {
+    const bool flags[] = {cloth, soft, ao, textured, normal_mapped, vertex_color, unlit, two_sided};
+    std::uint32_t k = 0;
+    for (bool f : flags) k = (k << 1) | (f ? 1u : 0u);
+    return (k << 8) | (static_cast<std::uint32_t>(num_lights) << 4) | static_cast<std::uint32_t>(shadow_light + 1);
+  }
+};
+
+// the lit fragment shader with its switches inserted after the version line
+std::string lit_fragment(const LitSwitches& w) {
   std::string fs = shaders::kLitFragment;
-  fs.insert(fs.find('\n') + 1, std::string("#define CLOTH ") + (cloth ? "1" : "0") + "\n#define SOFT " +
-                                   (soft ? "1" : "0") + "\n#define AO " + (ao ? "1" : "0") + "\n");
+  std::string defines;
+  const std::pair<const char*, bool> flags[] = {{"CLOTH", w.cloth},
+                                                {"SOFT", w.soft},
+                                                {"AO", w.ao},
+                                                {"TEXTURED", w.textured},
+                                                {"NORMAL_MAPPED", w.normal_mapped},
+                                                {"VERTEX_COLOR", w.vertex_color},
+                                                {"UNLIT", w.unlit},
+                                                {"TWO_SIDED", w.two_sided}};
+  for (const auto& [name, on] : flags) defines += std::string("#define ") + name + (on ? " 1\n" : " 0\n");
+  defines += "#define NUM_LIGHTS " + std::to_string(w.num_lights) + "\n#define SHADOW_LIGHT " +
+             std::to_string(w.shadow_light) + "\n";
+  fs.insert(fs.find('\n') + 1, defines);
   return fs;
 }
 
@@ -149,7 +175,7 @@ struct Renderer::Gl {
   bool shadow_valid = false;
   Mat4 shadow_vp = Mat4::Identity();
   GLuint shadow_prog = 0;
-  GLuint lit_prog[2][2][2] = {};  // [cloth model][soft shadows][ambient occlusion]
+  std::map<std::uint32_t, GLuint> lit_programs;  // by LitSwitches::key, compiled on first use
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint out_fbo = 0, out_color = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
@@ -165,6 +191,8 @@ struct Renderer::Gl {
   std::uint64_t subdivision_key = 0;
   std::unique_ptr<LoopSubdivision> subdivision;
 
+  /// The lit program for these switches (compiled the first time they are asked for).
+  GLuint lit_program(const LitSwitches& w);
   /// The mesh refined by its subdivision_levels (the stencils made again only for a new topology).
   Mesh subdivided(const Mesh& m);
   void make_occlusion_targets(int width, int height);
@@ -187,6 +215,19 @@ GLuint float_texture(GLenum format, int w, int h) {
 }
 
 }  // namespace
+
+GLuint Renderer::Gl::lit_program(const LitSwitches& w) {
+  auto [it, fresh] = lit_programs.try_emplace(w.key(), 0);
+  if (fresh) {
+    try {
+      it->second = program(shaders::kLitVertex, lit_fragment(w).c_str(), "lit");
+    } catch (...) {
+      lit_programs.erase(it);
+      throw;
+    }
+  }
+  return it->second;
+}
 
 Mesh Renderer::Gl::subdivided(const Mesh& m) {
   if (m.subdivision_levels < 0 || m.subdivision_levels > 3)
@@ -306,7 +347,7 @@ Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique
   context_ = create_osmesa_context();
   Gl& g = *gl_;
   g.shadow_prog = program(shaders::kShadowVertex, shaders::kShadowFragment, "shadow");
-  g.lit_prog[0][0][0] = program(shaders::kLitVertex, lit_fragment(false, false, false).c_str(), "lit");  // the others when first used
+  g.lit_program(LitSwitches{});  // a shader that does not compile fails here; the others when first used
   // multisampled sRGB target: the shaders write linear colour, GL encodes it
   glGenFramebuffers(1, &g.msaa_fbo);
   glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
@@ -361,10 +402,7 @@ Renderer::~Renderer() {
   }
   Gl& g = *gl_;
   glDeleteProgram(g.shadow_prog);
-  for (auto& plane : g.lit_prog)
-    for (auto& row : plane)
-      for (GLuint p : row)
-        if (p != 0) glDeleteProgram(p);
+  for (const auto& [key, p] : g.lit_programs) glDeleteProgram(p);
   for (GLuint p : {g.geometry_prog, g.occlusion_prog, g.blur_prog})
     if (p != 0) glDeleteProgram(p);
   if (g.ao_w > 0) {
@@ -575,13 +613,11 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
     set_vec3(p, ("u_sh[" + std::to_string(k) + "]").c_str(), list.environment.coefficients[k]);
   glUniform1f(glGetUniformLocation(p, "u_exposure"), std::exp2(list.exposure_ev));
   glUniform1i(glGetUniformLocation(p, "u_filmic"), list.filmic ? 1 : 0);
-  glUniform1i(glGetUniformLocation(p, "u_num_lights"), static_cast<GLint>(list.lights.size()));
   for (size_t i = 0; i < list.lights.size(); ++i) {
     const std::string k = "[" + std::to_string(i) + "]";
     set_vec3(p, ("u_light_dir" + k).c_str(), list.lights[i].direction.normalized());
     set_vec3(p, ("u_light_color" + k).c_str(), list.lights[i].color_linear);
   }
-  glUniform1i(glGetUniformLocation(p, "u_shadow_light"), shadow_light);
   glUniform1f(glGetUniformLocation(p, "u_shadow_texel"), 1.0f / float(s.shadow_map_px));
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, shadow_tex);
@@ -616,13 +652,14 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
 
 // each mesh with its material's program (programs[1] for the cloth model, else [0], their
 // frame uniforms set) and uniforms
-void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::vector<GpuMesh>& gpu,
+// mesh i with programs[i] (its switches' program, the frame's uniforms set)
+void draw_lit_meshes(const std::vector<GLuint>& programs, const DrawList& list, const std::vector<GpuMesh>& gpu,
                      const std::vector<GLuint>& textures, const std::vector<GLuint>& normal_maps) {
   GLuint current = 0;
   for (size_t i = 0; i < gpu.size(); ++i) {
     const Mesh& m = list.meshes[i];
     const Material& mat = list.materials[static_cast<size_t>(m.material)];
-    const GLuint p = programs[mat.shading == Material::Shading::cloth ? 1 : 0];
+    const GLuint p = programs[i];
     if (p != current) glUseProgram(current = p);
     set_vec3(p, "u_front", mat.front_linear);
     set_vec3(p, "u_back", mat.back_linear);
@@ -631,11 +668,7 @@ void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::
     glUniform1f(glGetUniformLocation(p, "u_roughness"), mat.roughness);
     glUniform1f(glGetUniformLocation(p, "u_sheen"), mat.sheen);
     glUniform1f(glGetUniformLocation(p, "u_sheen_roughness"), mat.sheen_roughness);
-    glUniform1i(glGetUniformLocation(p, "u_unlit"), mat.unlit ? 1 : 0);
-    glUniform1i(glGetUniformLocation(p, "u_two_sided"), m.two_sided ? 1 : 0);
-    glUniform1i(glGetUniformLocation(p, "u_vertex_color"), m.colors.empty() ? 0 : 1);
     const bool textured = mat.texture >= 0 && !m.uvs.empty();
-    glUniform1i(glGetUniformLocation(p, "u_textured"), textured ? 1 : 0);
     // a texture on its unit for the sampler `name` (unit 0 active again after)
     auto bind_sampler = [&](int unit, GLuint texture, const char* name) {
       glActiveTexture(static_cast<GLenum>(GL_TEXTURE0 + unit));
@@ -648,7 +681,6 @@ void draw_lit_meshes(const GLuint programs[2], const DrawList& list, const std::
       glUniform2f(glGetUniformLocation(p, "u_tile"), mat.texture_tile_m, mat.texture_tile_m);
     }
     const bool bumped = mat.normal_map >= 0 && !m.uvs.empty();
-    glUniform1i(glGetUniformLocation(p, "u_normal_mapped"), bumped ? 1 : 0);
     if (bumped) {
       bind_sampler(4, normal_maps[static_cast<size_t>(mat.normal_map)], "u_normal_map");
       glUniform1f(glGetUniformLocation(p, "u_normal_tile"), mat.normal_tile_m);
@@ -736,16 +768,28 @@ Image Renderer::render(const DrawList& list) {
   glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   const bool soft = shadow_light >= 0 && list.lights[static_cast<size_t>(shadow_light)].angular_diameter_deg > 0;
-  // the programs this picture's materials need, compiled on first use
-  bool used[2] = {false, false};
-  for (const Mesh& m : list.meshes)
-    used[list.materials[static_cast<size_t>(m.material)].shading == Material::Shading::cloth ? 1 : 0] = true;
-  GLuint programs[2] = {0, 0};
-  for (int cloth = 0; cloth < 2; ++cloth) {
-    if (!used[cloth]) continue;
-    GLuint& p = g.lit_prog[cloth][soft ? 1 : 0][ao ? 1 : 0];
-    if (p == 0) p = program(shaders::kLitVertex, lit_fragment(cloth == 1, soft, ao).c_str(), "lit");
-    programs[cloth] = p;
+  // each mesh's program for its material and the frame's lights (compiled on first use),
+  // the frame's uniforms set once in each
+  LitSwitches frame;
+  frame.soft = soft;
+  frame.ao = ao;
+  frame.num_lights = static_cast<int>(list.lights.size());
+  frame.shadow_light = shadow_light;
+  std::vector<GLuint> programs(list.meshes.size());
+  std::vector<GLuint> set_up;
+  for (size_t i = 0; i < list.meshes.size(); ++i) {
+    const Mesh& m = list.meshes[i];
+    const Material& mat = list.materials[static_cast<size_t>(m.material)];
+    LitSwitches w = frame;
+    w.cloth = mat.shading == Material::Shading::cloth;
+    w.textured = mat.texture >= 0 && !m.uvs.empty();
+    w.normal_mapped = mat.normal_map >= 0 && !m.uvs.empty();
+    w.vertex_color = !m.colors.empty();
+    w.unlit = mat.unlit;
+    w.two_sided = m.two_sided;
+    const GLuint p = programs[i] = g.lit_program(w);
+    if (std::find(set_up.begin(), set_up.end(), p) != set_up.end()) continue;
+    set_up.push_back(p);
     glUseProgram(p);
     set_frame_uniforms(p, list, s, view_proj, light_vp, shadow_light, g.shadow_tex, g.raw_depth_sampler, casters);
     if (ao) {

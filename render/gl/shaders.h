@@ -131,9 +131,12 @@ void main() {
 )";
 
 // lit pass: Blinn-Phong or the cloth model per pixel, two-sided cloth, percentage-closer
-// shadow lookups, ambient occlusion, exposure and the filmic curve. The renderer compiles
-// it up to eight times, with CLOTH, SOFT and AO defined 0 or 1 (inserted after the version line): llvmpipe pays for code
-// behind a uniform branch as if it ran, so each program holds only what it uses
+// shadow lookups, ambient occlusion, exposure and the filmic curve. llvmpipe runs both sides
+// of a branch on a uniform (every pixel of a block under a mask), so the renderer compiles
+// one program for each combination a picture uses, with its switches defined after the
+// version line: CLOTH, SOFT, AO, TEXTURED, NORMAL_MAPPED, VERTEX_COLOR, UNLIT and TWO_SIDED
+// 0 or 1, NUM_LIGHTS 0..4 and SHADOW_LIGHT the shadow-casting light's index (-1: none). Each
+// program then holds only what it uses, and the shadow lookups run once, for that light
 inline const char* kLitVertex = R"(#version 330 core
 layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
@@ -170,15 +173,11 @@ uniform float u_sheen;
 uniform float u_sheen_roughness;
 uniform float u_exposure;     // 2^exposure_ev
 uniform int u_filmic;
-uniform int u_unlit;
-uniform int u_two_sided;
 uniform vec3 u_cam_pos;
 uniform vec3 u_ambient;
 uniform vec3 u_sh[9];         // the environment's irradiance over pi on the 9 harmonics (IrradianceSH)
-uniform int u_num_lights;
 uniform vec3 u_light_dir[4];
 uniform vec3 u_light_color[4];
-uniform int u_shadow_light;
 uniform sampler2DShadow u_shadow_map;
 uniform float u_shadow_texel;
 uniform float u_texel_depth;       // a texel's width in the map's depth units (its bias's scale)
@@ -187,15 +186,17 @@ uniform float u_light_tan;         // tan of the shadow light's angular radius; 
 uniform float u_light_extent_m;    // the shadow map's side, m
 uniform float u_light_depth_m;     // its depth range, m
 uniform float u_caster_near;       // the nearest shadow caster's depth in the map
-uniform int u_vertex_color;   // 1: albedo (both sides) from the per-vertex colour
-uniform int u_textured;       // 1: front albedo times the texture at uv / tile
-uniform sampler2D u_texture;  // sRGB texture: sampled in linear light
+out vec4 o_color;
+// VERTEX_COLOR: the albedo (both sides) from the per-vertex colour
+#if TEXTURED
+uniform sampler2D u_texture;  // sRGB texture, sampled in linear light: the front albedo times it at uv / tile
 uniform vec2 u_tile;          // one texture repeat, in uv units (m)
-uniform int u_normal_mapped;  // 1: the normal perturbed by the normal map at uv / u_normal_tile
-uniform sampler2D u_normal_map;
+#endif
+#if NORMAL_MAPPED
+uniform sampler2D u_normal_map;  // the normal perturbed by it at uv / u_normal_tile
 uniform float u_normal_tile;
 uniform float u_normal_strength;
-out vec4 o_color;
+#endif
 
 #if AO
 uniform sampler2D u_ao;       // r: the occlusion, g: its point's view depth (0: no surface)
@@ -322,6 +323,7 @@ vec3 filmic(vec3 x) {
   return clamp(x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14), 0.0, 1.0);
 }
 
+#if NORMAL_MAPPED
 // n perturbed by the normal map in the frame of the uvs: the tangent (+u) and bitangent
 // (+v) from the screen-space derivatives of position and uv (Schueler's cotangent frame);
 // n where the uvs do not change (no derivative)
@@ -338,21 +340,33 @@ vec3 mapped_normal(vec3 n) {
   float inv = inversesqrt(m);
   return normalize(tu * (inv * t.x) + tv * (inv * t.y) + n * t.z);
 }
+#endif
 
 void main() {
-  vec3 front = u_vertex_color == 1 ? v_color : u_front;
-  if (u_textured == 1) front *= texture(u_texture, v_uv / u_tile).rgb;
-  if (u_unlit == 1) {
-    o_color = vec4(front, 1.0);
-    return;
-  }
+#if VERTEX_COLOR
+  vec3 front = v_color;
+#else
+  vec3 front = u_front;
+#endif
+#if TEXTURED
+  front *= texture(u_texture, v_uv / u_tile).rgb;
+#endif
+#if UNLIT
+  o_color = vec4(front, 1.0);
+#else
   vec3 n = normalize(v_normal);
-  if (u_normal_mapped == 1) n = mapped_normal(n);
+#if NORMAL_MAPPED
+  n = mapped_normal(n);
+#endif
   vec3 albedo = front;
-  if (!gl_FrontFacing && u_two_sided == 1) {
+#if TWO_SIDED
+  if (!gl_FrontFacing) {
     n = -n;
-    albedo = u_vertex_color == 1 ? v_color : u_back;
+#if !VERTEX_COLOR
+    albedo = u_back;
+#endif
   }
+#endif
   vec3 v = normalize(u_cam_pos - v_world);
 #if AO
   float ao = occlusion();  // the ambient light and the lights that cast no shadow
@@ -360,23 +374,33 @@ void main() {
   float ao = 1.0;
 #endif
   vec3 color = (u_ambient + environment_light(n)) * albedo * ao;
-  for (int i = 0; i < 4; ++i) {
-    if (i >= u_num_lights) break;
+#if SHADOW_LIGHT >= 0
+  // the shadow lookups once, outside the loop (inside it they would run for every light)
+  float ndl_shadow = dot(n, -u_light_dir[SHADOW_LIGHT]);
+  float shadow = ndl_shadow > 0.0 ? visibility(ndl_shadow) : 0.0;
+#endif
+  for (int i = 0; i < NUM_LIGHTS; ++i) {
     vec3 l = -u_light_dir[i];
     float ndl = dot(n, l);
-    if (ndl <= 0.0) continue;
-    float vis = (i == u_shadow_light) ? visibility(ndl) : ao;
-#if CLOTH
-    color += u_light_color[i] * cloth_light(albedo, n, l, v, ndl) * vis;
+    if (ndl > 0.0) {
+#if SHADOW_LIGHT >= 0
+      float vis = i == SHADOW_LIGHT ? shadow : ao;
 #else
-    float spec = 0.0;
-    if (u_specular > 0.0) spec = u_specular * pow(max(dot(n, normalize(l + v)), 0.0), u_shininess);
-    color += u_light_color[i] * (albedo * ndl + vec3(spec)) * vis;
+      float vis = ao;
 #endif
+#if CLOTH
+      color += u_light_color[i] * cloth_light(albedo, n, l, v, ndl) * vis;
+#else
+      float spec = 0.0;
+      if (u_specular > 0.0) spec = u_specular * pow(max(dot(n, normalize(l + v)), 0.0), u_shininess);
+      color += u_light_color[i] * (albedo * ndl + vec3(spec)) * vis;
+#endif
+    }
   }
   color *= u_exposure;
   if (u_filmic == 1) color = filmic(color);
   o_color = vec4(color, 1.0);
+#endif
 }
 )";
 
