@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <map>
 
 #include "render/gl/shaders.h"
@@ -69,6 +70,14 @@ GLuint compile(GLenum type, const char* source, const char* name) {
   return s;
 }
 
+// a fragment shader's source with shaders::kShadowLookup at its //@shadow_lookup line
+std::string with_shadow_lookup(std::string fs) {
+  const std::string marker = "//@shadow_lookup";
+  const size_t at = fs.find(marker);
+  if (at != std::string::npos) fs.replace(at, marker.size(), shaders::kShadowLookup);
+  return fs;
+}
+
 // the switches of one lit program (shaders::kLitFragment): what one mesh's material and
 // the frame's lights ask for
 struct LitSwitches {
@@ -100,7 +109,14 @@ std::string lit_fragment(const LitSwitches& w) {
   defines += "#define NUM_LIGHTS " + std::to_string(w.num_lights) + "\n#define SHADOW_LIGHT " +
              std::to_string(w.shadow_light) + "\n";
   fs.insert(fs.find('\n') + 1, defines);
-  return fs;
+  return with_shadow_lookup(fs);
+}
+
+// the occlusion pass's fragment shader, with a soft light's shadow or without
+std::string occlusion_fragment(bool soft_shadow) {
+  std::string fs = shaders::kOcclusionFragment;
+  fs.insert(fs.find('\n') + 1, soft_shadow ? "#define SHADOW 1\n#define SOFT 1\n" : "#define SHADOW 0\n");
+  return with_shadow_lookup(fs);
 }
 
 GLuint program(const char* vs, const char* fs, const char* name) {
@@ -183,7 +199,8 @@ struct Renderer::Gl {
   // ambient occlusion, made when first asked for: the geometry pass's positions and
   // normals, two occlusion targets (the pass, then the blur's two directions in turn)
   int ao_w = 0, ao_h = 0;
-  GLuint geometry_prog = 0, occlusion_prog = 0, blur_prog = 0, empty_vao = 0;
+  GLuint geometry_prog = 0, blur_prog = 0, empty_vao = 0;
+  GLuint occlusion_prog[2] = {0, 0};  // [with a soft light's shadow], the second when first used
   GLuint geometry_fbo = 0, geometry_position = 0, geometry_normal = 0, geometry_depth = 0;
   GLuint ao_fbo[2] = {0, 0}, ao_tex[2] = {0, 0};
   // the stencils of the last subdivided topology (a cache's cloth keeps its triangles
@@ -197,7 +214,10 @@ struct Renderer::Gl {
   Mesh subdivided(const Mesh& m);
   void make_occlusion_targets(int width, int height);
   /// The occlusion of every pixel into ao_tex[0], at ao_w x ao_h.
-  void draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view, const Mat4& proj);
+  /// With set_shadow (a soft shadow light's uniforms on the program it is given), the
+  /// light's visibility too, into the blue channel.
+  void draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view, const Mat4& proj,
+                      const std::function<void(GLuint)>& set_shadow);
 };
 
 namespace {
@@ -259,7 +279,7 @@ void Renderer::Gl::make_occlusion_targets(int width, int height) {
   ao_w = (width + 1) / 2;
   ao_h = (height + 1) / 2;
   geometry_prog = program(shaders::kGeometryVertex, shaders::kGeometryFragment, "occlusion geometry");
-  occlusion_prog = program(shaders::kFullScreenVertex, shaders::kOcclusionFragment, "occlusion");
+  occlusion_prog[0] = program(shaders::kFullScreenVertex, occlusion_fragment(false).c_str(), "occlusion");
   blur_prog = program(shaders::kFullScreenVertex, shaders::kOcclusionBlurFragment, "occlusion blur");
   glGenVertexArrays(1, &empty_vao);
   glGenFramebuffers(1, &geometry_fbo);
@@ -278,7 +298,7 @@ void Renderer::Gl::make_occlusion_targets(int width, int height) {
   for (int i = 0; i < 2; ++i) {
     glGenFramebuffers(1, &ao_fbo[i]);
     glBindFramebuffer(GL_FRAMEBUFFER, ao_fbo[i]);
-    ao_tex[i] = float_texture(GL_RG16F, ao_w, ao_h);
+    ao_tex[i] = float_texture(GL_RGBA16F, ao_w, ao_h);
     glFramebufferTexture2D(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_TEXTURE_2D, ao_tex[i], 0);
     check_framebuffer("occlusion");
   }
@@ -286,7 +306,7 @@ void Renderer::Gl::make_occlusion_targets(int width, int height) {
 }
 
 void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view,
-                                  const Mat4& proj) {
+                                  const Mat4& proj, const std::function<void(GLuint)>& set_shadow) {
   const Camera& cam = list.camera;
   const float radius = list.occlusion.radius_m;
   // every mesh's view-space position and normal
@@ -309,20 +329,24 @@ void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMes
   glDisable(GL_DEPTH_TEST);
   glBindVertexArray(empty_vao);
   glBindFramebuffer(GL_FRAMEBUFFER, ao_fbo[0]);
-  glUseProgram(occlusion_prog);
-  glActiveTexture(GL_TEXTURE0);
+  GLuint& occlusion = occlusion_prog[set_shadow ? 1 : 0];
+  if (occlusion == 0)
+    occlusion = program(shaders::kFullScreenVertex, occlusion_fragment(bool(set_shadow)).c_str(), "occlusion");
+  glUseProgram(occlusion);
+  if (set_shadow) set_shadow(occlusion);  // units 0 and 2: the geometry on 5 and 6
+  glActiveTexture(GL_TEXTURE5);
   glBindTexture(GL_TEXTURE_2D, geometry_position);
-  glUniform1i(glGetUniformLocation(occlusion_prog, "u_position"), 0);
-  glActiveTexture(GL_TEXTURE1);
+  glUniform1i(glGetUniformLocation(occlusion, "u_position"), 5);
+  glActiveTexture(GL_TEXTURE6);
   glBindTexture(GL_TEXTURE_2D, geometry_normal);
-  glUniform1i(glGetUniformLocation(occlusion_prog, "u_normal"), 1);
+  glUniform1i(glGetUniformLocation(occlusion, "u_normal"), 6);
   const float px_per_m = cam.orthographic ? float(ao_h) / (2 * cam.ortho_half_height_m)
                                           : 0.5f * float(ao_h) / std::tan(0.5f * cam.fov_y_deg * float(M_PI) / 180);
-  glUniform1f(glGetUniformLocation(occlusion_prog, "u_radius_m"), radius);
-  glUniform1f(glGetUniformLocation(occlusion_prog, "u_strength"), list.occlusion.strength);
-  glUniform1f(glGetUniformLocation(occlusion_prog, "u_bias"), kOcclusionBias);
-  glUniform1f(glGetUniformLocation(occlusion_prog, "u_px_per_m"), px_per_m);
-  glUniform1i(glGetUniformLocation(occlusion_prog, "u_ortho"), cam.orthographic ? 1 : 0);
+  glUniform1f(glGetUniformLocation(occlusion, "u_radius_m"), radius);
+  glUniform1f(glGetUniformLocation(occlusion, "u_strength"), list.occlusion.strength);
+  glUniform1f(glGetUniformLocation(occlusion, "u_bias"), kOcclusionBias);
+  glUniform1f(glGetUniformLocation(occlusion, "u_px_per_m"), px_per_m);
+  glUniform1i(glGetUniformLocation(occlusion, "u_ortho"), cam.orthographic ? 1 : 0);
   glDrawArrays(GL_TRIANGLES, 0, 3);
   glUseProgram(blur_prog);
   glUniform1f(glGetUniformLocation(blur_prog, "u_depth_tolerance_m"), 0.25f * radius);
@@ -403,7 +427,7 @@ Renderer::~Renderer() {
   Gl& g = *gl_;
   glDeleteProgram(g.shadow_prog);
   for (const auto& [key, p] : g.lit_programs) glDeleteProgram(p);
-  for (GLuint p : {g.geometry_prog, g.occlusion_prog, g.blur_prog})
+  for (GLuint p : {g.geometry_prog, g.occlusion_prog[0], g.occlusion_prog[1], g.blur_prog})
     if (p != 0) glDeleteProgram(p);
   if (g.ao_w > 0) {
     GLuint ao_fbos[] = {g.geometry_fbo, g.ao_fbo[0], g.ao_fbo[1]};
@@ -601,6 +625,9 @@ void draw_shadow_map(const DrawList& list, const std::vector<GpuMesh>& gpu, GLui
   glDisable(GL_POLYGON_OFFSET_FILL);
 }
 
+void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& light_vp,
+                         int shadow_light, GLuint shadow_tex, GLuint raw_sampler, const Box& casters);
+
 // the lit pass's per-frame uniforms: camera, ambient, lights, the shadow map
 void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& view_proj,
                         const Mat4& light_vp, int shadow_light, GLuint shadow_tex, GLuint raw_sampler,
@@ -618,6 +645,13 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
     set_vec3(p, ("u_light_dir" + k).c_str(), list.lights[i].direction.normalized());
     set_vec3(p, ("u_light_color" + k).c_str(), list.lights[i].color_linear);
   }
+  set_shadow_uniforms(p, list, s, light_vp, shadow_light, shadow_tex, raw_sampler, casters);
+}
+
+// the shadow lookups' uniforms (shaders::kShadowLookup): the map on unit 0 and unit 2 (raw
+// depth), its texel, the light's size and the map's extent
+void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& light_vp,
+                         int shadow_light, GLuint shadow_tex, GLuint raw_sampler, const Box& casters) {
   glUniform1f(glGetUniformLocation(p, "u_shadow_texel"), 1.0f / float(s.shadow_map_px));
   glActiveTexture(GL_TEXTURE0);
   glBindTexture(GL_TEXTURE_2D, shadow_tex);
@@ -756,9 +790,21 @@ Image Renderer::render(const DrawList& list) {
   }
 
   const bool ao = list.occlusion.enabled;
+  const bool soft = shadow_light >= 0 && list.lights[static_cast<size_t>(shadow_light)].angular_diameter_deg > 0;
   if (ao) {
     if (g.ao_w == 0) g.make_occlusion_targets(s.width, s.height);
-    g.draw_occlusion(list, gpu, camera.view, camera.proj);
+    // a soft light's shadow drawn by the occlusion pass, at its resolution (a quarter of
+    // the pixels, each once; the lit pass reads it with the occlusion)
+    std::function<void(GLuint)> set_shadow;
+    if (soft)
+      set_shadow = [&](GLuint p) {
+        set_shadow_uniforms(p, list, s, light_vp, shadow_light, g.shadow_tex, g.raw_depth_sampler, casters);
+        const Mat4 view_to_light = light_vp * camera.view.inverse();
+        glUniformMatrix4fv(glGetUniformLocation(p, "u_view_to_light"), 1, GL_FALSE, view_to_light.data());
+        const Vec3f to_light = -list.lights[static_cast<size_t>(shadow_light)].direction.normalized();
+        set_vec3(p, "u_to_light_view", camera.view.block<3, 3>(0, 0) * to_light);
+      };
+    g.draw_occlusion(list, gpu, camera.view, camera.proj, set_shadow);
   }
 
   // lit pass into the multisampled sRGB target (linear in the shader, encoded on write)
@@ -767,7 +813,6 @@ Image Renderer::render(const DrawList& list) {
   glViewport(0, 0, s.width, s.height);
   glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
   glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-  const bool soft = shadow_light >= 0 && list.lights[static_cast<size_t>(shadow_light)].angular_diameter_deg > 0;
   // each mesh's program for its material and the frame's lights (compiled on first use),
   // the frame's uniforms set once in each
   LitSwitches frame;

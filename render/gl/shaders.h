@@ -53,14 +53,98 @@ void main() {
 }
 )";
 
+// the shadow map's lookups (the source text at //@shadow_lookup in the programs that use it:
+// the lit pass, and the occlusion pass where it draws a soft light's shadow)
+inline const char* kShadowLookup = R"(uniform sampler2DShadow u_shadow_map;
+uniform float u_shadow_texel;
+uniform float u_texel_depth;       // a texel's width in the map's depth units (its bias's scale)
+uniform sampler2D u_shadow_depth;  // the same map, raw depth (the blocker search)
+uniform float u_light_tan;         // tan of the shadow light's angular radius; 0: hard
+uniform float u_light_extent_m;    // the shadow map's side, m
+uniform float u_light_depth_m;     // its depth range, m
+uniform float u_caster_near;       // the nearest shadow caster's depth in the map
+
+#if SOFT
+// 4, 8 and 16 taps spread evenly over the unit disc (Vogel's golden-angle spiral, tap k at
+// radius sqrt((k + 0.5) / n) and angle 2.39996 k: equal areas), turned per pixel by
+// interleaved gradient noise (Jimenez 2014) so that the taps' steps become a fine grain
+// the samples average, fixed by the pixel's position
+const vec2 TAPS4[4] = vec2[](vec2(0.353553, 0.000000), vec2(-0.451544, 0.413652), vec2(0.069116, -0.787542),
+                             vec2(0.569142, 0.742346));
+const vec2 TAPS8[8] = vec2[](vec2(0.250000, 0.000000), vec2(-0.319290, 0.292496), vec2(0.048872, -0.556877),
+                             vec2(0.402444, 0.524918), vec2(-0.738535, -0.130636), vec2(0.699605, -0.445031),
+                             vec2(-0.234004, 0.870484), vec2(-0.446271, -0.859268));
+const vec2 TAPS16[16] = vec2[](vec2(0.176777, 0.000000), vec2(-0.225772, 0.206826), vec2(0.034558, -0.393771),
+                               vec2(0.284571, 0.371173), vec2(-0.522223, -0.092374), vec2(0.494695, -0.314685),
+                               vec2(-0.165466, 0.615525), vec2(-0.315561, -0.607594), vec2(0.684642, 0.250030),
+                               vec2(-0.712256, 0.294009), vec2(0.343355, -0.733729), vec2(0.253730, 0.808932),
+                               vec2(-0.764746, -0.443186), vec2(0.897134, -0.197232), vec2(-0.547507, 0.778772),
+                               vec2(-0.126487, -0.976090));
+
+// percentage-closer soft shadows: the mean depth of the blockers within the disc the light
+// subtends from this point, then a filter as wide as the penumbra they cast here
+float soft_visibility(vec3 p, float bias) {
+  float turn = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
+  mat2 spin = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
+  // uv: a blocker as near the light as the nearest caster shadows this point from this far
+  float reach = u_light_tan * max(p.z - u_caster_near, 0.0) * u_light_depth_m / u_light_extent_m;
+  float blockers = 0.0, depth = 0.0;
+  for (int k = 0; k < 8; ++k) {
+    float d = texture(u_shadow_depth, p.xy + (spin * TAPS8[k]) * reach).r;
+    if (d < p.z - bias) {
+      depth += d;
+      blockers += 1.0;
+    }
+  }
+  if (blockers == 0.0) return 1.0;  // nothing between this point and the light: lit
+  float gap_m = (p.z - depth / blockers) * u_light_depth_m;
+  float radius = max(u_light_tan * gap_m / u_light_extent_m, u_shadow_texel);
+  // four taps first: all in shadow (the umbra) or all lit, and that is the answer
+  float first = 0.0;
+  for (int k = 0; k < 4; ++k) first += texture(u_shadow_map, vec3(p.xy + (spin * TAPS4[k]) * radius, p.z - bias));
+  if (first == 0.0 || first == 4.0) return 0.25 * first;
+  float lit = 0.0;
+  for (int k = 0; k < 16; ++k) lit += texture(u_shadow_map, vec3(p.xy + (spin * TAPS16[k]) * radius, p.z - bias));
+  return lit / 16.0;
+}
+#endif
+
+// the shadow light's visibility at the point at light_clip (its position in the light's
+// clip space) on a surface with n.l = ndl: 1 lit, 0 in shadow
+float visibility(vec4 light_clip, float ndl) {
+  vec3 p = light_clip.xyz / light_clip.w * 0.5 + 0.5;
+  if (p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0 || p.z > 1.0) return 1.0;
+  // a texel's width, more on a slope: in depth units, so it stays a few millimetres however
+  // deep the map's range (a floor quad's far corners) is
+  float bias = u_texel_depth * (1.0 + 2.0 * sqrt(max(0.0, 1.0 - ndl * ndl)) / max(ndl, 0.2));
+#if SOFT
+  return soft_visibility(p, bias);
+#endif
+  // four bilinear comparisons half a texel apart: a smooth 3 x 3 texel footprint
+  float lit = 0.0;
+  for (int k = 0; k < 4; ++k) {
+    vec2 o = vec2((k & 1) == 0 ? -0.5 : 0.5, k < 2 ? -0.5 : 0.5) * u_shadow_texel;
+    lit += texture(u_shadow_map, vec3(p.xy + o, p.z - bias));
+  }
+  return 0.25 * lit;
+}
+)";
+
 // ambient occlusion, second pass: the obscurance of each pixel's point P with normal n from
 // 12 points Q of the depth buffer within a disc of radius_m around it (as projected at P's
 // depth), v = Q - P: A = max(0, 1 - 5 strength / 12 sum_i (1 - |v|^2 / radius^2)+ max(0, n.v/|v| - bias)).
 // A flat surface occludes nothing (n.v = 0), points beyond radius_m nothing; the 5 makes
 // the bottom of a right-angled crease seen from 45 degrees come out 0.52, where the
 // cosine-weighted visibility is 0.5. Writes A and P's view depth (the blur and the lit pass
-// weigh neighbours by depth)
+// weigh neighbours by depth). With SHADOW defined 1 (a soft light: SOFT too) also the shadow
+// light's visibility of P, which the blur smooths with A and the lit pass reads with it:
+// the soft shadow's many taps at a quarter of the pixels, once each
 inline const char* kOcclusionFragment = R"(#version 330 core
+#if SHADOW
+uniform mat4 u_view_to_light;  // view space to the shadow light's clip space
+uniform vec3 u_to_light_view;  // towards the shadow light, in view space
+//@shadow_lookup
+#endif
 uniform sampler2D u_position;
 uniform sampler2D u_normal;
 uniform float u_radius_m;
@@ -97,13 +181,22 @@ void main() {
     if (vv >= r2 || vv == 0.0) continue;
     sum += (1.0 - vv / r2) * max(0.0, dot(n, v) * inversesqrt(vv) - u_bias);
   }
-  o_ao = vec4(max(0.0, 1.0 - u_strength * 5.0 * sum / 12.0), -p.z, 0.0, 0.0);
+#if SHADOW
+  // the map's answer on either side of a sheet (the lit pass lights only the side facing the
+  // light): a sheet's edge, where both sides meet at one depth, takes no dark rim from its back
+  float ndl = abs(dot(n, u_to_light_view));
+  float shadow = visibility(u_view_to_light * vec4(p.xyz, 1.0), ndl);
+#else
+  float shadow = 0.0;
+#endif
+  o_ao = vec4(max(0.0, 1.0 - u_strength * 5.0 * sum / 12.0), -p.z, shadow, 0.0);
 }
 )";
 
 // ambient occlusion, third pass (twice, across then down): a 5-tap Gaussian over neighbours
 // of about the same depth, so the taps' per-pixel turn becomes a smooth shade and no
-// occlusion bleeds across a silhouette
+// occlusion bleeds across a silhouette; the same for the soft shadow where the occlusion
+// pass drew it
 inline const char* kOcclusionBlurFragment = R"(#version 330 core
 uniform sampler2D u_source;
 uniform ivec2 u_step;
@@ -113,20 +206,22 @@ const float W[3] = float[](0.375, 0.25, 0.0625);
 void main() {
   ivec2 px = ivec2(gl_FragCoord.xy);
   ivec2 size = textureSize(u_source, 0);
-  vec2 c = texelFetch(u_source, px, 0).rg;
+  vec3 c = texelFetch(u_source, px, 0).rgb;  // the occlusion, its depth, the shadow
   if (c.g == 0.0) {
-    o_ao = vec4(c, 0.0, 0.0);
+    o_ao = vec4(c, 0.0);
     return;
   }
-  float sum = 0.0, weight = 0.0;
+  vec2 sum = vec2(0.0);
+  float weight = 0.0;
   for (int i = -2; i <= 2; ++i) {
-    vec2 s = texelFetch(u_source, clamp(px + i * u_step, ivec2(0), size - 1), 0).rg;
+    vec3 s = texelFetch(u_source, clamp(px + i * u_step, ivec2(0), size - 1), 0).rgb;
     if (s.g == 0.0) continue;
     float w = W[abs(i)] * max(0.0, 1.0 - abs(s.g - c.g) / u_depth_tolerance_m);
-    sum += w * s.r;
+    sum += w * s.rb;
     weight += w;
   }
-  o_ao = vec4(weight > 0.0 ? sum / weight : c.r, c.g, 0.0, 0.0);
+  vec2 blurred = weight > 0.0 ? sum / weight : c.rb;
+  o_ao = vec4(blurred.x, c.g, blurred.y, 0.0);
 }
 )";
 
@@ -178,14 +273,6 @@ uniform vec3 u_ambient;
 uniform vec3 u_sh[9];         // the environment's irradiance over pi on the 9 harmonics (IrradianceSH)
 uniform vec3 u_light_dir[4];
 uniform vec3 u_light_color[4];
-uniform sampler2DShadow u_shadow_map;
-uniform float u_shadow_texel;
-uniform float u_texel_depth;       // a texel's width in the map's depth units (its bias's scale)
-uniform sampler2D u_shadow_depth;  // the same map, raw depth (the blocker search)
-uniform float u_light_tan;         // tan of the shadow light's angular radius; 0: hard
-uniform float u_light_extent_m;    // the shadow map's side, m
-uniform float u_light_depth_m;     // its depth range, m
-uniform float u_caster_near;       // the nearest shadow caster's depth in the map
 out vec4 o_color;
 // VERTEX_COLOR: the albedo (both sides) from the per-vertex colour
 #if TEXTURED
@@ -198,96 +285,48 @@ uniform float u_normal_tile;
 uniform float u_normal_strength;
 #endif
 
+// SCREEN_SHADOW: a soft light's shadow drawn by the occlusion pass (its b), not looked up here
+#if AO && SOFT
+#define SCREEN_SHADOW 1
+#define OCCLUSION_T vec2
+#define OCCLUSION_OF(s) s.rb
+#else
+#define SCREEN_SHADOW 0
+#define OCCLUSION_T float
+#define OCCLUSION_OF(s) s.r
+#endif
 #if AO
-uniform sampler2D u_ao;       // r: the occlusion, g: its point's view depth (0: no surface)
+uniform sampler2D u_ao;       // r: the occlusion, g: its point's view depth (0: no surface), b: the soft shadow
 uniform vec2 u_ao_scale;      // occlusion pixels per picture pixel
 uniform vec3 u_cam_forward;
 uniform float u_ao_depth_tolerance_m;
-// the occlusion at this pixel from the four nearest of its (coarser) pixels, each weighed
-// by its bilinear weight and by how near its depth is to this fragment's: an edge keeps
-// the occlusion of its own side
-float occlusion() {
+// the occlusion (and the screen shadow) at this pixel from the four nearest of its
+// (coarser) pixels, each weighed by its bilinear weight and by how near its depth is to
+// this fragment's: an edge keeps the occlusion of its own side
+OCCLUSION_T occlusion() {
   float z = dot(v_world - u_cam_pos, u_cam_forward);
   vec2 c = gl_FragCoord.xy * u_ao_scale - 0.5;
   ivec2 b = ivec2(floor(c));
   vec2 f = c - vec2(b);
   ivec2 size = textureSize(u_ao, 0);
-  float sum = 0.0, weight = 0.0;
+  OCCLUSION_T sum = OCCLUSION_T(0.0);
+  float weight = 0.0;
   for (int k = 0; k < 4; ++k) {
     ivec2 o = ivec2(k & 1, k >> 1);
-    vec2 s = texelFetch(u_ao, clamp(b + o, ivec2(0), size - 1), 0).rg;
+    vec4 s = texelFetch(u_ao, clamp(b + o, ivec2(0), size - 1), 0);
     if (s.g == 0.0) continue;
     float bilinear = (o.x == 1 ? f.x : 1.0 - f.x) * (o.y == 1 ? f.y : 1.0 - f.y);
     float w = bilinear * max(1e-3, 1.0 - abs(s.g - z) / u_ao_depth_tolerance_m);
-    sum += w * s.r;
+    sum += w * OCCLUSION_OF(s);
     weight += w;
   }
-  return weight > 0.0 ? sum / weight : 1.0;
+  return weight > 0.0 ? sum / weight : OCCLUSION_T(1.0);
 }
 #endif
 
-#if SOFT
-// 4, 8 and 16 taps spread evenly over the unit disc (Vogel's golden-angle spiral, tap k at
-// radius sqrt((k + 0.5) / n) and angle 2.39996 k: equal areas), turned per pixel by
-// interleaved gradient noise (Jimenez 2014) so that the taps' steps become a fine grain
-// the samples average, fixed by the pixel's position
-const vec2 TAPS4[4] = vec2[](vec2(0.353553, 0.000000), vec2(-0.451544, 0.413652), vec2(0.069116, -0.787542),
-                             vec2(0.569142, 0.742346));
-const vec2 TAPS8[8] = vec2[](vec2(0.250000, 0.000000), vec2(-0.319290, 0.292496), vec2(0.048872, -0.556877),
-                             vec2(0.402444, 0.524918), vec2(-0.738535, -0.130636), vec2(0.699605, -0.445031),
-                             vec2(-0.234004, 0.870484), vec2(-0.446271, -0.859268));
-const vec2 TAPS16[16] = vec2[](vec2(0.176777, 0.000000), vec2(-0.225772, 0.206826), vec2(0.034558, -0.393771),
-                               vec2(0.284571, 0.371173), vec2(-0.522223, -0.092374), vec2(0.494695, -0.314685),
-                               vec2(-0.165466, 0.615525), vec2(-0.315561, -0.607594), vec2(0.684642, 0.250030),
-                               vec2(-0.712256, 0.294009), vec2(0.343355, -0.733729), vec2(0.253730, 0.808932),
-                               vec2(-0.764746, -0.443186), vec2(0.897134, -0.197232), vec2(-0.547507, 0.778772),
-                               vec2(-0.126487, -0.976090));
-
-// percentage-closer soft shadows: the mean depth of the blockers within the disc the light
-// subtends from this point, then a filter as wide as the penumbra they cast here
-float soft_visibility(vec3 p, float bias) {
-  float turn = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
-  mat2 spin = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
-  // uv: a blocker as near the light as the nearest caster shadows this point from this far
-  float reach = u_light_tan * max(p.z - u_caster_near, 0.0) * u_light_depth_m / u_light_extent_m;
-  float blockers = 0.0, depth = 0.0;
-  for (int k = 0; k < 8; ++k) {
-    float d = texture(u_shadow_depth, p.xy + (spin * TAPS8[k]) * reach).r;
-    if (d < p.z - bias) {
-      depth += d;
-      blockers += 1.0;
-    }
-  }
-  if (blockers == 0.0) return 1.0;  // nothing between this point and the light: lit
-  float gap_m = (p.z - depth / blockers) * u_light_depth_m;
-  float radius = max(u_light_tan * gap_m / u_light_extent_m, u_shadow_texel);
-  // four taps first: all in shadow (the umbra) or all lit, and that is the answer
-  float first = 0.0;
-  for (int k = 0; k < 4; ++k) first += texture(u_shadow_map, vec3(p.xy + (spin * TAPS4[k]) * radius, p.z - bias));
-  if (first == 0.0 || first == 4.0) return 0.25 * first;
-  float lit = 0.0;
-  for (int k = 0; k < 16; ++k) lit += texture(u_shadow_map, vec3(p.xy + (spin * TAPS16[k]) * radius, p.z - bias));
-  return lit / 16.0;
-}
+#if !SCREEN_SHADOW
+//@shadow_lookup
 #endif
-
-float visibility(float ndl) {
-  vec3 p = v_light.xyz / v_light.w * 0.5 + 0.5;
-  if (p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0 || p.z > 1.0) return 1.0;
-  // a texel's width, more on a slope: in depth units, so it stays a few millimetres however
-  // deep the map's range (a floor quad's far corners) is
-  float bias = u_texel_depth * (1.0 + 2.0 * sqrt(max(0.0, 1.0 - ndl * ndl)) / max(ndl, 0.2));
-#if SOFT
-  return soft_visibility(p, bias);
-#endif
-  // four bilinear comparisons half a texel apart: a smooth 3 x 3 texel footprint
-  float lit = 0.0;
-  for (int k = 0; k < 4; ++k) {
-    vec2 o = vec2((k & 1) == 0 ? -0.5 : 0.5, k < 2 ? -0.5 : 0.5) * u_shadow_texel;
-    lit += texture(u_shadow_map, vec3(p.xy + o, p.z - bias));
-  }
-  return 0.25 * lit;
-}
 
 const float PI = 3.14159265358979;
 
@@ -368,16 +407,21 @@ void main() {
   }
 #endif
   vec3 v = normalize(u_cam_pos - v_world);
-#if AO
+#if SCREEN_SHADOW
+  vec2 occluded = occlusion();
+  float ao = occluded.x;
+#elif AO
   float ao = occlusion();  // the ambient light and the lights that cast no shadow
 #else
   float ao = 1.0;
 #endif
   vec3 color = (u_ambient + environment_light(n)) * albedo * ao;
-#if SHADOW_LIGHT >= 0
+#if SHADOW_LIGHT >= 0 && SCREEN_SHADOW
+  float shadow = occluded.y;
+#elif SHADOW_LIGHT >= 0
   // the shadow lookups once, outside the loop (inside it they would run for every light)
   float ndl_shadow = dot(n, -u_light_dir[SHADOW_LIGHT]);
-  float shadow = ndl_shadow > 0.0 ? visibility(ndl_shadow) : 0.0;
+  float shadow = ndl_shadow > 0.0 ? visibility(v_light, ndl_shadow) : 0.0;
 #endif
   for (int i = 0; i < NUM_LIGHTS; ++i) {
     vec3 l = -u_light_dir[i];

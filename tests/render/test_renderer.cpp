@@ -247,13 +247,17 @@ TEST(Renderer, MissingNormalsAreRecomputedSmoothly) {
 // 45 degrees (D = 1.41 m), seen from above at 400 px/m, across the shadow's edge along x
 // (perpendicular to the light's plane, so unstretched); the hard default's edge is about a
 // texel; a blocker four times closer to the ground casts a penumbra about four times
-// narrower (contact hardening)
+// narrower (contact hardening). The same with ambient occlusion on, where the occlusion
+// pass draws the soft shadow at half the resolution (no ambient light: the occlusion
+// itself changes nothing here; measured 0.085 m and 0.025 m against 0.100 m and 0.020 m
+// from the lit pass)
 TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
   RenderSettings s = small(400, 400);
   Renderer r(s);
   // the 10-90 % width of the edge, in metres, along the row through the shadow's middle
-  auto penumbra = [&](float diameter_deg, float height_m) {
+  auto penumbra = [&](float diameter_deg, float height_m, bool occlusion) {
     DrawList d;
+    d.occlusion.enabled = occlusion;
     Material ground;
     ground.front_linear = Vec3f(1, 1, 1);
     ground.specular = 0;
@@ -294,21 +298,24 @@ TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
     int at50 = -1;
     for (int k = 0; k < int(lin.size()) && at50 < 0; ++k)
       if (lin[size_t(k)] > 0.5f * lit) at50 = k;
-    EXPECT_NEAR(at50, 80, 3 + 0.1 * (at90 - at10)) << diameter_deg << " " << height_m;
+    EXPECT_NEAR(at50, 80, 3 + 0.1 * (at90 - at10)) << diameter_deg << " " << height_m << " " << occlusion;
     return float(at90 - at10) / 400.0f;
   };
-  const float hard = penumbra(0, 1);
+  const float hard = penumbra(0, 1, false);
   EXPECT_LT(hard, 0.01f);
   // a uniform disc's edge goes from 10 % to 90 % over 1.374 of its radius R = D tan(a / 2)
   // (the disc's area beyond a chord at u R is 10 % at u = 0.687)
   const float deg = 6, d_m = std::sqrt(2.0f);
   const float radius = d_m * std::tan(0.5f * deg * float(M_PI) / 180);
-  const float soft = penumbra(deg, 1);
-  std::printf("[ penumbra ] hard %.4f m, soft %.4f m (disc: %.4f m), ", hard, soft, 1.374f * radius);
-  EXPECT_NEAR(soft, 1.374f * radius, 0.3f * 1.374f * radius);
-  const float close = penumbra(deg, 0.25f);
-  std::printf("a blocker 4 x closer %.4f m\n", close);
-  EXPECT_NEAR(close, soft / 4, 0.5f * soft / 4 + 2.0f / 400);
+  for (bool occlusion : {false, true}) {
+    const float soft = penumbra(deg, 1, occlusion);
+    std::printf("[ penumbra ] occlusion %s: hard %.4f m, soft %.4f m (disc: %.4f m), ", occlusion ? "on" : "off", hard,
+                soft, 1.374f * radius);
+    EXPECT_NEAR(soft, 1.374f * radius, 0.3f * 1.374f * radius) << occlusion;
+    const float close = penumbra(deg, 0.25f, occlusion);
+    std::printf("a blocker 4 x closer %.4f m\n", close);
+    EXPECT_NEAR(close, soft / 4, 0.5f * soft / 4 + 2.0f / 400) << occlusion;
+  }
 }
 
 // The cloth model on a flat patch: one light, no ambient or shadow, the camera looking at
