@@ -342,7 +342,7 @@ void read_render(TableReader& r, RenderDesc& d) {
   if (std::abs(d.exposure_ev) > 20)
     r.fail("exposure_ev", r.find("exposure_ev"), "expected -20 to 20 stops, got " + fmt(d.exposure_ev));
   d.filmic = r.choice("tone_map", {"filmic", "none"}) == "filmic";
-  d.key_light_diameter_deg = r.number("key_light_diameter_deg", 0.0, Range::non_negative, "degrees");
+  d.key_light_diameter_deg = r.number("key_light_diameter_deg", 10.0, Range::non_negative, "degrees");
   if (d.key_light_diameter_deg > 60)
     r.fail("key_light_diameter_deg", r.find("key_light_diameter_deg"),
            "expected 0 to 60 degrees, got " + fmt(d.key_light_diameter_deg));

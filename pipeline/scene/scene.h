@@ -95,7 +95,7 @@ struct RenderDesc {
   bool cloth_shading = true;
   FabricLook cloth_look;
   Real exposure_ev = 0;            ///< lit colours times 2^exposure_ev, stops
-  Real key_light_diameter_deg = 0; ///< the key light's angular size, degrees (0: a hard shadow edge)
+  Real key_light_diameter_deg = 10; ///< the key light's angular size, degrees (0: a hard shadow edge)
   bool filmic = true;              ///< tone_map = "filmic" (default): the ACES-like curve; "none": clipped
   bool ambient_occlusion = true;   ///< screen-space ambient occlusion in folds and gaps
   Real occlusion_radius_m = 0.05;  ///< its occluders' reach, m

@@ -628,6 +628,14 @@ void draw_shadow_map(const DrawList& list, const std::vector<GpuMesh>& gpu, GLui
 void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& light_vp,
                          int shadow_light, GLuint shadow_tex, GLuint raw_sampler, const Box& casters);
 
+// a world normal to its plane's normal in the shadow map's (uv, depth), M^-T for the map's
+// linear part M (half the light's orthographic clip space); identity without a map
+Eigen::Matrix3f normal_to_map_matrix(const Mat4& light_vp) {
+  const Eigen::Matrix3f m = 0.5f * light_vp.block<3, 3>(0, 0);
+  if (std::abs(m.determinant()) < 1e-12f) return Eigen::Matrix3f::Identity();
+  return m.inverse().transpose();
+}
+
 // the lit pass's per-frame uniforms: camera, ambient, lights, the shadow map
 void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s, const Mat4& view_proj,
                         const Mat4& light_vp, int shadow_light, GLuint shadow_tex, GLuint raw_sampler,
@@ -677,6 +685,8 @@ void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s
     nearest = std::min(nearest, 0.5f * q.z() / q.w() + 0.5f);
   }
   glUniform1f(glGetUniformLocation(p, "u_caster_near"), std::max(0.0f, nearest));
+  const Eigen::Matrix3f normal_to_map = normal_to_map_matrix(light_vp);
+  glUniformMatrix3fv(glGetUniformLocation(p, "u_normal_to_map"), 1, GL_FALSE, normal_to_map.data());
   glActiveTexture(GL_TEXTURE2);
   glBindTexture(GL_TEXTURE_2D, shadow_tex);
   glBindSampler(2, raw_sampler);
@@ -803,6 +813,10 @@ Image Renderer::render(const DrawList& list) {
         glUniformMatrix4fv(glGetUniformLocation(p, "u_view_to_light"), 1, GL_FALSE, view_to_light.data());
         const Vec3f to_light = -list.lights[static_cast<size_t>(shadow_light)].direction.normalized();
         set_vec3(p, "u_to_light_view", camera.view.block<3, 3>(0, 0) * to_light);
+        // the geometry pass's normals are in view space: back to the world, then to the map
+        const Eigen::Matrix3f view_normal_to_map =
+            normal_to_map_matrix(light_vp) * camera.view.block<3, 3>(0, 0).transpose();
+        glUniformMatrix3fv(glGetUniformLocation(p, "u_normal_to_map"), 1, GL_FALSE, view_normal_to_map.data());
       };
     g.draw_occlusion(list, gpu, camera.view, camera.proj, set_shadow);
   }

@@ -63,6 +63,7 @@ uniform float u_light_tan;         // tan of the shadow light's angular radius; 
 uniform float u_light_extent_m;    // the shadow map's side, m
 uniform float u_light_depth_m;     // its depth range, m
 uniform float u_caster_near;       // the nearest shadow caster's depth in the map
+uniform mat3 u_normal_to_map;      // a normal to the normal of its plane in the map's (uv, depth)
 
 #if SOFT
 // 4, 8 and 16 taps spread evenly over the unit disc (Vogel's golden-angle spiral, tap k at
@@ -82,16 +83,20 @@ const vec2 TAPS16[16] = vec2[](vec2(0.176777, 0.000000), vec2(-0.225772, 0.20682
                                vec2(-0.126487, -0.976090));
 
 // percentage-closer soft shadows: the mean depth of the blockers within the disc the light
-// subtends from this point, then a filter as wide as the penumbra they cast here
-float soft_visibility(vec3 p, float bias) {
+// subtends from this point, then a filter as wide as the penumbra they cast here. Each tap
+// compares against the receiver's own plane where it lands (its depth p.z + grad . offset,
+// grad the plane's depth gradient over the map's uv), or a sloped sheet would shadow
+// itself in a grain of dots over the wide disc
+float soft_visibility(vec3 p, float bias, vec2 grad) {
   float turn = 6.2831853 * fract(52.9829189 * fract(dot(gl_FragCoord.xy, vec2(0.06711056, 0.00583715))));
   mat2 spin = mat2(cos(turn), sin(turn), -sin(turn), cos(turn));
   // uv: a blocker as near the light as the nearest caster shadows this point from this far
   float reach = u_light_tan * max(p.z - u_caster_near, 0.0) * u_light_depth_m / u_light_extent_m;
   float blockers = 0.0, depth = 0.0;
   for (int k = 0; k < 8; ++k) {
-    float d = texture(u_shadow_depth, p.xy + (spin * TAPS8[k]) * reach).r;
-    if (d < p.z - bias) {
+    vec2 o = (spin * TAPS8[k]) * reach;
+    float d = texture(u_shadow_depth, p.xy + o).r;
+    if (d < p.z - bias + dot(grad, o)) {
       depth += d;
       blockers += 1.0;
     }
@@ -101,24 +106,37 @@ float soft_visibility(vec3 p, float bias) {
   float radius = max(u_light_tan * gap_m / u_light_extent_m, u_shadow_texel);
   // four taps first: all in shadow (the umbra) or all lit, and that is the answer
   float first = 0.0;
-  for (int k = 0; k < 4; ++k) first += texture(u_shadow_map, vec3(p.xy + (spin * TAPS4[k]) * radius, p.z - bias));
+  for (int k = 0; k < 4; ++k) {
+    vec2 o = (spin * TAPS4[k]) * radius;
+    first += texture(u_shadow_map, vec3(p.xy + o, p.z - bias + dot(grad, o)));
+  }
   if (first == 0.0 || first == 4.0) return 0.25 * first;
   float lit = 0.0;
-  for (int k = 0; k < 16; ++k) lit += texture(u_shadow_map, vec3(p.xy + (spin * TAPS16[k]) * radius, p.z - bias));
+  for (int k = 0; k < 16; ++k) {
+    vec2 o = (spin * TAPS16[k]) * radius;
+    lit += texture(u_shadow_map, vec3(p.xy + o, p.z - bias + dot(grad, o)));
+  }
   return lit / 16.0;
 }
 #endif
 
 // the shadow light's visibility at the point at light_clip (its position in the light's
-// clip space) on a surface with n.l = ndl: 1 lit, 0 in shadow
-float visibility(vec4 light_clip, float ndl) {
+// clip space) on a surface with normal n (in the frame u_normal_to_map takes) and n.l = ndl:
+// 1 lit, 0 in shadow
+float visibility(vec4 light_clip, float ndl, vec3 n) {
   vec3 p = light_clip.xyz / light_clip.w * 0.5 + 0.5;
   if (p.x < 0.0 || p.x > 1.0 || p.y < 0.0 || p.y > 1.0 || p.z > 1.0) return 1.0;
   // a texel's width, more on a slope: in depth units, so it stays a few millimetres however
   // deep the map's range (a floor quad's far corners) is
   float bias = u_texel_depth * (1.0 + 2.0 * sqrt(max(0.0, 1.0 - ndl * ndl)) / max(ndl, 0.2));
 #if SOFT
-  return soft_visibility(p, bias);
+  // the plane through the point with normal n in the map's (uv, depth): m . (q - q0) = 0, so
+  // depth changes by -m.xy / m.z over uv (the same for -n); no steeper than a 5:1 slope
+  vec3 m = u_normal_to_map * n;
+  vec2 grad = -m.xy / (abs(m.z) > 1e-6 ? m.z : 1e-6);
+  float steepest = 5.0 * u_light_extent_m / u_light_depth_m, g = length(grad);
+  if (g > steepest) grad *= steepest / g;
+  return soft_visibility(p, bias, grad);
 #endif
   // four bilinear comparisons half a texel apart: a smooth 3 x 3 texel footprint
   float lit = 0.0;
@@ -185,7 +203,7 @@ void main() {
   // the map's answer on either side of a sheet (the lit pass lights only the side facing the
   // light): a sheet's edge, where both sides meet at one depth, takes no dark rim from its back
   float ndl = abs(dot(n, u_to_light_view));
-  float shadow = visibility(u_view_to_light * vec4(p.xyz, 1.0), ndl);
+  float shadow = visibility(u_view_to_light * vec4(p.xyz, 1.0), ndl, n);
 #else
   float shadow = 0.0;
 #endif
@@ -421,7 +439,7 @@ void main() {
 #elif SHADOW_LIGHT >= 0
   // the shadow lookups once, outside the loop (inside it they would run for every light)
   float ndl_shadow = dot(n, -u_light_dir[SHADOW_LIGHT]);
-  float shadow = ndl_shadow > 0.0 ? visibility(v_light, ndl_shadow) : 0.0;
+  float shadow = ndl_shadow > 0.0 ? visibility(v_light, ndl_shadow, n) : 0.0;
 #endif
   for (int i = 0; i < NUM_LIGHTS; ++i) {
     vec3 l = -u_light_dir[i];

@@ -55,6 +55,18 @@ Camera ortho_top(float half_height, const Vec3f& target = Vec3f::Zero()) {
   return c;
 }
 
+// a draw list with one white matte material and no ambient light, ambient occlusion on or off
+DrawList white_matte(bool occlusion) {
+  DrawList d;
+  d.occlusion.enabled = occlusion;
+  Material m;
+  m.front_linear = Vec3f(1, 1, 1);
+  m.specular = 0;
+  d.materials = {m};
+  d.ambient_linear = Vec3f::Zero();
+  return d;
+}
+
 RenderSettings small(int w, int h) {
   RenderSettings s;
   s.width = w;
@@ -256,12 +268,7 @@ TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
   Renderer r(s);
   // the 10-90 % width of the edge, in metres, along the row through the shadow's middle
   auto penumbra = [&](float diameter_deg, float height_m, bool occlusion) {
-    DrawList d;
-    d.occlusion.enabled = occlusion;
-    Material ground;
-    ground.front_linear = Vec3f(1, 1, 1);
-    ground.specular = 0;
-    d.materials = {ground};
+    DrawList d = white_matte(occlusion);
     Mesh floor = square(Vec3f(0, 0, 0), Vec3f::UnitY(), 8.0f, 0);
     floor.casts_shadow = false;
     d.meshes = {floor, square(Vec3f(-height_m, height_m, 0), Vec3f::UnitY(), 0.4f, 0)};
@@ -270,7 +277,6 @@ TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
     key.casts_shadow = true;
     key.angular_diameter_deg = diameter_deg;
     d.lights = {key};
-    d.ambient_linear = Vec3f::Zero();
     d.camera = ortho_top(0.5f);
     const Image img = r.render(d);
     if (diameter_deg > 0) {  // the same bytes from a fresh renderer (the taps' noise is the pixel's)
@@ -315,6 +321,39 @@ TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
     const float close = penumbra(deg, 0.25f, occlusion);
     std::printf("a blocker 4 x closer %.4f m\n", close);
     EXPECT_NEAR(close, soft / 4, 0.5f * soft / 4 + 2.0f / 400) << occlusion;
+  }
+}
+
+// A soft light's taps compare against the receiver's own plane: a 1 m square tilted 70
+// degrees from a 10-degree light overhead, the only caster, is lit evenly (n.l = cos 70 =
+// 0.342, its own sRGB value within 1 LSB at every pixel of its middle 60 % across and
+// down), from the lit pass and from the occlusion pass. Against the point's depth alone
+// the taps over the wide disc find the square itself nearer the light and shadow it in a
+// grain of dots (measured: 1,945 of the 3,535 pixels off, by up to 37 levels, from the
+// lit pass; 2,746, by up to 24, from the occlusion pass)
+TEST(Renderer, ASoftLightLeavesASlopedLoneSheetEvenlyLit) {
+  Renderer r(small(200, 200));
+  const float tilt = 70 * float(M_PI) / 180;
+  for (bool occlusion : {false, true}) {
+    DrawList d = white_matte(occlusion);
+    d.meshes = {square(Vec3f::Zero(), Vec3f(std::sin(tilt), std::cos(tilt), 0), 1.0f, 0)};
+    Light key;
+    key.direction = Vec3f(0, -1, 0);
+    key.casts_shadow = true;
+    key.angular_diameter_deg = 10;
+    d.lights = {key};
+    d.camera = ortho_top(0.6f);
+    const Image img = r.render(d);
+    // the square spans x = +-0.171 m (57 px) and z = +-0.5 m (167 px) around the centre
+    const int want = srgb8(std::cos(tilt));
+    int off = 0, worst = 0;
+    for (int y = 100 - 50; y <= 100 + 50; ++y)
+      for (int x = 100 - 17; x <= 100 + 17; ++x) {
+        const int dv = std::abs(int(img.pixel(x, y)[1]) - want);
+        off += dv > 1;
+        worst = std::max(worst, dv);
+      }
+    EXPECT_EQ(off, 0) << "occlusion " << occlusion << ": worst " << worst;
   }
 }
 
