@@ -694,9 +694,8 @@ void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s
   glActiveTexture(GL_TEXTURE0);
 }
 
-// each mesh with its material's program (programs[1] for the cloth model, else [0], their
-// frame uniforms set) and uniforms
-// mesh i with programs[i] (its switches' program, the frame's uniforms set)
+// mesh i with programs[i] (its switches' program, the frame's uniforms set) and its
+// material's uniforms
 void draw_lit_meshes(const std::vector<GLuint>& programs, const DrawList& list, const std::vector<GpuMesh>& gpu,
                      const std::vector<GLuint>& textures, const std::vector<GLuint>& normal_maps) {
   GLuint current = 0;
