@@ -85,29 +85,26 @@ struct LitSwitches {
        unlit = false, two_sided = false;
   int num_lights = 0;     // 0..4
   int shadow_light = -1;  // -1..3
-  std::uint32_t key() const {
-    const bool flags[] = {cloth, soft, ao, textured, normal_mapped, vertex_color, unlit, two_sided};
-    std::uint32_t k = 0;
-    for (bool f : flags) k = (k << 1) | (f ? 1u : 0u);
-    return (k << 8) | (static_cast<std::uint32_t>(num_lights) << 4) | static_cast<std::uint32_t>(shadow_light + 1);
+  /// The #define lines that compile these switches into the shader (also the program's key).
+  std::string defines() const {
+    const std::pair<const char*, bool> flags[] = {{"CLOTH", cloth},
+                                                  {"SOFT", soft},
+                                                  {"AO", ao},
+                                                  {"TEXTURED", textured},
+                                                  {"NORMAL_MAPPED", normal_mapped},
+                                                  {"VERTEX_COLOR", vertex_color},
+                                                  {"UNLIT", unlit},
+                                                  {"TWO_SIDED", two_sided}};
+    std::string d;
+    for (const auto& [name, on] : flags) d += std::string("#define ") + name + (on ? " 1\n" : " 0\n");
+    return d + "#define NUM_LIGHTS " + std::to_string(num_lights) + "\n#define SHADOW_LIGHT " +
+           std::to_string(shadow_light) + "\n";
   }
 };
 
-// the lit fragment shader with its switches inserted after the version line
-std::string lit_fragment(const LitSwitches& w) {
+// the lit fragment shader with these #define lines inserted after the version line
+std::string lit_fragment(const std::string& defines) {
   std::string fs = shaders::kLitFragment;
-  std::string defines;
-  const std::pair<const char*, bool> flags[] = {{"CLOTH", w.cloth},
-                                                {"SOFT", w.soft},
-                                                {"AO", w.ao},
-                                                {"TEXTURED", w.textured},
-                                                {"NORMAL_MAPPED", w.normal_mapped},
-                                                {"VERTEX_COLOR", w.vertex_color},
-                                                {"UNLIT", w.unlit},
-                                                {"TWO_SIDED", w.two_sided}};
-  for (const auto& [name, on] : flags) defines += std::string("#define ") + name + (on ? " 1\n" : " 0\n");
-  defines += "#define NUM_LIGHTS " + std::to_string(w.num_lights) + "\n#define SHADOW_LIGHT " +
-             std::to_string(w.shadow_light) + "\n";
   fs.insert(fs.find('\n') + 1, defines);
   return with_shadow_lookup(fs);
 }
@@ -191,7 +188,7 @@ struct Renderer::Gl {
   bool shadow_valid = false;
   Mat4 shadow_vp = Mat4::Identity();
   GLuint shadow_prog = 0;
-  std::map<std::uint32_t, GLuint> lit_programs;  // by LitSwitches::key, compiled on first use
+  std::map<std::string, GLuint> lit_programs;  // by LitSwitches::defines, compiled on first use
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
   GLuint out_fbo = 0, out_color = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
@@ -237,10 +234,11 @@ GLuint float_texture(GLenum format, int w, int h) {
 }  // namespace
 
 GLuint Renderer::Gl::lit_program(const LitSwitches& w) {
-  auto [it, fresh] = lit_programs.try_emplace(w.key(), 0);
+  const std::string defines = w.defines();
+  auto [it, fresh] = lit_programs.try_emplace(defines, 0);
   if (fresh) {
     try {
-      it->second = program(shaders::kLitVertex, lit_fragment(w).c_str(), "lit");
+      it->second = program(shaders::kLitVertex, lit_fragment(defines).c_str(), "lit");
     } catch (...) {
       lit_programs.erase(it);
       throw;
