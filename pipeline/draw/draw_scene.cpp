@@ -2,7 +2,10 @@
 
 #include "render/image/weave.h"
 
+#include <algorithm>
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "pipeline/scene/bodies.h"
 #include "sim/core/det_math.h"
@@ -26,6 +29,7 @@ render::Mesh sphere_mesh(const Vec3& c, Real r, int material) {
   const int nu = 64, nv = 32;
   render::Mesh m;
   m.material = material;
+  m.closed = true;  // wound counter-clockwise seen from outside
   for (int j = 0; j <= nv; ++j) {
     const double theta = M_PI * j / nv;
     for (int i = 0; i <= nu; ++i) {
@@ -65,10 +69,33 @@ render::Mesh plane_mesh(const Vec3& p, const Vec3& normal, Real half, int materi
   return m;
 }
 
+// Whether every edge of the body is run once each way by its faces (closed, wound
+// consistently) and the volume it encloses is positive (wound counter-clockwise seen from
+// outside): what render::Mesh::closed asks for.
+bool closed_outward(const TriangleMesh& body) {
+  std::vector<std::pair<Index, Index>> edges;
+  edges.reserve(static_cast<std::size_t>(3 * body.num_faces()));
+  Real volume6 = 0;
+  for (Index f = 0; f < body.num_faces(); ++f) {
+    for (int k = 0; k < 3; ++k) edges.emplace_back(body.faces(k, f), body.faces((k + 1) % 3, f));
+    const Vec3 a = body.vertices_m.col(body.faces(0, f)), b = body.vertices_m.col(body.faces(1, f)),
+               c = body.vertices_m.col(body.faces(2, f));
+    volume6 += a.dot(b.cross(c));
+  }
+  std::sort(edges.begin(), edges.end());
+  for (std::size_t i = 0; i < edges.size(); ++i) {
+    if (i > 0 && edges[i] == edges[i - 1]) return false;  // an edge run twice the same way
+    if (!std::binary_search(edges.begin(), edges.end(), std::make_pair(edges[i].second, edges[i].first)))
+      return false;  // open, or wound the other way on one side
+  }
+  return !edges.empty() && volume6 > 0;
+}
+
 // a body mesh as the renderer's mesh, flat-shaded by the renderer's smooth normals
 render::Mesh body_mesh(const TriangleMesh& body, int material) {
   render::Mesh m;
   m.material = material;
+  m.closed = closed_outward(body);
   for (Index v = 0; v < body.vertices_m.cols(); ++v)
     for (int k = 0; k < 3; ++k) m.positions.push_back(float(body.vertices_m(k, v)));
   for (Index f = 0; f < body.num_faces(); ++f)
@@ -88,6 +115,14 @@ void apply_studio_backdrop(render::DrawList& list) {
   render::Material& floor = list.materials[kGroundMaterial];
   floor.front_linear = floor.back_linear = lit.cwiseQuotient(light);
   floor.specular = 0;
+  // a floor facing up meets the background in the same grey: it has no edge to be seen
+  // (a tilted plane, lit otherwise, keeps its edges)
+  for (render::Mesh& m : list.meshes) {
+    if (m.material != kGroundMaterial || m.normals.empty()) continue;
+    bool up = true;
+    for (std::size_t k = 1; k < m.normals.size(); k += 3) up = up && m.normals[k] > 0.9999f;
+    m.backdrop = up;
+  }
 }
 
 }  // namespace

@@ -179,6 +179,14 @@ struct GpuMesh {
   }
 };
 
+// draws mesh m (uploaded as gm) with the bound program; a closed mesh's back faces culled
+void draw_mesh(const Mesh& m, const GpuMesh& gm) {
+  if (m.closed) glEnable(GL_CULL_FACE);
+  glBindVertexArray(gm.vao);
+  glDrawElements(GL_TRIANGLES, gm.count, GL_UNSIGNED_INT, nullptr);
+  if (m.closed) glDisable(GL_CULL_FACE);
+}
+
 }  // namespace
 
 struct Renderer::Gl {
@@ -190,7 +198,7 @@ struct Renderer::Gl {
   GLuint shadow_prog = 0;
   std::map<std::string, GLuint> lit_programs;  // by LitSwitches::defines, compiled on first use
   GLuint msaa_fbo = 0, msaa_color = 0, msaa_depth = 0;
-  GLuint out_fbo = 0, out_color = 0;
+  GLuint out_fbo = 0, out_color = 0, out_depth = 0;
   GLuint shadow_fbo = 0, shadow_tex = 0;
   GLuint raw_depth_sampler = 0;  // the shadow map read without comparison (soft shadows' blocker search)
   // ambient occlusion, made when first asked for: the geometry pass's positions and
@@ -319,10 +327,7 @@ void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMes
   glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_view"), 1, GL_FALSE, view.data());
   glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_proj"), 1, GL_FALSE, proj.data());
   glUniform1i(glGetUniformLocation(geometry_prog, "u_ortho"), cam.orthographic ? 1 : 0);
-  for (const GpuMesh& m : gpu) {
-    glBindVertexArray(m.vao);
-    glDrawElements(GL_TRIANGLES, m.count, GL_UNSIGNED_INT, nullptr);
-  }
+  for (size_t i = 0; i < gpu.size(); ++i) draw_mesh(list.meshes[i], gpu[i]);
   // the obscurance, then the blur across (into ao_tex[1]) and down (back into ao_tex[0])
   glDisable(GL_DEPTH_TEST);
   glBindVertexArray(empty_vao);
@@ -389,6 +394,11 @@ Renderer::Renderer(const RenderSettings& s) : settings_(s), gl_(std::make_unique
   glBindRenderbuffer(GL_RENDERBUFFER, g.out_color);
   glRenderbufferStorage(GL_RENDERBUFFER, GL_SRGB8_ALPHA8, s.width, s.height);
   glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_COLOR_ATTACHMENT0, GL_RENDERBUFFER, g.out_color);
+  // its depth, for the backdrops drawn at one sample
+  glGenRenderbuffers(1, &g.out_depth);
+  glBindRenderbuffer(GL_RENDERBUFFER, g.out_depth);
+  glRenderbufferStorage(GL_RENDERBUFFER, GL_DEPTH_COMPONENT24, s.width, s.height);
+  glFramebufferRenderbuffer(GL_FRAMEBUFFER, GL_DEPTH_ATTACHMENT, GL_RENDERBUFFER, g.out_depth);
   check_framebuffer("output");
   // shadow map with hardware depth comparison
   glGenFramebuffers(1, &g.shadow_fbo);
@@ -437,8 +447,8 @@ Renderer::~Renderer() {
   }
   GLuint fbos[] = {g.msaa_fbo, g.out_fbo, g.shadow_fbo};
   glDeleteFramebuffers(3, fbos);
-  GLuint rbs[] = {g.msaa_color, g.msaa_depth, g.out_color};
-  glDeleteRenderbuffers(3, rbs);
+  GLuint rbs[] = {g.msaa_color, g.msaa_depth, g.out_color, g.out_depth};
+  glDeleteRenderbuffers(4, rbs);
   glDeleteTextures(1, &g.shadow_tex);
   glDeleteSamplers(1, &g.raw_depth_sampler);
 }
@@ -616,9 +626,7 @@ void draw_shadow_map(const DrawList& list, const std::vector<GpuMesh>& gpu, GLui
   glUseProgram(prog);
   glUniformMatrix4fv(glGetUniformLocation(prog, "u_light_vp"), 1, GL_FALSE, light_vp.data());
   for (size_t i = 0; i < gpu.size(); ++i) {
-    if (!list.meshes[i].casts_shadow) continue;
-    glBindVertexArray(gpu[i].vao);
-    glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
+    if (list.meshes[i].casts_shadow) draw_mesh(list.meshes[i], gpu[i]);
   }
   glDisable(GL_POLYGON_OFFSET_FILL);
 }
@@ -695,10 +703,12 @@ void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s
 // mesh i with programs[i] (its switches' program, the frame's uniforms set) and its
 // material's uniforms
 void draw_lit_meshes(const std::vector<GLuint>& programs, const DrawList& list, const std::vector<GpuMesh>& gpu,
-                     const std::vector<GLuint>& textures, const std::vector<GLuint>& normal_maps) {
+                     const std::vector<GLuint>& textures, const std::vector<GLuint>& normal_maps,
+                     bool only_backdrops) {
   GLuint current = 0;
   for (size_t i = 0; i < gpu.size(); ++i) {
     const Mesh& m = list.meshes[i];
+    if (only_backdrops && !m.backdrop) continue;
     const Material& mat = list.materials[static_cast<size_t>(m.material)];
     const GLuint p = programs[i];
     if (p != current) glUseProgram(current = p);
@@ -727,9 +737,40 @@ void draw_lit_meshes(const std::vector<GLuint>& programs, const DrawList& list, 
       glUniform1f(glGetUniformLocation(p, "u_normal_tile"), mat.normal_tile_m);
       glUniform1f(glGetUniformLocation(p, "u_normal_strength"), mat.normal_strength);
     }
-    glBindVertexArray(gpu[i].vao);
-    glDrawElements(GL_TRIANGLES, gpu[i].count, GL_UNSIGNED_INT, nullptr);
+    draw_mesh(m, gpu[i]);
   }
+}
+
+// A rectangle of pixels in GL's order (from the bottom left; x1, y1 one past the last).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  long long area() const { return static_cast<long long>(x1 - x0) * (y1 - y0); }
+};
+
+// The pixels that the meshes other than the backdrops can cover: their vertices (`drawn`,
+// the positions each mesh is drawn with) projected, widened by two pixels and clamped to
+// the picture; all of it when a vertex lies on or behind the camera's plane, none when
+// there are no such meshes.
+PixelRect reach_of_meshes(const DrawList& list, const std::vector<const std::vector<float>*>& drawn,
+                          const Mat4& view_proj, int width, int height) {
+  float lo_x = 1e30f, lo_y = 1e30f, hi_x = -1e30f, hi_y = -1e30f;
+  for (size_t i = 0; i < drawn.size(); ++i) {
+    if (list.meshes[i].backdrop) continue;
+    const std::vector<float>& p = *drawn[i];
+    for (size_t k = 0; k + 2 < p.size(); k += 3) {
+      const Eigen::Vector4f q = view_proj * Eigen::Vector4f(p[k], p[k + 1], p[k + 2], 1.0f);
+      if (!(q.w() > 1e-6f)) return PixelRect{0, 0, width, height};
+      const float x = (0.5f * q.x() / q.w() + 0.5f) * float(width), y = (0.5f * q.y() / q.w() + 0.5f) * float(height);
+      lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+      lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+    }
+  }
+  if (lo_x > hi_x) return PixelRect{};
+  auto clamp_to = [](float v, int n) { return static_cast<int>(std::clamp(v, 0.0f, float(n))); };
+  PixelRect r{clamp_to(std::floor(lo_x) - 2, width), clamp_to(std::floor(lo_y) - 2, height),
+              clamp_to(std::ceil(hi_x) + 2, width), clamp_to(std::ceil(hi_y) + 2, height)};
+  if (r.x1 <= r.x0 || r.y1 <= r.y0) return PixelRect{};
+  return r;
 }
 
 // the bound framebuffer's pixels, bottom row first in GL: flipped to top row first
@@ -755,14 +796,19 @@ Image Renderer::render(const DrawList& list) {
   Gl& g = *gl_;
   check_list(list);
   std::vector<GpuMesh> gpu(list.meshes.size());
+  // the positions each mesh is drawn with (after subdivision and thickening)
+  std::vector<const std::vector<float>*> drawn(list.meshes.size());
+  std::vector<Mesh> refined(list.meshes.size());
   for (size_t i = 0; i < list.meshes.size(); ++i) {
     const Mesh& m = list.meshes[i];
     if (m.subdivision_levels == 0 && m.thickness_m == 0) {
       upload(m, gpu[i]);
+      drawn[i] = &m.positions;
     } else {  // LoopSubdivision and thickened_sheet refuse arrays that disagree in size
-      Mesh shown = m.subdivision_levels > 0 ? g.subdivided(m) : m;
+      Mesh& shown = refined[i] = m.subdivision_levels > 0 ? g.subdivided(m) : m;
       if (m.thickness_m > 0) shown = thickened_sheet(shown, m.thickness_m);
       upload(shown, gpu[i]);
+      drawn[i] = &shown.positions;
     }
   }
   GpuTextures textures;
@@ -818,12 +864,24 @@ Image Renderer::render(const DrawList& list) {
     g.draw_occlusion(list, gpu, camera.view, camera.proj, set_shadow);
   }
 
-  // lit pass into the multisampled sRGB target (linear in the shader, encoded on write)
-  glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
+  // lit pass into the multisampled sRGB target (linear in the shader, encoded on write).
+  // With backdrops (no edges of their own in the picture) and the other meshes reaching
+  // under half of it, the samples are kept to those meshes' rectangle and the backdrops
+  // drawn at one sample a pixel for the rest first: where a pixel holds one surface its
+  // four samples carry the one colour its shader gave, so the picture is the same, and
+  // llvmpipe's work per sample (about as much as the shading) is spared outside
+  bool any_backdrop = false;
+  for (const Mesh& m : list.meshes) any_backdrop = any_backdrop || m.backdrop;
+  PixelRect sampled{0, 0, s.width, s.height};
+  bool split = false;
+  if (any_backdrop && s.msaa > 1) {
+    const PixelRect reach = reach_of_meshes(list, drawn, view_proj, s.width, s.height);
+    split = 2 * reach.area() < sampled.area();
+    if (split) sampled = reach;
+  }
   glEnable(GL_FRAMEBUFFER_SRGB);
   glViewport(0, 0, s.width, s.height);
   glClearColor(list.background_linear.x(), list.background_linear.y(), list.background_linear.z(), 1);
-  glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
   // each mesh's program for its material and the frame's lights (compiled on first use),
   // the frame's uniforms set once in each
   LitSwitches frame;
@@ -858,12 +916,26 @@ Image Renderer::render(const DrawList& list) {
       glUniform1f(glGetUniformLocation(p, "u_ao_depth_tolerance_m"), 0.25f * list.occlusion.radius_m);
     }
   }
-  draw_lit_meshes(programs, list, gpu, textures.ids, normal_maps.ids);
-
-  // resolve the samples (averaged in linear light) into the single-sample target
-  glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);
-  glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.out_fbo);
-  glBlitFramebuffer(0, 0, s.width, s.height, 0, 0, s.width, s.height, GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  if (split) {
+    glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    draw_lit_meshes(programs, list, gpu, textures.ids, normal_maps.ids, true);
+  }
+  if (sampled.area() > 0) {
+    glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);
+    if (split) {
+      glEnable(GL_SCISSOR_TEST);
+      glScissor(sampled.x0, sampled.y0, sampled.x1 - sampled.x0, sampled.y1 - sampled.y0);
+    }
+    glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
+    draw_lit_meshes(programs, list, gpu, textures.ids, normal_maps.ids, false);
+    glDisable(GL_SCISSOR_TEST);
+    // resolve the samples (averaged in linear light) into the single-sample target
+    glBindFramebuffer(GL_READ_FRAMEBUFFER, g.msaa_fbo);
+    glBindFramebuffer(GL_DRAW_FRAMEBUFFER, g.out_fbo);
+    glBlitFramebuffer(sampled.x0, sampled.y0, sampled.x1, sampled.y1, sampled.x0, sampled.y0, sampled.x1, sampled.y1,
+                      GL_COLOR_BUFFER_BIT, GL_NEAREST);
+  }
   glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
   glDisable(GL_FRAMEBUFFER_SRGB);
   Image img = read_back(s);

@@ -60,6 +60,15 @@ struct Mesh {
   /// half the thickness along each vertex's normal either side, and a rim joining them
   /// along its boundary edges, facing out (thickened_sheet()). After the subdivision.
   float thickness_m = 0;
+  /// A backdrop: a surface with no edge of its own to be seen in the picture (the studio
+  /// floor, lit to the background's grey). Where no other mesh can reach it is drawn at one
+  /// sample a pixel, the multisampled pass kept to the other meshes' rectangle on screen
+  /// (Renderer::render); the picture is the same.
+  bool backdrop = false;
+  /// A closed surface wound counter-clockwise seen from outside (normals outward): its back
+  /// faces lie behind its front faces wherever it is seen from outside, so they are not
+  /// drawn (back-face culling in every pass). Not for a camera inside it.
+  bool closed = false;
 };
 
 /// The sheet `m` (smooth normals when it has none) as a closed shell `thickness_m` thick: its

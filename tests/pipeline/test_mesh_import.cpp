@@ -438,5 +438,49 @@ TEST(MeshImport, MeshSequenceBodiesDeformInTheSimulationAndInTheDrawList) {
   }
 }
 
+// the draw list's meshes of one material
+std::vector<const render::Mesh*> meshes_of(const SceneLook& look, int material) {
+  std::vector<const render::Mesh*> out;
+  for (const render::Mesh& m : look.base.meshes)
+    if (m.material == material) out.push_back(&m);
+  return out;
+}
+
+// A body whose faces run every edge once each way around a positive volume is drawn with
+// its back faces culled; an open one is not. The floor of the studio backdrop is a
+// backdrop (drawn at one sample outside the other meshes); a floor meeting a horizon is not
+TEST(MeshImport, ClosedBodiesAreCulledAndTheStudioFloorIsABackdrop) {
+  test::TempDir dir;
+  const fs::path scene_dir = dir.path() / "cull";
+  fs::create_directories(scene_dir);
+  write(scene_dir / "box.obj", obj());
+  std::string open_box = obj();
+  open_box = open_box.substr(0, open_box.rfind("f "));  // the last face left out
+  write(scene_dir / "open.obj", open_box);
+  const std::string text = test::small_scene_text() + "\n[[colliders]]\ntype = \"mesh\"\nfile = \"BODY\"\nunits = \"cm\"\n";
+  for (const auto& [file, closed] : {std::pair{"box.obj", true}, {"open.obj", false}}) {
+    write(scene_dir / "scene.toml", test::replace_once(text, "BODY", file));
+    const SceneLook look = make_scene_look(parse_scene_file((scene_dir / "scene.toml").string()), render::Box(), "",
+                                           16.0f / 9.0f);
+    const auto bodies = meshes_of(look, kBodyMaterial);
+    ASSERT_EQ(bodies.size(), 1u) << file;
+    EXPECT_EQ(bodies[0]->closed, closed) << file;
+    const auto floors = meshes_of(look, kGroundMaterial);
+    ASSERT_EQ(floors.size(), 1u);
+    EXPECT_TRUE(floors[0]->backdrop);
+  }
+  // the parametric dress form is closed (fans at the bottom and the neck); with a horizon
+  // the floor has an edge to be seen
+  write(scene_dir / "scene.toml", test::small_scene_text() +
+                                      "\n[[colliders]]\ntype = \"dress_form\"\nheight_m = 1.68\nbust_m = 0.88\n"
+                                      "waist_m = 0.70\nhip_m = 0.96\n\n[render]\nbackdrop = \"horizon\"\n");
+  const SceneLook look = make_scene_look(parse_scene_file((scene_dir / "scene.toml").string()), render::Box(), "",
+                                         16.0f / 9.0f);
+  ASSERT_EQ(meshes_of(look, kBodyMaterial).size(), 1u);
+  EXPECT_TRUE(meshes_of(look, kBodyMaterial)[0]->closed);
+  ASSERT_EQ(meshes_of(look, kGroundMaterial).size(), 1u);
+  EXPECT_FALSE(meshes_of(look, kGroundMaterial)[0]->backdrop);
+}
+
 }  // namespace
 }  // namespace drape

@@ -1,7 +1,9 @@
 // The renderer against analytic answers: colours, pixel positions, clipping, shadows.
 #include <gtest/gtest.h>
 
+#include <array>
 #include <cmath>
+#include <cstdlib>
 #include <functional>
 
 #include "render/gl/renderer.h"
@@ -774,6 +776,94 @@ TEST(CameraOrbit, AzimuthZeroIsTheFrontPresetAndNinetyTheRight) {
     const Vec3f d = (c.position - c.target).normalized();
     EXPECT_NEAR(std::asin(d.y()) * 180 / M_PI, 20, 1e-3) << a;
   }
+}
+
+
+// a sphere of nu x nv quads, wound counter-clockwise seen from outside (or from inside)
+Mesh uv_sphere(const Vec3f& c, float r, int material, bool inside_out = false) {
+  const int nu = 48, nv = 24;
+  Mesh m;
+  m.material = material;
+  for (int j = 0; j <= nv; ++j)
+    for (int i = 0; i <= nu; ++i) {
+      const float theta = float(M_PI) * float(j) / float(nv), phi = 2 * float(M_PI) * float(i) / float(nu);
+      const Vec3f n(std::sin(theta) * std::cos(phi), std::cos(theta), -std::sin(theta) * std::sin(phi));
+      const Vec3f p = c + r * n;
+      m.positions.insert(m.positions.end(), {p.x(), p.y(), p.z()});
+      m.normals.insert(m.normals.end(), {n.x(), n.y(), n.z()});
+    }
+  for (int j = 0; j < nv; ++j)
+    for (int i = 0; i < nu; ++i) {
+      const auto a = std::uint32_t(j * (nu + 1) + i), b = a + 1, d = a + std::uint32_t(nu + 1), e = d + 1;
+      if (inside_out)
+        m.indices.insert(m.indices.end(), {a, b, d, b, e, d});
+      else
+        m.indices.insert(m.indices.end(), {a, d, b, b, d, e});
+    }
+  return m;
+}
+
+// a ball over a lit floor, seen from afar and above (the floor's far edge out of the
+// picture): the ball reaches a small part of it, its soft shadow and its occlusion fall on
+// the floor around it
+DrawList ball_on_a_floor() {
+  DrawList d;
+  Material ball, floor;
+  ball.front_linear = Vec3f(0.6f, 0.2f, 0.2f);
+  floor.front_linear = floor.back_linear = Vec3f(0.2f, 0.2f, 0.18f);
+  floor.specular = 0;
+  d.materials = {ball, floor};
+  d.meshes = {uv_sphere(Vec3f(0, 0.3f, 0), 0.25f, 0), square(Vec3f::Zero(), Vec3f::UnitY(), 40.0f, 1)};
+  d.meshes[1].casts_shadow = false;
+  d.lights = studio_lights();
+  for (Light& l : d.lights)
+    if (l.casts_shadow) l.angular_diameter_deg = 10;
+  d.occlusion.enabled = true;
+  d.occlusion.radius_m = 0.1f;
+  d.background_linear = Vec3f(0, 0, 0.3f);
+  d.camera.position = Vec3f(2, 3, 3.5f);
+  d.camera.target = Vec3f(0, 0.3f, 0);
+  return d;
+}
+
+// The floor marked a backdrop is drawn at one sample outside the ball's rectangle and the
+// samples kept to that rectangle: the same picture to the bit, with the floor outside it
+// drawn (not the background) and the shadow and the occlusion on it
+TEST(Renderer, ABackdropDrawnAtOneSampleOutsideTheOtherMeshesGivesTheSamePicture) {
+  Renderer r(small(192, 108));
+  DrawList whole = ball_on_a_floor();
+  DrawList split = whole;
+  split.meshes[1].backdrop = true;
+  const Image a = r.render(whole), b = r.render(split);
+  EXPECT_EQ(a.rgba, b.rgba);
+  // the picture's corner is floor, not the background's blue
+  const auto corner = [&](const Image& im) { return std::array<int, 3>{im.rgba[0], im.rgba[1], im.rgba[2]}; };
+  EXPECT_GT(corner(b)[0], 100);
+  EXPECT_LT(std::abs(corner(b)[0] - corner(b)[2]), 20);
+  // a hard light and no occlusion; the ball out of the picture: the floor alone
+  for (DrawList* l : {&whole, &split}) {
+    l->occlusion.enabled = false;
+    for (Light& k : l->lights) k.angular_diameter_deg = 0;
+  }
+  EXPECT_EQ(r.render(whole).rgba, r.render(split).rgba);
+  // the ball in front of the camera but out of its picture (62 degrees off its axis)
+  for (DrawList* l : {&whole, &split}) l->camera.position = Vec3f(-1, 2, 3), l->camera.target = Vec3f(1, 0, 3.2f);
+  EXPECT_EQ(r.render(whole).rgba, r.render(split).rgba);
+}
+
+// Culling a closed mesh's back faces leaves its picture as it was; a sphere wound inside
+// out and marked closed shows its far half's inside instead, so the culling is on
+TEST(Renderer, AClosedMeshsBackFacesAreCulledAndThePictureIsTheSame) {
+  Renderer r(small(128, 96));
+  DrawList open = ball_on_a_floor();
+  DrawList closed = open;
+  closed.meshes[0].closed = true;
+  EXPECT_EQ(r.render(open).rgba, r.render(closed).rgba);
+  DrawList inverted = open;
+  inverted.meshes[0] = uv_sphere(Vec3f(0, 0.3f, 0), 0.25f, 0, true);
+  DrawList inverted_closed = inverted;
+  inverted_closed.meshes[0].closed = true;
+  EXPECT_NE(r.render(inverted).rgba, r.render(inverted_closed).rgba);
 }
 
 }  // namespace
