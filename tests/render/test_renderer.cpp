@@ -840,6 +840,24 @@ TEST(Renderer, ABackdropDrawnAtOneSampleOutsideTheOtherMeshesGivesTheSamePicture
   const auto corner = [&](const Image& im) { return std::array<int, 3>{im.rgba[0], im.rgba[1], im.rgba[2]}; };
   EXPECT_GT(corner(b)[0], 100);
   EXPECT_LT(std::abs(corner(b)[0] - corner(b)[2]), 20);
+  // the ball high over the floor under a low key light: its shadow falls far from it,
+  // outside its rectangle and its occlusion's reach
+  for (DrawList* l : {&whole, &split}) {
+    for (size_t k = 1; k < l->meshes[0].positions.size(); k += 3) l->meshes[0].positions[k] += 0.5f;
+    for (Light& key : l->lights)
+      if (key.casts_shadow) key.direction = Vec3f(0.8f, -0.6f, 0.3f).normalized();
+  }
+  const Image high = r.render(split);
+  EXPECT_EQ(r.render(whole).rgba, high.rgba);
+  EXPECT_NE(high.rgba, b.rgba);
+  // a flat square high over the floor: its box's footprint is its shadow's umbra, the
+  // penumbra reaches past it
+  for (DrawList* l : {&whole, &split}) {
+    l->meshes[0] = square(Vec3f(0, 0.8f, 0), Vec3f::UnitY(), 0.4f, 0);
+    for (Light& key : l->lights)
+      if (key.casts_shadow) key.direction = Vec3f(0.8f, -0.6f, 0.3f).normalized(), key.angular_diameter_deg = 20;
+  }
+  EXPECT_EQ(r.render(whole).rgba, r.render(split).rgba);
   // a hard light and no occlusion; the ball out of the picture: the floor alone
   for (DrawList* l : {&whole, &split}) {
     l->occlusion.enabled = false;
