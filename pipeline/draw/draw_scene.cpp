@@ -224,6 +224,12 @@ SceneLook make_scene_look(const SceneDesc& scene, const render::Box& cloth_bound
     else
       look.moving.push_back({body_mesh(bodies[i], kBodyMaterial), body_desc[i]->keyframes});
   }
+  // bodies drawn a little behind the cloth that sinks into them between its particles
+  const float body_offset = float(rd.body_depth_offset_m);
+  for (render::Mesh& m : d.meshes)
+    if (m.material == kBodyMaterial) m.depth_offset_m = body_offset;
+  for (SceneLook::Moving& m : look.moving) m.mesh.depth_offset_m = body_offset;
+  for (auto& b : look.deforming) b.mesh.depth_offset_m = body_offset;
   if (rd.ground && !has_plane && !framed.empty()) {
     const float floor_y = std::min(0.0f, framed.min.y());
     d.meshes.push_back(plane_mesh(Vec3(framed.min.x() * 0.5 + framed.max.x() * 0.5, floor_y,

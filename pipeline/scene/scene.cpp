@@ -376,6 +376,9 @@ void read_render(TableReader& r, RenderDesc& d) {
   d.occlusion_radius_m = r.number("occlusion_radius_m", 0.05, Range::positive, "m");
   if (d.occlusion_radius_m < 0.001 || d.occlusion_radius_m > 1)
     r.fail("occlusion_radius_m", r.find("occlusion_radius_m"), "expected 0.001 to 1 m, got " + fmt(d.occlusion_radius_m));
+  d.body_depth_offset_m = r.number("body_depth_offset_m", 0.005, Range::non_negative, "m");
+  if (d.body_depth_offset_m > 0.05)
+    r.fail("body_depth_offset_m", r.find("body_depth_offset_m"), "expected 0 to 0.05 m, got " + fmt(d.body_depth_offset_m));
   d.occlusion_strength = r.number("occlusion_strength", 1.0, Range::non_negative, "-");
   if (d.occlusion_strength > 4)
     r.fail("occlusion_strength", r.find("occlusion_strength"), "expected 0 to 4, got " + fmt(d.occlusion_strength));

@@ -100,6 +100,10 @@ struct RenderDesc {
   bool ambient_occlusion = true;   ///< screen-space ambient occlusion in folds and gaps
   Real occlusion_radius_m = 0.05;  ///< its occluders' reach, m
   Real occlusion_strength = 1.0;   ///< its scale, 0..4
+  /// bodies (mesh colliders, the dress form, spheres) drawn this much farther from the
+  /// camera in the depth test, m: cloth that sinks into a body between its particles by
+  /// less than this is drawn in front of it (for the pictures only)
+  Real body_depth_offset_m = 0.005;
   /// frame_over = "last" (default): a preset camera frames the last cached frame's cloth and
   /// the spheres (the settled garment); "clip": the cloth over every frame, the spheres and
   /// the bodies

@@ -327,7 +327,10 @@ void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMes
   glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_view"), 1, GL_FALSE, view.data());
   glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_proj"), 1, GL_FALSE, proj.data());
   glUniform1i(glGetUniformLocation(geometry_prog, "u_ortho"), cam.orthographic ? 1 : 0);
-  for (size_t i = 0; i < gpu.size(); ++i) draw_mesh(list.meshes[i], gpu[i]);
+  for (size_t i = 0; i < gpu.size(); ++i) {
+    glUniform1f(glGetUniformLocation(geometry_prog, "u_depth_offset_m"), list.meshes[i].depth_offset_m);
+    draw_mesh(list.meshes[i], gpu[i]);
+  }
   // the obscurance, then the blur across (into ao_tex[1]) and down (back into ao_tex[0])
   glDisable(GL_DEPTH_TEST);
   glBindVertexArray(empty_vao);
@@ -649,6 +652,8 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
   glUniformMatrix4fv(glGetUniformLocation(p, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glUniformMatrix4fv(glGetUniformLocation(p, "u_light_vp"), 1, GL_FALSE, light_vp.data());
   set_vec3(p, "u_cam_pos", list.camera.position);
+  set_vec3(p, "u_eye_forward", (list.camera.target - list.camera.position).normalized());
+  glUniform1i(glGetUniformLocation(p, "u_eye_ortho"), list.camera.orthographic ? 1 : 0);
   set_vec3(p, "u_ambient", list.ambient_linear);
   for (size_t k = 0; k < 9; ++k)
     set_vec3(p, ("u_sh[" + std::to_string(k) + "]").c_str(), list.environment.coefficients[k]);
@@ -719,6 +724,7 @@ void draw_lit_meshes(const std::vector<GLuint>& programs, const DrawList& list, 
     glUniform1f(glGetUniformLocation(p, "u_roughness"), mat.roughness);
     glUniform1f(glGetUniformLocation(p, "u_sheen"), mat.sheen);
     glUniform1f(glGetUniformLocation(p, "u_sheen_roughness"), mat.sheen_roughness);
+    glUniform1f(glGetUniformLocation(p, "u_depth_offset_m"), m.depth_offset_m);
     const bool textured = mat.texture >= 0 && !m.uvs.empty();
     // a texture on its unit for the sampler `name` (unit 0 active again after)
     auto bind_sampler = [&](int unit, GLuint texture, const char* name) {

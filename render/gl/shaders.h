@@ -21,13 +21,17 @@ layout(location = 0) in vec3 a_pos;
 layout(location = 1) in vec3 a_normal;
 uniform mat4 u_view;
 uniform mat4 u_proj;
+uniform int u_ortho;
+uniform float u_depth_offset_m;  // Mesh::depth_offset_m: farther from the eye in the depth test only
 out vec3 v_view;
 out vec3 v_view_normal;
 void main() {
   vec4 p = u_view * vec4(a_pos, 1.0);
   v_view = p.xyz;
   v_view_normal = mat3(u_view) * a_normal;
-  gl_Position = u_proj * p;
+  vec3 q = p.xyz;
+  if (u_depth_offset_m > 0.0) q += u_depth_offset_m * (u_ortho == 1 ? vec3(0.0, 0.0, -1.0) : normalize(q));
+  gl_Position = u_proj * vec4(q, 1.0);
 }
 )";
 inline const char* kGeometryFragment = R"(#version 330 core
@@ -257,6 +261,10 @@ layout(location = 2) in vec3 a_color;
 layout(location = 3) in vec2 a_uv;
 uniform mat4 u_view_proj;
 uniform mat4 u_light_vp;
+uniform vec3 u_cam_pos;
+uniform vec3 u_eye_forward;      // the camera's unit forward, for an orthographic camera
+uniform int u_eye_ortho;
+uniform float u_depth_offset_m;  // Mesh::depth_offset_m: moved along its ray from the eye, which keeps its pixel
 out vec3 v_world;
 out vec3 v_normal;
 out vec4 v_light;
@@ -268,7 +276,9 @@ void main() {
   v_color = a_color;
   v_uv = a_uv;
   v_light = u_light_vp * vec4(a_pos, 1.0);
-  gl_Position = u_view_proj * vec4(a_pos, 1.0);
+  vec3 q = a_pos;
+  if (u_depth_offset_m > 0.0) q += u_depth_offset_m * (u_eye_ortho == 1 ? u_eye_forward : normalize(a_pos - u_cam_pos));
+  gl_Position = u_view_proj * vec4(q, 1.0);
 }
 )";
 inline const char* kLitFragment = R"(#version 330 core

@@ -69,6 +69,11 @@ struct Mesh {
   /// faces lie behind its front faces wherever it is seen from outside, so they are not
   /// drawn (back-face culling in every pass). Not for a camera inside it.
   bool closed = false;
+  /// Drawn this much farther from the camera in the depth test only, m (its pixels and its
+  /// shading stay where they are): a body under cloth that sinks into it by less than this
+  /// between the cloth's particles (a flat triangle across a convex curve) is drawn behind
+  /// the cloth. 0: as it is.
+  float depth_offset_m = 0;
 };
 
 /// The sheet `m` (smooth normals when it has none) as a closed shell `thickness_m` thick: its

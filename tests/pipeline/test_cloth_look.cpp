@@ -164,6 +164,8 @@ TEST(ClothLook, SceneKeysAndBadValues) {
                                  {"occlusion_radius_m = 0.0", "render.occlusion_radius_m"},
                                  {"occlusion_strength = 5.0", "render.occlusion_strength"},
                                  {"cloth_thickness_m = 0.1", "render.cloth_thickness_m"},
+                                 {"body_depth_offset_m = 0.1", "render.body_depth_offset_m"},
+                                 {"body_depth_offset_m = -0.001", "render.body_depth_offset_m"},
                                  {"display_subdivision = 3", "render.display_subdivision"},
                                  {"cloth_weave = \"satin\"", "render.cloth_weave"},
                                  {"cloth_weave_repeat_m = 0.5", "render.cloth_weave_repeat_m"},

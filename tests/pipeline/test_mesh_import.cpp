@@ -465,19 +465,23 @@ TEST(MeshImport, ClosedBodiesAreCulledAndTheStudioFloorIsABackdrop) {
     const auto bodies = meshes_of(look, kBodyMaterial);
     ASSERT_EQ(bodies.size(), 1u) << file;
     EXPECT_EQ(bodies[0]->closed, closed) << file;
+    EXPECT_FLOAT_EQ(bodies[0]->depth_offset_m, 0.005f);  // the default body_depth_offset_m
     const auto floors = meshes_of(look, kGroundMaterial);
     ASSERT_EQ(floors.size(), 1u);
     EXPECT_TRUE(floors[0]->backdrop);
   }
   // the parametric dress form is closed (fans at the bottom and the neck); with a horizon
-  // the floor has an edge to be seen
+  // the floor has an edge to be seen; body_depth_offset_m reaches the body, not the floor
   write(scene_dir / "scene.toml", test::small_scene_text() +
                                       "\n[[colliders]]\ntype = \"dress_form\"\nheight_m = 1.68\nbust_m = 0.88\n"
-                                      "waist_m = 0.70\nhip_m = 0.96\n\n[render]\nbackdrop = \"horizon\"\n");
+                                      "waist_m = 0.70\nhip_m = 0.96\n\n[render]\nbackdrop = \"horizon\"\n"
+                                      "body_depth_offset_m = 0.002\n");
   const SceneLook look = make_scene_look(parse_scene_file((scene_dir / "scene.toml").string()), render::Box(), "",
                                          16.0f / 9.0f);
   ASSERT_EQ(meshes_of(look, kBodyMaterial).size(), 1u);
   EXPECT_TRUE(meshes_of(look, kBodyMaterial)[0]->closed);
+  EXPECT_FLOAT_EQ(meshes_of(look, kBodyMaterial)[0]->depth_offset_m, 0.002f);
+  EXPECT_EQ(meshes_of(look, kGroundMaterial)[0]->depth_offset_m, 0.0f);
   ASSERT_EQ(meshes_of(look, kGroundMaterial).size(), 1u);
   EXPECT_FALSE(meshes_of(look, kGroundMaterial)[0]->backdrop);
 }

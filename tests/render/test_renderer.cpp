@@ -884,5 +884,47 @@ TEST(Renderer, AClosedMeshsBackFacesAreCulledAndThePictureIsTheSame) {
   EXPECT_NE(r.render(inverted).rgba, r.render(inverted_closed).rgba);
 }
 
+
+// A body whose cap pokes through a cloth square by less than its depth offset is drawn
+// behind the cloth; one that pokes through by more still shows; alone, a mesh drawn with
+// a depth offset keeps its pixels and its shading
+TEST(Renderer, ABodySunkIntoTheClothByLessThanItsDepthOffsetIsDrawnBehindIt) {
+  DrawList d;
+  Material cloth, body;
+  cloth.front_linear = cloth.back_linear = Vec3f(0.8f, 0.1f, 0.1f);
+  body.front_linear = Vec3f(0.1f, 0.1f, 0.8f);
+  d.materials = {cloth, body};
+  d.lights = studio_lights();
+  d.background_linear = Vec3f::Zero();
+  d.camera.position = Vec3f(0, 0, 2);
+  d.camera.target = Vec3f::Zero();
+  d.camera.near_m = 0.5f;  // the clip planes fixed: the cases' boxes differ
+  d.camera.far_m = 4;
+  Renderer r(small(64, 64));
+  const auto centre = [](const Image& im) {
+    const size_t k = (32 * 64 + 32) * 4;
+    return Vec3f(im.rgba[k], im.rgba[k + 1], im.rgba[k + 2]);
+  };
+  for (const auto& [poke_m, cloth_wins] : {std::pair{0.002f, true}, {0.01f, false}}) {
+    DrawList c = d;
+    Mesh sheet = square(Vec3f::Zero(), Vec3f::UnitZ(), 0.6f, 0);
+    sheet.two_sided = true;
+    c.meshes = {sheet, uv_sphere(Vec3f(0, 0, poke_m - 0.2f), 0.2f, 1)};
+    const Vec3f plain = centre(r.render(c));
+    EXPECT_GT(plain.z(), plain.x()) << poke_m;  // the body's blue pokes through
+    c.meshes[1].depth_offset_m = 0.005f;
+    const Vec3f offset = centre(r.render(c));
+    EXPECT_EQ(offset.x() > offset.z(), cloth_wins) << poke_m;
+  }
+  DrawList alone = d;
+  alone.meshes = {uv_sphere(Vec3f::Zero(), 0.3f, 1)};
+  const Image a = r.render(alone);
+  alone.meshes[0].depth_offset_m = 0.005f;
+  const Image b = r.render(alone);
+  int differ = 0;
+  for (size_t k = 0; k < a.rgba.size(); ++k) differ += std::abs(int(a.rgba[k]) - int(b.rgba[k])) > 2 ? 1 : 0;
+  EXPECT_LE(differ, 2);
+}
+
 }  // namespace
 }  // namespace drape::render
