@@ -652,8 +652,8 @@ void set_frame_uniforms(GLuint p, const DrawList& list, const RenderSettings& s,
   glUniformMatrix4fv(glGetUniformLocation(p, "u_view_proj"), 1, GL_FALSE, view_proj.data());
   glUniformMatrix4fv(glGetUniformLocation(p, "u_light_vp"), 1, GL_FALSE, light_vp.data());
   set_vec3(p, "u_cam_pos", list.camera.position);
-  set_vec3(p, "u_eye_forward", (list.camera.target - list.camera.position).normalized());
-  glUniform1i(glGetUniformLocation(p, "u_eye_ortho"), list.camera.orthographic ? 1 : 0);
+  set_vec3(p, "u_cam_forward", (list.camera.target - list.camera.position).normalized());
+  glUniform1i(glGetUniformLocation(p, "u_ortho"), list.camera.orthographic ? 1 : 0);
   set_vec3(p, "u_ambient", list.ambient_linear);
   for (size_t k = 0; k < 9; ++k)
     set_vec3(p, ("u_sh[" + std::to_string(k) + "]").c_str(), list.environment.coefficients[k]);
@@ -918,7 +918,6 @@ Image Renderer::render(const DrawList& list) {
       glUniform1i(glGetUniformLocation(p, "u_ao"), 3);
       glActiveTexture(GL_TEXTURE0);
       glUniform2f(glGetUniformLocation(p, "u_ao_scale"), float(g.ao_w) / float(s.width), float(g.ao_h) / float(s.height));
-      set_vec3(p, "u_cam_forward", (list.camera.target - list.camera.position).normalized());
       glUniform1f(glGetUniformLocation(p, "u_ao_depth_tolerance_m"), 0.25f * list.occlusion.radius_m);
     }
   }

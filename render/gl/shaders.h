@@ -262,8 +262,8 @@ layout(location = 3) in vec2 a_uv;
 uniform mat4 u_view_proj;
 uniform mat4 u_light_vp;
 uniform vec3 u_cam_pos;
-uniform vec3 u_eye_forward;      // the camera's unit forward, for an orthographic camera
-uniform int u_eye_ortho;
+uniform vec3 u_cam_forward;      // the camera's unit forward (also the occlusion lookup's depth axis)
+uniform int u_ortho;
 uniform float u_depth_offset_m;  // Mesh::depth_offset_m: moved along its ray from the eye, which keeps its pixel
 out vec3 v_world;
 out vec3 v_normal;
@@ -277,7 +277,7 @@ void main() {
   v_uv = a_uv;
   v_light = u_light_vp * vec4(a_pos, 1.0);
   vec3 q = a_pos;
-  if (u_depth_offset_m > 0.0) q += u_depth_offset_m * (u_eye_ortho == 1 ? u_eye_forward : normalize(a_pos - u_cam_pos));
+  if (u_depth_offset_m > 0.0) q += u_depth_offset_m * (u_ortho == 1 ? u_cam_forward : normalize(a_pos - u_cam_pos));
   gl_Position = u_view_proj * vec4(q, 1.0);
 }
 )";

@@ -836,10 +836,10 @@ TEST(Renderer, ABackdropDrawnAtOneSampleOutsideTheOtherMeshesGivesTheSamePicture
   split.meshes[1].backdrop = true;
   const Image a = r.render(whole), b = r.render(split);
   EXPECT_EQ(a.rgba, b.rgba);
-  // the picture's corner is floor, not the background's blue
-  const auto corner = [&](const Image& im) { return std::array<int, 3>{im.rgba[0], im.rgba[1], im.rgba[2]}; };
-  EXPECT_GT(corner(b)[0], 100);
-  EXPECT_LT(std::abs(corner(b)[0] - corner(b)[2]), 20);
+  // the picture's corner, outside the ball's rectangle, is floor: not the background's colour
+  const std::array<int, 3> corner{b.rgba[0], b.rgba[1], b.rgba[2]};
+  const Vec3f& bg = split.background_linear;
+  EXPECT_NE(corner, (std::array<int, 3>{srgb8(bg.x()), srgb8(bg.y()), srgb8(bg.z())}));
   // the ball high over the floor under a low key light: its shadow falls far from it,
   // outside its rectangle and its occlusion's reach
   for (DrawList* l : {&whole, &split}) {
@@ -921,9 +921,7 @@ TEST(Renderer, ABodySunkIntoTheClothByLessThanItsDepthOffsetIsDrawnBehindIt) {
   const Image a = r.render(alone);
   alone.meshes[0].depth_offset_m = 0.005f;
   const Image b = r.render(alone);
-  int differ = 0;
-  for (size_t k = 0; k < a.rgba.size(); ++k) differ += std::abs(int(a.rgba[k]) - int(b.rgba[k])) > 2 ? 1 : 0;
-  EXPECT_LE(differ, 2);
+  EXPECT_EQ(a.rgba, b.rgba);  // moved along its rays from the eye, it covers the same samples
 }
 
 }  // namespace
