@@ -179,6 +179,17 @@ struct GpuMesh {
   }
 };
 
+// A rectangle of pixels in GL's order (from the bottom left; x1, y1 one past the last).
+struct PixelRect {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  long long area() const { return static_cast<long long>(x1 - x0) * (y1 - y0); }
+};
+
+// corner k (0..7: bit 0 x, bit 1 y, bit 2 z at the box's max) of a box
+Vec3f corner(const Box& b, int k) {
+  return Vec3f((k & 1) ? b.max.x() : b.min.x(), (k & 2) ? b.max.y() : b.min.y(), (k & 4) ? b.max.z() : b.min.z());
+}
+
 // draws mesh m (uploaded as gm) with the bound program; a closed mesh's back faces culled
 void draw_mesh(const Mesh& m, const GpuMesh& gm) {
   if (m.closed) glEnable(GL_CULL_FACE);
@@ -205,6 +216,7 @@ struct Renderer::Gl {
   // normals, two occlusion targets (the pass, then the blur's two directions in turn)
   int ao_w = 0, ao_h = 0;
   GLuint geometry_prog = 0, blur_prog = 0, empty_vao = 0;
+  GLuint flat_prog = 0;  // one colour (a backdrop in open view), made when first used
   GLuint occlusion_prog[2] = {0, 0};  // [with a soft light's shadow], the second when first used
   GLuint geometry_fbo = 0, geometry_position = 0, geometry_normal = 0, geometry_depth = 0;
   GLuint ao_fbo[2] = {0, 0}, ao_tex[2] = {0, 0};
@@ -218,11 +230,20 @@ struct Renderer::Gl {
   /// The mesh refined by its subdivision_levels (the stencils made again only for a new topology).
   Mesh subdivided(const Mesh& m);
   void make_occlusion_targets(int width, int height);
+  /// The backdrop (one, of one colour in open view: BackdropPlane::uniform) into the bound
+  /// single-sample target: lit inside `influence`, and outside it the colour the lit
+  /// program gives at one of its pixels there. Returns the pixels it drew lit; -1 when none
+  /// of the strips' pixels it tried shows the backdrop (the caller draws the rest lit).
+  long long draw_backdrop_in_parts(const DrawList& list, const std::vector<GpuMesh>& gpu,
+                                   const std::vector<GLuint>& programs, const Mat4& view_proj,
+                                   const PixelRect& influence, int width, int height);
   /// The occlusion of every pixel into ao_tex[0], at ao_w x ao_h.
   /// With set_shadow (a soft shadow light's uniforms on the program it is given), the
-  /// light's visibility too, into the blue channel.
+  /// light's visibility too, into the blue channel. Drawn inside `region` (occlusion
+  /// pixels); outside it the occlusion is 1 and the shadow 1 with no surface's depth (0)
+  /// there, which the lit pass reads as open view.
   void draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view, const Mat4& proj,
-                      const std::function<void(GLuint)>& set_shadow);
+                      const std::function<void(GLuint)>& set_shadow, const PixelRect& region);
 };
 
 namespace {
@@ -312,9 +333,18 @@ void Renderer::Gl::make_occlusion_targets(int width, int height) {
 }
 
 void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMesh>& gpu, const Mat4& view,
-                                  const Mat4& proj, const std::function<void(GLuint)>& set_shadow) {
+                                  const Mat4& proj, const std::function<void(GLuint)>& set_shadow,
+                                  const PixelRect& region) {
   const Camera& cam = list.camera;
   const float radius = list.occlusion.radius_m;
+  const bool part = region.area() < static_cast<long long>(ao_w) * ao_h;
+  if (part) {  // open view outside the region: occlusion 1, no depth, shadow 1
+    const GLfloat open[4] = {1, 0, 1, 0};
+    for (GLuint fbo : ao_fbo) {
+      glBindFramebuffer(GL_FRAMEBUFFER, fbo);
+      glClearBufferfv(GL_COLOR, 0, open);
+    }
+  }
   // every mesh's view-space position and normal
   glBindFramebuffer(GL_FRAMEBUFFER, geometry_fbo);
   glViewport(0, 0, ao_w, ao_h);
@@ -323,6 +353,10 @@ void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMes
   glClearBufferfv(GL_COLOR, 1, zero);
   glClear(GL_DEPTH_BUFFER_BIT);
   glEnable(GL_DEPTH_TEST);
+  if (part) {
+    glEnable(GL_SCISSOR_TEST);
+    glScissor(region.x0, region.y0, region.x1 - region.x0, region.y1 - region.y0);
+  }
   glUseProgram(geometry_prog);
   glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_view"), 1, GL_FALSE, view.data());
   glUniformMatrix4fv(glGetUniformLocation(geometry_prog, "u_proj"), 1, GL_FALSE, proj.data());
@@ -364,6 +398,7 @@ void Renderer::Gl::draw_occlusion(const DrawList& list, const std::vector<GpuMes
     glUniform2i(glGetUniformLocation(blur_prog, "u_step"), pass == 0 ? 1 : 0, pass == 0 ? 0 : 1);
     glDrawArrays(GL_TRIANGLES, 0, 3);
   }
+  glDisable(GL_SCISSOR_TEST);
   glEnable(GL_DEPTH_TEST);
   check_gl("ambient occlusion");
 }
@@ -438,7 +473,7 @@ Renderer::~Renderer() {
   Gl& g = *gl_;
   glDeleteProgram(g.shadow_prog);
   for (const auto& [key, p] : g.lit_programs) glDeleteProgram(p);
-  for (GLuint p : {g.geometry_prog, g.occlusion_prog[0], g.occlusion_prog[1], g.blur_prog})
+  for (GLuint p : {g.geometry_prog, g.occlusion_prog[0], g.occlusion_prog[1], g.blur_prog, g.flat_prog})
     if (p != 0) glDeleteProgram(p);
   if (g.ao_w > 0) {
     GLuint ao_fbos[] = {g.geometry_fbo, g.ao_fbo[0], g.ao_fbo[1]};
@@ -502,10 +537,8 @@ Mat4 light_view_proj(const Light& light, const Box& casters, const Box& all) {
   const Vec3f d = light.direction.normalized();
   float lo = -r, hi = r;
   for (int k = 0; k < 8; ++k) {
-    const Vec3f corner((k & 1) ? all.max.x() : all.min.x(), (k & 2) ? all.max.y() : all.min.y(),
-                       (k & 4) ? all.max.z() : all.min.z());
-    lo = std::min(lo, (corner - c).dot(d));
-    hi = std::max(hi, (corner - c).dot(d));
+    lo = std::min(lo, (corner(all, k) - c).dot(d));
+    hi = std::max(hi, (corner(all, k) - c).dot(d));
   }
   const float back = -lo + 0.01f;
   return ortho(r, r, 0.0f, back + hi + 0.01f) * look_at(c - back * d, c, Vec3f::UnitY());
@@ -690,8 +723,7 @@ void set_shadow_uniforms(GLuint p, const DrawList& list, const RenderSettings& s
   // looks no wider than the light subtends from there
   float nearest = 1;
   for (int k = 0; k < 8 && !casters.empty(); ++k) {
-    const Eigen::Vector4f c((k & 1) ? casters.max.x() : casters.min.x(), (k & 2) ? casters.max.y() : casters.min.y(),
-                            (k & 4) ? casters.max.z() : casters.min.z(), 1);
+    const Eigen::Vector4f c = corner(casters, k).homogeneous();
     const Eigen::Vector4f q = light_vp * c;
     nearest = std::min(nearest, 0.5f * q.z() / q.w() + 0.5f);
   }
@@ -747,12 +779,6 @@ void draw_lit_meshes(const std::vector<GLuint>& programs, const DrawList& list, 
   }
 }
 
-// A rectangle of pixels in GL's order (from the bottom left; x1, y1 one past the last).
-struct PixelRect {
-  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  long long area() const { return static_cast<long long>(x1 - x0) * (y1 - y0); }
-};
-
 // The pixels that the meshes other than the backdrops can cover: their vertices (`drawn`,
 // the positions each mesh is drawn with) projected, widened by two pixels and clamped to
 // the picture; all of it when a vertex lies on or behind the camera's plane, none when
@@ -779,6 +805,165 @@ PixelRect reach_of_meshes(const DrawList& list, const std::vector<const std::vec
   return r;
 }
 
+// The backdrops as one plane, when they are: every backdrop vertex at one height (the
+// plane y = height, facing up as Mesh::backdrop has it), drawn as they are (no subdivision,
+// no thickness). `uniform` besides when the backdrop in open view (lit by every light,
+// occluded by nothing) has one colour wherever it is seen: one backdrop, one normal at
+// every vertex, every triangle facing the same way when it is two-sided, and a material
+// whose shading reads neither the eye (no specular, not the cloth model), nor uvs, nor
+// vertex colours.
+struct BackdropPlane {
+  bool planar = false, uniform = false;
+  float height = 0;
+};
+BackdropPlane backdrop_plane(const DrawList& list) {
+  BackdropPlane b;
+  int count = 0;
+  bool uniform = true;
+  for (const Mesh& m : list.meshes) {
+    if (!m.backdrop) continue;
+    if (m.subdivision_levels != 0 || m.thickness_m != 0) return BackdropPlane{};
+    for (size_t k = 1; k < m.positions.size(); k += 3) {
+      if (count == 0 && k == 1) b.height = m.positions[k];
+      if (m.positions[k] != b.height) return BackdropPlane{};
+    }
+    ++count;
+    const Material& mat = list.materials[static_cast<size_t>(m.material)];
+    uniform = uniform && mat.shading == Material::Shading::blinn_phong && mat.specular == 0 && mat.texture < 0 &&
+              mat.normal_map < 0 && m.colors.empty() && m.normals.size() == m.positions.size();
+    for (size_t k = 3; uniform && k + 2 < m.normals.size(); k += 3)
+      uniform = m.normals[k] == m.normals[0] && m.normals[k + 1] == m.normals[1] && m.normals[k + 2] == m.normals[2];
+    // seen from above, every triangle counter-clockwise or every one clockwise
+    int up = 0, down = 0;
+    for (size_t t = 0; m.two_sided && t + 2 < m.indices.size(); t += 3) {
+      const float* a = &m.positions[3 * m.indices[t]];
+      const float* p = &m.positions[3 * m.indices[t + 1]];
+      const float* c = &m.positions[3 * m.indices[t + 2]];
+      const float turn = (c[0] - a[0]) * (p[2] - a[2]) - (p[0] - a[0]) * (c[2] - a[2]);  // (p - a) x (c - a), y
+      up += turn > 0, down += turn < 0;
+    }
+    uniform = uniform && (up == 0 || down == 0);
+  }
+  b.planar = count > 0;
+  b.uniform = b.planar && uniform && count == 1;
+  return b;
+}
+
+// The pixels where a planar backdrop may be shaded otherwise than in open view: the other
+// meshes' own pixels; with occlusion, the backdrop within radius_m of them (the estimator
+// takes nothing from the plane's own points: their n.v is 0, under its bias); with a
+// shadow, the backdrop in the casters' shadow, widened by the soft light's penumbra (its
+// blocker search reaches tan(light radius) x the depth below the nearest caster) and three
+// of the map's texels (its filters' footprint). Conservative: the meshes' vertices binned
+// into cubes (1/32 of their box's diagonal), each cube's box (and its shadow's on the
+// plane) projected whole. The whole picture when a corner lies behind the eye or the light
+// grazes the plane, empty when there is nothing but backdrops.
+PixelRect backdrop_influence(const DrawList& list, const std::vector<const std::vector<float>*>& drawn,
+                             float plane_y, const Mat4& view_proj, int shadow_light, const Mat4& light_vp,
+                             int shadow_map_px, int width, int height) {
+  const PixelRect all{0, 0, width, height};
+  Box extent;
+  for (size_t i = 0; i < drawn.size(); ++i) {
+    if (list.meshes[i].backdrop && !list.meshes[i].casts_shadow) continue;
+    const std::vector<float>& p = *drawn[i];
+    for (size_t k = 0; k + 2 < p.size(); k += 3) extent.extend(Vec3f(p[k], p[k + 1], p[k + 2]));
+  }
+  if (extent.empty()) return PixelRect{};
+  const float cell = std::max(1e-3f, (extent.max - extent.min).norm() / 32);
+  // the occupied cubes of the other meshes' and of the casters' vertices (sorted keys)
+  auto key_of = [&](const float* q) {
+    const auto c = [&](int k) { return static_cast<std::uint64_t>((q[k] - extent.min[k]) / cell) & 0xfffff; };
+    return c(0) | c(1) << 20 | c(2) << 40;
+  };
+  std::vector<std::uint64_t> others, casters;
+  for (size_t i = 0; i < drawn.size(); ++i) {
+    const Mesh& m = list.meshes[i];
+    const std::vector<float>& p = *drawn[i];
+    for (size_t k = 0; k + 2 < p.size(); k += 3) {
+      if (!m.backdrop) others.push_back(key_of(&p[k]));
+      if (m.casts_shadow) casters.push_back(key_of(&p[k]));
+    }
+  }
+  for (std::vector<std::uint64_t>* v : {&others, &casters}) {
+    std::sort(v->begin(), v->end());
+    v->erase(std::unique(v->begin(), v->end()), v->end());
+  }
+  if (others.empty()) return PixelRect{};
+  auto cube = [&](std::uint64_t key, float grow) {
+    const Vec3f lo = extent.min + cell * Vec3f(float(key & 0xfffff), float(key >> 20 & 0xfffff), float(key >> 40));
+    Box b;
+    b.extend(lo - Vec3f::Constant(grow));
+    b.extend(lo + Vec3f::Constant(cell + grow));
+    return b;
+  };
+  float lo_x = 1e30f, lo_y = 1e30f, hi_x = -1e30f, hi_y = -1e30f;
+  bool behind = false;
+  auto project = [&](const Vec3f& p) {
+    const Eigen::Vector4f q = view_proj * Eigen::Vector4f(p.x(), p.y(), p.z(), 1.0f);
+    if (!(q.w() > 1e-6f)) behind = true;
+    const float x = (0.5f * q.x() / q.w() + 0.5f) * float(width), y = (0.5f * q.y() / q.w() + 0.5f) * float(height);
+    lo_x = std::min(lo_x, x), hi_x = std::max(hi_x, x);
+    lo_y = std::min(lo_y, y), hi_y = std::max(hi_y, y);
+  };
+  const float near_m = list.occlusion.enabled ? list.occlusion.radius_m : 0.0f;
+  for (std::uint64_t key : others) {
+    const Box b = cube(key, near_m);
+    for (int k = 0; k < 8; ++k)
+      project(corner(b, k));
+  }
+  if (shadow_light >= 0 && !casters.empty()) {
+    const Light& light = list.lights[static_cast<size_t>(shadow_light)];
+    const Vec3f d = light.direction.normalized();
+    const float tan = std::tan(0.5f * light.angular_diameter_deg * float(M_PI) / 180);
+    // a point of the plane this far (along it) from a shadow is at most that much deeper
+    // along the light; a reach r across the light is at most r / |d.y| along the plane
+    const float denominator = -d.y() - tan * (std::abs(d.x()) + std::abs(d.z()));
+    if (!(d.y() < -0.1f) || !(denominator > 0.05f)) return all;
+    const float inv_half = light_vp.block<1, 3>(0, 0).norm();
+    const float texel_m = inv_half > 0 ? 2 / inv_half / float(shadow_map_px) : 0;
+    float nearest = 1e30f;  // the nearest caster's depth along the light
+    for (std::uint64_t key : casters) {
+      const Box b = cube(key, 0);
+      for (int k = 0; k < 8; ++k)
+        nearest = std::min(nearest, corner(b, k).dot(d));
+    }
+    for (std::uint64_t key : casters) {
+      const Box b = cube(key, 0);
+      Box shadow;  // the cube's corners along the light onto the plane
+      float deepest = -1e30f;
+      for (int k = 0; k < 8; ++k) {
+        const Vec3f c = corner(b, k);
+        const Vec3f on = c + (plane_y - c.y()) / d.y() * d;
+        deepest = std::max(deepest, on.dot(d));
+        shadow.extend(on);
+      }
+      const float e = (tan * std::max(0.0f, deepest - nearest) + 3 * texel_m) / denominator;
+      for (int k = 0; k < 4; ++k)
+        project(Vec3f((k & 1) ? shadow.max.x() + e : shadow.min.x() - e, plane_y,
+                      (k & 2) ? shadow.max.z() + e : shadow.min.z() - e));
+    }
+  }
+  if (behind) return all;
+  auto clamp_to = [](float v, int n) { return static_cast<int>(std::clamp(v, 0.0f, float(n))); };
+  // 12 pixels wider: the blur carries the occlusion 4 of its (half-resolution) pixels
+  // farther, the lit pass's lookup one more, and 2 to spare for the rasterizer's rounding
+  PixelRect r{clamp_to(std::floor(lo_x) - 12, width), clamp_to(std::floor(lo_y) - 12, height),
+              clamp_to(std::ceil(hi_x) + 12, width), clamp_to(std::ceil(hi_y) + 12, height)};
+  if (r.x1 <= r.x0 || r.y1 <= r.y0) return PixelRect{};
+  return r;
+}
+
+// `r` (picture pixels) in the occlusion's pixels (`scale` of them a picture pixel), widened
+// by eight: what the lit pass reads inside `r` (its 2 x 2 lookup, the blur's two 5-tap
+// passes behind it) is made of pixels estimated here, none cut off at the edge
+PixelRect to_occlusion_pixels(const PixelRect& r, float scale_x, float scale_y, int w, int h) {
+  if (r.area() == 0) return PixelRect{};
+  return PixelRect{std::max(0, static_cast<int>(std::floor(float(r.x0) * scale_x)) - 8),
+                   std::max(0, static_cast<int>(std::floor(float(r.y0) * scale_y)) - 8),
+                   std::min(w, static_cast<int>(std::ceil(float(r.x1) * scale_x)) + 8),
+                   std::min(h, static_cast<int>(std::ceil(float(r.y1) * scale_y)) + 8)};
+}
+
 // the bound framebuffer's pixels, bottom row first in GL: flipped to top row first
 Image read_back(const RenderSettings& s) {
   Image img;
@@ -796,11 +981,74 @@ Image read_back(const RenderSettings& s) {
 
 }  // namespace
 
+long long Renderer::Gl::draw_backdrop_in_parts(const DrawList& list, const std::vector<GpuMesh>& gpu,
+                                               const std::vector<GLuint>& programs, const Mat4& view_proj,
+                                               const PixelRect& influence, int width, int height) {
+  const PixelRect& in = influence;
+  const PixelRect strips[4] = {{0, 0, width, in.y0}, {0, in.y1, width, height}, {0, in.y0, in.x0, in.y1},
+                               {in.x1, in.y0, width, in.y1}};
+  const std::vector<GLuint> none;  // a uniform backdrop has no texture
+  auto scissor = [](const PixelRect& r) { glScissor(r.x0, r.y0, r.x1 - r.x0, r.y1 - r.y0); };
+  glEnable(GL_SCISSOR_TEST);
+  if (in.area() > 0) {
+    scissor(in);
+    draw_lit_meshes(programs, list, gpu, none, none, true);
+  }
+  // the lit colour at the first of the strips' middles and corners that the backdrop covers
+  // (its depth written there), as stored: sRGB-encoded
+  std::uint8_t rgba[4] = {0, 0, 0, 0};
+  bool found = false;
+  for (const PixelRect& r : strips) {
+    if (r.area() == 0) continue;
+    const int xs[5] = {(r.x0 + r.x1) / 2, r.x0, r.x1 - 1, r.x0, r.x1 - 1};
+    const int ys[5] = {(r.y0 + r.y1) / 2, r.y0, r.y0, r.y1 - 1, r.y1 - 1};
+    for (int k = 0; k < 5 && !found; ++k) {
+      scissor(PixelRect{xs[k], ys[k], xs[k] + 1, ys[k] + 1});
+      draw_lit_meshes(programs, list, gpu, none, none, true);
+      float depth = 1;
+      glReadPixels(xs[k], ys[k], 1, 1, GL_DEPTH_COMPONENT, GL_FLOAT, &depth);
+      if (!(depth < 1)) continue;
+      glDisable(GL_FRAMEBUFFER_SRGB);
+      glPixelStorei(GL_PACK_ALIGNMENT, 1);
+      glReadPixels(xs[k], ys[k], 1, 1, GL_RGBA, GL_UNSIGNED_BYTE, rgba);
+      glEnable(GL_FRAMEBUFFER_SRGB);
+      found = true;
+    }
+    if (found) break;
+  }
+  glDisable(GL_SCISSOR_TEST);
+  if (!found) return -1;
+  if (flat_prog == 0) flat_prog = program(shaders::kLitVertex, shaders::kFlatFragment, "backdrop colour");
+  glUseProgram(flat_prog);
+  glUniformMatrix4fv(glGetUniformLocation(flat_prog, "u_view_proj"), 1, GL_FALSE, view_proj.data());
+  set_vec3(flat_prog, "u_cam_pos", list.camera.position);
+  set_vec3(flat_prog, "u_cam_forward", (list.camera.target - list.camera.position).normalized());
+  glUniform1i(glGetUniformLocation(flat_prog, "u_ortho"), list.camera.orthographic ? 1 : 0);
+  glUniform4f(glGetUniformLocation(flat_prog, "u_color"), float(rgba[0]) / 255, float(rgba[1]) / 255,
+              float(rgba[2]) / 255, float(rgba[3]) / 255);
+  glDisable(GL_FRAMEBUFFER_SRGB);  // the stored bytes, written as they are
+  glEnable(GL_SCISSOR_TEST);
+  for (const PixelRect& r : strips) {
+    if (r.area() == 0) continue;
+    scissor(r);
+    for (size_t i = 0; i < gpu.size(); ++i) {
+      if (!list.meshes[i].backdrop) continue;
+      glUniform1f(glGetUniformLocation(flat_prog, "u_depth_offset_m"), list.meshes[i].depth_offset_m);
+      draw_mesh(list.meshes[i], gpu[i]);
+    }
+  }
+  glEnable(GL_FRAMEBUFFER_SRGB);
+  glDisable(GL_SCISSOR_TEST);
+  return in.area();
+}
+
 Image Renderer::render(const DrawList& list) {
   context_->make_current();
   const RenderSettings& s = settings_;
   Gl& g = *gl_;
   check_list(list);
+  stats_ = RenderStats{};
+  stats_.picture_px = static_cast<long long>(s.width) * s.height;
   std::vector<GpuMesh> gpu(list.meshes.size());
   // the positions each mesh is drawn with (after subdivision and thickening)
   std::vector<const std::vector<float>*> drawn(list.meshes.size());
@@ -850,6 +1098,14 @@ Image Renderer::render(const DrawList& list) {
 
   const bool ao = list.occlusion.enabled;
   const bool soft = shadow_light >= 0 && list.lights[static_cast<size_t>(shadow_light)].angular_diameter_deg > 0;
+  // a planar backdrop outside `influence` is in open view (lit, nothing occluding it): the
+  // occlusion pass is kept inside it, and a backdrop of one colour there is filled with it
+  const BackdropPlane plane = backdrop_plane(list);
+  const PixelRect whole{0, 0, s.width, s.height};
+  const PixelRect influence = plane.planar && s.open_view_shortcut
+                                  ? backdrop_influence(list, drawn, plane.height, view_proj, shadow_light, light_vp,
+                                                       s.shadow_map_px, s.width, s.height)
+                                  : whole;
   if (ao) {
     if (g.ao_w == 0) g.make_occlusion_targets(s.width, s.height);
     // a soft light's shadow drawn by the occlusion pass, at its resolution (a quarter of
@@ -867,7 +1123,11 @@ Image Renderer::render(const DrawList& list) {
             normal_to_map_matrix(light_vp) * camera.view.block<3, 3>(0, 0).transpose();
         glUniformMatrix3fv(glGetUniformLocation(p, "u_normal_to_map"), 1, GL_FALSE, view_normal_to_map.data());
       };
-    g.draw_occlusion(list, gpu, camera.view, camera.proj, set_shadow);
+    const PixelRect region =
+        to_occlusion_pixels(influence, float(g.ao_w) / float(s.width), float(g.ao_h) / float(s.height), g.ao_w, g.ao_h);
+    g.draw_occlusion(list, gpu, camera.view, camera.proj, set_shadow, region);
+    stats_.occlusion_px = region.area();
+    stats_.occlusion_total_px = static_cast<long long>(g.ao_w) * g.ao_h;
   }
 
   // lit pass into the multisampled sRGB target (linear in the shader, encoded on write).
@@ -924,7 +1184,13 @@ Image Renderer::render(const DrawList& list) {
   if (split) {
     glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
     glClear(GL_COLOR_BUFFER_BIT | GL_DEPTH_BUFFER_BIT);
-    draw_lit_meshes(programs, list, gpu, textures.ids, normal_maps.ids, true);
+    stats_.backdrop_lit_px = plane.uniform && influence.area() < whole.area()
+                                 ? g.draw_backdrop_in_parts(list, gpu, programs, view_proj, influence, s.width, s.height)
+                                 : -1;
+    if (stats_.backdrop_lit_px < 0) {
+      draw_lit_meshes(programs, list, gpu, textures.ids, normal_maps.ids, true);
+      stats_.backdrop_lit_px = whole.area();
+    }
   }
   if (sampled.area() > 0) {
     glBindFramebuffer(GL_FRAMEBUFFER, g.msaa_fbo);

@@ -476,4 +476,13 @@ void main() {
 }
 )";
 
+// one colour, written as it is (the framebuffer's sRGB encoding off): a backdrop in open
+// view, whose lit colour the lit program gave at one of its pixels (with kLitVertex, so
+// that its depth is the lit pass's)
+inline const char* kFlatFragment = R"(#version 330 core
+uniform vec4 u_color;
+out vec4 o_color;
+void main() { o_color = u_color; }
+)";
+
 }  // namespace drape::render::shaders

@@ -869,6 +869,104 @@ TEST(Renderer, ABackdropDrawnAtOneSampleOutsideTheOtherMeshesGivesTheSamePicture
   EXPECT_EQ(r.render(whole).rgba, r.render(split).rgba);
 }
 
+// Outside the pixels where a planar backdrop can take occlusion or shadow from the other
+// meshes (their own pixels, the occlusion radius around them, their shadow and its soft
+// penumbra), the occlusion is not estimated and the one-sample backdrop pass fills in the
+// backdrop's one lit colour: the same picture to the bit as with every pass over the whole
+// picture (RenderSettings::open_view_shortcut off), in views where that is taken (the
+// stats say on how much of the picture) and in those where it cannot be
+TEST(Renderer, ABackdropInOpenViewTakesItsOneLitColourAndThePictureIsTheSame) {
+  const auto renderers = [](int w, int h, int shadow_map_px) {
+    RenderSettings on = small(w, h), off = on;
+    on.shadow_map_px = off.shadow_map_px = shadow_map_px;
+    off.open_view_shortcut = false;
+    return std::pair{std::make_unique<Renderer>(on), std::make_unique<Renderer>(off)};
+  };
+  const auto [r, all] = renderers(192, 108, 2048);
+  const long long picture = 192 * 108, occlusion = 96 * 54;
+  // the picture with the floor (mesh 1) a backdrop, against it with every pass everywhere;
+  // the backdrop pass's lit pixels and the occlusion's pixels
+  const auto check = [&](const DrawList& d) {
+    DrawList split = d;
+    split.meshes[1].backdrop = true;
+    EXPECT_EQ(r->render(split).rgba, all->render(split).rgba);
+    EXPECT_EQ(all->last_stats().backdrop_lit_px, picture);
+    EXPECT_EQ(r->last_stats().picture_px, picture);
+    return std::pair{r->last_stats().backdrop_lit_px, r->last_stats().occlusion_px};
+  };
+  const DrawList ball = ball_on_a_floor();
+  const auto [lit, occluded] = check(ball);
+  EXPECT_GT(lit, 0);
+  EXPECT_LT(4 * lit, picture);  // measured 3705 of 20736
+  EXPECT_GT(occluded, 0);
+  EXPECT_LT(2 * occluded, occlusion);  // measured 2205 of 5184 (the margins are wide next to this picture)
+  // the widest light and occlusion radius the renderer takes: more of the floor, the same picture
+  DrawList wide = ball;
+  wide.occlusion.radius_m = 1;
+  wide.occlusion.strength = 4;
+  for (Light& l : wide.lights)
+    if (l.casts_shadow) l.angular_diameter_deg = 60;
+  EXPECT_GT(check(wide).first, lit);
+  // the ball high over the floor under a low light: the shadow far from the ball
+  DrawList high = ball;
+  for (size_t k = 1; k < high.meshes[0].positions.size(); k += 3) high.meshes[0].positions[k] += 0.6f;
+  for (Light& l : high.lights)
+    if (l.casts_shadow) l.direction = Vec3f(0.8f, -0.5f, 0.3f).normalized(), l.angular_diameter_deg = 20;
+  EXPECT_LT(check(high).first, picture);
+  // a light grazing the floor (its shadow as long as the floor): all of it lit and estimated
+  DrawList grazing = ball;
+  for (Light& l : grazing.lights)
+    if (l.casts_shadow) l.direction = Vec3f(0.9f, -0.08f, 0.3f).normalized();
+  EXPECT_EQ(check(grazing), std::pair(picture, occlusion));
+  // a shiny floor has no one colour (its highlight follows the eye): lit everywhere, the
+  // occlusion still kept to its part
+  DrawList shiny = ball;
+  shiny.materials[1].specular = 0.3f;
+  EXPECT_EQ(check(shiny), std::pair(picture, occluded));
+  // a two-sided floor seen from its back: one colour too (its back's); with one triangle
+  // turned over, two: lit everywhere
+  DrawList turned = ball;
+  turned.meshes[1].two_sided = true;
+  std::swap(turned.meshes[1].indices[1], turned.meshes[1].indices[2]);
+  std::swap(turned.meshes[1].indices[4], turned.meshes[1].indices[5]);
+  EXPECT_EQ(check(turned).first, lit);
+  std::swap(turned.meshes[1].indices[4], turned.meshes[1].indices[5]);
+  EXPECT_EQ(check(turned).first, picture);
+  // a hard light and no occlusion; an orthographic camera
+  DrawList hard = ball;
+  hard.occlusion.enabled = false;
+  for (Light& l : hard.lights) l.angular_diameter_deg = 0;
+  EXPECT_EQ(check(hard).second, 0);
+  DrawList ortho = ball;
+  ortho.camera.orthographic = true;
+  ortho.camera.ortho_half_height_m = 1.2f;
+  EXPECT_LT(2 * check(ortho).first, picture);
+  // the camera looking down at the floor beside the ball: the shadow's edge in the picture
+  DrawList beside = ball;
+  beside.camera.position = Vec3f(0.9f, 1.5f, 0.6f), beside.camera.target = Vec3f(0.6f, 0, 0.2f);
+  EXPECT_LT(check(beside).first, picture);
+  // in a larger picture (the pixels' margins small next to what is measured): no
+  // shadow from the ball and a wide occlusion radius, the floor darkened around it alone;
+  // a very coarse shadow map (its texels 7 cm wide) under a square high over the floor and
+  // a hard light, the map's filter widening the shadow past the square's own
+  const auto [rc, all_c] = renderers(768, 432, 8);
+  const auto check_close = [&](DrawList d) {
+    d.camera.position = Vec3f(1.8f, 2.2f, 2.6f);
+    d.camera.target = Vec3f(0, 0.15f, 0);
+    d.meshes[1].backdrop = true;
+    EXPECT_EQ(rc->render(d).rgba, all_c->render(d).rgba);
+    EXPECT_LT(rc->last_stats().backdrop_lit_px, rc->last_stats().picture_px);
+  };
+  DrawList unshadowed = ball;
+  unshadowed.meshes[0].casts_shadow = false;
+  unshadowed.occlusion.radius_m = 0.4f;
+  unshadowed.occlusion.strength = 2;
+  check_close(unshadowed);
+  DrawList square_over = hard;
+  square_over.meshes[0] = square(Vec3f(0, 0.6f, 0), Vec3f::UnitY(), 0.4f, 0);
+  check_close(square_over);
+}
+
 // Culling a closed mesh's back faces leaves its picture as it was; a sphere wound inside
 // out and marked closed shows its far half's inside instead, so the culling is on
 TEST(Renderer, AClosedMeshsBackFacesAreCulledAndThePictureIsTheSame) {
