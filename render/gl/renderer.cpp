@@ -217,6 +217,7 @@ struct Renderer::Gl {
   int ao_w = 0, ao_h = 0;
   GLuint geometry_prog = 0, blur_prog = 0, empty_vao = 0;
   GLuint flat_prog = 0;  // one colour (a backdrop in open view), made when first used
+  std::vector<std::uint8_t> readback;  // the picture's rows as GL reads them (bottom first)
   GLuint occlusion_prog[2] = {0, 0};  // [with a soft light's shadow], the second when first used
   GLuint geometry_fbo = 0, geometry_position = 0, geometry_normal = 0, geometry_depth = 0;
   GLuint ao_fbo[2] = {0, 0}, ao_tex[2] = {0, 0};
@@ -964,18 +965,22 @@ PixelRect to_occlusion_pixels(const PixelRect& r, float scale_x, float scale_y, 
                    std::min(h, static_cast<int>(std::ceil(float(r.y1) * scale_y)) + 8)};
 }
 
-// the bound framebuffer's pixels, bottom row first in GL: flipped to top row first
-Image read_back(const RenderSettings& s) {
+// the bound framebuffer's pixels, bottom row first in GL, through `rows` (kept from picture
+// to picture: no fresh pages to fault in): flipped to top row first, the image's bytes
+// written once (no zeroing first)
+Image read_back(const RenderSettings& s, std::vector<std::uint8_t>& rows) {
+  const size_t stride = static_cast<size_t>(s.width) * 4;
+  rows.resize(stride * static_cast<size_t>(s.height));
+  glPixelStorei(GL_PACK_ALIGNMENT, 1);
+  glReadPixels(0, 0, s.width, s.height, GL_RGBA, GL_UNSIGNED_BYTE, rows.data());
   Image img;
   img.width = s.width;
   img.height = s.height;
-  img.rgba.resize(static_cast<size_t>(s.width) * static_cast<size_t>(s.height) * 4);
-  std::vector<std::uint8_t> gl_rows(img.rgba.size());
-  glPixelStorei(GL_PACK_ALIGNMENT, 1);
-  glReadPixels(0, 0, s.width, s.height, GL_RGBA, GL_UNSIGNED_BYTE, gl_rows.data());
-  const size_t stride = static_cast<size_t>(s.width) * 4;
-  for (int y = 0; y < s.height; ++y)
-    std::memcpy(&img.rgba[static_cast<size_t>(y) * stride], &gl_rows[static_cast<size_t>(s.height - 1 - y) * stride], stride);
+  img.rgba.reserve(rows.size());
+  for (int y = s.height - 1; y >= 0; --y) {
+    const auto row = rows.begin() + static_cast<std::ptrdiff_t>(static_cast<size_t>(y) * stride);
+    img.rgba.insert(img.rgba.end(), row, row + static_cast<std::ptrdiff_t>(stride));
+  }
   return img;
 }
 
@@ -1209,7 +1214,7 @@ Image Renderer::render(const DrawList& list) {
   }
   glBindFramebuffer(GL_FRAMEBUFFER, g.out_fbo);
   glDisable(GL_FRAMEBUFFER_SRGB);
-  Image img = read_back(s);
+  Image img = read_back(s, g.readback);
   glBindVertexArray(0);
   check_gl("render");
   return img;

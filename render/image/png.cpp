@@ -26,6 +26,7 @@ std::vector<std::uint8_t> encode_png(const Image& image) {
       image.rgba.size() != static_cast<size_t>(image.width) * static_cast<size_t>(image.height) * 4)
     throw std::runtime_error("encode_png: image size and pixel count disagree");
   std::vector<std::uint8_t> out;
+  out.reserve(static_cast<size_t>(image.width) * static_cast<size_t>(image.height));  // ~1 byte a pixel, typically
   std::vector<std::uint8_t> row(static_cast<size_t>(image.width) * 3);
   png_structp png = png_create_write_struct(PNG_LIBPNG_VER_STRING, nullptr, nullptr, nullptr);
   png_infop info = png ? png_create_info_struct(png) : nullptr;
