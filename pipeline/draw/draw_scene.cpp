@@ -290,6 +290,11 @@ render::DrawList make_draw_list(const SceneLook& look, const MeshFrame& frame, R
   }
   if (!look.outlines.empty() && !cloth.uvs.empty())
     snap_boundary_to_outlines(frame, look.outlines, look.outline_snap_max_m, cloth.positions, cloth.uvs);
+  for (const MeshFrame::Lines& l : frame.lines)  // a seam's two sides, drawn closed
+    if (l.polylines.size() == 2 && l.polylines[0].size() >= 2 && l.polylines[1].size() >= 2) {
+      auto indices = [](const std::vector<Index>& p) { return std::vector<std::uint32_t>(p.begin(), p.end()); };
+      cloth.seams.emplace_back(indices(l.polylines[0]), indices(l.polylines[1]));
+    }
   cloth.indices.resize(static_cast<size_t>(3 * frame.triangles.cols()));
   for (Index t = 0; t < frame.triangles.cols(); ++t)
     for (int k = 0; k < 3; ++k) cloth.indices[static_cast<size_t>(3 * t + k)] = std::uint32_t(frame.triangles(k, t));

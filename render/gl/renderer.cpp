@@ -634,7 +634,7 @@ CameraMatrices camera_matrices(const DrawList& list, const RenderSettings& s, co
 }
 
 // what the shadow map depends on (the light, the boxes, the map's size, every caster's
-// vertices, indices, subdivision and thickness), hashed
+// vertices, indices, subdivision, thickness and seams), hashed
 std::uint64_t shadow_inputs_key(const DrawList& list, const Light& l, const Box& all, int shadow_map_px) {
   InputHash h;
   h.mix(l.direction.data(), sizeof(float) * 3);
@@ -648,6 +648,10 @@ std::uint64_t shadow_inputs_key(const DrawList& list, const Light& l, const Box&
     h.mix(&m.subdivision_levels, sizeof m.subdivision_levels);
     if (m.subdivision_levels > 0) h.mix(m.uvs.data(), m.uvs.size() * sizeof(float));  // the kept corners
     h.mix(&m.thickness_m, sizeof m.thickness_m);
+    for (const auto& [a, b] : m.seams) {  // the seams closed for drawing
+      h.mix(a.data(), a.size() * sizeof(std::uint32_t));
+      h.mix(b.data(), b.size() * sizeof(std::uint32_t));
+    }
   }
   return h.h;
 }
@@ -1060,11 +1064,12 @@ Image Renderer::render(const DrawList& list) {
   std::vector<Mesh> refined(list.meshes.size());
   for (size_t i = 0; i < list.meshes.size(); ++i) {
     const Mesh& m = list.meshes[i];
-    if (m.subdivision_levels == 0 && m.thickness_m == 0) {
+    if (m.subdivision_levels == 0 && m.thickness_m == 0 && m.seams.empty()) {
       upload(m, gpu[i]);
       drawn[i] = &m.positions;
     } else {  // LoopSubdivision and thickened_sheet refuse arrays that disagree in size
       Mesh& shown = refined[i] = m.subdivision_levels > 0 ? g.subdivided(m) : m;
+      close_seams(m, m.subdivision_levels > 0 ? g.subdivision.get() : nullptr, shown);
       if (m.thickness_m > 0) shown = thickened_sheet(shown, m.thickness_m);
       upload(shown, gpu[i]);
       drawn[i] = &shown.positions;

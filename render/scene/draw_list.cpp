@@ -1,5 +1,7 @@
 #include "render/scene/draw_list.h"
 
+#include "render/scene/subdivision.h"
+
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
@@ -125,6 +127,125 @@ Mesh thickened_sheet(const Mesh& m, float t) {
     for (int k = 0; k < 3; ++k) out.normals[3 * (first_rim + r) + k] = o[k];
   }
   return out;
+}
+
+int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& shown) {
+  if (coarse.seams.empty()) return 0;
+  const size_t n = coarse.positions.size() / 3, m = shown.positions.size() / 3;
+  const size_t sides = 2 * coarse.seams.size();
+  // the boundary edges (on one triangle) of a mesh, each (low, high), sorted
+  const auto boundary_edges = [](const std::vector<std::uint32_t>& indices) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> edges, out;
+    edges.reserve(indices.size());
+    for (size_t t = 0; t + 2 < indices.size(); t += 3)
+      for (size_t k = 0; k < 3; ++k) {
+        const std::uint32_t a = indices[t + k], b = indices[t + (k + 1) % 3];
+        edges.emplace_back(std::min(a, b), std::max(a, b));
+      }
+    std::sort(edges.begin(), edges.end());
+    for (size_t i = 0; i < edges.size();) {
+      size_t j = i;
+      while (j < edges.size() && edges[j] == edges[i]) ++j;
+      if (j - i == 1) out.push_back(edges[i]);
+      i = j;
+    }
+    return out;
+  };
+  // the coarse boundary's neighbours: a side's consecutive vertices may lie a few boundary
+  // edges apart (a clipped grid's outline has vertices the seam does not pair)
+  std::vector<std::vector<std::uint32_t>> next(n);
+  for (const auto& [a, b] : boundary_edges(coarse.indices)) {
+    next[a].push_back(b);
+    next[b].push_back(a);
+  }
+  // the boundary path from a to b of at most 8 edges (breadth first): its inner vertices
+  const auto between = [&](std::uint32_t a, std::uint32_t b) {
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> seen{{a, a}};  // (vertex, came from)
+    for (size_t head = 0, depth_end = 1, depth = 0; head < seen.size() && depth < 8; ++depth) {
+      for (; head < depth_end; ++head)
+        for (std::uint32_t w : next[seen[head].first]) {
+          if (std::any_of(seen.begin(), seen.end(), [&](const auto& e) { return e.first == w; })) continue;
+          seen.emplace_back(w, seen[head].first);
+          if (w != b) continue;
+          std::vector<std::uint32_t> inner;
+          for (std::uint32_t u = seen[head].first; u != a;)
+            inner.push_back(u), u = std::find_if(seen.begin(), seen.end(), [&](const auto& e) { return e.first == u; })->second;
+          return inner;
+        }
+      depth_end = seen.size();
+    }
+    return std::vector<std::uint32_t>{};
+  };
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>> boundary = boundary_edges(shown.indices);
+  if (!refined_by && m != n) throw std::invalid_argument("close_seams: shown is not coarse and no refinement given");
+  if (refined_by && refined_by->vertex_count() != m) throw std::invalid_argument("close_seams: the refinement is not shown's");
+  // each side's shown boundary edges: both ends made of that side's coarse vertices (and
+  // the boundary's between them) alone
+  std::vector<std::vector<std::pair<std::uint32_t, std::uint32_t>>> side_edges(sides);
+  std::vector<char> mask(n, 0);
+  for (size_t s = 0; s < coarse.seams.size(); ++s)
+    for (int k = 0; k < 2; ++k) {
+      const std::vector<std::uint32_t>& side = k == 0 ? coarse.seams[s].first : coarse.seams[s].second;
+      if (side.size() < 2) throw std::invalid_argument("seam polyline of fewer than 2 vertices");
+      for (std::uint32_t v : side)
+        if (v >= n) throw std::invalid_argument("seam vertex index out of range");
+      std::vector<std::uint32_t> marked;
+      for (size_t i = 0; i < side.size(); ++i) {
+        marked.push_back(side[i]);
+        if (i + 1 < side.size() && side[i] != side[i + 1] &&
+            std::find(next[side[i]].begin(), next[side[i]].end(), side[i + 1]) == next[side[i]].end())
+          for (std::uint32_t v : between(side[i], side[i + 1])) marked.push_back(v);
+      }
+      for (std::uint32_t v : marked) mask[v] = 1;
+      const auto on = [&](std::uint32_t v) { return refined_by ? refined_by->draws_only_on(v, mask) : mask[v] != 0; };
+      for (const auto& e : boundary)
+        if (on(e.first) && on(e.second)) side_edges[2 * s + static_cast<size_t>(k)].push_back(e);
+      for (std::uint32_t v : marked) mask[v] = 0;
+    }
+  auto at = [](const std::vector<float>& p, size_t v) { return Vec3f(p[3 * v], p[3 * v + 1], p[3 * v + 2]); };
+  std::vector<float> moved = shown.positions;
+  int count = 0;
+  for (size_t s = 0; s < coarse.seams.size(); ++s) {
+    // half the seam's mean spacing: a gap wider than that is the simulation's, not a crack
+    float length = 0;
+    size_t segments = 0;
+    for (const std::vector<std::uint32_t>* side : {&coarse.seams[s].first, &coarse.seams[s].second})
+      for (size_t i = 0; i + 1 < side->size(); ++i, ++segments)
+        length += (at(coarse.positions, (*side)[i + 1]) - at(coarse.positions, (*side)[i])).norm();
+    const float reach = 0.5f * length / float(segments);
+    std::vector<std::uint32_t> vertices[2];
+    const std::vector<std::pair<std::uint32_t, std::uint32_t>>* polyline[2] = {&side_edges[2 * s], &side_edges[2 * s + 1]};
+    for (int k = 0; k < 2; ++k)
+      for (const auto& e : *polyline[k]) {
+        vertices[k].push_back(e.first);
+        vertices[k].push_back(e.second);
+      }
+    for (int k = 0; k < 2; ++k) {
+      std::sort(vertices[k].begin(), vertices[k].end());
+      vertices[k].erase(std::unique(vertices[k].begin(), vertices[k].end()), vertices[k].end());
+    }
+    for (int k = 0; k < 2; ++k)
+      for (std::uint32_t v : vertices[k]) {
+        const Vec3f p = at(shown.positions, v);
+        float best = reach * reach;
+        Vec3f nearest = p;
+        bool found = false;
+        for (const auto& [a, b] : *polyline[1 - k]) {
+          const Vec3f pa = at(shown.positions, a), ab = at(shown.positions, b) - pa;
+          const float l2 = ab.squaredNorm();
+          const float u = l2 > 0 ? std::clamp((p - pa).dot(ab) / l2, 0.0f, 1.0f) : 0.0f;
+          const Vec3f q = pa + u * ab;
+          const float d2 = (q - p).squaredNorm();
+          if (d2 <= best) best = d2, nearest = q, found = true;
+        }
+        if (!found) continue;
+        const Vec3f mid = 0.5f * (p + nearest);
+        for (int c = 0; c < 3; ++c) moved[3 * v + static_cast<size_t>(c)] = mid[c];
+        ++count;
+      }
+  }
+  shown.positions = std::move(moved);
+  return count;
 }
 
 Box bounds(const DrawList& list, bool only_shadow_casters) {

@@ -14,6 +14,8 @@
 
 namespace drape::render {
 
+class LoopSubdivision;
+
 /// Surface appearance. Colours are linear RGB in [0, 1].
 struct Material {
   Vec3f front_linear = Vec3f(0.8f, 0.8f, 0.8f);  ///< albedo of front faces
@@ -69,6 +71,11 @@ struct Mesh {
   /// faces lie behind its front faces wherever it is seen from outside, so they are not
   /// drawn (back-face culling in every pass). Not for a camera inside it.
   bool closed = false;
+  /// Seams that the simulation holds closed: each the two sides' boundary polylines (vertex
+  /// indices, 2 or more each). Drawn closed (close_seams(), after the subdivision): the two
+  /// sides are separate boundaries whose vertices do not pair up, each refined on its own,
+  /// so they part in a thin crack that shows what lies behind.
+  std::vector<std::pair<std::vector<std::uint32_t>, std::vector<std::uint32_t>>> seams;
   /// Drawn this much farther from the camera in the depth test only, m (its pixels and its
   /// shading stay where they are): a body under cloth that sinks into it by less than this
   /// between the cloth's particles (a flat triangle across a convex curve) is drawn behind
@@ -83,6 +90,15 @@ struct Mesh {
 /// its vertices the boundary's own, with normals averaged over their two rim edges. Uvs
 /// and colours are copied. Throws std::invalid_argument when the arrays disagree.
 Mesh thickened_sheet(const Mesh& m, float thickness_m);
+
+/// Closes `coarse`'s seams in `shown` (the mesh drawn: `coarse` itself, or refined by
+/// `refined_by`, whose stencils take the coarse vertices to shown's): each side's boundary
+/// vertices (in shown: on edges of one triangle, made of that side's coarse vertices alone)
+/// moved halfway to the nearest point of the other side's boundary polyline, where that
+/// lies within half the seam's mean coarse spacing (a seam left open by more stays open).
+/// Returns how many vertices moved. Throws std::invalid_argument for a seam index out of
+/// range or a polyline of fewer than 2 vertices.
+int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& shown);
 
 /// A directional light. direction points from the light into the scene.
 struct Light {

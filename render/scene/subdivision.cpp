@@ -165,4 +165,12 @@ std::vector<float> LoopSubdivision::refine(const std::vector<float>& coarse, int
   return out;
 }
 
+bool LoopSubdivision::draws_only_on(std::size_t r, const std::vector<char>& mask) const {
+  if (r >= vertex_count() || mask.size() != coarse_count_)
+    throw std::invalid_argument("subdivision: a refined vertex or a coarse mask out of range");
+  for (std::size_t k = row_start_[r]; k < row_start_[r + 1]; ++k)
+    if (!mask[column_[k]]) return false;
+  return true;
+}
+
 }  // namespace drape::render

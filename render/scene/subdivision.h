@@ -30,6 +30,10 @@ class LoopSubdivision {
   /// Throws std::invalid_argument when coarse does not hold dims per coarse vertex.
   std::vector<float> refine(const std::vector<float>& coarse, int dims) const;
 
+  /// Whether refined vertex r is made of coarse vertices v with mask[v] set alone (mask: one
+  /// per coarse vertex). Throws std::invalid_argument for r or a mask out of range.
+  bool draws_only_on(std::size_t r, const std::vector<char>& mask) const;
+
   const std::vector<std::uint32_t>& indices() const { return indices_; }
   std::size_t vertex_count() const { return row_start_.size() - 1; }
 

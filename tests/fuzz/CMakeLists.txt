@@ -23,6 +23,7 @@ add_library(drape_readers STATIC
   ${SIM_SOURCES}
   ${ROOT}/render/image/environment.cpp
   ${ROOT}/render/scene/draw_list.cpp
+  ${ROOT}/render/scene/subdivision.cpp
   ${ROOT}/pipeline/cache/obj_cache.cpp
   ${ROOT}/pipeline/io/aama_import.cpp
   ${ROOT}/pipeline/io/atomic_file.cpp

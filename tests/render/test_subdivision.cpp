@@ -2,8 +2,10 @@
 // corner's limit position, flat patches, boundaries and corners, and the counts.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
+#include "render/scene/draw_list.h"
 #include "render/scene/subdivision.h"
 
 namespace drape::render {
@@ -117,6 +119,141 @@ TEST(LoopSubdivision, AFlatPatchStaysFlatItsBoundaryOnItsLinesAndItsCornersFixed
   EXPECT_THROW(LoopSubdivision(t, 3, 1), std::invalid_argument);
   EXPECT_THROW(LoopSubdivision(t, std::size_t(n * n), 4), std::invalid_argument);
   EXPECT_THROW(LoopSubdivision(t, std::size_t(n * n), 1, {0.0f, 1.0f}), std::invalid_argument);
+}
+
+// A refined vertex draws on the coarse vertices of its stencil: the octahedron's first
+// level, an original vertex on itself and its 4 neighbours, an edge point on the edge's
+// ends and the two opposite vertices; out of range refused
+TEST(LoopSubdivision, ARefinedVertexDrawsOnItsStencilsCoarseVerticesAlone) {
+  std::vector<float> p;
+  std::vector<std::uint32_t> t;
+  octahedron(p, t);
+  const LoopSubdivision s(t, 6, 1);
+  std::vector<char> all(6, 1), no_top(6, 1), tip(6, 0);
+  no_top[4] = 0;
+  tip[0] = 1;
+  EXPECT_TRUE(s.draws_only_on(0, all));
+  EXPECT_FALSE(s.draws_only_on(0, tip));  // vertex 0 and its neighbours 2, 3, 4, 5
+  EXPECT_FALSE(s.draws_only_on(0, no_top));
+  no_top[4] = 1, no_top[1] = 0;  // vertex 1 is opposite 0: not in its stencil
+  EXPECT_TRUE(s.draws_only_on(0, no_top));
+  EXPECT_THROW(s.draws_only_on(s.vertex_count(), all), std::invalid_argument);
+  EXPECT_THROW(s.draws_only_on(0, std::vector<char>(5, 1)), std::invalid_argument);
+}
+
+// Two panels in the plane z = 0 sewn along the curve x = 0.03 sin(pi y / 0.4), y in [0, 0.4]:
+// the left one has 9 vertices along it, the right one 7 (a grid of nu columns each); the
+// sides' boundaries, each refined on its own, part by a fraction of a millimetre
+struct SewnPanels {
+  Mesh mesh;
+  std::vector<std::uint32_t> left_side, right_side;
+};
+SewnPanels sewn_panels(float apart_m = 0) {
+  SewnPanels out;
+  const auto seam_x = [](float y) { return 0.03f * std::sin(float(M_PI) * y / 0.4f); };
+  const int nu = 4;
+  for (int panel = 0; panel < 2; ++panel) {
+    const int nv = panel == 0 ? 9 : 7;
+    const auto first = static_cast<std::uint32_t>(out.mesh.positions.size() / 3);
+    for (int j = 0; j < nv; ++j)
+      for (int i = 0; i < nu; ++i) {
+        const float u = float(i) / (nu - 1), y = 0.4f * float(j) / float(nv - 1), c = seam_x(y);
+        const float x = panel == 0 ? -0.2f + u * (0.2f + c) : c + apart_m + u * (0.2f - c);
+        out.mesh.positions.insert(out.mesh.positions.end(), {x, y, 0.0f});
+        out.mesh.normals.insert(out.mesh.normals.end(), {0.0f, 0.0f, 1.0f});
+        out.mesh.uvs.insert(out.mesh.uvs.end(), {x + 0.5f * float(panel), y});  // apart in the layout
+        if (panel == 0 && i == nu - 1) out.left_side.push_back(first + static_cast<std::uint32_t>(j * nu + i));
+        if (panel == 1 && i == 0) out.right_side.push_back(first + static_cast<std::uint32_t>(j * nu + i));
+      }
+    for (int j = 0; j + 1 < nv; ++j)
+      for (int i = 0; i + 1 < nu; ++i) {
+        const std::uint32_t a = first + static_cast<std::uint32_t>(j * nu + i), b = a + 1, c = a + nu, d = c + 1;
+        out.mesh.indices.insert(out.mesh.indices.end(), {a, b, d, a, d, c});
+      }
+  }
+  out.mesh.seams = {{out.left_side, out.right_side}};
+  return out;
+}
+
+// the largest distance from a vertex of polyline a to polyline b
+float widest_gap(const Mesh& m, const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
+  auto at = [&](std::uint32_t v) { return Vec3f(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]); };
+  float widest = 0;
+  for (std::uint32_t v : a) {
+    float best = 1e30f;
+    for (size_t i = 0; i + 1 < b.size(); ++i) {
+      const Vec3f p = at(b[i]), e = at(b[i + 1]) - p;
+      const float u = std::clamp((at(v) - p).dot(e) / e.squaredNorm(), 0.0f, 1.0f);
+      best = std::min(best, (p + u * e - at(v)).norm());
+    }
+    widest = std::max(widest, best);
+  }
+  return widest;
+}
+
+// the shown vertices on a seam side's refined boundary, in order along it: those at the
+// panel's seam edge (x near the curve), sorted by y
+std::vector<std::uint32_t> side_along(const Mesh& m, int panel_sign) {
+  std::vector<std::pair<float, std::uint32_t>> on;
+  for (std::size_t v = 0; 3 * v < m.positions.size(); ++v) {
+    const float x = m.positions[3 * v], y = m.positions[3 * v + 1];
+    const float c = 0.03f * std::sin(float(M_PI) * y / 0.4f);
+    const bool left = m.uvs[2 * v] < 0.15f;  // the left panel's layout
+    if (std::abs(x - c) < 3e-3f && left == (panel_sign < 0)) on.emplace_back(y, static_cast<std::uint32_t>(v));
+  }
+  std::sort(on.begin(), on.end());
+  std::vector<std::uint32_t> out;
+  for (const auto& e : on) out.push_back(e.second);
+  return out;
+}
+
+// Subdivided on their own, the two sides of a curved seam part by about half a millimetre
+// (their control polygons differ, and Loop's boundary rule moves each vertex inwards by a
+// share of its polygon's sagitta); close_seams moves each side's boundary points halfway to
+// the other's and the widest gap falls to the refined chords' sagitta. A seam whose sides
+// lie farther apart than half its spacing is the simulation's and stays open; bad indices
+// throw
+TEST(CloseSeams, TheTwoSidesOfACurvedSeamSubdividedApartMeetAgain) {
+  const SewnPanels sewn = sewn_panels();
+  const Mesh& coarse = sewn.mesh;
+  for (const int levels : {1, 2}) {
+    const LoopSubdivision s(coarse.indices, coarse.positions.size() / 3, levels, coarse.uvs);
+    Mesh shown = coarse;
+    shown.indices = s.indices();
+    shown.positions = s.refine(coarse.positions, 3);
+    shown.uvs = s.refine(coarse.uvs, 2);
+    shown.normals.clear();
+    const std::vector<std::uint32_t> left = side_along(shown, -1), right = side_along(shown, 1);
+    const std::size_t per_edge = levels == 1 ? 2 : 4;
+    ASSERT_EQ(left.size(), 8 * per_edge + 1);  // 8 coarse edges, their points, and the end
+    ASSERT_EQ(right.size(), 6 * per_edge + 1);
+    const float before = std::max(widest_gap(shown, left, right), widest_gap(shown, right, left));
+    EXPECT_GT(before, 2e-4f);
+    EXPECT_LT(before, 1e-3f);
+    EXPECT_EQ(close_seams(coarse, &s, shown), static_cast<int>(left.size() + right.size()));
+    // what is left is the sagitta of the refined chords on the curve: a quarter of a
+    // coarse chord's at one level, a sixteenth at two
+    const float after = std::max(widest_gap(shown, left, right), widest_gap(shown, right, left));
+    EXPECT_LT(after, (levels == 1 ? 0.3f : 0.1f) * before) << levels << " levels, before " << before;
+  }
+  // unrefined, the two coarse polylines (9 and 7 vertices on one curve) zigzag about each
+  // other by their chords' sagitta, which moving their vertices does not take away
+  Mesh flat = coarse;
+  const float flat_before = std::max(widest_gap(flat, sewn.left_side, sewn.right_side), widest_gap(flat, sewn.right_side, sewn.left_side));
+  EXPECT_EQ(close_seams(coarse, nullptr, flat), 9 + 7);
+  EXPECT_LE(std::max(widest_gap(flat, sewn.left_side, sewn.right_side), widest_gap(flat, sewn.right_side, sewn.left_side)),
+            flat_before);
+  // the right panel 4 cm off (the seam's spacing is 5.8 cm): left open
+  const SewnPanels apart = sewn_panels(0.04f);
+  Mesh open = apart.mesh;
+  EXPECT_EQ(close_seams(apart.mesh, nullptr, open), 0);
+  EXPECT_EQ(open.positions, apart.mesh.positions);
+  // bad input
+  Mesh bad = coarse;
+  bad.seams = {{{0, 999}, sewn.right_side}};
+  EXPECT_THROW(close_seams(bad, nullptr, flat), std::invalid_argument);
+  bad.seams = {{{0}, sewn.right_side}};
+  EXPECT_THROW(close_seams(bad, nullptr, flat), std::invalid_argument);
 }
 
 }  // namespace
