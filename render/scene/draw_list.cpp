@@ -196,8 +196,20 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
             std::find(next[side[i]].begin(), next[side[i]].end(), side[i + 1]) == next[side[i]].end())
           for (std::uint32_t v : between(side[i], side[i + 1])) marked.push_back(v);
       }
-      for (std::uint32_t v : marked) mask[v] = 1;
-      const auto on = [&](std::uint32_t v) { return refined_by ? refined_by->draws_only_on(v, mask) : mask[v] != 0; };
+      // a shown vertex made of these alone lies in their box (the stencils' weights are
+      // positive): the box sorts out the rest of the boundary first
+      Box box;
+      for (std::uint32_t v : marked) {
+        mask[v] = 1;
+        box.extend(Vec3f(coarse.positions[3 * v], coarse.positions[3 * v + 1], coarse.positions[3 * v + 2]));
+      }
+      box.min -= Vec3f::Constant(1e-5f);
+      box.max += Vec3f::Constant(1e-5f);
+      const auto on = [&](std::uint32_t v) {
+        const Vec3f q(shown.positions[3 * v], shown.positions[3 * v + 1], shown.positions[3 * v + 2]);
+        if ((q.array() < box.min.array()).any() || (q.array() > box.max.array()).any()) return false;
+        return refined_by ? refined_by->draws_only_on(v, mask) : mask[v] != 0;
+      };
       for (const auto& e : boundary)
         if (on(e.first) && on(e.second)) side_edges[2 * s + static_cast<size_t>(k)].push_back(e);
       for (std::uint32_t v : marked) mask[v] = 0;
