@@ -7,6 +7,8 @@ find_package(CLI11 2.1 REQUIRED)
 find_package(assimp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(YAML REQUIRED IMPORTED_TARGET yaml-0.1)
+# stb_image_write: the environment image a saved draw list carries (Debian's libstb)
+pkg_check_modules(STB REQUIRED IMPORTED_TARGET stb)
 
 add_library(drape_pipeline
   cache/cache_reader.cpp
@@ -47,7 +49,7 @@ add_library(drape_pipeline
 target_include_directories(drape_pipeline PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(drape_pipeline
   PUBLIC drape_sim drape_render nlohmann_json::nlohmann_json
-  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double assimp::assimp PkgConfig::YAML)
+  PRIVATE tomlplusplus::tomlplusplus tinyobjloader::tinyobjloader_double assimp::assimp PkgConfig::YAML PkgConfig::STB)
 
 add_executable(drape main.cpp
   cli/catalogue_command.cpp

@@ -5,6 +5,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include <stb_image_write.h>  // Debian's libstb holds its implementation
+
 #include "pipeline/io/atomic_file.h"
 
 namespace drape {
@@ -52,7 +54,7 @@ std::string obj_text(const render::Mesh& m) {
 }  // namespace
 
 void write_draw_list(const render::DrawList& list, const render::RenderSettings& settings,
-                     const std::filesystem::path& dir) {
+                     const std::filesystem::path& dir, const EnvironmentSource& environment) {
   std::filesystem::create_directories(dir);
   const render::Camera& c = list.camera;
   nlohmann::json j;
@@ -67,6 +69,17 @@ void write_draw_list(const render::DrawList& list, const render::RenderSettings&
   j["filmic"] = list.filmic;
   j["environment_sh"] = nlohmann::json::array();
   for (const render::Vec3f& k : list.environment.coefficients) j["environment_sh"].push_back(vec(k));
+  if (const render::Environment* e = environment.image) {
+    std::string hdr;
+    const auto append = [](void* out, void* data, int n) { static_cast<std::string*>(out)->append(static_cast<char*>(data), size_t(n)); };
+    if (e->width < 1 || e->height < 1 || e->rgb.size() != size_t(e->width) * size_t(e->height) * 3 ||
+        !stbi_write_hdr_to_func(append, &hdr, e->width, e->height, 3, e->rgb.data()))
+      throw std::runtime_error((dir / "environment.hdr").string() + ": could not encode the environment image");
+    write_file_atomic(dir / "environment.hdr", hdr);
+    j["environment"] = {{"file", "environment.hdr"},
+                        {"rotation_deg", environment.rotation_deg},
+                        {"intensity", environment.intensity}};
+  }
   j["lights"] = nlohmann::json::array();
   for (const render::Light& l : list.lights)
     j["lights"].push_back({{"direction", vec(l.direction.normalized())},

@@ -230,7 +230,14 @@ render::Image render_still(render::Renderer& renderer, const PreparedStill& p) {
 int run_still(const SceneDesc& scene, const StillOptions& o) {
   if (o.out_path.empty()) throw std::invalid_argument("-o: expected the PNG file to write");
   const PreparedStill p = prepare_still(scene, o);
-  if (!o.draw_list_dir.empty()) write_draw_list(p.list, p.settings, o.draw_list_dir);
+  if (!o.draw_list_dir.empty()) {
+    const RenderDesc& rd = scene.render;
+    render::Environment file;
+    EnvironmentSource env{nullptr, float(rd.environment_rotation_deg), float(rd.environment_intensity)};
+    if (rd.studio_environment) env.image = &render::studio_environment();
+    if (!rd.studio_environment && !rd.environment_file.empty()) env.image = &(file = render::read_hdr_file(rd.environment_file));
+    write_draw_list(p.list, p.settings, o.draw_list_dir, env);
+  }
   render::Renderer renderer(p.settings);
   const std::vector<std::uint8_t> png = render::encode_png(render_still(renderer, p));
   write_file_atomic(o.out_path, std::string_view(reinterpret_cast<const char*>(png.data()), png.size()));

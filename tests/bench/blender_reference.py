@@ -7,9 +7,9 @@ installed.
 
 The same meshes, camera, lights and albedos: drape's y-up metres become Blender's z-up
 (x, -z, y); a directional light of colour c (which gives albedo x c x n.l in drape) is a
-sun of irradiance pi c; the constant ambient light (plus the environment's mean: its
-directions are not carried over) is a uniform world of that radiance (the background
-colour for camera rays only); materials are Principled BSDFs with drape's
+sun of irradiance pi c; the environment image (`environment.hdr`, turned and scaled as drape
+has it) plus the constant ambient light is the world (without an image, the harmonics'
+mean), the background colour for camera rays only; materials are Principled BSDFs with drape's
 albedo (front and back) and, for the cloth model, its roughness, specular (F0) and sheen,
 for Blinn-Phong a roughness from the exponent and the dielectric F0 of 0.04; lights that cast no shadow in drape cast none here; the
 view transform is Standard (sRGB), or Filmic where drape uses its filmic curve (not the
@@ -54,13 +54,38 @@ def main(folder, out, samples):
     nodes, links = world.node_tree.nodes, world.node_tree.links
     nodes.clear()
     ambient, backdrop = nodes.new("ShaderNodeBackground"), nodes.new("ShaderNodeBackground")
-    # drape's environment as its mean (the harmonics' constant term), a uniform world
-    mean = [a + 0.282095 * c for a, c in zip(s["ambient_linear"], s["environment_sh"][0])]
-    ambient.inputs["Color"].default_value = (*mean, 1)
     backdrop.inputs["Color"].default_value = (*s["background_linear"], 1)
+    lighting = ambient.outputs[0]
+    env = s.get("environment")
+    if env:
+        # the environment image itself, turned as drape turns it: drape's pixel column u
+        # lights azimuth p = 2 pi (u - 0.5) + rotation from +z towards +x (Blender's -y
+        # towards +x); Cycles' u = 0.5 - atan2(y, x) / 2 pi, so the lookup direction is the
+        # world direction mirrored in y, then turned by the rotation less 90 degrees
+        # (checked: a bright patch at drape's +x lights a sphere's +x side)
+        ambient.inputs["Color"].default_value = (*s["ambient_linear"], 1)
+        coords, mapping = nodes.new("ShaderNodeTexCoord"), nodes.new("ShaderNodeMapping")
+        mapping.vector_type = "POINT"
+        mapping.inputs["Scale"].default_value = (1, -1, 1)
+        mapping.inputs["Rotation"].default_value = (0, 0, math.radians(env["rotation_deg"] - 90))
+        image = nodes.new("ShaderNodeTexEnvironment")
+        image.image = bpy.data.images.load(os.path.join(folder, env["file"]))
+        light = nodes.new("ShaderNodeBackground")
+        light.inputs["Strength"].default_value = env["intensity"]
+        links.new(coords.outputs["Generated"], mapping.inputs["Vector"])
+        links.new(mapping.outputs["Vector"], image.inputs["Vector"])
+        links.new(image.outputs["Color"], light.inputs["Color"])
+        both = nodes.new("ShaderNodeAddShader")
+        links.new(ambient.outputs[0], both.inputs[0])
+        links.new(light.outputs[0], both.inputs[1])
+        lighting = both.outputs[0]
+    else:
+        # no image: the harmonics' mean (their constant term) with the ambient light, uniform
+        mean = [a + 0.282095 * c for a, c in zip(s["ambient_linear"], s["environment_sh"][0])]
+        ambient.inputs["Color"].default_value = (*mean, 1)
     path, mix, output = nodes.new("ShaderNodeLightPath"), nodes.new("ShaderNodeMixShader"), nodes.new("ShaderNodeOutputWorld")
     links.new(path.outputs["Is Camera Ray"], mix.inputs[0])
-    links.new(ambient.outputs[0], mix.inputs[1])
+    links.new(lighting, mix.inputs[1])
     links.new(backdrop.outputs[0], mix.inputs[2])
     links.new(mix.outputs[0], output.inputs["Surface"])
 

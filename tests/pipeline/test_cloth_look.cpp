@@ -4,11 +4,15 @@
 
 #include "render/image/weave.h"
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 
+#include <nlohmann/json.hpp>
+
 #include "pipeline/draw/draw_scene.h"
+#include "pipeline/io/draw_list_export.h"
 #include "render/gl/renderer.h"
 #include "tests/support/test_support.h"
 
@@ -215,6 +219,41 @@ TEST(ClothLook, TheEnvironmentLightsTheSceneAndItsFileIsInThePicturesKey) {
                                  {"environment_rotation_deg = 400.0", "render.environment_rotation_deg"}}) {
     expect_render_error(dir.path(), bad, key);
   }
+}
+
+// A saved draw list (what `drape still --save-draw-list` writes for Cycles) carries the
+// environment image itself, its rotation and intensity: the image read back is the one
+// given within RGBE's precision (8 bits of mantissa: 1 %); without one, none is written
+TEST(ClothLook, ASavedDrawListCarriesTheEnvironmentImage) {
+  test::TempDir dir;
+  render::DrawList list;
+  list.materials = {render::Material{}};
+  render::Mesh m;
+  m.positions = {0, 0, 0, 1, 0, 0, 0, 1, 0};
+  m.indices = {0, 1, 2};
+  list.meshes = {m};
+  render::Environment env;
+  env.width = 8, env.height = 4;
+  for (int k = 0; k < 8 * 4; ++k) env.rgb.insert(env.rgb.end(), {0.5f + float(k), 0.25f * float(k % 5), 3.0f});
+  write_draw_list(list, render::RenderSettings{}, dir.path() / "with", EnvironmentSource{&env, 30.0f, 2.5f});
+  const nlohmann::json j = nlohmann::json::parse(std::ifstream(dir.path() / "with/scene.json"));
+  EXPECT_EQ(j["environment"]["file"], "environment.hdr");
+  EXPECT_FLOAT_EQ(j["environment"]["rotation_deg"].get<float>(), 30.0f);
+  EXPECT_FLOAT_EQ(j["environment"]["intensity"].get<float>(), 2.5f);
+  const render::Environment back = render::read_hdr_file((dir.path() / "with/environment.hdr").string());
+  ASSERT_EQ(back.width, 8);
+  ASSERT_EQ(back.height, 4);
+  for (size_t k = 0; k < env.rgb.size(); ++k) {
+    const float largest = std::max({env.rgb[k / 3 * 3], env.rgb[k / 3 * 3 + 1], env.rgb[k / 3 * 3 + 2]});
+    EXPECT_NEAR(back.rgb[k], env.rgb[k], 0.01f * largest) << k;  // RGBE: one exponent a pixel
+  }
+  write_draw_list(list, render::RenderSettings{}, dir.path() / "without");
+  EXPECT_FALSE(fs::exists(dir.path() / "without/environment.hdr"));
+  EXPECT_FALSE(nlohmann::json::parse(std::ifstream(dir.path() / "without/scene.json")).contains("environment"));
+  // an image whose pixels disagree with its size is refused
+  env.rgb.pop_back();
+  EXPECT_THROW(write_draw_list(list, render::RenderSettings{}, dir.path() / "bad", EnvironmentSource{&env}),
+               std::runtime_error);
 }
 
 }  // namespace
