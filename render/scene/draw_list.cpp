@@ -214,6 +214,16 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
         if (on(e.first) && on(e.second)) side_edges[2 * s + static_cast<size_t>(k)].push_back(e);
       for (std::uint32_t v : marked) mask[v] = 0;
     }
+  // a vertex on more than one side (a corner where seams meet) stays: moved for one seam it
+  // would open the other
+  std::vector<std::uint8_t> sides_on(m, 0);
+  for (const auto& edges : side_edges) {
+    std::vector<std::uint32_t> on;
+    for (const auto& e : edges) on.insert(on.end(), {e.first, e.second});
+    std::sort(on.begin(), on.end());
+    on.erase(std::unique(on.begin(), on.end()), on.end());
+    for (std::uint32_t v : on) sides_on[v] = static_cast<std::uint8_t>(std::min(2, sides_on[v] + 1));
+  }
   auto at = [](const std::vector<float>& p, size_t v) { return Vec3f(p[3 * v], p[3 * v + 1], p[3 * v + 2]); };
   std::vector<float> moved = shown.positions;
   int count = 0;
@@ -238,6 +248,7 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
     }
     for (int k = 0; k < 2; ++k)
       for (std::uint32_t v : vertices[k]) {
+        if (sides_on[v] > 1) continue;
         const Vec3f p = at(shown.positions, v);
         float best = reach * reach;
         Vec3f nearest = p;

@@ -95,7 +95,8 @@ Mesh thickened_sheet(const Mesh& m, float thickness_m);
 /// `refined_by`, whose stencils take the coarse vertices to shown's): each side's boundary
 /// vertices (in shown: on edges of one triangle, made of that side's coarse vertices alone)
 /// moved halfway to the nearest point of the other side's boundary polyline, where that
-/// lies within half the seam's mean coarse spacing (a seam left open by more stays open).
+/// lies within half the seam's mean coarse spacing (a seam left open by more stays open);
+/// a vertex on the sides of two seams (a corner where they meet) stays where it is.
 /// Returns how many vertices moved. Throws std::invalid_argument for a seam index out of
 /// range or a polyline of fewer than 2 vertices.
 int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& shown);

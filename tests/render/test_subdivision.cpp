@@ -210,9 +210,9 @@ std::vector<std::uint32_t> side_along(const Mesh& m, int panel_sign) {
 // Subdivided on their own, the two sides of a curved seam part by about half a millimetre
 // (their control polygons differ, and Loop's boundary rule moves each vertex inwards by a
 // share of its polygon's sagitta); close_seams moves each side's boundary points halfway to
-// the other's and the widest gap falls to the refined chords' sagitta. A seam whose sides
-// lie farther apart than half its spacing is the simulation's and stays open; bad indices
-// throw
+// the other's and the widest gap falls to the refined chords' sagitta. A vertex on two
+// seams' sides stays; a seam whose sides lie farther apart than half its spacing is the
+// simulation's and stays open; bad indices throw
 TEST(CloseSeams, TheTwoSidesOfACurvedSeamSubdividedApartMeetAgain) {
   const SewnPanels sewn = sewn_panels();
   const Mesh& coarse = sewn.mesh;
@@ -243,6 +243,16 @@ TEST(CloseSeams, TheTwoSidesOfACurvedSeamSubdividedApartMeetAgain) {
   EXPECT_EQ(close_seams(coarse, nullptr, flat), 9 + 7);
   EXPECT_LE(std::max(widest_gap(flat, sewn.left_side, sewn.right_side), widest_gap(flat, sewn.right_side, sewn.left_side)),
             flat_before);
+  // a second seam over the top three vertices of each side: those lie on two sides (a
+  // corner where seams meet) and stay, the other 6 + 4 move
+  Mesh two = coarse;
+  two.seams.emplace_back(std::vector<std::uint32_t>(sewn.left_side.end() - 3, sewn.left_side.end()),
+                         std::vector<std::uint32_t>(sewn.right_side.end() - 3, sewn.right_side.end()));
+  Mesh cornered = coarse;
+  EXPECT_EQ(close_seams(two, nullptr, cornered), 6 + 4);
+  for (const std::vector<std::uint32_t>& side : {two.seams[1].first, two.seams[1].second})
+    for (std::uint32_t v : side)
+      for (int c = 0; c < 3; ++c) EXPECT_EQ(cornered.positions[3 * v + c], coarse.positions[3 * v + c]) << v;
   // the right panel 4 cm off (the seam's spacing is 5.8 cm): left open
   const SewnPanels apart = sewn_panels(0.04f);
   Mesh open = apart.mesh;
