@@ -197,6 +197,58 @@ std::vector<Index> notch_tips(const Outline& o) {
   return tips;
 }
 
+// The chain of outline points from a to b (forward; from b back to a when `backwards`)
+// resampled to n points: at equal arc-length steps within each stretch between the ends
+// of named edges that lie inside the chain (where one seam ends and the next begins), so
+// that every such point is a node; the stretches share the n - 1 steps in proportion to
+// their lengths (largest remainders), at least one each. Equal steps over the whole chain
+// where it has no such point or n - 1 is smaller than the number of stretches.
+std::vector<Vec2> resample_keeping_edge_ends(const Outline& o, Index a, Index b, Index n, bool backwards) {
+  std::vector<Vec2> chain = o.edge_points({"", a, b});
+  std::vector<char> edge_end(chain.size(), 0);
+  for (std::size_t j = 1; j + 1 < chain.size(); ++j) {
+    const Index at = (a + Index(j)) % o.size();
+    for (const OutlineEdge& e : o.edges) edge_end[j] = edge_end[j] || e.from == at || e.to == at;
+  }
+  if (backwards) {
+    std::reverse(chain.begin(), chain.end());
+    std::reverse(edge_end.begin(), edge_end.end());
+  }
+  std::vector<std::size_t> cuts{0};
+  for (std::size_t j = 1; j + 1 < chain.size(); ++j)
+    if (edge_end[j]) cuts.push_back(j);
+  cuts.push_back(chain.size() - 1);
+  const std::size_t pieces = cuts.size() - 1;
+  if (pieces == 1 || Index(pieces) > n - 1) return resample_by_arc_length(chain, n);
+  std::vector<std::vector<Vec2>> stretch(pieces);
+  std::vector<Real> length(pieces);
+  Real total = 0;
+  for (std::size_t q = 0; q < pieces; ++q) {
+    stretch[q].assign(chain.begin() + std::ptrdiff_t(cuts[q]), chain.begin() + std::ptrdiff_t(cuts[q + 1]) + 1);
+    total += length[q] = polyline_length(stretch[q]);
+  }
+  // one step each, the spare ones by the lengths' shares and their largest remainders
+  const Index spare = n - 1 - Index(pieces);
+  std::vector<Index> steps(pieces, 1);
+  std::vector<std::pair<Real, std::size_t>> remainder;
+  Index given = 0;
+  for (std::size_t q = 0; q < pieces; ++q) {
+    const Real share = Real(spare) * length[q] / total;
+    const Index whole = static_cast<Index>(std::floor(share));
+    steps[q] += whole;
+    given += whole;
+    remainder.emplace_back(-(share - Real(whole)), q);
+  }
+  std::sort(remainder.begin(), remainder.end());
+  for (Index k = 0; k < spare - given; ++k) ++steps[remainder[size_t(k)].second];
+  std::vector<Vec2> out;
+  for (std::size_t q = 0; q < pieces; ++q) {
+    const std::vector<Vec2> r = resample_by_arc_length(stretch[q], steps[q] + 1);
+    out.insert(out.end(), r.begin() + (q == 0 ? 0 : 1), r.end());
+  }
+  return out;
+}
+
 }  // namespace
 
 PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& res, int smoothing) {
@@ -253,8 +305,11 @@ PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& r
   g.count_u = count(res.count_u, std::max(polyline_length(bottom), polyline_length(top)));
   g.count_v = count(res.count_v, std::max(polyline_length(left), polyline_length(right)));
   if (g.count_u < 2 || g.count_v < 2) fail(o.panel, "a grid needs at least 2 nodes along each side");
-  const std::vector<Vec2> B = resample_by_arc_length(bottom, g.count_u), T = resample_by_arc_length(top, g.count_u),
-                          L = resample_by_arc_length(left, g.count_v), R = resample_by_arc_length(right, g.count_v);
+  // each chain resampled in the direction it runs in the grid
+  const std::vector<Vec2> B = resample_keeping_edge_ends(o, k[0], k[1], g.count_u, false),
+                          R = resample_keeping_edge_ends(o, k[1], k[2], g.count_v, false),
+                          T = resample_keeping_edge_ends(o, k[2], k[3], g.count_u, true),   // k[3] -> k[2]
+                          L = resample_keeping_edge_ends(o, k[3], k[0], g.count_v, true);   // k[0] -> k[3]
   const Vec2 p00 = B.front(), p10 = B.back(), p01 = T.front(), p11 = T.back();
   g.uv_m.resize(2, g.count_u * g.count_v);
   g.present.assign(size_t(g.count_u * g.count_v), 1);

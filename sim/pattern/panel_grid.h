@@ -75,7 +75,10 @@ ChosenCorners choose_corners(const Outline& outline, Real grain_angle_rad, const
 
 /// The 4-boundary grid: the outline split at the corners into bottom, top, left and
 /// right chains, bottom and top resampled to count_u nodes and left and right to count_v
-/// by arc length, the interior by transfinite (Coons) interpolation with u = i/(n-1),
+/// by arc length (a chain that runs over the end of a named edge keeps that point as a
+/// node, its stretches sharing the chain's steps by length, largest remainder, each at
+/// equal steps, so that every seam ends on a node; equal steps over the whole chain when
+/// it has fewer steps than stretches), the interior by transfinite (Coons) interpolation with u = i/(n-1),
 /// v = j/(m-1), then `smoothing` Laplacian sweeps of the interior nodes (0: none). With
 /// counts from a spacing, count_u = round(longer of bottom and top / spacing) + 1 and
 /// count_v likewise (at least 2). Throws PatternError naming the panel when the corners

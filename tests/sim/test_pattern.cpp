@@ -180,6 +180,45 @@ TEST(CoonsGrid, ReproducesTheFourBoundariesAndTheRequestedCounts) {
   EXPECT_EQ(s.count_v, Index(std::lround(side / 0.05)) + 1);
 }
 
+// A side of the grid that runs over two named edges (a corner chosen inside an edge, as
+// GarmentCode's panels get them) has a node at the point where one edge ends and the next
+// begins, so that seams on the two edges each end on a node: the side's steps are shared
+// between its stretches by length (largest remainder), each stretch at equal steps.
+TEST(CoonsGrid, TheEndOfAnEdgeInsideASideIsANode) {
+  // the bottom side runs over `hem_a` (0.37 m) and `hem_b` (0.63 m)
+  Outline o = polygon("split_hem", {{0, 0}, {0.37, 0}, {1, 0}, {1, 0.5}, {0, 0.5}},
+                      {{"hem_a", 0, 1}, {"hem_b", 1, 2}, {"right", 2, 3}, {"top", 3, 4}, {"left", 4, 0}});
+  validate_outline(o);
+  const PanelGrid g = coons_grid(o, {0, 2, 3, 4}, {0, 11, 6});
+  // 10 steps: 8 spare shared 2.96 / 5.04, the larger remainder to hem_a: 4 and 6 steps
+  for (Index i = 0; i <= 4; ++i) EXPECT_LT((g.uv_m.col(g.lattice(i, 0)) - Vec2(0.37 * Real(i) / 4, 0)).norm(), 1e-12) << i;
+  for (Index i = 4; i <= 10; ++i)
+    EXPECT_LT((g.uv_m.col(g.lattice(i, 0)) - Vec2(0.37 + 0.63 * Real(i - 4) / 6, 0)).norm(), 1e-12) << i;
+  // the top, one edge, keeps its equal steps
+  for (Index i = 0; i <= 10; ++i)
+    EXPECT_LT((g.uv_m.col(g.lattice(i, 5)) - Vec2(0.1 * Real(i), 0.5)).norm(), 1e-12) << i;
+  EXPECT_GT(smallest_cell_triangle_area(g), 0);
+  EXPECT_NEAR(grid_area(g), o.signed_area_m2(), 1e-12);
+  // each edge begins and ends on a node
+  const GridEdge& a = g.edge("split_hem", "hem_a");
+  const GridEdge& b = g.edge("split_hem", "hem_b");
+  ASSERT_EQ(a.nodes.size(), 5u);
+  ASSERT_EQ(b.nodes.size(), 7u);
+  EXPECT_EQ(a.nodes.back(), b.nodes.front());
+  EXPECT_NEAR(a.s.back(), 0.37, 1e-12);
+  EXPECT_NEAR(b.s.back(), 0.63, 1e-12);
+  // fewer steps than stretches: equal steps over the side, and an edge with too few
+  // nodes is named
+  Outline three = polygon("three", {{0, 0}, {0.3, 0}, {0.6, 0}, {1, 0}, {1, 0.5}, {0, 0.5}},
+                          {{"p", 0, 1}, {"q", 1, 2}, {"r", 2, 3}, {"right", 3, 4}, {"top", 4, 5}, {"left", 5, 0}});
+  validate_outline(three);
+  EXPECT_NE(message_of([&] { coons_grid(three, {0, 3, 4, 5}, {0, 3, 4}); }).find("panel 'three': edge 'p' has 1 grid node(s)"),
+            std::string::npos);
+  const PanelGrid four = coons_grid(three, {0, 3, 4, 5}, {0, 4, 4});  // 3 steps, one a stretch
+  EXPECT_LT((four.uv_m.col(four.lattice(1, 0)) - Vec2(0.3, 0)).norm(), 1e-12);
+  EXPECT_LT((four.uv_m.col(four.lattice(2, 0)) - Vec2(0.6, 0)).norm(), 1e-12);
+}
+
 TEST(CoonsGrid, OnARectangleEqualsTheUniformGrid) {
   const Outline r = rectangle(0.6, 0.4);
   const PanelGrid c = coons_grid(r, automatic_corners(r, 0), {0.05, 0, 0});
