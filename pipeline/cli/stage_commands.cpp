@@ -44,6 +44,10 @@ void print_corners(const GarmentDesc& g, const PanelDesc& d) {
                                     : "chosen (the outline points nearest the corners of its box along the grain)",
               corner_place(d.outline, c[0]).c_str(), corner_place(d.outline, c[1]).c_str(),
               corner_place(d.outline, c[2]).c_str(), corner_place(d.outline, c[3]).c_str());
+  const PanelGrid grid = d.corners ? coons_grid(d.outline, *d.corners, {g.spacing_m, 0, 0}, g.smoothing) : chosen.grid;
+  if (grid.edge_ends_dropped)
+    std::printf("      the ends of edges inside its sides are not nodes (keeping them folds the grid): seams there end "
+                "between two nodes\n");
 }
 
 // prints what a scene builds without simulating it

@@ -203,10 +203,10 @@ std::vector<Index> notch_tips(const Outline& o) {
 // that every such point is a node; the stretches share the n - 1 steps in proportion to
 // their lengths (largest remainders), at least one each. Equal steps over the whole chain
 // where it has no such point or n - 1 is smaller than the number of stretches.
-std::vector<Vec2> resample_keeping_edge_ends(const Outline& o, Index a, Index b, Index n, bool backwards) {
+std::vector<Vec2> resample_keeping_edge_ends(const Outline& o, Index a, Index b, Index n, bool backwards, bool keep) {
   std::vector<Vec2> chain = o.edge_points({"", a, b});
   std::vector<char> edge_end(chain.size(), 0);
-  for (std::size_t j = 1; j + 1 < chain.size(); ++j) {
+  for (std::size_t j = 1; keep && j + 1 < chain.size(); ++j) {
     const Index at = (a + Index(j)) % o.size();
     for (const OutlineEdge& e : o.edges) edge_end[j] = edge_end[j] || e.from == at || e.to == at;
   }
@@ -249,9 +249,27 @@ std::vector<Vec2> resample_keeping_edge_ends(const Outline& o, Index a, Index b,
   return out;
 }
 
+PanelGrid coons_grid_resampled(const Outline& o, const Corners& k, const GridResolution& res, int smoothing,
+                               bool keep_edge_ends);
+
 }  // namespace
 
 PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& res, int smoothing) {
+  try {
+    return coons_grid_resampled(o, k, res, smoothing, true);
+  } catch (const PatternError&) {
+    // the grid with every chain at equal steps, which may not fold where the one with the
+    // edge ends kept does (or fails as it did: then its message)
+    PanelGrid g = coons_grid_resampled(o, k, res, smoothing, false);
+    g.edge_ends_dropped = true;
+    return g;
+  }
+}
+
+namespace {
+
+PanelGrid coons_grid_resampled(const Outline& o, const Corners& k, const GridResolution& res, int smoothing,
+                               bool keep_edge_ends) {
   // an outline with V notches (darts): the grid on the outline with their tips left out
   // (each V bridged by its chord), then clipped to the true outline like a uniform grid,
   // which cuts the V out again (clip_to_outline)
@@ -272,7 +290,7 @@ PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& r
         fail(o.panel, "corner point " + std::to_string(k[size_t(c)]) + " is the tip of a notch (a dart); choose another");
     }
     if (std::all_of(k.begin(), k.end(), [&](Index c) { return c >= 0 && c < o.size(); })) {
-      PanelGrid g = coons_grid(filled, fk, res, smoothing);
+      PanelGrid g = coons_grid_resampled(filled, fk, res, smoothing, keep_edge_ends);
       // the spacing the clip works to: the given one, or the grid's mean cell side
       const Real h = res.count_u > 0 || res.count_v > 0
                          ? std::sqrt(filled.signed_area_m2() / Real((g.count_u - 1) * (g.count_v - 1)))
@@ -306,10 +324,11 @@ PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& r
   g.count_v = count(res.count_v, std::max(polyline_length(left), polyline_length(right)));
   if (g.count_u < 2 || g.count_v < 2) fail(o.panel, "a grid needs at least 2 nodes along each side");
   // each chain resampled in the direction it runs in the grid
-  const std::vector<Vec2> B = resample_keeping_edge_ends(o, k[0], k[1], g.count_u, false),
-                          R = resample_keeping_edge_ends(o, k[1], k[2], g.count_v, false),
-                          T = resample_keeping_edge_ends(o, k[2], k[3], g.count_u, true),   // k[3] -> k[2]
-                          L = resample_keeping_edge_ends(o, k[3], k[0], g.count_v, true);   // k[0] -> k[3]
+  const bool keep = keep_edge_ends;
+  const std::vector<Vec2> B = resample_keeping_edge_ends(o, k[0], k[1], g.count_u, false, keep),
+                          R = resample_keeping_edge_ends(o, k[1], k[2], g.count_v, false, keep),
+                          T = resample_keeping_edge_ends(o, k[2], k[3], g.count_u, true, keep),   // k[3] -> k[2]
+                          L = resample_keeping_edge_ends(o, k[3], k[0], g.count_v, true, keep);   // k[0] -> k[3]
   const Vec2 p00 = B.front(), p10 = B.back(), p01 = T.front(), p11 = T.back();
   g.uv_m.resize(2, g.count_u * g.count_v);
   g.present.assign(size_t(g.count_u * g.count_v), 1);
@@ -344,6 +363,8 @@ PanelGrid coons_grid(const Outline& o, const Corners& k, const GridResolution& r
   assign_edges(o, g, 1e-9 * std::max<Real>(1, o.perimeter_m()));
   return g;
 }
+
+}  // namespace
 
 PanelGrid uniform_grid(const Outline& o, Real h, Real grain) {
   if (!(h > 0)) fail(o.panel, "the grid spacing must be positive");

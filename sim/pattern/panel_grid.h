@@ -31,6 +31,9 @@ struct PanelGrid {
   /// outline (a dart narrower than the grid); empty when no cell is cut
   std::vector<std::uint8_t> cut;
   std::vector<GridEdge> edges;          ///< the outline's named edges on the grid
+  /// a 4-boundary grid whose chains run over ends of named edges, built at equal steps
+  /// over each chain because keeping those points as nodes folded it (coons_grid)
+  bool edge_ends_dropped = false;
 
   Index lattice(Index i, Index j) const { return i + count_u * j; }
   bool cell_present(Index i, Index j) const;
@@ -78,7 +81,8 @@ ChosenCorners choose_corners(const Outline& outline, Real grain_angle_rad, const
 /// by arc length (a chain that runs over the end of a named edge keeps that point as a
 /// node, its stretches sharing the chain's steps by length, largest remainder, each at
 /// equal steps, so that every seam ends on a node; equal steps over the whole chain when
-/// it has fewer steps than stretches), the interior by transfinite (Coons) interpolation with u = i/(n-1),
+/// it has fewer steps than stretches, or when the grid so made folds and the grid at equal
+/// steps over every chain does not: then `edge_ends_dropped`), the interior by transfinite (Coons) interpolation with u = i/(n-1),
 /// v = j/(m-1), then `smoothing` Laplacian sweeps of the interior nodes (0: none). With
 /// counts from a spacing, count_u = round(longer of bottom and top / spacing) + 1 and
 /// count_v likewise (at least 2). Throws PatternError naming the panel when the corners

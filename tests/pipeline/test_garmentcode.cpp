@@ -396,6 +396,59 @@ TEST(GarmentCode, TheTeesSleevesFallBackToTheirVerticesAsCorners) {
       << r.output;
 }
 
+// The 4-boundary grid keeps the ends of edges inside its chains as nodes unless that folds
+// the grid: the pencil dress's front skirt keeps them, so its 1.1 cm edge between its top
+// corners (e4) is a step of its own at 2 cm, both ends nodes; its front bodice's chains,
+// kept at their edge ends, fold at 1 cm, and it is meshed at equal steps over each chain
+// instead, which drape check says
+TEST(GarmentCode, AGridThatFoldsWithItsEdgeEndsKeptFallsBackToEqualSteps) {
+  const GarmentDesc dg = garment_of(test::read_text(kScenes / "garmentcode_dress" / "dress_pencil_specification.json"));
+  auto panel = [&](const std::string& name) -> const PanelDesc& {
+    for (const PanelDesc& d : dg.panels)
+      if (d.outline.panel == name) return d;
+    throw std::runtime_error("no panel " + name);
+  };
+  const ChosenCorners front = choose_corners(panel("skirt_front").outline, 0, {0.02, 0, 0});
+  EXPECT_FALSE(front.grid.edge_ends_dropped);
+  const GridEdge& e4 = front.grid.edge("skirt_front", "e4");
+  ASSERT_EQ(e4.nodes.size(), 2u);
+  EXPECT_NEAR(e4.s.front(), 0, 1e-12);
+  EXPECT_NEAR(e4.s.back(), e4.length_m, 1e-12);
+  EXPECT_NEAR(e4.length_m, 0.011, 0.001);
+  const ChosenCorners bodice = choose_corners(panel("right_ftorso").outline, 0, {0.01, 0, 0});
+  EXPECT_TRUE(bodice.grid.edge_ends_dropped);
+  EXPECT_GT(smallest_cell_triangle_area(bodice.grid), 0);
+  // at equal steps over each chain an edge end inside a chain is in general no node
+  Index between = 0;
+  for (const GridEdge& e : bodice.grid.edges) between += e.s.front() > 1e-9 || e.s.back() < e.length_m - 1e-9 ? 1 : 0;
+  EXPECT_GT(between, 0);
+  test::TempDir dir;
+  const fs::path g = dir.path() / "dress";
+  fs::create_directories(g);
+  fs::copy_file(kScenes / "garmentcode_dress" / "dress_pencil_specification.json", g / "dress.json");
+  std::string scene = test::read_text(kScenes / "garmentcode_dress" / "scene.toml");
+  auto replace = [&](const std::string& from, const std::string& to) {
+    const std::size_t at = scene.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    scene.replace(at, from.size(), to);
+  };
+  replace("mesh = \"uniform\"", "mesh = \"coons\"");
+  replace("spacing_m = 0.0125", "spacing_m = 0.01");
+  replace("\"dress_pencil_specification.json\"", "\"dress.json\"");
+  const fs::path bodies = fs::path(DRAPE_SOURCE_DIR) / "scenes" / "bodies";
+  for (std::size_t at = scene.find("../bodies"); at != std::string::npos; at = scene.find("../bodies"))
+    scene.replace(at, 9, bodies.string());
+  std::ofstream(g / "scene.toml") << scene;
+  fs::create_directory_symlink(fs::path(DRAPE_SOURCE_DIR) / "scenes" / "fabrics", dir.path() / "fabrics");
+  const test::CommandResult r = test::run_drape("check " + (g / "scene.toml").string(), DRAPE_SOURCE_DIR);
+  ASSERT_EQ(r.exit_code, 0) << r.output;
+  const std::size_t at = r.output.find("panel right_ftorso:");
+  ASSERT_NE(at, std::string::npos) << r.output;
+  EXPECT_LT(r.output.find("the ends of edges inside its sides are not nodes (keeping them folds the grid)", at),
+            r.output.find("panel ", at + 6))
+      << r.output;
+}
+
 // a garment scene simulated: its manifest, after checking that it sewed: the seams
 // counted, closed by the time given, nothing inside the body at any frame, every seam
 // within 2 mm at the end
