@@ -148,6 +148,45 @@ Mesh thickened_sheet(const Mesh& m, float t) {
   return out;
 }
 
+namespace {
+
+// The vertices of `edges` (undirected) in order along the one path they form; empty when
+// they form none (a branch, a loop, or pieces)
+std::vector<std::uint32_t> ordered_path(const std::vector<std::pair<std::uint32_t, std::uint32_t>>& edges) {
+  if (edges.empty()) return {};
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;  // (vertex, other end), both ways, sorted
+  for (const auto& [a, b] : edges) ends.insert(ends.end(), {{a, b}, {b, a}});
+  std::sort(ends.begin(), ends.end());
+  const auto degree = [&](std::uint32_t v) {
+    const auto lo = std::lower_bound(ends.begin(), ends.end(), std::make_pair(v, std::uint32_t(0)));
+    size_t d = 0;
+    for (auto it = lo; it != ends.end() && it->first == v; ++it) ++d;
+    return d;
+  };
+  std::uint32_t start = 0;
+  size_t tips = 0;
+  for (size_t i = 0; i < ends.size(); ++i) {
+    if (i > 0 && ends[i].first == ends[i - 1].first) continue;
+    const size_t d = degree(ends[i].first);
+    if (d > 2) return {};
+    if (d == 1 && tips++ == 0) start = ends[i].first;
+  }
+  if (tips != 2) return {};
+  std::vector<std::uint32_t> path{start};
+  for (std::uint32_t prev = start, v = start;;) {
+    const auto lo = std::lower_bound(ends.begin(), ends.end(), std::make_pair(v, std::uint32_t(0)));
+    std::uint32_t next = v;
+    for (auto it = lo; it != ends.end() && it->first == v; ++it)
+      if (it->second != prev || path.size() == 1) next = it->second;
+    if (next == v || (path.size() > 1 && next == prev)) break;
+    prev = v, v = next;
+    path.push_back(v);
+  }
+  return path.size() == edges.size() + 1 ? path : std::vector<std::uint32_t>{};
+}
+
+}  // namespace
+
 int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& shown) {
   if (coarse.seams.empty()) return 0;
   const size_t n = coarse.positions.size() / 3, m = shown.positions.size() / 3;
@@ -235,6 +274,8 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
   }
   auto at = [](const std::vector<float>& p, size_t v) { return Vec3f(p[3 * v], p[3 * v + 1], p[3 * v + 2]); };
   std::vector<float> moved = shown.positions;
+  std::vector<char> closed(m, 0);  // moved onto the seam, or a corner where seams meet
+  for (std::uint32_t v = 0; v < m; ++v) closed[v] = sides_on[v] > 1;
   int count = 0;
   for (size_t s = 0; s < coarse.seams.size(); ++s) {
     // half the seam's mean spacing: a gap wider than that is the simulation's, not a crack
@@ -273,10 +314,41 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
         if (!found) continue;
         const Vec3f mid = 0.5f * (p + nearest);
         for (int c = 0; c < 3; ++c) moved[3 * v + static_cast<size_t>(c)] = mid[c];
+        closed[v] = 1;
         ++count;
       }
   }
   shown.positions = std::move(moved);
+  // the two sides' polylines, moved halfway, still cross between their vertices (each bends
+  // at its own), leaving slivers open between them: a strip of triangles zips them. Each
+  // takes one side's edge against the winding of the panel's triangle on it (so the strip
+  // faces as the panels do) and the nearer vertex of the other side; only where all three
+  // vertices closed. Where the two panels overlap instead, its triangle lies over them,
+  // turned over, and hidden by them
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> directed = boundary_edges(shown.indices);
+  std::sort(directed.begin(), directed.end());
+  for (size_t s = 0; s < coarse.seams.size(); ++s) {
+    std::vector<std::uint32_t> a = ordered_path(side_edges[2 * s]), b = ordered_path(side_edges[2 * s + 1]);
+    if (a.size() < 2 || b.size() < 2) continue;
+    const auto dist = [&](std::uint32_t x, std::uint32_t y) { return (at(shown.positions, x) - at(shown.positions, y)).norm(); };
+    if (dist(a.front(), b.front()) + dist(a.back(), b.back()) > dist(a.front(), b.back()) + dist(a.back(), b.front()))
+      std::reverse(b.begin(), b.end());
+    const auto add = [&](std::uint32_t u, std::uint32_t v, std::uint32_t w) {  // edge u-v of one side, w of the other
+      if (!closed[u] || !closed[v] || !closed[w] || w == u || w == v) return;
+      if (std::binary_search(directed.begin(), directed.end(), std::make_pair(u, v))) std::swap(u, v);
+      shown.indices.insert(shown.indices.end(), {u, v, w});
+    };
+    for (size_t i = 0, j = 0; i + 1 < a.size() || j + 1 < b.size();) {
+      const bool take_a = j + 1 == b.size() || (i + 1 < a.size() && dist(a[i + 1], b[j]) <= dist(a[i], b[j + 1]));
+      if (take_a) {
+        add(a[i], a[i + 1], b[j]);
+        ++i;
+      } else {
+        add(b[j], b[j + 1], a[i]);
+        ++j;
+      }
+    }
+  }
   return count;
 }
 

@@ -100,7 +100,11 @@ Mesh thickened_sheet(const Mesh& m, float thickness_m);
 /// vertices (in shown: on edges of one triangle, made of that side's coarse vertices alone)
 /// moved halfway to the nearest point of the other side's boundary polyline, where that
 /// lies within half the seam's mean coarse spacing (a seam left open by more stays open);
-/// a vertex on the sides of two seams (a corner where they meet) stays where it is.
+/// a vertex on the sides of two seams (a corner where they meet) stays where it is. The
+/// two polylines then still cross between their vertices (each bends at its own), so a
+/// strip of triangles zips them (each a side's edge and the nearer vertex of the other,
+/// wound against the panel's triangle on that edge, so it faces as the panels do), where
+/// all three of its vertices closed; the seam's edges are then no longer boundary edges.
 /// Returns how many vertices moved. Throws std::invalid_argument for a seam index out of
 /// range or a polyline of fewer than 2 vertices.
 int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& shown);

@@ -175,6 +175,16 @@ SewnPanels sewn_panels(float apart_m = 0) {
   return out;
 }
 
+// `coarse` as `s` refines it: its indices, positions and uvs (no normals)
+Mesh refined(const Mesh& coarse, const LoopSubdivision& s) {
+  Mesh shown = coarse;
+  shown.indices = s.indices();
+  shown.positions = s.refine(coarse.positions, 3);
+  shown.uvs = s.refine(coarse.uvs, 2);
+  shown.normals.clear();
+  return shown;
+}
+
 // the largest distance from a vertex of polyline a to polyline b
 float widest_gap(const Mesh& m, const std::vector<std::uint32_t>& a, const std::vector<std::uint32_t>& b) {
   auto at = [&](std::uint32_t v) { return Vec3f(m.positions[3 * v], m.positions[3 * v + 1], m.positions[3 * v + 2]); };
@@ -218,11 +228,7 @@ TEST(CloseSeams, TheTwoSidesOfACurvedSeamSubdividedApartMeetAgain) {
   const Mesh& coarse = sewn.mesh;
   for (const int levels : {1, 2}) {
     const LoopSubdivision s(coarse.indices, coarse.positions.size() / 3, levels, coarse.uvs);
-    Mesh shown = coarse;
-    shown.indices = s.indices();
-    shown.positions = s.refine(coarse.positions, 3);
-    shown.uvs = s.refine(coarse.uvs, 2);
-    shown.normals.clear();
+    Mesh shown = refined(coarse, s);
     const std::vector<std::uint32_t> left = side_along(shown, -1), right = side_along(shown, 1);
     const std::size_t per_edge = levels == 1 ? 2 : 4;
     ASSERT_EQ(left.size(), 8 * per_edge + 1);  // 8 coarse edges, their points, and the end
@@ -264,6 +270,60 @@ TEST(CloseSeams, TheTwoSidesOfACurvedSeamSubdividedApartMeetAgain) {
   EXPECT_THROW(close_seams(bad, nullptr, flat), std::invalid_argument);
   bad.seams = {{{0}, sewn.right_side}};
   EXPECT_THROW(close_seams(bad, nullptr, flat), std::invalid_argument);
+}
+
+// Moved halfway, the two sides' polylines still cross between their vertices (each bends at
+// its own), leaving slivers of background between them where they part; close_seams fills
+// those with triangles of the two sides: every edge along one side that stays a boundary
+// edge has the other panel just beyond it (the panels overlap there), every edge is used
+// once each way (the fill faces as the panels do), and a seam left open gets none. The
+// panels lie in z = 0, wound counter-clockwise
+TEST(CloseSeams, TheSliversBetweenTheTwoSidesAreFilledSoNoCrackIsLeft) {
+  const SewnPanels sewn = sewn_panels();
+  const Mesh& coarse = sewn.mesh;
+  const auto check = [&](const Mesh& shown, const std::vector<std::uint32_t>& left, const std::vector<std::uint32_t>& right,
+                         const std::string& what) {
+    std::vector<char> side(shown.positions.size() / 3, 0);
+    for (std::uint32_t v : left) side[v] = 1;
+    for (std::uint32_t v : right) side[v] = 2;
+    const auto xy = [&](std::uint32_t v) { return Eigen::Vector2f(shown.positions[3 * v], shown.positions[3 * v + 1]); };
+    const auto covered = [&](const Eigen::Vector2f& p) {
+      const auto cross = [](const Eigen::Vector2f& a, const Eigen::Vector2f& b) { return a.x() * b.y() - a.y() * b.x(); };
+      for (size_t t = 0; t + 2 < shown.indices.size(); t += 3) {
+        const Eigen::Vector2f a = xy(shown.indices[t]), b = xy(shown.indices[t + 1]), c = xy(shown.indices[t + 2]);
+        if (cross(b - a, p - a) >= 0 && cross(c - b, p - b) >= 0 && cross(a - c, p - c) >= 0) return true;
+      }
+      return false;
+    };
+    int open = 0, along_a_side = 0;
+    for (const auto& [a, b] : boundary_edges(shown.indices)) {
+      if (!side[a] || side[a] != side[b]) continue;
+      ++along_a_side;
+      const Eigen::Vector2f e = xy(b) - xy(a), outward(e.y(), -e.x());  // the panel lies to the left
+      if (!covered(0.5f * (xy(a) + xy(b)) + 1e-5f * outward.normalized())) ++open;
+    }
+    EXPECT_EQ(open, 0) << what << ": of " << along_a_side << " boundary edges along a side";
+    std::vector<std::pair<std::uint32_t, std::uint32_t>> directed;
+    for (size_t t = 0; t + 2 < shown.indices.size(); t += 3)
+      for (size_t k = 0; k < 3; ++k) directed.emplace_back(shown.indices[t + k], shown.indices[t + (k + 1) % 3]);
+    std::sort(directed.begin(), directed.end());
+    EXPECT_EQ(std::adjacent_find(directed.begin(), directed.end()), directed.end()) << what << ": an edge used twice one way";
+  };
+  Mesh flat = coarse;
+  close_seams(coarse, nullptr, flat);
+  EXPECT_GT(flat.indices.size(), coarse.indices.size());
+  check(flat, sewn.left_side, sewn.right_side, "unrefined");
+  for (const int levels : {1, 2}) {
+    const LoopSubdivision s(coarse.indices, coarse.positions.size() / 3, levels, coarse.uvs);
+    Mesh shown = refined(coarse, s);
+    const std::vector<std::uint32_t> left = side_along(shown, -1), right = side_along(shown, 1);
+    close_seams(coarse, &s, shown);
+    check(shown, left, right, std::to_string(levels) + " levels");
+  }
+  const SewnPanels apart = sewn_panels(0.04f);
+  Mesh open = apart.mesh;
+  close_seams(apart.mesh, nullptr, open);
+  EXPECT_EQ(open.indices, apart.mesh.indices);
 }
 
 }  // namespace
