@@ -157,28 +157,31 @@ std::vector<std::uint32_t> ordered_path(const std::vector<std::pair<std::uint32_
   std::vector<std::pair<std::uint32_t, std::uint32_t>> ends;  // (vertex, other end), both ways, sorted
   for (const auto& [a, b] : edges) ends.insert(ends.end(), {{a, b}, {b, a}});
   std::sort(ends.begin(), ends.end());
-  const auto degree = [&](std::uint32_t v) {
+  // v's entries in `ends`: [first, last)
+  const auto neighbours = [&](std::uint32_t v) {
     const auto lo = std::lower_bound(ends.begin(), ends.end(), std::make_pair(v, std::uint32_t(0)));
-    size_t d = 0;
-    for (auto it = lo; it != ends.end() && it->first == v; ++it) ++d;
-    return d;
+    auto hi = lo;
+    while (hi != ends.end() && hi->first == v) ++hi;
+    return std::make_pair(lo, hi);
   };
   std::uint32_t start = 0;
   size_t tips = 0;
   for (size_t i = 0; i < ends.size(); ++i) {
     if (i > 0 && ends[i].first == ends[i - 1].first) continue;
-    const size_t d = degree(ends[i].first);
+    const auto [lo, hi] = neighbours(ends[i].first);
+    const auto d = hi - lo;
     if (d > 2) return {};
     if (d == 1 && tips++ == 0) start = ends[i].first;
   }
   if (tips != 2) return {};
+  // from one tip to the other: each step to the neighbour it did not come from
   std::vector<std::uint32_t> path{start};
   for (std::uint32_t prev = start, v = start;;) {
-    const auto lo = std::lower_bound(ends.begin(), ends.end(), std::make_pair(v, std::uint32_t(0)));
     std::uint32_t next = v;
-    for (auto it = lo; it != ends.end() && it->first == v; ++it)
+    const auto [lo, hi] = neighbours(v);
+    for (auto it = lo; it != hi; ++it)
       if (it->second != prev || path.size() == 1) next = it->second;
-    if (next == v || (path.size() > 1 && next == prev)) break;
+    if (next == v) break;
     prev = v, v = next;
     path.push_back(v);
   }

@@ -202,7 +202,7 @@ std::vector<Index> notch_tips(const Outline& o) {
 // of named edges that lie inside the chain (where one seam ends and the next begins), so
 // that every such point is a node; the stretches share the n - 1 steps in proportion to
 // their lengths (largest remainders), at least one each. Equal steps over the whole chain
-// where it has no such point or n - 1 is smaller than the number of stretches.
+// where it has no such point, n - 1 is smaller than the number of stretches, or not `keep`.
 std::vector<Vec2> resample_keeping_edge_ends(const Outline& o, Index a, Index b, Index n, bool backwards, bool keep) {
   std::vector<Vec2> chain = o.edge_points({"", a, b});
   std::vector<char> edge_end(chain.size(), 0);
@@ -327,8 +327,8 @@ PanelGrid coons_grid_resampled(const Outline& o, const Corners& k, const GridRes
   const bool keep = keep_edge_ends;
   const std::vector<Vec2> B = resample_keeping_edge_ends(o, k[0], k[1], g.count_u, false, keep),
                           R = resample_keeping_edge_ends(o, k[1], k[2], g.count_v, false, keep),
-                          T = resample_keeping_edge_ends(o, k[2], k[3], g.count_u, true, keep),   // k[3] -> k[2]
-                          L = resample_keeping_edge_ends(o, k[3], k[0], g.count_v, true, keep);   // k[0] -> k[3]
+                          T = resample_keeping_edge_ends(o, k[2], k[3], g.count_u, true, keep),  // k[3] -> k[2]
+                          L = resample_keeping_edge_ends(o, k[3], k[0], g.count_v, true, keep);  // k[0] -> k[3]
   const Vec2 p00 = B.front(), p10 = B.back(), p01 = T.front(), p11 = T.back();
   g.uv_m.resize(2, g.count_u * g.count_v);
   g.present.assign(size_t(g.count_u * g.count_v), 1);
