@@ -108,19 +108,22 @@ float soft_visibility(vec3 p, float bias, vec2 grad) {
   if (blockers == 0.0) return 1.0;  // nothing between this point and the light: lit
   float gap_m = (p.z - depth / blockers) * u_light_depth_m;
   float radius = max(u_light_tan * gap_m / u_light_extent_m, u_shadow_texel);
-  // four taps first: all in shadow (the umbra) or all lit, and that is the answer
+  // four taps first: in a penumbra a few texels wide, all in shadow (the umbra) or all lit
+  // is the answer; in a wider one four agreeing taps are no evidence (at 80 % lit, two
+  // pixels in five would find all four lit), so the sixteen decide there, the four with them
   float first = 0.0;
   for (int k = 0; k < 4; ++k) {
     vec2 o = (spin * TAPS4[k]) * radius;
     first += texture(u_shadow_map, vec3(p.xy + o, p.z - bias + dot(grad, o)));
   }
-  if (first == 0.0 || first == 4.0) return 0.25 * first;
+  bool narrow = radius < 4.0 * u_shadow_texel;
+  if (narrow && (first == 0.0 || first == 4.0)) return 0.25 * first;
   float lit = 0.0;
   for (int k = 0; k < 16; ++k) {
     vec2 o = (spin * TAPS16[k]) * radius;
     lit += texture(u_shadow_map, vec3(p.xy + o, p.z - bias + dot(grad, o)));
   }
-  return lit / 16.0;
+  return narrow ? lit / 16.0 : (lit + first) / 20.0;
 }
 #endif
 
