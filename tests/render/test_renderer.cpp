@@ -326,6 +326,56 @@ TEST(Renderer, ASoftLightsPenumbraIsAsWideAsTheDiscSourceGives) {
   }
 }
 
+// A wide soft light's penumbra: the shadow of a 0.8 m square 0.5 m over the floor under a
+// 20-degree light at 45 degrees. Across the edge (down the column at x = 0.1 m) its 10-90 %
+// width is a uniform disc's, 1.374 R with R = 0.707 m x tan 10 degrees (0.171 m, 42.8 px),
+// within 12 %; along the edge it depends on the distance from the edge alone, so over x
+// from -0.04 to 0.24 m (70 px, clear of the square itself and of the side edges'
+// penumbrae) each row's 10-pixel means agree within 20 levels from the 10 % to the 90 % row.
+// Measured: 47 and 43 px, within 13 and 9 levels, from the lit pass and from the occlusion
+// pass; when four agreeing taps answered at once in wide penumbrae too, 39 and 36 px
+// (the early answers bias it towards umbra and lit), within 36 and 11 levels
+TEST(Renderer, AWideSoftLightsPenumbraIsADiscsAndEvenAlongAStraightEdge) {
+  Renderer r(small(400, 400));
+  for (bool occlusion : {false, true}) {
+    DrawList d = white_matte(occlusion);
+    Mesh floor = square(Vec3f(0, 0, 0), Vec3f::UnitY(), 8.0f, 0);
+    floor.casts_shadow = false;
+    d.meshes = {floor, square(Vec3f(-0.5f, 0.5f, 0), Vec3f::UnitY(), 0.8f, 0)};
+    Light key;
+    key.direction = Vec3f(1, -1, 0).normalized();
+    key.casts_shadow = true;
+    key.angular_diameter_deg = 20;
+    d.lights = {key};
+    d.camera = ortho_top(0.8f);  // 250 px a metre; the edge at z = 0.4 m is row 300
+    const Image img = r.render(d);
+    const float lit = 0.7071f;
+    int row10 = -1, row90 = -1;
+    for (int y = 200; y < 400; ++y) {
+      const int v = img.pixel(225, y)[1];
+      if (row10 < 0 && v > srgb8(0.1f * lit)) row10 = y;
+      if (row90 < 0 && v > srgb8(0.9f * lit)) row90 = y;
+    }
+    ASSERT_GT(row10, 250) << occlusion;
+    ASSERT_GT(row90, row10) << occlusion;
+    const float disc_px = 1.374f * std::sqrt(0.5f) * std::tan(10 * float(M_PI) / 180) * 250;
+    int worst = 0;
+    for (int y = row10; y <= row90; ++y) {
+      int lo = 255 * 10, hi = 0;
+      for (int x0 = 190; x0 + 10 <= 260; x0 += 10) {
+        int sum = 0;
+        for (int x = x0; x < x0 + 10; ++x) sum += img.pixel(x, y)[1];
+        lo = std::min(lo, sum), hi = std::max(hi, sum);
+      }
+      worst = std::max(worst, (hi - lo + 5) / 10);
+    }
+    std::printf("[ penumbra ] occlusion %s: 10-90 %% over %d px (disc %.1f), 10-px means along a row within %d levels\n",
+                occlusion ? "on" : "off", row90 - row10, disc_px, worst);
+    EXPECT_NEAR(float(row90 - row10), disc_px, 0.12f * disc_px) << occlusion;
+    EXPECT_LE(worst, 20) << occlusion;
+  }
+}
+
 // A soft light's taps compare against the receiver's own plane: a 1 m square tilted 70
 // degrees from a 10-degree light overhead, the only caster, is lit evenly (n.l = cos 70 =
 // 0.342, its own sRGB value within 1 LSB at every pixel of its middle 60 % across and
