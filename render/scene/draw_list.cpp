@@ -194,9 +194,8 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
   if (coarse.seams.empty()) return 0;
   const size_t n = coarse.positions.size() / 3, m = shown.positions.size() / 3;
   const size_t sides = 2 * coarse.seams.size();
-  // a mesh's boundary edges, each (low, high), sorted
-  const auto sorted_boundary = [](const std::vector<std::uint32_t>& indices) {
-    std::vector<std::pair<std::uint32_t, std::uint32_t>> out = boundary_edges(indices);
+  // a boundary's edges (as boundary_edges gives them), each (low, high), sorted
+  const auto sorted_boundary = [](std::vector<std::pair<std::uint32_t, std::uint32_t>> out) {
     for (auto& [a, b] : out)
       if (a > b) std::swap(a, b);
     std::sort(out.begin(), out.end());
@@ -205,7 +204,7 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
   // the coarse boundary's neighbours: a side's consecutive vertices may lie a few boundary
   // edges apart (a clipped grid's outline has vertices the seam does not pair)
   std::vector<std::vector<std::uint32_t>> next(n);
-  for (const auto& [a, b] : sorted_boundary(coarse.indices)) {
+  for (const auto& [a, b] : sorted_boundary(boundary_edges(coarse.indices))) {
     next[a].push_back(b);
     next[b].push_back(a);
   }
@@ -227,7 +226,11 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
     }
     return std::vector<std::uint32_t>{};
   };
-  const std::vector<std::pair<std::uint32_t, std::uint32_t>> boundary = sorted_boundary(shown.indices);
+  // shown's boundary edges as its triangles wind them (sorted: for the strip below), and
+  // each as (low, high)
+  std::vector<std::pair<std::uint32_t, std::uint32_t>> directed = boundary_edges(shown.indices);
+  const std::vector<std::pair<std::uint32_t, std::uint32_t>> boundary = sorted_boundary(directed);
+  std::sort(directed.begin(), directed.end());
   if (!refined_by && m != n) throw std::invalid_argument("close_seams: shown is not coarse and no refinement given");
   if (refined_by && refined_by->vertex_count() != m) throw std::invalid_argument("close_seams: the refinement is not shown's");
   // each side's shown boundary edges: both ends made of that side's coarse vertices (and
@@ -328,8 +331,6 @@ int close_seams(const Mesh& coarse, const LoopSubdivision* refined_by, Mesh& sho
   // faces as the panels do) and the nearer vertex of the other side; only where all three
   // vertices closed. Where the two panels overlap instead, its triangle lies over them,
   // turned over, and hidden by them
-  std::vector<std::pair<std::uint32_t, std::uint32_t>> directed = boundary_edges(shown.indices);
-  std::sort(directed.begin(), directed.end());
   for (size_t s = 0; s < coarse.seams.size(); ++s) {
     std::vector<std::uint32_t> a = ordered_path(side_edges[2 * s]), b = ordered_path(side_edges[2 * s + 1]);
     if (a.size() < 2 || b.size() < 2) continue;

@@ -33,17 +33,8 @@ SelfContact::SelfContact(const ClothModel& model, Real thickness_m, int iteratio
   // panel within two rows and columns), and the other way round
   std::vector<std::vector<Index>> lists(n);
   auto spread = [&](Index p, Index q) {
-    const std::size_t pp = static_cast<std::size_t>(p);
-    lists[pp].push_back(q);
-    if (grid_.panel[pp] < 0) return;
-    const PanelRange& r = model.panels[static_cast<std::size_t>(grid_.panel[pp])];
-    for (Index dv = -2; dv <= 2; ++dv)
-      for (Index du = -2; du <= 2; ++du) {
-        const Index u = grid_.u[pp] + du, v = grid_.v[pp] + dv;
-        if (u < 0 || v < 0 || u >= r.count_u || v >= r.count_v) continue;
-        const Index i = r.node[static_cast<std::size_t>(u + r.count_u * v)];
-        if (i >= 0 && i != p) lists[static_cast<std::size_t>(i)].push_back(q);
-      }
+    lists[static_cast<std::size_t>(p)].push_back(q);
+    grid_.for_each_neighbour(model, p, [&](Index i) { lists[static_cast<std::size_t>(i)].push_back(q); });
   };
   for (const auto& [p, q] : joined) {
     DRAPE_CHECK(p >= 0 && q >= 0 && p < model.num_particles && q < model.num_particles);

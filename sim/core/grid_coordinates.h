@@ -32,11 +32,30 @@ struct GridCoordinates {
     }
   }
 
+  /// How many rows and columns apart grid neighbours may be.
+  static constexpr Index kReach = 2;
+
   /// True when i and j are on one panel within two rows and two columns (the
   /// 12-neighbourhood and its corners, which the links and hinges already handle).
   bool neighbours(Index i, Index j) const {
     const auto a = static_cast<std::size_t>(i), b = static_cast<std::size_t>(j);
-    return panel[a] == panel[b] && panel[a] >= 0 && std::abs(u[a] - u[b]) <= 2 && std::abs(v[a] - v[b]) <= 2;
+    return panel[a] == panel[b] && panel[a] >= 0 && std::abs(u[a] - u[b]) <= kReach && std::abs(v[a] - v[b]) <= kReach;
+  }
+
+  /// Calls visit(j) for every particle j != i that neighbours(i, j) (none for a particle
+  /// in no panel); `model` is the one these coordinates were made from.
+  template <typename Visit>
+  void for_each_neighbour(const ClothModel& model, Index i, Visit&& visit) const {
+    const auto a = static_cast<std::size_t>(i);
+    if (panel[a] < 0) return;
+    const PanelRange& r = model.panels[static_cast<std::size_t>(panel[a])];
+    for (Index dv = -kReach; dv <= kReach; ++dv)
+      for (Index du = -kReach; du <= kReach; ++du) {
+        const Index uu = u[a] + du, vv = v[a] + dv;
+        if (uu < 0 || vv < 0 || uu >= r.count_u || vv >= r.count_v) continue;
+        const Index j = r.node[static_cast<std::size_t>(uu + r.count_u * vv)];
+        if (j >= 0 && j != i) visit(j);
+      }
   }
 };
 
