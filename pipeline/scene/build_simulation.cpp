@@ -158,6 +158,7 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
       p.fabric = scene.sheet.fabric;
       p.grain_angle_deg = d.grain_deg;
       p.off_grain_cells = scene.garment->off_grain_cells;
+      p.in_plane = scene.garment->in_plane;
       for (const std::string& e : d.pin_edges)
         for (Index node : grids[k].edge(p.name, e).nodes) p.pins.push_back(node);
       builder.add_panel(std::move(p));
@@ -184,8 +185,9 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
                                            " of them so squashed onto the outline that they are fitted as the square of "
                                            "their area").c_str()
                                         : "");
+  const bool all_membrane = scene.garment && scene.garment->in_plane == PanelSpec::InPlane::membrane;
   for (const PanelRange& p : model.panels) {
-    if (p.cells_membrane == 0) continue;
+    if (p.cells_membrane == 0 || all_membrane) continue;
     // a quarter of a panel is more than its boundary: a grid that skews its cells so
     const bool many = 4 * p.cells_membrane > p.cells;
     std::fprintf(stderr,

@@ -553,6 +553,8 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   using Cells = PanelSpec::OffGrainCells;
   g.off_grain_cells = r.choice<Cells>(
       "off_grain_cells", {{"membrane", Cells::membrane}, {"nearest", Cells::nearest}, {"error", Cells::error}});
+  using InPlane = PanelSpec::InPlane;
+  g.in_plane = r.choice<InPlane>("in_plane", {{"links", InPlane::links}, {"membrane", InPlane::membrane}});
   g.clear_bodies = r.boolean("clear_bodies", true);
   if (const toml::table* t = r.table("hold", false))
     g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);

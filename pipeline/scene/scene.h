@@ -179,6 +179,9 @@ struct GarmentDesc {
   /// and angle: "membrane" (default) membrane elements, "nearest" the nearest angle that
   /// fits, "error" the build fails naming the cell (PanelSpec::OffGrainCells)
   PanelSpec::OffGrainCells off_grain_cells = PanelSpec::OffGrainCells::membrane;
+  /// in_plane: "links" (default) or "membrane", every cell's in-plane stiffness by
+  /// membrane triangles (PanelSpec::InPlane)
+  PanelSpec::InPlane in_plane = PanelSpec::InPlane::links;
   /// clear_bodies (default true): a panel laid out partly inside a body is moved out along
   /// its outer side before the first step (build_simulation)
   bool clear_bodies = true;

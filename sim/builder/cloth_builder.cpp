@@ -63,7 +63,8 @@ namespace {
 class CellConstants {
  public:
   using Mode = PanelSpec::OffGrainCells;
-  CellConstants(const Fabric& f, Real grain_rad, Mode mode) : fabric_(f), grain_(grain_rad), mode_(mode) {}
+  CellConstants(const Fabric& f, Real grain_rad, Mode mode, bool all_membrane)
+      : fabric_(f), grain_(grain_rad), mode_(mode), all_membrane_(all_membrane) {}
   const GridConstants& at(const Vec2& p00, const Vec2& p10, const Vec2& p11, const Vec2& p01) {
     const Real du = ((p10 - p00).norm() + (p11 - p01).norm()) / 2, dv = ((p01 - p00).norm() + (p11 - p10).norm()) / 2;
     const Vec2 u = (p10 - p00) + (p11 - p01);
@@ -71,7 +72,10 @@ class CellConstants {
     if (!(valid_ && du == du_ && dv == dv_ && angle == angle_)) {
       Real used = angle;
       squashed_ = membrane_ = false;
-      if (mode_ == Mode::error) {
+      if (all_membrane_) {
+        k_ = hinge_constants(fabric_, du, dv, angle);
+        membrane_ = true;
+      } else if (mode_ == Mode::error) {
         k_ = map_to_grid(fabric_, du, dv, angle);
       } else if (mode_ == Mode::membrane) {
         try {
@@ -116,6 +120,7 @@ class CellConstants {
   const Fabric& fabric_;
   Real grain_;
   Mode mode_;
+  bool all_membrane_;
   bool valid_ = false;
   Real du_ = 0, dv_ = 0, angle_ = 0, error_ = 0;
   bool squashed_ = false, membrane_ = false;
@@ -313,7 +318,8 @@ ClothModel ClothBuilder::finalize() const {
         m.rest_position_m.col(next) = s.placement.place(g.uv_m.col(k));
         ++next;
       }
-    CellConstants cells(s.fabric, s.grain_angle_deg * M_PI / 180, s.off_grain_cells);
+    CellConstants cells(s.fabric, s.grain_angle_deg * M_PI / 180, s.off_grain_cells,
+                        s.in_plane == PanelSpec::InPlane::membrane);
     const std::vector<GridConstants> kc = add_cells(m, s, range, cells, tris);
     add_stretch_and_hinges(m, s, range, kc);
     for (Index p = first; p < next; ++p) m.mass_kg[p] = s.fabric.density_kg_m2 * m.area_m2[p];

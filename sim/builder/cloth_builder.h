@@ -62,6 +62,15 @@ struct PanelSpec {
   /// std::invalid_argument naming the cell. Counted in the model's PanelRange.
   enum class OffGrainCells { membrane, nearest, error };
   OffGrainCells off_grain_cells = OffGrainCells::membrane;
+  /// What carries the cells' in-plane stiffness. links: the 12-neighbour links (a cell
+  /// they cannot carry as off_grain_cells says); membrane: every cell's two triangles are
+  /// membrane elements and its links keep their hinges and dashpots (off_grain_cells does
+  /// not apply). The links' shear diagonals resist a cell folding out of its plane (the
+  /// other diagonal shortens by 1 - cos(angle / 2)), a stiffness the fabric does not have
+  /// that fades with the spacing as h^4; the membrane's triangles fold freely along their
+  /// edges (sim/fabric/README.md, "Diagonal folds").
+  enum class InPlane { links, membrane };
+  InPlane in_plane = InPlane::links;
   std::vector<Index> pins;  ///< lattice indices of pinned nodes (present ones)
 };
 

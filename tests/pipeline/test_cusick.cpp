@@ -216,5 +216,32 @@ TEST(DrapeTest, TheKnitDrapesAlikeOnTheClippedGridWithMembraneCellsAndOnTheFourB
   EXPECT_THROW(build_simulation(scene), std::invalid_argument);
 }
 
+// in_plane = "membrane": every cell's in-plane stiffness by its two triangles, which fold
+// freely along their shared edge where the links' shear diagonals resist a diagonal fold
+// (sim/fabric/README.md, "Diagonal folds"); silk then drapes lower on the bundled tester
+// (at 1 cm for 2 s: measured DC 0.613 with the links, 0.544 with the triangles, 7 nodes each)
+TEST(DrapeTest, SilkOnMembraneTrianglesDrapesLowerThanOnTheLinks) {
+  test::TempDir dir;
+  CusickOptions o;
+  o.quiet = true;
+  o.fabrics = {"silk"};
+  Real dc[2] = {0, 0};
+  for (int k = 0; k < 2; ++k) {
+    const fs::path scene_dir = dir.path() / (k == 0 ? "links" : "membrane");
+    const SceneDesc scene = parse_scene_file(
+        tester_copy(scene_dir, {{"duration_s = 4.0", "duration_s = 2.0"},
+                                {"off_grain_cells = \"nearest\"", k == 0 ? "in_plane = \"links\"" : "in_plane = \"membrane\""}})
+            .string());
+    EXPECT_EQ(scene.garment->in_plane, k == 0 ? PanelSpec::InPlane::links : PanelSpec::InPlane::membrane);
+    o.output_dir = (scene_dir / "out").string();
+    const std::vector<CusickRow> rows = run_cusick(scene, o);
+    ASSERT_EQ(rows.size(), 1u);
+    dc[k] = rows[0].drape_coefficient;
+    std::printf("[ drape ] silk, in_plane %s: DC %.3f, %d nodes\n", k == 0 ? "links" : "membrane", dc[k], rows[0].nodes);
+  }
+  EXPECT_LT(dc[1] + 0.04, dc[0]);
+  EXPECT_GT(dc[1], 0.2);
+}
+
 }  // namespace
 }  // namespace drape

@@ -271,5 +271,70 @@ TEST(Membrane, EachOffGrainChoiceDoesWhatItSays) {
   }
 }
 
+// A fabric the links carry on a square cell (shirting-like: Y 5,500 N/m, G 112 N/m)
+Fabric shirting() {
+  Fabric f;
+  f.density_kg_m2 = 0.125;
+  f.tensile_weft_N_per_m = f.tensile_warp_N_per_m = 5500;
+  f.shear_N_per_m = 112;
+  f.bending_weft_N_m = f.bending_warp_N_m = 9.8e-6;
+  return f;
+}
+
+TEST(Membrane, InPlaneMembraneGivesEveryCellTrianglesThatFoldFreelyAlongTheirEdges) {
+  // in_plane = membrane: every cell of a fabric the links could carry becomes two
+  // membrane elements (off_grain_cells does not apply); the links keep no stiffness
+  const Fabric f = shirting();
+  const Real h = 0.005;
+  {
+    PanelSpec p = grid_panel(f, 4, 3, h, 0, PanelSpec::OffGrainCells::error);
+    p.in_plane = PanelSpec::InPlane::membrane;
+    ClothBuilder b;
+    b.add_panel(std::move(p));
+    const ClothModel m = b.finalize();
+    EXPECT_EQ(m.panels[0].cells_membrane, 6);
+    EXPECT_EQ(m.membranes.size(), 12);
+    ASSERT_EQ(m.links.size(), 1u);  // stretch links (hinges, dashpots) only
+    for (Real k : m.links[0].stiffness_N_per_m) EXPECT_EQ(k, 0);
+    EXPECT_GT(m.hinges.size(), 0);
+    validate_model(m);
+  }
+  // one cell folded by an angle along the diagonal its triangles share (nodes 0 and 3):
+  // both triangles move rigidly, so the membrane stores nothing, while the links' other
+  // diagonal (nodes 1 and 2) shortens from h sqrt(2) to h sqrt(2) cos(angle / 2) and,
+  // with k_d = G on a square cell (sim/fabric/README.md), stores G (h sqrt(2) (1 - cos(angle / 2)))^2 / 2:
+  // a resistance to folding that the fabric does not have, of the fourth order in the
+  // angle and so, for a given curvature (angle = h kappa), fading as h^4 per area
+  for (Real angle : {0.3, 1.0}) {
+    Matrix3X x(3, 4);
+    x.setZero();
+    x.col(0) << 0, 0, 0;
+    x.col(1) << h, 0, 0;
+    x.col(2) << 0, h, 0;
+    x.col(3) << h, h, 0;
+    // node 2 turned about the diagonal's axis through node 0 by `angle` (Rodrigues)
+    const Vec3 axis = Vec3(1, 1, 0).normalized();
+    const Vec3 r = x.col(2);
+    x.col(2) = r * std::cos(angle) + axis.cross(r) * std::sin(angle) + axis * axis.dot(r) * (1 - std::cos(angle));
+    PanelSpec membrane_panel = grid_panel(f, 2, 2, h, 0, PanelSpec::OffGrainCells::membrane);
+    membrane_panel.in_plane = PanelSpec::InPlane::membrane;
+    ClothBuilder bm;
+    bm.add_panel(std::move(membrane_panel));
+    const ClothModel mm = bm.finalize();
+    ASSERT_EQ(mm.membranes.size(), 2);
+    const Real flat_scale = 0.5 * f.tensile_weft_N_per_m * h * h * 1e-6;  // a strain of 1e-3 over the cell
+    EXPECT_LT(std::abs(MembraneForce().potential_energy(mm, x)), 1e-9 * flat_scale) << angle;
+    ClothBuilder bl;
+    bl.add_panel(grid_panel(f, 2, 2, h, 0, PanelSpec::OffGrainCells::membrane));
+    const ClothModel ml = bl.finalize();
+    ASSERT_EQ(ml.membranes.size(), 0);
+    Real links = 0;
+    for (Index s = 0; s < static_cast<Index>(ml.links.size()); ++s)
+      links += SpringForce(ml, s, ml.links[static_cast<std::size_t>(s)].family).potential_energy(ml, x);
+    const Real shortening = h * std::sqrt(2.0) * (1 - std::cos(angle / 2));
+    EXPECT_NEAR(links / (0.5 * f.shear_N_per_m * shortening * shortening), 1, 1e-9) << angle;
+  }
+}
+
 }  // namespace
 }  // namespace drape
