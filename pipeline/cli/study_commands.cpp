@@ -50,6 +50,14 @@ std::vector<Subcommand> study_commands() {
                  sub.add_option("--min-node-m", o->min_prominence_m,
                                 "How far out a fold must stand to count as a node, m (default 0.005)")
                      ->check(CLI::PositiveNumber);
+                 sub.add_option("--repeats", o->repeats,
+                                "Runs per preset, the specimen laid 1 mm or more off the support's centre in a new "
+                                "direction after the first; the table gives the mean DC and its range (1 to 20, "
+                                "default 1)")
+                     ->check(CLI::Range(1, 20));
+                 sub.add_option("--repeat-shift-m", o->repeat_shift_m,
+                                "How far the repeats lay the specimen off the centre, m (0 to 0.01, default 0.001)")
+                     ->check(CLI::Range(0.0, 0.01));
                  return Runner([a, o] {
                    CusickOptions run = *o;
                    run.quiet = a->quiet;

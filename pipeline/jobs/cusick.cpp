@@ -10,6 +10,7 @@
 #include "pipeline/jobs/progress.h"
 #include "pipeline/jobs/simulate.h"
 #include "pipeline/scene/build_simulation.h"
+#include "sim/core/det_math.h"
 #include "sim/fabric/fabric.h"
 #include "pipeline/draw/draw_scene.h"
 #include "render/image/plot.h"
@@ -130,13 +131,34 @@ std::string table_markdown(const SceneDesc& scene, const CusickOptions& o, const
                 scene.path.c_str(), specimen_area, 200 * std::sqrt(specimen_area / M_PI), 200 * o.support_radius_m,
                 scene.duration_s, 1000 * o.min_prominence_m);
   out += buf;
-  out += "| fabric | bending length weft / warp, cm | drape coefficient | nodes | drop, cm | max speed at end, cm/s | "
-         "max stretch, % |\n";
-  out += "|---|---|---|---|---|---|---|\n";
+  if (o.repeats > 1) {
+    std::snprintf(buf, sizeof buf,
+                  "%d runs per fabric, the specimen laid off the support's centre by %.1f mm or more (in new "
+                  "directions) after the first: the mean DC and its range over the runs, each run's nodes; drop "
+                  "from the first, speed and stretch the largest.\n\n",
+                  o.repeats, 1000 * o.repeat_shift_m);
+    out += buf;
+    out += "| fabric | bending length weft / warp, cm | drape coefficient (mean) | DC min / max | nodes | drop, cm | "
+           "max speed at end, cm/s | max stretch, % |\n";
+    out += "|---|---|---|---|---|---|---|---|\n";
+  } else {
+    out += "| fabric | bending length weft / warp, cm | drape coefficient | nodes | drop, cm | max speed at end, cm/s | "
+           "max stretch, % |\n";
+    out += "|---|---|---|---|---|---|---|\n";
+  }
   for (const CusickRow& r : rows) {
-    std::snprintf(buf, sizeof buf, "| %s | %.2f / %.2f | %.3f | %d | %.1f | %.2f | %.2f |\n", r.fabric.c_str(),
-                  r.bending_length_weft_cm, r.bending_length_warp_cm, r.drape_coefficient, r.nodes,
-                  100 * r.lowest_drop_m, 100 * r.max_speed_m_s, r.max_stretch_pct);
+    std::string nodes = std::to_string(r.nodes), range;
+    if (o.repeats > 1) {
+      nodes.clear();
+      for (std::size_t k = 0; k < r.repeat_nodes.size(); ++k)
+        nodes += (k ? ", " : "") + std::to_string(r.repeat_nodes[k]);
+      std::snprintf(buf, sizeof buf, " %.3f / %.3f |", *std::min_element(r.repeat_dc.begin(), r.repeat_dc.end()),
+                    *std::max_element(r.repeat_dc.begin(), r.repeat_dc.end()));
+      range = buf;
+    }
+    std::snprintf(buf, sizeof buf, "| %s | %.2f / %.2f | %.3f |%s %s | %.1f | %.2f | %.2f |\n", r.fabric.c_str(),
+                  r.bending_length_weft_cm, r.bending_length_warp_cm, r.drape_coefficient, range.c_str(),
+                  nodes.c_str(), 100 * r.lowest_drop_m, 100 * r.max_speed_m_s, r.max_stretch_pct);
     out += buf;
   }
   return out;
@@ -145,12 +167,14 @@ std::string table_markdown(const SceneDesc& scene, const CusickOptions& o, const
 std::string table_csv(const std::vector<CusickRow>& rows) {
   std::string out =
       "fabric,bending_length_weft_cm,bending_length_warp_cm,drape_coefficient,nodes,drop_m,max_speed_m_s,"
-      "max_stretch_pct\n";
-  char buf[256];
+      "max_stretch_pct,runs,dc_min,dc_max\n";
+  char buf[320];
   for (const CusickRow& r : rows) {
-    std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%.6g\n", r.fabric.c_str(), r.bending_length_weft_cm,
-                  r.bending_length_warp_cm, r.drape_coefficient, r.nodes, r.lowest_drop_m, r.max_speed_m_s,
-                  r.max_stretch_pct);
+    std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%zu,%.6g,%.6g\n", r.fabric.c_str(),
+                  r.bending_length_weft_cm, r.bending_length_warp_cm, r.drape_coefficient, r.nodes, r.lowest_drop_m,
+                  r.max_speed_m_s, r.max_stretch_pct, r.repeat_dc.size(),
+                  *std::min_element(r.repeat_dc.begin(), r.repeat_dc.end()),
+                  *std::max_element(r.repeat_dc.begin(), r.repeat_dc.end()));
     out += buf;
   }
   return out;
@@ -210,8 +234,17 @@ render::Image render_cusick_view(render::Renderer& renderer, const SceneDesc& sc
   return renderer.render(make_draw_list(look, frame, scene.duration_s));
 }
 
+Vec2 cusick_repeat_shift_m(int k, Real shift_m) {
+  if (k <= 1) return Vec2::Zero();
+  const Real r = shift_m * Real(1 + (k - 2) / 3), a = Real((k - 2) % 3) * 2 * M_PI / 3;
+  return Vec2(r * det::cos(a), r * det::sin(a));
+}
+
 std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o) {
   if (o.fabrics.empty()) throw std::invalid_argument("--fabrics: expected at least one preset name");
+  if (o.repeats < 1 || o.repeats > 20) throw std::invalid_argument("--repeats: expected 1 to 20 runs per preset");
+  if (!(o.repeat_shift_m >= 0 && o.repeat_shift_m <= 0.01))
+    throw std::invalid_argument("--repeat-shift-m: expected 0 to 0.01 m");
   if (!(o.support_radius_m > 0)) throw std::invalid_argument("--support-radius-m: expected a positive radius (m)");
   if (!(o.min_prominence_m > 0)) throw std::invalid_argument("--min-node-m: expected a positive height (m)");
   // every preset found before the first run
@@ -229,51 +262,65 @@ std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o
   std::vector<render::Image> views;  // per run: top, three-quarter
   Real specimen_area = 0;
   std::unique_ptr<render::Renderer> renderer;
-  Progress progress("drape-test " + scene.name, static_cast<std::int64_t>(o.fabrics.size()), o.quiet, 1.0, false, "run");
+  Progress progress("drape-test " + scene.name, static_cast<std::int64_t>(o.fabrics.size()) * o.repeats, o.quiet,
+                    1.0, false, "run");
+  std::int64_t runs = 0;
   for (const std::string& name : o.fabrics) {
     SceneDesc s = scene;
     s.render.cloth_look = FabricLook{};  // the preset's own [look], not the scene's preset's
     s.sheet.fabric = load_fabric_file(preset_file(name), &scene.sheet.fabric, &s.render.cloth_look);
-    auto sim = build_simulation(s);
-    const ClothModel& m = sim->model();
-    specimen_area = m.area_m2.sum();
-    if (!(specimen_area > M_PI * o.support_radius_m * o.support_radius_m))
-      throw std::invalid_argument("drape-test: the specimen (" + std::to_string(specimen_area) +
-                                  " m^2) is not larger than the support disc");
-    // the support's centre: under the specimen's centre as laid out; its top: the lowest
-    // point at the start (the specimen lies flat on it)
-    const Real cx = sim->state().x_m.row(0).mean(), cz = sim->state().x_m.row(2).mean();
-    const Real start_y = sim->state().x_m.row(1).minCoeff();
-    const Real reach = std::sqrt((sim->state().x_m.row(0).array() - cx).square().maxCoeff() +
-                                 (sim->state().x_m.row(2).array() - cz).square().maxCoeff());
-    sim->advance_to(s.duration_s);
-    const FrameMetrics fm = sim->measure_and_check();
-    Shadow sh = shadow_of(sim->state().x_m, m.triangles, cx, cz, 1.05 * reach, 5e-4);
-    if (o.pictures) {
-      if (!renderer) {
-        render::RenderSettings rs;
-        rs.width = rs.height = kCusickView;
-        rs.msaa = scene.render.msaa;
-        renderer = std::make_unique<render::Renderer>(rs);
-      }
-      const Real half = 0.5 * sh.size * sh.cell_m;  // the shadow raster's square
-      for (CusickView v : {CusickView::top, CusickView::three_quarter})
-        views.push_back(render_cusick_view(*renderer, s, m, sim->state().x_m, v, cx, cz, half));
-    }
     CusickRow row;
+    for (int repeat = 1; repeat <= o.repeats; ++repeat) {
+      auto sim = build_simulation(s);
+      const ClothModel& m = sim->model();
+      specimen_area = m.area_m2.sum();
+      if (!(specimen_area > M_PI * o.support_radius_m * o.support_radius_m))
+        throw std::invalid_argument("drape-test: the specimen (" + std::to_string(specimen_area) +
+                                    " m^2) is not larger than the support disc");
+      // the support's centre: under the specimen's centre as laid out; its top: the lowest
+      // point at the start (the specimen lies flat on it)
+      const Real cx = sim->state().x_m.row(0).mean(), cz = sim->state().x_m.row(2).mean();
+      const Real start_y = sim->state().x_m.row(1).minCoeff();
+      const Real reach = std::sqrt((sim->state().x_m.row(0).array() - cx).square().maxCoeff() +
+                                   (sim->state().x_m.row(2).array() - cz).square().maxCoeff());
+      // a repeat after the first: the specimen laid off the support's centre, rigidly
+      const Vec2 shift = cusick_repeat_shift_m(repeat, o.repeat_shift_m);
+      sim->mutable_state().x_m.row(0).array() += shift.x();
+      sim->mutable_state().x_m.row(2).array() += shift.y();
+      sim->advance_to(s.duration_s);
+      const FrameMetrics fm = sim->measure_and_check();
+      Shadow sh = shadow_of(sim->state().x_m, m.triangles, cx, cz, 1.05 * reach, 5e-4);
+      const Real dc = drape_coefficient(sh.area_m2(), M_PI * o.support_radius_m * o.support_radius_m, specimen_area);
+      const int nodes = count_nodes(sh, o.min_prominence_m);
+      row.repeat_dc.push_back(dc);
+      row.repeat_nodes.push_back(nodes);
+      row.max_speed_m_s = std::max(row.max_speed_m_s, fm.max_speed_m_s);
+      row.max_stretch_pct = std::max(row.max_stretch_pct, fm.stretch.max_pct);
+      progress.update(++runs, 0, 0);
+      if (repeat > 1) continue;
+      // the first repeat's shadow, pictures, nodes and drop stand for the preset
+      row.nodes = nodes;
+      row.lowest_drop_m = start_y - sim->state().x_m.row(1).minCoeff();
+      if (o.pictures) {
+        if (!renderer) {
+          render::RenderSettings rs;
+          rs.width = rs.height = kCusickView;
+          rs.msaa = scene.render.msaa;
+          renderer = std::make_unique<render::Renderer>(rs);
+        }
+        const Real half = 0.5 * sh.size * sh.cell_m;  // the shadow raster's square
+        for (CusickView v : {CusickView::top, CusickView::three_quarter})
+          views.push_back(render_cusick_view(*renderer, s, m, sim->state().x_m, v, cx, cz, half));
+      }
+      shadows.push_back(std::move(sh));
+    }
     row.fabric = name;
     const Fabric& f = s.sheet.fabric;
     row.bending_length_weft_cm = units::bending_length_from_bending(f.bending_weft_N_m, f.density_kg_m2);
     row.bending_length_warp_cm = units::bending_length_from_bending(f.bending_warp_N_m, f.density_kg_m2);
-    row.drape_coefficient =
-        drape_coefficient(sh.area_m2(), M_PI * o.support_radius_m * o.support_radius_m, specimen_area);
-    row.nodes = count_nodes(sh, o.min_prominence_m);
-    row.lowest_drop_m = start_y - sim->state().x_m.row(1).minCoeff();
-    row.max_speed_m_s = fm.max_speed_m_s;
-    row.max_stretch_pct = fm.stretch.max_pct;
+    for (Real dc : row.repeat_dc) row.drape_coefficient += dc;
+    row.drape_coefficient /= Real(row.repeat_dc.size());
     rows.push_back(row);
-    shadows.push_back(std::move(sh));
-    progress.update(static_cast<std::int64_t>(rows.size()), 0, 0);
   }
   progress.end_line();
   const fs::path dir = fs::path(output_dir_for(scene, {o.quiet, o.output_dir})) / "drape_test";

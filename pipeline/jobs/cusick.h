@@ -48,9 +48,20 @@ struct CusickOptions {
   bool quiet = false;
   std::string output_dir;            ///< overrides the scene's output folder when not empty
   bool pictures = true;              ///< drapes.png: each specimen rendered from above and at three quarters
+  /// Runs per preset (1..20). Repeat k > 1 lays the specimen off the support's centre by
+  /// repeat_shift_m times (1 + (k - 2) / 3) (whole thirds: 1, 1, 1, 2, 2, 2, ...) in the
+  /// direction (k - 2) x 120 degrees from +x towards +z, as a drape meter's specimens are
+  /// placed within a millimetre or two: the fold pattern a specimen buckles into depends on
+  /// such details, and the mean over repeats is the less grid- and path-bound number.
+  int repeats = 1;
+  Real repeat_shift_m = 0.001;
 };
 
-/// One preset's result, measured on the scene's last state.
+/// The offset (x, z; m) of repeat k (1-based) of CusickOptions: (0, 0) for the first.
+Vec2 cusick_repeat_shift_m(int k, Real shift_m);
+
+/// One preset's result, measured on the scene's last state (over its repeats: the mean
+/// drape coefficient, the first repeat's nodes and drop, the largest speed and stretch).
 struct CusickRow {
   std::string fabric;
   Real bending_length_weft_cm = 0, bending_length_warp_cm = 0;  ///< (B / w g)^(1/3)
@@ -59,6 +70,8 @@ struct CusickRow {
   Real lowest_drop_m = 0;    ///< how far the specimen's lowest point fell below the support
   Real max_speed_m_s = 0;    ///< at the end: near 0 when it has settled
   Real max_stretch_pct = 0;
+  std::vector<Real> repeat_dc;    ///< each repeat's drape coefficient, in order
+  std::vector<int> repeat_nodes;  ///< each repeat's nodes
 };
 
 /// The two views of drapes.png, kCusickView pixels square each: from straight above

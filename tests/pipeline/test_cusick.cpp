@@ -216,6 +216,57 @@ TEST(DrapeTest, TheKnitDrapesAlikeOnTheClippedGridWithMembraneCellsAndOnTheFourB
   EXPECT_THROW(build_simulation(scene), std::invalid_argument);
 }
 
+// --repeats: runs after the first lay the specimen 1 mm off the support's centre, each in a
+// new direction (0, 120, 240 degrees, then 2 mm); the row's DC is the mean over the runs,
+// the first run is the unshifted one (bit for bit a single run), and the table says so
+TEST(DrapeTest, RepeatsLayTheSpecimenOffCentreAndReportTheMeanAndTheRange) {
+  EXPECT_EQ(cusick_repeat_shift_m(1, 0.001), Vec2(0, 0));
+  EXPECT_NEAR((cusick_repeat_shift_m(2, 0.001) - Vec2(0.001, 0)).norm(), 0, 1e-15);
+  EXPECT_NEAR((cusick_repeat_shift_m(3, 0.001) - Vec2(-0.0005, 0.0005 * std::sqrt(3.0))).norm(), 0, 1e-15);
+  EXPECT_NEAR((cusick_repeat_shift_m(4, 0.001) - Vec2(-0.0005, -0.0005 * std::sqrt(3.0))).norm(), 0, 1e-15);
+  EXPECT_NEAR((cusick_repeat_shift_m(5, 0.001) - Vec2(0.002, 0)).norm(), 0, 1e-15);
+  test::TempDir dir;
+  const SceneDesc scene = parse_scene_file(tester_copy(dir.path(), {{"duration_s = 4.0", "duration_s = 1.0"}}).string());
+  CusickOptions o;
+  o.quiet = true;
+  o.pictures = false;
+  o.fabrics = {"silk"};
+  o.output_dir = (dir.path() / "one").string();
+  const std::vector<CusickRow> one = run_cusick(scene, o);
+  o.repeats = 3;
+  o.output_dir = (dir.path() / "three").string();
+  const std::vector<CusickRow> three = run_cusick(scene, o);
+  ASSERT_EQ(one.size(), 1u);
+  ASSERT_EQ(three.size(), 1u);
+  ASSERT_EQ(three[0].repeat_dc.size(), 3u);
+  ASSERT_EQ(three[0].repeat_nodes.size(), 3u);
+  EXPECT_EQ(three[0].repeat_dc[0], one[0].drape_coefficient);  // the first run is the unshifted one
+  EXPECT_EQ(three[0].nodes, one[0].nodes);
+  EXPECT_NEAR(three[0].drape_coefficient, (three[0].repeat_dc[0] + three[0].repeat_dc[1] + three[0].repeat_dc[2]) / 3,
+              1e-15);
+  for (Real dc : three[0].repeat_dc) EXPECT_NEAR(dc, one[0].drape_coefficient, 0.1);  // the same fabric
+  std::printf("[ drape ] silk at 1 cm, 1 s, 3 runs: DC %.3f, %.3f, %.3f\n", three[0].repeat_dc[0],
+              three[0].repeat_dc[1], three[0].repeat_dc[2]);
+  const std::string md = test::read_text(dir.path() / "three/drape_test/table.md");
+  EXPECT_NE(md.find("3 runs per fabric"), std::string::npos) << md;
+  EXPECT_NE(md.find("| DC min / max |"), std::string::npos) << md;
+  const std::string csv = test::read_text(dir.path() / "three/drape_test/table.csv");
+  EXPECT_NE(csv.find(",runs,dc_min,dc_max\n"), std::string::npos) << csv;
+  EXPECT_NE(csv.find("silk,"), std::string::npos) << csv;
+  // out of range: refused before any run, nothing written
+  for (int bad : {0, 21}) {
+    CusickOptions b = o;
+    b.repeats = bad;
+    b.output_dir = (dir.path() / "bad").string();
+    EXPECT_THROW(run_cusick(scene, b), std::invalid_argument) << bad;
+  }
+  CusickOptions b = o;
+  b.repeat_shift_m = -0.001;
+  b.output_dir = (dir.path() / "bad").string();
+  EXPECT_THROW(run_cusick(scene, b), std::invalid_argument);
+  EXPECT_FALSE(fs::exists(dir.path() / "bad"));
+}
+
 // in_plane = "membrane": every cell's in-plane stiffness by its two triangles, which fold
 // freely along their shared edge where the links' shear diagonals resist a diagonal fold
 // (sim/fabric/README.md, "Diagonal folds"); silk then drapes lower on the bundled tester
