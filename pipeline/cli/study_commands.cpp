@@ -56,7 +56,8 @@ std::vector<Subcommand> study_commands() {
                                 "default 1)")
                      ->check(CLI::Range(1, 20));
                  sub.add_option("--repeat-shift-m", o->repeat_shift_m,
-                                "How far the repeats lay the specimen off the centre, m (0 to 0.01, default 0.001)")
+                                "How far the repeats lay the specimen off the centre, m (default 0.001; the last "
+                                "run's shift, a whole multiple of it, at most 0.01)")
                      ->check(CLI::Range(0.0, 0.01));
                  return Runner([a, o] {
                    CusickOptions run = *o;

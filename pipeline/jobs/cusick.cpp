@@ -243,8 +243,9 @@ Vec2 cusick_repeat_shift_m(int k, Real shift_m) {
 std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o) {
   if (o.fabrics.empty()) throw std::invalid_argument("--fabrics: expected at least one preset name");
   if (o.repeats < 1 || o.repeats > 20) throw std::invalid_argument("--repeats: expected 1 to 20 runs per preset");
-  if (!(o.repeat_shift_m >= 0 && o.repeat_shift_m <= 0.01))
-    throw std::invalid_argument("--repeat-shift-m: expected 0 to 0.01 m");
+  if (!(o.repeat_shift_m >= 0 && cusick_repeat_shift_m(o.repeats, o.repeat_shift_m).norm() <= 0.01 + 1e-12))
+    throw std::invalid_argument("--repeat-shift-m: expected a shift from 0 to 0.01 m for the last run (the shift "
+                                "grows by itself every third run)");
   if (!(o.support_radius_m > 0)) throw std::invalid_argument("--support-radius-m: expected a positive radius (m)");
   if (!(o.min_prominence_m > 0)) throw std::invalid_argument("--min-node-m: expected a positive height (m)");
   // every preset found before the first run
@@ -289,7 +290,7 @@ std::vector<CusickRow> run_cusick(const SceneDesc& scene, const CusickOptions& o
       sim->mutable_state().x_m.row(2).array() += shift.y();
       sim->advance_to(s.duration_s);
       const FrameMetrics fm = sim->measure_and_check();
-      Shadow sh = shadow_of(sim->state().x_m, m.triangles, cx, cz, 1.05 * reach, 5e-4);
+      Shadow sh = shadow_of(sim->state().x_m, m.triangles, cx, cz, 1.05 * reach + shift.norm(), 5e-4);
       const Real dc = drape_coefficient(sh.area_m2(), M_PI * o.support_radius_m * o.support_radius_m, specimen_area);
       const int nodes = count_nodes(sh, o.min_prominence_m);
       row.repeat_dc.push_back(dc);

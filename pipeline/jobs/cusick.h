@@ -54,7 +54,7 @@ struct CusickOptions {
   /// placed within a millimetre or two: the fold pattern a specimen buckles into depends on
   /// such details, and the mean over repeats is the less grid- and path-bound number.
   int repeats = 1;
-  Real repeat_shift_m = 0.001;
+  Real repeat_shift_m = 0.001;  ///< the last run's shift at most 0.01 m
 };
 
 /// The offset (x, z; m) of repeat k (1-based) of CusickOptions: (0, 0) for the first.

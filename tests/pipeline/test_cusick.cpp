@@ -260,10 +260,14 @@ TEST(DrapeTest, RepeatsLayTheSpecimenOffCentreAndReportTheMeanAndTheRange) {
     b.output_dir = (dir.path() / "bad").string();
     EXPECT_THROW(run_cusick(scene, b), std::invalid_argument) << bad;
   }
-  CusickOptions b = o;
-  b.repeat_shift_m = -0.001;
-  b.output_dir = (dir.path() / "bad").string();
-  EXPECT_THROW(run_cusick(scene, b), std::invalid_argument);
+  for (const auto& [runs, shift] : {std::pair{3, -0.001}, std::pair{20, 0.002}}) {
+    // a negative shift; 20 runs of 2 mm would take the last 14 mm off the centre
+    CusickOptions b = o;
+    b.repeats = runs;
+    b.repeat_shift_m = shift;
+    b.output_dir = (dir.path() / "bad").string();
+    EXPECT_THROW(run_cusick(scene, b), std::invalid_argument) << runs << " " << shift;
+  }
   EXPECT_FALSE(fs::exists(dir.path() / "bad"));
 }
 
