@@ -245,6 +245,9 @@ TEST(DrapeTest, RepeatsLayTheSpecimenOffCentreAndReportTheMeanAndTheRange) {
   EXPECT_NEAR(three[0].drape_coefficient, (three[0].repeat_dc[0] + three[0].repeat_dc[1] + three[0].repeat_dc[2]) / 3,
               1e-15);
   for (Real dc : three[0].repeat_dc) EXPECT_NEAR(dc, one[0].drape_coefficient, 0.1);  // the same fabric
+  // laid elsewhere, the specimen settles differently (measured 0.611, 0.635, 0.628)
+  EXPECT_NE(three[0].repeat_dc[1], three[0].repeat_dc[0]);
+  EXPECT_NE(three[0].repeat_dc[2], three[0].repeat_dc[0]);
   std::printf("[ drape ] silk at 1 cm, 1 s, 3 runs: DC %.3f, %.3f, %.3f\n", three[0].repeat_dc[0],
               three[0].repeat_dc[1], three[0].repeat_dc[2]);
   const std::string md = test::read_text(dir.path() / "three/drape_test/table.md");
