@@ -185,7 +185,8 @@ ClothModel build_cloth(const SceneDesc& scene, std::vector<PanelGrid>& grids) {
                                            " of them so squashed onto the outline that they are fitted as the square of "
                                            "their area").c_str()
                                         : "");
-  const bool all_membrane = scene.garment && scene.garment->in_plane == PanelSpec::InPlane::membrane;
+  const bool all_membrane = scene.garment ? scene.garment->in_plane == InPlane::membrane
+                                          : scene.sheet.in_plane == InPlane::membrane;
   for (const PanelRange& p : model.panels) {
     if (p.cells_membrane == 0 || all_membrane) continue;
     // a quarter of a panel is more than its boundary: a grid that skews its cells so

@@ -26,6 +26,7 @@ void ClothBuilder::add_sheet(const SheetSpec& sheet) {
   p.name = sheet.name;
   p.fabric = sheet.fabric;
   p.grain_angle_deg = sheet.grain_angle_deg;
+  p.in_plane = sheet.in_plane;
   PanelGrid& g = p.grid;
   g.count_u = sheet.count_u;
   g.count_v = sheet.count_v;

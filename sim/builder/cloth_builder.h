@@ -11,6 +11,9 @@
 
 namespace drape {
 
+/// What carries a grid cell's in-plane stiffness (PanelSpec::in_plane).
+enum class InPlane { links, membrane };
+
 /// A rectangular sheet. In its rest layout it lies in the local x-y plane, centred on
 /// the origin, weft along local x (width) and warp along local y (height); it is then
 /// rotated by `rotation` and moved to `center_m`.
@@ -28,6 +31,7 @@ struct SheetSpec {
   Real grain_angle_deg = 0;
   /// Pinned nodes as (u, v) grid coordinates; duplicates are allowed.
   std::vector<std::pair<Index, Index>> pins;
+  InPlane in_plane = InPlane::links;  ///< as PanelSpec::in_plane
 };
 
 /// Where a panel's pattern plane (x, y in metres) goes in 3D.
@@ -69,7 +73,7 @@ struct PanelSpec {
   /// other diagonal shortens by 1 - cos(angle / 2)), a stiffness the fabric does not have
   /// that fades with the spacing as h^4; the membrane's triangles fold freely along their
   /// edges (sim/fabric/README.md, "Diagonal folds").
-  enum class InPlane { links, membrane };
+  using InPlane = drape::InPlane;
   InPlane in_plane = InPlane::links;
   std::vector<Index> pins;  ///< lattice indices of pinned nodes (present ones)
 };

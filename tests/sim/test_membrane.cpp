@@ -299,6 +299,21 @@ TEST(Membrane, InPlaneMembraneGivesEveryCellTrianglesThatFoldFreelyAlongTheirEdg
     EXPECT_GT(m.hinges.size(), 0);
     validate_model(m);
   }
+  {
+    // a [cloth] sheet the same way
+    SheetSpec sheet;
+    sheet.fabric = f;
+    sheet.width_m = 3 * h;
+    sheet.height_m = 2 * h;
+    sheet.count_u = 4;
+    sheet.count_v = 3;
+    sheet.in_plane = InPlane::membrane;
+    ClothBuilder b;
+    b.add_sheet(sheet);
+    const ClothModel m = b.finalize();
+    EXPECT_EQ(m.membranes.size(), 12);
+    EXPECT_EQ(m.panels[0].cells_membrane, 6);
+  }
   // one cell folded by an angle along the diagonal its triangles share (nodes 0 and 3):
   // both triangles move rigidly, so the membrane stores nothing, while the links' other
   // diagonal (nodes 1 and 2) shortens from h sqrt(2) to h sqrt(2) cos(angle / 2) and,
