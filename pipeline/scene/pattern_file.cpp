@@ -491,6 +491,10 @@ std::vector<std::vector<Real>> read_seams(TableReader& top, GarmentDesc& g) {
 
 }  // namespace
 
+InPlane read_in_plane(TableReader& r) {
+  return r.choice<InPlane>("in_plane", {{"links", InPlane::links}, {"membrane", InPlane::membrane}});
+}
+
 bool mirror_if_clockwise(Outline& outline) {
   if (!(outline.signed_area_m2() < 0)) return false;
   for (Vec2& p : outline.points) p.x() = -p.x();
@@ -553,8 +557,7 @@ void read_garment(TableReader& r, SceneDesc& s, const std::string& scene_path) {
   using Cells = PanelSpec::OffGrainCells;
   g.off_grain_cells = r.choice<Cells>(
       "off_grain_cells", {{"membrane", Cells::membrane}, {"nearest", Cells::nearest}, {"error", Cells::error}});
-  using InPlane = PanelSpec::InPlane;
-  g.in_plane = r.choice<InPlane>("in_plane", {{"links", InPlane::links}, {"membrane", InPlane::membrane}});
+  g.in_plane = read_in_plane(r);
   g.clear_bodies = r.boolean("clear_bodies", true);
   if (const toml::table* t = r.table("hold", false))
     g.hold = read_hold(*t, static_cast<int>(r.find("hold")->source().begin.line), scene_path);

@@ -47,7 +47,7 @@ void read_cloth(TableReader& r, SceneDesc& s) {
   sh.grain_angle_deg = r.number("grain_angle_deg", 0.0, Range::any, "degrees");
   if (std::abs(sh.grain_angle_deg) > 90)
     r.fail("grain_angle_deg", r.find("grain_angle_deg"), "expected an angle from -90 to 90 degrees");
-  sh.in_plane = r.choice<InPlane>("in_plane", {{"links", InPlane::links}, {"membrane", InPlane::membrane}});
+  sh.in_plane = scene_input::read_in_plane(r);
   sh.rotation = rotation_from_degrees(s.rotation_deg);
   r.finish();
 }

@@ -26,6 +26,8 @@ bool is_garmentcode_json(const std::string& text);
 /// into g.panels and g.seams, curves flattened to g.flatten_tolerance_m. Throws
 /// SceneError naming g.pattern_file, the line and the panel, edge or stitch.
 void read_garmentcode(const std::string& text, GarmentDesc& g);
+/// The `in_plane` key of [cloth] or [garment]: "links" (the default) or "membrane".
+InPlane read_in_plane(toml_input::TableReader& r);
 /// [assembly]: the garment's first stage.
 void read_assembly(toml_input::TableReader& r, GarmentDesc& g);
 /// A [fabric] table's measured properties; with a base (a preset) every quantity falls

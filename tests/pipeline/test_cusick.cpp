@@ -244,7 +244,9 @@ TEST(DrapeTest, RepeatsLayTheSpecimenOffCentreAndReportTheMeanAndTheRange) {
   EXPECT_EQ(three[0].nodes, one[0].nodes);
   EXPECT_NEAR(three[0].drape_coefficient, (three[0].repeat_dc[0] + three[0].repeat_dc[1] + three[0].repeat_dc[2]) / 3,
               1e-15);
-  for (Real dc : three[0].repeat_dc) EXPECT_NEAR(dc, one[0].drape_coefficient, 0.1);  // the same fabric
+  // the same fabric: within the up to 6 points a millimetre of placement moved a run on this
+  // tester (scenes/drape_tester/README.md, "Repeats"; measured here within 2.4)
+  for (Real dc : three[0].repeat_dc) EXPECT_NEAR(dc, one[0].drape_coefficient, 0.06);
   // laid elsewhere, the specimen settles differently (measured 0.611, 0.635, 0.628)
   EXPECT_NE(three[0].repeat_dc[1], three[0].repeat_dc[0]);
   EXPECT_NE(three[0].repeat_dc[2], three[0].repeat_dc[0]);
