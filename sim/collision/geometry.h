@@ -41,6 +41,31 @@ inline bool segment_triangle(const Vec3& p, const Vec3& q, const Vec3& a, const 
   return true;
 }
 
+/// Whether triangles (a, b, c) and (p, q, r) meet: an edge of either through the other
+/// (segment_triangle, touching included). Each triangle's plane first (Moeller 1997): where
+/// the other's three vertices lie on one side of it, farther than 1e-6 of the two
+/// triangles' edges (a thousand times segment_triangle's widening, in L1 norms, which
+/// only widen it), no edge of either can meet the other within that widening, and the
+/// six segment tests are skipped. The answer is theirs in every case.
+inline bool triangles_cross(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p, const Vec3& q,
+                            const Vec3& r) {
+  const Real size = (b - a).lpNorm<1>() + (c - a).lpNorm<1>() + (c - b).lpNorm<1>() + (q - p).lpNorm<1>() +
+                    (r - p).lpNorm<1>() + (r - q).lpNorm<1>();
+  // all three of x, y, z strictly on one side of the plane of (o, s, t), past the margin
+  const auto apart = [size](const Vec3& o, const Vec3& s, const Vec3& t, const Vec3& x, const Vec3& y,
+                            const Vec3& z) {
+    const Vec3 n = (s - o).cross(t - o);
+    const Real margin = 1e-6 * n.lpNorm<1>() * size;
+    const Real dx = n.dot(x - o), dy = n.dot(y - o), dz = n.dot(z - o);
+    return (dx > margin && dy > margin && dz > margin) || (dx < -margin && dy < -margin && dz < -margin);
+  };
+  if (apart(p, q, r, a, b, c) || apart(a, b, c, p, q, r)) return false;
+  SegmentHit unused;
+  return segment_triangle(a, b, p, q, r, unused) || segment_triangle(b, c, p, q, r, unused) ||
+         segment_triangle(c, a, p, q, r, unused) || segment_triangle(p, q, a, b, c, unused) ||
+         segment_triangle(q, r, a, b, c, unused) || segment_triangle(r, p, a, b, c, unused);
+}
+
 /// The point of triangle (a, b, c) closest to x (Ericson, "Real-Time Collision
 /// Detection", 5.1.5: by Voronoi regions of vertices, edges and face).
 inline Vec3 closest_point_on_triangle(const Vec3& x, const Vec3& a, const Vec3& b, const Vec3& c) {

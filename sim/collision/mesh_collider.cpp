@@ -36,6 +36,7 @@ void MeshCollider::set_surface_contact(bool on) {
   edges_ = shared_edges(mesh_->faces);
   crease_mid_m_.resize(3, static_cast<Index>(edges_.size()));
   creases_.reserve(edges_.size());  // room for every edge: a moving body's creases allocate nothing
+  vertex_used_.assign(static_cast<std::size_t>(mesh_->vertices_m.cols()), 0);
   crease_grid_.reserve(edges_.size());
   update_surface_features();
 }
@@ -44,7 +45,10 @@ void MeshCollider::update_surface_features() {
   if (!surface_pairs_) return;
   const TriangleMesh& m = *mesh_;
   vertex_normals_into(m.vertices_m, m.faces, vertex_normals_, &vertex_area_m2_);
-  vertex_grid_.build(m.vertices_m, vertex_cell_m_);
+  // a vertex no face uses (a repaired mesh keeps the duplicates it merged) stands for no
+  // area and has no normal: the grid lists the others alone
+  for (std::size_t v = 0; v < vertex_used_.size(); ++v) vertex_used_[v] = vertex_area_m2_[v] > 0 ? 1 : 0;
+  vertex_grid_.build(m.vertices_m, vertex_cell_m_, &vertex_used_);
   const Real cos_crease = det::cos(kCreaseDeg * det::kPi / 180);
   auto face_area = [&](Index f) {
     const Vec3 a = m.vertices_m.col(m.faces(0, f));
@@ -322,14 +326,10 @@ Index MeshCollider::count_crossed_triangles(const ClothModel& model, const Matri
     const Vec3 lo = a.cwiseMin(b).cwiseMin(c), hi = a.cwiseMax(b).cwiseMax(c);
     if (!box.intersects(Eigen::AlignedBox<Real, 3>(lo, hi))) continue;
     bool hit = false;
-    SegmentHit unused;
     grid_->for_each_near(lo, hi, [&](Index f) {
       if (hit) return;
-      const Vec3 p = m.vertices_m.col(m.faces(0, f)), q = m.vertices_m.col(m.faces(1, f)),
-                 r = m.vertices_m.col(m.faces(2, f));
-      hit = segment_triangle(a, b, p, q, r, unused) || segment_triangle(b, c, p, q, r, unused) ||
-            segment_triangle(c, a, p, q, r, unused) || segment_triangle(p, q, a, b, c, unused) ||
-            segment_triangle(q, r, a, b, c, unused) || segment_triangle(r, p, a, b, c, unused);
+      hit = triangles_cross(a, b, c, m.vertices_m.col(m.faces(0, f)), m.vertices_m.col(m.faces(1, f)),
+                            m.vertices_m.col(m.faces(2, f)));
     }, scratch);
     crossed += hit ? 1 : 0;
   }

@@ -55,7 +55,7 @@ class MeshCollider final : public Collider {
   /// Particles inside the body deeper than the thickness (0 in a healthy run).
   Index count_inside(const Matrix3X& x) const override;
   /// Cloth triangles (model.triangles at positions x) that intersect a body face: one of
-  /// the three edges of either crosses the other (segment_triangle, touching included).
+  /// the three edges of either crosses the other (triangles_cross, touching included).
   /// Found through the grid; a frame's metric, not run in the step loop.
   Index count_crossed_triangles(const ClothModel& model, const Matrix3X& x) const override;
   const MeshGrid& grid() const { return *grid_; }
@@ -133,6 +133,7 @@ class MeshCollider final : public Collider {
   VertexGrid vertex_grid_;
   Real vertex_cell_m_ = 0;
   std::vector<Real> vertex_area_m2_;  // #V: a third of the area of each vertex's faces
+  std::vector<char> vertex_used_;     // #V: 1 where a face uses the vertex (the vertex grid's)
   // per cloth triangle, this pass: kSurfacePairsPerTriangle slots, the count used
   mutable std::vector<SurfacePair> triangle_pair_;
   mutable std::vector<std::uint8_t> triangle_found_;

@@ -93,24 +93,29 @@ void archive_pairs(StateArchive& a, SurfacePairs& pairs) {
   }
 }
 
-void VertexGrid::build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m) {
+void VertexGrid::build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m, const std::vector<char>* keep) {
+  const auto kept = [&](Index v) { return !keep || (*keep)[static_cast<std::size_t>(v)] != 0; };
   box_.setEmpty();
-  for (Index v = 0; v < vertices_m.cols(); ++v) box_.extend(Vec3(vertices_m.col(v)));
+  for (Index v = 0; v < vertices_m.cols(); ++v)
+    if (kept(v)) box_.extend(Vec3(vertices_m.col(v)));
+  if (box_.isEmpty()) box_ = Eigen::AlignedBox<Real, 3>(Vec3::Zero(), Vec3::Zero());
   for (int a = 0; a < 3; ++a) {
     n_[static_cast<std::size_t>(a)] = std::clamp<Index>(static_cast<Index>(box_.sizes()[a] / cell_m) + 1, 1, 128);
     cell_[a] = box_.sizes()[a] > 0 ? box_.sizes()[a] / Real(n_[static_cast<std::size_t>(a)]) : 1;
   }
   const std::size_t cells = static_cast<std::size_t>(n_[0] * n_[1] * n_[2]);
   start_.assign(cells + 1, 0);  // same sizes as before: no allocation
-  vertex_.resize(static_cast<std::size_t>(vertices_m.cols()));
   auto cell_index = [&](Index v) {
     const std::array<Index, 3> c = cell_of(vertices_m.col(v));
     return static_cast<std::size_t>(c[0] + n_[0] * (c[1] + n_[1] * c[2]));
   };
-  for (Index v = 0; v < vertices_m.cols(); ++v) ++start_[cell_index(v) + 1];
+  for (Index v = 0; v < vertices_m.cols(); ++v)
+    if (kept(v)) ++start_[cell_index(v) + 1];
   for (std::size_t c = 0; c < cells; ++c) start_[c + 1] += start_[c];
+  vertex_.resize(static_cast<std::size_t>(start_[cells]));
   fill_.assign(start_.begin(), start_.end() - 1);
-  for (Index v = 0; v < vertices_m.cols(); ++v) vertex_[static_cast<std::size_t>(fill_[cell_index(v)]++)] = v;
+  for (Index v = 0; v < vertices_m.cols(); ++v)
+    if (kept(v)) vertex_[static_cast<std::size_t>(fill_[cell_index(v)]++)] = v;
 }
 
 std::array<Index, 3> VertexGrid::cell_of(const Vec3& p) const { return grid_cell(p, box_.min(), cell_, n_); }

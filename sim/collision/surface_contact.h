@@ -69,8 +69,9 @@ class SurfaceContactForce final : public Force {
 /// when the vertices move: a rebuild of the same mesh allocates nothing.
 class VertexGrid {
  public:
-  /// cell_m: the cells' edge (clamped to 1..128 cells an axis over the vertices' box)
-  void build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m);
+  /// cell_m: the cells' edge (clamped to 1..128 cells an axis over the vertices' box);
+  /// with `keep` (one entry a vertex), only the vertices it marks are listed.
+  void build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m, const std::vector<char>* keep = nullptr);
   /// Room for this many vertices: builds of up to as many allocate nothing.
   void reserve(std::size_t vertices) { vertex_.reserve(vertices); }
   /// visit(v) for every vertex in a cell the box [lo, hi] overlaps (a superset of those

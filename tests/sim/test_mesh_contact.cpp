@@ -79,6 +79,96 @@ TEST(SegmentTriangle, HandCases) {
   EXPECT_FALSE(segment_triangle(Vec3(0.8, 0.8, 1), Vec3(0.8, 0.8, -1), a, b, c, h));
 }
 
+// The six segment tests alone: what triangles_cross must answer
+static bool six_segment_tests(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& p, const Vec3& q, const Vec3& r) {
+  SegmentHit h;
+  return segment_triangle(a, b, p, q, r, h) || segment_triangle(b, c, p, q, r, h) || segment_triangle(c, a, p, q, r, h) ||
+         segment_triangle(p, q, a, b, c, h) || segment_triangle(q, r, a, b, c, h) || segment_triangle(r, p, a, b, c, h);
+}
+
+TEST(TrianglesCross, AnswersAsTheSixSegmentTestsAlsoWhereTheyTouch) {
+  // by hand: one through the other, side by side, touching at a vertex, an edge on the
+  // other's face, coplanar apart
+  const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
+  EXPECT_TRUE(triangles_cross(a, b, c, Vec3(0.2, 0.2, -1), Vec3(0.3, 0.2, 1), Vec3(0.2, 0.3, 1)));
+  EXPECT_FALSE(triangles_cross(a, b, c, Vec3(0.2, 0.2, 0.1), Vec3(0.3, 0.2, 1), Vec3(0.2, 0.3, 1)));
+  EXPECT_TRUE(triangles_cross(a, b, c, Vec3(0.2, 0.2, 0), Vec3(0.3, 0.2, 1), Vec3(0.2, 0.3, 1)));
+  EXPECT_TRUE(triangles_cross(a, b, c, Vec3(0.2, 0.2, 0), Vec3(0.4, 0.2, 0), Vec3(0.3, 0.3, 1)));
+  EXPECT_FALSE(triangles_cross(a, b, c, Vec3(2, 2, 0), Vec3(3, 2, 0), Vec3(2, 3, 0)));
+  // random pairs at every scale of separation down to rounding, with vertices placed on
+  // the other's plane or edges, shared with it, or a hair (1e-15 to 1e-3) off them: the
+  // early plane test never changes the answer
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<Real> u(-1, 1), w(0, 1);
+  int hits = 0, misses = 0;
+  for (int s = 0; s < 200000; ++s) {
+    const Vec3 p(u(rng), u(rng), u(rng)), q(u(rng), u(rng), u(rng)), r(u(rng), u(rng), u(rng));
+    const Vec3 n = (q - p).cross(r - p).normalized();
+    const Real hair = std::pow(Real(10), -3 - 12 * w(rng)) * (s % 2 == 0 ? 1 : -1);
+    // a point of the other triangle's plane: inside it, on an edge or at a vertex
+    auto on_plane = [&](int kind) {
+      const Real x = w(rng), y = w(rng) * (1 - x);
+      switch (kind) {
+        case 0: return Vec3(p + x * (q - p) + y * (r - p));
+        case 1: return Vec3(p + x * (q - p));
+        case 2: return q;
+        default: return Vec3(p + 2 * x * (q - p) - y * (r - p));  // beside it
+      }
+    };
+    Vec3 a0(u(rng), u(rng), u(rng)), b0(u(rng), u(rng), u(rng)), c0(u(rng), u(rng), u(rng));
+    switch (s % 5) {
+      case 0: break;  // anywhere
+      case 1: a0 = on_plane(s / 5 % 4); break;
+      case 2: a0 = on_plane(s / 5 % 4) + hair * n; break;
+      case 3:  // all three a hair over the plane: thin slivers above it
+        a0 = on_plane(0) + hair * n, b0 = on_plane(3) + hair * n, c0 = on_plane(s / 5 % 4) + 2 * hair * n;
+        break;
+      default: a0 = on_plane(s / 5 % 4) + hair * n, b0 = on_plane(s / 5 % 4) - 0.5 * hair * n; break;
+    }
+    const bool expected = six_segment_tests(a0, b0, c0, p, q, r);
+    ASSERT_EQ(triangles_cross(a0, b0, c0, p, q, r), expected) << "pair " << s;
+    ASSERT_EQ(triangles_cross(p, q, r, a0, b0, c0), expected) << "pair " << s << " swapped";
+    (expected ? hits : misses) += 1;
+  }
+  // both answers well represented
+  EXPECT_GT(hits, 20000);
+  EXPECT_GT(misses, 20000);
+}
+
+// The vertex grid visits every vertex inside a box (and perhaps a few outside it, in the
+// same cells), and with a keep list never one it leaves out (surface contact keeps out
+// the duplicates a repaired mesh no longer uses); rebuilt with another list in place
+TEST(VertexGrid, VisitsTheVerticesInABoxAndOnlyThoseItKeeps) {
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<Real> u(-1, 1);
+  Matrix3X x(3, 2000);
+  for (Index v = 0; v < x.cols(); ++v) x.col(v) = Vec3(u(rng), 0.5 * u(rng), 0.2 * u(rng));
+  std::vector<char> every_third(2000, 0), none(2000, 0);
+  for (std::size_t v = 0; v < every_third.size(); v += 3) every_third[v] = 1;
+  VertexGrid grid;
+  const std::vector<char>* lists[] = {nullptr, &every_third, &none};
+  for (const std::vector<char>* keep : lists) {
+    grid.build(x, 0.1, keep);
+    for (int q = 0; q < 200; ++q) {
+      const Vec3 c(u(rng), 0.5 * u(rng), 0.2 * u(rng)), half = 0.15 * Vec3(1 + u(rng), 1 + u(rng), 1 + u(rng));
+      std::vector<char> seen(2000, 0);
+      grid.for_each_in(c - half, c + half, [&](Index v) {
+        EXPECT_FALSE(seen[static_cast<std::size_t>(v)]) << "visited twice";
+        seen[static_cast<std::size_t>(v)] = 1;
+      });
+      for (Index v = 0; v < x.cols(); ++v) {
+        const bool kept = !keep || (*keep)[static_cast<std::size_t>(v)];
+        const bool inside = ((x.col(v) - c).array().abs() <= half.array()).all();
+        if (!kept) {
+          ASSERT_FALSE(seen[static_cast<std::size_t>(v)]) << "a vertex left out was visited";
+        } else if (inside) {
+          ASSERT_TRUE(seen[static_cast<std::size_t>(v)]) << "a vertex in the box was missed";
+        }
+      }
+    }
+  }
+}
+
 TEST(ClosestPoint, FaceEdgeAndVertexRegions) {
   const Vec3 a(0, 0, 0), b(1, 0, 0), c(0, 1, 0);
   EXPECT_LT((closest_point_on_triangle(Vec3(0.2, 0.3, 0.7), a, b, c) - Vec3(0.2, 0.3, 0)).norm(), 1e-15);
