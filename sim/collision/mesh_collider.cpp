@@ -37,6 +37,7 @@ void MeshCollider::set_surface_contact(bool on) {
   crease_mid_m_.resize(3, static_cast<Index>(edges_.size()));
   creases_.reserve(edges_.size());  // room for every edge: a moving body's creases allocate nothing
   vertex_used_.assign(static_cast<std::size_t>(mesh_->vertices_m.cols()), 0);
+  vertex_grid_.reserve(vertex_used_.size());  // however many a moving body's faces use
   crease_grid_.reserve(edges_.size());
   update_surface_features();
 }

@@ -98,6 +98,8 @@ void VertexGrid::build(const Eigen::Ref<const Matrix3X>& vertices_m, Real cell_m
   box_.setEmpty();
   for (Index v = 0; v < vertices_m.cols(); ++v)
     if (kept(v)) box_.extend(Vec3(vertices_m.col(v)));
+  // none listed (a body without creases): a point box, one empty cell, instead of an
+  // empty box's infinite sizes
   if (box_.isEmpty()) box_ = Eigen::AlignedBox<Real, 3>(Vec3::Zero(), Vec3::Zero());
   for (int a = 0; a < 3; ++a) {
     n_[static_cast<std::size_t>(a)] = std::clamp<Index>(static_cast<Index>(box_.sizes()[a] / cell_m) + 1, 1, 128);
