@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <utility>
 #include <stdexcept>
 
 #include "pipeline/io/atomic_file.h"
@@ -118,6 +119,12 @@ Real drape_coefficient(Real shadow, Real disc, Real specimen) {
 
 namespace {
 
+// the smallest and the largest of a preset's repeats' drape coefficients
+std::pair<Real, Real> dc_range(const CusickRow& r) {
+  const auto [lo, hi] = std::minmax_element(r.repeat_dc.begin(), r.repeat_dc.end());
+  return {*lo, *hi};
+}
+
 const int kTile = 320;  // pixels per specimen in shadows.png
 
 std::string table_markdown(const SceneDesc& scene, const CusickOptions& o, const std::vector<CusickRow>& rows,
@@ -152,8 +159,8 @@ std::string table_markdown(const SceneDesc& scene, const CusickOptions& o, const
       nodes.clear();
       for (std::size_t k = 0; k < r.repeat_nodes.size(); ++k)
         nodes += (k ? ", " : "") + std::to_string(r.repeat_nodes[k]);
-      std::snprintf(buf, sizeof buf, " %.3f / %.3f |", *std::min_element(r.repeat_dc.begin(), r.repeat_dc.end()),
-                    *std::max_element(r.repeat_dc.begin(), r.repeat_dc.end()));
+      const auto [lo, hi] = dc_range(r);
+      std::snprintf(buf, sizeof buf, " %.3f / %.3f |", lo, hi);
       range = buf;
     }
     std::snprintf(buf, sizeof buf, "| %s | %.2f / %.2f | %.3f |%s %s | %.1f | %.2f | %.2f |\n", r.fabric.c_str(),
@@ -170,11 +177,10 @@ std::string table_csv(const std::vector<CusickRow>& rows) {
       "max_stretch_pct,runs,dc_min,dc_max\n";
   char buf[320];
   for (const CusickRow& r : rows) {
+    const auto [lo, hi] = dc_range(r);
     std::snprintf(buf, sizeof buf, "%s,%.6g,%.6g,%.6g,%d,%.6g,%.6g,%.6g,%zu,%.6g,%.6g\n", r.fabric.c_str(),
                   r.bending_length_weft_cm, r.bending_length_warp_cm, r.drape_coefficient, r.nodes, r.lowest_drop_m,
-                  r.max_speed_m_s, r.max_stretch_pct, r.repeat_dc.size(),
-                  *std::min_element(r.repeat_dc.begin(), r.repeat_dc.end()),
-                  *std::max_element(r.repeat_dc.begin(), r.repeat_dc.end()));
+                  r.max_speed_m_s, r.max_stretch_pct, r.repeat_dc.size(), lo, hi);
     out += buf;
   }
   return out;

@@ -130,9 +130,10 @@ TEST(TrianglesCross, AnswersAsTheSixSegmentTestsAlsoWhereTheyTouch) {
     ASSERT_EQ(triangles_cross(p, q, r, a0, b0, c0), expected) << "pair " << s << " swapped";
     (expected ? hits : misses) += 1;
   }
-  // both answers well represented
-  EXPECT_GT(hits, 20000);
-  EXPECT_GT(misses, 20000);
+  // both answers well represented (measured with libstdc++'s distributions: 98,960
+  // pairs meet, 101,040 do not); a quarter of the pairs each is asked for
+  EXPECT_GT(hits, 50000);
+  EXPECT_GT(misses, 50000);
 }
 
 // The vertex grid visits every vertex inside a box (and perhaps a few outside it, in the
