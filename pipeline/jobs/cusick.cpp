@@ -4,8 +4,8 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
-#include <utility>
 #include <stdexcept>
+#include <utility>
 
 #include "pipeline/io/atomic_file.h"
 #include "pipeline/jobs/progress.h"

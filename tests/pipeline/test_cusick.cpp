@@ -299,6 +299,9 @@ TEST(DrapeTest, SilkOnMembraneTrianglesDrapesLowerThanOnTheLinks) {
     dc[k] = rows[0].drape_coefficient;
     std::printf("[ drape ] silk, in_plane %s: DC %.3f, %d nodes\n", k == 0 ? "links" : "membrane", dc[k], rows[0].nodes);
   }
+  // at least 4 points lower (measured 6.9), far past what the solver's path moves silk's
+  // DC on this tester (0.1 point, scenes/drape_tester/README.md, the AMG row), and not
+  // under the 20 % that measured silks start at (the same README)
   EXPECT_LT(dc[1] + 0.04, dc[0]);
   EXPECT_GT(dc[1], 0.2);
 }
